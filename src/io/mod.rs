@@ -1,0 +1,262 @@
+//! File formats: reading any supported map (detected by content), and saving
+//! atomically (a temporary file in the same folder, fsync, rename).
+//!
+//! | format | read | write |
+//! |---|---|---|
+//! | the study's `.map` (CSV of 0..4) | yes | yes |
+//! | MovingAI `.map` / `.scen` | yes | no |
+//! | ROS map_server YAML + PGM (P5, P2), or a bare PGM | yes | no |
+//! | PNG | yes (dark = obstacle) | yes (with a result overlay) |
+
+pub mod image;
+pub mod movingai;
+pub mod ros;
+pub mod study;
+
+use crate::map::Map;
+use std::fmt;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// A parse error inside a file, with its 1-based line and column where they apply.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ParseError {
+    /// `(line, column)`, 1-based, or `None` when it concerns the whole file.
+    pub at: Option<(usize, usize)>,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl ParseError {
+    /// An error at a line and column.
+    pub fn at(line: usize, col: usize, message: impl Into<String>) -> ParseError {
+        ParseError {
+            at: Some((line, col)),
+            message: message.into(),
+        }
+    }
+
+    /// An error about the whole file.
+    pub fn whole(message: impl Into<String>) -> ParseError {
+        ParseError {
+            at: None,
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for ParseError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.at {
+            Some((l, c)) => write!(f, "{l}:{c}: {}", self.message),
+            None => write!(f, "{}", self.message),
+        }
+    }
+}
+
+impl std::error::Error for ParseError {}
+
+/// Why a file could not be read or written. Its message names the file.
+#[derive(Debug, Error)]
+pub enum FileError {
+    /// The operating system refused.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// The content is not a valid map.
+    #[error("{}:{error}", path.display())]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// Where and what.
+        error: ParseError,
+    },
+}
+
+impl FileError {
+    fn parse(path: &Path, error: ParseError) -> FileError {
+        // "file:line:col: msg" or "file: msg".
+        let error = if error.at.is_none() {
+            ParseError::whole(format!(" {}", error.message))
+        } else {
+            error
+        };
+        FileError::Parse {
+            path: path.to_path_buf(),
+            error,
+        }
+    }
+}
+
+/// The formats this tool reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// The study's CSV `.map`.
+    Study,
+    /// A MovingAI map.
+    MovingAi,
+    /// A ROS map_server YAML (with its image).
+    RosYaml,
+    /// A bare PGM.
+    Pgm,
+    /// A PNG picture.
+    Png,
+}
+
+/// Options for reading occupancy images.
+#[derive(Debug, Clone, Copy)]
+pub struct ReadOptions {
+    /// Treat unknown cells of ROS maps as free (default: obstacles).
+    pub unknown_free: bool,
+    /// PNG luminance below which a pixel is an obstacle.
+    pub png_threshold: u8,
+}
+
+impl Default for ReadOptions {
+    fn default() -> Self {
+        ReadOptions {
+            unknown_free: false,
+            png_threshold: 128,
+        }
+    }
+}
+
+/// Detects the format from content (falling back on nothing: unknown text is
+/// read as the study's format, whose errors then say what is wrong).
+pub fn detect(bytes: &[u8]) -> Format {
+    if image::looks_like_png(bytes) {
+        Format::Png
+    } else if ros::looks_like_pgm(bytes) {
+        Format::Pgm
+    } else if movingai::looks_like_map(bytes) {
+        Format::MovingAi
+    } else if ros::looks_like_yaml(bytes) {
+        Format::RosYaml
+    } else {
+        Format::Study
+    }
+}
+
+/// Reads a map file of any supported format.
+pub fn read_map(path: &Path, opts: ReadOptions) -> Result<Map, FileError> {
+    let bytes = std::fs::read(path).map_err(|source| FileError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    match detect(&bytes) {
+        Format::Study => study::parse(&bytes).map_err(|e| FileError::parse(path, e)),
+        Format::MovingAi => movingai::parse_map(&bytes).map_err(|e| FileError::parse(path, e)),
+        Format::Png => image::parse_png(&bytes, opts.png_threshold).map_err(|e| FileError::parse(path, e)),
+        Format::Pgm => {
+            let img = ros::parse_pgm(&bytes).map_err(|e| FileError::parse(path, e))?;
+            let meta = ros::RosMeta {
+                image: String::new(),
+                resolution: 0.05,
+                origin: [0.0; 3],
+                negate: false,
+                occupied_thresh: 0.65,
+                free_thresh: 0.196,
+            };
+            Ok(ros::to_map(&img, &meta, opts.unknown_free))
+        }
+        Format::RosYaml => {
+            let meta = ros::parse_yaml(&bytes).map_err(|e| FileError::parse(path, e))?;
+            let image = path.parent().unwrap_or(Path::new(".")).join(&meta.image);
+            let img_bytes = std::fs::read(&image).map_err(|source| FileError::Io {
+                path: image.clone(),
+                source,
+            })?;
+            let img = ros::parse_pgm(&img_bytes).map_err(|e| FileError::parse(&image, e))?;
+            Ok(ros::to_map(&img, &meta, opts.unknown_free))
+        }
+    }
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same folder,
+/// fsync, then rename over the target. A failure never damages an old file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
+    let err = |source| FileError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "map".into());
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        drop(f);
+        std::fs::rename(&tmp, path)?;
+        if let Ok(d) = std::fs::File::open(&dir) {
+            let _ = d.sync_all(); // best effort: not every platform syncs folders
+        }
+        Ok(())
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(err)
+}
+
+/// Saves a map: PNG when the name ends in `.png`, the study's format otherwise.
+pub fn save_map(path: &Path, map: &Map) -> Result<(), FileError> {
+    let is_png = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    let bytes = if is_png {
+        image::write_png(map, &image::Overlay::default()).map_err(|e| FileError::Io {
+            path: path.to_path_buf(),
+            source: std::io::Error::other(e),
+        })?
+    } else {
+        study::write(map)
+    };
+    write_atomic(path, &bytes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::map::Cell;
+
+    #[test]
+    fn errors_name_the_file() {
+        let dir = std::env::temp_dir().join(format!("tomstar-io-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("bad.map");
+        std::fs::write(&p, "0,0\n0,9\n").unwrap();
+        let e = read_map(&p, ReadOptions::default()).unwrap_err().to_string();
+        assert!(e.ends_with("bad.map:2:3: value 9 is outside 0..4"), "{e}");
+        let e = read_map(&dir.join("missing.map"), ReadOptions::default()).unwrap_err().to_string();
+        assert!(e.contains("missing.map"), "{e}");
+    }
+
+    #[test]
+    fn atomic_save_replaces_and_keeps_on_failure() {
+        let dir = std::env::temp_dir().join(format!("tomstar-save-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("m.map");
+        let mut m = Map::reset(3, 4);
+        m.set((1, 1), Cell::Obstacle);
+        save_map(&p, &m).unwrap();
+        assert_eq!(read_map(&p, ReadOptions::default()).unwrap(), m);
+        // Saving into a folder that does not exist fails and leaves nothing behind.
+        assert!(save_map(&dir.join("nope/x.map"), &m).is_err());
+        let leftovers: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+            .collect();
+        assert!(leftovers.is_empty());
+        assert_eq!(read_map(&p, ReadOptions::default()).unwrap(), m);
+    }
+}

@@ -1,0 +1,154 @@
+//! MovingAI benchmark maps (`type octile` header) and scenario files (`.scen`).
+//!
+//! Terrain: `.` and `G` are passable; `@`, `O`, `T` are blocked. `S` (swamp) and
+//! `W` (water) carry costs this tool does not model, so they are rejected with a
+//! message rather than guessed.
+
+use super::ParseError;
+use crate::map::{Cell, Map, Pos};
+
+/// One problem of a scenario file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenProblem {
+    /// Line in the `.scen` file (1-based).
+    pub line: usize,
+    /// Bucket number.
+    pub bucket: u32,
+    /// Map file name as written in the scenario.
+    pub map: String,
+    /// Map width the scenario states.
+    pub width: usize,
+    /// Map height the scenario states.
+    pub height: usize,
+    /// Start `(row, col)`.
+    pub start: Pos,
+    /// Goal `(row, col)`.
+    pub goal: Pos,
+    /// Optimal length (8-connected, sqrt 2 diagonals, no corner cutting).
+    pub optimal: f64,
+}
+
+/// Whether bytes look like a MovingAI map.
+pub fn looks_like_map(bytes: &[u8]) -> bool {
+    bytes.starts_with(b"type ")
+}
+
+/// Parses a MovingAI `.map`.
+pub fn parse_map(bytes: &[u8]) -> Result<Map, ParseError> {
+    let text = std::str::from_utf8(bytes).map_err(|_| ParseError::whole("not text (invalid UTF-8)"))?;
+    let mut lines = text.lines().enumerate();
+    let mut height = None;
+    let mut width = None;
+    for (i, line) in lines.by_ref() {
+        let line = line.trim();
+        let mut parts = line.split_whitespace();
+        match (parts.next(), parts.next()) {
+            (Some("type"), Some(_)) => {}
+            (Some("height"), Some(v)) => {
+                height = Some(v.parse::<usize>().map_err(|_| ParseError::at(i + 1, 8, format!("bad height '{v}'")))?)
+            }
+            (Some("width"), Some(v)) => {
+                width = Some(v.parse::<usize>().map_err(|_| ParseError::at(i + 1, 7, format!("bad width '{v}'")))?)
+            }
+            (Some("map"), None) => break,
+            _ => return Err(ParseError::at(i + 1, 1, format!("unexpected header line '{line}'"))),
+        }
+    }
+    let (Some(h), Some(w)) = (height, width) else {
+        return Err(ParseError::whole("missing height or width in the header"));
+    };
+    Map::validate_size(h, w).map_err(|e| ParseError::whole(e.to_string()))?;
+    let mut cells = Vec::with_capacity(h * w);
+    let mut rows = 0;
+    for (i, line) in lines {
+        let line = line.trim_end_matches('\r');
+        if rows == h {
+            if line.trim().is_empty() {
+                continue;
+            }
+            return Err(ParseError::at(i + 1, 1, format!("more than {h} rows")));
+        }
+        if line.len() != w {
+            return Err(ParseError::at(i + 1, 1, format!("row has {} cells, the header says {w}", line.len())));
+        }
+        for (j, ch) in line.bytes().enumerate() {
+            cells.push(match ch {
+                b'.' | b'G' => Cell::Free,
+                b'@' | b'O' | b'T' => Cell::Obstacle,
+                b'S' | b'W' => {
+                    return Err(ParseError::at(
+                        i + 1,
+                        j + 1,
+                        format!("terrain '{}' (swamp/water) has costs this tool does not model", ch as char),
+                    ));
+                }
+                other => {
+                    return Err(ParseError::at(i + 1, j + 1, format!("unknown terrain byte 0x{other:02x}")));
+                }
+            });
+        }
+        rows += 1;
+    }
+    if rows != h {
+        return Err(ParseError::whole(format!("{rows} rows, the header says {h}")));
+    }
+    Map::from_cells(h, w, cells).ok_or_else(|| ParseError::whole("inconsistent size"))
+}
+
+/// Parses a `.scen` file (version line, then 9 tab-separated fields per problem).
+pub fn parse_scen(bytes: &[u8]) -> Result<Vec<ScenProblem>, ParseError> {
+    let text = std::str::from_utf8(bytes).map_err(|_| ParseError::whole("not text (invalid UTF-8)"))?;
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim_end_matches('\r');
+        if i == 0 {
+            if !line.starts_with("version") {
+                return Err(ParseError::at(1, 1, "expected a 'version' line"));
+            }
+            continue;
+        }
+        if line.trim().is_empty() {
+            continue;
+        }
+        let f: Vec<&str> = line.split('\t').collect();
+        if f.len() != 9 {
+            return Err(ParseError::at(i + 1, 1, format!("expected 9 tab-separated fields, found {}", f.len())));
+        }
+        let num = |k: usize| -> Result<usize, ParseError> {
+            f[k].trim().parse::<usize>().map_err(|_| ParseError::at(i + 1, 1, format!("field {} '{}' is not a number", k + 1, f[k])))
+        };
+        let optimal = f[8]
+            .trim()
+            .parse::<f64>()
+            .map_err(|_| ParseError::at(i + 1, 1, format!("optimal length '{}' is not a number", f[8])))?;
+        out.push(ScenProblem {
+            line: i + 1,
+            bucket: num(0)? as u32,
+            map: f[1].to_string(),
+            width: num(2)?,
+            height: num(3)?,
+            start: (num(5)?, num(4)?),
+            goal: (num(7)?, num(6)?),
+            optimal,
+        });
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn map_and_scen() {
+        let m = parse_map(b"type octile\nheight 2\nwidth 3\nmap\n.@T\nG..\n").unwrap();
+        assert_eq!((m.rows(), m.cols()), (2, 3));
+        assert_eq!(m.get((0, 1)), Some(Cell::Obstacle));
+        assert_eq!(m.get((1, 0)), Some(Cell::Free));
+        let e = parse_map(b"type octile\nheight 1\nwidth 2\nmap\n.W\n").unwrap_err();
+        assert!(e.to_string().starts_with("5:2:"), "{e}");
+        let s = parse_scen(b"version 1\n0\tm.map\t3\t2\t0\t1\t2\t0\t2.41421356\n").unwrap();
+        assert_eq!(s[0].start, (1, 0));
+        assert_eq!(s[0].goal, (0, 2));
+    }
+}

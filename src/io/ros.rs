@@ -1,0 +1,213 @@
+//! ROS map_server maps: a YAML file (`image`, `resolution`, `origin`, `negate`,
+//! `occupied_thresh`, `free_thresh`, `mode`) and its PGM image (P5 or P2).
+//!
+//! As map_server (trinary mode): `p = (255 - v) / 255` (or `v / 255` when
+//! negated); `p >= occupied_thresh` is occupied, `p <= free_thresh` free, anything
+//! else unknown. Image row 0 is the top of the map, and row 0 of the grid.
+
+use super::ParseError;
+use crate::map::{Cell, Map};
+
+/// The YAML metadata of a map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RosMeta {
+    /// The image path as written (relative to the YAML's folder).
+    pub image: String,
+    /// Metres per cell.
+    pub resolution: f64,
+    /// `(x, y, yaw)` of the lower-left pixel.
+    pub origin: [f64; 3],
+    /// Whether white means occupied.
+    pub negate: bool,
+    /// Occupied probability threshold.
+    pub occupied_thresh: f64,
+    /// Free probability threshold.
+    pub free_thresh: f64,
+}
+
+/// Whether bytes look like a map_server YAML.
+pub fn looks_like_yaml(bytes: &[u8]) -> bool {
+    std::str::from_utf8(bytes).is_ok_and(|t| t.lines().any(|l| l.trim_start().starts_with("image:")))
+}
+
+/// Parses the YAML metadata (the flat subset map_server writes).
+pub fn parse_yaml(bytes: &[u8]) -> Result<RosMeta, ParseError> {
+    let text = std::str::from_utf8(bytes).map_err(|_| ParseError::whole("not text (invalid UTF-8)"))?;
+    let mut meta = RosMeta {
+        image: String::new(),
+        resolution: 0.05,
+        origin: [0.0; 3],
+        negate: false,
+        occupied_thresh: 0.65,
+        free_thresh: 0.196,
+    };
+    let mut have_image = false;
+    for (i, raw) in text.lines().enumerate() {
+        let line = raw.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let Some((key, value)) = line.split_once(':') else {
+            return Err(ParseError::at(i + 1, 1, format!("expected 'key: value', found '{line}'")));
+        };
+        let value = value.trim().trim_matches('"').trim_matches('\'');
+        let col = raw.find(':').map_or(1, |p| p + 2);
+        let num = |v: &str| -> Result<f64, ParseError> {
+            v.trim().parse::<f64>().map_err(|_| ParseError::at(i + 1, col, format!("'{v}' is not a number")))
+        };
+        match key.trim() {
+            "image" => {
+                meta.image = value.to_string();
+                have_image = true;
+            }
+            "resolution" => meta.resolution = num(value)?,
+            "negate" => meta.negate = num(value)? != 0.0,
+            "occupied_thresh" => meta.occupied_thresh = num(value)?,
+            "free_thresh" => meta.free_thresh = num(value)?,
+            "origin" => {
+                let inner = value.trim_start_matches('[').trim_end_matches(']');
+                let parts: Vec<&str> = inner.split(',').collect();
+                if parts.len() != 3 {
+                    return Err(ParseError::at(i + 1, col, "origin must be [x, y, yaw]"));
+                }
+                for (k, p) in parts.iter().enumerate() {
+                    meta.origin[k] = num(p)?;
+                }
+            }
+            "mode" => {
+                if value != "trinary" {
+                    return Err(ParseError::at(i + 1, col, format!("mode '{value}' is not supported (only trinary)")));
+                }
+            }
+            _ => {} // other keys (e.g. comments turned keys) are ignored, as map_server does
+        }
+    }
+    if !have_image {
+        return Err(ParseError::whole("no 'image:' key"));
+    }
+    Ok(meta)
+}
+
+/// A decoded grey image.
+pub struct Gray {
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// Values scaled to 0..=255, row-major from the top.
+    pub pixels: Vec<u8>,
+}
+
+/// Whether bytes look like a PGM.
+pub fn looks_like_pgm(bytes: &[u8]) -> bool {
+    bytes.starts_with(b"P5") || bytes.starts_with(b"P2")
+}
+
+/// Decodes a PGM (P5 binary or P2 ASCII, maxval up to 65535).
+pub fn parse_pgm(bytes: &[u8]) -> Result<Gray, ParseError> {
+    let binary = match bytes.get(..2) {
+        Some(b"P5") => true,
+        Some(b"P2") => false,
+        _ => return Err(ParseError::whole("not a PGM (expected P5 or P2)")),
+    };
+    let mut pos = 2;
+    let mut header = [0usize; 3];
+    for h in header.iter_mut() {
+        // Skip whitespace and comments.
+        loop {
+            match bytes.get(pos) {
+                Some(b) if b.is_ascii_whitespace() => pos += 1,
+                Some(b'#') => {
+                    while bytes.get(pos).is_some_and(|&b| b != b'\n') {
+                        pos += 1;
+                    }
+                }
+                _ => break,
+            }
+        }
+        let start = pos;
+        while bytes.get(pos).is_some_and(|b| b.is_ascii_digit()) {
+            pos += 1;
+        }
+        let s = std::str::from_utf8(&bytes[start..pos]).unwrap_or("");
+        *h = s.parse().map_err(|_| ParseError::whole(format!("bad PGM header near byte {start}")))?;
+    }
+    let [width, height, maxval] = header;
+    if maxval == 0 || maxval > 65535 {
+        return Err(ParseError::whole(format!("PGM maxval {maxval} is outside 1..65535")));
+    }
+    Map::validate_size(height, width).map_err(|e| ParseError::whole(e.to_string()))?;
+    let n = width * height;
+    let scale = |v: usize| ((v.min(maxval) * 255 + maxval / 2) / maxval) as u8;
+    let mut pixels = Vec::with_capacity(n);
+    if binary {
+        pos += 1; // the single whitespace after maxval
+        let wide = maxval > 255;
+        let need = n * if wide { 2 } else { 1 };
+        let data = bytes.get(pos..pos + need).ok_or_else(|| {
+            ParseError::whole(format!("PGM data is truncated: {width}x{height} needs {need} bytes"))
+        })?;
+        if wide {
+            pixels.extend(data.chunks_exact(2).map(|p| scale(((p[0] as usize) << 8) | p[1] as usize)));
+        } else {
+            pixels.extend(data.iter().map(|&v| scale(v as usize)));
+        }
+    } else {
+        let text = std::str::from_utf8(&bytes[pos..]).map_err(|_| ParseError::whole("P2 data is not text"))?;
+        for tok in text.split_whitespace().take(n) {
+            let v: usize = tok.parse().map_err(|_| ParseError::whole(format!("P2 value '{tok}' is not a number")))?;
+            pixels.push(scale(v));
+        }
+        if pixels.len() != n {
+            return Err(ParseError::whole(format!("P2 data has {} values, {width}x{height} needs {n}", pixels.len())));
+        }
+    }
+    Ok(Gray {
+        width,
+        height,
+        pixels,
+    })
+}
+
+/// Turns an occupancy image into a map (trinary). Unknown cells are obstacles
+/// unless `unknown_free`.
+pub fn to_map(img: &Gray, meta: &RosMeta, unknown_free: bool) -> Map {
+    let cells = img
+        .pixels
+        .iter()
+        .map(|&v| {
+            let p = if meta.negate { v as f64 / 255.0 } else { (255.0 - v as f64) / 255.0 };
+            if p >= meta.occupied_thresh {
+                Cell::Obstacle
+            } else if p <= meta.free_thresh {
+                Cell::Free
+            } else if unknown_free {
+                Cell::Free
+            } else {
+                Cell::Obstacle
+            }
+        })
+        .collect();
+    Map::from_cells(img.height, img.width, cells).unwrap_or_else(|| Map::new(0, 0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn yaml_and_pgm() {
+        let meta = parse_yaml(b"image: m.pgm\nresolution: 0.05\norigin: [-8.0, -8.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n").unwrap();
+        assert_eq!(meta.origin, [-8.0, -8.0, 0.0]);
+        let img = parse_pgm(b"P2\n# c\n3 1\n255\n0 205 254\n").unwrap();
+        let m = to_map(&img, &meta, false);
+        assert_eq!(m.cells(), &[Cell::Obstacle, Cell::Obstacle, Cell::Free]);
+        let m = to_map(&img, &meta, true);
+        assert_eq!(m.cells(), &[Cell::Obstacle, Cell::Free, Cell::Free]);
+        let mut p5 = b"P5 2 1 255\n".to_vec();
+        p5.extend([254, 0]);
+        let img = parse_pgm(&p5).unwrap();
+        assert_eq!(img.pixels, vec![254, 0]);
+        assert!(parse_pgm(b"P5 4 4 255\n\x00").is_err());
+    }
+}

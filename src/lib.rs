@@ -1,0 +1,15 @@
+//! tomstar: a lab for 2D robot path planning that compares A* with the Topology
+//! Optimization Method (TOM), after the 2012 study "Topology Optimization versus
+//! A*: a comparison for 2D robot path planning".
+//!
+//! The library is the headless core, and knows nothing of the GUI:
+//! - [`map`]: the occupancy grid, validation, refinement, generators;
+//! - [`io`]: file formats (the study's `.map`, MovingAI, ROS map_server, PNG);
+//! - [`planner`]: A* (and Dijkstra), TOM, stopovers, one interface for all;
+//! - [`compare`]: running several planners and tabulating them;
+//! - [`run`]: worker threads, progress channels and cancellation for front ends.
+#![deny(missing_docs)]
+
+pub mod io;
+pub mod map;
+pub mod planner;

@@ -1,0 +1,343 @@
+//! The finite-element heat-conduction problem of TOM: bilinear square elements,
+//! the sparsity pattern built once, per-iteration value rewrites, and the solvers.
+//!
+//! Nodes are numbered column-major as in the study (`node(r, c) = c*(nely+1) + r`);
+//! elements row-major (`e = r*nelx + c`), matching the map.
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::cholesky::{
+    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
+};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, MatMut, Par, Side, Spec};
+
+/// The element conductivity matrix for unit conductivity (nodes TL, TR, BR, BL).
+pub const KE: [[f64; 4]; 4] = [
+    [2.0 / 3.0, -1.0 / 6.0, -1.0 / 3.0, -1.0 / 6.0],
+    [-1.0 / 6.0, 2.0 / 3.0, -1.0 / 6.0, -1.0 / 3.0],
+    [-1.0 / 3.0, -1.0 / 6.0, 2.0 / 3.0, -1.0 / 6.0],
+    [-1.0 / 6.0, -1.0 / 3.0, -1.0 / 6.0, 2.0 / 3.0],
+];
+
+const FIXED: u32 = u32::MAX;
+
+/// Which linear solver to use for `K U = F`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LinearSolver {
+    /// A fresh sparse Cholesky factorisation every iteration (the reference).
+    Direct,
+    /// Conjugate gradients preconditioned by the last Cholesky factor, which is
+    /// refreshed only when CG needs too many iterations.
+    #[default]
+    Recycled,
+}
+
+/// The assembled system for one mesh: pattern, numbering, factor storage.
+pub struct System {
+    /// Elements in x (columns).
+    pub nelx: usize,
+    /// Elements in y (rows).
+    pub nely: usize,
+    /// The 4 global node numbers of every element (TL, TR, BR, BL).
+    pub edof: Vec<[u32; 4]>,
+    /// Free-dof number of every node, or `u32::MAX` for eliminated nodes.
+    free_of_node: Vec<u32>,
+    /// For every element, where each of its 16 KE entries goes in `values`
+    /// (`u32::MAX`: dropped, i.e. a fixed node or the lower triangle).
+    slots: Vec<[u32; 16]>,
+    col_ptr: Vec<u32>,
+    row_idx: Vec<u32>,
+    /// Upper-triangle values of K over the free dofs, rewritten every iteration.
+    values: Vec<f64>,
+    symbolic: SymbolicCholesky<u32>,
+    l_values: Vec<f64>,
+    factor_stack: MemBuffer,
+    solve_stack: MemBuffer,
+    has_factor: bool,
+    /// Unknowns (free dofs).
+    pub n: usize,
+    // CG work vectors.
+    r: Vec<f64>,
+    z: Vec<f64>,
+    p: Vec<f64>,
+    q: Vec<f64>,
+    x: Vec<f64>,
+    /// CG iterations of the last solve (0 for a direct solve).
+    pub last_cg_iterations: usize,
+    /// Numeric factorisations done so far.
+    pub factorisations: usize,
+}
+
+impl System {
+    /// Builds the pattern for a `nely x nelx` mesh. `eliminated[node]` marks nodes held
+    /// at 0 (the start element's nodes, and in `auto` mode nodes not reachable through
+    /// conducting elements); `active[e]` marks elements that conduct at all.
+    pub fn new(nely: usize, nelx: usize, eliminated: &[bool], active: &[bool]) -> Result<System, String> {
+        let nodes = (nely + 1) * (nelx + 1);
+        let mut free_of_node = vec![FIXED; nodes];
+        let mut n = 0u32;
+        for (node, f) in free_of_node.iter_mut().enumerate() {
+            if !eliminated[node] {
+                *f = n;
+                n += 1;
+            }
+        }
+        let n = n as usize;
+        let mut edof = Vec::with_capacity(nely * nelx);
+        for r in 0..nely {
+            for c in 0..nelx {
+                let tl = (c * (nely + 1) + r) as u32;
+                let e1 = (nely + 1) as u32;
+                edof.push([tl, tl + e1, tl + e1 + 1, tl + 1]);
+            }
+        }
+        // Upper-triangle pattern: per column, its rows.
+        let mut entries: Vec<(u32, u32)> = Vec::with_capacity(edof.len() * 10);
+        for (e, nodes_e) in edof.iter().enumerate() {
+            if !active[e] {
+                continue;
+            }
+            for &a in nodes_e {
+                for &b in nodes_e {
+                    let (fa, fb) = (free_of_node[a as usize], free_of_node[b as usize]);
+                    if fa != FIXED && fb != FIXED && fa <= fb {
+                        entries.push((fb, fa)); // (col, row)
+                    }
+                }
+            }
+        }
+        // Every free dof keeps a diagonal entry, so K stays square and definite.
+        entries.extend((0..n as u32).map(|i| (i, i)));
+        entries.sort_unstable();
+        entries.dedup();
+        let mut col_ptr = vec![0u32; n + 1];
+        let mut row_idx = Vec::with_capacity(entries.len());
+        for &(col, row) in &entries {
+            col_ptr[col as usize + 1] += 1;
+            row_idx.push(row);
+        }
+        for j in 0..n {
+            col_ptr[j + 1] += col_ptr[j];
+        }
+        let find = |row: u32, col: u32| -> u32 {
+            let (s, t) = (col_ptr[col as usize] as usize, col_ptr[col as usize + 1] as usize);
+            match row_idx[s..t].binary_search(&row) {
+                Ok(k) => (s + k) as u32,
+                Err(_) => FIXED,
+            }
+        };
+        let mut slots = vec![[FIXED; 16]; edof.len()];
+        for (e, nodes_e) in edof.iter().enumerate() {
+            if !active[e] {
+                continue;
+            }
+            for a in 0..4 {
+                for b in 0..4 {
+                    let (fa, fb) = (
+                        free_of_node[nodes_e[a] as usize],
+                        free_of_node[nodes_e[b] as usize],
+                    );
+                    if fa != FIXED && fb != FIXED && fa <= fb {
+                        slots[e][a * 4 + b] = find(fa, fb);
+                    }
+                }
+            }
+        }
+        let sym = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
+        let symbolic = factorize_symbolic_cholesky(
+            sym,
+            Side::Upper,
+            SymmetricOrdering::Amd,
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|e| format!("symbolic factorisation failed: {e:?}"))?;
+        let l_len = symbolic.len_val();
+        let mut l_values = Vec::new();
+        l_values
+            .try_reserve_exact(l_len)
+            .map_err(|_| format!("out of memory for a factor of {l_len} nonzeros"))?;
+        l_values.resize(l_len, 0.0);
+        let factor_stack = MemBuffer::try_new(
+            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Spec::default()),
+        )
+        .map_err(|_| "out of memory for the factorisation workspace".to_string())?;
+        let solve_stack = MemBuffer::try_new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq))
+            .map_err(|_| "out of memory for the solve workspace".to_string())?;
+        let nnz = row_idx.len();
+        Ok(System {
+            nelx,
+            nely,
+            edof,
+            free_of_node,
+            slots,
+            col_ptr,
+            row_idx,
+            values: vec![0.0; nnz],
+            symbolic,
+            l_values,
+            factor_stack,
+            solve_stack,
+            has_factor: false,
+            n,
+            r: vec![0.0; n],
+            z: vec![0.0; n],
+            p: vec![0.0; n],
+            q: vec![0.0; n],
+            x: vec![0.0; n],
+            last_cg_iterations: 0,
+            factorisations: 0,
+        })
+    }
+
+    /// Nonzeros in the Cholesky factor.
+    pub fn factor_nnz(&self) -> usize {
+        self.l_values.len()
+    }
+
+    /// Rewrites the values of K for element conductivities `k` (one per element).
+    pub fn assemble(&mut self, k: &[f64]) {
+        self.values.fill(0.0);
+        // Diagonal padding for dofs no element touches (kept definite).
+        for (e, slots) in self.slots.iter().enumerate() {
+            let ke = k[e];
+            for (s, &slot) in slots.iter().enumerate() {
+                if slot != FIXED {
+                    self.values[slot as usize] += KE[s / 4][s % 4] * ke;
+                }
+            }
+        }
+        for j in 0..self.n {
+            let last = self.col_ptr[j + 1] as usize - 1; // the diagonal is the last row in an upper column
+            if self.values[last] == 0.0 {
+                self.values[last] = 1.0;
+            }
+        }
+    }
+
+    /// Numeric Cholesky factorisation of the current values.
+    pub fn factorize(&mut self) -> Result<(), String> {
+        let sym = SymbolicSparseColMatRef::new_checked(self.n, self.n, &self.col_ptr, None, &self.row_idx);
+        let a = SparseColMatRef::new(sym, &self.values);
+        self.symbolic
+            .factorize_numeric_llt::<f64>(
+                &mut self.l_values,
+                a,
+                Side::Upper,
+                LltRegularization::default(),
+                Par::Seq,
+                MemStack::new(&mut self.factor_stack),
+                Spec::default(),
+            )
+            .map_err(|e| format!("the conductivity matrix is not positive definite ({e:?})"))?;
+        self.has_factor = true;
+        self.factorisations += 1;
+        Ok(())
+    }
+
+    /// Whether a factor from an earlier iteration is available.
+    pub fn has_factor(&self) -> bool {
+        self.has_factor
+    }
+
+    fn apply_factor(&mut self, v: &mut [f64]) {
+        let llt = LltRef::<'_, u32, f64>::new(&self.symbolic, &self.l_values);
+        let rhs = MatMut::from_column_major_slice_mut(v, self.n, 1);
+        llt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut self.solve_stack));
+    }
+
+    /// Solves with the current factor: `u` holds the right-hand side on entry.
+    pub fn solve_direct(&mut self, u: &mut [f64]) {
+        self.apply_factor(u);
+        self.last_cg_iterations = 0;
+    }
+
+    /// y = K x (upper-stored symmetric matrix).
+    fn spmv(col_ptr: &[u32], row_idx: &[u32], values: &[f64], x: &[f64], y: &mut [f64]) {
+        y.fill(0.0);
+        for j in 0..x.len() {
+            let (s, t) = (col_ptr[j] as usize, col_ptr[j + 1] as usize);
+            let xj = x[j];
+            let mut acc = 0.0;
+            for k in s..t {
+                let i = row_idx[k] as usize;
+                let v = values[k];
+                if i == j {
+                    acc += v * xj;
+                } else {
+                    y[i] += v * xj;
+                    acc += v * x[i];
+                }
+            }
+            y[j] += acc;
+        }
+    }
+
+    /// Preconditioned CG with the stored factor, warm-started from `u`. Returns
+    /// `Ok(true)` if it converged to `rel_tol` within `max_iter`.
+    pub fn solve_pcg(&mut self, f: &[f64], u: &mut [f64], rel_tol: f64, max_iter: usize) -> bool {
+        let n = self.n;
+        let mut x = std::mem::take(&mut self.x);
+        let mut r = std::mem::take(&mut self.r);
+        let mut z = std::mem::take(&mut self.z);
+        let mut p = std::mem::take(&mut self.p);
+        let mut q = std::mem::take(&mut self.q);
+        x.copy_from_slice(&u[..n]);
+        Self::spmv(&self.col_ptr, &self.row_idx, &self.values, &x, &mut q);
+        let fnorm = f.iter().map(|v| v * v).sum::<f64>().sqrt().max(f64::MIN_POSITIVE);
+        for i in 0..n {
+            r[i] = f[i] - q[i];
+        }
+        z.copy_from_slice(&r);
+        self.apply_factor(&mut z);
+        p.copy_from_slice(&z);
+        let mut rz: f64 = r.iter().zip(&z).map(|(a, b)| a * b).sum();
+        let mut converged = false;
+        let mut it = 0;
+        while it < max_iter {
+            let rnorm = r.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if rnorm <= rel_tol * fnorm {
+                converged = true;
+                break;
+            }
+            it += 1;
+            Self::spmv(&self.col_ptr, &self.row_idx, &self.values, &p, &mut q);
+            let pq: f64 = p.iter().zip(&q).map(|(a, b)| a * b).sum();
+            if !(pq > 0.0) {
+                break;
+            }
+            let alpha = rz / pq;
+            for i in 0..n {
+                x[i] += alpha * p[i];
+                r[i] -= alpha * q[i];
+            }
+            z.copy_from_slice(&r);
+            self.apply_factor(&mut z);
+            let rz_new: f64 = r.iter().zip(&z).map(|(a, b)| a * b).sum();
+            let beta = rz_new / rz;
+            rz = rz_new;
+            for i in 0..n {
+                p[i] = z[i] + beta * p[i];
+            }
+        }
+        if !converged {
+            let rnorm = r.iter().map(|v| v * v).sum::<f64>().sqrt();
+            converged = rnorm <= rel_tol * fnorm;
+        }
+        u[..n].copy_from_slice(&x);
+        self.last_cg_iterations = it;
+        self.x = x;
+        self.r = r;
+        self.z = z;
+        self.p = p;
+        self.q = q;
+        converged
+    }
+
+    /// Free-dof number of a node, if it is free.
+    pub fn free(&self, node: usize) -> Option<usize> {
+        let f = self.free_of_node[node];
+        (f != FIXED).then_some(f as usize)
+    }
+}

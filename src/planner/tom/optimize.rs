@@ -1,0 +1,371 @@
+//! The TOM optimisation loop for one leg: set up once, then per iteration only
+//! values change (conductivities, loads stay, the factor is refreshed as needed).
+
+use super::fe::{KE, LinearSolver, System};
+use super::{MassMode, TomIteration, TomParams, Timing, seed_mmin};
+use crate::map::{Cell, Map, Pos};
+use crate::planner::grid::{Connectivity, Corners, Moves};
+use crate::planner::{Flow, Observer, PlanError};
+use std::time::Instant;
+
+const E0: f64 = 1.0;
+const EMIN: f64 = 1e-9;
+const LOAD: f64 = 0.01;
+
+/// The outcome of one leg.
+pub struct Optimized {
+    /// Final density, row-major.
+    pub density: Vec<f64>,
+    /// Iterations run.
+    pub iterations: usize,
+    /// Final objective.
+    pub objective: f64,
+    /// Final volume fraction.
+    pub volume: f64,
+    /// Mass bound at the end.
+    pub mmin: f64,
+}
+
+/// The sensitivity filter as a stencil: offsets with weight `max(0, rmin - dist)`.
+struct Filter {
+    stencil: Vec<(isize, isize, f64)>,
+    hs: Vec<f64>,
+}
+
+impl Filter {
+    fn new(rows: usize, cols: usize, rmin: f64) -> Filter {
+        let reach = (rmin.ceil() as isize - 1).max(0);
+        let mut stencil = Vec::new();
+        for dr in -reach..=reach {
+            for dc in -reach..=reach {
+                let w = rmin - ((dr * dr + dc * dc) as f64).sqrt();
+                if w > 0.0 {
+                    stencil.push((dr, dc, w));
+                }
+            }
+        }
+        let mut hs = vec![0.0; rows * cols];
+        for r in 0..rows as isize {
+            for c in 0..cols as isize {
+                let mut s = 0.0;
+                for &(dr, dc, w) in &stencil {
+                    let (nr, nc) = (r + dr, c + dc);
+                    if nr >= 0 && nc >= 0 && nr < rows as isize && nc < cols as isize {
+                        s += w;
+                    }
+                }
+                hs[r as usize * cols + c as usize] = s;
+            }
+        }
+        Filter { stencil, hs }
+    }
+
+    /// `out_e = sum_f H_ef x_f dc_f / (Hs_e max(1e-3, x_e))`.
+    fn apply(&self, rows: usize, cols: usize, x: &[f64], dc: &[f64], xdc: &mut [f64], out: &mut [f64]) {
+        for ((p, &xi), &di) in xdc.iter_mut().zip(x).zip(dc) {
+            *p = xi * di;
+        }
+        for r in 0..rows as isize {
+            for c in 0..cols as isize {
+                let mut s = 0.0;
+                for &(dr, dc_, w) in &self.stencil {
+                    let (nr, nc) = (r + dr, c + dc_);
+                    if nr >= 0 && nc >= 0 && nr < rows as isize && nc < cols as isize {
+                        s += w * xdc[nr as usize * cols + nc as usize];
+                    }
+                }
+                let e = r as usize * cols + c as usize;
+                out[e] = s / self.hs[e] / x[e].max(1e-3);
+            }
+        }
+    }
+}
+
+/// Geodesic (8-connected, corner-cutting) distance in elements between two cells.
+fn geodesic(map: &Map, a: Pos, b: Pos) -> f64 {
+    let passable: Vec<bool> = map.cells().iter().map(|c| c.passable()).collect();
+    let moves = Moves::new(map.rows(), map.cols(), Connectivity::Eight, Corners::Cut);
+    let mut st = crate::planner::astar::SearchState::default();
+    let mut s = crate::planner::astar::Search::new(
+        &mut st,
+        &passable,
+        &moves,
+        map.index(a),
+        map.index(b),
+        crate::planner::heuristic::Heuristic::Octile,
+    );
+    while let crate::planner::astar::Step::Expanded(_) = s.step() {}
+    s.path().map(|(_, l)| l).unwrap_or(f64::INFINITY)
+}
+
+/// Runs TOM for one leg `start -> goal` on `map` (other stops are plain free cells).
+pub fn optimize<O: Observer + ?Sized>(
+    map: &Map,
+    start: Pos,
+    goal: Pos,
+    params: &TomParams,
+    segment: usize,
+    observer: &mut O,
+    timing: &mut Timing,
+) -> Result<Optimized, PlanError> {
+    let t_setup = Instant::now();
+    let (nely, nelx) = (map.rows(), map.cols());
+    let ne = nely * nelx;
+    let nodes = (nely + 1) * (nelx + 1);
+    let node = |r: usize, c: usize| c * (nely + 1) + r;
+    let element_nodes = |(r, c): Pos| [node(r, c), node(r, c + 1), node(r + 1, c + 1), node(r + 1, c)];
+    let obstacle: Vec<bool> = map.cells().iter().map(|&c| c == Cell::Obstacle).collect();
+    let insulating = params.mass == MassMode::Auto;
+
+    // Which elements conduct, which nodes are held at 0.
+    let mut active = vec![true; ne];
+    let mut eliminated = vec![false; nodes];
+    if insulating {
+        // Only elements joined to the start through free elements (sharing a node) conduct.
+        active.fill(false);
+        let s = start.0 * nelx + start.1;
+        active[s] = true;
+        let mut queue = vec![s];
+        while let Some(e) = queue.pop() {
+            let (r, c) = ((e / nelx) as isize, (e % nelx) as isize);
+            for dr in -1..=1 {
+                for dc in -1..=1 {
+                    let (nr, nc) = (r + dr, c + dc);
+                    if nr < 0 || nc < 0 || nr >= nely as isize || nc >= nelx as isize {
+                        continue;
+                    }
+                    let f = nr as usize * nelx + nc as usize;
+                    if !active[f] && !obstacle[f] {
+                        active[f] = true;
+                        queue.push(f);
+                    }
+                }
+            }
+        }
+        let mut touched = vec![false; nodes];
+        for e in 0..ne {
+            if active[e] {
+                for n in element_nodes((e / nelx, e % nelx)) {
+                    touched[n] = true;
+                }
+            }
+        }
+        for n in 0..nodes {
+            eliminated[n] = !touched[n];
+        }
+    }
+    for n in element_nodes(start) {
+        eliminated[n] = true;
+    }
+    let mut system = System::new(nely, nelx, &eliminated, &active).map_err(PlanError::Numerical)?;
+
+    // Loads: 0.01 everywhere, 0 at the top-left node of each obstacle, sink at the goal.
+    let mut load = vec![LOAD; nodes];
+    for e in 0..ne {
+        if obstacle[e] {
+            load[node(e / nelx, e % nelx)] = 0.0;
+        }
+    }
+    let qv = ((nelx * nely) as f64).sqrt() / 10.0;
+    for n in element_nodes(goal) {
+        load[n] = LOAD + qv;
+    }
+    let mut f = vec![0.0; system.n];
+    for n in 0..nodes {
+        if let Some(i) = system.free(n) {
+            f[i] = load[n];
+        }
+    }
+
+    let me = 1.0 / ne as f64;
+    let mut mmin = match (params.mmin, params.mass) {
+        (Some(m), _) => m,
+        (None, MassMode::Seed) => seed_mmin(nely, nelx, start, goal),
+        (None, MassMode::Euclidean) => {
+            let (dr, dc) = (goal.0 as f64 - start.0 as f64, goal.1 as f64 - start.1 as f64);
+            me * (dr * dr + dc * dc).sqrt()
+        }
+        (None, MassMode::Auto) => me * geodesic(map, start, goal),
+    };
+    let filter = Filter::new(nely, nelx, params.rmin);
+
+    let mut x: Vec<f64> = vec![1.0; ne];
+    let mut xnew: Vec<f64> = vec![0.0; ne];
+    let mut k = vec![0.0; ne];
+    let mut ce = vec![0.0; ne];
+    let mut dc = vec![0.0; ne];
+    let mut dcf = vec![0.0; ne];
+    let mut xdc = vec![0.0; ne];
+    let mut u_free = vec![0.0; system.n];
+    let mut u = vec![0.0; nodes];
+    let mut cold = 0.0;
+    let mut conv_count = 0;
+    let mut rounds = 0;
+    let mut loop_n = 0;
+    let (mut obj, mut vol): (f64, f64);
+    timing.assembly_ms += t_setup.elapsed().as_secs_f64() * 1e3;
+
+    loop {
+        loop_n += 1;
+        let mn = (1.0 / (loop_n as f64).powf(params.mass_exponent)).max(mmin);
+        let penal = if loop_n <= params.nc {
+            1.0
+        } else {
+            // The seed hard-codes 10 here; with nc = 10 it is the same.
+            let base = if params.mass == MassMode::Seed { 10 } else { params.nc };
+            (1.0 + 0.1 * (loop_n as f64 - base as f64)).min(3.0)
+        };
+
+        // FE: conductivities, assembly, solve.
+        let t = Instant::now();
+        for e in 0..ne {
+            k[e] = EMIN + 0.001 + 0.999 * x[e].powf(penal) * (E0 - EMIN);
+        }
+        system.assemble(&k);
+        timing.assembly_ms += t.elapsed().as_secs_f64() * 1e3;
+        if observer.cancelled() {
+            return Err(PlanError::Cancelled);
+        }
+        let solved = match params.solver {
+            LinearSolver::Recycled if system.has_factor() => {
+                let t = Instant::now();
+                let ok = system.solve_pcg(&f, &mut u_free, 1e-10, 25);
+                timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
+                timing.cg_iterations += system.last_cg_iterations;
+                ok
+            }
+            _ => false,
+        };
+        if !solved {
+            let t = Instant::now();
+            system.factorize().map_err(PlanError::Numerical)?;
+            timing.factor_ms += t.elapsed().as_secs_f64() * 1e3;
+            timing.factorisations += 1;
+            if observer.cancelled() {
+                return Err(PlanError::Cancelled);
+            }
+            let t = Instant::now();
+            u_free.copy_from_slice(&f);
+            system.solve_direct(&mut u_free);
+            timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
+        }
+        for n in 0..nodes {
+            u[n] = system.free(n).map_or(0.0, |i| u_free[i]);
+        }
+
+        // Objective, sensitivities, filter.
+        let t = Instant::now();
+        let mut c = 0.0;
+        for e in 0..ne {
+            if !active[e] {
+                ce[e] = 0.0;
+                dc[e] = 0.0;
+                continue;
+            }
+            let en = system.edof[e];
+            let ue = [u[en[0] as usize], u[en[1] as usize], u[en[2] as usize], u[en[3] as usize]];
+            let mut s = 0.0;
+            for a in 0..4 {
+                let mut row = 0.0;
+                for b in 0..4 {
+                    row += KE[a][b] * ue[b];
+                }
+                s += row * ue[a];
+            }
+            ce[e] = s;
+            c += k[e] * s;
+            dc[e] = -0.999 * penal * (E0 - EMIN) * x[e].powf(penal - 1.0) * s;
+        }
+        if !c.is_finite() {
+            return Err(PlanError::Numerical(format!("the objective became {c} at iteration {loop_n}")));
+        }
+        filter.apply(nely, nelx, &x, &dc, &mut xdc, &mut dcf);
+        timing.filter_ms += t.elapsed().as_secs_f64() * 1e3;
+
+        // Optimality criteria: bisection on the multiplier.
+        let t = Instant::now();
+        let (mut l1, mut l2) = (0.1_f64, 1e9_f64);
+        let mv = params.move_limit;
+        let bound = mn * ne as f64;
+        let mut cnt = 0;
+        while (l2 - l1) / (l1 + l2) > 1e-3 {
+            cnt += 1;
+            if cnt > 1000 {
+                return Err(PlanError::Numerical("the OC bisection did not converge".into()));
+            }
+            let lmid = 0.5 * (l2 + l1);
+            let mut sum = 0.0;
+            for e in 0..ne {
+                let xe = x[e];
+                let v = if obstacle[e] {
+                    0.0
+                } else {
+                    0.0f64.max((xe - mv).max(1.0f64.min((xe + mv).min(xe * (-dcf[e] / lmid).sqrt()))))
+                };
+                xnew[e] = v;
+                sum += v;
+            }
+            if sum > bound {
+                l1 = lmid;
+            } else {
+                l2 = lmid;
+            }
+        }
+        let mut change = 0.0f64;
+        for e in 0..ne {
+            change = change.max((xnew[e] - x[e]).abs());
+        }
+        std::mem::swap(&mut x, &mut xnew);
+        vol = x.iter().sum::<f64>() / ne as f64;
+        obj = c;
+        if (c - cold).abs() / c.abs() <= params.objective_tolerance {
+            conv_count += 1;
+        } else {
+            conv_count = 0;
+        }
+        let mut converged = change <= params.tolerance || (loop_n > 3 && conv_count >= 3);
+        cold = c;
+        timing.oc_ms += t.elapsed().as_secs_f64() * 1e3;
+
+        if observer.tom_iteration(&TomIteration {
+            segment,
+            iteration: loop_n,
+            rows: nely,
+            cols: nelx,
+            density: &x,
+            objective: c,
+            volume: vol,
+            penalty: penal,
+            change,
+            mmin,
+        }) == Flow::Stop
+        {
+            return Err(PlanError::Cancelled);
+        }
+        if loop_n >= params.max_iterations {
+            converged = true;
+        }
+        if converged {
+            // auto: a field that does not connect the leg gets more mass and goes on.
+            if insulating && rounds < params.max_rounds && loop_n < params.max_iterations {
+                let t = Instant::now();
+                let connected = super::extract::extract(map, &x, start, goal).path.is_some();
+                timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
+                if !connected {
+                    rounds += 1;
+                    mmin *= params.mass_raise;
+                    conv_count = 0;
+                    continue;
+                }
+            }
+            break;
+        }
+    }
+    Ok(Optimized {
+        density: x,
+        iterations: loop_n,
+        objective: obj,
+        volume: vol,
+        mmin,
+    })
+}
