@@ -10,6 +10,8 @@
 //! - [`run`]: worker threads, progress channels and cancellation for front ends.
 #![deny(missing_docs)]
 
+pub mod bench;
+pub mod compare;
 pub mod io;
 pub mod map;
 pub mod planner;

@@ -1,1 +1,13 @@
-fn main() {}
+//! The `tomstar` binary: the map editor (no arguments, or `gui`) and the CLI.
+//!
+//! Exit status: 0 a path was found (or the command succeeded), 1 no path exists
+//! (valid input), 2 bad input or usage, with a one-line reason on stderr.
+
+mod app;
+mod cli;
+
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    cli::main()
+}

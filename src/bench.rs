@@ -1,0 +1,154 @@
+//! Benchmarks: MovingAI scenarios (`tomstar scen`) and the study's tables (`tomstar bench`).
+
+use crate::io::movingai;
+use crate::io::{FileError, ParseError};
+use crate::map::Problem;
+use crate::planner::astar::{Search, SearchState, Step};
+use crate::planner::grid::{Connectivity, Corners, Moves};
+use crate::planner::heuristic::Heuristic;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// A problem whose length differs from the scenario's optimum.
+#[derive(Debug, Clone)]
+pub struct Mismatch {
+    /// Line in the scenario file.
+    pub line: usize,
+    /// Start `(row, col)`.
+    pub start: (usize, usize),
+    /// Goal `(row, col)`.
+    pub goal: (usize, usize),
+    /// The scenario's optimal length.
+    pub expected: f64,
+    /// Ours (`None`: no path found).
+    pub got: Option<f64>,
+}
+
+/// What a scenario run measured.
+#[derive(Debug, Clone, Default)]
+pub struct ScenSummary {
+    /// The scenario file.
+    pub file: PathBuf,
+    /// Problems run.
+    pub problems: usize,
+    /// Problems whose length matched within 1e-4.
+    pub matches: usize,
+    /// The others.
+    pub mismatches: Vec<Mismatch>,
+    /// Total search time in seconds.
+    pub total_s: f64,
+    /// Nodes expanded in all.
+    pub expanded: u64,
+}
+
+impl ScenSummary {
+    /// The printed report.
+    pub fn report(&self) -> String {
+        let mut s = format!(
+            "{}: {} problems, {} match, {} mismatch\nsearch time: total {:.3} s, mean {:.3} ms per problem, {:.1} M expansions/s ({} expanded, {:.1} ns per expansion)\n",
+            self.file.display(),
+            self.problems,
+            self.matches,
+            self.mismatches.len(),
+            self.total_s,
+            1e3 * self.total_s / self.problems.max(1) as f64,
+            self.expanded as f64 / self.total_s.max(1e-12) / 1e6,
+            self.expanded,
+            1e9 * self.total_s / self.expanded.max(1) as f64,
+        );
+        for m in self.mismatches.iter().take(5) {
+            s += &format!(
+                "  mismatch at line {}: {:?} -> {:?}: expected {:.8}, got {}\n",
+                m.line,
+                m.start,
+                m.goal,
+                m.expected,
+                m.got.map_or("no path".into(), |g| format!("{g:.8}"))
+            );
+        }
+        s
+    }
+}
+
+/// Runs every problem of a MovingAI scenario with the benchmark's rules
+/// (8-connected, sqrt 2 diagonals, no corner cutting, octile A*).
+pub fn run_scen(scen: &Path, maps_dir: Option<&Path>, verbose: bool) -> Result<ScenSummary, FileError> {
+    let bytes = std::fs::read(scen).map_err(|source| FileError::Io { path: scen.to_path_buf(), source })?;
+    let problems = movingai::parse_scen(&bytes).map_err(|error| FileError::Parse {
+        path: scen.to_path_buf(),
+        error: ParseError { at: error.at, message: error.message },
+    })?;
+    let dir = maps_dir.map(Path::to_path_buf).unwrap_or_else(|| scen.parent().unwrap_or(Path::new(".")).to_path_buf());
+    let mut summary = ScenSummary { file: scen.to_path_buf(), ..Default::default() };
+    let mut current: Option<(String, Vec<bool>, Moves)> = None;
+    let mut state = SearchState::default();
+    for p in &problems {
+        if current.as_ref().is_none_or(|(name, _, _)| name != &p.map) {
+            let path = dir.join(&p.map);
+            let map = crate::io::read_map(&path, Default::default())?;
+            let passable: Vec<bool> = map.cells().iter().map(|c| c.passable()).collect();
+            let moves = Moves::new(map.rows(), map.cols(), Connectivity::Eight, Corners::NoCut);
+            current = Some((p.map.clone(), passable, moves));
+        }
+        let Some((_, passable, moves)) = current.as_ref() else { continue };
+        let (rows, cols) = (moves.rows, moves.cols);
+        let bad = |q: (usize, usize)| q.0 >= rows || q.1 >= cols;
+        if bad(p.start) || bad(p.goal) {
+            return Err(FileError::Parse {
+                path: scen.to_path_buf(),
+                error: ParseError::at(p.line, 1, format!("start or goal outside the {rows}x{cols} map")),
+            });
+        }
+        let t = Instant::now();
+        let (s, g) = (p.start.0 * cols + p.start.1, p.goal.0 * cols + p.goal.1);
+        let got = if passable[s] && passable[g] {
+            let mut search = Search::new(&mut state, passable, moves, s, g, Heuristic::Octile);
+            while let Step::Expanded(_) = search.step() {}
+            summary.expanded += search.state().expanded;
+            search.path().map(|(_, l)| l)
+        } else {
+            None
+        };
+        summary.total_s += t.elapsed().as_secs_f64();
+        summary.problems += 1;
+        let ok = got.is_some_and(|l| (l - p.optimal).abs() <= 1e-4);
+        if verbose {
+            println!("{}\t{:?}\t{:?}\t{:.8}\t{}", p.line, p.start, p.goal, p.optimal, got.map_or("none".into(), |l| format!("{l:.8}")));
+        }
+        if ok {
+            summary.matches += 1;
+        } else {
+            summary.mismatches.push(Mismatch { line: p.line, start: p.start, goal: p.goal, expected: p.optimal, got });
+        }
+    }
+    Ok(summary)
+}
+
+/// Arguments of `tomstar bench`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct BenchArgs {
+    /// Folder with the study's maps (default: maps/).
+    #[arg(long, default_value = "maps")]
+    pub maps: PathBuf,
+    /// Runs per measurement (the study averaged 10).
+    #[arg(long, default_value_t = 10)]
+    pub repeat: usize,
+    /// Side lengths of the refinement series (default 40,80,...,240,480,960).
+    #[arg(long, value_delimiter = ',')]
+    pub sizes: Option<Vec<usize>>,
+    /// Output folder.
+    #[arg(long, default_value = "bench-out")]
+    pub out: PathBuf,
+    /// Fewer repeats and sizes up to 240.
+    #[arg(long)]
+    pub quick: bool,
+    /// Folder of real maps (ROS YAML + PGM), e.g. ../shared/data/realmaps.
+    #[arg(long)]
+    pub realmaps: Option<PathBuf>,
+}
+
+/// Runs the study's comparison and writes the report.
+pub fn run_bench(_args: &BenchArgs) -> anyhow::Result<()> {
+    let _ = Problem::rows;
+    anyhow::bail!("bench: not built yet")
+}
