@@ -92,7 +92,7 @@ struct PlanOpts {
     #[arg(long, default_value_t = 300)]
     max_iter: usize,
     /// TOM: linear solver.
-    #[arg(long, value_enum, default_value = "recycled")]
+    #[arg(long, value_enum, default_value = "direct")]
     solver: SolverArg,
 }
 

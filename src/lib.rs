@@ -15,3 +15,4 @@ pub mod compare;
 pub mod io;
 pub mod map;
 pub mod planner;
+pub mod run;

@@ -26,11 +26,13 @@ const FIXED: u32 = u32::MAX;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LinearSolver {
-    /// A fresh sparse Cholesky factorisation every iteration (the reference).
+    /// A fresh sparse Cholesky factorisation every iteration (the reference, and
+    /// the fastest here).
+    #[default]
     Direct,
     /// Conjugate gradients preconditioned by the last Cholesky factor, which is
-    /// refreshed only when CG needs too many iterations.
-    #[default]
+    /// refreshed only when CG needs too many iterations. Measured slower than
+    /// `Direct` (CG needs 20-50 iterations as densities move by 0.2 per step).
     Recycled,
 }
 

@@ -77,7 +77,7 @@ pub struct TomParams {
     pub mass: MassMode,
     /// `auto` only: how many times the mass may be raised.
     pub max_rounds: usize,
-    /// `auto` only: the factor by which the mass is raised each round.
+    /// `auto` only: the factor by which the mass is raised each round (the run restarts).
     pub mass_raise: f64,
     /// The linear solver.
     pub solver: LinearSolver,
@@ -95,9 +95,9 @@ impl Default for TomParams {
             max_iterations: 300,
             mmin: None,
             mass: MassMode::Auto,
-            max_rounds: 8,
-            mass_raise: 1.25,
-            solver: LinearSolver::Recycled,
+            max_rounds: 3,
+            mass_raise: 1.5,
+            solver: LinearSolver::Direct,
         }
     }
 }
@@ -217,6 +217,28 @@ pub(crate) fn plan_tom<O: Observer + ?Sized>(
             return Ok(result);
         }
     };
+    // Every leg must be reachable through free cells at all, or there is nothing to optimise.
+    for leg in points.windows(2) {
+        let mut s = super::astar::Search::new(
+            &mut state,
+            &passable,
+            &moves,
+            map.index(leg[0]),
+            map.index(leg[1]),
+            super::heuristic::Heuristic::Octile,
+        );
+        while let super::astar::Step::Expanded(_) = s.step() {}
+        if s.path().is_none() {
+            result.message = Some(if points.len() == 2 {
+                "no free path connects start and goal".into()
+            } else {
+                format!("no free path connects {:?} and {:?}", leg[0], leg[1])
+            });
+            result.tom = Some(std::mem::take(&mut report));
+            result.time_ms = t0.elapsed().as_secs_f64() * 1e3;
+            return Ok(result);
+        }
+    }
     let mut path: Vec<Pos> = Vec::new();
     let mut length = 0.0;
     let mut complete = true;

@@ -202,6 +202,7 @@ pub fn optimize<O: Observer + ?Sized>(
     let mut conv_count = 0;
     let mut rounds = 0;
     let mut loop_n = 0;
+    let mut total = 0;
     let (mut obj, mut vol): (f64, f64);
     timing.assembly_ms += t_setup.elapsed().as_secs_f64() * 1e3;
 
@@ -342,19 +343,26 @@ pub fn optimize<O: Observer + ?Sized>(
         {
             return Err(PlanError::Cancelled);
         }
-        if loop_n >= params.max_iterations {
+        if total + loop_n >= params.max_iterations {
             converged = true;
         }
         if converged {
             // auto: a field that does not connect the leg gets more mass and goes on.
-            if insulating && rounds < params.max_rounds && loop_n < params.max_iterations {
+            if insulating && rounds < params.max_rounds && total + loop_n < params.max_iterations {
                 let t = Instant::now();
                 let connected = super::extract::extract(map, &x, start, goal).path.is_some();
                 timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
                 if !connected {
+                    // Continuing from a broken field leaves it broken (its branches
+                    // starve); the study's remedy was more mass from the start, so
+                    // restart with a raised bound.
                     rounds += 1;
                     mmin *= params.mass_raise;
+                    total += loop_n;
+                    loop_n = 0;
                     conv_count = 0;
+                    cold = 0.0;
+                    x.fill(1.0);
                     continue;
                 }
             }
@@ -363,7 +371,7 @@ pub fn optimize<O: Observer + ?Sized>(
     }
     Ok(Optimized {
         density: x,
-        iterations: loop_n,
+        iterations: total + loop_n,
         objective: obj,
         volume: vol,
         mmin,
