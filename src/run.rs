@@ -165,6 +165,14 @@ impl Observer for ChannelObserver {
         Flow::Continue
     }
 
+    fn astar_finished(&mut self, marks: &[u8]) {
+        if self.animation.animate {
+            // The end state must arrive: block briefly rather than drop it.
+            let _ = self.tx.send(Event::AStar { job: self.job, marks: marks.to_vec() });
+            (self.wake)();
+        }
+    }
+
     fn tom_iteration(&mut self, it: &TomIteration<'_>) -> Flow {
         if !self.gate() {
             return Flow::Stop;

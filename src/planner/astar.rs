@@ -252,7 +252,7 @@ impl<'a> Search<'a> {
                             }
                         }
                         end => {
-                            observer.astar_snapshot(self.state.marks());
+                            observer.astar_finished(self.state.marks());
                             return Some(end);
                         }
                     }

@@ -39,6 +39,8 @@ pub trait Observer {
     fn astar_snapshot(&mut self, _marks: &[u8]) -> Flow {
         Flow::Continue
     }
+    /// The final A* marks of a search (always called once when snapshots are on).
+    fn astar_finished(&mut self, _marks: &[u8]) {}
     /// One TOM iteration has finished.
     fn tom_iteration(&mut self, _it: &tom::TomIteration<'_>) -> Flow {
         Flow::Continue
