@@ -72,14 +72,29 @@ impl ScenSummary {
 
 /// Runs every problem of a MovingAI scenario with the benchmark's rules
 /// (8-connected, sqrt 2 diagonals, no corner cutting, octile A*).
-pub fn run_scen(scen: &Path, maps_dir: Option<&Path>, verbose: bool) -> Result<ScenSummary, FileError> {
-    let bytes = std::fs::read(scen).map_err(|source| FileError::Io { path: scen.to_path_buf(), source })?;
+pub fn run_scen(
+    scen: &Path,
+    maps_dir: Option<&Path>,
+    verbose: bool,
+) -> Result<ScenSummary, FileError> {
+    let bytes = std::fs::read(scen).map_err(|source| FileError::Io {
+        path: scen.to_path_buf(),
+        source,
+    })?;
     let problems = movingai::parse_scen(&bytes).map_err(|error| FileError::Parse {
         path: scen.to_path_buf(),
-        error: ParseError { at: error.at, message: error.message },
+        error: ParseError {
+            at: error.at,
+            message: error.message,
+        },
     })?;
-    let dir = maps_dir.map(Path::to_path_buf).unwrap_or_else(|| scen.parent().unwrap_or(Path::new(".")).to_path_buf());
-    let mut summary = ScenSummary { file: scen.to_path_buf(), ..Default::default() };
+    let dir = maps_dir
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| scen.parent().unwrap_or(Path::new(".")).to_path_buf());
+    let mut summary = ScenSummary {
+        file: scen.to_path_buf(),
+        ..Default::default()
+    };
     let mut current: Option<(String, Vec<bool>, Moves)> = None;
     let mut state = SearchState::default();
     for p in &problems {
@@ -90,13 +105,19 @@ pub fn run_scen(scen: &Path, maps_dir: Option<&Path>, verbose: bool) -> Result<S
             let moves = Moves::new(map.rows(), map.cols(), Connectivity::Eight, Corners::NoCut);
             current = Some((p.map.clone(), passable, moves));
         }
-        let Some((_, passable, moves)) = current.as_ref() else { continue };
+        let Some((_, passable, moves)) = current.as_ref() else {
+            continue;
+        };
         let (rows, cols) = (moves.rows, moves.cols);
         let bad = |q: (usize, usize)| q.0 >= rows || q.1 >= cols;
         if bad(p.start) || bad(p.goal) {
             return Err(FileError::Parse {
                 path: scen.to_path_buf(),
-                error: ParseError::at(p.line, 1, format!("start or goal outside the {rows}x{cols} map")),
+                error: ParseError::at(
+                    p.line,
+                    1,
+                    format!("start or goal outside the {rows}x{cols} map"),
+                ),
             });
         }
         let t = Instant::now();
@@ -113,12 +134,25 @@ pub fn run_scen(scen: &Path, maps_dir: Option<&Path>, verbose: bool) -> Result<S
         summary.problems += 1;
         let ok = got.is_some_and(|l| (l - p.optimal).abs() <= 1e-4);
         if verbose {
-            println!("{}\t{:?}\t{:?}\t{:.8}\t{}", p.line, p.start, p.goal, p.optimal, got.map_or("none".into(), |l| format!("{l:.8}")));
+            println!(
+                "{}\t{:?}\t{:?}\t{:.8}\t{}",
+                p.line,
+                p.start,
+                p.goal,
+                p.optimal,
+                got.map_or("none".into(), |l| format!("{l:.8}"))
+            );
         }
         if ok {
             summary.matches += 1;
         } else {
-            summary.mismatches.push(Mismatch { line: p.line, start: p.start, goal: p.goal, expected: p.optimal, got });
+            summary.mismatches.push(Mismatch {
+                line: p.line,
+                start: p.start,
+                goal: p.goal,
+                expected: p.optimal,
+                got,
+            });
         }
     }
     Ok(summary)

@@ -28,7 +28,11 @@ macro_rules! out {
 }
 
 #[derive(Parser)]
-#[command(name = "tomstar", version, about = "A lab for 2D robot path planning: A* versus the Topology Optimization Method.\nWithout a subcommand, opens the map editor.")]
+#[command(
+    name = "tomstar",
+    version,
+    about = "A lab for 2D robot path planning: A* versus the Topology Optimization Method.\nWithout a subcommand, opens the map editor."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -188,9 +192,17 @@ fn parse_connectivity(s: &str) -> Result<u8, String> {
 }
 
 fn parse_pos(s: &str) -> Result<Pos, String> {
-    let (r, c) = s.split_once(',').ok_or_else(|| format!("'{s}' is not R,C"))?;
-    let r = r.trim().parse().map_err(|_| format!("'{r}' is not a row number"))?;
-    let c = c.trim().parse().map_err(|_| format!("'{c}' is not a column number"))?;
+    let (r, c) = s
+        .split_once(',')
+        .ok_or_else(|| format!("'{s}' is not R,C"))?;
+    let r = r
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{r}' is not a row number"))?;
+    let c = c
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{c}' is not a column number"))?;
     Ok((r, c))
 }
 
@@ -202,7 +214,10 @@ struct Failure {
 
 impl From<io::FileError> for Failure {
     fn from(error: io::FileError) -> Self {
-        Failure { status: 2, error: error.into() }
+        Failure {
+            status: 2,
+            error: error.into(),
+        }
     }
 }
 
@@ -257,9 +272,17 @@ fn run(cli: Cli) -> Result<u8, Failure> {
             unknown_free,
             coarsen,
         }) => {
-            let mut m = io::read_map(&input, ReadOptions { unknown_free, ..Default::default() })?;
+            let mut m = io::read_map(
+                &input,
+                ReadOptions {
+                    unknown_free,
+                    ..Default::default()
+                },
+            )?;
             if let Some(k) = coarsen {
-                m = m.coarsen(k).map_err(|e| anyhow!("{}: {e}", input.display()))?;
+                m = m
+                    .coarsen(k)
+                    .map_err(|e| anyhow!("{}: {e}", input.display()))?;
             }
             m = place(m, start, goal, &input)?;
             io::save_map(&output, &m)?;
@@ -283,7 +306,11 @@ fn run(cli: Cli) -> Result<u8, Failure> {
             outln!("wrote {} ({}x{})", output.display(), out.rows(), out.cols());
             Ok(0)
         }
-        Some(Command::Scen { scen, maps, verbose }) => {
+        Some(Command::Scen {
+            scen,
+            maps,
+            verbose,
+        }) => {
             let summary = tomstar::bench::run_scen(&scen, maps.as_deref(), verbose)?;
             out!("{}", summary.report());
             Ok(if summary.mismatches.is_empty() { 0 } else { 1 })
@@ -298,20 +325,48 @@ fn run(cli: Cli) -> Result<u8, Failure> {
 fn place(m: Map, start: Option<Pos>, goal: Option<Pos>, path: &Path) -> anyhow::Result<Map> {
     match (start, goal) {
         (None, None) => Ok(m),
-        (Some(s), Some(g)) => m.with_endpoints(s, g).map_err(|e| anyhow!("{}: {e}", path.display())),
+        (Some(s), Some(g)) => m
+            .with_endpoints(s, g)
+            .map_err(|e| anyhow!("{}: {e}", path.display())),
         (Some(s), None) => {
-            let g = m.find(tomstar::map::Cell::Goal).first().copied().ok_or_else(|| anyhow!("{}: --start needs --goal (the map has no goal)", path.display()))?;
-            m.with_endpoints(s, g).map_err(|e| anyhow!("{}: {e}", path.display()))
+            let g = m
+                .find(tomstar::map::Cell::Goal)
+                .first()
+                .copied()
+                .ok_or_else(|| {
+                    anyhow!(
+                        "{}: --start needs --goal (the map has no goal)",
+                        path.display()
+                    )
+                })?;
+            m.with_endpoints(s, g)
+                .map_err(|e| anyhow!("{}: {e}", path.display()))
         }
         (None, Some(g)) => {
-            let s = m.find(tomstar::map::Cell::Start).first().copied().ok_or_else(|| anyhow!("{}: --goal needs --start (the map has no start)", path.display()))?;
-            m.with_endpoints(s, g).map_err(|e| anyhow!("{}: {e}", path.display()))
+            let s = m
+                .find(tomstar::map::Cell::Start)
+                .first()
+                .copied()
+                .ok_or_else(|| {
+                    anyhow!(
+                        "{}: --goal needs --start (the map has no start)",
+                        path.display()
+                    )
+                })?;
+            m.with_endpoints(s, g)
+                .map_err(|e| anyhow!("{}: {e}", path.display()))
         }
     }
 }
 
 fn load_problem(path: &Path, opts: &PlanOpts) -> anyhow::Result<Problem> {
-    let m = io::read_map(path, ReadOptions { unknown_free: opts.unknown_free, ..Default::default() })?;
+    let m = io::read_map(
+        path,
+        ReadOptions {
+            unknown_free: opts.unknown_free,
+            ..Default::default()
+        },
+    )?;
     let m = place(m, opts.start, opts.goal, path)?;
     m.problem().map_err(|e| anyhow!("{}: {e}", path.display()))
 }
@@ -319,7 +374,11 @@ fn load_problem(path: &Path, opts: &PlanOpts) -> anyhow::Result<Problem> {
 fn astar_params(opts: &PlanOpts, heuristic: Heuristic) -> AStarParams {
     AStarParams {
         heuristic,
-        connectivity: if opts.connectivity == 4 { Connectivity::Four } else { Connectivity::Eight },
+        connectivity: if opts.connectivity == 4 {
+            Connectivity::Four
+        } else {
+            Connectivity::Eight
+        },
         corners: match opts.corners {
             CornersArg::Cut => Corners::Cut,
             CornersArg::NoCut => Corners::NoCut,
@@ -344,22 +403,33 @@ fn tom_params(opts: &PlanOpts) -> TomParams {
     }
 }
 
-fn cmd_plan(path: &Path, planner: &str, heuristic: &str, opts: &PlanOpts, json: bool, png: Option<&Path>) -> Result<u8, Failure> {
-    let h = Heuristic::parse(heuristic).ok_or_else(|| anyhow!("unknown heuristic '{heuristic}' (expected dijkstra, euclidean, manhattan, octile)"))?;
+fn cmd_plan(
+    path: &Path,
+    planner: &str,
+    heuristic: &str,
+    opts: &PlanOpts,
+    json: bool,
+    png: Option<&Path>,
+) -> Result<u8, Failure> {
+    let h = Heuristic::parse(heuristic).ok_or_else(|| {
+        anyhow!("unknown heuristic '{heuristic}' (expected dijkstra, euclidean, manhattan, octile)")
+    })?;
     let spec = match planner {
         "astar" => PlannerSpec::AStar(astar_params(opts, h)),
         "tom" => PlannerSpec::Tom(tom_params(opts)),
         other => return Err(anyhow!("unknown planner '{other}' (expected astar or tom)").into()),
     };
     let problem = load_problem(path, opts)?;
-    let (result, times) = compare::run_repeated(&problem, &spec, opts.repeat).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    let (result, times) = compare::run_repeated(&problem, &spec, opts.repeat)
+        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
     if let Some(png_path) = png {
         let overlay = io::image::Overlay {
             path: &result.path,
             density: result.tom.as_ref().map(|t| t.density.as_slice()),
             marks: None,
         };
-        let bytes = io::image::write_png(&problem.map, &overlay).map_err(|e| anyhow!("{}: {e}", png_path.display()))?;
+        let bytes = io::image::write_png(&problem.map, &overlay)
+            .map_err(|e| anyhow!("{}: {e}", png_path.display()))?;
         io::write_atomic(png_path, &bytes)?;
     }
     let time_ms = compare::median(&times);
@@ -385,7 +455,10 @@ fn cmd_plan(path: &Path, planner: &str, heuristic: &str, opts: &PlanOpts, json: 
             obj.insert("objective".into(), t.objective.into());
             obj.insert("volume".into(), t.volume.into());
             obj.insert("side_cells".into(), t.side_cells.into());
-            obj.insert("timing".into(), serde_json::to_value(t.timing).context("timing")?);
+            obj.insert(
+                "timing".into(),
+                serde_json::to_value(t.timing).context("timing")?,
+            );
         }
         outln!("{v}");
     } else {
@@ -421,19 +494,35 @@ fn cmd_plan(path: &Path, planner: &str, heuristic: &str, opts: &PlanOpts, json: 
         if let Some(t) = &result.tom {
             outln!(
                 "  TOM: mass {} Mmin {:.5}, objective {:.4}, volume {:.4}, {} material cells off the path",
-                t.mass_mode, t.mmin, t.objective, t.volume, t.side_cells
+                t.mass_mode,
+                t.mmin,
+                t.objective,
+                t.volume,
+                t.side_cells
             );
             let tm = &t.timing;
             outln!(
                 "  time: assembly {:.1} ms, factor {:.1} ms ({}x), solve {:.1} ms ({} CG its), filter {:.1} ms, OC {:.1} ms, extract {:.1} ms",
-                tm.assembly_ms, tm.factor_ms, tm.factorisations, tm.solve_ms, tm.cg_iterations, tm.filter_ms, tm.oc_ms, tm.extract_ms
+                tm.assembly_ms,
+                tm.factor_ms,
+                tm.factorisations,
+                tm.solve_ms,
+                tm.cg_iterations,
+                tm.filter_ms,
+                tm.oc_ms,
+                tm.extract_ms
             );
         }
     }
     Ok(if result.found { 0 } else { 1 })
 }
 
-fn cmd_compare(path: &Path, planners: Option<&str>, opts: &PlanOpts, format: FormatArg) -> Result<u8, Failure> {
+fn cmd_compare(
+    path: &Path,
+    planners: Option<&str>,
+    opts: &PlanOpts,
+    format: FormatArg,
+) -> Result<u8, Failure> {
     let astar = astar_params(opts, Heuristic::Octile);
     let tom = tom_params(opts);
     let specs = match planners {
@@ -450,7 +539,8 @@ fn cmd_compare(path: &Path, planners: Option<&str>, opts: &PlanOpts, format: For
         bail_usage("no planners given")?;
     }
     let problem = load_problem(path, opts)?;
-    let rows = compare::compare(&problem, &specs, opts.repeat, astar.corners).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    let rows = compare::compare(&problem, &specs, opts.repeat, astar.corners)
+        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
     let f = match format {
         FormatArg::Table => TableFormat::Table,
         FormatArg::Csv => TableFormat::Csv,
@@ -461,7 +551,11 @@ fn cmd_compare(path: &Path, planners: Option<&str>, opts: &PlanOpts, format: For
     if f == TableFormat::Json {
         outln!("");
     }
-    Ok(if rows.iter().any(|r| r.result.found) { 0 } else { 1 })
+    Ok(if rows.iter().any(|r| r.result.found) {
+        0
+    } else {
+        1
+    })
 }
 
 fn bail_usage(msg: &str) -> anyhow::Result<()> {

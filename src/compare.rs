@@ -15,20 +15,33 @@ pub fn parse_planner(name: &str, astar: AStarParams, tom: &TomParams) -> Option<
     let n = name.trim().to_ascii_lowercase();
     let n = n.strip_prefix("astar-").unwrap_or(&n);
     if n == "astar" {
-        return Some(PlannerSpec::AStar(AStarParams { heuristic: Heuristic::Octile, ..astar }));
+        return Some(PlannerSpec::AStar(AStarParams {
+            heuristic: Heuristic::Octile,
+            ..astar
+        }));
     }
     if let Some(h) = Heuristic::parse(n) {
-        return Some(PlannerSpec::AStar(AStarParams { heuristic: h, ..astar }));
+        return Some(PlannerSpec::AStar(AStarParams {
+            heuristic: h,
+            ..astar
+        }));
     }
     let mass = match n {
         "tom" | "topopt" => tom.mass,
         _ => MassMode::parse(n.strip_prefix("tom-")?)?,
     };
-    Some(PlannerSpec::Tom(TomParams { mass, ..tom.clone() }))
+    Some(PlannerSpec::Tom(TomParams {
+        mass,
+        ..tom.clone()
+    }))
 }
 
 /// Parses a comma-separated planner list.
-pub fn parse_planners(list: &str, astar: AStarParams, tom: &TomParams) -> Result<Vec<PlannerSpec>, String> {
+pub fn parse_planners(
+    list: &str,
+    astar: AStarParams,
+    tom: &TomParams,
+) -> Result<Vec<PlannerSpec>, String> {
     list.split(',')
         .filter(|s| !s.trim().is_empty())
         .map(|s| {
@@ -106,11 +119,19 @@ pub fn median(v: &[f64]) -> f64 {
     let mut s = v.to_vec();
     s.sort_by(f64::total_cmp);
     let m = s.len() / 2;
-    if s.len() % 2 == 1 { s[m] } else { 0.5 * (s[m - 1] + s[m]) }
+    if s.len() % 2 == 1 {
+        s[m]
+    } else {
+        0.5 * (s[m - 1] + s[m])
+    }
 }
 
 /// Runs `spec` `repeat` times and keeps the last result and every time.
-pub fn run_repeated(problem: &Problem, spec: &PlannerSpec, repeat: usize) -> Result<(PlanResult, Vec<f64>), PlanError> {
+pub fn run_repeated(
+    problem: &Problem,
+    spec: &PlannerSpec,
+    repeat: usize,
+) -> Result<(PlanResult, Vec<f64>), PlanError> {
     let mut times = Vec::with_capacity(repeat.max(1));
     let mut last = None;
     for _ in 0..repeat.max(1) {
@@ -125,17 +146,28 @@ pub fn run_repeated(problem: &Problem, spec: &PlannerSpec, repeat: usize) -> Res
 }
 
 /// The optimal length with the given rules (Dijkstra through the stops).
-pub fn optimal_length(problem: &Problem, connectivity: Connectivity, corners: Corners) -> Option<f64> {
+pub fn optimal_length(
+    problem: &Problem,
+    connectivity: Connectivity,
+    corners: Corners,
+) -> Option<f64> {
     let spec = PlannerSpec::AStar(AStarParams {
         heuristic: Heuristic::Dijkstra,
         connectivity,
         corners,
     });
-    plan(problem, &spec, &mut NoObserver).ok().and_then(|r| r.length)
+    plan(problem, &spec, &mut NoObserver)
+        .ok()
+        .and_then(|r| r.length)
 }
 
 /// Runs every planner and builds the results table.
-pub fn compare(problem: &Problem, specs: &[PlannerSpec], repeat: usize, corners: Corners) -> Result<Vec<Row>, PlanError> {
+pub fn compare(
+    problem: &Problem,
+    specs: &[PlannerSpec],
+    repeat: usize,
+    corners: Corners,
+) -> Result<Vec<Row>, PlanError> {
     let optimal = optimal_length(problem, Connectivity::Eight, corners);
     specs
         .iter()
@@ -165,14 +197,27 @@ pub enum TableFormat {
 }
 
 const HEADER: [&str; 10] = [
-    "method", "found", "length", "optimal", "gap_%", "time_mean_ms", "time_min_ms", "time_max_ms", "iterations", "mmin",
+    "method",
+    "found",
+    "length",
+    "optimal",
+    "gap_%",
+    "time_mean_ms",
+    "time_min_ms",
+    "time_max_ms",
+    "iterations",
+    "mmin",
 ];
 
 fn cells(row: &Row) -> [String; 10] {
     let f = |v: Option<f64>, d: usize| v.map_or("-".to_string(), |x| format!("{x:.d$}"));
     [
         row.method.clone(),
-        if row.result.found { "yes".into() } else { "no".into() },
+        if row.result.found {
+            "yes".into()
+        } else {
+            "no".into()
+        },
         f(row.result.length, 4),
         f(row.optimal, 4),
         f(row.gap().map(|g| g * 100.0), 2),

@@ -14,7 +14,9 @@ pub type Pos = (usize, usize);
 pub const MAX_SIDE: usize = 8192;
 
 /// What one cell of the map holds. The discriminants are the study's file values.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
+)]
 #[repr(u8)]
 pub enum Cell {
     /// Free space (file value 0).

@@ -43,7 +43,7 @@ pub enum Event {
         /// Which job.
         job: usize,
         /// The last run's result and every run's time, or why it failed.
-        outcome: Result<(PlanResult, Vec<f64>), String>,
+        outcome: Result<Box<(PlanResult, Vec<f64>)>, String>,
     },
 }
 
@@ -168,7 +168,10 @@ impl Observer for ChannelObserver {
     fn astar_finished(&mut self, marks: &[u8]) {
         if self.animation.animate {
             // The end state must arrive: block briefly rather than drop it.
-            let _ = self.tx.send(Event::AStar { job: self.job, marks: marks.to_vec() });
+            let _ = self.tx.send(Event::AStar {
+                job: self.job,
+                marks: marks.to_vec(),
+            });
             (self.wake)();
         }
     }
@@ -182,7 +185,11 @@ impl Observer for ChannelObserver {
             job: self.job,
             segment: it.segment,
             iteration: it.iteration,
-            density: if self.animation.animate { it.density.to_vec() } else { Vec::new() },
+            density: if self.animation.animate {
+                it.density.to_vec()
+            } else {
+                Vec::new()
+            },
             objective: it.objective,
             volume: it.volume,
         });
@@ -201,10 +208,18 @@ impl Observer for CancelOnly {
         Some(4096)
     }
     fn astar_snapshot(&mut self, _: &[u8]) -> Flow {
-        if self.0.is_cancelled() { Flow::Stop } else { Flow::Continue }
+        if self.0.is_cancelled() {
+            Flow::Stop
+        } else {
+            Flow::Continue
+        }
     }
     fn tom_iteration(&mut self, _: &TomIteration<'_>) -> Flow {
-        if self.0.is_cancelled() { Flow::Stop } else { Flow::Continue }
+        if self.0.is_cancelled() {
+            Flow::Stop
+        } else {
+            Flow::Continue
+        }
     }
     fn cancelled(&self) -> bool {
         self.0.is_cancelled()
@@ -242,15 +257,17 @@ pub fn start(
                     steps_seen: 0,
                     wake: wake.clone(),
                 };
-                let outcome = std::panic::catch_unwind(AssertUnwindSafe(|| run_job(&problem, &spec, repeat, &mut observer, &control)))
-                    .unwrap_or_else(|p| {
-                        let msg = p
-                            .downcast_ref::<&str>()
-                            .map(|s| s.to_string())
-                            .or_else(|| p.downcast_ref::<String>().cloned())
-                            .unwrap_or_else(|| "unknown panic".into());
-                        Err(format!("the planner crashed: {msg}"))
-                    });
+                let outcome = std::panic::catch_unwind(AssertUnwindSafe(|| {
+                    run_job(&problem, &spec, repeat, &mut observer, &control)
+                }))
+                .unwrap_or_else(|p| {
+                    let msg = p
+                        .downcast_ref::<&str>()
+                        .map(|s| s.to_string())
+                        .or_else(|| p.downcast_ref::<String>().cloned())
+                        .unwrap_or_else(|| "unknown panic".into());
+                    Err(format!("the planner crashed: {msg}"))
+                });
                 // The result must arrive: a blocking send (the UI drains every frame).
                 let _ = tx.send(Event::Finished { job, outcome });
                 wake();
@@ -262,7 +279,11 @@ pub fn start(
             });
         }
     }
-    Run { events: rx, control, jobs }
+    Run {
+        events: rx,
+        control,
+        jobs,
+    }
 }
 
 fn run_job(
@@ -271,7 +292,7 @@ fn run_job(
     repeat: usize,
     observer: &mut ChannelObserver,
     control: &Arc<Control>,
-) -> Result<(PlanResult, Vec<f64>), String> {
+) -> Result<Box<(PlanResult, Vec<f64>)>, String> {
     let msg = |e: PlanError| e.to_string();
     let first = plan(problem, spec, observer).map_err(msg)?;
     let mut times = vec![first.time_ms];
@@ -280,5 +301,5 @@ fn run_job(
         let r = plan(problem, spec, &mut quiet).map_err(msg)?;
         times.push(r.time_ms);
     }
-    Ok((first, times))
+    Ok(Box::new((first, times)))
 }

@@ -1,6 +1,7 @@
 //! The study's cases: A* lengths with both corner rules against an independent
 //! Dijkstra written in this test, and against the optimal lengths the shared
 //! README states.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
 mod common;
 use common::{case, plain_dijkstra};
@@ -32,7 +33,9 @@ fn independent(name: &str, cut: bool) -> Option<f64> {
     let mut pts = vec![p.start];
     pts.extend(p.stops.iter().copied());
     pts.push(p.goal);
-    pts.windows(2).map(|w| plain_dijkstra(&m, w[0], w[1], true, cut)).sum()
+    pts.windows(2)
+        .map(|w| plain_dijkstra(&m, w[0], w[1], true, cut))
+        .sum()
 }
 
 #[test]
@@ -42,20 +45,31 @@ fn every_heuristic_on_every_case_with_both_corner_rules() {
         for (corners, want) in [(Corners::Cut, cut_len), (Corners::NoCut, nocut_len)] {
             let reference = independent(name, corners == Corners::Cut);
             match (want, reference) {
-                (Some(w), Some(r)) => assert!((w - r).abs() < 1e-5, "{name}: README {w} vs plain Dijkstra {r}"),
+                (Some(w), Some(r)) => assert!(
+                    (w - r).abs() < 1e-5,
+                    "{name}: README {w} vs plain Dijkstra {r}"
+                ),
                 (None, None) => {}
                 other => panic!("{name}: {other:?}"),
             }
             for h in Heuristic::ALL {
-                let spec = PlannerSpec::AStar(AStarParams { heuristic: h, connectivity: Connectivity::Eight, corners });
+                let spec = PlannerSpec::AStar(AStarParams {
+                    heuristic: h,
+                    connectivity: Connectivity::Eight,
+                    corners,
+                });
                 let r = plan(&problem, &spec, &mut NoObserver).unwrap();
                 assert_eq!(r.found, reference.is_some(), "{name} {h:?}");
                 if let Some(reference) = reference {
                     let len = r.length.unwrap();
-                    let checked = check_path(&problem, &r.path, Connectivity::Eight, corners).unwrap();
+                    let checked =
+                        check_path(&problem, &r.path, Connectivity::Eight, corners).unwrap();
                     assert!((checked - len).abs() < 1e-9);
                     if h.admissible(Connectivity::Eight) {
-                        assert!((len - reference).abs() < 1e-9, "{name} {h:?} {corners:?}: {len} vs {reference}");
+                        assert!(
+                            (len - reference).abs() < 1e-9,
+                            "{name} {h:?} {corners:?}: {len} vs {reference}"
+                        );
                     } else {
                         assert!(len >= reference - 1e-9);
                         assert!(!r.admissible);
@@ -73,9 +87,17 @@ fn four_connected_matches_the_independent_dijkstra() {
         let p = m.problem().unwrap();
         let want = plain_dijkstra(&m, p.start, p.goal, false, true);
         for h in Heuristic::ALL {
-            let spec = PlannerSpec::AStar(AStarParams { heuristic: h, connectivity: Connectivity::Four, corners: Corners::Cut });
+            let spec = PlannerSpec::AStar(AStarParams {
+                heuristic: h,
+                connectivity: Connectivity::Four,
+                corners: Corners::Cut,
+            });
             let r = plan(&p, &spec, &mut NoObserver).unwrap();
-            assert_eq!(r.length.map(|l| (l * 1e6).round()), want.map(|l| (l * 1e6).round()), "{name} {h:?}");
+            assert_eq!(
+                r.length.map(|l| (l * 1e6).round()),
+                want.map(|l| (l * 1e6).round()),
+                "{name} {h:?}"
+            );
             assert!(r.admissible, "every heuristic is admissible 4-connected");
         }
     }

@@ -1,5 +1,6 @@
 //! Property tests on random maps: optimality against Dijkstra, path validity,
 //! unreachable goals, stopovers, parsers never panicking, round trips, refinement.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
 mod common;
 use proptest::prelude::*;
@@ -11,19 +12,33 @@ use tomstar::planner::heuristic::Heuristic;
 use tomstar::planner::{AStarParams, NoObserver, PlannerSpec, plan};
 
 fn arb_map() -> impl Strategy<Value = Map> {
-    (2usize..14, 2usize..14, 0.0f64..0.45, any::<u64>(), 0usize..3).prop_map(|(r, c, d, seed, stops)| {
-        let mut m = Map::random(r, c, d, seed);
-        // Stopovers at seeded free cells.
-        let free: Vec<_> = m.find(Cell::Free);
-        for k in 0..stops.min(free.len()) {
-            m.set(free[(seed as usize).wrapping_add(k * 7919) % free.len()], Cell::Stopover);
-        }
-        m
-    })
+    (
+        2usize..14,
+        2usize..14,
+        0.0f64..0.45,
+        any::<u64>(),
+        0usize..3,
+    )
+        .prop_map(|(r, c, d, seed, stops)| {
+            let mut m = Map::random(r, c, d, seed);
+            // Stopovers at seeded free cells.
+            let free: Vec<_> = m.find(Cell::Free);
+            for k in 0..stops.min(free.len()) {
+                m.set(
+                    free[(seed as usize).wrapping_add(k * 7919) % free.len()],
+                    Cell::Stopover,
+                );
+            }
+            m
+        })
 }
 
 fn spec(h: Heuristic, connectivity: Connectivity, corners: Corners) -> PlannerSpec {
-    PlannerSpec::AStar(AStarParams { heuristic: h, connectivity, corners })
+    PlannerSpec::AStar(AStarParams {
+        heuristic: h,
+        connectivity,
+        corners,
+    })
 }
 
 proptest! {

@@ -42,7 +42,11 @@ fn colour(map: &Map, ov: &Overlay, i: usize) -> Color32 {
         if let Some(d) = &ov.density {
             let x = d.get(i).copied().unwrap_or(0.0).clamp(0.0, 1.0) as f32;
             // Density from pale to deep blue (the study drew 0..1 as a colour map).
-            c = Color32::from_rgb((250.0 - 230.0 * x) as u8, (250.0 - 170.0 * x) as u8, (255.0 - 75.0 * x) as u8);
+            c = Color32::from_rgb(
+                (250.0 - 230.0 * x) as u8,
+                (250.0 - 170.0 * x) as u8,
+                (255.0 - 75.0 * x) as u8,
+            );
         }
         if let Some(m) = &ov.marks {
             match m.get(i) {
@@ -66,7 +70,10 @@ pub struct MapTexture {
 impl MapTexture {
     /// No texture yet.
     pub fn new() -> MapTexture {
-        MapTexture { handle: None, size: [0, 0] }
+        MapTexture {
+            handle: None,
+            size: [0, 0],
+        }
     }
 
     /// Rebuilds the whole texture.
@@ -88,7 +95,9 @@ impl MapTexture {
 
     /// Updates only the given cells (a brush stroke), via the bounding box of the change.
     pub fn update_cells(&mut self, map: &Map, ov: &Overlay, cells: &[usize]) -> bool {
-        let Some(h) = &mut self.handle else { return false };
+        let Some(h) = &mut self.handle else {
+            return false;
+        };
         if cells.is_empty() || self.size != [map.cols(), map.rows()] {
             return cells.is_empty();
         }
@@ -107,7 +116,11 @@ impl MapTexture {
                 pixels.push(colour(map, ov, r * map.cols() + c));
             }
         }
-        h.set_partial([c0, r0], ColorImage::new([w, hgt], pixels), TextureOptions::NEAREST);
+        h.set_partial(
+            [c0, r0],
+            ColorImage::new([w, hgt], pixels),
+            TextureOptions::NEAREST,
+        );
         true
     }
 
@@ -129,7 +142,9 @@ pub fn effective_zoom(panel: Rect, rows: usize, cols: usize, view: &View) -> f32
     if view.zoom > 0.0 {
         view.zoom
     } else {
-        (panel.width() / cols.max(1) as f32).min(panel.height() / rows.max(1) as f32).max(0.01)
+        (panel.width() / cols.max(1) as f32)
+            .min(panel.height() / rows.max(1) as f32)
+            .max(0.01)
     }
 }
 

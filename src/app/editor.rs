@@ -108,11 +108,18 @@ impl Editor {
     pub fn paint(&mut self, at: Pos, size: usize, cell: Cell) -> bool {
         let size = size.max(1);
         // Start and goal are single cells whatever the brush size.
-        let size = if matches!(cell, Cell::Start | Cell::Goal) { 1 } else { size };
+        let size = if matches!(cell, Cell::Start | Cell::Goal) {
+            1
+        } else {
+            size
+        };
         let half = (size - 1) / 2;
         let mut any = false;
-        for r in at.0.saturating_sub(half)..(at.0.saturating_sub(half) + size).min(self.map.rows()) {
-            for c in at.1.saturating_sub(half)..(at.1.saturating_sub(half) + size).min(self.map.cols()) {
+        for r in at.0.saturating_sub(half)..(at.0.saturating_sub(half) + size).min(self.map.rows())
+        {
+            for c in
+                at.1.saturating_sub(half)..(at.1.saturating_sub(half) + size).min(self.map.cols())
+            {
                 let ch = self.map.paint((r, c), cell);
                 any |= !ch.is_empty();
                 self.changed.extend(ch);

@@ -27,12 +27,27 @@ pub const DEFAULT_MAP: &str = include_str!("../../maps/ryu2_multipath.map");
 
 /// The study's cases, compiled in for the Examples menu.
 pub const EXAMPLES: [(&str, &str); 7] = [
-    ("ryu1_symmetric", include_str!("../../maps/ryu1_symmetric.map")),
-    ("ryu2_multipath", include_str!("../../maps/ryu2_multipath.map")),
-    ("astar_challenge", include_str!("../../maps/astar_challenge.map")),
+    (
+        "ryu1_symmetric",
+        include_str!("../../maps/ryu1_symmetric.map"),
+    ),
+    (
+        "ryu2_multipath",
+        include_str!("../../maps/ryu2_multipath.map"),
+    ),
+    (
+        "astar_challenge",
+        include_str!("../../maps/astar_challenge.map"),
+    ),
     ("maze", include_str!("../../maps/maze.map")),
-    ("ryu1_stopover", include_str!("../../maps/ryu1_stopover.map")),
-    ("ryu2_stopover", include_str!("../../maps/ryu2_stopover.map")),
+    (
+        "ryu1_stopover",
+        include_str!("../../maps/ryu1_stopover.map"),
+    ),
+    (
+        "ryu2_stopover",
+        include_str!("../../maps/ryu2_stopover.map"),
+    ),
     ("unreachable", include_str!("../../maps/unreachable.map")),
 ];
 
@@ -149,6 +164,10 @@ pub struct Job {
     pub stale: bool,
 }
 
+/// What a file dialog returned: the path (if any), whether it was a save, the
+/// refinement factor for a load.
+type FileChoice = (Option<PathBuf>, bool, usize);
+
 /// An action waiting for "discard unsaved changes?".
 #[derive(Clone)]
 enum Pending {
@@ -160,10 +179,24 @@ enum Pending {
 /// An open dialog.
 enum Dialog {
     None,
-    NewMap { rows: usize, cols: usize },
-    Refine { factor: usize },
-    Random { rows: usize, cols: usize, density: f64, seed: u64 },
-    Maze { rows: usize, cols: usize, seed: u64 },
+    NewMap {
+        rows: usize,
+        cols: usize,
+    },
+    Refine {
+        factor: usize,
+    },
+    Random {
+        rows: usize,
+        cols: usize,
+        density: f64,
+        seed: u64,
+    },
+    Maze {
+        rows: usize,
+        cols: usize,
+        seed: u64,
+    },
     Discard(Pending),
 }
 
@@ -187,7 +220,7 @@ pub struct TomstarApp {
     dialog: Dialog,
     selected: usize,
     status: String,
-    file_rx: Option<(std::sync::mpsc::Receiver<(Option<PathBuf>, bool, usize)>, Instant)>,
+    file_rx: Option<(std::sync::mpsc::Receiver<FileChoice>, Instant)>,
     painting: bool,
     frame_times: Vec<f32>,
     screenshot: Option<(PathBuf, u32)>,
@@ -203,7 +236,8 @@ pub struct TomstarApp {
 impl TomstarApp {
     /// A new editor on the embedded default map.
     pub fn new(settings: Settings) -> TomstarApp {
-        let map = tomstar::io::study::parse(DEFAULT_MAP.as_bytes()).unwrap_or_else(|_| Map::reset(10, 10));
+        let map = tomstar::io::study::parse(DEFAULT_MAP.as_bytes())
+            .unwrap_or_else(|_| Map::reset(10, 10));
         TomstarApp {
             editor: Editor::new(map, None),
             settings,
@@ -242,7 +276,11 @@ impl TomstarApp {
             .as_ref()
             .and_then(|p| p.file_name())
             .map_or("untitled".to_string(), |n| n.to_string_lossy().into_owned());
-        format!("{}{} - tomstar", if self.editor.dirty { "* " } else { "" }, name)
+        format!(
+            "{}{} - tomstar",
+            if self.editor.dirty { "* " } else { "" },
+            name
+        )
     }
 
     /// Loads a file (any format), refined by `factor`; on error the map stays.
@@ -311,7 +349,8 @@ impl TomstarApp {
         }
         let specs = self.settings.planners();
         if specs.is_empty() {
-            self.message = Some("select at least one planner (A* with a heuristic, or TopOpt)".into());
+            self.message =
+                Some("select at least one planner (A* with a heuristic, or TopOpt)".into());
             return;
         }
         let map = self.editor.map.clone();
@@ -375,7 +414,14 @@ impl TomstarApp {
                         j.overlay_dirty = true;
                     }
                 }
-                Event::Tom { job, segment, iteration, density, objective, volume } => {
+                Event::Tom {
+                    job,
+                    segment,
+                    iteration,
+                    density,
+                    objective,
+                    volume,
+                } => {
                     if let Some(j) = self.jobs.get_mut(job) {
                         if !density.is_empty() {
                             j.overlay.density = Some(density);
@@ -390,15 +436,21 @@ impl TomstarApp {
                     finished += 1;
                     if let Some(j) = self.jobs.get_mut(job) {
                         match outcome {
-                            Ok((result, times_ms)) => {
+                            Ok(done) => {
+                                let (result, times_ms) = *done;
                                 j.overlay.path = result.path.clone();
-                                if let Some(t) = &result.tom {
-                                    if !t.density.is_empty() {
-                                        j.overlay.density = Some(t.density.clone());
-                                    }
+                                if let Some(t) = &result.tom
+                                    && !t.density.is_empty()
+                                {
+                                    j.overlay.density = Some(t.density.clone());
                                 }
                                 j.overlay_dirty = true;
-                                j.row = Some(Row { method: j.spec.label(), result, times_ms, optimal: None });
+                                j.row = Some(Row {
+                                    method: j.spec.label(),
+                                    result,
+                                    times_ms,
+                                    optimal: None,
+                                });
                             }
                             Err(e) => j.error = Some(e),
                         }
@@ -407,8 +459,15 @@ impl TomstarApp {
             }
         }
         let _ = finished;
-        if self.jobs.iter().all(|j| j.row.is_some() || j.error.is_some()) {
-            let cancelled = self.jobs.iter().any(|j| j.error.as_deref() == Some("cancelled"));
+        if self
+            .jobs
+            .iter()
+            .all(|j| j.row.is_some() || j.error.is_some())
+        {
+            let cancelled = self
+                .jobs
+                .iter()
+                .any(|j| j.error.as_deref() == Some("cancelled"));
             self.run = None;
             self.fill_optimal();
             let secs = self.run_started.map_or(0.0, |t| t.elapsed().as_secs_f64());
@@ -424,9 +483,16 @@ impl TomstarApp {
 
     /// The optimal length for the gap column, from Dijkstra (computed once per run).
     fn fill_optimal(&mut self) {
-        let Ok(problem) = self.editor.map.problem() else { return };
-        let problem = if self.settings.stopover { problem } else { problem.without_stops() };
-        let opt = tomstar::compare::optimal_length(&problem, Connectivity::Eight, self.settings.corners);
+        let Ok(problem) = self.editor.map.problem() else {
+            return;
+        };
+        let problem = if self.settings.stopover {
+            problem
+        } else {
+            problem.without_stops()
+        };
+        let opt =
+            tomstar::compare::optimal_length(&problem, Connectivity::Eight, self.settings.corners);
         for j in &mut self.jobs {
             if let Some(r) = &mut j.row {
                 r.optimal = opt;
@@ -453,11 +519,17 @@ impl TomstarApp {
             self.go(&ctx);
         }
         egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
-        egui::Panel::left("controls").resizable(false).exact_size(230.0).show(ui, |ui| {
-            egui::ScrollArea::vertical().show(ui, |ui| self.controls_ui(ui));
-        });
+        egui::Panel::left("controls")
+            .resizable(false)
+            .exact_size(230.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| self.controls_ui(ui));
+            });
         egui::Panel::bottom("status").show(ui, |ui| self.status_ui(ui));
-        egui::Panel::bottom("results").resizable(true).default_size(190.0).show(ui, |ui| self.results_ui(ui));
+        egui::Panel::bottom("results")
+            .resizable(true)
+            .default_size(190.0)
+            .show(ui, |ui| self.results_ui(ui));
         egui::CentralPanel::default().show(ui, |ui| self.canvas_ui(ui));
         self.dialog_ui(&ctx);
         if self.running() {
@@ -470,7 +542,10 @@ impl TomstarApp {
         let (redo, undo, redo_y, open, save, enter, esc) = ctx.input_mut(|i| {
             (
                 // Shift first: Ctrl+Z also matches Ctrl+Shift+Z logically.
-                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z)),
+                i.consume_shortcut(&KeyboardShortcut::new(
+                    Modifiers::COMMAND | Modifiers::SHIFT,
+                    Key::Z,
+                )),
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Z)),
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Y)),
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::O)),
@@ -524,7 +599,14 @@ impl TomstarApp {
     }
 
     fn dropped_files(&mut self, ctx: &egui::Context) {
-        let dropped: Vec<PathBuf> = ctx.input(|i| i.raw.dropped_files.iter().map(|f| f.path().to_path_buf()).filter(|p| !p.as_os_str().is_empty()).collect());
+        let dropped: Vec<PathBuf> = ctx.input(|i| {
+            i.raw
+                .dropped_files
+                .iter()
+                .map(|f| f.path().to_path_buf())
+                .filter(|p| !p.as_os_str().is_empty())
+                .collect()
+        });
         if let Some(p) = dropped.into_iter().next() {
             self.guarded(Pending::Load(p, 1));
         }
@@ -542,31 +624,42 @@ impl TomstarApp {
         let dir = self.settings.last_dir.clone();
         let (tx, rx) = std::sync::mpsc::channel();
         // rfd blocks; run it off the UI thread.
-        let _ = std::thread::Builder::new().name("tomstar-file-dialog".into()).spawn(move || {
-            let mut d = rfd::FileDialog::new().add_filter("maps", &["map", "yaml", "yml", "pgm", "png"]).add_filter("all", &["*"]);
-            if let Some(dir) = dir {
-                d = d.set_directory(dir);
-            }
-            let _ = tx.send((d.pick_file(), false, factor));
-        });
+        let _ = std::thread::Builder::new()
+            .name("tomstar-file-dialog".into())
+            .spawn(move || {
+                let mut d = rfd::FileDialog::new()
+                    .add_filter("maps", &["map", "yaml", "yml", "pgm", "png"])
+                    .add_filter("all", &["*"]);
+                if let Some(dir) = dir {
+                    d = d.set_directory(dir);
+                }
+                let _ = tx.send((d.pick_file(), false, factor));
+            });
         self.file_rx = Some((rx, Instant::now()));
     }
 
     fn save_dialog(&mut self) {
         let dir = self.settings.last_dir.clone();
         let (tx, rx) = std::sync::mpsc::channel();
-        let _ = std::thread::Builder::new().name("tomstar-file-dialog".into()).spawn(move || {
-            let mut d = rfd::FileDialog::new().add_filter("study map", &["map"]).add_filter("PNG", &["png"]).set_file_name("map.map");
-            if let Some(dir) = dir {
-                d = d.set_directory(dir);
-            }
-            let _ = tx.send((d.save_file(), true, 1));
-        });
+        let _ = std::thread::Builder::new()
+            .name("tomstar-file-dialog".into())
+            .spawn(move || {
+                let mut d = rfd::FileDialog::new()
+                    .add_filter("study map", &["map"])
+                    .add_filter("PNG", &["png"])
+                    .set_file_name("map.map");
+                if let Some(dir) = dir {
+                    d = d.set_directory(dir);
+                }
+                let _ = tx.send((d.save_file(), true, 1));
+            });
         self.file_rx = Some((rx, Instant::now()));
     }
 
     fn poll_file_dialog(&mut self) {
-        let Some((rx, since)) = &self.file_rx else { return };
+        let Some((rx, since)) = &self.file_rx else {
+            return;
+        };
         match rx.try_recv() {
             Ok((Some(p), true, _)) => {
                 self.file_rx = None;
@@ -594,7 +687,11 @@ impl eframe::App for TomstarApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
         // Closing with unsaved changes asks first.
-        if ctx.input(|i| i.viewport().close_requested()) && self.editor.dirty && !self.allow_close && self.screenshot.is_none() {
+        if ctx.input(|i| i.viewport().close_requested())
+            && self.editor.dirty
+            && !self.allow_close
+            && self.screenshot.is_none()
+        {
             ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
             self.dialog = Dialog::Discard(Pending::Close);
         }
@@ -613,8 +710,14 @@ impl eframe::App for TomstarApp {
 
 impl TomstarApp {
     fn screenshot_step(&mut self, ctx: &egui::Context) {
-        let busy = self.running() || !self.jobs.iter().all(|j| j.row.is_some() || j.error.is_some());
-        let Some((path, frames)) = &mut self.screenshot else { return };
+        let busy = self.running()
+            || !self
+                .jobs
+                .iter()
+                .all(|j| j.row.is_some() || j.error.is_some());
+        let Some((path, frames)) = &mut self.screenshot else {
+            return;
+        };
         if busy {
             ctx.request_repaint();
             return;
@@ -635,12 +738,12 @@ impl TomstarApp {
                     let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
                     enc.set_color(png::ColorType::Rgba);
                     enc.set_depth(png::BitDepth::Eight);
-                    enc.write_header().and_then(|mut wr| wr.write_image_data(&rgba)).is_ok()
+                    enc.write_header()
+                        .and_then(|mut wr| wr.write_image_data(&rgba))
+                        .is_ok()
                 };
-                if ok {
-                    if let Err(e) = tomstar::io::write_atomic(&path, &out) {
-                        eprintln!("tomstar: {e}");
-                    }
+                if ok && let Err(e) = tomstar::io::write_atomic(&path, &out) {
+                    eprintln!("tomstar: {e}");
                 }
                 ctx2.send_viewport_cmd(egui::ViewportCommand::Close);
             });
@@ -651,14 +754,19 @@ impl TomstarApp {
 /// Opens the editor; returns the exit status.
 pub fn run(args: GuiArgs) -> anyhow::Result<u8> {
     let options = eframe::NativeOptions {
-        viewport: egui::ViewportBuilder::default().with_inner_size([1280.0, 800.0]).with_title("tomstar"),
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1280.0, 800.0])
+            .with_title("tomstar"),
         ..Default::default()
     };
     let result = eframe::run_native(
         "tomstar",
         options,
         Box::new(move |cc| {
-            let mut settings: Settings = cc.storage.and_then(|s| eframe::get_value(s, eframe::APP_KEY)).unwrap_or_default();
+            let mut settings: Settings = cc
+                .storage
+                .and_then(|s| eframe::get_value(s, eframe::APP_KEY))
+                .unwrap_or_default();
             if args.subplot {
                 settings.subplot = true;
             }
@@ -675,7 +783,9 @@ pub fn run(args: GuiArgs) -> anyhow::Result<u8> {
                 match tomstar::io::read_map(p, Default::default()) {
                     Ok(m) => {
                         app.editor = Editor::new(m, Some(p.clone()));
-                        app.settings.stopover = !app.editor.map.find(tomstar::map::Cell::Stopover).is_empty() || app.settings.stopover;
+                        app.settings.stopover =
+                            !app.editor.map.find(tomstar::map::Cell::Stopover).is_empty()
+                                || app.settings.stopover;
                     }
                     Err(e) => app.message = Some(e.to_string()),
                 }
@@ -689,7 +799,10 @@ pub fn run(args: GuiArgs) -> anyhow::Result<u8> {
     Ok(0)
 }
 
-fn apply_planner_list(settings: &mut Settings, list: &str) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+fn apply_planner_list(
+    settings: &mut Settings,
+    list: &str,
+) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
     let specs = tomstar::compare::parse_planners(list, AStarParams::default(), &settings.tom)?;
     settings.astar = false;
     settings.topopt = false;

@@ -17,7 +17,10 @@ impl TomstarApp {
         ui.horizontal(|ui| {
             ui.menu_button("File", |ui| {
                 if ui.button("New...").clicked() {
-                    self.dialog = Dialog::NewMap { rows: self.editor.map.rows(), cols: self.editor.map.cols() };
+                    self.dialog = Dialog::NewMap {
+                        rows: self.editor.map.rows(),
+                        cols: self.editor.map.cols(),
+                    };
                 }
                 if ui.button("Open... (Ctrl+O)").clicked() {
                     self.open_dialog(1);
@@ -33,33 +36,55 @@ impl TomstarApp {
                 }
             });
             ui.menu_button("Edit", |ui| {
-                if ui.add_enabled(self.editor.can_undo(), egui::Button::new("Undo (Ctrl+Z)")).clicked() {
+                if ui
+                    .add_enabled(self.editor.can_undo(), egui::Button::new("Undo (Ctrl+Z)"))
+                    .clicked()
+                {
                     self.edit_undo();
                 }
-                if ui.add_enabled(self.editor.can_redo(), egui::Button::new("Redo (Ctrl+Shift+Z)")).clicked() {
+                if ui
+                    .add_enabled(
+                        self.editor.can_redo(),
+                        egui::Button::new("Redo (Ctrl+Shift+Z)"),
+                    )
+                    .clicked()
+                {
                     self.edit_redo();
                 }
             });
             ui.menu_button("Examples", |ui| {
                 for (name, text) in EXAMPLES {
-                    if ui.button(name).clicked() {
-                        if let Ok(m) = tomstar::io::study::parse(text.as_bytes()) {
-                            self.settings.stopover = !m.find(Cell::Stopover).is_empty();
-                            self.guarded(Pending::Replace(m));
-                        }
+                    if ui.button(name).clicked()
+                        && let Ok(m) = tomstar::io::study::parse(text.as_bytes())
+                    {
+                        self.settings.stopover = !m.find(Cell::Stopover).is_empty();
+                        self.guarded(Pending::Replace(m));
                     }
                 }
                 ui.separator();
                 if ui.button("Random obstacles...").clicked() {
-                    self.dialog = Dialog::Random { rows: 60, cols: 60, density: 0.25, seed: 1 };
+                    self.dialog = Dialog::Random {
+                        rows: 60,
+                        cols: 60,
+                        density: 0.25,
+                        seed: 1,
+                    };
                 }
                 if ui.button("Maze...").clicked() {
-                    self.dialog = Dialog::Maze { rows: 41, cols: 41, seed: 1 };
+                    self.dialog = Dialog::Maze {
+                        rows: 41,
+                        cols: 41,
+                        seed: 1,
+                    };
                 }
             });
             ui.separator();
             ui.label("Path:");
-            ui.add(egui::TextEdit::singleline(&mut self.path_field).desired_width(260.0).hint_text("type a file path"));
+            ui.add(
+                egui::TextEdit::singleline(&mut self.path_field)
+                    .desired_width(260.0)
+                    .hint_text("type a file path"),
+            );
             if ui.button("Open").clicked() && !self.path_field.trim().is_empty() {
                 let p = PathBuf::from(self.path_field.trim());
                 self.guarded(Pending::Load(p, 1));
@@ -76,11 +101,15 @@ impl TomstarApp {
         ui.horizontal_wrapped(|ui| {
             if ui.button("Reset").clicked() {
                 let (r, c) = (self.editor.map.rows(), self.editor.map.cols());
-                self.editor.replace(Map::reset(r, c), self.editor.path.clone(), true);
+                self.editor
+                    .replace(Map::reset(r, c), self.editor.path.clone(), true);
                 self.mark_stale();
             }
             if ui.button("New").clicked() {
-                self.dialog = Dialog::NewMap { rows: self.editor.map.rows(), cols: self.editor.map.cols() };
+                self.dialog = Dialog::NewMap {
+                    rows: self.editor.map.rows(),
+                    cols: self.editor.map.cols(),
+                };
             }
             if ui.button("Load").clicked() {
                 self.open_dialog(1);
@@ -137,7 +166,12 @@ impl TomstarApp {
                 ui.checkbox(&mut manual, "set Mmin");
                 if manual {
                     let mut v = t.mmin.unwrap_or(0.03);
-                    ui.add(egui::DragValue::new(&mut v).speed(0.0005).range(0.0001..=1.0).prefix("Mmin "));
+                    ui.add(
+                        egui::DragValue::new(&mut v)
+                            .speed(0.0005)
+                            .range(0.0001..=1.0)
+                            .prefix("Mmin "),
+                    );
                     t.mmin = Some(v);
                 } else {
                     t.mmin = None;
@@ -154,10 +188,16 @@ impl TomstarApp {
         ui.separator();
         let ctx = ui.ctx().clone();
         ui.horizontal(|ui| {
-            if ui.add_enabled(!self.running(), egui::Button::new("Go")).clicked() {
+            if ui
+                .add_enabled(!self.running(), egui::Button::new("Go"))
+                .clicked()
+            {
                 self.go(&ctx);
             }
-            if ui.add_enabled(self.running(), egui::Button::new("Cancel")).clicked() {
+            if ui
+                .add_enabled(self.running(), egui::Button::new("Cancel"))
+                .clicked()
+            {
                 self.cancel();
             }
         });
@@ -179,7 +219,11 @@ impl TomstarApp {
             ui.label(&self.status);
             ui.separator();
             if let Some(m) = &self.message {
-                let colour = if m.contains(':') && !m.starts_with("loaded") && !m.starts_with("saved") && !m.starts_with("done") {
+                let colour = if m.contains(':')
+                    && !m.starts_with("loaded")
+                    && !m.starts_with("saved")
+                    && !m.starts_with("done")
+                {
                     Color32::from_rgb(200, 60, 40)
                 } else {
                     ui.visuals().text_color()
@@ -189,78 +233,123 @@ impl TomstarApp {
             if !self.frame_times.is_empty() {
                 let worst = self.frame_times.iter().copied().fold(0.0, f32::max);
                 ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-                    ui.label(format!("{}x{}  worst frame {:.0} ms", self.editor.map.rows(), self.editor.map.cols(), worst * 1e3));
+                    ui.label(format!(
+                        "{}x{}  worst frame {:.0} ms",
+                        self.editor.map.rows(),
+                        self.editor.map.cols(),
+                        worst * 1e3
+                    ));
                 });
             }
         });
     }
 
     pub(super) fn results_ui(&mut self, ui: &mut egui::Ui) {
-        let rows: Vec<tomstar::compare::Row> = self.jobs.iter().filter_map(|j| j.row.clone()).collect();
+        let rows: Vec<tomstar::compare::Row> =
+            self.jobs.iter().filter_map(|j| j.row.clone()).collect();
         ui.horizontal(|ui| {
             ui.strong("Results");
-            if ui.add_enabled(!rows.is_empty(), egui::Button::new("Copy CSV")).clicked() {
+            if ui
+                .add_enabled(!rows.is_empty(), egui::Button::new("Copy CSV"))
+                .clicked()
+            {
                 ui.ctx().copy_text(format_table(&rows, TableFormat::Csv));
             }
-            if ui.add_enabled(!rows.is_empty(), egui::Button::new("Copy Markdown")).clicked() {
-                ui.ctx().copy_text(format_table(&rows, TableFormat::Markdown));
+            if ui
+                .add_enabled(!rows.is_empty(), egui::Button::new("Copy Markdown"))
+                .clicked()
+            {
+                ui.ctx()
+                    .copy_text(format_table(&rows, TableFormat::Markdown));
             }
         });
         ui.columns(2, |cols| {
-            egui::Grid::new("results").striped(true).show(&mut cols[0], |ui| {
-                for h in ["method", "found", "length", "optimal", "gap", "mean ms", "min", "max", "iters", "Mmin"] {
-                    ui.strong(h);
-                }
-                ui.end_row();
-                for j in &self.jobs {
-                    ui.label(j.spec.label());
-                    match (&j.row, &j.error) {
-                        (Some(r), _) => {
-                            let res = &r.result;
-                            ui.label(if res.found { "yes" } else { "no" }).on_hover_text(res.message.clone().unwrap_or_default());
-                            ui.label(res.length.map_or("-".into(), |l| format!("{l:.4}")));
-                            ui.label(r.optimal.map_or("-".into(), |l| format!("{l:.4}")));
-                            ui.label(r.gap().map_or("-".into(), |g| format!("{:.2}%", g * 100.0)));
-                            ui.label(format!("{:.2}", r.mean_ms()));
-                            ui.label(format!("{:.2}", r.min_ms()));
-                            ui.label(format!("{:.2}", r.max_ms()));
-                            ui.label(res.iterations.to_string());
-                            ui.label(res.tom.as_ref().map_or("-".into(), |t| format!("{:.4}", t.mmin)));
-                        }
-                        (None, Some(e)) => {
-                            ui.colored_label(Color32::from_rgb(200, 60, 40), e);
-                        }
-                        _ => {
-                            ui.label("running");
-                        }
-                    }
-                    if j.stale {
-                        ui.label("(stale)");
+            egui::Grid::new("results")
+                .striped(true)
+                .show(&mut cols[0], |ui| {
+                    for h in [
+                        "method", "found", "length", "optimal", "gap", "mean ms", "min", "max",
+                        "iters", "Mmin",
+                    ] {
+                        ui.strong(h);
                     }
                     ui.end_row();
-                }
-            });
+                    for j in &self.jobs {
+                        ui.label(j.spec.label());
+                        match (&j.row, &j.error) {
+                            (Some(r), _) => {
+                                let res = &r.result;
+                                ui.label(if res.found { "yes" } else { "no" })
+                                    .on_hover_text(res.message.clone().unwrap_or_default());
+                                ui.label(res.length.map_or("-".into(), |l| format!("{l:.4}")));
+                                ui.label(r.optimal.map_or("-".into(), |l| format!("{l:.4}")));
+                                ui.label(
+                                    r.gap().map_or("-".into(), |g| format!("{:.2}%", g * 100.0)),
+                                );
+                                ui.label(format!("{:.2}", r.mean_ms()));
+                                ui.label(format!("{:.2}", r.min_ms()));
+                                ui.label(format!("{:.2}", r.max_ms()));
+                                ui.label(res.iterations.to_string());
+                                ui.label(
+                                    res.tom
+                                        .as_ref()
+                                        .map_or("-".into(), |t| format!("{:.4}", t.mmin)),
+                                );
+                            }
+                            (None, Some(e)) => {
+                                ui.colored_label(Color32::from_rgb(200, 60, 40), e);
+                            }
+                            _ => {
+                                ui.label("running");
+                            }
+                        }
+                        if j.stale {
+                            ui.label("(stale)");
+                        }
+                        ui.end_row();
+                    }
+                });
             let ui = &mut cols[1];
-            let tom_jobs: Vec<&super::Job> = self.jobs.iter().filter(|j| !j.history.is_empty()).collect();
+            let tom_jobs: Vec<&super::Job> =
+                self.jobs.iter().filter(|j| !j.history.is_empty()).collect();
             ui.horizontal(|ui| {
                 let h = ui.available_height().max(80.0);
                 let w = ui.available_width() / 2.0 - 4.0;
                 if !tom_jobs.is_empty() {
-                    Plot::new("tom_convergence").legend(Legend::default()).width(w).height(h).show(ui, |p| {
-                        for j in &tom_jobs {
-                            let max_obj = j.history.iter().map(|h| h.1).fold(0.0, f64::max).max(1e-300);
-                            let obj: PlotPoints = j.history.iter().map(|h| [h.0, h.1 / max_obj]).collect();
-                            let vol: PlotPoints = j.history.iter().map(|h| [h.0, h.2]).collect();
-                            p.line(Line::new("objective (scaled)", obj));
-                            p.line(Line::new("volume", vol));
-                        }
-                    });
+                    Plot::new("tom_convergence")
+                        .legend(Legend::default())
+                        .width(w)
+                        .height(h)
+                        .show(ui, |p| {
+                            for j in &tom_jobs {
+                                let max_obj = j
+                                    .history
+                                    .iter()
+                                    .map(|h| h.1)
+                                    .fold(0.0, f64::max)
+                                    .max(1e-300);
+                                let obj: PlotPoints =
+                                    j.history.iter().map(|h| [h.0, h.1 / max_obj]).collect();
+                                let vol: PlotPoints =
+                                    j.history.iter().map(|h| [h.0, h.2]).collect();
+                                p.line(Line::new("objective (scaled)", obj));
+                                p.line(Line::new("volume", vol));
+                            }
+                        });
                 }
                 if !rows.is_empty() {
-                    let bars: Vec<Bar> = rows.iter().enumerate().map(|(i, r)| Bar::new(i as f64, r.mean_ms()).name(&r.method)).collect();
-                    Plot::new("times").legend(Legend::default()).width(w).height(h).show(ui, |p| {
-                        p.bar_chart(BarChart::new("mean time [ms]", bars));
-                    });
+                    let bars: Vec<Bar> = rows
+                        .iter()
+                        .enumerate()
+                        .map(|(i, r)| Bar::new(i as f64, r.mean_ms()).name(&r.method))
+                        .collect();
+                    Plot::new("times")
+                        .legend(Legend::default())
+                        .width(w)
+                        .height(h)
+                        .show(ui, |p| {
+                            p.bar_chart(BarChart::new("mean time [ms]", bars));
+                        });
                 }
             });
         });
@@ -270,7 +359,8 @@ impl TomstarApp {
         let ctx = ui.ctx().clone();
         let map_changed = self.editor.generation != self.map_generation;
         if map_changed {
-            self.map_texture.rebuild(&ctx, "map", &self.editor.map, &Overlay::default());
+            self.map_texture
+                .rebuild(&ctx, "map", &self.editor.map, &Overlay::default());
             self.map_generation = self.editor.generation;
             self.editor.changed.clear();
             for j in &mut self.jobs {
@@ -278,8 +368,12 @@ impl TomstarApp {
             }
         } else if !self.editor.changed.is_empty() {
             let cells = std::mem::take(&mut self.editor.changed);
-            if !self.map_texture.update_cells(&self.editor.map, &Overlay::default(), &cells) {
-                self.map_texture.rebuild(&ctx, "map", &self.editor.map, &Overlay::default());
+            if !self
+                .map_texture
+                .update_cells(&self.editor.map, &Overlay::default(), &cells)
+            {
+                self.map_texture
+                    .rebuild(&ctx, "map", &self.editor.map, &Overlay::default());
             }
             for j in &mut self.jobs {
                 j.overlay_dirty = true;
@@ -287,7 +381,8 @@ impl TomstarApp {
         }
         for (i, j) in self.jobs.iter_mut().enumerate() {
             if j.overlay_dirty {
-                j.texture.rebuild(&ctx, &format!("job{i}"), &self.editor.map, &j.overlay);
+                j.texture
+                    .rebuild(&ctx, &format!("job{i}"), &self.editor.map, &j.overlay);
                 j.overlay_dirty = false;
             }
         }
@@ -307,7 +402,11 @@ impl TomstarApp {
         };
         let area = ui.available_rect_before_wrap();
         let n = panels.len();
-        let cols = if n <= 1 { 1 } else { n.div_ceil(2).max(2).min(n) };
+        let cols = if n <= 1 {
+            1
+        } else {
+            n.div_ceil(2).max(2).min(n)
+        };
         let grid_rows = n.div_ceil(cols);
         let cell = Vec2::new(area.width() / cols as f32, area.height() / grid_rows as f32);
         let response = ui.allocate_rect(area, Sense::click_and_drag());
@@ -317,7 +416,10 @@ impl TomstarApp {
         for (k, panel) in panels.iter().enumerate() {
             let (gr, gc) = (k / cols, k % cols);
             let title_h = if panel.is_some() { 18.0 } else { 0.0 };
-            let prect = Rect::from_min_size(area.min + Vec2::new(gc as f32 * cell.x, gr as f32 * cell.y + title_h), cell - Vec2::new(4.0, title_h + 4.0));
+            let prect = Rect::from_min_size(
+                area.min + Vec2::new(gc as f32 * cell.x, gr as f32 * cell.y + title_h),
+                cell - Vec2::new(4.0, title_h + 4.0),
+            );
             let mrect = canvas::map_rect(prect, rows_m, cols_m, &self.view);
             let tex = match panel {
                 Some(i) => self.jobs[*i].texture.id(),
@@ -328,13 +430,23 @@ impl TomstarApp {
             }
             let clip = painter.with_clip_rect(prect);
             if let Some(id) = tex {
-                clip.image(id, mrect, Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)), Color32::WHITE);
+                clip.image(
+                    id,
+                    mrect,
+                    Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
+                    Color32::WHITE,
+                );
             }
             if let Some(i) = panel {
                 let j = &self.jobs[*i];
                 let state = match (&j.row, &j.error) {
-                    (Some(r), _) if r.result.found => format!("length {:.2}", r.result.length.unwrap_or(0.0)),
-                    (Some(r), _) => format!("INCOMPLETE: {}", r.result.message.clone().unwrap_or_default()),
+                    (Some(r), _) if r.result.found => {
+                        format!("length {:.2}", r.result.length.unwrap_or(0.0))
+                    }
+                    (Some(r), _) => format!(
+                        "INCOMPLETE: {}",
+                        r.result.message.clone().unwrap_or_default()
+                    ),
                     (None, Some(e)) => e.clone(),
                     _ => "running...".into(),
                 };
@@ -347,10 +459,10 @@ impl TomstarApp {
                     ui.visuals().text_color(),
                 );
             }
-            if let Some(p) = response.hover_pos() {
-                if prect.contains(p) {
-                    hovered = canvas::cell_at(mrect, rows_m, cols_m, p).map(|c| (c, mrect, prect));
-                }
+            if let Some(p) = response.hover_pos()
+                && prect.contains(p)
+            {
+                hovered = canvas::cell_at(mrect, rows_m, cols_m, p).map(|c| (c, mrect, prect));
             }
         }
         // Zoom with the wheel (about the pointer), pan with the middle button.
@@ -368,7 +480,11 @@ impl TomstarApp {
             }
         }
         if response.dragged_by(egui::PointerButton::Middle) {
-            let z = if self.view.zoom > 0.0 { self.view.zoom } else { canvas::effective_zoom(area, rows_m, cols_m, &self.view) };
+            let z = if self.view.zoom > 0.0 {
+                self.view.zoom
+            } else {
+                canvas::effective_zoom(area, rows_m, cols_m, &self.view)
+            };
             if self.view.zoom == 0.0 {
                 self.view.zoom = z;
             }
@@ -378,24 +494,38 @@ impl TomstarApp {
             self.view = super::View::default();
         }
         // Painting: left with the brush, right erases to free.
-        let primary = response.dragged_by(egui::PointerButton::Primary) || response.clicked_by(egui::PointerButton::Primary) || (response.is_pointer_button_down_on() && ui.input(|i| i.pointer.primary_down()));
-        let secondary = response.dragged_by(egui::PointerButton::Secondary) || response.clicked_by(egui::PointerButton::Secondary) || (response.is_pointer_button_down_on() && ui.input(|i| i.pointer.secondary_down()));
+        let primary = response.dragged_by(egui::PointerButton::Primary)
+            || response.clicked_by(egui::PointerButton::Primary)
+            || (response.is_pointer_button_down_on() && ui.input(|i| i.pointer.primary_down()));
+        let secondary = response.dragged_by(egui::PointerButton::Secondary)
+            || response.clicked_by(egui::PointerButton::Secondary)
+            || (response.is_pointer_button_down_on() && ui.input(|i| i.pointer.secondary_down()));
         let pointer = response.interact_pointer_pos().or(response.hover_pos());
         if primary || secondary {
             if let Some(p) = pointer {
                 let target = panels.iter().enumerate().find_map(|(k, _)| {
                     let (gr, gc) = (k / cols, k % cols);
                     let title_h = if panels[k].is_some() { 18.0 } else { 0.0 };
-                    let prect = Rect::from_min_size(area.min + Vec2::new(gc as f32 * cell.x, gr as f32 * cell.y + title_h), cell - Vec2::new(4.0, title_h + 4.0));
+                    let prect = Rect::from_min_size(
+                        area.min + Vec2::new(gc as f32 * cell.x, gr as f32 * cell.y + title_h),
+                        cell - Vec2::new(4.0, title_h + 4.0),
+                    );
                     let mrect = canvas::map_rect(prect, rows_m, cols_m, &self.view);
-                    prect.contains(p).then(|| canvas::cell_at(mrect, rows_m, cols_m, p)).flatten()
+                    prect
+                        .contains(p)
+                        .then(|| canvas::cell_at(mrect, rows_m, cols_m, p))
+                        .flatten()
                 });
                 if let Some(at) = target {
                     if !self.painting {
                         self.editor.begin_stroke();
                         self.painting = true;
                     }
-                    let cell_kind = if secondary { Cell::Free } else { self.settings.brush.cell() };
+                    let cell_kind = if secondary {
+                        Cell::Free
+                    } else {
+                        self.settings.brush.cell()
+                    };
                     let size = self.settings.brush_size;
                     if self.editor.paint(at, size, cell_kind) {
                         self.mark_stale();
@@ -422,89 +552,106 @@ impl TomstarApp {
         match &mut self.dialog {
             Dialog::None => {}
             Dialog::NewMap { rows, cols } => {
-                egui::Window::new("New map").collapsible(false).show(ctx, |ui| {
-                    ui.add(egui::DragValue::new(rows).range(1..=4096).prefix("rows "));
-                    ui.add(egui::DragValue::new(cols).range(1..=4096).prefix("cols "));
-                    ui.horizontal(|ui| {
-                        if ui.button("Create").clicked() {
-                            action = Some(Pending::Replace(Map::reset(*rows, *cols)));
-                            close = true;
-                        }
-                        if ui.button("Close").clicked() {
-                            close = true;
-                        }
+                egui::Window::new("New map")
+                    .collapsible(false)
+                    .show(ctx, |ui| {
+                        ui.add(egui::DragValue::new(rows).range(1..=4096).prefix("rows "));
+                        ui.add(egui::DragValue::new(cols).range(1..=4096).prefix("cols "));
+                        ui.horizontal(|ui| {
+                            if ui.button("Create").clicked() {
+                                action = Some(Pending::Replace(Map::reset(*rows, *cols)));
+                                close = true;
+                            }
+                            if ui.button("Close").clicked() {
+                                close = true;
+                            }
+                        });
                     });
-                });
             }
             Dialog::Refine { factor } => {
-                egui::Window::new("Load with mesh refinement").collapsible(false).show(ctx, |ui| {
-                    ui.label("Enter mesh refinement factor");
-                    ui.add(egui::DragValue::new(factor).range(1..=64));
-                    ui.horizontal(|ui| {
-                        if ui.button("Choose file...").clicked() {
-                            open_refined = Some(*factor);
-                            close = true;
-                        }
-                        if ui.button("Refine current map").clicked() {
-                            if let Ok(m) = self.editor.map.refine(*factor) {
-                                action = Some(Pending::Replace(m));
+                egui::Window::new("Load with mesh refinement")
+                    .collapsible(false)
+                    .show(ctx, |ui| {
+                        ui.label("Enter mesh refinement factor");
+                        ui.add(egui::DragValue::new(factor).range(1..=64));
+                        ui.horizontal(|ui| {
+                            if ui.button("Choose file...").clicked() {
+                                open_refined = Some(*factor);
+                                close = true;
                             }
-                            close = true;
-                        }
-                        if ui.button("Close").clicked() {
-                            close = true;
-                        }
+                            if ui.button("Refine current map").clicked() {
+                                if let Ok(m) = self.editor.map.refine(*factor) {
+                                    action = Some(Pending::Replace(m));
+                                }
+                                close = true;
+                            }
+                            if ui.button("Close").clicked() {
+                                close = true;
+                            }
+                        });
                     });
-                });
             }
-            Dialog::Random { rows, cols, density, seed } => {
-                egui::Window::new("Random obstacles").collapsible(false).show(ctx, |ui| {
-                    ui.add(egui::DragValue::new(rows).range(2..=4096).prefix("rows "));
-                    ui.add(egui::DragValue::new(cols).range(2..=4096).prefix("cols "));
-                    ui.add(egui::Slider::new(density, 0.0..=0.6).text("density"));
-                    ui.add(egui::DragValue::new(seed).prefix("seed "));
-                    ui.horizontal(|ui| {
-                        if ui.button("Create").clicked() {
-                            action = Some(Pending::Replace(Map::random(*rows, *cols, *density, *seed)));
-                            close = true;
-                        }
-                        if ui.button("Close").clicked() {
-                            close = true;
-                        }
+            Dialog::Random {
+                rows,
+                cols,
+                density,
+                seed,
+            } => {
+                egui::Window::new("Random obstacles")
+                    .collapsible(false)
+                    .show(ctx, |ui| {
+                        ui.add(egui::DragValue::new(rows).range(2..=4096).prefix("rows "));
+                        ui.add(egui::DragValue::new(cols).range(2..=4096).prefix("cols "));
+                        ui.add(egui::Slider::new(density, 0.0..=0.6).text("density"));
+                        ui.add(egui::DragValue::new(seed).prefix("seed "));
+                        ui.horizontal(|ui| {
+                            if ui.button("Create").clicked() {
+                                action = Some(Pending::Replace(Map::random(
+                                    *rows, *cols, *density, *seed,
+                                )));
+                                close = true;
+                            }
+                            if ui.button("Close").clicked() {
+                                close = true;
+                            }
+                        });
                     });
-                });
             }
             Dialog::Maze { rows, cols, seed } => {
-                egui::Window::new("Maze").collapsible(false).show(ctx, |ui| {
-                    ui.add(egui::DragValue::new(rows).range(3..=4095).prefix("rows "));
-                    ui.add(egui::DragValue::new(cols).range(3..=4095).prefix("cols "));
-                    ui.add(egui::DragValue::new(seed).prefix("seed "));
-                    ui.horizontal(|ui| {
-                        if ui.button("Create").clicked() {
-                            action = Some(Pending::Replace(Map::maze(*rows, *cols, *seed)));
-                            close = true;
-                        }
-                        if ui.button("Close").clicked() {
-                            close = true;
-                        }
+                egui::Window::new("Maze")
+                    .collapsible(false)
+                    .show(ctx, |ui| {
+                        ui.add(egui::DragValue::new(rows).range(3..=4095).prefix("rows "));
+                        ui.add(egui::DragValue::new(cols).range(3..=4095).prefix("cols "));
+                        ui.add(egui::DragValue::new(seed).prefix("seed "));
+                        ui.horizontal(|ui| {
+                            if ui.button("Create").clicked() {
+                                action = Some(Pending::Replace(Map::maze(*rows, *cols, *seed)));
+                                close = true;
+                            }
+                            if ui.button("Close").clicked() {
+                                close = true;
+                            }
+                        });
                     });
-                });
             }
             Dialog::Discard(pending) => {
                 let pending = pending.clone();
-                egui::Window::new("Unsaved changes").collapsible(false).show(ctx, |ui| {
-                    ui.label("The map has unsaved changes. Discard them?");
-                    ui.horizontal(|ui| {
-                        if ui.button("Discard").clicked() {
-                            self.editor.dirty = false;
-                            action = Some(pending.clone());
-                            close = true;
-                        }
-                        if ui.button("Keep editing").clicked() {
-                            close = true;
-                        }
+                egui::Window::new("Unsaved changes")
+                    .collapsible(false)
+                    .show(ctx, |ui| {
+                        ui.label("The map has unsaved changes. Discard them?");
+                        ui.horizontal(|ui| {
+                            if ui.button("Discard").clicked() {
+                                self.editor.dirty = false;
+                                action = Some(pending.clone());
+                                close = true;
+                            }
+                            if ui.button("Keep editing").clicked() {
+                                close = true;
+                            }
+                        });
                     });
-                });
             }
         }
         if close {

@@ -7,14 +7,19 @@ use egui_kittest::kittest::Queryable;
 use tomstar::map::Cell;
 
 fn harness(app: TomstarApp) -> Harness<'static, TomstarApp> {
-    Harness::builder().with_size(Vec2::new(1280.0, 800.0)).build_ui_state(|ui, app: &mut TomstarApp| app.root_ui(ui), app)
+    Harness::builder()
+        .with_size(Vec2::new(1280.0, 800.0))
+        .build_ui_state(|ui, app: &mut TomstarApp| app.root_ui(ui), app)
 }
 
 fn cell_pos(h: &Harness<'_, TomstarApp>, (r, c): (usize, usize)) -> Pos2 {
     let app = h.state();
     let rect = app.last_map_rect.unwrap();
     let (rows, cols) = (app.editor.map.rows() as f32, app.editor.map.cols() as f32);
-    Pos2::new(rect.min.x + (c as f32 + 0.5) * rect.width() / cols, rect.min.y + (r as f32 + 0.5) * rect.height() / rows)
+    Pos2::new(
+        rect.min.x + (c as f32 + 0.5) * rect.width() / cols,
+        rect.min.y + (r as f32 + 0.5) * rect.height() / rows,
+    )
 }
 
 /// Steps until the run has ended (the workers are real threads).
@@ -47,14 +52,21 @@ fn dragging_paints_obstacles_and_undo_redo_restore() {
     h.drop_at(b);
     h.run();
     for c in 2..=6 {
-        assert_eq!(h.state().editor.map.get((20, c)), Some(Cell::Obstacle), "col {c}");
+        assert_eq!(
+            h.state().editor.map.get((20, c)),
+            Some(Cell::Obstacle),
+            "col {c}"
+        );
     }
     assert!(h.state().editor.dirty);
     assert!(h.state().title().starts_with("* "));
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
     h.run();
     assert_eq!(h.state().editor.map, before, "one stroke is one undo step");
-    h.key_press_modifiers(egui::Modifiers::COMMAND | egui::Modifiers::SHIFT, egui::Key::Z);
+    h.key_press_modifiers(
+        egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
+        egui::Key::Z,
+    );
     h.run();
     assert_eq!(h.state().editor.map.get((20, 4)), Some(Cell::Obstacle));
 }
@@ -109,7 +121,10 @@ fn a_bad_file_shows_an_error_and_keeps_the_map() {
     h.run();
     h.get_by_label("Open").click();
     h.run();
-    assert!(h.query_by_label_contains("bad.map:2:3: 'x' is not an integer").is_some());
+    assert!(
+        h.query_by_label_contains("bad.map:2:3: 'x' is not an integer")
+            .is_some()
+    );
     assert_eq!(h.state().editor.map, before);
 }
 
@@ -124,7 +139,10 @@ fn unsaved_changes_are_guarded() {
     h.run();
     h.get_by_label("maze").click();
     h.run();
-    assert!(h.query_by_label("The map has unsaved changes. Discard them?").is_some());
+    assert!(
+        h.query_by_label("The map has unsaved changes. Discard them?")
+            .is_some()
+    );
     h.get_by_label("Keep editing").click();
     h.run();
     assert_eq!(h.state().editor.map, painted);
@@ -147,6 +165,9 @@ fn go_without_a_goal_is_a_message_not_a_crash() {
     h.run();
     h.get_by_label("Go").click();
     h.run();
-    assert!(h.query_by_label_contains("cannot plan: the map has no goal").is_some());
+    assert!(
+        h.query_by_label_contains("cannot plan: the map has no goal")
+            .is_some()
+    );
     assert!(!h.state().running());
 }

@@ -12,11 +12,15 @@ pub fn looks_like_png(bytes: &[u8]) -> bool {
 pub fn parse_png(bytes: &[u8], threshold: u8) -> Result<Map, ParseError> {
     let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
     decoder.set_transformations(png::Transformations::normalize_to_color8());
-    let mut reader = decoder.read_info().map_err(|e| ParseError::whole(format!("bad PNG: {e}")))?;
+    let mut reader = decoder
+        .read_info()
+        .map_err(|e| ParseError::whole(format!("bad PNG: {e}")))?;
     let (w, h) = (reader.info().width as usize, reader.info().height as usize);
     Map::validate_size(h, w).map_err(|e| ParseError::whole(e.to_string()))?;
     let mut buf = vec![0; reader.output_buffer_size()];
-    let frame = reader.next_frame(&mut buf).map_err(|e| ParseError::whole(format!("bad PNG: {e}")))?;
+    let frame = reader
+        .next_frame(&mut buf)
+        .map_err(|e| ParseError::whole(format!("bad PNG: {e}")))?;
     let channels = frame.color_type.samples();
     let data = &buf[..frame.buffer_size()];
     let mut cells = Vec::with_capacity(w * h);
@@ -28,7 +32,11 @@ pub fn parse_png(bytes: &[u8], threshold: u8) -> Result<Map, ParseError> {
                 1 | 2 => p[0] as f64,
                 _ => 0.299 * p[0] as f64 + 0.587 * p[1] as f64 + 0.114 * p[2] as f64,
             };
-            cells.push(if lum < threshold as f64 { Cell::Obstacle } else { Cell::Free });
+            cells.push(if lum < threshold as f64 {
+                Cell::Obstacle
+            } else {
+                Cell::Free
+            });
         }
     }
     Map::from_cells(h, w, cells).ok_or_else(|| ParseError::whole("inconsistent PNG size"))
@@ -64,7 +72,11 @@ pub fn render(map: &Map, overlay: &Overlay, scale: usize) -> (usize, usize, Vec<
         for (i, col) in cell_colour.iter_mut().enumerate() {
             if map.cells()[i] == Cell::Free {
                 let x = d.get(i).copied().unwrap_or(0.0).clamp(0.0, 1.0);
-                *col = [(255.0 * (1.0 - x)) as u8, (255.0 * (1.0 - 0.8 * x)) as u8, 255];
+                *col = [
+                    (255.0 * (1.0 - x)) as u8,
+                    (255.0 * (1.0 - 0.8 * x)) as u8,
+                    255,
+                ];
             }
         }
     }
@@ -125,6 +137,9 @@ mod tests {
         // Scaled up: each cell is a block of pixels.
         let s = back.cols() / 7;
         assert_eq!(back.rows(), 5 * s);
-        assert_eq!(back.coarsen(s).unwrap().find(Cell::Obstacle), vec![(2, 3), (4, 6)]);
+        assert_eq!(
+            back.coarsen(s).unwrap().find(Cell::Obstacle),
+            vec![(2, 3), (4, 6)]
+        );
     }
 }

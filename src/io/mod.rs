@@ -151,7 +151,9 @@ pub fn read_map(path: &Path, opts: ReadOptions) -> Result<Map, FileError> {
     match detect(&bytes) {
         Format::Study => study::parse(&bytes).map_err(|e| FileError::parse(path, e)),
         Format::MovingAi => movingai::parse_map(&bytes).map_err(|e| FileError::parse(path, e)),
-        Format::Png => image::parse_png(&bytes, opts.png_threshold).map_err(|e| FileError::parse(path, e)),
+        Format::Png => {
+            image::parse_png(&bytes, opts.png_threshold).map_err(|e| FileError::parse(path, e))
+        }
         Format::Pgm => {
             let img = ros::parse_pgm(&bytes).map_err(|e| FileError::parse(path, e))?;
             let meta = ros::RosMeta {
@@ -188,7 +190,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "map".into());
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "map".into());
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
@@ -234,9 +239,13 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("bad.map");
         std::fs::write(&p, "0,0\n0,9\n").unwrap();
-        let e = read_map(&p, ReadOptions::default()).unwrap_err().to_string();
+        let e = read_map(&p, ReadOptions::default())
+            .unwrap_err()
+            .to_string();
         assert!(e.ends_with("bad.map:2:3: value 9 is outside 0..4"), "{e}");
-        let e = read_map(&dir.join("missing.map"), ReadOptions::default()).unwrap_err().to_string();
+        let e = read_map(&dir.join("missing.map"), ReadOptions::default())
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("missing.map"), "{e}");
     }
 

@@ -35,7 +35,8 @@ pub fn looks_like_map(bytes: &[u8]) -> bool {
 
 /// Parses a MovingAI `.map`.
 pub fn parse_map(bytes: &[u8]) -> Result<Map, ParseError> {
-    let text = std::str::from_utf8(bytes).map_err(|_| ParseError::whole("not text (invalid UTF-8)"))?;
+    let text =
+        std::str::from_utf8(bytes).map_err(|_| ParseError::whole("not text (invalid UTF-8)"))?;
     let mut lines = text.lines().enumerate();
     let mut height = None;
     let mut width = None;
@@ -45,13 +46,25 @@ pub fn parse_map(bytes: &[u8]) -> Result<Map, ParseError> {
         match (parts.next(), parts.next()) {
             (Some("type"), Some(_)) => {}
             (Some("height"), Some(v)) => {
-                height = Some(v.parse::<usize>().map_err(|_| ParseError::at(i + 1, 8, format!("bad height '{v}'")))?)
+                height = Some(
+                    v.parse::<usize>()
+                        .map_err(|_| ParseError::at(i + 1, 8, format!("bad height '{v}'")))?,
+                )
             }
             (Some("width"), Some(v)) => {
-                width = Some(v.parse::<usize>().map_err(|_| ParseError::at(i + 1, 7, format!("bad width '{v}'")))?)
+                width = Some(
+                    v.parse::<usize>()
+                        .map_err(|_| ParseError::at(i + 1, 7, format!("bad width '{v}'")))?,
+                )
             }
             (Some("map"), None) => break,
-            _ => return Err(ParseError::at(i + 1, 1, format!("unexpected header line '{line}'"))),
+            _ => {
+                return Err(ParseError::at(
+                    i + 1,
+                    1,
+                    format!("unexpected header line '{line}'"),
+                ));
+            }
         }
     }
     let (Some(h), Some(w)) = (height, width) else {
@@ -69,7 +82,11 @@ pub fn parse_map(bytes: &[u8]) -> Result<Map, ParseError> {
             return Err(ParseError::at(i + 1, 1, format!("more than {h} rows")));
         }
         if line.len() != w {
-            return Err(ParseError::at(i + 1, 1, format!("row has {} cells, the header says {w}", line.len())));
+            return Err(ParseError::at(
+                i + 1,
+                1,
+                format!("row has {} cells, the header says {w}", line.len()),
+            ));
         }
         for (j, ch) in line.bytes().enumerate() {
             cells.push(match ch {
@@ -79,25 +96,35 @@ pub fn parse_map(bytes: &[u8]) -> Result<Map, ParseError> {
                     return Err(ParseError::at(
                         i + 1,
                         j + 1,
-                        format!("terrain '{}' (swamp/water) has costs this tool does not model", ch as char),
+                        format!(
+                            "terrain '{}' (swamp/water) has costs this tool does not model",
+                            ch as char
+                        ),
                     ));
                 }
                 other => {
-                    return Err(ParseError::at(i + 1, j + 1, format!("unknown terrain byte 0x{other:02x}")));
+                    return Err(ParseError::at(
+                        i + 1,
+                        j + 1,
+                        format!("unknown terrain byte 0x{other:02x}"),
+                    ));
                 }
             });
         }
         rows += 1;
     }
     if rows != h {
-        return Err(ParseError::whole(format!("{rows} rows, the header says {h}")));
+        return Err(ParseError::whole(format!(
+            "{rows} rows, the header says {h}"
+        )));
     }
     Map::from_cells(h, w, cells).ok_or_else(|| ParseError::whole("inconsistent size"))
 }
 
 /// Parses a `.scen` file (version line, then 9 tab-separated fields per problem).
 pub fn parse_scen(bytes: &[u8]) -> Result<Vec<ScenProblem>, ParseError> {
-    let text = std::str::from_utf8(bytes).map_err(|_| ParseError::whole("not text (invalid UTF-8)"))?;
+    let text =
+        std::str::from_utf8(bytes).map_err(|_| ParseError::whole("not text (invalid UTF-8)"))?;
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let line = line.trim_end_matches('\r');
@@ -112,15 +139,28 @@ pub fn parse_scen(bytes: &[u8]) -> Result<Vec<ScenProblem>, ParseError> {
         }
         let f: Vec<&str> = line.split('\t').collect();
         if f.len() != 9 {
-            return Err(ParseError::at(i + 1, 1, format!("expected 9 tab-separated fields, found {}", f.len())));
+            return Err(ParseError::at(
+                i + 1,
+                1,
+                format!("expected 9 tab-separated fields, found {}", f.len()),
+            ));
         }
         let num = |k: usize| -> Result<usize, ParseError> {
-            f[k].trim().parse::<usize>().map_err(|_| ParseError::at(i + 1, 1, format!("field {} '{}' is not a number", k + 1, f[k])))
+            f[k].trim().parse::<usize>().map_err(|_| {
+                ParseError::at(
+                    i + 1,
+                    1,
+                    format!("field {} '{}' is not a number", k + 1, f[k]),
+                )
+            })
         };
-        let optimal = f[8]
-            .trim()
-            .parse::<f64>()
-            .map_err(|_| ParseError::at(i + 1, 1, format!("optimal length '{}' is not a number", f[8])))?;
+        let optimal = f[8].trim().parse::<f64>().map_err(|_| {
+            ParseError::at(
+                i + 1,
+                1,
+                format!("optimal length '{}' is not a number", f[8]),
+            )
+        })?;
         out.push(ScenProblem {
             line: i + 1,
             bucket: num(0)? as u32,

@@ -27,12 +27,14 @@ pub struct RosMeta {
 
 /// Whether bytes look like a map_server YAML.
 pub fn looks_like_yaml(bytes: &[u8]) -> bool {
-    std::str::from_utf8(bytes).is_ok_and(|t| t.lines().any(|l| l.trim_start().starts_with("image:")))
+    std::str::from_utf8(bytes)
+        .is_ok_and(|t| t.lines().any(|l| l.trim_start().starts_with("image:")))
 }
 
 /// Parses the YAML metadata (the flat subset map_server writes).
 pub fn parse_yaml(bytes: &[u8]) -> Result<RosMeta, ParseError> {
-    let text = std::str::from_utf8(bytes).map_err(|_| ParseError::whole("not text (invalid UTF-8)"))?;
+    let text =
+        std::str::from_utf8(bytes).map_err(|_| ParseError::whole("not text (invalid UTF-8)"))?;
     let mut meta = RosMeta {
         image: String::new(),
         resolution: 0.05,
@@ -48,12 +50,18 @@ pub fn parse_yaml(bytes: &[u8]) -> Result<RosMeta, ParseError> {
             continue;
         }
         let Some((key, value)) = line.split_once(':') else {
-            return Err(ParseError::at(i + 1, 1, format!("expected 'key: value', found '{line}'")));
+            return Err(ParseError::at(
+                i + 1,
+                1,
+                format!("expected 'key: value', found '{line}'"),
+            ));
         };
         let value = value.trim().trim_matches('"').trim_matches('\'');
         let col = raw.find(':').map_or(1, |p| p + 2);
         let num = |v: &str| -> Result<f64, ParseError> {
-            v.trim().parse::<f64>().map_err(|_| ParseError::at(i + 1, col, format!("'{v}' is not a number")))
+            v.trim()
+                .parse::<f64>()
+                .map_err(|_| ParseError::at(i + 1, col, format!("'{v}' is not a number")))
         };
         match key.trim() {
             "image" => {
@@ -74,10 +82,12 @@ pub fn parse_yaml(bytes: &[u8]) -> Result<RosMeta, ParseError> {
                     meta.origin[k] = num(p)?;
                 }
             }
-            "mode" => {
-                if value != "trinary" {
-                    return Err(ParseError::at(i + 1, col, format!("mode '{value}' is not supported (only trinary)")));
-                }
+            "mode" if value != "trinary" => {
+                return Err(ParseError::at(
+                    i + 1,
+                    col,
+                    format!("mode '{value}' is not supported (only trinary)"),
+                ));
             }
             _ => {} // other keys (e.g. comments turned keys) are ignored, as map_server does
         }
@@ -130,11 +140,15 @@ pub fn parse_pgm(bytes: &[u8]) -> Result<Gray, ParseError> {
             pos += 1;
         }
         let s = std::str::from_utf8(&bytes[start..pos]).unwrap_or("");
-        *h = s.parse().map_err(|_| ParseError::whole(format!("bad PGM header near byte {start}")))?;
+        *h = s
+            .parse()
+            .map_err(|_| ParseError::whole(format!("bad PGM header near byte {start}")))?;
     }
     let [width, height, maxval] = header;
     if maxval == 0 || maxval > 65535 {
-        return Err(ParseError::whole(format!("PGM maxval {maxval} is outside 1..65535")));
+        return Err(ParseError::whole(format!(
+            "PGM maxval {maxval} is outside 1..65535"
+        )));
     }
     Map::validate_size(height, width).map_err(|e| ParseError::whole(e.to_string()))?;
     let n = width * height;
@@ -145,21 +159,32 @@ pub fn parse_pgm(bytes: &[u8]) -> Result<Gray, ParseError> {
         let wide = maxval > 255;
         let need = n * if wide { 2 } else { 1 };
         let data = bytes.get(pos..pos + need).ok_or_else(|| {
-            ParseError::whole(format!("PGM data is truncated: {width}x{height} needs {need} bytes"))
+            ParseError::whole(format!(
+                "PGM data is truncated: {width}x{height} needs {need} bytes"
+            ))
         })?;
         if wide {
-            pixels.extend(data.chunks_exact(2).map(|p| scale(((p[0] as usize) << 8) | p[1] as usize)));
+            pixels.extend(
+                data.chunks_exact(2)
+                    .map(|p| scale(((p[0] as usize) << 8) | p[1] as usize)),
+            );
         } else {
             pixels.extend(data.iter().map(|&v| scale(v as usize)));
         }
     } else {
-        let text = std::str::from_utf8(&bytes[pos..]).map_err(|_| ParseError::whole("P2 data is not text"))?;
+        let text = std::str::from_utf8(&bytes[pos..])
+            .map_err(|_| ParseError::whole("P2 data is not text"))?;
         for tok in text.split_whitespace().take(n) {
-            let v: usize = tok.parse().map_err(|_| ParseError::whole(format!("P2 value '{tok}' is not a number")))?;
+            let v: usize = tok
+                .parse()
+                .map_err(|_| ParseError::whole(format!("P2 value '{tok}' is not a number")))?;
             pixels.push(scale(v));
         }
         if pixels.len() != n {
-            return Err(ParseError::whole(format!("P2 data has {} values, {width}x{height} needs {n}", pixels.len())));
+            return Err(ParseError::whole(format!(
+                "P2 data has {} values, {width}x{height} needs {n}",
+                pixels.len()
+            )));
         }
     }
     Ok(Gray {
@@ -176,12 +201,14 @@ pub fn to_map(img: &Gray, meta: &RosMeta, unknown_free: bool) -> Map {
         .pixels
         .iter()
         .map(|&v| {
-            let p = if meta.negate { v as f64 / 255.0 } else { (255.0 - v as f64) / 255.0 };
+            let p = if meta.negate {
+                v as f64 / 255.0
+            } else {
+                (255.0 - v as f64) / 255.0
+            };
             if p >= meta.occupied_thresh {
                 Cell::Obstacle
-            } else if p <= meta.free_thresh {
-                Cell::Free
-            } else if unknown_free {
+            } else if p <= meta.free_thresh || unknown_free {
                 Cell::Free
             } else {
                 Cell::Obstacle

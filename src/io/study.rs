@@ -16,11 +16,19 @@ pub fn parse(bytes: &[u8]) -> Result<Map, ParseError> {
     let mut rows = 0;
     let lines: Vec<&str> = text.split('\n').collect();
     // A single trailing newline (or CRLF) ends the last row; nothing more.
-    let n = if text.ends_with('\n') { lines.len() - 1 } else { lines.len() };
+    let n = if text.ends_with('\n') {
+        lines.len() - 1
+    } else {
+        lines.len()
+    };
     for (li, raw) in lines.iter().take(n).enumerate() {
         let line = raw.strip_suffix('\r').unwrap_or(raw);
         if line.trim().is_empty() {
-            return Err(ParseError::at(li + 1, 1, "empty line (expected a row of values 0..4)"));
+            return Err(ParseError::at(
+                li + 1,
+                1,
+                "empty line (expected a row of values 0..4)",
+            ));
         }
         let mut count = 0;
         let mut col = 1;
@@ -28,14 +36,25 @@ pub fn parse(bytes: &[u8]) -> Result<Map, ParseError> {
             let v = field.trim();
             let at = col + (field.len() - field.trim_start().len());
             if v.is_empty() {
-                return Err(ParseError::at(li + 1, at, "empty field (expected a value 0..4)"));
+                return Err(ParseError::at(
+                    li + 1,
+                    at,
+                    "empty field (expected a value 0..4)",
+                ));
             }
             let cell = match v.parse::<i64>() {
-                Ok(x) => u8::try_from(x).ok().and_then(Cell::from_value).ok_or_else(|| {
-                    ParseError::at(li + 1, at, format!("value {x} is outside 0..4"))
-                })?,
+                Ok(x) => u8::try_from(x)
+                    .ok()
+                    .and_then(Cell::from_value)
+                    .ok_or_else(|| {
+                        ParseError::at(li + 1, at, format!("value {x} is outside 0..4"))
+                    })?,
                 Err(_) => {
-                    return Err(ParseError::at(li + 1, at, format!("'{}' is not an integer 0..4", truncate(v))));
+                    return Err(ParseError::at(
+                        li + 1,
+                        at,
+                        format!("'{}' is not an integer 0..4", truncate(v)),
+                    ));
                 }
             };
             cells.push(cell);
@@ -77,14 +96,23 @@ pub fn write(map: &Map) -> Vec<u8> {
 
 fn truncate(s: &str) -> String {
     let t: String = s.chars().take(12).collect();
-    if t.len() < s.len() { format!("{t}...") } else { t }
+    if t.len() < s.len() {
+        format!("{t}...")
+    } else {
+        t
+    }
 }
 
 /// 1-based line and column of a byte offset.
 pub(crate) fn line_col(bytes: &[u8], offset: usize) -> (usize, usize) {
     let before = &bytes[..offset.min(bytes.len())];
     let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
-    let col = offset - before.iter().rposition(|&b| b == b'\n').map_or(0, |p| p + 1) + 1;
+    let col = offset
+        - before
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |p| p + 1)
+        + 1;
     (line, col)
 }
 
@@ -105,7 +133,10 @@ mod tests {
     fn errors_name_line_and_column() {
         let cases: [(&[u8], &str); 7] = [
             (b"0,0\n0,5\n", "2:3: value 5 is outside 0..4"),
-            (b"0,0\n0\n", "2:1: row has 1 values, but the first row has 2"),
+            (
+                b"0,0\n0\n",
+                "2:1: row has 1 values, but the first row has 2",
+            ),
             (b"0,x\n", "1:3: 'x' is not an integer 0..4"),
             (b"0,,0\n", "1:3: empty field"),
             (b"", "1:1: the file is empty"),

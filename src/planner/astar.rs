@@ -215,9 +215,10 @@ impl<'a> Search<'a> {
                     st.mark[n] = OPEN;
                     st.generated += 1;
                     let cols = moves.cols;
-                    let h = self
-                        .heuristic
-                        .estimate((n / cols).abs_diff(self.goal_rc.0), (n % cols).abs_diff(self.goal_rc.1));
+                    let h = self.heuristic.estimate(
+                        (n / cols).abs_diff(self.goal_rc.0),
+                        (n % cols).abs_diff(self.goal_rc.1),
+                    );
                     st.heap.push(Entry {
                         f: ng + h,
                         g: ng,
@@ -244,9 +245,8 @@ impl<'a> Search<'a> {
                 loop {
                     match self.step() {
                         Step::Expanded(_) => {
-                            if self.state.expanded % every == 0
-                                && observer.astar_snapshot(self.state.marks())
-                                    == super::Flow::Stop
+                            if self.state.expanded.is_multiple_of(every)
+                                && observer.astar_snapshot(self.state.marks()) == super::Flow::Stop
                             {
                                 return None;
                             }

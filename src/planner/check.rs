@@ -18,10 +18,16 @@ pub fn check_path(
         return Err("the path is empty".into());
     };
     if first != problem.start {
-        return Err(format!("the path starts at {first:?}, not at the start {:?}", problem.start));
+        return Err(format!(
+            "the path starts at {first:?}, not at the start {:?}",
+            problem.start
+        ));
     }
     if last != problem.goal {
-        return Err(format!("the path ends at {last:?}, not at the goal {:?}", problem.goal));
+        return Err(format!(
+            "the path ends at {last:?}, not at the goal {:?}",
+            problem.goal
+        ));
     }
     let passable = problem.passable();
     let moves = Moves::new(map.rows(), map.cols(), connectivity, corners);

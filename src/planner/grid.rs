@@ -44,7 +44,12 @@ impl Moves {
     pub fn new(rows: usize, cols: usize, connectivity: Connectivity, corners: Corners) -> Moves {
         let mut steps = vec![(-1, 0, 1.0), (1, 0, 1.0), (0, -1, 1.0), (0, 1, 1.0)];
         if connectivity == Connectivity::Eight {
-            steps.extend([(-1, -1, SQRT2), (-1, 1, SQRT2), (1, -1, SQRT2), (1, 1, SQRT2)]);
+            steps.extend([
+                (-1, -1, SQRT2),
+                (-1, 1, SQRT2),
+                (1, -1, SQRT2),
+                (1, 1, SQRT2),
+            ]);
         }
         Moves {
             cols,

@@ -194,7 +194,14 @@ pub fn distances_from(
     from: usize,
 ) -> Vec<f64> {
     // An unreachable goal index makes Dijkstra expand everything it can reach.
-    let mut s = Search::new(state, passable, moves, from, usize::MAX, Heuristic::Dijkstra);
+    let mut s = Search::new(
+        state,
+        passable,
+        moves,
+        from,
+        usize::MAX,
+        Heuristic::Dijkstra,
+    );
     while let Step::Expanded(_) = s.step() {}
     (0..passable.len()).map(|i| s.state().g(i)).collect()
 }

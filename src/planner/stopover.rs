@@ -29,7 +29,9 @@ pub fn visiting_order(dist: &[Vec<f64>]) -> Option<Vec<usize>> {
         two_opt(dist, nearest_neighbour(dist, k))
     };
     let total = tour_length(dist, &order);
-    total.is_finite().then_some(order)
+    total
+        .is_finite()
+        .then_some(order)
         .filter(|o| o.len() == k && (k > 0 || dist[0][goal].is_finite()))
 }
 
@@ -111,7 +113,11 @@ fn nearest_neighbour(dist: &[Vec<f64>], k: usize) -> Vec<usize> {
             .iter()
             .enumerate()
             .fold((0, f64::INFINITY), |acc, (p, &s)| {
-                if dist[at][s] < acc.1 { (p, dist[at][s]) } else { acc }
+                if dist[at][s] < acc.1 {
+                    (p, dist[at][s])
+                } else {
+                    acc
+                }
             });
         at = left.swap_remove(pos);
         order.push(at);
@@ -157,7 +163,9 @@ mod tests {
 
     #[test]
     fn heuristic_order_beyond_the_exact_limit() {
-        let xs: Vec<f64> = (0..EXACT_LIMIT + 4).map(|i| ((i * 7) % 17) as f64).collect();
+        let xs: Vec<f64> = (0..EXACT_LIMIT + 4)
+            .map(|i| ((i * 7) % 17) as f64)
+            .collect();
         let mut x = vec![-1.0];
         x.extend(xs);
         x.push(20.0);

@@ -1,5 +1,6 @@
 //! Helpers shared by the integration tests: an independent plain Dijkstra.
 #![allow(dead_code)]
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
 use tomstar::map::{Map, Pos};
 
@@ -8,7 +9,9 @@ use tomstar::map::{Map, Pos};
 /// library's search code.
 pub fn plain_dijkstra(map: &Map, a: Pos, b: Pos, eight: bool, cut: bool) -> Option<f64> {
     let (rows, cols) = (map.rows() as i64, map.cols() as i64);
-    let free = |r: i64, c: i64| r >= 0 && c >= 0 && r < rows && c < cols && map.cells()[(r * cols + c) as usize].passable();
+    let free = |r: i64, c: i64| {
+        r >= 0 && c >= 0 && r < rows && c < cols && map.cells()[(r * cols + c) as usize].passable()
+    };
     let n = (rows * cols) as usize;
     let mut dist = vec![f64::INFINITY; n];
     let mut done = vec![false; n];
@@ -23,7 +26,7 @@ pub fn plain_dijkstra(map: &Map, a: Pos, b: Pos, eight: bool, cut: bool) -> Opti
                 best = Some((k, i));
             }
         }
-        let Some((k, u)) = best else { return None };
+        let (k, u) = best?;
         frontier.swap_remove(k);
         if done[u] {
             continue;
@@ -46,7 +49,11 @@ pub fn plain_dijkstra(map: &Map, a: Pos, b: Pos, eight: bool, cut: bool) -> Opti
                     continue;
                 }
                 let v = (nr * cols + nc) as usize;
-                let w = if dr != 0 && dc != 0 { std::f64::consts::SQRT_2 } else { 1.0 };
+                let w = if dr != 0 && dc != 0 {
+                    std::f64::consts::SQRT_2
+                } else {
+                    1.0
+                };
                 if !done[v] && dist[u] + w < dist[v] {
                     dist[v] = dist[u] + w;
                     frontier.push(v);
@@ -58,6 +65,8 @@ pub fn plain_dijkstra(map: &Map, a: Pos, b: Pos, eight: bool, cut: bool) -> Opti
 
 /// Loads a map from the project's `maps/` folder.
 pub fn case(name: &str) -> Map {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("maps").join(name);
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("maps")
+        .join(name);
     tomstar::io::read_map(&p, Default::default()).unwrap()
 }

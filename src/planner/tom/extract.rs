@@ -51,7 +51,12 @@ pub fn extract(map: &Map, density: &[f64], start: Pos, goal: Pos) -> Extracted {
         }
         None => {
             // Everything reachable from the start was expanded (the open set emptied).
-            let reached = search.state().marks().iter().filter(|&&m| m == CLOSED).count();
+            let reached = search
+                .state()
+                .marks()
+                .iter()
+                .filter(|&&m| m == CLOSED)
+                .count();
             Extracted {
                 path: None,
                 material_cells,

@@ -7,7 +7,8 @@
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
+    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+    factorize_symbolic_cholesky,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side, Spec};
@@ -76,7 +77,12 @@ impl System {
     /// Builds the pattern for a `nely x nelx` mesh. `eliminated[node]` marks nodes held
     /// at 0 (the start element's nodes, and in `auto` mode nodes not reachable through
     /// conducting elements); `active[e]` marks elements that conduct at all.
-    pub fn new(nely: usize, nelx: usize, eliminated: &[bool], active: &[bool]) -> Result<System, String> {
+    pub fn new(
+        nely: usize,
+        nelx: usize,
+        eliminated: &[bool],
+        active: &[bool],
+    ) -> Result<System, String> {
         let nodes = (nely + 1) * (nelx + 1);
         let mut free_of_node = vec![FIXED; nodes];
         let mut n = 0u32;
@@ -124,7 +130,10 @@ impl System {
             col_ptr[j + 1] += col_ptr[j];
         }
         let find = |row: u32, col: u32| -> u32 {
-            let (s, t) = (col_ptr[col as usize] as usize, col_ptr[col as usize + 1] as usize);
+            let (s, t) = (
+                col_ptr[col as usize] as usize,
+                col_ptr[col as usize + 1] as usize,
+            );
             match row_idx[s..t].binary_search(&row) {
                 Ok(k) => (s + k) as u32,
                 Err(_) => FIXED,
@@ -220,7 +229,13 @@ impl System {
 
     /// Numeric Cholesky factorisation of the current values.
     pub fn factorize(&mut self) -> Result<(), String> {
-        let sym = SymbolicSparseColMatRef::new_checked(self.n, self.n, &self.col_ptr, None, &self.row_idx);
+        let sym = SymbolicSparseColMatRef::new_checked(
+            self.n,
+            self.n,
+            &self.col_ptr,
+            None,
+            &self.row_idx,
+        );
         let a = SparseColMatRef::new(sym, &self.values);
         self.symbolic
             .factorize_numeric_llt::<f64>(
@@ -246,7 +261,12 @@ impl System {
     fn apply_factor(&mut self, v: &mut [f64]) {
         let llt = LltRef::<'_, u32, f64>::new(&self.symbolic, &self.l_values);
         let rhs = MatMut::from_column_major_slice_mut(v, self.n, 1);
-        llt.solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(&mut self.solve_stack));
+        llt.solve_in_place_with_conj(
+            Conj::No,
+            rhs,
+            Par::Seq,
+            MemStack::new(&mut self.solve_stack),
+        );
     }
 
     /// Solves with the current factor: `u` holds the right-hand side on entry.
@@ -287,7 +307,12 @@ impl System {
         let mut q = std::mem::take(&mut self.q);
         x.copy_from_slice(&u[..n]);
         Self::spmv(&self.col_ptr, &self.row_idx, &self.values, &x, &mut q);
-        let fnorm = f.iter().map(|v| v * v).sum::<f64>().sqrt().max(f64::MIN_POSITIVE);
+        let fnorm = f
+            .iter()
+            .map(|v| v * v)
+            .sum::<f64>()
+            .sqrt()
+            .max(f64::MIN_POSITIVE);
         for i in 0..n {
             r[i] = f[i] - q[i];
         }
@@ -306,7 +331,7 @@ impl System {
             it += 1;
             Self::spmv(&self.col_ptr, &self.row_idx, &self.values, &p, &mut q);
             let pq: f64 = p.iter().zip(&q).map(|(a, b)| a * b).sum();
-            if !(pq > 0.0) {
+            if pq.is_nan() || pq <= 0.0 {
                 break;
             }
             let alpha = rz / pq;

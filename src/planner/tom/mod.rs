@@ -160,8 +160,17 @@ pub struct Timing {
 impl Timing {
     /// The share of the time spent in the linear solver.
     pub fn solver_share(&self) -> f64 {
-        let total = self.assembly_ms + self.factor_ms + self.solve_ms + self.filter_ms + self.oc_ms + self.extract_ms;
-        if total > 0.0 { (self.factor_ms + self.solve_ms) / total } else { 0.0 }
+        let total = self.assembly_ms
+            + self.factor_ms
+            + self.solve_ms
+            + self.filter_ms
+            + self.oc_ms
+            + self.extract_ms;
+        if total > 0.0 {
+            (self.factor_ms + self.solve_ms) / total
+        } else {
+            0.0
+        }
     }
 }
 
@@ -243,7 +252,15 @@ pub(crate) fn plan_tom<O: Observer + ?Sized>(
     let mut length = 0.0;
     let mut complete = true;
     for (seg, leg) in points.windows(2).enumerate() {
-        let out = optimize::optimize(map, leg[0], leg[1], params, seg, observer, &mut report.timing)?;
+        let out = optimize::optimize(
+            map,
+            leg[0],
+            leg[1],
+            params,
+            seg,
+            observer,
+            &mut report.timing,
+        )?;
         result.iterations += out.iterations as u64;
         report.mmin = out.mmin;
         report.objective += out.objective;
@@ -255,7 +272,11 @@ pub(crate) fn plan_tom<O: Observer + ?Sized>(
         report.side_cells += ex.side_cells;
         report.density = out.density;
         let found = ex.path.is_some();
-        let seg_len = ex.path.as_ref().map(|p| super::grid::path_length(p)).unwrap_or(0.0);
+        let seg_len = ex
+            .path
+            .as_ref()
+            .map(|p| super::grid::path_length(p))
+            .unwrap_or(0.0);
         result.segments.push(Segment {
             from: leg[0],
             to: leg[1],
@@ -275,7 +296,11 @@ pub(crate) fn plan_tom<O: Observer + ?Sized>(
                     "TOM's material does not connect {} {:?} and {} {:?} (reached {} of {} material cells)",
                     if seg == 0 { "start" } else { "stop" },
                     leg[0],
-                    if leg[1] == problem.goal { "goal" } else { "stop" },
+                    if leg[1] == problem.goal {
+                        "goal"
+                    } else {
+                        "stop"
+                    },
                     leg[1],
                     ex.reached,
                     ex.material_cells

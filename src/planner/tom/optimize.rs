@@ -2,7 +2,7 @@
 //! values change (conductivities, loads stay, the factor is refreshed as needed).
 
 use super::fe::{KE, LinearSolver, System};
-use super::{MassMode, TomIteration, TomParams, Timing, seed_mmin};
+use super::{MassMode, Timing, TomIteration, TomParams, seed_mmin};
 use crate::map::{Cell, Map, Pos};
 use crate::planner::grid::{Connectivity, Corners, Moves};
 use crate::planner::{Flow, Observer, PlanError};
@@ -61,7 +61,15 @@ impl Filter {
     }
 
     /// `out_e = sum_f H_ef x_f dc_f / (Hs_e max(1e-3, x_e))`.
-    fn apply(&self, rows: usize, cols: usize, x: &[f64], dc: &[f64], xdc: &mut [f64], out: &mut [f64]) {
+    fn apply(
+        &self,
+        rows: usize,
+        cols: usize,
+        x: &[f64],
+        dc: &[f64],
+        xdc: &mut [f64],
+        out: &mut [f64],
+    ) {
         for ((p, &xi), &di) in xdc.iter_mut().zip(x).zip(dc) {
             *p = xi * di;
         }
@@ -113,7 +121,14 @@ pub fn optimize<O: Observer + ?Sized>(
     let ne = nely * nelx;
     let nodes = (nely + 1) * (nelx + 1);
     let node = |r: usize, c: usize| c * (nely + 1) + r;
-    let element_nodes = |(r, c): Pos| [node(r, c), node(r, c + 1), node(r + 1, c + 1), node(r + 1, c)];
+    let element_nodes = |(r, c): Pos| {
+        [
+            node(r, c),
+            node(r, c + 1),
+            node(r + 1, c + 1),
+            node(r + 1, c),
+        ]
+    };
     let obstacle: Vec<bool> = map.cells().iter().map(|&c| c == Cell::Obstacle).collect();
     let insulating = params.mass == MassMode::Auto;
 
@@ -143,15 +158,13 @@ pub fn optimize<O: Observer + ?Sized>(
             }
         }
         let mut touched = vec![false; nodes];
-        for e in 0..ne {
-            if active[e] {
-                for n in element_nodes((e / nelx, e % nelx)) {
-                    touched[n] = true;
-                }
+        for (e, _) in active.iter().enumerate().filter(|(_, a)| **a) {
+            for n in element_nodes((e / nelx, e % nelx)) {
+                touched[n] = true;
             }
         }
-        for n in 0..nodes {
-            eliminated[n] = !touched[n];
+        for (el, t) in eliminated.iter_mut().zip(&touched) {
+            *el = !t;
         }
     }
     for n in element_nodes(start) {
@@ -171,9 +184,9 @@ pub fn optimize<O: Observer + ?Sized>(
         load[n] = LOAD + qv;
     }
     let mut f = vec![0.0; system.n];
-    for n in 0..nodes {
+    for (n, &l) in load.iter().enumerate() {
         if let Some(i) = system.free(n) {
-            f[i] = load[n];
+            f[i] = l;
         }
     }
 
@@ -182,7 +195,10 @@ pub fn optimize<O: Observer + ?Sized>(
         (Some(m), _) => m,
         (None, MassMode::Seed) => seed_mmin(nely, nelx, start, goal),
         (None, MassMode::Euclidean) => {
-            let (dr, dc) = (goal.0 as f64 - start.0 as f64, goal.1 as f64 - start.1 as f64);
+            let (dr, dc) = (
+                goal.0 as f64 - start.0 as f64,
+                goal.1 as f64 - start.1 as f64,
+            );
             me * (dr * dr + dc * dc).sqrt()
         }
         (None, MassMode::Auto) => me * geodesic(map, start, goal),
@@ -213,7 +229,11 @@ pub fn optimize<O: Observer + ?Sized>(
             1.0
         } else {
             // The seed hard-codes 10 here; with nc = 10 it is the same.
-            let base = if params.mass == MassMode::Seed { 10 } else { params.nc };
+            let base = if params.mass == MassMode::Seed {
+                10
+            } else {
+                params.nc
+            };
             (1.0 + 0.1 * (loop_n as f64 - base as f64)).min(3.0)
         };
 
@@ -250,8 +270,8 @@ pub fn optimize<O: Observer + ?Sized>(
             system.solve_direct(&mut u_free);
             timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
         }
-        for n in 0..nodes {
-            u[n] = system.free(n).map_or(0.0, |i| u_free[i]);
+        for (n, un) in u.iter_mut().enumerate() {
+            *un = system.free(n).map_or(0.0, |i| u_free[i]);
         }
 
         // Objective, sensitivities, filter.
@@ -264,7 +284,12 @@ pub fn optimize<O: Observer + ?Sized>(
                 continue;
             }
             let en = system.edof[e];
-            let ue = [u[en[0] as usize], u[en[1] as usize], u[en[2] as usize], u[en[3] as usize]];
+            let ue = [
+                u[en[0] as usize],
+                u[en[1] as usize],
+                u[en[2] as usize],
+                u[en[3] as usize],
+            ];
             let mut s = 0.0;
             for a in 0..4 {
                 let mut row = 0.0;
@@ -278,7 +303,9 @@ pub fn optimize<O: Observer + ?Sized>(
             dc[e] = -0.999 * penal * (E0 - EMIN) * x[e].powf(penal - 1.0) * s;
         }
         if !c.is_finite() {
-            return Err(PlanError::Numerical(format!("the objective became {c} at iteration {loop_n}")));
+            return Err(PlanError::Numerical(format!(
+                "the objective became {c} at iteration {loop_n}"
+            )));
         }
         filter.apply(nely, nelx, &x, &dc, &mut xdc, &mut dcf);
         timing.filter_ms += t.elapsed().as_secs_f64() * 1e3;
@@ -292,7 +319,9 @@ pub fn optimize<O: Observer + ?Sized>(
         while (l2 - l1) / (l1 + l2) > 1e-3 {
             cnt += 1;
             if cnt > 1000 {
-                return Err(PlanError::Numerical("the OC bisection did not converge".into()));
+                return Err(PlanError::Numerical(
+                    "the OC bisection did not converge".into(),
+                ));
             }
             let lmid = 0.5 * (l2 + l1);
             let mut sum = 0.0;
@@ -301,7 +330,8 @@ pub fn optimize<O: Observer + ?Sized>(
                 let v = if obstacle[e] {
                     0.0
                 } else {
-                    0.0f64.max((xe - mv).max(1.0f64.min((xe + mv).min(xe * (-dcf[e] / lmid).sqrt()))))
+                    0.0f64
+                        .max((xe - mv).max(1.0f64.min((xe + mv).min(xe * (-dcf[e] / lmid).sqrt()))))
                 };
                 xnew[e] = v;
                 sum += v;
