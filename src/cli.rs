@@ -92,6 +92,9 @@ struct PlanOpts {
     /// TOM: how Mmin is chosen.
     #[arg(long, value_enum, default_value = "auto")]
     mass: MassArg,
+    /// TOM, auto mass: first Mmin as a multiple of the geodesic distance.
+    #[arg(long, default_value_t = 1.5)]
+    mass_factor: f64,
     /// TOM: iteration cap per leg.
     #[arg(long, default_value_t = 300)]
     max_iter: usize,
@@ -395,6 +398,7 @@ fn tom_params(opts: &PlanOpts) -> TomParams {
             MassArg::Euclidean => MassMode::Euclidean,
         },
         max_iterations: opts.max_iter.max(1),
+        auto_mass_factor: opts.mass_factor,
         solver: match opts.solver {
             SolverArg::Direct => LinearSolver::Direct,
             SolverArg::Recycled => LinearSolver::Recycled,

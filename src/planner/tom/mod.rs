@@ -75,6 +75,9 @@ pub struct TomParams {
     pub mmin: Option<f64>,
     /// How `Mmin` is chosen (and whether obstacles insulate).
     pub mass: MassMode,
+    /// `auto` only: the first `Mmin` is this times the geodesic start-goal
+    /// distance over the element count.
+    pub auto_mass_factor: f64,
     /// `auto` only: how many times the mass may be raised.
     pub max_rounds: usize,
     /// `auto` only: the factor by which the mass is raised each round (the run restarts).
@@ -95,6 +98,7 @@ impl Default for TomParams {
             max_iterations: 300,
             mmin: None,
             mass: MassMode::Auto,
+            auto_mass_factor: 1.5,
             max_rounds: 3,
             mass_raise: 1.5,
             solver: LinearSolver::Direct,

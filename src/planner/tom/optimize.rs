@@ -173,7 +173,14 @@ pub fn optimize<O: Observer + ?Sized>(
     let mut system = System::new(nely, nelx, &eliminated, &active).map_err(PlanError::Numerical)?;
 
     // Loads: 0.01 everywhere, 0 at the top-left node of each obstacle, sink at the goal.
-    let mut load = vec![LOAD; nodes];
+    // auto: the distributed load is made mesh-consistent (per unit area of the
+    // study's 40x40 maps), so a refined map poses the same problem as the coarse one.
+    let distributed = if insulating {
+        LOAD * (1600.0 / ne as f64).min(1.0)
+    } else {
+        LOAD
+    };
+    let mut load = vec![distributed; nodes];
     for e in 0..ne {
         if obstacle[e] {
             load[node(e / nelx, e % nelx)] = 0.0;
@@ -181,7 +188,7 @@ pub fn optimize<O: Observer + ?Sized>(
     }
     let qv = ((nelx * nely) as f64).sqrt() / 10.0;
     for n in element_nodes(goal) {
-        load[n] = LOAD + qv;
+        load[n] = distributed + qv;
     }
     let mut f = vec![0.0; system.n];
     for (n, &l) in load.iter().enumerate() {
@@ -201,7 +208,7 @@ pub fn optimize<O: Observer + ?Sized>(
             );
             me * (dr * dr + dc * dc).sqrt()
         }
-        (None, MassMode::Auto) => me * geodesic(map, start, goal),
+        (None, MassMode::Auto) => params.auto_mass_factor * me * geodesic(map, start, goal),
     };
     let filter = Filter::new(nely, nelx, params.rmin);
 

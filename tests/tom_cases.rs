@@ -1,0 +1,91 @@
+//! TOM on the study's cases: complete, valid paths in `auto` mode; in `seed`
+//! mode the outcome the Octave reference reports; never an invalid path.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
+
+mod common;
+use common::case;
+use tomstar::planner::check::check_path;
+use tomstar::planner::grid::{Connectivity, Corners};
+use tomstar::planner::tom::{MassMode, TomParams};
+use tomstar::planner::{NoObserver, PlanResult, PlannerSpec, plan};
+
+fn tom(name: &str, mass: MassMode) -> (tomstar::map::Problem, PlanResult) {
+    let p = case(name).problem().unwrap();
+    let params = TomParams { mass, ..TomParams::default() };
+    let r = plan(&p, &PlannerSpec::Tom(params), &mut NoObserver).unwrap();
+    (p, r)
+}
+
+/// Every reported TOM path must pass the checker the A* paths pass.
+fn assert_valid(p: &tomstar::map::Problem, r: &PlanResult, name: &str) {
+    if r.found {
+        let len = check_path(p, &r.path, Connectivity::Eight, Corners::Cut).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!((len - r.length.unwrap()).abs() < 1e-9, "{name}");
+    } else {
+        assert!(r.path.is_empty(), "{name}: no fake path");
+        assert!(r.message.is_some(), "{name}: a reason");
+    }
+}
+
+#[test]
+fn auto_mode_completes_the_study_cases() {
+    for (name, optimum) in [
+        ("ryu1_symmetric.map", 42.455844),
+        ("ryu2_multipath.map", 61.213203),
+        ("astar_challenge.map", 67.071068),
+        ("ryu1_stopover.map", 45.769553),
+        ("ryu2_stopover.map", 64.142136),
+        ("ryu2_refined_80.map", 122.426407),
+    ] {
+        let (p, r) = tom(name, MassMode::Auto);
+        assert!(r.found, "{name}: {:?}", r.message);
+        assert_valid(&p, &r, name);
+        let len = r.length.unwrap();
+        assert!(len >= optimum - 1e-5 && len <= optimum * 1.05, "{name}: {len} vs optimum {optimum}");
+        assert_eq!(r.segments.len(), p.stops.len() + 1);
+    }
+}
+
+#[test]
+fn seed_mode_reproduces_the_reference_outcomes() {
+    // ../shared/reference/README.md: connected with the seed Mmin on ryu1 and ryu2
+    // (geodesic lengths 43.2843 and 61.2132), broken on the A* challenge, the maze
+    // and the refined 80x80 map.
+    for (name, want) in [
+        ("ryu1_symmetric.map", Some(43.2843)),
+        ("ryu2_multipath.map", Some(61.2132)),
+        ("astar_challenge.map", None),
+        ("maze.map", None),
+        ("ryu2_refined_80.map", None),
+    ] {
+        let (p, r) = tom(name, MassMode::Seed);
+        assert_valid(&p, &r, name);
+        match want {
+            Some(l) => assert!(r.found && (r.length.unwrap() - l).abs() < 1e-3, "{name}: {:?} {:?}", r.length, r.message),
+            None => {
+                assert!(!r.found, "{name} should be broken in seed mode");
+                assert!(r.message.as_deref().unwrap().contains("does not connect"), "{name}: {:?}", r.message);
+            }
+        }
+    }
+}
+
+#[test]
+fn unreachable_is_no_path_before_iterating() {
+    for mass in [MassMode::Auto, MassMode::Seed] {
+        let (_, r) = tom("unreachable.map", mass);
+        assert!(!r.found);
+        assert_eq!(r.iterations, 0, "detected by the connectivity check");
+        assert_eq!(r.message.as_deref(), Some("no free path connects start and goal"));
+    }
+}
+
+#[test]
+fn maze_gives_a_valid_path_or_none() {
+    for mass in [MassMode::Auto, MassMode::Seed, MassMode::Euclidean] {
+        let (p, r) = tom("maze.map", mass);
+        assert_valid(&p, &r, "maze");
+    }
+    let (_, r) = tom("maze.map", MassMode::Auto);
+    assert!(r.found, "auto mode completes the maze: {:?}", r.message);
+}
