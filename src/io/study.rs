@@ -11,6 +11,9 @@ pub fn parse(bytes: &[u8]) -> Result<Map, ParseError> {
         let (line, col) = line_col(bytes, e.valid_up_to());
         ParseError::at(line, col, "not text (invalid UTF-8)")
     })?;
+    if text.trim().is_empty() {
+        return Err(ParseError::at(1, 1, "the file is empty"));
+    }
     let mut cells = Vec::new();
     let mut cols = None;
     let mut rows = 0;
