@@ -19,7 +19,8 @@
 //! let (path, length) = search.path().unwrap();
 //! assert_eq!(path.first(), Some(&0));
 //! assert_eq!(path.last(), Some(&8));
-//! assert!((length - (2.0 + std::f64::consts::SQRT_2)).abs() < 1e-12);
+//! // No corner cutting past the obstacle: four straight steps around it.
+//! assert_eq!(length, 4.0);
 //! ```
 
 use super::Observer;
