@@ -155,6 +155,10 @@ enum Command {
         /// Coarsen by this factor first.
         #[arg(long)]
         coarsen: Option<usize>,
+        /// Place start and goal far apart by the benchmark's rule (ends of a
+        /// double sweep over the largest free region).
+        #[arg(long, conflicts_with_all = ["start", "goal"])]
+        far_apart: bool,
     },
     /// Mesh refinement by an integer factor (as the study's editor), or coarsening.
     Refine {
@@ -274,6 +278,7 @@ fn run(cli: Cli) -> Result<u8, Failure> {
             goal,
             unknown_free,
             coarsen,
+            far_apart,
         }) => {
             let mut m = io::read_map(
                 &input,
@@ -288,6 +293,9 @@ fn run(cli: Cli) -> Result<u8, Failure> {
                     .map_err(|e| anyhow!("{}: {e}", input.display()))?;
             }
             m = place(m, start, goal, &input)?;
+            if far_apart {
+                m = tomstar::bench::realmap::place_far_apart(&m).ok_or_else(|| anyhow!("{}: no free region to place start and goal in", input.display()))?;
+            }
             io::save_map(&output, &m)?;
             outln!("wrote {} ({}x{})", output.display(), m.rows(), m.cols());
             Ok(0)

@@ -24,10 +24,10 @@
 //! ```
 
 use super::Observer;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 use super::grid::Moves;
 use super::heuristic::Heuristic;
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
 
 /// A cell not yet seen by the search.
 pub const UNSEEN: u8 = 0;
@@ -38,31 +38,46 @@ pub const CLOSED: u8 = 2;
 
 const NO_PARENT: u32 = u32::MAX;
 
-#[derive(Clone, Copy)]
-struct Entry {
-    f: f64,
-    g: f64,
-    cell: u32,
+/// An open-set entry packed into one integer, smallest first: the exact f (for
+/// non-negative floats the IEEE bits order like the value), then the larger g
+/// (deeper nodes finish ties sooner; `g` rounded to f32 is enough for a tie
+/// preference), then the smaller cell index, for determinism. 16 bytes, one
+/// comparison: the heap is most of A*'s time.
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+struct Entry(u128);
+
+impl Entry {
+    #[inline(always)]
+    fn new(f: f64, g: f64, cell: usize) -> Entry {
+        let tie = !(g as f32).to_bits();
+        Entry(((f.to_bits() as u128) << 64) | ((tie as u128) << 32) | cell as u128)
+    }
+    #[inline(always)]
+    fn cell(self) -> usize {
+        (self.0 as u32) as usize
+    }
 }
 
-impl PartialEq for Entry {
-    fn eq(&self, o: &Self) -> bool {
-        self.cmp(o) == Ordering::Equal
-    }
+/// The open set: a binary min-heap with lazy deletion (a 4-ary heap was tried
+/// and measured no faster here).
+#[derive(Default)]
+struct OpenHeap {
+    v: BinaryHeap<Reverse<Entry>>,
 }
-impl Eq for Entry {}
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
+
+impl OpenHeap {
+    fn clear(&mut self) {
+        self.v.clear();
     }
-}
-impl Ord for Entry {
-    // BinaryHeap pops the greatest: smallest f first, then the largest g (deeper
-    // nodes finish ties sooner), then the smallest cell index, for determinism.
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.f.total_cmp(&self.f)
-            .then(self.g.total_cmp(&o.g))
-            .then(o.cell.cmp(&self.cell))
+
+    #[inline]
+    fn push(&mut self, e: Entry) {
+        self.v.push(Reverse(e));
+    }
+
+    #[inline]
+    fn pop(&mut self) -> Option<Entry> {
+        self.v.pop().map(|Reverse(e)| e)
     }
 }
 
@@ -73,7 +88,7 @@ pub struct SearchState {
     parent: Vec<u32>,
     mark: Vec<u8>,
     touched: Vec<u32>,
-    heap: BinaryHeap<Entry>,
+    heap: OpenHeap,
     /// Nodes expanded (moved to the closed set) in the current run.
     pub expanded: u64,
     /// Nodes generated (pushed onto the open set) in the current run.
@@ -160,11 +175,7 @@ impl<'a> Search<'a> {
         st.g[start] = 0.0;
         st.mark[start] = OPEN;
         st.touched.push(start as u32);
-        st.heap.push(Entry {
-            f: h,
-            g: 0.0,
-            cell: start as u32,
-        });
+        st.heap.push(Entry::new(h, 0.0, start));
         st.generated = 1;
         s
     }
@@ -188,9 +199,10 @@ impl<'a> Search<'a> {
                 self.done = Some(Step::Exhausted);
                 return Step::Exhausted;
             };
-            let cell = e.cell as usize;
-            // Lazy deletion: skip entries superseded by a cheaper push.
-            if self.state.mark[cell] == CLOSED || e.g > self.state.g[cell] {
+            let cell = e.cell();
+            // Lazy deletion: a cheaper push of the same cell has a smaller f
+            // (same h), so it was popped first and closed the cell.
+            if self.state.mark[cell] == CLOSED {
                 continue;
             }
             self.state.mark[cell] = CLOSED;
@@ -199,9 +211,9 @@ impl<'a> Search<'a> {
                 self.done = Some(Step::Found);
                 return Step::Found;
             }
-            let g = e.g;
+            let g = self.state.g[cell];
             let (passable, moves) = (self.passable, self.moves);
-            moves.for_each(passable, cell, |n, cost| {
+            moves.for_each_rc(passable, cell, |n, nr, nc, cost| {
                 let st = &mut *self.state;
                 if st.mark[n] == CLOSED {
                     return;
@@ -215,16 +227,10 @@ impl<'a> Search<'a> {
                     st.parent[n] = cell as u32;
                     st.mark[n] = OPEN;
                     st.generated += 1;
-                    let cols = moves.cols;
-                    let h = self.heuristic.estimate(
-                        (n / cols).abs_diff(self.goal_rc.0),
-                        (n % cols).abs_diff(self.goal_rc.1),
-                    );
-                    st.heap.push(Entry {
-                        f: ng + h,
-                        g: ng,
-                        cell: n as u32,
-                    });
+                    let h = self
+                        .heuristic
+                        .estimate(nr.abs_diff(self.goal_rc.0), nc.abs_diff(self.goal_rc.1));
+                    st.heap.push(Entry::new(ng + h, ng, n));
                 }
             });
             return Step::Expanded(cell);

@@ -62,6 +62,13 @@ impl Moves {
     /// Calls `f(neighbour, cost)` for every legal move from cell `i` on `passable`.
     #[inline(always)]
     pub fn for_each(&self, passable: &[bool], i: usize, mut f: impl FnMut(usize, f64)) {
+        self.for_each_rc(passable, i, |n, _, _, cost| f(n, cost));
+    }
+
+    /// As [`Moves::for_each`], also giving the neighbour's row and column (so hot
+    /// loops need no division per neighbour).
+    #[inline(always)]
+    pub fn for_each_rc(&self, passable: &[bool], i: usize, mut f: impl FnMut(usize, usize, usize, f64)) {
         let (r, c) = ((i / self.cols) as isize, (i % self.cols) as isize);
         let (rows, cols) = (self.rows as isize, self.cols as isize);
         for &(dr, dc, cost) in &self.steps {
@@ -80,7 +87,7 @@ impl Moves {
             {
                 continue;
             }
-            f(n, cost);
+            f(n, nr as usize, nc as usize, cost);
         }
     }
 

@@ -1,8 +1,7 @@
-//! Benchmarks: MovingAI scenarios (`tomstar scen`) and the study's tables (`tomstar bench`).
+//! `tomstar scen`: every problem of a MovingAI scenario against its optimal length.
 
 use crate::io::movingai;
 use crate::io::{FileError, ParseError};
-use crate::map::Problem;
 use crate::planner::astar::{Search, SearchState, Step};
 use crate::planner::grid::{Connectivity, Corners, Moves};
 use crate::planner::heuristic::Heuristic;
@@ -158,31 +157,3 @@ pub fn run_scen(
     Ok(summary)
 }
 
-/// Arguments of `tomstar bench`.
-#[derive(Debug, Clone, clap::Args)]
-pub struct BenchArgs {
-    /// Folder with the study's maps (default: maps/).
-    #[arg(long, default_value = "maps")]
-    pub maps: PathBuf,
-    /// Runs per measurement (the study averaged 10).
-    #[arg(long, default_value_t = 10)]
-    pub repeat: usize,
-    /// Side lengths of the refinement series (default 40,80,...,240,480,960).
-    #[arg(long, value_delimiter = ',')]
-    pub sizes: Option<Vec<usize>>,
-    /// Output folder.
-    #[arg(long, default_value = "bench-out")]
-    pub out: PathBuf,
-    /// Fewer repeats and sizes up to 240.
-    #[arg(long)]
-    pub quick: bool,
-    /// Folder of real maps (ROS YAML + PGM), e.g. ../shared/data/realmaps.
-    #[arg(long)]
-    pub realmaps: Option<PathBuf>,
-}
-
-/// Runs the study's comparison and writes the report.
-pub fn run_bench(_args: &BenchArgs) -> anyhow::Result<()> {
-    let _ = Problem::rows;
-    anyhow::bail!("bench: not built yet")
-}

@@ -1,0 +1,108 @@
+//! Real occupancy maps for the benchmark: choosing start and goal by a fixed
+//! rule, and the study's "blocked" variant with an obstacle on the found path.
+
+use crate::map::{Cell, Map, Pos};
+use crate::planner::grid::{Connectivity, Corners, Moves};
+use crate::planner::{AStarParams, NoObserver, PlannerSpec, distances_from, plan};
+
+/// The rule: in the largest 8-connected free region, the start is the cell
+/// farthest (by shortest path) from the region's first cell in row-major order,
+/// and the goal is the cell farthest from the start: a pair about as far apart
+/// as the map allows (a double sweep for the region's diameter), deterministic.
+/// Existing start, goal and stopover cells are cleared first.
+pub fn place_far_apart(map: &Map) -> Option<Map> {
+    let mut m = map.clone();
+    for kind in [Cell::Start, Cell::Goal, Cell::Stopover] {
+        for p in m.find(kind) {
+            m.set(p, Cell::Free);
+        }
+    }
+    let passable: Vec<bool> = m.cells().iter().map(|c| c.passable()).collect();
+    let moves = Moves::new(m.rows(), m.cols(), Connectivity::Eight, Corners::Cut);
+    let mut state = crate::planner::astar::SearchState::default();
+    // Largest region: label regions by repeated searches.
+    let mut region = vec![u32::MAX; passable.len()];
+    let mut best: Option<(usize, usize)> = None; // (size, first cell)
+    let mut label = 0u32;
+    for i in 0..passable.len() {
+        if !passable[i] || region[i] != u32::MAX {
+            continue;
+        }
+        let d = distances_from(&mut state, &passable, &moves, i);
+        let mut size = 0;
+        for (j, dj) in d.iter().enumerate() {
+            if dj.is_finite() {
+                region[j] = label;
+                size += 1;
+            }
+        }
+        if best.is_none_or(|(s, _)| size > s) {
+            best = Some((size, i));
+        }
+        label += 1;
+    }
+    let (size, first) = best?;
+    if size < 2 {
+        return None;
+    }
+    let farthest = |from: usize, state: &mut crate::planner::astar::SearchState| -> usize {
+        let d = distances_from(state, &passable, &moves, from);
+        let mut arg = from;
+        for (j, &dj) in d.iter().enumerate() {
+            if dj.is_finite() && dj > d[arg] {
+                arg = j;
+            }
+        }
+        arg
+    };
+    let start = farthest(first, &mut state);
+    let goal = farthest(start, &mut state);
+    m.set(m.pos(start), Cell::Start);
+    m.set(m.pos(goal), Cell::Goal);
+    Some(m)
+}
+
+/// The study's Table 4.9 variant: a square obstacle on the middle of the found
+/// (A* octile) path, as large as possible up to `side` while a path still exists.
+/// Returns the map and the cell the block is centred on.
+pub fn block_path(map: &Map, side: usize) -> Option<(Map, Pos)> {
+    let problem = map.problem().ok()?;
+    let spec = PlannerSpec::AStar(AStarParams::default());
+    let r = plan(&problem, &spec, &mut NoObserver).ok()?;
+    let mid = *r.path.get(r.path.len() / 2)?;
+    let mut s = side.max(1);
+    loop {
+        let mut m = map.clone();
+        let half = s / 2;
+        for row in mid.0.saturating_sub(half)..(mid.0.saturating_sub(half) + s).min(m.rows()) {
+            for col in mid.1.saturating_sub(half)..(mid.1.saturating_sub(half) + s).min(m.cols()) {
+                if m.get((row, col)) == Some(Cell::Free) {
+                    m.set((row, col), Cell::Obstacle);
+                }
+            }
+        }
+        let p = m.problem().ok()?;
+        if plan(&p, &spec, &mut NoObserver).ok()?.found {
+            return Some((m, mid));
+        }
+        if s == 1 {
+            return None;
+        }
+        s -= 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn far_apart_on_an_empty_map_is_a_diagonal() {
+        let m = place_far_apart(&Map::new(10, 20)).unwrap();
+        let p = m.problem().unwrap();
+        let (a, b) = (p.start, p.goal);
+        assert_eq!(a.0.abs_diff(b.0) + a.1.abs_diff(b.1), 9 + 19);
+        let (blocked, at) = block_path(&m, 3).unwrap();
+        assert_eq!(blocked.get(at), Some(Cell::Obstacle));
+    }
+}
