@@ -294,7 +294,12 @@ fn run(cli: Cli) -> Result<u8, Failure> {
             }
             m = place(m, start, goal, &input)?;
             if far_apart {
-                m = tomstar::bench::realmap::place_far_apart(&m).ok_or_else(|| anyhow!("{}: no free region to place start and goal in", input.display()))?;
+                m = tomstar::bench::realmap::place_far_apart(&m).ok_or_else(|| {
+                    anyhow!(
+                        "{}: no free region to place start and goal in",
+                        input.display()
+                    )
+                })?;
             }
             io::save_map(&output, &m)?;
             outln!("wrote {} ({}x{})", output.display(), m.rows(), m.cols());

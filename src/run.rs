@@ -5,6 +5,7 @@
 //! flips its flags. Nothing here knows about egui.
 
 use crate::map::Problem;
+use crate::planner::astar::SearchState;
 use crate::planner::tom::TomIteration;
 use crate::planner::{Flow, Observer, PlanError, PlanResult, PlannerSpec, plan};
 use std::panic::AssertUnwindSafe;
@@ -152,25 +153,25 @@ impl Observer for ChannelObserver {
         Some(if self.animation.animate { 1 } else { 1024 })
     }
 
-    fn astar_snapshot(&mut self, marks: &[u8]) -> Flow {
+    fn astar_snapshot(&mut self, state: &SearchState) -> Flow {
         if !self.gate() {
             return Flow::Stop;
         }
         if self.animation.animate && self.due() {
             self.send(Event::AStar {
                 job: self.job,
-                marks: marks.to_vec(),
+                marks: state.marks(),
             });
         }
         Flow::Continue
     }
 
-    fn astar_finished(&mut self, marks: &[u8]) {
+    fn astar_finished(&mut self, state: &SearchState) {
         if self.animation.animate {
             // The end state must arrive: block briefly rather than drop it.
             let _ = self.tx.send(Event::AStar {
                 job: self.job,
-                marks: marks.to_vec(),
+                marks: state.marks(),
             });
             (self.wake)();
         }
@@ -207,7 +208,7 @@ impl Observer for CancelOnly {
     fn astar_every(&self) -> Option<u64> {
         Some(4096)
     }
-    fn astar_snapshot(&mut self, _: &[u8]) -> Flow {
+    fn astar_snapshot(&mut self, _: &SearchState) -> Flow {
         if self.0.is_cancelled() {
             Flow::Stop
         } else {

@@ -23,8 +23,12 @@ fn compare(name: &str, map: &Map) {
     let (rows, cols) = (map.rows() as i64, map.cols() as i64);
     let passable = p.passable();
     let goal = p.goal;
-    let spec = PlannerSpec::AStar(AStarParams { connectivity: Connectivity::Eight, corners: Corners::Cut, ..AStarParams::default() });
-    let runs = 10;
+    let spec = PlannerSpec::AStar(AStarParams {
+        connectivity: Connectivity::Eight,
+        corners: Corners::Cut,
+        ..AStarParams::default()
+    });
+    let runs = 31;
     let mut ours = Vec::new();
     let mut ours_len = 0.0;
     let mut expanded = 0;
@@ -46,8 +50,21 @@ fn compare(name: &str, map: &Map) {
                 for dr in -1..=1i64 {
                     for dc in -1..=1i64 {
                         let (nr, nc) = (r + dr, c + dc);
-                        if (dr, dc) != (0, 0) && nr >= 0 && nc >= 0 && nr < rows && nc < cols && passable[(nr * cols + nc) as usize] {
-                            v.push(((nr, nc), if dr != 0 && dc != 0 { DIAGONAL } else { STRAIGHT }));
+                        if (dr, dc) != (0, 0)
+                            && nr >= 0
+                            && nc >= 0
+                            && nr < rows
+                            && nc < cols
+                            && passable[(nr * cols + nc) as usize]
+                        {
+                            v.push((
+                                (nr, nc),
+                                if dr != 0 && dc != 0 {
+                                    DIAGONAL
+                                } else {
+                                    STRAIGHT
+                                },
+                            ));
                         }
                     }
                 }
@@ -60,14 +77,15 @@ fn compare(name: &str, map: &Map) {
         theirs.push(t.elapsed().as_secs_f64() * 1e3);
         their_len = r.1;
     }
-    let med = |v: &mut Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
-    let (o, t) = (med(&mut ours), med(&mut theirs));
-    assert!((their_len as f64 / 1e6 - ours_len).abs() < 1e-3, "same optimum");
+    // The fastest of many runs: the least disturbed by a shared machine.
+    let fastest = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+    let (o, t) = (fastest(&ours), fastest(&theirs));
+    assert!(
+        (their_len as f64 / 1e6 - ours_len).abs() < 1e-3,
+        "same optimum"
+    );
     println!(
-        "{name}: tomstar {o:.2} ms ({:.0} ns/expansion), pathfinding {t:.2} ms: {:.1}x faster",
+        "{name}: tomstar {o:.2} ms ({:.0} ns/expansion, {expanded} expanded), pathfinding {t:.2} ms: {:.1}x faster (fastest of {runs})",
         o * 1e6 / expanded as f64,
         t / o
     );

@@ -11,7 +11,10 @@ use tomstar::planner::{NoObserver, PlanResult, PlannerSpec, plan};
 
 fn tom(name: &str, mass: MassMode) -> (tomstar::map::Problem, PlanResult) {
     let p = case(name).problem().unwrap();
-    let params = TomParams { mass, ..TomParams::default() };
+    let params = TomParams {
+        mass,
+        ..TomParams::default()
+    };
     let r = plan(&p, &PlannerSpec::Tom(params), &mut NoObserver).unwrap();
     (p, r)
 }
@@ -19,7 +22,8 @@ fn tom(name: &str, mass: MassMode) -> (tomstar::map::Problem, PlanResult) {
 /// Every reported TOM path must pass the checker the A* paths pass.
 fn assert_valid(p: &tomstar::map::Problem, r: &PlanResult, name: &str) {
     if r.found {
-        let len = check_path(p, &r.path, Connectivity::Eight, Corners::Cut).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let len = check_path(p, &r.path, Connectivity::Eight, Corners::Cut)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
         assert!((len - r.length.unwrap()).abs() < 1e-9, "{name}");
     } else {
         assert!(r.path.is_empty(), "{name}: no fake path");
@@ -41,7 +45,10 @@ fn auto_mode_completes_the_study_cases() {
         assert!(r.found, "{name}: {:?}", r.message);
         assert_valid(&p, &r, name);
         let len = r.length.unwrap();
-        assert!(len >= optimum - 1e-5 && len <= optimum * 1.05, "{name}: {len} vs optimum {optimum}");
+        assert!(
+            len >= optimum - 1e-5 && len <= optimum * 1.05,
+            "{name}: {len} vs optimum {optimum}"
+        );
         assert_eq!(r.segments.len(), p.stops.len() + 1);
     }
 }
@@ -61,10 +68,19 @@ fn seed_mode_reproduces_the_reference_outcomes() {
         let (p, r) = tom(name, MassMode::Seed);
         assert_valid(&p, &r, name);
         match want {
-            Some(l) => assert!(r.found && (r.length.unwrap() - l).abs() < 1e-3, "{name}: {:?} {:?}", r.length, r.message),
+            Some(l) => assert!(
+                r.found && (r.length.unwrap() - l).abs() < 1e-3,
+                "{name}: {:?} {:?}",
+                r.length,
+                r.message
+            ),
             None => {
                 assert!(!r.found, "{name} should be broken in seed mode");
-                assert!(r.message.as_deref().unwrap().contains("does not connect"), "{name}: {:?}", r.message);
+                assert!(
+                    r.message.as_deref().unwrap().contains("does not connect"),
+                    "{name}: {:?}",
+                    r.message
+                );
             }
         }
     }
@@ -76,7 +92,10 @@ fn unreachable_is_no_path_before_iterating() {
         let (_, r) = tom("unreachable.map", mass);
         assert!(!r.found);
         assert_eq!(r.iterations, 0, "detected by the connectivity check");
-        assert_eq!(r.message.as_deref(), Some("no free path connects start and goal"));
+        assert_eq!(
+            r.message.as_deref(),
+            Some("no free path connects start and goal")
+        );
     }
 }
 

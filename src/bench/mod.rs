@@ -52,12 +52,48 @@ struct StudyCase {
 }
 
 const CASES: [StudyCase; 6] = [
-    StudyCase { table: "4.1", file: "ryu1_symmetric.map", astar: (55.11, 0.61), tom: (Some(55.94), 0.57), mmin: 0.0235 },
-    StudyCase { table: "4.2", file: "ryu2_multipath.map", astar: (64.53, 0.15), tom: (Some(65.11), 0.65), mmin: 0.0291 },
-    StudyCase { table: "4.3", file: "astar_challenge.map", astar: (76.24, 1.04), tom: (Some(76.24), 0.54), mmin: 0.044 },
-    StudyCase { table: "4.4", file: "maze.map", astar: (287.56, 0.408), tom: (None, 0.44), mmin: 0.3 },
-    StudyCase { table: "4.5", file: "ryu1_stopover.map", astar: (76.08, 0.33), tom: (Some(76.08), 0.72), mmin: 0.0345 },
-    StudyCase { table: "4.6", file: "ryu2_stopover.map", astar: (83.84, 0.25), tom: (Some(85.84), 0.70), mmin: 0.0349 },
+    StudyCase {
+        table: "4.1",
+        file: "ryu1_symmetric.map",
+        astar: (55.11, 0.61),
+        tom: (Some(55.94), 0.57),
+        mmin: 0.0235,
+    },
+    StudyCase {
+        table: "4.2",
+        file: "ryu2_multipath.map",
+        astar: (64.53, 0.15),
+        tom: (Some(65.11), 0.65),
+        mmin: 0.0291,
+    },
+    StudyCase {
+        table: "4.3",
+        file: "astar_challenge.map",
+        astar: (76.24, 1.04),
+        tom: (Some(76.24), 0.54),
+        mmin: 0.044,
+    },
+    StudyCase {
+        table: "4.4",
+        file: "maze.map",
+        astar: (287.56, 0.408),
+        tom: (None, 0.44),
+        mmin: 0.3,
+    },
+    StudyCase {
+        table: "4.5",
+        file: "ryu1_stopover.map",
+        astar: (76.08, 0.33),
+        tom: (Some(76.08), 0.72),
+        mmin: 0.0345,
+    },
+    StudyCase {
+        table: "4.6",
+        file: "ryu2_stopover.map",
+        astar: (83.84, 0.25),
+        tom: (Some(85.84), 0.70),
+        mmin: 0.0349,
+    },
 ];
 
 /// Table 4.7: the study's times (s) at 40..240 for A* and TOM.
@@ -71,11 +107,19 @@ const STUDY_REFINE: [(usize, f64, f64); 6] = [
 ];
 
 fn astar(h: Heuristic, corners: Corners) -> PlannerSpec {
-    PlannerSpec::AStar(AStarParams { heuristic: h, connectivity: Connectivity::Eight, corners })
+    PlannerSpec::AStar(AStarParams {
+        heuristic: h,
+        connectivity: Connectivity::Eight,
+        corners,
+    })
 }
 
 fn tom(mass: MassMode, mmin: Option<f64>) -> PlannerSpec {
-    PlannerSpec::Tom(TomParams { mass, mmin, ..TomParams::default() })
+    PlannerSpec::Tom(TomParams {
+        mass,
+        mmin,
+        ..TomParams::default()
+    })
 }
 
 fn fmt_opt(v: Option<f64>, d: usize) -> String {
@@ -90,11 +134,24 @@ struct Bench {
 }
 
 impl Bench {
-    fn measure(&mut self, label: &str, problem: &Problem, spec: &PlannerSpec, repeat: usize, optimal: Option<f64>) -> anyhow::Result<Row> {
+    fn measure(
+        &mut self,
+        label: &str,
+        problem: &Problem,
+        spec: &PlannerSpec,
+        repeat: usize,
+        optimal: Option<f64>,
+    ) -> anyhow::Result<Row> {
         self.bar.set_message(label.to_string());
-        let (result, times_ms) = run_repeated(problem, spec, repeat).map_err(|e| anyhow!("{label}: {e}"))?;
+        let (result, times_ms) =
+            run_repeated(problem, spec, repeat).map_err(|e| anyhow!("{label}: {e}"))?;
         self.bar.inc(1);
-        Ok(Row { method: spec.label(), result, times_ms, optimal })
+        Ok(Row {
+            method: spec.label(),
+            result,
+            times_ms,
+            optimal,
+        })
     }
 
     fn write(&self, name: &str, text: &str) -> anyhow::Result<()> {
@@ -112,9 +169,12 @@ pub fn run_bench(args: &BenchArgs) -> anyhow::Result<()> {
         None => vec![40, 80, 120, 160, 200, 240, 480, 960],
     };
     if let Some(bad) = sizes.iter().find(|s| **s == 0 || **s % 40 != 0) {
-        return Err(anyhow!("--sizes: {bad} is not a multiple of 40 (the series refines the 40x40 case 2)"));
+        return Err(anyhow!(
+            "--sizes: {bad} is not a multiple of 40 (the series refines the 40x40 case 2)"
+        ));
     }
-    std::fs::create_dir_all(&args.out).with_context(|| format!("{}: cannot create the folder", args.out.display()))?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("{}: cannot create the folder", args.out.display()))?;
     let real = real_map_sources(args);
     let total = CASES.len() as u64 * 11 + sizes.len() as u64 * 3 + real.len() as u64 * 6;
     let bar = ProgressBar::new(total);
@@ -123,7 +183,12 @@ pub fn run_bench(args: &BenchArgs) -> anyhow::Result<()> {
             .map_err(|e| anyhow!("{e}"))?
             .progress_chars("=> "),
     );
-    let mut b = Bench { out: args.out.clone(), report: String::new(), bar, repeat };
+    let mut b = Bench {
+        out: args.out.clone(),
+        report: String::new(),
+        bar,
+        repeat,
+    };
     let _ = writeln!(
         b.report,
         "# tomstar bench: the study's tables, regenerated\n\nRepeats per measurement: {repeat} (times are means, in ms unless marked). \
@@ -191,7 +256,8 @@ fn md_rows(rows: &[(String, Row)]) -> String {
             if r.result.found { "yes" } else { "**no**" },
             fmt_opt(r.result.length, 2),
             fmt_opt(r.optimal, 2),
-            fmt_opt(r.gap().map(|g| g * 100.0), 2).to_string() + if r.gap().is_some() { " %" } else { "" },
+            fmt_opt(r.gap().map(|g| g * 100.0), 2).to_string()
+                + if r.gap().is_some() { " %" } else { "" },
             r.mean_ms(),
             r.result.iterations,
             fmt_opt(r.result.tom.as_ref().map(|t| t.mmin), 4)
@@ -200,16 +266,33 @@ fn md_rows(rows: &[(String, Row)]) -> String {
     s
 }
 
-fn study_case(b: &mut Bench, args: &BenchArgs, case: &StudyCase, summary: &mut Summary) -> anyhow::Result<()> {
+fn study_case(
+    b: &mut Bench,
+    args: &BenchArgs,
+    case: &StudyCase,
+    summary: &mut Summary,
+) -> anyhow::Result<()> {
     let path = args.maps.join(case.file);
     let map = io::read_map(&path, ReadOptions::default())?;
-    let problem = map.problem().map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    let problem = map
+        .problem()
+        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
     let mut rows: Vec<(String, Row)> = Vec::new();
     for corners in [Corners::Cut, Corners::NoCut] {
         let optimal = optimal_length(&problem, Connectivity::Eight, corners);
-        let cname = if corners == Corners::Cut { "cut" } else { "no-cut" };
+        let cname = if corners == Corners::Cut {
+            "cut"
+        } else {
+            "no-cut"
+        };
         for h in Heuristic::ALL {
-            let r = b.measure(&format!("table {} {} {cname}", case.table, h.label()), &problem, &astar(h, corners), b.repeat, optimal)?;
+            let r = b.measure(
+                &format!("table {} {} {cname}", case.table, h.label()),
+                &problem,
+                &astar(h, corners),
+                b.repeat,
+                optimal,
+            )?;
             if let Some(g) = r.gap() {
                 if h.admissible(Connectivity::Eight) {
                     summary.admissible_gaps.push(g);
@@ -221,11 +304,36 @@ fn study_case(b: &mut Bench, args: &BenchArgs, case: &StudyCase, summary: &mut S
         }
     }
     let optimal = optimal_length(&problem, Connectivity::Eight, Corners::Cut);
-    let seed_study = b.measure(&format!("table {} TOM seed", case.table), &problem, &tom(MassMode::Seed, Some(case.mmin)), b.repeat, optimal)?;
-    let seed_formula = b.measure(&format!("table {} TOM seed formula", case.table), &problem, &tom(MassMode::Seed, None), b.repeat, optimal)?;
-    let auto = b.measure(&format!("table {} TOM auto", case.table), &problem, &tom(MassMode::Auto, None), b.repeat, optimal)?;
-    summary.tom_seed_complete.push((case.file.into(), seed_study.result.found));
-    summary.tom_auto_complete.push((case.file.into(), auto.result.found, auto.result.length, optimal));
+    let seed_study = b.measure(
+        &format!("table {} TOM seed", case.table),
+        &problem,
+        &tom(MassMode::Seed, Some(case.mmin)),
+        b.repeat,
+        optimal,
+    )?;
+    let seed_formula = b.measure(
+        &format!("table {} TOM seed formula", case.table),
+        &problem,
+        &tom(MassMode::Seed, None),
+        b.repeat,
+        optimal,
+    )?;
+    let auto = b.measure(
+        &format!("table {} TOM auto", case.table),
+        &problem,
+        &tom(MassMode::Auto, None),
+        b.repeat,
+        optimal,
+    )?;
+    summary
+        .tom_seed_complete
+        .push((case.file.into(), seed_study.result.found));
+    summary.tom_auto_complete.push((
+        case.file.into(),
+        auto.result.found,
+        auto.result.length,
+        optimal,
+    ));
     let mut seed_study = seed_study;
     seed_study.method = format!("TOM seed, study Mmin {}", case.mmin);
     let mut seed_formula = seed_formula;
@@ -233,7 +341,10 @@ fn study_case(b: &mut Bench, args: &BenchArgs, case: &StudyCase, summary: &mut S
     rows.push(("cut".into(), seed_study));
     rows.push(("cut".into(), seed_formula));
     rows.push(("cut".into(), auto));
-    b.write(&format!("table_{}.csv", case.table.replace('.', "_")), &csv_rows(&rows))?;
+    b.write(
+        &format!("table_{}.csv", case.table.replace('.', "_")),
+        &csv_rows(&rows),
+    )?;
     let _ = writeln!(
         b.report,
         "## Table {}: {} ({}x{}, {} stops)\n\nThe study: A* length {} in {} s; TOM {} in {} s with Mmin {}.\n\n{}",
@@ -244,7 +355,9 @@ fn study_case(b: &mut Bench, args: &BenchArgs, case: &StudyCase, summary: &mut S
         problem.stops.len(),
         case.astar.0,
         case.astar.1,
-        case.tom.0.map_or("no complete path".to_string(), |l| format!("length {l}")),
+        case.tom
+            .0
+            .map_or("no complete path".to_string(), |l| format!("length {l}")),
         case.tom.1,
         case.mmin,
         md_rows(&rows)
@@ -252,29 +365,57 @@ fn study_case(b: &mut Bench, args: &BenchArgs, case: &StudyCase, summary: &mut S
     Ok(())
 }
 
-fn refinement(b: &mut Bench, args: &BenchArgs, sizes: &[usize], summary: &mut Summary) -> anyhow::Result<()> {
+fn refinement(
+    b: &mut Bench,
+    args: &BenchArgs,
+    sizes: &[usize],
+    summary: &mut Summary,
+) -> anyhow::Result<()> {
     let base_path = args.maps.join("ryu2_multipath.map");
     let base = io::read_map(&base_path, ReadOptions::default())?;
     let mut csv = "side,cells,astar_ms,astar_expanded,astar_ns_per_expansion,astar_length,optimal,tom_auto_ms,tom_auto_found,tom_auto_length,tom_auto_iterations,tom_solver_share,tom_seed_ms,tom_seed_found,study_astar_s,study_tom_s\n".to_string();
     let mut md = "| side | cells | A* [ms] | A* ns/expansion | TOM auto [ms] | TOM auto length (optimal) | TOM iterations | solver share | TOM seed [ms] (connected) | study A* [s] | study TOM [s] |\n|---|---|---|---|---|---|---|---|---|---|---|\n".to_string();
-    let (mut ours_a, mut ours_t, mut ours_s, mut st_a, mut st_t) = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut ours_a, mut ours_t, mut ours_s, mut st_a, mut st_t) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for &side in sizes {
         let map = base.refine(side / 40).map_err(|e| anyhow!("refine: {e}"))?;
         let problem = map.problem().map_err(|e| anyhow!("{e}"))?;
         let cells = (side * side) as f64;
         let optimal = optimal_length(&problem, Connectivity::Eight, Corners::Cut);
-        let a = b.measure(&format!("refined {side}: A*"), &problem, &astar(Heuristic::Octile, Corners::Cut), b.repeat, optimal)?;
+        let a = b.measure(
+            &format!("refined {side}: A*"),
+            &problem,
+            &astar(Heuristic::Octile, Corners::Cut),
+            b.repeat,
+            optimal,
+        )?;
         let tom_repeat = if side <= 240 { b.repeat } else { 1 };
-        let t = b.measure(&format!("refined {side}: TOM auto"), &problem, &tom(MassMode::Auto, None), tom_repeat, optimal)?;
+        let t = b.measure(
+            &format!("refined {side}: TOM auto"),
+            &problem,
+            &tom(MassMode::Auto, None),
+            tom_repeat,
+            optimal,
+        )?;
         let s = if side <= 240 {
-            Some(b.measure(&format!("refined {side}: TOM seed"), &problem, &tom(MassMode::Seed, None), tom_repeat, optimal)?)
+            Some(b.measure(
+                &format!("refined {side}: TOM seed"),
+                &problem,
+                &tom(MassMode::Seed, None),
+                tom_repeat,
+                optimal,
+            )?)
         } else {
             b.bar.inc(1);
             None
         };
         let expanded = a.result.expanded.unwrap_or(0).max(1) as f64;
         let ns = a.mean_ms() * 1e6 / expanded;
-        let share = t.result.tom.as_ref().map_or(0.0, |r| r.timing.solver_share());
+        let share = t
+            .result
+            .tom
+            .as_ref()
+            .map_or(0.0, |r| r.timing.solver_share());
         let study = STUDY_REFINE.iter().find(|x| x.0 == side);
         ours_a.push((cells, a.mean_ms() / 1e3));
         ours_t.push((cells, t.mean_ms() / 1e3));
@@ -306,8 +447,10 @@ fn refinement(b: &mut Bench, args: &BenchArgs, sizes: &[usize], summary: &mut Su
             fmt_opt(t.result.length, 6),
             t.result.iterations,
             share,
-            s.as_ref().map_or("-".into(), |s| format!("{:.4}", s.mean_ms())),
-            s.as_ref().map_or("-".into(), |s| s.result.found.to_string()),
+            s.as_ref()
+                .map_or("-".into(), |s| format!("{:.4}", s.mean_ms())),
+            s.as_ref()
+                .map_or("-".into(), |s| s.result.found.to_string()),
             study.map_or("-".into(), |x| x.1.to_string()),
             study.map_or("-".into(), |x| x.2.to_string()),
         );
@@ -318,31 +461,70 @@ fn refinement(b: &mut Bench, args: &BenchArgs, sizes: &[usize], summary: &mut Su
             a.mean_ms(),
             ns,
             t.mean_ms(),
-            if t.result.found { fmt_opt(t.result.length, 2) } else { "incomplete".into() },
+            if t.result.found {
+                fmt_opt(t.result.length, 2)
+            } else {
+                "incomplete".into()
+            },
             fmt_opt(optimal, 2),
             t.result.iterations,
             share * 100.0,
-            s.as_ref().map_or("-".into(), |s| format!("{:.0} ({})", s.mean_ms(), if s.result.found { "yes" } else { "no" })),
+            s.as_ref().map_or("-".into(), |s| format!(
+                "{:.0} ({})",
+                s.mean_ms(),
+                if s.result.found { "yes" } else { "no" }
+            )),
             study.map_or("-".into(), |x| x.1.to_string()),
             study.map_or("-".into(), |x| x.2.to_string()),
         );
     }
     b.write("table_4_7_refinement.csv", &csv)?;
     let mut exps = String::new();
-    for (name, pts) in [("our A* (octile)", &ours_a), ("our TOM auto", &ours_t), ("our TOM seed", &ours_s), ("study A* (MATLAB)", &st_a), ("study TOM (MATLAB)", &st_t)] {
+    for (name, pts) in [
+        ("our A* (octile)", &ours_a),
+        ("our TOM auto", &ours_t),
+        ("our TOM seed", &ours_s),
+        ("study A* (MATLAB)", &st_a),
+        ("study TOM (MATLAB)", &st_t),
+    ] {
         if let Some(e) = plot::fit_exponent(pts) {
-            let _ = writeln!(exps, "- {name}: time ~ cells^{e:.2} (over {} sizes)", pts.len());
+            let _ = writeln!(
+                exps,
+                "- {name}: time ~ cells^{e:.2} (over {} sizes)",
+                pts.len()
+            );
             summary.exponents.push((name.into(), e));
         }
     }
     let series = vec![
-        plot::Series { name: "STUDY A*".into(), points: st_a },
-        plot::Series { name: "STUDY TOM".into(), points: st_t },
-        plot::Series { name: "OUR A*".into(), points: ours_a },
-        plot::Series { name: "OUR TOM AUTO".into(), points: ours_t },
-        plot::Series { name: "OUR TOM SEED".into(), points: ours_s },
+        plot::Series {
+            name: "STUDY A*".into(),
+            points: st_a,
+        },
+        plot::Series {
+            name: "STUDY TOM".into(),
+            points: st_t,
+        },
+        plot::Series {
+            name: "OUR A*".into(),
+            points: ours_a,
+        },
+        plot::Series {
+            name: "OUR TOM AUTO".into(),
+            points: ours_t,
+        },
+        plot::Series {
+            name: "OUR TOM SEED".into(),
+            points: ours_s,
+        },
     ];
-    let png = plot::loglog_png("TIME VS CELLS (REFINED CASE 2)", "CELLS", "TIME [S]", &series).map_err(|e| anyhow!("plot: {e}"))?;
+    let png = plot::loglog_png(
+        "TIME VS CELLS (REFINED CASE 2)",
+        "CELLS",
+        "TIME [S]",
+        &series,
+    )
+    .map_err(|e| anyhow!("plot: {e}"))?;
     io::write_atomic(&b.out.join("refinement_loglog.png"), &png)?;
     let _ = writeln!(
         b.report,
@@ -367,16 +549,28 @@ fn real_map_sources(args: &BenchArgs) -> Vec<(String, Map)> {
             for e in rd.flatten() {
                 let p = e.path();
                 if let Ok(inner) = std::fs::read_dir(&p) {
-                    yamls.extend(inner.flatten().map(|f| f.path()).filter(|f| f.extension().is_some_and(|x| x == "yaml")));
+                    yamls.extend(
+                        inner
+                            .flatten()
+                            .map(|f| f.path())
+                            .filter(|f| f.extension().is_some_and(|x| x == "yaml")),
+                    );
                 }
             }
         }
         yamls.sort();
         for y in yamls {
-            let Ok(bytes) = std::fs::read(&y) else { continue };
-            let Ok(meta) = io::ros::parse_yaml(&bytes) else { continue };
+            let Ok(bytes) = std::fs::read(&y) else {
+                continue;
+            };
+            let Ok(meta) = io::ros::parse_yaml(&bytes) else {
+                continue;
+            };
             if let Ok(m) = io::read_map(&y, ReadOptions::default()) {
-                let name = y.parent().and_then(|p| p.file_name()).map_or("map".into(), |n| n.to_string_lossy().into_owned());
+                let name = y
+                    .parent()
+                    .and_then(|p| p.file_name())
+                    .map_or("map".into(), |n| n.to_string_lossy().into_owned());
                 out.push((name, coarsen_for(&m, meta.resolution)));
             }
         }
@@ -399,7 +593,13 @@ fn real_map(b: &mut Bench, name: &str, map: &Map, summary: &mut Summary) -> anyh
     let side = (placed.rows().min(placed.cols()) / 15).max(3);
     let blocked = realmap::block_path(&placed, side);
     let mut md = String::new();
-    for (variant, m) in [("as scanned (Table 4.8)", Some(&placed)), ("blocked on the path (Table 4.9)", blocked.as_ref().map(|b| &b.0))] {
+    for (variant, m) in [
+        ("as scanned (Table 4.8)", Some(&placed)),
+        (
+            "blocked on the path (Table 4.9)",
+            blocked.as_ref().map(|b| &b.0),
+        ),
+    ] {
         let Some(m) = m else {
             b.bar.inc(3);
             let _ = writeln!(md, "\n{variant}: no block keeps a path open\n");
@@ -409,17 +609,69 @@ fn real_map(b: &mut Bench, name: &str, map: &Map, summary: &mut Summary) -> anyh
         let optimal = optimal_length(&problem, Connectivity::Eight, Corners::Cut);
         let rep = b.repeat.min(3);
         let rows = vec![
-            ("cut".to_string(), b.measure(&format!("{name} A*"), &problem, &astar(Heuristic::Octile, Corners::Cut), rep, optimal)?),
-            ("cut".to_string(), b.measure(&format!("{name} Dijkstra"), &problem, &astar(Heuristic::Dijkstra, Corners::Cut), rep, optimal)?),
-            ("cut".to_string(), b.measure(&format!("{name} TOM auto"), &problem, &tom(MassMode::Auto, None), 1, optimal)?),
+            (
+                "cut".to_string(),
+                b.measure(
+                    &format!("{name} A*"),
+                    &problem,
+                    &astar(Heuristic::Octile, Corners::Cut),
+                    rep,
+                    optimal,
+                )?,
+            ),
+            (
+                "cut".to_string(),
+                b.measure(
+                    &format!("{name} Dijkstra"),
+                    &problem,
+                    &astar(Heuristic::Dijkstra, Corners::Cut),
+                    rep,
+                    optimal,
+                )?,
+            ),
+            (
+                "cut".to_string(),
+                b.measure(
+                    &format!("{name} TOM auto"),
+                    &problem,
+                    &tom(MassMode::Auto, None),
+                    1,
+                    optimal,
+                )?,
+            ),
         ];
         if let Some((_, r)) = rows.first() {
-            summary.expansion_ns.push((name.to_string(), r.mean_ms() * 1e6 / r.result.expanded.unwrap_or(1).max(1) as f64));
+            summary.expansion_ns.push((
+                name.to_string(),
+                r.mean_ms() * 1e6 / r.result.expanded.unwrap_or(1).max(1) as f64,
+            ));
         }
-        summary.tom_auto_complete.push((format!("{name} {variant}"), rows[2].1.result.found, rows[2].1.result.length, optimal));
+        summary.tom_auto_complete.push((
+            format!("{name} {variant}"),
+            rows[2].1.result.found,
+            rows[2].1.result.length,
+            optimal,
+        ));
         let p = &problem;
-        let _ = writeln!(md, "\n{variant}: start {:?}, goal {:?}\n\n{}", p.start, p.goal, md_rows(&rows));
-        b.write(&format!("real_{}_{}.csv", sanitize(name), if variant.contains("4.8") { "4_8" } else { "4_9" }), &csv_rows(&rows))?;
+        let _ = writeln!(
+            md,
+            "\n{variant}: start {:?}, goal {:?}\n\n{}",
+            p.start,
+            p.goal,
+            md_rows(&rows)
+        );
+        b.write(
+            &format!(
+                "real_{}_{}.csv",
+                sanitize(name),
+                if variant.contains("4.8") {
+                    "4_8"
+                } else {
+                    "4_9"
+                }
+            ),
+            &csv_rows(&rows),
+        )?;
     }
     let _ = writeln!(
         b.report,
@@ -433,7 +685,9 @@ fn real_map(b: &mut Bench, name: &str, map: &Map, summary: &mut Summary) -> anyh
 }
 
 fn sanitize(s: &str) -> String {
-    s.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '_' }).collect()
+    s.chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect()
 }
 
 fn closing(b: &mut Bench, s: &Summary) {
@@ -447,7 +701,10 @@ fn closing(b: &mut Bench, s: &Summary) {
     let adm = s.admissible_gaps.iter().fold(0.0f64, |a, b| a.max(b.abs()));
     let man = s.manhattan_gaps.iter().fold(0.0f64, |a, &b| a.max(b));
     let mut text = String::new();
-    let _ = writeln!(text, "## What the numbers say about the study's four criteria\n");
+    let _ = writeln!(
+        text,
+        "## What the numbers say about the study's four criteria\n"
+    );
     let _ = writeln!(
         text,
         "1. **Completeness.** A* found every path that exists. TOM in seed mode (the study's code, the study's Mmin) completed {seed_ok} of {} of the study's cases; \
@@ -467,9 +724,21 @@ fn closing(b: &mut Bench, s: &Summary) {
         worst_gap * 100.0
     );
     if let Some((side, a_ms, t_ms)) = s.largest {
-        let ea = s.exponents.iter().find(|e| e.0.starts_with("our A*")).map(|e| e.1);
-        let et = s.exponents.iter().find(|e| e.0 == "our TOM auto").map(|e| e.1);
-        let sa = s.exponents.iter().find(|e| e.0.starts_with("study A*")).map(|e| e.1);
+        let ea = s
+            .exponents
+            .iter()
+            .find(|e| e.0.starts_with("our A*"))
+            .map(|e| e.1);
+        let et = s
+            .exponents
+            .iter()
+            .find(|e| e.0 == "our TOM auto")
+            .map(|e| e.1);
+        let sa = s
+            .exponents
+            .iter()
+            .find(|e| e.0.starts_with("study A*"))
+            .map(|e| e.1);
         let _ = writeln!(
             text,
             "4. **Computational cost.** At {side}x{side}, A* took {a_ms:.1} ms and TOM {t_ms:.0} ms ({:.0}x slower). Time grows as cells^{} for our A*, cells^{} for our TOM, \
@@ -482,10 +751,17 @@ fn closing(b: &mut Bench, s: &Summary) {
     }
     let _ = writeln!(text, "\n### Performance figures\n");
     for (name, ns) in &s.expansion_ns {
-        let _ = writeln!(text, "- A* octile on {name}: {ns:.0} ns per expansion (search time / expanded nodes)");
+        let _ = writeln!(
+            text,
+            "- A* octile on {name}: {ns:.0} ns per expansion (search time / expanded nodes)"
+        );
     }
     if let Some((side, ms, share)) = s.tom_iter {
-        let _ = writeln!(text, "- TOM at {side}x{side}: {ms:.1} ms per iteration, {:.0} % of it in the linear solver", share * 100.0);
+        let _ = writeln!(
+            text,
+            "- TOM at {side}x{side}: {ms:.1} ms per iteration, {:.0} % of it in the linear solver",
+            share * 100.0
+        );
     }
     b.report.push_str(&text);
 }

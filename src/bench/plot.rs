@@ -10,7 +10,14 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
 }
 
-const COLOURS: [[u8; 3]; 6] = [[31, 119, 180], [214, 39, 40], [44, 160, 44], [255, 127, 14], [148, 103, 189], [23, 190, 207]];
+const COLOURS: [[u8; 3]; 6] = [
+    [31, 119, 180],
+    [214, 39, 40],
+    [44, 160, 44],
+    [255, 127, 14],
+    [148, 103, 189],
+    [23, 190, 207],
+];
 
 fn glyph(c: char) -> [u8; 5] {
     // Rows of 3 bits, top to bottom.
@@ -97,7 +104,11 @@ impl Canvas {
                     if bits & (4 >> col) != 0 {
                         for dx in 0..scale {
                             for dy in 0..scale {
-                                self.set(x + (k as i64 * 4 + col) * scale + dx, y + row as i64 * scale + dy, c);
+                                self.set(
+                                    x + (k as i64 * 4 + col) * scale + dx,
+                                    y + row as i64 * scale + dy,
+                                    c,
+                                );
                             }
                         }
                     }
@@ -108,10 +119,22 @@ impl Canvas {
 }
 
 /// Renders a log-log plot of the series to PNG bytes.
-pub fn loglog_png(title: &str, xlabel: &str, ylabel: &str, series: &[Series]) -> Result<Vec<u8>, String> {
+pub fn loglog_png(
+    title: &str,
+    xlabel: &str,
+    ylabel: &str,
+    series: &[Series],
+) -> Result<Vec<u8>, String> {
     let (w, h) = (900usize, 600usize);
-    let mut cv = Canvas { w, h, px: vec![255; w * h * 3] };
-    let pts = series.iter().flat_map(|s| s.points.iter()).filter(|p| p.0 > 0.0 && p.1 > 0.0);
+    let mut cv = Canvas {
+        w,
+        h,
+        px: vec![255; w * h * 3],
+    };
+    let pts = series
+        .iter()
+        .flat_map(|s| s.points.iter())
+        .filter(|p| p.0 > 0.0 && p.1 > 0.0);
     let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64);
     for &(x, y) in pts {
         x0 = x0.min(x);
@@ -122,8 +145,14 @@ pub fn loglog_png(title: &str, xlabel: &str, ylabel: &str, series: &[Series]) ->
     if !x0.is_finite() {
         return Err("nothing to plot".into());
     }
-    let (lx0, lx1) = (x0.log10().floor(), x1.log10().ceil().max(x0.log10().floor() + 1.0));
-    let (ly0, ly1) = (y0.log10().floor(), y1.log10().ceil().max(y0.log10().floor() + 1.0));
+    let (lx0, lx1) = (
+        x0.log10().floor(),
+        x1.log10().ceil().max(x0.log10().floor() + 1.0),
+    );
+    let (ly0, ly1) = (
+        y0.log10().floor(),
+        y1.log10().ceil().max(y0.log10().floor() + 1.0),
+    );
     let (left, right, top, bottom) = (90.0, 260.0, 50.0, 60.0);
     let pw = w as f64 - left - right;
     let ph = h as f64 - top - bottom;
@@ -135,7 +164,13 @@ pub fn loglog_png(title: &str, xlabel: &str, ylabel: &str, series: &[Series]) ->
     while e <= lx1 + 1e-9 {
         let x = sx(10f64.powf(e));
         cv.line((x, top), (x, top + ph), grey, 1);
-        cv.text(x as i64 - 12, (top + ph + 8.0) as i64, &format!("1E{}", e as i64), black, 2);
+        cv.text(
+            x as i64 - 12,
+            (top + ph + 8.0) as i64,
+            &format!("1E{}", e as i64),
+            black,
+            2,
+        );
         e += 1.0;
     }
     let mut e = ly0;
@@ -148,11 +183,22 @@ pub fn loglog_png(title: &str, xlabel: &str, ylabel: &str, series: &[Series]) ->
     cv.line((left, top + ph), (left + pw, top + ph), black, 2);
     cv.line((left, top), (left, top + ph), black, 2);
     cv.text(left as i64, 15, title, black, 3);
-    cv.text((left + pw / 2.0) as i64 - 40, (h as f64 - 25.0) as i64, xlabel, black, 2);
+    cv.text(
+        (left + pw / 2.0) as i64 - 40,
+        (h as f64 - 25.0) as i64,
+        xlabel,
+        black,
+        2,
+    );
     cv.text(10, (top - 20.0) as i64, ylabel, black, 2);
     for (k, s) in series.iter().enumerate() {
         let c = COLOURS[k % COLOURS.len()];
-        let p: Vec<(f64, f64)> = s.points.iter().filter(|p| p.0 > 0.0 && p.1 > 0.0).map(|&(x, y)| (sx(x), sy(y))).collect();
+        let p: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .filter(|p| p.0 > 0.0 && p.1 > 0.0)
+            .map(|&(x, y)| (sx(x), sy(y)))
+            .collect();
         for win in p.windows(2) {
             cv.line(win[0], win[1], c, 2);
         }
@@ -162,7 +208,12 @@ pub fn loglog_png(title: &str, xlabel: &str, ylabel: &str, series: &[Series]) ->
             }
         }
         let ly = top + 10.0 + k as f64 * 22.0;
-        cv.line((left + pw + 15.0, ly + 4.0), (left + pw + 40.0, ly + 4.0), c, 3);
+        cv.line(
+            (left + pw + 15.0, ly + 4.0),
+            (left + pw + 40.0, ly + 4.0),
+            c,
+            3,
+        );
         cv.text((left + pw + 48.0) as i64, ly as i64, &s.name, black, 2);
     }
     let mut out = Vec::new();
@@ -178,12 +229,19 @@ pub fn loglog_png(title: &str, xlabel: &str, ylabel: &str, series: &[Series]) ->
 
 /// Least-squares slope of log(y) against log(x): the exponent `a` in `y ~ x^a`.
 pub fn fit_exponent(points: &[(f64, f64)]) -> Option<f64> {
-    let p: Vec<(f64, f64)> = points.iter().filter(|p| p.0 > 0.0 && p.1 > 0.0).map(|p| (p.0.ln(), p.1.ln())).collect();
+    let p: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|p| p.0 > 0.0 && p.1 > 0.0)
+        .map(|p| (p.0.ln(), p.1.ln()))
+        .collect();
     if p.len() < 2 {
         return None;
     }
     let n = p.len() as f64;
-    let (mx, my) = (p.iter().map(|q| q.0).sum::<f64>() / n, p.iter().map(|q| q.1).sum::<f64>() / n);
+    let (mx, my) = (
+        p.iter().map(|q| q.0).sum::<f64>() / n,
+        p.iter().map(|q| q.1).sum::<f64>() / n,
+    );
     let sxy: f64 = p.iter().map(|q| (q.0 - mx) * (q.1 - my)).sum();
     let sxx: f64 = p.iter().map(|q| (q.0 - mx).powi(2)).sum();
     (sxx > 0.0).then(|| sxy / sxx)
@@ -195,9 +253,20 @@ mod tests {
 
     #[test]
     fn exponent_of_a_power_law() {
-        let p: Vec<(f64, f64)> = (1..6).map(|i| (i as f64 * 100.0, 3.0 * (i as f64 * 100.0).powf(1.5))).collect();
+        let p: Vec<(f64, f64)> = (1..6)
+            .map(|i| (i as f64 * 100.0, 3.0 * (i as f64 * 100.0).powf(1.5)))
+            .collect();
         assert!((fit_exponent(&p).unwrap() - 1.5).abs() < 1e-9);
-        let png = loglog_png("T", "X", "Y", &[Series { name: "A".into(), points: p }]).unwrap();
+        let png = loglog_png(
+            "T",
+            "X",
+            "Y",
+            &[Series {
+                name: "A".into(),
+                points: p,
+            }],
+        )
+        .unwrap();
         assert!(png.starts_with(b"\x89PNG"));
     }
 }

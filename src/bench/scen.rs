@@ -156,4 +156,3 @@ pub fn run_scen(
     }
     Ok(summary)
 }
-

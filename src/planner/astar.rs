@@ -53,13 +53,17 @@ impl Entry {
         Entry(((f.to_bits() as u128) << 64) | ((tie as u128) << 32) | cell as u128)
     }
     #[inline(always)]
+    fn f_bits(self) -> u64 {
+        (self.0 >> 64) as u64
+    }
+    #[inline(always)]
     fn cell(self) -> usize {
         (self.0 as u32) as usize
     }
 }
 
-/// The open set: a binary min-heap with lazy deletion (a 4-ary heap was tried
-/// and measured no faster here).
+/// The open set: a binary min-heap with lazy deletion. (Tried and measured
+/// slower here: a 4-ary heap, and a radix heap over the packed keys.)
 #[derive(Default)]
 struct OpenHeap {
     v: BinaryHeap<Reverse<Entry>>,
@@ -81,14 +85,28 @@ impl OpenHeap {
     }
 }
 
+/// Per-cell search memory, kept together so one cache line serves a neighbour.
+#[derive(Clone, Copy)]
+struct Node {
+    g: f64,
+    parent: u32,
+    mark: u8,
+}
+
+const FRESH: Node = Node {
+    g: f64::INFINITY,
+    parent: NO_PARENT,
+    mark: UNSEEN,
+};
+
 /// Reusable search memory for one grid size.
 #[derive(Default)]
 pub struct SearchState {
-    g: Vec<f64>,
-    parent: Vec<u32>,
-    mark: Vec<u8>,
+    nodes: Vec<Node>,
     touched: Vec<u32>,
     heap: OpenHeap,
+    stack: Vec<u32>,
+    current_f: u64,
     /// Nodes expanded (moved to the closed set) in the current run.
     pub expanded: u64,
     /// Nodes generated (pushed onto the open set) in the current run.
@@ -97,33 +115,42 @@ pub struct SearchState {
 
 impl SearchState {
     fn prepare(&mut self, cells: usize) {
-        if self.mark.len() != cells {
-            self.g = vec![f64::INFINITY; cells];
-            self.parent = vec![NO_PARENT; cells];
-            self.mark = vec![UNSEEN; cells];
-            self.touched.clear();
+        if self.nodes.len() != cells {
+            self.nodes = vec![FRESH; cells];
         } else {
             for &i in &self.touched {
-                let i = i as usize;
-                self.g[i] = f64::INFINITY;
-                self.parent[i] = NO_PARENT;
-                self.mark[i] = UNSEEN;
+                self.nodes[i as usize] = FRESH;
             }
-            self.touched.clear();
         }
+        self.touched.clear();
         self.heap.clear();
+        self.stack.clear();
+        self.current_f = 0;
         self.expanded = 0;
         self.generated = 0;
     }
 
-    /// The mark of every cell: [`UNSEEN`], [`OPEN`] or [`CLOSED`].
-    pub fn marks(&self) -> &[u8] {
-        &self.mark
+    /// The mark of one cell: [`UNSEEN`], [`OPEN`] or [`CLOSED`].
+    pub fn mark(&self, cell: usize) -> u8 {
+        self.nodes.get(cell).map_or(UNSEEN, |n| n.mark)
+    }
+
+    /// Writes the mark of every cell into `out` (for drawing snapshots).
+    pub fn marks_into(&self, out: &mut Vec<u8>) {
+        out.clear();
+        out.extend(self.nodes.iter().map(|n| n.mark));
+    }
+
+    /// The marks of every cell, as a new vector.
+    pub fn marks(&self) -> Vec<u8> {
+        let mut v = Vec::new();
+        self.marks_into(&mut v);
+        v
     }
 
     /// Cost from the start to a cell found so far (infinite if unseen).
     pub fn g(&self, cell: usize) -> f64 {
-        self.g.get(cell).copied().unwrap_or(f64::INFINITY)
+        self.nodes.get(cell).map_or(f64::INFINITY, |n| n.g)
     }
 }
 
@@ -172,8 +199,8 @@ impl<'a> Search<'a> {
         };
         let h = s.h(start);
         let st = &mut s.state;
-        st.g[start] = 0.0;
-        st.mark[start] = OPEN;
+        st.nodes[start].g = 0.0;
+        st.nodes[start].mark = OPEN;
         st.touched.push(start as u32);
         st.heap.push(Entry::new(h, 0.0, start));
         st.generated = 1;
@@ -195,42 +222,61 @@ impl<'a> Search<'a> {
             return done;
         }
         loop {
-            let Some(e) = self.state.heap.pop() else {
-                self.done = Some(Step::Exhausted);
-                return Step::Exhausted;
+            // Nodes generated at the current minimum f wait on a LIFO stack
+            // instead of the heap: they are next in f order anyway, and the
+            // newest is the deepest (the large-g tie preference). On open ground
+            // most nodes never touch the heap.
+            let cell = match self.state.stack.pop() {
+                Some(c) => c as usize,
+                None => {
+                    let Some(e) = self.state.heap.pop() else {
+                        self.done = Some(Step::Exhausted);
+                        return Step::Exhausted;
+                    };
+                    // Equal in exact arithmetic often differs in the last bits
+                    // (sums of sqrt 2): a 1e-12 relative slack keeps the stack in
+                    // use; it bounds the length error by 1e-12 of the optimum.
+                    self.state.current_f = (f64::from_bits(e.f_bits()) * (1.0 + 1e-12)).to_bits();
+                    e.cell()
+                }
             };
-            let cell = e.cell();
             // Lazy deletion: a cheaper push of the same cell has a smaller f
             // (same h), so it was popped first and closed the cell.
-            if self.state.mark[cell] == CLOSED {
+            if self.state.nodes[cell].mark == CLOSED {
                 continue;
             }
-            self.state.mark[cell] = CLOSED;
+            self.state.nodes[cell].mark = CLOSED;
             self.state.expanded += 1;
             if cell == self.goal {
                 self.done = Some(Step::Found);
                 return Step::Found;
             }
-            let g = self.state.g[cell];
+            let g = self.state.nodes[cell].g;
             let (passable, moves) = (self.passable, self.moves);
+            let (heuristic, goal_rc) = (self.heuristic, self.goal_rc);
+            let st = &mut *self.state;
             moves.for_each_rc(passable, cell, |n, nr, nc, cost| {
-                let st = &mut *self.state;
-                if st.mark[n] == CLOSED {
+                let node = &mut st.nodes[n];
+                if node.mark == CLOSED {
                     return;
                 }
                 let ng = g + cost;
-                if ng < st.g[n] {
-                    if st.mark[n] == UNSEEN {
+                if ng < node.g {
+                    if node.mark == UNSEEN {
                         st.touched.push(n as u32);
                     }
-                    st.g[n] = ng;
-                    st.parent[n] = cell as u32;
-                    st.mark[n] = OPEN;
+                    *node = Node {
+                        g: ng,
+                        parent: cell as u32,
+                        mark: OPEN,
+                    };
                     st.generated += 1;
-                    let h = self
-                        .heuristic
-                        .estimate(nr.abs_diff(self.goal_rc.0), nc.abs_diff(self.goal_rc.1));
-                    st.heap.push(Entry::new(ng + h, ng, n));
+                    let f = ng + heuristic.estimate(nr.abs_diff(goal_rc.0), nc.abs_diff(goal_rc.1));
+                    if f.to_bits() <= st.current_f {
+                        st.stack.push(n as u32);
+                    } else {
+                        st.heap.push(Entry::new(f, ng, n));
+                    }
                 }
             });
             return Step::Expanded(cell);
@@ -253,13 +299,13 @@ impl<'a> Search<'a> {
                     match self.step() {
                         Step::Expanded(_) => {
                             if self.state.expanded.is_multiple_of(every)
-                                && observer.astar_snapshot(self.state.marks()) == super::Flow::Stop
+                                && observer.astar_snapshot(self.state) == super::Flow::Stop
                             {
                                 return None;
                             }
                         }
                         end => {
-                            observer.astar_finished(self.state.marks());
+                            observer.astar_finished(self.state);
                             return Some(end);
                         }
                     }
@@ -280,11 +326,11 @@ impl<'a> Search<'a> {
         }
         let mut path = vec![self.goal];
         let mut c = self.goal;
-        while self.state.parent[c] != NO_PARENT {
-            c = self.state.parent[c] as usize;
+        while self.state.nodes[c].parent != NO_PARENT {
+            c = self.state.nodes[c].parent as usize;
             path.push(c);
         }
         path.reverse();
-        Some((path, self.state.g[self.goal]))
+        Some((path, self.state.nodes[self.goal].g))
     }
 }

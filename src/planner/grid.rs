@@ -35,27 +35,18 @@ pub struct Moves {
     pub rows: usize,
     /// The corner rule.
     pub corners: Corners,
-    /// `(dr, dc, cost)` of each move; straight moves first.
-    pub steps: Vec<(isize, isize, f64)>,
+    /// Whether diagonal moves exist (8-connected).
+    pub eight: bool,
 }
 
 impl Moves {
     /// Moves for a grid of `rows x cols`.
     pub fn new(rows: usize, cols: usize, connectivity: Connectivity, corners: Corners) -> Moves {
-        let mut steps = vec![(-1, 0, 1.0), (1, 0, 1.0), (0, -1, 1.0), (0, 1, 1.0)];
-        if connectivity == Connectivity::Eight {
-            steps.extend([
-                (-1, -1, SQRT2),
-                (-1, 1, SQRT2),
-                (1, -1, SQRT2),
-                (1, 1, SQRT2),
-            ]);
-        }
         Moves {
             cols,
             rows,
             corners,
-            steps,
+            eight: connectivity == Connectivity::Eight,
         }
     }
 
@@ -68,26 +59,48 @@ impl Moves {
     /// As [`Moves::for_each`], also giving the neighbour's row and column (so hot
     /// loops need no division per neighbour).
     #[inline(always)]
-    pub fn for_each_rc(&self, passable: &[bool], i: usize, mut f: impl FnMut(usize, usize, usize, f64)) {
-        let (r, c) = ((i / self.cols) as isize, (i % self.cols) as isize);
-        let (rows, cols) = (self.rows as isize, self.cols as isize);
-        for &(dr, dc, cost) in &self.steps {
-            let (nr, nc) = (r + dr, c + dc);
-            if nr < 0 || nc < 0 || nr >= rows || nc >= cols {
-                continue;
-            }
-            let n = (nr * cols + nc) as usize;
-            if !passable[n] {
-                continue;
-            }
-            if dr != 0
-                && dc != 0
-                && self.corners == Corners::NoCut
-                && (!passable[(r * cols + nc) as usize] || !passable[(nr * cols + c) as usize])
-            {
-                continue;
-            }
-            f(n, nr as usize, nc as usize, cost);
+    pub fn for_each_rc(
+        &self,
+        passable: &[bool],
+        i: usize,
+        mut f: impl FnMut(usize, usize, usize, f64),
+    ) {
+        // Written out move by move: the straight neighbours' passability is
+        // read once and reused by the corner rule, with no per-move bounds loop.
+        let cols = self.cols;
+        let (r, c) = (i / cols, i % cols);
+        let (has_up, has_down, has_left, has_right) = (r > 0, r + 1 < self.rows, c > 0, c + 1 < cols);
+        let up = has_up && passable[i - cols];
+        let down = has_down && passable[i + cols];
+        let left = has_left && passable[i - 1];
+        let right = has_right && passable[i + 1];
+        if up {
+            f(i - cols, r - 1, c, 1.0);
+        }
+        if down {
+            f(i + cols, r + 1, c, 1.0);
+        }
+        if left {
+            f(i - 1, r, c - 1, 1.0);
+        }
+        if right {
+            f(i + 1, r, c + 1, 1.0);
+        }
+        if !self.eight {
+            return;
+        }
+        let cut = self.corners == Corners::Cut;
+        if has_up && has_left && (cut || (up && left)) && passable[i - cols - 1] {
+            f(i - cols - 1, r - 1, c - 1, SQRT2);
+        }
+        if has_up && has_right && (cut || (up && right)) && passable[i - cols + 1] {
+            f(i - cols + 1, r - 1, c + 1, SQRT2);
+        }
+        if has_down && has_left && (cut || (down && left)) && passable[i + cols - 1] {
+            f(i + cols - 1, r + 1, c - 1, SQRT2);
+        }
+        if has_down && has_right && (cut || (down && right)) && passable[i + cols + 1] {
+            f(i + cols + 1, r + 1, c + 1, SQRT2);
         }
     }
 

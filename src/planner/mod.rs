@@ -35,12 +35,13 @@ pub trait Observer {
     fn astar_every(&self) -> Option<u64> {
         None
     }
-    /// A snapshot of the A* marks (see [`astar::OPEN`], [`astar::CLOSED`]), one per cell.
-    fn astar_snapshot(&mut self, _marks: &[u8]) -> Flow {
+    /// A snapshot of the search: read its marks (see [`astar::OPEN`],
+    /// [`astar::CLOSED`]) with [`astar::SearchState::marks_into`] when drawing.
+    fn astar_snapshot(&mut self, _state: &SearchState) -> Flow {
         Flow::Continue
     }
     /// The final A* marks of a search (always called once when snapshots are on).
-    fn astar_finished(&mut self, _marks: &[u8]) {}
+    fn astar_finished(&mut self, _state: &SearchState) {}
     /// One TOM iteration has finished.
     fn tom_iteration(&mut self, _it: &tom::TomIteration<'_>) -> Flow {
         Flow::Continue
@@ -251,16 +252,34 @@ pub fn visiting_points(
     }
 }
 
+thread_local! {
+    /// Search memory kept per thread between runs (repeats, the editor's jobs,
+    /// benchmark loops): a new run only resets the cells the last one touched.
+    static ASTAR_STATE: std::cell::RefCell<SearchState> = std::cell::RefCell::new(SearchState::default());
+}
+
 fn plan_astar<O: Observer + ?Sized>(
     problem: &Problem,
     params: &AStarParams,
     observer: &mut O,
 ) -> Result<PlanResult, PlanError> {
+    ASTAR_STATE.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut state) => plan_astar_with(problem, params, observer, &mut state),
+        // Re-entered from an observer: use fresh memory.
+        Err(_) => plan_astar_with(problem, params, observer, &mut SearchState::default()),
+    })
+}
+
+fn plan_astar_with<O: Observer + ?Sized>(
+    problem: &Problem,
+    params: &AStarParams,
+    observer: &mut O,
+    state: &mut SearchState,
+) -> Result<PlanResult, PlanError> {
     let t0 = Instant::now();
     let map = &problem.map;
     let passable = problem.passable();
     let moves = Moves::new(map.rows(), map.cols(), params.connectivity, params.corners);
-    let mut state = SearchState::default();
     let mut result = PlanResult {
         planner: "astar".into(),
         heuristic: Some(params.heuristic.name().into()),
@@ -276,7 +295,7 @@ fn plan_astar<O: Observer + ?Sized>(
         message: None,
         tom: None,
     };
-    let points = match visiting_points(problem, &passable, &moves, &mut state) {
+    let points = match visiting_points(problem, &passable, &moves, state) {
         Ok(p) => p,
         Err(bad) => {
             result.message = Some(format!("stopover {bad:?} cannot be reached"));
@@ -290,7 +309,7 @@ fn plan_astar<O: Observer + ?Sized>(
     let mut all_found = true;
     for leg in points.windows(2) {
         let (a, b) = (map.index(leg[0]), map.index(leg[1]));
-        let mut s = Search::new(&mut state, &passable, &moves, a, b, params.heuristic);
+        let mut s = Search::new(state, &passable, &moves, a, b, params.heuristic);
         let end = s.run(observer).ok_or(PlanError::Cancelled)?;
         let work = s.state().expanded;
         expanded += work;
