@@ -102,3 +102,23 @@ fn four_connected_matches_the_independent_dijkstra() {
         }
     }
 }
+
+#[test]
+fn manhattan_finds_the_optimum_on_the_study_cases_as_the_reference_did() {
+    // ../shared/reference: "A* lengths are the same for all four heuristics on
+    // every map here, including the inadmissible Manhattan heuristic".
+    for (name, cut_len, _) in CASES.iter().take(7) {
+        let problem = case(name).problem().unwrap();
+        let spec = PlannerSpec::AStar(AStarParams {
+            heuristic: Heuristic::Manhattan,
+            connectivity: Connectivity::Eight,
+            corners: Corners::Cut,
+        });
+        let r = plan(&problem, &spec, &mut NoObserver).unwrap();
+        assert_eq!(
+            r.length.map(|l| (l * 1e5).round()),
+            cut_len.map(|l| (l * 1e5).round()),
+            "{name}"
+        );
+    }
+}

@@ -231,6 +231,8 @@ pub struct TomstarApp {
     last_frame: Option<Instant>,
     /// Where the first panel's map was drawn (tests aim at cells with it).
     pub last_map_rect: Option<egui::Rect>,
+    /// While a run streams: (time spent building the frame, interval since the last frame), in s.
+    pub run_frames: Vec<(f32, f32)>,
 }
 
 impl TomstarApp {
@@ -260,6 +262,7 @@ impl TomstarApp {
             allow_close: false,
             last_frame: None,
             last_map_rect: None,
+            run_frames: Vec::new(),
         }
     }
 
@@ -699,7 +702,15 @@ impl eframe::App for TomstarApp {
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
         }
         ctx.send_viewport_cmd(egui::ViewportCommand::Title(self.title()));
+        let t0 = Instant::now();
+        let interval = self
+            .last_frame
+            .map_or(0.0, |t| t0.duration_since(t).as_secs_f32());
+        let was_running = self.running();
         self.root_ui(ui);
+        if was_running {
+            self.run_frames.push((t0.elapsed().as_secs_f32(), interval));
+        }
         self.screenshot_step(&ctx);
     }
 
@@ -726,6 +737,7 @@ impl TomstarApp {
         ctx.request_repaint();
         if *frames == 5 {
             let path = path.clone();
+            let stats = frame_stats(&self.run_frames);
             let ctx2 = ctx.clone();
             ctx.request_screenshot(move |image| {
                 let [w, h] = image.size;
@@ -745,10 +757,42 @@ impl TomstarApp {
                 if ok && let Err(e) = tomstar::io::write_atomic(&path, &out) {
                     eprintln!("tomstar: {e}");
                 }
+                eprintln!("{stats}");
                 ctx2.send_viewport_cmd(egui::ViewportCommand::Close);
             });
         }
     }
+}
+
+/// A one-line summary of frame times while a run streamed.
+pub fn frame_stats(frames: &[(f32, f32)]) -> String {
+    if frames.is_empty() {
+        return "frames while running: none".into();
+    }
+    let pct = |mut v: Vec<f32>, q: f64| {
+        v.sort_by(f32::total_cmp);
+        v[((v.len() - 1) as f64 * q) as usize] * 1e3
+    };
+    let build: Vec<f32> = frames.iter().map(|f| f.0).collect();
+    let interval: Vec<f32> = frames.iter().skip(1).map(|f| f.1).collect();
+    let mean = build.iter().sum::<f32>() / build.len() as f32 * 1e3;
+    format!(
+        "frames while running: {}; UI build time per frame mean {:.2} ms, p95 {:.2} ms, max {:.2} ms; frame interval median {:.1} ms, p95 {:.1} ms",
+        frames.len(),
+        mean,
+        pct(build.clone(), 0.95),
+        pct(build, 1.0),
+        if interval.is_empty() {
+            0.0
+        } else {
+            pct(interval.clone(), 0.5)
+        },
+        if interval.is_empty() {
+            0.0
+        } else {
+            pct(interval, 0.95)
+        },
+    )
 }
 
 /// Opens the editor; returns the exit status.

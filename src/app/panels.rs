@@ -263,10 +263,10 @@ impl TomstarApp {
                     .copy_text(format_table(&rows, TableFormat::Markdown));
             }
         });
-        ui.columns(2, |cols| {
-            egui::Grid::new("results")
-                .striped(true)
-                .show(&mut cols[0], |ui| {
+        ui.horizontal_top(|row| {
+            let table_width = (row.available_width() * 0.62).max(560.0);
+            row.allocate_ui(egui::vec2(table_width, row.available_height()), |ui| {
+                egui::Grid::new("results").striped(true).show(ui, |ui| {
                     for h in [
                         "method", "found", "length", "optimal", "gap", "mean ms", "min", "max",
                         "iters", "Mmin",
@@ -309,7 +309,8 @@ impl TomstarApp {
                         ui.end_row();
                     }
                 });
-            let ui = &mut cols[1];
+            });
+            let ui = row;
             let tom_jobs: Vec<&super::Job> =
                 self.jobs.iter().filter(|j| !j.history.is_empty()).collect();
             ui.horizontal(|ui| {

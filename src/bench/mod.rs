@@ -580,7 +580,8 @@ fn real_map_sources(args: &BenchArgs) -> Vec<(String, Map)> {
 
 /// Downsample to about the study's 0.075 m cells (0.025 m maps by 3, 0.05 m by 2).
 fn coarsen_for(m: &Map, resolution: f64) -> Map {
-    let k = ((0.075 / resolution).round() as usize).max(1);
+    // 0.075 / 0.05 is 1.4999... in floating point: nudge before rounding.
+    let k = ((0.075 / resolution + 1e-9).round() as usize).max(1);
     m.coarsen(k).unwrap_or_else(|_| m.clone())
 }
 
@@ -590,7 +591,7 @@ fn real_map(b: &mut Bench, name: &str, map: &Map, summary: &mut Summary) -> anyh
         let _ = writeln!(b.report, "## {name}: no free region large enough\n");
         return Ok(());
     };
-    let side = (placed.rows().min(placed.cols()) / 15).max(3);
+    let side = (placed.rows().max(placed.cols()) / 4).max(3);
     let blocked = realmap::block_path(&placed, side);
     let mut md = String::new();
     for (variant, m) in [
@@ -677,7 +678,7 @@ fn real_map(b: &mut Bench, name: &str, map: &Map, summary: &mut Summary) -> anyh
         b.report,
         "## Tables 4.8 and 4.9 on {name} ({}x{} cells after downsampling)\n\nThe study (its @Home arena at 0.075 m): A* 184.84 in 15.27 s, TOM 184.84 in 35.28 s (Mmin 0.0028); \
          blocked: A* 265.85 in 87.07 s, TOM 265.85 in 30.45 s (Mmin 0.016). Start and goal by the rule in `realmap::place_far_apart` \
-         (the two ends of a double sweep over the largest free region); the block is a square of up to {side} cells on the middle of the A* path.\n{md}",
+         (the two ends of a double sweep over the largest free region); the block is a wall 3 cells thick across the middle of the A* path, up to {side} cells to each side, shortened until a path exists.\n{md}",
         placed.rows(),
         placed.cols()
     );

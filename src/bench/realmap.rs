@@ -62,22 +62,37 @@ pub fn place_far_apart(map: &Map) -> Option<Map> {
     Some(m)
 }
 
-/// The study's Table 4.9 variant: a square obstacle on the middle of the found
-/// (A* octile) path, as large as possible up to `side` while a path still exists.
-/// Returns the map and the cell the block is centred on.
-pub fn block_path(map: &Map, side: usize) -> Option<(Map, Pos)> {
+/// The study's Table 4.9 variant: an obstacle placed across the middle of the
+/// found (A* octile) path: a wall 3 cells thick, perpendicular to the path's
+/// local direction, as long as possible (up to `half_length` cells each side)
+/// while some path still exists. Returns the map and the blocked path cell.
+pub fn block_path(map: &Map, half_length: usize) -> Option<(Map, Pos)> {
     let problem = map.problem().ok()?;
     let spec = PlannerSpec::AStar(AStarParams::default());
     let r = plan(&problem, &spec, &mut NoObserver).ok()?;
-    let mid = *r.path.get(r.path.len() / 2)?;
-    let mut s = side.max(1);
+    let n = r.path.len();
+    if n < 5 {
+        return None;
+    }
+    let mid = r.path[n / 2];
+    let (a, b) = (r.path[n / 2 - 2], r.path[n / 2 + 2]);
+    let vertical_path = a.0.abs_diff(b.0) >= a.1.abs_diff(b.1);
+    let mut len = half_length.max(1);
     loop {
         let mut m = map.clone();
-        let half = s / 2;
-        for row in mid.0.saturating_sub(half)..(mid.0.saturating_sub(half) + s).min(m.rows()) {
-            for col in mid.1.saturating_sub(half)..(mid.1.saturating_sub(half) + s).min(m.cols()) {
-                if m.get((row, col)) == Some(Cell::Free) {
-                    m.set((row, col), Cell::Obstacle);
+        for t in 0..3isize {
+            for s in -(len as isize)..=len as isize {
+                let (dr, dc) = if vertical_path {
+                    (t - 1, s)
+                } else {
+                    (s, t - 1)
+                };
+                let (row, col) = (mid.0 as isize + dr, mid.1 as isize + dc);
+                if row >= 0 && col >= 0 {
+                    let p = (row as usize, col as usize);
+                    if m.get(p) == Some(Cell::Free) {
+                        m.set(p, Cell::Obstacle);
+                    }
                 }
             }
         }
@@ -85,10 +100,10 @@ pub fn block_path(map: &Map, side: usize) -> Option<(Map, Pos)> {
         if plan(&p, &spec, &mut NoObserver).ok()?.found {
             return Some((m, mid));
         }
-        if s == 1 {
+        if len == 1 {
             return None;
         }
-        s -= 1;
+        len = len * 3 / 4;
     }
 }
 

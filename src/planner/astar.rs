@@ -24,10 +24,10 @@
 //! ```
 
 use super::Observer;
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 use super::grid::Moves;
 use super::heuristic::Heuristic;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 
 /// A cell not yet seen by the search.
 pub const UNSEEN: u8 = 0;
@@ -254,6 +254,14 @@ impl<'a> Search<'a> {
             let g = self.state.nodes[cell].g;
             let (passable, moves) = (self.passable, self.moves);
             let (heuristic, goal_rc) = (self.heuristic, self.goal_rc);
+            // Only for consistent heuristics: with an inconsistent one (Manhattan,
+            // 8-connected) f can drop along a path, and LIFO order would close
+            // cells early at a worse g than f order does.
+            let use_stack = heuristic.admissible(if moves.eight {
+                super::grid::Connectivity::Eight
+            } else {
+                super::grid::Connectivity::Four
+            });
             let st = &mut *self.state;
             moves.for_each_rc(passable, cell, |n, nr, nc, cost| {
                 let node = &mut st.nodes[n];
@@ -272,7 +280,7 @@ impl<'a> Search<'a> {
                     };
                     st.generated += 1;
                     let f = ng + heuristic.estimate(nr.abs_diff(goal_rc.0), nc.abs_diff(goal_rc.1));
-                    if f.to_bits() <= st.current_f {
+                    if use_stack && f.to_bits() <= st.current_f {
                         st.stack.push(n as u32);
                     } else {
                         st.heap.push(Entry::new(f, ng, n));

@@ -69,7 +69,8 @@ impl Moves {
         // read once and reused by the corner rule, with no per-move bounds loop.
         let cols = self.cols;
         let (r, c) = (i / cols, i % cols);
-        let (has_up, has_down, has_left, has_right) = (r > 0, r + 1 < self.rows, c > 0, c + 1 < cols);
+        let (has_up, has_down, has_left, has_right) =
+            (r > 0, r + 1 < self.rows, c > 0, c + 1 < cols);
         let up = has_up && passable[i - cols];
         let down = has_down && passable[i + cols];
         let left = has_left && passable[i - 1];

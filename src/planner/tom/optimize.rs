@@ -361,7 +361,12 @@ pub fn optimize<O: Observer + ?Sized>(
         } else {
             conv_count = 0;
         }
-        let mut converged = change <= params.tolerance || (loop_n > 3 && conv_count >= 3);
+        // The seed may stop on the objective test while the penalty is still 1
+        // (a grey field; on big open maps after 4 iterations, with everything
+        // "material"). auto waits for the continuation to reach its final penalty.
+        let settled = !insulating || penal >= 3.0;
+        let mut converged =
+            settled && (change <= params.tolerance || (loop_n > 3 && conv_count >= 3));
         cold = c;
         timing.oc_ms += t.elapsed().as_secs_f64() * 1e3;
 
