@@ -508,7 +508,7 @@ fn cmd_plan(
         if !result.admissible && result.planner == "astar" {
             outln!("  note: this heuristic is not admissible here; the length may not be optimal");
         }
-        if let Some(t) = &result.tom {
+        if let Some(t) = result.tom.as_ref().filter(|_| result.iterations > 0) {
             outln!(
                 "  TOM: mass {} Mmin {:.5}, objective {:.4}, volume {:.4}, {} material cells off the path",
                 t.mass_mode,

@@ -538,9 +538,11 @@ fn refinement(
 /// under `--realmaps`.
 fn real_map_sources(args: &BenchArgs) -> Vec<(String, Map)> {
     let mut out = Vec::new();
-    for (name, res) in [("nav2_tb3_sandbox.map", 0.05), ("nav2_depot.map", 0.05)] {
+    // The shipped conversions stand in for the originals when no folder is given.
+    let shipped = [("nav2_tb3_sandbox.map", 0.05), ("nav2_depot.map", 0.05)];
+    for (name, res) in shipped.iter().filter(|_| args.realmaps.is_none()) {
         if let Ok(m) = io::read_map(&args.maps.join(name), ReadOptions::default()) {
-            out.push((format!("{name} (shipped)"), coarsen_for(&m, res)));
+            out.push((format!("{name} (shipped)"), coarsen_for(&m, *res)));
         }
     }
     if let Some(dir) = &args.realmaps {
@@ -642,8 +644,13 @@ fn real_map(b: &mut Bench, name: &str, map: &Map, summary: &mut Summary) -> anyh
             ),
         ];
         if let Some((_, r)) = rows.first() {
+            let short = if variant.contains("4.8") {
+                "as scanned"
+            } else {
+                "blocked"
+            };
             summary.expansion_ns.push((
-                name.to_string(),
+                format!("{name}, {short}"),
                 r.mean_ms() * 1e6 / r.result.expanded.unwrap_or(1).max(1) as f64,
             ));
         }

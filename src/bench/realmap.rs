@@ -74,8 +74,25 @@ pub fn block_path(map: &Map, half_length: usize) -> Option<(Map, Pos)> {
     if n < 5 {
         return None;
     }
-    let mid = r.path[n / 2];
-    let (a, b) = (r.path[n / 2 - 2], r.path[n / 2 + 2]);
+    // The middle of the path first; where a wall there cuts the map in two
+    // (a narrow corridor), a third and two thirds of the way.
+    for at in [n / 2, n / 3, 2 * n / 3] {
+        if let Some(found) = wall_at(map, &r.path, at.clamp(2, n - 3), half_length, &spec) {
+            return Some(found);
+        }
+    }
+    None
+}
+
+fn wall_at(
+    map: &Map,
+    path: &[Pos],
+    at: usize,
+    half_length: usize,
+    spec: &PlannerSpec,
+) -> Option<(Map, Pos)> {
+    let mid = path[at];
+    let (a, b) = (path[at - 2], path[at + 2]);
     let vertical_path = a.0.abs_diff(b.0) >= a.1.abs_diff(b.1);
     let mut len = half_length.max(1);
     loop {
@@ -97,7 +114,7 @@ pub fn block_path(map: &Map, half_length: usize) -> Option<(Map, Pos)> {
             }
         }
         let p = m.problem().ok()?;
-        if plan(&p, &spec, &mut NoObserver).ok()?.found {
+        if plan(&p, spec, &mut NoObserver).ok()?.found {
             return Some((m, mid));
         }
         if len == 1 {

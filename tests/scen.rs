@@ -1,0 +1,60 @@
+//! MovingAI scenarios: every problem's length must match the benchmark's
+//! optimum (8-connected, sqrt 2 diagonals, no corner cutting).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
+
+use std::path::Path;
+use tomstar::bench::run_scen;
+
+#[test]
+fn the_fixture_scenario_matches_every_optimum() {
+    let scen = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/movingai/maze-32-32-4-random-1.scen");
+    let s = run_scen(&scen, None, false).unwrap();
+    assert_eq!(s.problems, 395);
+    assert!(s.mismatches.is_empty(), "{}", s.report());
+}
+
+#[test]
+fn the_shared_benchmark_matches_all_problems_when_present() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/movingai");
+    let Ok(entries) = std::fs::read_dir(&dir) else {
+        eprintln!("{} is not here: skipped", dir.display());
+        return;
+    };
+    let mut total = 0;
+    for e in entries.flatten() {
+        let p = e.path();
+        if p.extension().is_some_and(|x| x == "scen") {
+            let s = run_scen(&p, None, false).unwrap();
+            assert!(s.mismatches.is_empty(), "{}", s.report());
+            total += s.problems;
+        }
+    }
+    assert_eq!(total, 10_435, "every problem of the shared set");
+}
+
+#[test]
+fn a_mismatch_is_reported_with_its_line_and_cells() {
+    let dir = std::env::temp_dir().join(format!("tomstar-scen-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("m.map"),
+        "type octile\nheight 2\nwidth 3\nmap\n...\n...\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("m.scen"),
+        "version 1\n0\tm.map\t3\t2\t0\t0\t2\t1\t2.41421356\n0\tm.map\t3\t2\t0\t0\t2\t0\t3.0\n",
+    )
+    .unwrap();
+    let s = run_scen(&dir.join("m.scen"), None, false).unwrap();
+    assert_eq!(s.matches, 1);
+    assert_eq!(s.mismatches.len(), 1);
+    assert_eq!(s.mismatches[0].line, 3);
+    assert!(
+        s.report()
+            .contains("mismatch at line 3: (0, 0) -> (0, 2): expected 3.00000000, got 2.00000000"),
+        "{}",
+        s.report()
+    );
+}
