@@ -339,40 +339,32 @@ fn run(cli: Cli) -> Result<u8, Failure> {
 }
 
 fn place(m: Map, start: Option<Pos>, goal: Option<Pos>, path: &Path) -> anyhow::Result<Map> {
-    match (start, goal) {
-        (None, None) => Ok(m),
-        (Some(s), Some(g)) => m
-            .with_endpoints(s, g)
-            .map_err(|e| anyhow!("{}: {e}", path.display())),
-        (Some(s), None) => {
-            let g = m
-                .find(tomstar::map::Cell::Goal)
-                .first()
-                .copied()
-                .ok_or_else(|| {
-                    anyhow!(
-                        "{}: --start needs --goal (the map has no goal)",
-                        path.display()
-                    )
-                })?;
-            m.with_endpoints(s, g)
-                .map_err(|e| anyhow!("{}: {e}", path.display()))
-        }
-        (None, Some(g)) => {
-            let s = m
-                .find(tomstar::map::Cell::Start)
-                .first()
-                .copied()
-                .ok_or_else(|| {
-                    anyhow!(
-                        "{}: --goal needs --start (the map has no start)",
-                        path.display()
-                    )
-                })?;
-            m.with_endpoints(s, g)
-                .map_err(|e| anyhow!("{}: {e}", path.display()))
-        }
+    if start.is_none() && goal.is_none() {
+        return Ok(m);
     }
+    // A flag given alone keeps the map's own other endpoint.
+    let own = |kind: tomstar::map::Cell, need: &str| {
+        m.find(kind)
+            .first()
+            .copied()
+            .ok_or_else(|| anyhow!("{}: {need}", path.display()))
+    };
+    let s = match start {
+        Some(s) => s,
+        None => own(
+            tomstar::map::Cell::Start,
+            "--goal needs --start (the map has no start)",
+        )?,
+    };
+    let g = match goal {
+        Some(g) => g,
+        None => own(
+            tomstar::map::Cell::Goal,
+            "--start needs --goal (the map has no goal)",
+        )?,
+    };
+    m.with_endpoints(s, g)
+        .map_err(|e| anyhow!("{}: {e}", path.display()))
 }
 
 fn load_problem(path: &Path, opts: &PlanOpts) -> anyhow::Result<Problem> {

@@ -624,37 +624,35 @@ impl TomstarApp {
     }
 
     fn open_dialog(&mut self, factor: usize) {
-        let dir = self.settings.last_dir.clone();
-        let (tx, rx) = std::sync::mpsc::channel();
-        // rfd blocks; run it off the UI thread.
-        let _ = std::thread::Builder::new()
-            .name("tomstar-file-dialog".into())
-            .spawn(move || {
-                let mut d = rfd::FileDialog::new()
-                    .add_filter("maps", &["map", "yaml", "yml", "pgm", "png"])
-                    .add_filter("all", &["*"]);
-                if let Some(dir) = dir {
-                    d = d.set_directory(dir);
-                }
-                let _ = tx.send((d.pick_file(), false, factor));
-            });
-        self.file_rx = Some((rx, Instant::now()));
+        self.file_dialog(false, factor);
     }
 
     fn save_dialog(&mut self) {
+        self.file_dialog(true, 1);
+    }
+
+    /// rfd blocks, so the dialog runs off the UI thread and reports on a channel.
+    fn file_dialog(&mut self, save: bool, factor: usize) {
         let dir = self.settings.last_dir.clone();
         let (tx, rx) = std::sync::mpsc::channel();
         let _ = std::thread::Builder::new()
             .name("tomstar-file-dialog".into())
             .spawn(move || {
-                let mut d = rfd::FileDialog::new()
-                    .add_filter("study map", &["map"])
-                    .add_filter("PNG", &["png"])
-                    .set_file_name("map.map");
+                let mut d = rfd::FileDialog::new();
                 if let Some(dir) = dir {
                     d = d.set_directory(dir);
                 }
-                let _ = tx.send((d.save_file(), true, 1));
+                let picked = if save {
+                    d.add_filter("study map", &["map"])
+                        .add_filter("PNG", &["png"])
+                        .set_file_name("map.map")
+                        .save_file()
+                } else {
+                    d.add_filter("maps", &["map", "yaml", "yml", "pgm", "png"])
+                        .add_filter("all", &["*"])
+                        .pick_file()
+                };
+                let _ = tx.send((picked, save, factor));
             });
         self.file_rx = Some((rx, Instant::now()));
     }

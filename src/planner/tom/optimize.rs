@@ -106,6 +106,65 @@ fn geodesic(map: &Map, a: Pos, b: Pos) -> f64 {
     s.path().map(|(_, l)| l).unwrap_or(f64::INFINITY)
 }
 
+/// Above this many elements, `auto` first solves the map coarsened by 2.
+pub const MULTIRES_CELLS: usize = 100_000;
+
+/// Passes only cancellation through, for the coarse pre-solve (a trait object,
+/// so that the recursion instantiates one type).
+struct CancelOnly<'a>(&'a dyn Fn() -> bool);
+
+impl Observer for CancelOnly<'_> {
+    fn tom_iteration(&mut self, _: &TomIteration<'_>) -> Flow {
+        if (self.0)() {
+            Flow::Stop
+        } else {
+            Flow::Continue
+        }
+    }
+    fn cancelled(&self) -> bool {
+        (self.0)()
+    }
+}
+
+/// The final mass of an `auto` run on the map coarsened by 2, if that run
+/// connects its (coarsened) start and goal; with the iterations it took.
+fn coarse_mass<O: Observer + ?Sized>(
+    map: &Map,
+    start: Pos,
+    goal: Pos,
+    params: &TomParams,
+    segment: usize,
+    observer: &mut O,
+    timing: &mut Timing,
+) -> Result<Option<(f64, usize)>, PlanError> {
+    let Ok(mut coarse) = map.coarsen(2) else {
+        return Ok(None);
+    };
+    // Only this leg's ends matter: other special cells become free.
+    for kind in [Cell::Start, Cell::Goal, Cell::Stopover] {
+        for p in coarse.find(kind) {
+            coarse.set(p, Cell::Free);
+        }
+    }
+    let (cs, cg) = ((start.0 / 2, start.1 / 2), (goal.0 / 2, goal.1 / 2));
+    if cs == cg {
+        return Ok(None);
+    }
+    coarse.set(cs, Cell::Start);
+    coarse.set(cg, Cell::Goal);
+    // Coarsening can close a narrow passage: then the coarse map says nothing.
+    if !geodesic(&coarse, cs, cg).is_finite() {
+        return Ok(None);
+    }
+    let check = || observer.cancelled();
+    let mut quiet = CancelOnly(&check);
+    let out = optimize(&coarse, cs, cg, params, segment, &mut quiet, timing)?;
+    let connected = super::extract::extract(&coarse, &out.density, cs, cg)
+        .path
+        .is_some();
+    Ok(connected.then_some((out.mmin, out.iterations)))
+}
+
 /// Runs TOM for one leg `start -> goal` on `map` (other stops are plain free cells).
 pub fn optimize<O: Observer + ?Sized>(
     map: &Map,
@@ -210,6 +269,19 @@ pub fn optimize<O: Observer + ?Sized>(
         }
         (None, MassMode::Auto) => params.auto_mass_factor * me * geodesic(map, start, goal),
     };
+    // auto on big maps: the mass a connected channel needs (as a fraction) is
+    // about what the same map at half the resolution needed, which is far more
+    // than the geodesic estimate there. Solve the coarse map first (recursively)
+    // and start from its mass: one round here instead of several.
+    let mut coarse_iterations = 0;
+    if insulating
+        && params.mmin.is_none()
+        && ne > MULTIRES_CELLS
+        && let Some((m, its)) = coarse_mass(map, start, goal, params, segment, observer, timing)?
+    {
+        mmin = mmin.max(m);
+        coarse_iterations = its;
+    }
     let filter = Filter::new(nely, nelx, params.rmin);
 
     let mut x: Vec<f64> = vec![1.0; ne];
@@ -413,7 +485,8 @@ pub fn optimize<O: Observer + ?Sized>(
     }
     Ok(Optimized {
         density: x,
-        iterations: total + loop_n,
+        // The coarse pre-solve's iterations are work done too.
+        iterations: coarse_iterations + total + loop_n,
         objective: obj,
         volume: vol,
         mmin,
