@@ -33,6 +33,9 @@ pub struct Overlay {
     pub path: Vec<Pos>,
 }
 
+/// The path's colour (red, as in the study's figures).
+const PATH: Color32 = Color32::from_rgb(220, 20, 20);
+
 /// The colour of one cell with an overlay, as in the study's figures.
 fn colour(map: &Map, ov: &Overlay, i: usize) -> Color32 {
     let cell = map.cells()[i];
@@ -82,7 +85,7 @@ impl MapTexture {
         let mut pixels: Vec<Color32> = (0..map.cells().len()).map(|i| colour(map, ov, i)).collect();
         for &p in &ov.path {
             if map.get(p) == Some(Cell::Free) {
-                pixels[map.index(p)] = Color32::from_rgb(220, 20, 20);
+                pixels[map.index(p)] = PATH;
             }
         }
         let image = ColorImage::new(size, pixels);
@@ -114,6 +117,14 @@ impl MapTexture {
         for r in r0..=r1 {
             for c in c0..=c1 {
                 pixels.push(colour(map, ov, r * map.cols() + c));
+            }
+        }
+        for &(r, c) in &ov.path {
+            if (r0..=r1).contains(&r)
+                && (c0..=c1).contains(&c)
+                && map.get((r, c)) == Some(Cell::Free)
+            {
+                pixels[(r - r0) * w + (c - c0)] = PATH;
             }
         }
         h.set_partial(

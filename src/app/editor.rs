@@ -61,7 +61,8 @@ pub struct Editor {
     pub generation: u64,
 }
 
-const HISTORY: usize = 200;
+/// Undo steps kept (each a copy of the map: 1 MB at 1000x1000).
+const HISTORY: usize = 100;
 
 impl Editor {
     /// Starts on a map.

@@ -26,7 +26,7 @@ use tomstar::run::{self, Animation, Event, Run};
 pub const DEFAULT_MAP: &str = include_str!("../../maps/ryu2_multipath.map");
 
 /// The study's cases, compiled in for the Examples menu.
-pub const EXAMPLES: [(&str, &str); 7] = [
+pub const EXAMPLES: [(&str, &str); 12] = [
     (
         "ryu1_symmetric",
         include_str!("../../maps/ryu1_symmetric.map"),
@@ -49,6 +49,26 @@ pub const EXAMPLES: [(&str, &str); 7] = [
         include_str!("../../maps/ryu2_stopover.map"),
     ),
     ("unreachable", include_str!("../../maps/unreachable.map")),
+    (
+        "ryu2_refined_80",
+        include_str!("../../maps/ryu2_refined_80.map"),
+    ),
+    (
+        "ryu2_refined_120",
+        include_str!("../../maps/ryu2_refined_120.map"),
+    ),
+    (
+        "ryu2_refined_160",
+        include_str!("../../maps/ryu2_refined_160.map"),
+    ),
+    (
+        "ryu2_refined_200",
+        include_str!("../../maps/ryu2_refined_200.map"),
+    ),
+    (
+        "ryu2_refined_240",
+        include_str!("../../maps/ryu2_refined_240.map"),
+    ),
 ];
 
 /// Arguments of `tomstar gui`.
@@ -595,9 +615,9 @@ impl TomstarApp {
     }
 
     fn mark_stale(&mut self) {
+        // Textures follow the edit by themselves (partially for strokes).
         for j in &mut self.jobs {
             j.stale = true;
-            j.overlay_dirty = true;
         }
     }
 

@@ -376,8 +376,12 @@ impl TomstarApp {
                 self.map_texture
                     .rebuild(&ctx, "map", &self.editor.map, &Overlay::default());
             }
+            // Result panels show the edited map too: the same cells, their overlay.
             for j in &mut self.jobs {
-                j.overlay_dirty = true;
+                if !j.overlay_dirty && !j.texture.update_cells(&self.editor.map, &j.overlay, &cells)
+                {
+                    j.overlay_dirty = true;
+                }
             }
         }
         for (i, j) in self.jobs.iter_mut().enumerate() {
