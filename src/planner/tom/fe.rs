@@ -47,9 +47,13 @@ pub struct System {
     pub edof: Vec<[u32; 4]>,
     /// Free-dof number of every node, or `u32::MAX` for eliminated nodes.
     free_of_node: Vec<u32>,
-    /// For every element, where each of its 16 KE entries goes in `values`
-    /// (`u32::MAX`: dropped, i.e. a fixed node or the lower triangle).
-    slots: Vec<[u32; 16]>,
+    /// Assembly as a gather: the contributions to `values[j]` are
+    /// `contrib_elem[i]`, `contrib_ke[i]` (an index into KE) for `i` in
+    /// `contrib_ptr[j]..contrib_ptr[j + 1]`, in element order, so the sums are
+    /// the same as a scatter over elements, written sequentially.
+    contrib_ptr: Vec<u32>,
+    contrib_elem: Vec<u32>,
+    contrib_ke: Vec<u8>,
     col_ptr: Vec<u32>,
     row_idx: Vec<u32>,
     /// Upper-triangle values of K over the free dofs, rewritten every iteration.
@@ -156,6 +160,26 @@ impl System {
                 }
             }
         }
+        let nnz = row_idx.len();
+        let mut contrib_ptr = vec![0u32; nnz + 1];
+        for s in slots.iter().flatten().filter(|&&s| s != FIXED) {
+            contrib_ptr[*s as usize + 1] += 1;
+        }
+        for j in 0..nnz {
+            contrib_ptr[j + 1] += contrib_ptr[j];
+        }
+        let total = contrib_ptr[nnz] as usize;
+        let (mut contrib_elem, mut contrib_ke) = (vec![0u32; total], vec![0u8; total]);
+        let mut next: Vec<u32> = contrib_ptr[..nnz].to_vec();
+        for (e, s_e) in slots.iter().enumerate() {
+            for (local, &s) in s_e.iter().enumerate().filter(|(_, s)| **s != FIXED) {
+                let at = next[s as usize] as usize;
+                contrib_elem[at] = e as u32;
+                contrib_ke[at] = local as u8;
+                next[s as usize] += 1;
+            }
+        }
+        drop(slots);
         let sym = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
         // Nested dissection of the structured node grid: on 240x240 its numeric
         // factorisation takes 28 ms against AMD's 65 ms (measured here).
@@ -180,13 +204,14 @@ impl System {
         .map_err(|_| "out of memory for the factorisation workspace".to_string())?;
         let solve_stack = MemBuffer::try_new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq))
             .map_err(|_| "out of memory for the solve workspace".to_string())?;
-        let nnz = row_idx.len();
         Ok(System {
             nelx,
             nely,
             edof,
             free_of_node,
-            slots,
+            contrib_ptr,
+            contrib_elem,
+            contrib_ke,
             col_ptr,
             row_idx,
             values: vec![0.0; nnz],
@@ -213,21 +238,23 @@ impl System {
 
     /// Rewrites the values of K for element conductivities `k` (one per element).
     pub fn assemble(&mut self, k: &[f64]) {
-        self.values.fill(0.0);
-        // Diagonal padding for dofs no element touches (kept definite).
-        for (e, slots) in self.slots.iter().enumerate() {
-            let ke = k[e];
-            for (s, &slot) in slots.iter().enumerate() {
-                if slot != FIXED {
-                    self.values[slot as usize] += KE[s / 4][s % 4] * ke;
-                }
+        let ke_flat: [f64; 16] = std::array::from_fn(|s| KE[s / 4][s % 4]);
+        for (j, v) in self.values.iter_mut().enumerate() {
+            let (a, b) = (
+                self.contrib_ptr[j] as usize,
+                self.contrib_ptr[j + 1] as usize,
+            );
+            // Only a diagonal can have no element (a dof no conducting element
+            // touches): 1 keeps K definite and that dof at 0.
+            if a == b {
+                *v = 1.0;
+                continue;
             }
-        }
-        for j in 0..self.n {
-            let last = self.col_ptr[j + 1] as usize - 1; // the diagonal is the last row in an upper column
-            if self.values[last] == 0.0 {
-                self.values[last] = 1.0;
+            let mut sum = 0.0;
+            for i in a..b {
+                sum += ke_flat[self.contrib_ke[i] as usize] * k[self.contrib_elem[i] as usize];
             }
+            *v = sum;
         }
     }
 

@@ -89,6 +89,22 @@ impl Filter {
     }
 }
 
+/// `x^p`, with the exponents 0, 1 and 2 (the first ten iterations and the
+/// sensitivities there) done exactly without `powf`, which is most of the
+/// element loop's time otherwise.
+#[inline(always)]
+fn pow(x: f64, p: f64) -> f64 {
+    if p == 1.0 {
+        x
+    } else if p == 0.0 {
+        1.0
+    } else if p == 2.0 {
+        x * x
+    } else {
+        x.powf(p)
+    }
+}
+
 /// Geodesic (8-connected, corner-cutting) distance in elements between two cells.
 fn geodesic(map: &Map, a: Pos, b: Pos) -> f64 {
     let passable: Vec<bool> = map.cells().iter().map(|c| c.passable()).collect();
@@ -175,7 +191,7 @@ pub fn optimize<O: Observer + ?Sized>(
     observer: &mut O,
     timing: &mut Timing,
 ) -> Result<Optimized, PlanError> {
-    let t_setup = Instant::now();
+    let mut t_setup = Instant::now();
     let (nely, nelx) = (map.rows(), map.cols());
     let ne = nely * nelx;
     let nodes = (nely + 1) * (nelx + 1);
@@ -274,6 +290,8 @@ pub fn optimize<O: Observer + ?Sized>(
     // than the geodesic estimate there. Solve the coarse map first (recursively)
     // and start from its mass: one round here instead of several.
     let mut coarse_iterations = 0;
+    // The coarse solve books its own phases: keep it out of this set-up time.
+    timing.assembly_ms += t_setup.elapsed().as_secs_f64() * 1e3;
     if insulating
         && params.mmin.is_none()
         && ne > MULTIRES_CELLS
@@ -282,6 +300,7 @@ pub fn optimize<O: Observer + ?Sized>(
         mmin = mmin.max(m);
         coarse_iterations = its;
     }
+    t_setup = Instant::now();
     let filter = Filter::new(nely, nelx, params.rmin);
 
     let mut x: Vec<f64> = vec![1.0; ne];
@@ -319,7 +338,7 @@ pub fn optimize<O: Observer + ?Sized>(
         // FE: conductivities, assembly, solve.
         let t = Instant::now();
         for e in 0..ne {
-            k[e] = EMIN + 0.001 + 0.999 * x[e].powf(penal) * (E0 - EMIN);
+            k[e] = EMIN + 0.001 + 0.999 * pow(x[e], penal) * (E0 - EMIN);
         }
         system.assemble(&k);
         timing.assembly_ms += t.elapsed().as_secs_f64() * 1e3;
@@ -379,7 +398,7 @@ pub fn optimize<O: Observer + ?Sized>(
             }
             ce[e] = s;
             c += k[e] * s;
-            dc[e] = -0.999 * penal * (E0 - EMIN) * x[e].powf(penal - 1.0) * s;
+            dc[e] = -0.999 * penal * (E0 - EMIN) * pow(x[e], penal - 1.0) * s;
         }
         if !c.is_finite() {
             return Err(PlanError::Numerical(format!(
