@@ -225,6 +225,15 @@ impl Map {
             .collect()
     }
 
+    /// Turns every start, goal and stopover into free space (before placing new ones).
+    pub fn clear_special(&mut self) {
+        for c in self.cells.iter_mut() {
+            if matches!(c, Cell::Start | Cell::Goal | Cell::Stopover) {
+                *c = Cell::Free;
+            }
+        }
+    }
+
     /// Checks the size limits: not empty, at most [`MAX_SIDE`] per side.
     pub fn validate_size(rows: usize, cols: usize) -> Result<(), MapError> {
         if rows == 0 || cols == 0 {

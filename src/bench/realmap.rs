@@ -12,11 +12,7 @@ use crate::planner::{AStarParams, NoObserver, PlannerSpec, distances_from, plan}
 /// Existing start, goal and stopover cells are cleared first.
 pub fn place_far_apart(map: &Map) -> Option<Map> {
     let mut m = map.clone();
-    for kind in [Cell::Start, Cell::Goal, Cell::Stopover] {
-        for p in m.find(kind) {
-            m.set(p, Cell::Free);
-        }
-    }
+    m.clear_special();
     let passable: Vec<bool> = m.cells().iter().map(|c| c.passable()).collect();
     let moves = Moves::new(m.rows(), m.cols(), Connectivity::Eight, Corners::Cut);
     let mut state = crate::planner::astar::SearchState::default();

@@ -157,11 +157,7 @@ fn coarse_mass<O: Observer + ?Sized>(
         return Ok(None);
     };
     // Only this leg's ends matter: other special cells become free.
-    for kind in [Cell::Start, Cell::Goal, Cell::Stopover] {
-        for p in coarse.find(kind) {
-            coarse.set(p, Cell::Free);
-        }
-    }
+    coarse.clear_special();
     let (cs, cg) = ((start.0 / 2, start.1 / 2), (goal.0 / 2, goal.1 / 2));
     if cs == cg {
         return Ok(None);
