@@ -253,6 +253,7 @@ pub struct TomstarApp {
     pub last_map_rect: Option<egui::Rect>,
     /// While a run streams: (time spent building the frame, interval since the last frame), in s.
     pub run_frames: Vec<(f32, f32)>,
+    shown_title: Option<String>,
 }
 
 impl TomstarApp {
@@ -283,6 +284,7 @@ impl TomstarApp {
             last_frame: None,
             last_map_rect: None,
             run_frames: Vec::new(),
+            shown_title: None,
         }
     }
 
@@ -719,7 +721,13 @@ impl eframe::App for TomstarApp {
         if self.allow_close {
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
         }
-        ctx.send_viewport_cmd(egui::ViewportCommand::Title(self.title()));
+        // Only on change: a viewport command also requests a repaint, and an
+        // idle editor should not redraw 60 times a second.
+        let title = self.title();
+        if self.shown_title.as_deref() != Some(title.as_str()) {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.shown_title = Some(title);
+        }
         let t0 = Instant::now();
         let interval = self
             .last_frame

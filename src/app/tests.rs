@@ -171,3 +171,24 @@ fn go_without_a_goal_is_a_message_not_a_crash() {
     );
     assert!(!h.state().running());
 }
+
+#[test]
+fn editing_after_a_run_marks_results_stale() {
+    let mut app = TomstarApp::new(Settings::default());
+    app.settings.topopt = false;
+    let mut h = harness(app);
+    h.run();
+    h.get_by_label("Go").click();
+    h.run();
+    wait_done(&mut h);
+    h.run();
+    assert!(h.state().jobs.iter().all(|j| !j.stale));
+    let p = cell_pos(&h, (20, 20));
+    h.hover_at(p);
+    h.drag_at(p);
+    h.run();
+    h.drop_at(p);
+    h.run();
+    assert!(h.state().jobs.iter().all(|j| j.stale));
+    assert!(h.query_by_label_contains("(stale").is_some());
+}
