@@ -183,7 +183,8 @@ fn editing_after_a_run_marks_results_stale() {
     wait_done(&mut h);
     h.run();
     assert!(h.state().jobs.iter().all(|j| !j.stale));
-    let p = cell_pos(&h, (20, 20));
+    assert_eq!(h.state().editor.map.get((20, 2)), Some(Cell::Free));
+    let p = cell_pos(&h, (20, 2));
     h.hover_at(p);
     h.drag_at(p);
     h.run();
