@@ -199,6 +199,7 @@ pub fn run_bench(args: &BenchArgs) -> anyhow::Result<()> {
     for case in &CASES {
         study_case(&mut b, args, case, &mut summary)?;
     }
+    cases_plot(&mut b, &summary)?;
     refinement(&mut b, args, &sizes, &mut summary)?;
     for (name, map) in &real {
         real_map(&mut b, name, map, &mut summary)?;
@@ -212,6 +213,8 @@ pub fn run_bench(args: &BenchArgs) -> anyhow::Result<()> {
 
 #[derive(Default)]
 struct Summary {
+    /// Per study case: (study A* s, our A* Diagonal s, study TOM s, our TOM auto s).
+    case_times: Vec<(f64, f64, f64, f64)>,
     tom_auto_complete: Vec<(String, bool, Option<f64>, Option<f64>)>,
     tom_seed_complete: Vec<(String, bool)>,
     manhattan_gaps: Vec<f64>,
@@ -334,6 +337,13 @@ fn study_case(
         auto.result.length,
         optimal,
     ));
+    let our_astar = rows
+        .iter()
+        .find(|(c, r)| c == "cut" && r.method == "A* Diagonal")
+        .map_or(0.0, |(_, r)| r.mean_ms() / 1e3);
+    summary
+        .case_times
+        .push((case.astar.1, our_astar, case.tom.1, auto.mean_ms() / 1e3));
     let mut seed_study = seed_study;
     seed_study.method = format!("TOM seed, study Mmin {}", case.mmin);
     let mut seed_formula = seed_formula;
@@ -361,6 +371,51 @@ fn study_case(
         case.tom.1,
         case.mmin,
         md_rows(&rows)
+    );
+    Ok(())
+}
+
+/// Our time against the study's, per case (log-log): the distance below the
+/// diagonal is the speed-up.
+fn cases_plot(b: &mut Bench, s: &Summary) -> anyhow::Result<()> {
+    let pts = |f: fn(&(f64, f64, f64, f64)) -> (f64, f64)| {
+        let mut v: Vec<(f64, f64)> = s.case_times.iter().map(f).collect();
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+        v
+    };
+    let series = vec![
+        plot::Series {
+            name: "SAME SPEED".into(),
+            points: vec![(0.1, 0.1), (1.1, 1.1)],
+            scatter: false,
+        },
+        plot::Series {
+            name: "A* DIAGONAL".into(),
+            points: pts(|t| (t.0, t.1)),
+            scatter: true,
+        },
+        plot::Series {
+            name: "TOM AUTO".into(),
+            points: pts(|t| (t.2, t.3)),
+            scatter: true,
+        },
+    ];
+    let png = plot::loglog_png(
+        "OUR TIME VS THE STUDY'S (CASES 4.1-4.6)",
+        "STUDY [S]",
+        "OURS [S]",
+        &series,
+    )
+    .map_err(|e| anyhow!("plot: {e}"))?;
+    io::write_atomic(&b.out.join("cases_vs_study.png"), &png)?;
+    let _ = writeln!(
+        b.report,
+        "## Our times against the study's
+
+![per case, log-log](cases_vs_study.png)
+
+Each point is one case of Tables 4.1-4.6: the study's time across, ours down (A* Diagonal, TOM auto).
+"
     );
     Ok(())
 }
@@ -500,22 +555,27 @@ fn refinement(
         plot::Series {
             name: "STUDY A*".into(),
             points: st_a,
+            scatter: false,
         },
         plot::Series {
             name: "STUDY TOM".into(),
             points: st_t,
+            scatter: false,
         },
         plot::Series {
             name: "OUR A*".into(),
             points: ours_a,
+            scatter: false,
         },
         plot::Series {
             name: "OUR TOM AUTO".into(),
             points: ours_t,
+            scatter: false,
         },
         plot::Series {
             name: "OUR TOM SEED".into(),
             points: ours_s,
+            scatter: false,
         },
     ];
     let png = plot::loglog_png(

@@ -8,6 +8,8 @@ pub struct Series {
     pub name: String,
     /// Points, x ascending.
     pub points: Vec<(f64, f64)>,
+    /// Draw the points only, without joining them.
+    pub scatter: bool,
 }
 
 const COLOURS: [[u8; 3]; 6] = [
@@ -43,6 +45,7 @@ fn glyph(c: char) -> [u8; 5] {
         ']' => [6, 2, 2, 2, 6],
         ':' => [0, 2, 0, 2, 0],
         '/' => [1, 1, 2, 4, 4],
+        '\'' => [2, 2, 0, 0, 0],
         'A' => [2, 5, 7, 5, 5],
         'B' => [6, 5, 6, 5, 6],
         'C' => [7, 4, 4, 4, 7],
@@ -201,7 +204,7 @@ pub fn loglog_png(
             .filter(|p| p.0 > 0.0 && p.1 > 0.0)
             .map(|&(x, y)| (sx(x), sy(y)))
             .collect();
-        for win in p.windows(2) {
+        for win in p.windows(2).filter(|_| !s.scatter) {
             cv.line(win[0], win[1], c, 2);
         }
         for &(x, y) in &p {
@@ -266,6 +269,7 @@ mod tests {
             &[Series {
                 name: "A".into(),
                 points: p,
+                scatter: false,
             }],
         )
         .unwrap();
