@@ -211,10 +211,13 @@ pub fn run_bench(args: &BenchArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// (study A* s, our A* Diagonal s, study TOM s, our TOM auto s) of one case.
+type CaseTimes = (f64, f64, f64, f64);
+
 #[derive(Default)]
 struct Summary {
-    /// Per study case: (study A* s, our A* Diagonal s, study TOM s, our TOM auto s).
-    case_times: Vec<(f64, f64, f64, f64)>,
+    /// Per study case: the study's and our times.
+    case_times: Vec<CaseTimes>,
     tom_auto_complete: Vec<(String, bool, Option<f64>, Option<f64>)>,
     tom_seed_complete: Vec<(String, bool)>,
     manhattan_gaps: Vec<f64>,
@@ -378,7 +381,7 @@ fn study_case(
 /// Our time against the study's, per case (log-log): the distance below the
 /// diagonal is the speed-up.
 fn cases_plot(b: &mut Bench, s: &Summary) -> anyhow::Result<()> {
-    let pts = |f: fn(&(f64, f64, f64, f64)) -> (f64, f64)| {
+    let pts = |f: fn(&CaseTimes) -> (f64, f64)| {
         let mut v: Vec<(f64, f64)> = s.case_times.iter().map(f).collect();
         v.sort_by(|a, b| a.0.total_cmp(&b.0));
         v
