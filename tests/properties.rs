@@ -134,3 +134,32 @@ proptest! {
         prop_assert_eq!(r.coarsen(k).unwrap(), m);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(100))]
+
+    /// TOM on random small maps, every mass mode: never a panic, never an invalid
+    /// path, and "found" only when a free path exists.
+    #[test]
+    fn tom_never_reports_an_invalid_path(m in arb_map(), mode in 0usize..3) {
+        use tomstar::planner::tom::{MassMode, TomParams};
+        let p = m.problem().unwrap();
+        let mass = [MassMode::Auto, MassMode::Seed, MassMode::Euclidean][mode];
+        let spec = PlannerSpec::Tom(TomParams { mass, max_iterations: 80, ..TomParams::default() });
+        let r = plan(&p, &spec, &mut NoObserver).unwrap();
+        let astar = plan(&p, &spec_astar(), &mut NoObserver).unwrap();
+        if r.found {
+            prop_assert!(astar.found);
+            let len = check_path(&p, &r.path, Connectivity::Eight, Corners::Cut).map_err(TestCaseError::fail)?;
+            prop_assert!((len - r.length.unwrap()).abs() < 1e-9);
+            prop_assert!(len >= astar.length.unwrap() - 1e-9);
+        } else {
+            prop_assert!(r.path.is_empty());
+            prop_assert!(r.message.is_some());
+        }
+    }
+}
+
+fn spec_astar() -> PlannerSpec {
+    spec(Heuristic::Octile, Connectivity::Eight, Corners::Cut)
+}
