@@ -79,7 +79,7 @@ fn go_with_chosen_heuristics_shows_the_optimal_length() {
     h.get_by_label("TopOpt").click();
     h.run();
     h.get_by_label("Go").click();
-    h.run();
+    h.step(); // the workers keep waking the UI: no settling while live
     wait_done(&mut h);
     h.run();
     assert_eq!(h.state().jobs.len(), 2);
@@ -98,7 +98,7 @@ fn cancel_stops_a_long_run() {
     let mut h = harness(app);
     h.run();
     h.get_by_label("Go").click();
-    h.run();
+    h.step(); // the workers keep waking the UI: no settling while live
     assert!(h.state().running());
     h.get_by_label("Cancel").click();
     let t = std::time::Instant::now();
@@ -179,7 +179,7 @@ fn editing_after_a_run_marks_results_stale() {
     let mut h = harness(app);
     h.run();
     h.get_by_label("Go").click();
-    h.run();
+    h.step(); // the workers keep waking the UI: no settling while live
     wait_done(&mut h);
     h.run();
     assert!(h.state().jobs.iter().all(|j| !j.stale));
