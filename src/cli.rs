@@ -1,6 +1,6 @@
 //! Command-line interface over the core library (clap at the edge, anyhow for errors).
 
-use anyhow::{Context, anyhow, bail};
+use anyhow::{Context, anyhow};
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -65,6 +65,61 @@ enum SolverArg {
     Recycled,
 }
 
+/// How a map file is read: endpoints given from outside, unknown cells.
+#[derive(clap::Args, Clone)]
+struct MapInput {
+    /// Start cell R,C (replaces the map's start; needed for ROS and image maps).
+    #[arg(long, value_parser = parse_pos)]
+    start: Option<Pos>,
+    /// Goal cell R,C.
+    #[arg(long, value_parser = parse_pos)]
+    goal: Option<Pos>,
+    /// Treat unknown cells of ROS maps as free (default: obstacles).
+    #[arg(long)]
+    unknown_free: bool,
+}
+
+impl MapInput {
+    fn read(&self, path: &Path) -> Result<Map, io::FileError> {
+        io::read_map(
+            path,
+            ReadOptions {
+                unknown_free: self.unknown_free,
+                ..Default::default()
+            },
+        )
+    }
+
+    /// Places `--start` / `--goal`; a flag given alone keeps the map's other endpoint.
+    fn place(&self, m: Map, path: &Path) -> anyhow::Result<Map> {
+        if self.start.is_none() && self.goal.is_none() {
+            return Ok(m);
+        }
+        let own = |kind: tomstar::map::Cell, need: &str| {
+            m.find(kind)
+                .first()
+                .copied()
+                .ok_or_else(|| anyhow!("{}: {need}", path.display()))
+        };
+        let s = match self.start {
+            Some(s) => s,
+            None => own(
+                tomstar::map::Cell::Start,
+                "--goal needs --start (the map has no start)",
+            )?,
+        };
+        let g = match self.goal {
+            Some(g) => g,
+            None => own(
+                tomstar::map::Cell::Goal,
+                "--start needs --goal (the map has no goal)",
+            )?,
+        };
+        m.with_endpoints(s, g)
+            .map_err(|e| anyhow!("{}: {e}", path.display()))
+    }
+}
+
 /// Options shared by the commands that plan.
 #[derive(clap::Args, Clone)]
 struct PlanOpts {
@@ -77,15 +132,8 @@ struct PlanOpts {
     /// Runs per planner (times are the median / mean over them).
     #[arg(long, default_value_t = 1)]
     repeat: usize,
-    /// Start cell R,C (replaces the map's start; needed for ROS and image maps).
-    #[arg(long, value_parser = parse_pos)]
-    start: Option<Pos>,
-    /// Goal cell R,C.
-    #[arg(long, value_parser = parse_pos)]
-    goal: Option<Pos>,
-    /// Treat unknown cells of ROS maps as free (default: obstacles).
-    #[arg(long)]
-    unknown_free: bool,
+    #[command(flatten)]
+    input: MapInput,
     /// TOM: minimum mass fraction Mmin (default: from the mass mode).
     #[arg(long)]
     mmin: Option<f64>,
@@ -143,16 +191,9 @@ enum Command {
         input: PathBuf,
         /// Output file (.png for a picture, anything else: the study's format).
         output: PathBuf,
-        /// Start cell R,C to place.
-        #[arg(long, value_parser = parse_pos)]
-        start: Option<Pos>,
-        /// Goal cell R,C to place.
-        #[arg(long, value_parser = parse_pos)]
-        goal: Option<Pos>,
-        /// Treat unknown cells of ROS maps as free.
-        #[arg(long)]
-        unknown_free: bool,
-        /// Coarsen by this factor first.
+        #[command(flatten)]
+        map_input: MapInput,
+        /// Coarsen by this factor first (start and goal are then placed on the result).
         #[arg(long)]
         coarsen: Option<usize>,
         /// Place start and goal far apart by the benchmark's rule (ends of a
@@ -274,25 +315,17 @@ fn run(cli: Cli) -> Result<u8, Failure> {
         Some(Command::Convert {
             input,
             output,
-            start,
-            goal,
-            unknown_free,
+            map_input,
             coarsen,
             far_apart,
         }) => {
-            let mut m = io::read_map(
-                &input,
-                ReadOptions {
-                    unknown_free,
-                    ..Default::default()
-                },
-            )?;
+            let mut m = map_input.read(&input)?;
             if let Some(k) = coarsen {
                 m = m
                     .coarsen(k)
                     .map_err(|e| anyhow!("{}: {e}", input.display()))?;
             }
-            m = place(m, start, goal, &input)?;
+            m = map_input.place(m, &input)?;
             if far_apart {
                 m = tomstar::bench::realmap::place_far_apart(&m).ok_or_else(|| {
                     anyhow!(
@@ -338,44 +371,8 @@ fn run(cli: Cli) -> Result<u8, Failure> {
     }
 }
 
-fn place(m: Map, start: Option<Pos>, goal: Option<Pos>, path: &Path) -> anyhow::Result<Map> {
-    if start.is_none() && goal.is_none() {
-        return Ok(m);
-    }
-    // A flag given alone keeps the map's own other endpoint.
-    let own = |kind: tomstar::map::Cell, need: &str| {
-        m.find(kind)
-            .first()
-            .copied()
-            .ok_or_else(|| anyhow!("{}: {need}", path.display()))
-    };
-    let s = match start {
-        Some(s) => s,
-        None => own(
-            tomstar::map::Cell::Start,
-            "--goal needs --start (the map has no start)",
-        )?,
-    };
-    let g = match goal {
-        Some(g) => g,
-        None => own(
-            tomstar::map::Cell::Goal,
-            "--start needs --goal (the map has no goal)",
-        )?,
-    };
-    m.with_endpoints(s, g)
-        .map_err(|e| anyhow!("{}: {e}", path.display()))
-}
-
 fn load_problem(path: &Path, opts: &PlanOpts) -> anyhow::Result<Problem> {
-    let m = io::read_map(
-        path,
-        ReadOptions {
-            unknown_free: opts.unknown_free,
-            ..Default::default()
-        },
-    )?;
-    let m = place(m, opts.start, opts.goal, path)?;
+    let m = opts.input.place(opts.input.read(path)?, path)?;
     m.problem().map_err(|e| anyhow!("{}: {e}", path.display()))
 }
 
@@ -545,7 +542,7 @@ fn cmd_compare(
         }
     };
     if specs.is_empty() {
-        bail_usage("no planners given")?;
+        return Err(anyhow!("no planners given").into());
     }
     let problem = load_problem(path, opts)?;
     let rows = compare::compare(&problem, &specs, opts.repeat, astar.corners)
@@ -565,8 +562,4 @@ fn cmd_compare(
     } else {
         1
     })
-}
-
-fn bail_usage(msg: &str) -> anyhow::Result<()> {
-    bail!("{msg}")
 }

@@ -7,7 +7,7 @@
 use crate::map::Problem;
 use crate::planner::astar::SearchState;
 use crate::planner::tom::TomIteration;
-use crate::planner::{Flow, Observer, PlanError, PlanResult, PlannerSpec, plan};
+use crate::planner::{CancelOnly, Flow, Observer, PlanError, PlanResult, PlannerSpec, plan};
 use std::panic::AssertUnwindSafe;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
@@ -103,6 +103,8 @@ struct ChannelObserver {
     tx: SyncSender<Event>,
     control: Arc<Control>,
     animation: Animation,
+    /// Least time between snapshots, from `animation` (checked every expansion).
+    interval: Duration,
     last: Option<Instant>,
     steps_seen: u32,
     wake: Arc<dyn Fn() + Send + Sync>,
@@ -129,9 +131,8 @@ impl ChannelObserver {
     }
 
     fn due(&mut self) -> bool {
-        let interval = Duration::from_secs_f64(1.0 / self.animation.snapshots_per_second.max(0.1));
         match self.last {
-            Some(t) if t.elapsed() < interval => false,
+            Some(t) if t.elapsed() < self.interval => false,
             _ => {
                 self.last = Some(Instant::now());
                 true
@@ -202,31 +203,6 @@ impl Observer for ChannelObserver {
     }
 }
 
-/// Only cancellation, for the repeats after the first run.
-struct CancelOnly(Arc<Control>);
-impl Observer for CancelOnly {
-    fn astar_every(&self) -> Option<u64> {
-        Some(4096)
-    }
-    fn astar_snapshot(&mut self, _: &SearchState) -> Flow {
-        if self.0.is_cancelled() {
-            Flow::Stop
-        } else {
-            Flow::Continue
-        }
-    }
-    fn tom_iteration(&mut self, _: &TomIteration<'_>) -> Flow {
-        if self.0.is_cancelled() {
-            Flow::Stop
-        } else {
-            Flow::Continue
-        }
-    }
-    fn cancelled(&self) -> bool {
-        self.0.is_cancelled()
-    }
-}
-
 /// Starts one worker thread per planner on a snapshot of the problem. Each runs
 /// `repeat` times (the first animated); `wake` is called when an event is sent.
 pub fn start(
@@ -254,6 +230,9 @@ pub fn start(
                     tx: tx.clone(),
                     control: control.clone(),
                     animation,
+                    interval: Duration::from_secs_f64(
+                        1.0 / animation.snapshots_per_second.max(0.1),
+                    ),
                     last: None,
                     steps_seen: 0,
                     wake: wake.clone(),
@@ -297,7 +276,8 @@ fn run_job(
     let msg = |e: PlanError| e.to_string();
     let first = plan(problem, spec, observer).map_err(msg)?;
     let mut times = vec![first.time_ms];
-    let mut quiet = CancelOnly(control.clone());
+    let check = || control.is_cancelled();
+    let mut quiet = CancelOnly(&check);
     for _ in 1..repeat.max(1) {
         let r = plan(problem, spec, &mut quiet).map_err(msg)?;
         times.push(r.time_ms);

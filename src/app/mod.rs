@@ -429,7 +429,6 @@ impl TomstarApp {
     fn drain(&mut self) {
         let Some(run) = &self.run else { return };
         let budget = Instant::now() + Duration::from_millis(4);
-        let mut finished = 0;
         while Instant::now() < budget {
             let Ok(ev) = run.events.try_recv() else { break };
             match ev {
@@ -441,24 +440,22 @@ impl TomstarApp {
                 }
                 Event::Tom {
                     job,
-                    segment,
-                    iteration,
                     density,
                     objective,
                     volume,
+                    ..
                 } => {
                     if let Some(j) = self.jobs.get_mut(job) {
                         if !density.is_empty() {
                             j.overlay.density = Some(density);
                             j.overlay_dirty = true;
                         }
+                        // Numbered across legs, so a stopover run plots as one curve.
                         let x = j.history.len() as f64 + 1.0;
-                        let _ = (segment, iteration);
                         j.history.push((x, objective, volume));
                     }
                 }
                 Event::Finished { job, outcome } => {
-                    finished += 1;
                     if let Some(j) = self.jobs.get_mut(job) {
                         match outcome {
                             Ok(done) => {
@@ -483,7 +480,6 @@ impl TomstarApp {
                 }
             }
         }
-        let _ = finished;
         if self
             .jobs
             .iter()

@@ -417,15 +417,27 @@ impl TomstarApp {
         let response = ui.allocate_rect(area, Sense::click_and_drag());
         let (rows_m, cols_m) = (self.editor.map.rows(), self.editor.map.cols());
         let painter = ui.painter_at(area);
+        // Each panel's rectangle, its map's rectangle and its title height, once:
+        // drawn here, and painted on below where the user sees it.
+        let rects: Vec<(Rect, Rect, f32)> = panels
+            .iter()
+            .enumerate()
+            .map(|(k, panel)| {
+                let (gr, gc) = (k / cols, k % cols);
+                let title_h = if panel.is_some() { 18.0 } else { 0.0 };
+                let prect = Rect::from_min_size(
+                    area.min + Vec2::new(gc as f32 * cell.x, gr as f32 * cell.y + title_h),
+                    cell - Vec2::new(4.0, title_h + 4.0),
+                );
+                (
+                    prect,
+                    canvas::map_rect(prect, rows_m, cols_m, &self.view),
+                    title_h,
+                )
+            })
+            .collect();
         let mut hovered = None;
-        for (k, panel) in panels.iter().enumerate() {
-            let (gr, gc) = (k / cols, k % cols);
-            let title_h = if panel.is_some() { 18.0 } else { 0.0 };
-            let prect = Rect::from_min_size(
-                area.min + Vec2::new(gc as f32 * cell.x, gr as f32 * cell.y + title_h),
-                cell - Vec2::new(4.0, title_h + 4.0),
-            );
-            let mrect = canvas::map_rect(prect, rows_m, cols_m, &self.view);
+        for (k, (panel, &(prect, mrect, title_h))) in panels.iter().zip(&rects).enumerate() {
             let tex = match panel {
                 Some(i) => self.jobs[*i].texture.id(),
                 None => self.map_texture.id(),
@@ -479,7 +491,6 @@ impl TomstarApp {
                 if let Some(p) = response.hover_pos() {
                     let cell_under = (p - mrect.min) / z0;
                     self.view.offset = self.view.offset + cell_under - cell_under * z0 / z1;
-                    let _ = prect;
                 }
                 self.view.zoom = z1;
             }
@@ -508,14 +519,7 @@ impl TomstarApp {
         let pointer = response.interact_pointer_pos().or(response.hover_pos());
         if primary || secondary {
             if let Some(p) = pointer {
-                let target = panels.iter().enumerate().find_map(|(k, _)| {
-                    let (gr, gc) = (k / cols, k % cols);
-                    let title_h = if panels[k].is_some() { 18.0 } else { 0.0 };
-                    let prect = Rect::from_min_size(
-                        area.min + Vec2::new(gc as f32 * cell.x, gr as f32 * cell.y + title_h),
-                        cell - Vec2::new(4.0, title_h + 4.0),
-                    );
-                    let mrect = canvas::map_rect(prect, rows_m, cols_m, &self.view);
+                let target = rects.iter().find_map(|&(prect, mrect, _)| {
                     prect
                         .contains(p)
                         .then(|| canvas::cell_at(mrect, rows_m, cols_m, p))

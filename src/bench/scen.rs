@@ -2,7 +2,7 @@
 
 use crate::io::movingai;
 use crate::io::{FileError, ParseError};
-use crate::planner::astar::{Search, SearchState, Step};
+use crate::planner::astar::{Search, SearchState};
 use crate::planner::grid::{Connectivity, Corners, Moves};
 use crate::planner::heuristic::Heuristic;
 use std::path::{Path, PathBuf};
@@ -82,10 +82,7 @@ pub fn run_scen(
     })?;
     let problems = movingai::parse_scen(&bytes).map_err(|error| FileError::Parse {
         path: scen.to_path_buf(),
-        error: ParseError {
-            at: error.at,
-            message: error.message,
-        },
+        error,
     })?;
     let dir = maps_dir
         .map(Path::to_path_buf)
@@ -123,7 +120,7 @@ pub fn run_scen(
         let (s, g) = (p.start.0 * cols + p.start.1, p.goal.0 * cols + p.goal.1);
         let got = if passable[s] && passable[g] {
             let mut search = Search::new(&mut state, passable, moves, s, g, Heuristic::Octile);
-            while let Step::Expanded(_) = search.step() {}
+            search.finish();
             summary.expanded += search.state().expanded;
             search.path().map(|(_, l)| l)
         } else {

@@ -68,8 +68,9 @@ pub enum FileError {
         /// The OS error.
         source: std::io::Error,
     },
-    /// The content is not a valid map.
-    #[error("{}:{error}", path.display())]
+    /// The content is not a valid map: "file:line:col: msg", or "file: msg"
+    /// when it concerns the whole file.
+    #[error("{}:{}{error}", path.display(), if error.at.is_some() { "" } else { " " })]
     Parse {
         /// The file.
         path: PathBuf,
@@ -80,12 +81,6 @@ pub enum FileError {
 
 impl FileError {
     fn parse(path: &Path, error: ParseError) -> FileError {
-        // "file:line:col: msg" or "file: msg".
-        let error = if error.at.is_none() {
-            ParseError::whole(format!(" {}", error.message))
-        } else {
-            error
-        };
         FileError::Parse {
             path: path.to_path_buf(),
             error,

@@ -15,7 +15,7 @@
 //! let moves = Moves::new(3, 3, Connectivity::Eight, Corners::NoCut);
 //! let mut state = SearchState::default();
 //! let mut search = Search::new(&mut state, &passable, &moves, 0, 8, Heuristic::Octile);
-//! while let Step::Expanded(_) = search.step() {}
+//! assert_eq!(search.finish(), Step::Found);
 //! let (path, length) = search.path().unwrap();
 //! assert_eq!(path.first(), Some(&0));
 //! assert_eq!(path.last(), Some(&8));
@@ -173,6 +173,11 @@ pub struct Search<'a> {
     goal: usize,
     goal_rc: (usize, usize),
     heuristic: Heuristic,
+    /// Whether nodes at the current minimum f may wait on the LIFO stack: only
+    /// for consistent heuristics. With an inconsistent one (Manhattan,
+    /// 8-connected) f can drop along a path, and LIFO order would close cells
+    /// early at a worse g than f order does.
+    use_stack: bool,
     done: Option<Step>,
 }
 
@@ -195,6 +200,11 @@ impl<'a> Search<'a> {
             goal,
             goal_rc: (goal / cols, goal % cols),
             heuristic,
+            use_stack: heuristic.admissible(if moves.eight {
+                super::grid::Connectivity::Eight
+            } else {
+                super::grid::Connectivity::Four
+            }),
             done: None,
         };
         let h = s.h(start);
@@ -253,15 +263,7 @@ impl<'a> Search<'a> {
             }
             let g = self.state.nodes[cell].g;
             let (passable, moves) = (self.passable, self.moves);
-            let (heuristic, goal_rc) = (self.heuristic, self.goal_rc);
-            // Only for consistent heuristics: with an inconsistent one (Manhattan,
-            // 8-connected) f can drop along a path, and LIFO order would close
-            // cells early at a worse g than f order does.
-            let use_stack = heuristic.admissible(if moves.eight {
-                super::grid::Connectivity::Eight
-            } else {
-                super::grid::Connectivity::Four
-            });
+            let (heuristic, goal_rc, use_stack) = (self.heuristic, self.goal_rc, self.use_stack);
             let st = &mut *self.state;
             moves.for_each_rc(passable, cell, |n, nr, nc, cost| {
                 let node = &mut st.nodes[n];
@@ -291,16 +293,21 @@ impl<'a> Search<'a> {
         }
     }
 
+    /// Runs to the end unobserved: [`Step::Found`] or [`Step::Exhausted`].
+    pub fn finish(&mut self) -> Step {
+        loop {
+            match self.step() {
+                Step::Expanded(_) => {}
+                end => return end,
+            }
+        }
+    }
+
     /// Runs to the end, giving the observer a snapshot every `observer.astar_every()`
     /// expansions. Returns `None` if the observer cancelled.
     pub fn run<O: Observer + ?Sized>(&mut self, observer: &mut O) -> Option<Step> {
         match observer.astar_every() {
-            None => loop {
-                match self.step() {
-                    Step::Expanded(_) => {}
-                    end => return Some(end),
-                }
-            },
+            None => Some(self.finish()),
             Some(every) => {
                 let every = every.max(1);
                 loop {

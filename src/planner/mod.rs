@@ -56,6 +56,34 @@ pub trait Observer {
 pub struct NoObserver;
 impl Observer for NoObserver {}
 
+/// An observer that draws nothing and only asks whether to stop (polled every
+/// 4096 A* expansions, every TOM iteration and between TOM phases). A trait
+/// object, so that recursive planners instantiate one type.
+pub struct CancelOnly<'a>(pub &'a dyn Fn() -> bool);
+
+impl Observer for CancelOnly<'_> {
+    fn astar_every(&self) -> Option<u64> {
+        Some(4096)
+    }
+    fn astar_snapshot(&mut self, _: &SearchState) -> Flow {
+        if (self.0)() {
+            Flow::Stop
+        } else {
+            Flow::Continue
+        }
+    }
+    fn tom_iteration(&mut self, _: &tom::TomIteration<'_>) -> Flow {
+        if (self.0)() {
+            Flow::Stop
+        } else {
+            Flow::Continue
+        }
+    }
+    fn cancelled(&self) -> bool {
+        (self.0)()
+    }
+}
+
 /// Why a planner did not return a result.
 #[derive(Debug, Error)]
 pub enum PlanError {
@@ -203,7 +231,7 @@ pub fn distances_from(
         usize::MAX,
         Heuristic::Dijkstra,
     );
-    while let Step::Expanded(_) = s.step() {}
+    s.finish();
     (0..passable.len()).map(|i| s.state().g(i)).collect()
 }
 

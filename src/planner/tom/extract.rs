@@ -2,7 +2,7 @@
 //! that stays inside the material (density >= 0.5), or a report that there is none.
 
 use crate::map::{Map, Pos};
-use crate::planner::astar::{CLOSED, Search, SearchState, Step};
+use crate::planner::astar::{CLOSED, Search, SearchState};
 use crate::planner::grid::{Connectivity, Corners, Moves};
 use crate::planner::heuristic::Heuristic;
 
@@ -34,7 +34,7 @@ pub fn extract(map: &Map, density: &[f64], start: Pos, goal: Pos) -> Extracted {
     let moves = Moves::new(map.rows(), map.cols(), Connectivity::Eight, Corners::Cut);
     let mut state = SearchState::default();
     let mut search = Search::new(&mut state, &material, &moves, s, g, Heuristic::Octile);
-    while let Step::Expanded(_) = search.step() {}
+    search.finish();
     let path = search.path().map(|(cells, _)| cells);
     match path {
         Some(cells) => {

@@ -240,7 +240,7 @@ pub(crate) fn plan_tom<O: Observer + ?Sized>(
             map.index(leg[1]),
             super::heuristic::Heuristic::Octile,
         );
-        while let super::astar::Step::Expanded(_) = s.step() {}
+        s.finish();
         if s.path().is_none() {
             result.message = Some(if points.len() == 2 {
                 "no free path connects start and goal".into()

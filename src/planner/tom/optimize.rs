@@ -5,7 +5,7 @@ use super::fe::{KE, LinearSolver, System};
 use super::{MassMode, Timing, TomIteration, TomParams, seed_mmin};
 use crate::map::{Cell, Map, Pos};
 use crate::planner::grid::{Connectivity, Corners, Moves};
-use crate::planner::{Flow, Observer, PlanError};
+use crate::planner::{CancelOnly, Flow, Observer, PlanError};
 use std::time::Instant;
 
 const E0: f64 = 1.0;
@@ -118,29 +118,12 @@ fn geodesic(map: &Map, a: Pos, b: Pos) -> f64 {
         map.index(b),
         crate::planner::heuristic::Heuristic::Octile,
     );
-    while let crate::planner::astar::Step::Expanded(_) = s.step() {}
+    s.finish();
     s.path().map(|(_, l)| l).unwrap_or(f64::INFINITY)
 }
 
 /// Above this many elements, `auto` first solves the map coarsened by 2.
 pub const MULTIRES_CELLS: usize = 100_000;
-
-/// Passes only cancellation through, for the coarse pre-solve (a trait object,
-/// so that the recursion instantiates one type).
-struct CancelOnly<'a>(&'a dyn Fn() -> bool);
-
-impl Observer for CancelOnly<'_> {
-    fn tom_iteration(&mut self, _: &TomIteration<'_>) -> Flow {
-        if (self.0)() {
-            Flow::Stop
-        } else {
-            Flow::Continue
-        }
-    }
-    fn cancelled(&self) -> bool {
-        (self.0)()
-    }
-}
 
 /// The final mass of an `auto` run on the map coarsened by 2, if that run
 /// connects its (coarsened) start and goal; with the iterations it took.
