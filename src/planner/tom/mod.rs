@@ -9,6 +9,7 @@
 
 pub mod extract;
 pub mod fe;
+pub mod oc;
 pub mod optimize;
 
 use super::grid::{Connectivity, Corners, Moves};
@@ -159,6 +160,10 @@ pub struct Timing {
     pub factorisations: usize,
     /// CG iterations done.
     pub cg_iterations: usize,
+    /// Passes over the elements the optimality-criteria updates made (the
+    /// study's bisection alone would make ~43 per iteration).
+    #[serde(default)]
+    pub oc_passes: usize,
 }
 
 impl Timing {

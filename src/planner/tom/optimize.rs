@@ -289,6 +289,7 @@ pub fn optimize<O: Observer + ?Sized>(
     let mut dc = vec![0.0; ne];
     let mut dcf = vec![0.0; ne];
     let mut xdc = vec![0.0; ne];
+    let mut oc_work = super::oc::OcWork::default();
     let mut u_free = vec![0.0; system.n];
     let mut u = vec![0.0; nodes];
     let mut cold = 0.0;
@@ -387,38 +388,19 @@ pub fn optimize<O: Observer + ?Sized>(
         filter.apply(nely, nelx, &x, &dc, &mut xdc, &mut dcf);
         timing.filter_ms += t.elapsed().as_secs_f64() * 1e3;
 
-        // Optimality criteria: bisection on the multiplier.
+        // Optimality criteria: the study's bisection on the multiplier, replayed.
         let t = Instant::now();
-        let (mut l1, mut l2) = (0.1_f64, 1e9_f64);
-        let mv = params.move_limit;
-        let bound = mn * ne as f64;
-        let mut cnt = 0;
-        while (l2 - l1) / (l1 + l2) > 1e-3 {
-            cnt += 1;
-            if cnt > 1000 {
-                return Err(PlanError::Numerical(
-                    "the OC bisection did not converge".into(),
-                ));
-            }
-            let lmid = 0.5 * (l2 + l1);
-            let mut sum = 0.0;
-            for e in 0..ne {
-                let xe = x[e];
-                let v = if obstacle[e] {
-                    0.0
-                } else {
-                    0.0f64
-                        .max((xe - mv).max(1.0f64.min((xe + mv).min(xe * (-dcf[e] / lmid).sqrt()))))
-                };
-                xnew[e] = v;
-                sum += v;
-            }
-            if sum > bound {
-                l1 = lmid;
-            } else {
-                l2 = lmid;
-            }
-        }
+        super::oc::update(
+            &x,
+            &dcf,
+            &obstacle,
+            params.move_limit,
+            mn * ne as f64,
+            &mut xnew,
+            &mut oc_work,
+        )
+        .map_err(PlanError::Numerical)?;
+        timing.oc_passes += oc_work.passes;
         let mut change = 0.0f64;
         for e in 0..ne {
             change = change.max((xnew[e] - x[e]).abs());

@@ -1,0 +1,286 @@
+//! The optimality-criteria (OC) density update, fast but with the study's result.
+//!
+//! The study finds the Lagrange multiplier by bisecting `(0.1, 1e9)` until the
+//! bracket is 1e-3 wide (relative), each step a pass over every element with a
+//! square root: ~43 passes. Every step's decision (`volume(lmid) > bound`) only
+//! says on which side of the exact multiplier `lambda*` the midpoint lies, so we
+//! find `lambda*` first, by a safeguarded Newton on the piecewise-linear volume
+//! (a handful of passes of multiply, clamp and add), then replay the bisection's
+//! decisions as scalar comparisons. Only a midpoint within 1e-9 of `lambda*`
+//! (where rounding could tip the study's comparison) is decided by the study's own
+//! sum. The final update is then computed with the study's formula at the study's
+//! final midpoint, so the field is the one the plain bisection gives.
+
+/// Reusable per-element buffers of the update (non-obstacle elements only).
+#[derive(Default)]
+pub struct OcWork {
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    b: Vec<f64>,
+    /// Passes over the elements in the last update (Newton plus exact checks plus the final one).
+    pub passes: usize,
+}
+
+/// The study's update of one element for multiplier `lmid`
+/// (`max(0, max(x - m, min(1, min(x + m, x sqrt(-dc / lmid)))))`).
+#[inline(always)]
+fn oc_value(xe: f64, dcf: f64, mv: f64, lmid: f64) -> f64 {
+    0.0f64.max((xe - mv).max(1.0f64.min((xe + mv).min(xe * (-dcf / lmid).sqrt()))))
+}
+
+/// The study's volume sum for multiplier `lmid` (sequential, as the study sums).
+fn study_sum(x: &[f64], dcf: &[f64], obstacle: &[bool], mv: f64, lmid: f64) -> f64 {
+    let mut sum = 0.0;
+    for e in 0..x.len() {
+        if !obstacle[e] {
+            sum += oc_value(x[e], dcf[e], mv, lmid);
+        }
+    }
+    sum
+}
+
+/// The OC update `x -> xnew` with move limit `mv` and the volume `bound`
+/// (the sum of densities the update must not exceed). Returns the multiplier
+/// used; `Err` if the bisection does not terminate (a non-finite sensitivity).
+pub fn update(
+    x: &[f64],
+    dcf: &[f64],
+    obstacle: &[bool],
+    mv: f64,
+    bound: f64,
+    xnew: &mut [f64],
+    work: &mut OcWork,
+) -> Result<f64, String> {
+    let (lambda_star, window) = exact_multiplier(x, dcf, obstacle, mv, bound, work);
+    let (mut l1, mut l2) = (0.1_f64, 1e9_f64);
+    let mut lmid = 0.5 * (l2 + l1);
+    let mut cnt = 0;
+    while (l2 - l1) / (l1 + l2) > 1e-3 {
+        cnt += 1;
+        if cnt > 1000 {
+            return Err("the OC bisection did not converge".into());
+        }
+        lmid = 0.5 * (l2 + l1);
+        let near = lambda_star.is_nan()
+            || (lambda_star.is_finite() && (lmid - lambda_star).abs() <= window * lambda_star);
+        let above = if near {
+            work.passes += 1;
+            study_sum(x, dcf, obstacle, mv, lmid) > bound
+        } else {
+            lmid < lambda_star
+        };
+        if above {
+            l1 = lmid;
+        } else {
+            l2 = lmid;
+        }
+    }
+    work.passes += 1;
+    for e in 0..x.len() {
+        xnew[e] = if obstacle[e] {
+            0.0
+        } else {
+            oc_value(x[e], dcf[e], mv, lmid)
+        };
+    }
+    Ok(lmid)
+}
+
+/// `lambda* = sup { lambda : volume(lambda) > bound }`, where
+/// `volume(lambda) = sum_e clamp(b_e / sqrt(lambda), lo_e, hi_e)` with
+/// `b_e = x_e sqrt(-dc_e)`. Solved in `s = 1 / sqrt(lambda)`, where the volume is
+/// nondecreasing and piecewise linear: Newton steps inside a bisection bracket,
+/// exact once the set of unclamped elements stops changing. Returns `+inf` when
+/// every multiplier leaves the volume above the bound, 0 when none does, and NaN
+/// if the data is not finite or the bound is within rounding of those limits (the
+/// caller then decides every step exactly); with the relative window around
+/// `lambda*` inside which rounding of the study's sum could decide differently.
+fn exact_multiplier(
+    x: &[f64],
+    dcf: &[f64],
+    obstacle: &[bool],
+    mv: f64,
+    bound: f64,
+    work: &mut OcWork,
+) -> (f64, f64) {
+    work.lo.clear();
+    work.hi.clear();
+    work.b.clear();
+    work.passes = 0;
+    let mut fixed = 0.0; // elements whose value does not depend on lambda
+    for e in 0..x.len() {
+        if obstacle[e] {
+            continue;
+        }
+        let xe = x[e];
+        let lo = 0.0f64.max(xe - mv);
+        let hi = 1.0f64.min(xe + mv);
+        let b = xe * (-dcf[e]).sqrt();
+        if !b.is_finite() || !lo.is_finite() || !hi.is_finite() {
+            // sqrt of a positive sensitivity is NaN: the study's min() then
+            // picks the upper limit for every lambda.
+            if b.is_nan() && lo.is_finite() && hi.is_finite() {
+                fixed += lo.max(hi);
+                continue;
+            }
+            return (f64::NAN, 0.0);
+        }
+        if b <= 0.0 || hi <= lo {
+            fixed += lo.max(hi.min(0.0f64.max(b)));
+            continue;
+        }
+        work.lo.push(lo);
+        work.hi.push(hi);
+        work.b.push(b);
+    }
+    let (lo, hi, b) = (&work.lo, &work.hi, &work.b);
+    // Volume and slope at s.
+    let eval = |s: f64| -> (f64, f64) {
+        let (mut f, mut g) = (0.0, 0.0);
+        for i in 0..b.len() {
+            let t = b[i] * s;
+            if t <= lo[i] {
+                f += lo[i];
+            } else if t >= hi[i] {
+                f += hi[i];
+            } else {
+                f += t;
+                g += b[i];
+            }
+        }
+        (f + fixed, g)
+    };
+    let f_min = fixed + lo.iter().sum::<f64>();
+    let f_max = fixed + hi.iter().sum::<f64>();
+    // What rounding in a sum of this size can move: far more than it does.
+    let f_tol = 1e-10 * (bound.abs() + f_max.abs() + 1.0);
+    if (f_min - bound).abs() <= f_tol || (f_max - bound).abs() <= f_tol {
+        return (f64::NAN, 0.0);
+    }
+    if f_min > bound {
+        return (f64::INFINITY, 0.0);
+    }
+    if f_max < bound {
+        return (0.0, 0.0);
+    }
+    // Bracket: f(sa) <= bound < f(sb).
+    let (mut sa, mut sb) = (0.0f64, f64::INFINITY);
+    let bsum: f64 = b.iter().sum();
+    let mut s = (bound - fixed) / bsum.max(f64::MIN_POSITIVE);
+    for _ in 0..200 {
+        work.passes += 1;
+        let (f, g) = eval(s);
+        if f > bound {
+            sb = s;
+        } else {
+            sa = s;
+        }
+        let newton = if g > 0.0 {
+            s + (bound - f) / g
+        } else {
+            f64::NAN
+        };
+        let next = if newton > sa && newton < sb {
+            newton
+        } else if sb.is_finite() {
+            0.5 * (sa + sb)
+        } else {
+            2.0 * s.max(f64::MIN_POSITIVE)
+        };
+        // Newton's correction negligible, or the bracket closed.
+        if (next - s).abs() <= 1e-14 * s || (sb.is_finite() && sb - sa <= 1e-14 * sb) {
+            s = next;
+            break;
+        }
+        s = next;
+    }
+    // Near s*, the volume moves by at least `slope * ds`: a sum off by `f_tol`
+    // can only flip a decision within `f_tol / slope` of s* (x2 in lambda).
+    work.passes += 1;
+    let (_, slope) = eval(s * (1.0 - 1e-9));
+    let window = if slope > 0.0 && s > 0.0 {
+        (2.0 * f_tol / (slope * s)).max(1e-9)
+    } else {
+        f64::INFINITY
+    };
+    (1.0 / (s * s), window)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The study's update, literally.
+    fn study(x: &[f64], dcf: &[f64], obstacle: &[bool], mv: f64, bound: f64) -> Vec<f64> {
+        let (mut l1, mut l2) = (0.1_f64, 1e9_f64);
+        let mut xnew = vec![0.0; x.len()];
+        while (l2 - l1) / (l1 + l2) > 1e-3 {
+            let lmid = 0.5 * (l2 + l1);
+            let mut sum = 0.0;
+            for e in 0..x.len() {
+                let v = if obstacle[e] {
+                    0.0
+                } else {
+                    oc_value(x[e], dcf[e], mv, lmid)
+                };
+                xnew[e] = v;
+                sum += v;
+            }
+            if sum > bound {
+                l1 = lmid;
+            } else {
+                l2 = lmid;
+            }
+        }
+        xnew
+    }
+
+    /// A small deterministic generator (no dependency for a test).
+    fn lcg(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn gives_the_study_bisection_field_on_random_data() {
+        let mut st = 7u64;
+        for case in 0..300 {
+            let n = 1 + (lcg(&mut st) * 400.0) as usize;
+            let x: Vec<f64> = (0..n)
+                .map(|_| {
+                    if lcg(&mut st) < 0.3 {
+                        1.0
+                    } else {
+                        lcg(&mut st)
+                    }
+                })
+                .collect();
+            let scale = 10f64.powf(lcg(&mut st) * 12.0 - 2.0);
+            let dcf: Vec<f64> = (0..n)
+                .map(|_| -scale * lcg(&mut st) * lcg(&mut st))
+                .collect();
+            let obstacle: Vec<bool> = (0..n).map(|_| lcg(&mut st) < 0.2).collect();
+            let bound = lcg(&mut st) * n as f64 * 0.9;
+            let mut xnew = vec![0.0; n];
+            let mut work = OcWork::default();
+            update(&x, &dcf, &obstacle, 0.2, bound, &mut xnew, &mut work).unwrap();
+            let want = study(&x, &dcf, &obstacle, 0.2, bound);
+            assert_eq!(xnew, want, "case {case}");
+        }
+    }
+
+    #[test]
+    fn bound_out_of_reach_either_way() {
+        let x = vec![0.5; 10];
+        let dcf = vec![-1.0; 10];
+        let obstacle = vec![false; 10];
+        let mut work = OcWork::default();
+        for bound in [0.0, 100.0] {
+            let mut xnew = vec![0.0; 10];
+            update(&x, &dcf, &obstacle, 0.2, bound, &mut xnew, &mut work).unwrap();
+            assert_eq!(xnew, study(&x, &dcf, &obstacle, 0.2, bound));
+        }
+    }
+}
