@@ -63,6 +63,7 @@ enum MassArg {
 enum SolverArg {
     Direct,
     Recycled,
+    Mg,
 }
 
 /// How a map file is read: endpoints given from outside, unknown cells.
@@ -404,6 +405,7 @@ fn tom_params(opts: &PlanOpts) -> TomParams {
         solver: match opts.solver {
             SolverArg::Direct => LinearSolver::Direct,
             SolverArg::Recycled => LinearSolver::Recycled,
+            SolverArg::Mg => LinearSolver::Mg,
         },
         ..TomParams::default()
     }

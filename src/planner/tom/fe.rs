@@ -35,6 +35,20 @@ pub enum LinearSolver {
     /// refreshed only when CG needs too many iterations. Measured slower than
     /// `Direct` (CG needs 20-50 iterations as densities move by 0.2 per step).
     Recycled,
+    /// Multigrid-preconditioned CG (Galerkin coarse operators), warm-started
+    /// from the last temperature ([`super::mg`]).
+    Mg,
+}
+
+impl LinearSolver {
+    /// The command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            LinearSolver::Direct => "direct",
+            LinearSolver::Recycled => "recycled",
+            LinearSolver::Mg => "mg",
+        }
+    }
 }
 
 /// The assembled system for one mesh: pattern, numbering, factor storage.

@@ -9,6 +9,7 @@
 
 pub mod extract;
 pub mod fe;
+pub mod mg;
 pub mod oc;
 pub mod optimize;
 
@@ -85,6 +86,9 @@ pub struct TomParams {
     pub mass_raise: f64,
     /// The linear solver.
     pub solver: LinearSolver,
+    /// `auto` on big maps: start the fine grid from the coarse pre-solve's
+    /// density at the final penalty (otherwise only its mass is carried).
+    pub carry_coarse: bool,
 }
 
 impl Default for TomParams {
@@ -103,6 +107,7 @@ impl Default for TomParams {
             max_rounds: 3,
             mass_raise: 1.5,
             solver: LinearSolver::Direct,
+            carry_coarse: true,
         }
     }
 }
@@ -164,19 +169,26 @@ pub struct Timing {
     /// study's bisection alone would make ~43 per iteration).
     #[serde(default)]
     pub oc_passes: usize,
+    /// Multigrid: time rebuilding the Galerkin hierarchy (every iteration).
+    #[serde(default)]
+    pub hierarchy_ms: f64,
+    /// Multigrid: grids in the hierarchy (the largest over the run's legs).
+    #[serde(default)]
+    pub mg_levels: usize,
 }
 
 impl Timing {
     /// The share of the time spent in the linear solver.
     pub fn solver_share(&self) -> f64 {
         let total = self.assembly_ms
+            + self.hierarchy_ms
             + self.factor_ms
             + self.solve_ms
             + self.filter_ms
             + self.oc_ms
             + self.extract_ms;
         if total > 0.0 {
-            (self.factor_ms + self.solve_ms) / total
+            (self.factor_ms + self.hierarchy_ms + self.solve_ms) / total
         } else {
             0.0
         }

@@ -1,7 +1,11 @@
-//! The TOM optimisation loop for one leg: set up once, then per iteration only
-//! values change (conductivities, loads stay, the factor is refreshed as needed).
+//! The TOM optimisation loop for one leg: [`Leg`] is set up once (conducting
+//! elements, held nodes, loads, the filter, the linear solver), then each
+//! iteration is a few passes over flat per-element arrays: conductivities, one
+//! linear solve, sensitivities and filter, the optimality-criteria update.
 
 use super::fe::{KE, LinearSolver, System};
+use super::mg::{CgOutcome, Multigrid};
+use super::oc::OcWork;
 use super::{MassMode, Timing, TomIteration, TomParams, seed_mmin};
 use crate::map::{Cell, Map, Pos};
 use crate::planner::grid::{Connectivity, Corners, Moves};
@@ -125,9 +129,18 @@ fn geodesic(map: &Map, a: Pos, b: Pos) -> f64 {
 /// Above this many elements, `auto` first solves the map coarsened by 2.
 pub const MULTIRES_CELLS: usize = 100_000;
 
-/// The final mass of an `auto` run on the map coarsened by 2, if that run
-/// connects its (coarsened) start and goal; with the iterations it took.
-fn coarse_mass<O: Observer + ?Sized>(
+/// What the coarse pre-solve hands the fine grid.
+struct CoarseStart {
+    mmin: f64,
+    iterations: usize,
+    /// The coarse final density, row-major on the coarse grid.
+    density: Vec<f64>,
+    cols: usize,
+}
+
+/// An `auto` run on the map coarsened by 2, if it connects its (coarsened)
+/// start and goal: its final mass, iterations and density.
+fn coarse_start<O: Observer + ?Sized>(
     map: &Map,
     start: Pos,
     goal: Pos,
@@ -135,7 +148,7 @@ fn coarse_mass<O: Observer + ?Sized>(
     segment: usize,
     observer: &mut O,
     timing: &mut Timing,
-) -> Result<Option<(f64, usize)>, PlanError> {
+) -> Result<Option<CoarseStart>, PlanError> {
     let Ok(mut coarse) = map.coarsen(2) else {
         return Ok(None);
     };
@@ -157,7 +170,360 @@ fn coarse_mass<O: Observer + ?Sized>(
     let connected = super::extract::extract(&coarse, &out.density, cs, cg)
         .path
         .is_some();
-    Ok(connected.then_some((out.mmin, out.iterations)))
+    Ok(connected.then(|| CoarseStart {
+        mmin: out.mmin,
+        iterations: out.iterations,
+        density: out.density,
+        cols: coarse.cols(),
+    }))
+}
+
+/// The linear solver of one leg, set up once.
+enum FeSolver {
+    /// Sparse Cholesky (refactorised each iteration), or CG preconditioned by
+    /// the last factor (`recycled`).
+    Direct {
+        system: Box<System>,
+        recycled: bool,
+        f: Vec<f64>,
+        u_free: Vec<f64>,
+    },
+    /// Multigrid-preconditioned CG on the node grid, warm-started.
+    Multigrid { mg: Box<Multigrid>, rel_tol: f64 },
+}
+
+impl FeSolver {
+    /// Solves `K(k) u = load` (node arrays; held nodes give 0).
+    fn solve<O: Observer + ?Sized>(
+        &mut self,
+        k: &[f64],
+        load: &[f64],
+        u: &mut [f64],
+        observer: &mut O,
+        timing: &mut Timing,
+    ) -> Result<(), PlanError> {
+        match self {
+            FeSolver::Direct {
+                system,
+                recycled,
+                f,
+                u_free,
+            } => {
+                let t = Instant::now();
+                system.assemble(k);
+                timing.assembly_ms += t.elapsed().as_secs_f64() * 1e3;
+                if observer.cancelled() {
+                    return Err(PlanError::Cancelled);
+                }
+                let solved = if *recycled && system.has_factor() {
+                    let t = Instant::now();
+                    let ok = system.solve_pcg(f, u_free, 1e-10, 25);
+                    timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
+                    timing.cg_iterations += system.last_cg_iterations;
+                    ok
+                } else {
+                    false
+                };
+                if !solved {
+                    let t = Instant::now();
+                    system.factorize().map_err(PlanError::Numerical)?;
+                    timing.factor_ms += t.elapsed().as_secs_f64() * 1e3;
+                    timing.factorisations += 1;
+                    if observer.cancelled() {
+                        return Err(PlanError::Cancelled);
+                    }
+                    let t = Instant::now();
+                    u_free.copy_from_slice(f);
+                    system.solve_direct(u_free);
+                    timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
+                }
+                for (n, un) in u.iter_mut().enumerate() {
+                    *un = system.free(n).map_or(0.0, |i| u_free[i]);
+                }
+            }
+            FeSolver::Multigrid { mg, rel_tol } => {
+                let t = Instant::now();
+                mg.update(k).map_err(PlanError::Numerical)?;
+                timing.hierarchy_ms += t.elapsed().as_secs_f64() * 1e3;
+                timing.mg_levels = timing.mg_levels.max(mg.level_count());
+                let t = Instant::now();
+                let outcome = mg.solve(load, u, *rel_tol, 500, &mut || observer.cancelled());
+                timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
+                timing.cg_iterations += mg.last_cg_iterations;
+                if outcome == CgOutcome::Cancelled {
+                    return Err(PlanError::Cancelled);
+                }
+                if outcome == CgOutcome::NotConverged {
+                    return Err(PlanError::Numerical(format!(
+                        "multigrid CG did not reach {rel_tol:e} in {} iterations",
+                        mg.last_cg_iterations
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One leg's problem: everything that stays fixed while the densities change.
+struct Leg {
+    rows: usize,
+    cols: usize,
+    obstacle: Vec<bool>,
+    /// Elements that conduct (all in seed mode; in auto those joined to the start).
+    active: Vec<bool>,
+    /// Heat load per node (held nodes included; the solver ignores them).
+    load: Vec<f64>,
+    solver: FeSolver,
+    filter: Filter,
+}
+
+/// The fields one iteration reads and writes, allocated once per leg.
+struct Design {
+    /// Densities (row-major), and the OC update's output.
+    x: Vec<f64>,
+    xnew: Vec<f64>,
+    /// Element conductivities.
+    k: Vec<f64>,
+    /// Sensitivities, raw and filtered, and the filter's product buffer.
+    dc: Vec<f64>,
+    dcf: Vec<f64>,
+    xdc: Vec<f64>,
+    /// Node temperatures (column-major nodes).
+    u: Vec<f64>,
+    oc: OcWork,
+}
+
+/// What one iteration measured.
+struct Step {
+    objective: f64,
+    change: f64,
+}
+
+/// Node number of (r, c) on a `rows x cols` element mesh (column-major, as the study).
+#[inline(always)]
+fn node(rows: usize, r: usize, c: usize) -> usize {
+    c * (rows + 1) + r
+}
+
+/// The nodes TL, TR, BR, BL of element (r, c).
+fn element_nodes(rows: usize, (r, c): Pos) -> [usize; 4] {
+    [
+        node(rows, r, c),
+        node(rows, r, c + 1),
+        node(rows, r + 1, c + 1),
+        node(rows, r + 1, c),
+    ]
+}
+
+impl Leg {
+    fn new(map: &Map, start: Pos, goal: Pos, params: &TomParams) -> Result<Leg, PlanError> {
+        let (rows, cols) = (map.rows(), map.cols());
+        let ne = rows * cols;
+        let nodes = (rows + 1) * (cols + 1);
+        let obstacle: Vec<bool> = map.cells().iter().map(|&c| c == Cell::Obstacle).collect();
+        let insulating = params.mass == MassMode::Auto;
+
+        // Which elements conduct, which nodes are held at 0.
+        let mut active = vec![true; ne];
+        let mut held = vec![false; nodes];
+        if insulating {
+            // Only elements joined to the start through free elements (sharing a node) conduct.
+            active.fill(false);
+            let s = start.0 * cols + start.1;
+            active[s] = true;
+            let mut queue = vec![s];
+            while let Some(e) = queue.pop() {
+                let (r, c) = ((e / cols) as isize, (e % cols) as isize);
+                for dr in -1..=1 {
+                    for dc in -1..=1 {
+                        let (nr, nc) = (r + dr, c + dc);
+                        if nr < 0 || nc < 0 || nr >= rows as isize || nc >= cols as isize {
+                            continue;
+                        }
+                        let f = nr as usize * cols + nc as usize;
+                        if !active[f] && !obstacle[f] {
+                            active[f] = true;
+                            queue.push(f);
+                        }
+                    }
+                }
+            }
+            held.fill(true);
+            for (e, _) in active.iter().enumerate().filter(|(_, a)| **a) {
+                for n in element_nodes(rows, (e / cols, e % cols)) {
+                    held[n] = false;
+                }
+            }
+        }
+        for n in element_nodes(rows, start) {
+            held[n] = true;
+        }
+
+        // Loads: 0.01 everywhere, 0 at the top-left node of each obstacle, sink at the goal.
+        // auto: the distributed load is made mesh-consistent (per unit area of the
+        // study's 40x40 maps), so a refined map poses the same problem as the coarse one.
+        let distributed = if insulating {
+            LOAD * (1600.0 / ne as f64).min(1.0)
+        } else {
+            LOAD
+        };
+        let mut load = vec![distributed; nodes];
+        for e in (0..ne).filter(|&e| obstacle[e]) {
+            load[node(rows, e / cols, e % cols)] = 0.0;
+        }
+        let qv = (ne as f64).sqrt() / 10.0;
+        for n in element_nodes(rows, goal) {
+            load[n] = distributed + qv;
+        }
+        for (l, &h) in load.iter_mut().zip(&held) {
+            if h {
+                *l = 0.0;
+            }
+        }
+
+        let solver = match params.solver {
+            LinearSolver::Direct | LinearSolver::Recycled => {
+                let system =
+                    System::new(rows, cols, &held, &active).map_err(PlanError::Numerical)?;
+                let mut f = vec![0.0; system.n];
+                for (n, &l) in load.iter().enumerate() {
+                    if let Some(i) = system.free(n) {
+                        f[i] = l;
+                    }
+                }
+                FeSolver::Direct {
+                    u_free: vec![0.0; system.n],
+                    system: Box::new(system),
+                    recycled: params.solver == LinearSolver::Recycled,
+                    f,
+                }
+            }
+            LinearSolver::Mg => FeSolver::Multigrid {
+                mg: Box::new(Multigrid::new(rows, cols, &held, &active)),
+                // seed mode must give the study's fields to 1e-6: solve tightly.
+                rel_tol: if insulating { 1e-8 } else { 1e-10 },
+            },
+        };
+        Ok(Leg {
+            rows,
+            cols,
+            filter: Filter::new(rows, cols, params.rmin),
+            obstacle,
+            active,
+            load,
+            solver,
+        })
+    }
+
+    fn design(&self) -> Design {
+        let ne = self.rows * self.cols;
+        Design {
+            x: vec![1.0; ne],
+            xnew: vec![0.0; ne],
+            k: vec![0.0; ne],
+            dc: vec![0.0; ne],
+            dcf: vec![0.0; ne],
+            xdc: vec![0.0; ne],
+            u: vec![0.0; (self.rows + 1) * (self.cols + 1)],
+            oc: OcWork::default(),
+        }
+    }
+
+    /// One iteration at penalty `penal` and mass bound `mn`: solve, sensitivities,
+    /// filter, OC update (`d.x` holds the new densities afterwards).
+    fn iterate<O: Observer + ?Sized>(
+        &mut self,
+        d: &mut Design,
+        penal: f64,
+        mn: f64,
+        params: &TomParams,
+        observer: &mut O,
+        timing: &mut Timing,
+    ) -> Result<Step, PlanError> {
+        let t = Instant::now();
+        for (ke, &xe) in d.k.iter_mut().zip(&d.x) {
+            *ke = EMIN + 0.001 + 0.999 * pow(xe, penal) * (E0 - EMIN);
+        }
+        timing.assembly_ms += t.elapsed().as_secs_f64() * 1e3;
+        if observer.cancelled() {
+            return Err(PlanError::Cancelled);
+        }
+        self.solver
+            .solve(&d.k, &self.load, &mut d.u, observer, timing)?;
+
+        // Objective, sensitivities, filter.
+        let t = Instant::now();
+        let (rows, cols) = (self.rows, self.cols);
+        let mut c = 0.0;
+        for r in 0..rows {
+            for col in 0..cols {
+                let e = r * cols + col;
+                if !self.active[e] {
+                    d.dc[e] = 0.0;
+                    continue;
+                }
+                let en = element_nodes(rows, (r, col));
+                let ue = en.map(|n| d.u[n]);
+                let mut s = 0.0;
+                for a in 0..4 {
+                    let mut row = 0.0;
+                    for b in 0..4 {
+                        row += KE[a][b] * ue[b];
+                    }
+                    s += row * ue[a];
+                }
+                c += d.k[e] * s;
+                d.dc[e] = -0.999 * penal * (E0 - EMIN) * pow(d.x[e], penal - 1.0) * s;
+            }
+        }
+        if !c.is_finite() {
+            return Err(PlanError::Numerical(format!("the objective became {c}")));
+        }
+        self.filter
+            .apply(rows, cols, &d.x, &d.dc, &mut d.xdc, &mut d.dcf);
+        timing.filter_ms += t.elapsed().as_secs_f64() * 1e3;
+
+        // Optimality criteria: the study's bisection on the multiplier, replayed.
+        let t = Instant::now();
+        super::oc::update(
+            &d.x,
+            &d.dcf,
+            &self.obstacle,
+            params.move_limit,
+            mn * (rows * cols) as f64,
+            &mut d.xnew,
+            &mut d.oc,
+        )
+        .map_err(PlanError::Numerical)?;
+        timing.oc_passes += d.oc.passes;
+        let change =
+            d.x.iter()
+                .zip(&d.xnew)
+                .fold(0.0f64, |m, (a, b)| m.max((b - a).abs()));
+        std::mem::swap(&mut d.x, &mut d.xnew);
+        timing.oc_ms += t.elapsed().as_secs_f64() * 1e3;
+        Ok(Step {
+            objective: c,
+            change,
+        })
+    }
+}
+
+/// The SIMP penalty of iteration `n`: 1 for `nc` iterations, then +0.1 per
+/// iteration up to 3.
+fn penalty(params: &TomParams, n: usize) -> f64 {
+    if n <= params.nc {
+        1.0
+    } else {
+        // The seed hard-codes 10 here; with nc = 10 it is the same.
+        let base = if params.mass == MassMode::Seed {
+            10
+        } else {
+            params.nc
+        };
+        (1.0 + 0.1 * (n as f64 - base as f64)).min(3.0)
+    }
 }
 
 /// Runs TOM for one leg `start -> goal` on `map` (other stops are plain free cells).
@@ -170,91 +536,13 @@ pub fn optimize<O: Observer + ?Sized>(
     observer: &mut O,
     timing: &mut Timing,
 ) -> Result<Optimized, PlanError> {
-    let mut t_setup = Instant::now();
-    let (nely, nelx) = (map.rows(), map.cols());
-    let ne = nely * nelx;
-    let nodes = (nely + 1) * (nelx + 1);
-    let node = |r: usize, c: usize| c * (nely + 1) + r;
-    let element_nodes = |(r, c): Pos| {
-        [
-            node(r, c),
-            node(r, c + 1),
-            node(r + 1, c + 1),
-            node(r + 1, c),
-        ]
-    };
-    let obstacle: Vec<bool> = map.cells().iter().map(|&c| c == Cell::Obstacle).collect();
+    let (rows, cols) = (map.rows(), map.cols());
+    let ne = rows * cols;
     let insulating = params.mass == MassMode::Auto;
-
-    // Which elements conduct, which nodes are held at 0.
-    let mut active = vec![true; ne];
-    let mut eliminated = vec![false; nodes];
-    if insulating {
-        // Only elements joined to the start through free elements (sharing a node) conduct.
-        active.fill(false);
-        let s = start.0 * nelx + start.1;
-        active[s] = true;
-        let mut queue = vec![s];
-        while let Some(e) = queue.pop() {
-            let (r, c) = ((e / nelx) as isize, (e % nelx) as isize);
-            for dr in -1..=1 {
-                for dc in -1..=1 {
-                    let (nr, nc) = (r + dr, c + dc);
-                    if nr < 0 || nc < 0 || nr >= nely as isize || nc >= nelx as isize {
-                        continue;
-                    }
-                    let f = nr as usize * nelx + nc as usize;
-                    if !active[f] && !obstacle[f] {
-                        active[f] = true;
-                        queue.push(f);
-                    }
-                }
-            }
-        }
-        let mut touched = vec![false; nodes];
-        for (e, _) in active.iter().enumerate().filter(|(_, a)| **a) {
-            for n in element_nodes((e / nelx, e % nelx)) {
-                touched[n] = true;
-            }
-        }
-        for (el, t) in eliminated.iter_mut().zip(&touched) {
-            *el = !t;
-        }
-    }
-    for n in element_nodes(start) {
-        eliminated[n] = true;
-    }
-    let mut system = System::new(nely, nelx, &eliminated, &active).map_err(PlanError::Numerical)?;
-
-    // Loads: 0.01 everywhere, 0 at the top-left node of each obstacle, sink at the goal.
-    // auto: the distributed load is made mesh-consistent (per unit area of the
-    // study's 40x40 maps), so a refined map poses the same problem as the coarse one.
-    let distributed = if insulating {
-        LOAD * (1600.0 / ne as f64).min(1.0)
-    } else {
-        LOAD
-    };
-    let mut load = vec![distributed; nodes];
-    for e in 0..ne {
-        if obstacle[e] {
-            load[node(e / nelx, e % nelx)] = 0.0;
-        }
-    }
-    let qv = ((nelx * nely) as f64).sqrt() / 10.0;
-    for n in element_nodes(goal) {
-        load[n] = distributed + qv;
-    }
-    let mut f = vec![0.0; system.n];
-    for (n, &l) in load.iter().enumerate() {
-        if let Some(i) = system.free(n) {
-            f[i] = l;
-        }
-    }
-
     let me = 1.0 / ne as f64;
     let mut mmin = match (params.mmin, params.mass) {
         (Some(m), _) => m,
-        (None, MassMode::Seed) => seed_mmin(nely, nelx, start, goal),
+        (None, MassMode::Seed) => seed_mmin(rows, cols, start, goal),
         (None, MassMode::Euclidean) => {
             let (dr, dc) = (
                 goal.0 as f64 - start.0 as f64,
@@ -264,149 +552,52 @@ pub fn optimize<O: Observer + ?Sized>(
         }
         (None, MassMode::Auto) => params.auto_mass_factor * me * geodesic(map, start, goal),
     };
-    // auto on big maps: the mass a connected channel needs (as a fraction) is
-    // about what the same map at half the resolution needed, which is far more
-    // than the geodesic estimate there. Solve the coarse map first (recursively)
-    // and start from its mass: one round here instead of several.
-    let mut coarse_iterations = 0;
-    // The coarse solve books its own phases: keep it out of this set-up time.
-    timing.assembly_ms += t_setup.elapsed().as_secs_f64() * 1e3;
-    if insulating
-        && params.mmin.is_none()
-        && ne > MULTIRES_CELLS
-        && let Some((m, its)) = coarse_mass(map, start, goal, params, segment, observer, timing)?
-    {
-        mmin = mmin.max(m);
-        coarse_iterations = its;
+    // auto on big maps: solve the map coarsened by 2 first (recursively). The
+    // mass a connected channel needs (as a fraction) is about what the coarse
+    // map needed, far more than the geodesic estimate; and its density, carried
+    // to this grid, is most of the way to this grid's answer.
+    let coarse = if insulating && params.mmin.is_none() && ne > MULTIRES_CELLS {
+        coarse_start(map, start, goal, params, segment, observer, timing)?
+    } else {
+        None
+    };
+    let t_setup = Instant::now();
+    let mut leg = Leg::new(map, start, goal, params)?;
+    let mut d = leg.design();
+    // A carried density starts where the continuation ends: penalty 3.
+    let mut first = 1;
+    let coarse_iterations = coarse.as_ref().map_or(0, |c| c.iterations);
+    if let Some(c) = &coarse {
+        mmin = mmin.max(c.mmin);
+        if params.carry_coarse {
+            for r in 0..rows {
+                for col in 0..cols {
+                    let e = r * cols + col;
+                    d.x[e] = if leg.obstacle[e] {
+                        0.0
+                    } else {
+                        c.density[(r / 2) * c.cols + col / 2]
+                    };
+                }
+            }
+            first = params.nc + 21;
+        }
     }
-    t_setup = Instant::now();
-    let filter = Filter::new(nely, nelx, params.rmin);
+    timing.assembly_ms += t_setup.elapsed().as_secs_f64() * 1e3;
 
-    let mut x: Vec<f64> = vec![1.0; ne];
-    let mut xnew: Vec<f64> = vec![0.0; ne];
-    let mut k = vec![0.0; ne];
-    let mut ce = vec![0.0; ne];
-    let mut dc = vec![0.0; ne];
-    let mut dcf = vec![0.0; ne];
-    let mut xdc = vec![0.0; ne];
-    let mut oc_work = super::oc::OcWork::default();
-    let mut u_free = vec![0.0; system.n];
-    let mut u = vec![0.0; nodes];
     let mut cold = 0.0;
     let mut conv_count = 0;
     let mut rounds = 0;
-    let mut loop_n = 0;
+    let mut loop_n = first - 1;
     let mut total = 0;
     let (mut obj, mut vol): (f64, f64);
-    timing.assembly_ms += t_setup.elapsed().as_secs_f64() * 1e3;
-
     loop {
         loop_n += 1;
         let mn = (1.0 / (loop_n as f64).powf(params.mass_exponent)).max(mmin);
-        let penal = if loop_n <= params.nc {
-            1.0
-        } else {
-            // The seed hard-codes 10 here; with nc = 10 it is the same.
-            let base = if params.mass == MassMode::Seed {
-                10
-            } else {
-                params.nc
-            };
-            (1.0 + 0.1 * (loop_n as f64 - base as f64)).min(3.0)
-        };
-
-        // FE: conductivities, assembly, solve.
-        let t = Instant::now();
-        for e in 0..ne {
-            k[e] = EMIN + 0.001 + 0.999 * pow(x[e], penal) * (E0 - EMIN);
-        }
-        system.assemble(&k);
-        timing.assembly_ms += t.elapsed().as_secs_f64() * 1e3;
-        if observer.cancelled() {
-            return Err(PlanError::Cancelled);
-        }
-        let solved = match params.solver {
-            LinearSolver::Recycled if system.has_factor() => {
-                let t = Instant::now();
-                let ok = system.solve_pcg(&f, &mut u_free, 1e-10, 25);
-                timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
-                timing.cg_iterations += system.last_cg_iterations;
-                ok
-            }
-            _ => false,
-        };
-        if !solved {
-            let t = Instant::now();
-            system.factorize().map_err(PlanError::Numerical)?;
-            timing.factor_ms += t.elapsed().as_secs_f64() * 1e3;
-            timing.factorisations += 1;
-            if observer.cancelled() {
-                return Err(PlanError::Cancelled);
-            }
-            let t = Instant::now();
-            u_free.copy_from_slice(&f);
-            system.solve_direct(&mut u_free);
-            timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
-        }
-        for (n, un) in u.iter_mut().enumerate() {
-            *un = system.free(n).map_or(0.0, |i| u_free[i]);
-        }
-
-        // Objective, sensitivities, filter.
-        let t = Instant::now();
-        let mut c = 0.0;
-        for e in 0..ne {
-            if !active[e] {
-                ce[e] = 0.0;
-                dc[e] = 0.0;
-                continue;
-            }
-            let en = system.edof[e];
-            let ue = [
-                u[en[0] as usize],
-                u[en[1] as usize],
-                u[en[2] as usize],
-                u[en[3] as usize],
-            ];
-            let mut s = 0.0;
-            for a in 0..4 {
-                let mut row = 0.0;
-                for b in 0..4 {
-                    row += KE[a][b] * ue[b];
-                }
-                s += row * ue[a];
-            }
-            ce[e] = s;
-            c += k[e] * s;
-            dc[e] = -0.999 * penal * (E0 - EMIN) * pow(x[e], penal - 1.0) * s;
-        }
-        if !c.is_finite() {
-            return Err(PlanError::Numerical(format!(
-                "the objective became {c} at iteration {loop_n}"
-            )));
-        }
-        filter.apply(nely, nelx, &x, &dc, &mut xdc, &mut dcf);
-        timing.filter_ms += t.elapsed().as_secs_f64() * 1e3;
-
-        // Optimality criteria: the study's bisection on the multiplier, replayed.
-        let t = Instant::now();
-        super::oc::update(
-            &x,
-            &dcf,
-            &obstacle,
-            params.move_limit,
-            mn * ne as f64,
-            &mut xnew,
-            &mut oc_work,
-        )
-        .map_err(PlanError::Numerical)?;
-        timing.oc_passes += oc_work.passes;
-        let mut change = 0.0f64;
-        for e in 0..ne {
-            change = change.max((xnew[e] - x[e]).abs());
-        }
-        std::mem::swap(&mut x, &mut xnew);
-        vol = x.iter().sum::<f64>() / ne as f64;
+        let penal = penalty(params, loop_n);
+        let step = leg.iterate(&mut d, penal, mn, params, observer, timing)?;
+        let c = step.objective;
+        vol = d.x.iter().sum::<f64>() / ne as f64;
         obj = c;
         if (c - cold).abs() / c.abs() <= params.objective_tolerance {
             conv_count += 1;
@@ -418,45 +609,50 @@ pub fn optimize<O: Observer + ?Sized>(
         // "material"). auto waits for the continuation to reach its final penalty.
         let settled = !insulating || penal >= 3.0;
         let mut converged =
-            settled && (change <= params.tolerance || (loop_n > 3 && conv_count >= 3));
+            settled && (step.change <= params.tolerance || (loop_n > 3 && conv_count >= 3));
         cold = c;
-        timing.oc_ms += t.elapsed().as_secs_f64() * 1e3;
 
         if observer.tom_iteration(&TomIteration {
             segment,
-            iteration: loop_n,
-            rows: nely,
-            cols: nelx,
-            density: &x,
+            iteration: loop_n + 1 - first,
+            rows,
+            cols,
+            density: &d.x,
             objective: c,
             volume: vol,
             penalty: penal,
-            change,
+            change: step.change,
             mmin,
         }) == Flow::Stop
         {
             return Err(PlanError::Cancelled);
         }
-        if total + loop_n >= params.max_iterations {
+        let done = total + loop_n + 1 - first;
+        if done >= params.max_iterations {
             converged = true;
         }
         if converged {
             // auto: a field that does not connect the leg gets more mass and goes on.
-            if insulating && rounds < params.max_rounds && total + loop_n < params.max_iterations {
+            if insulating && rounds < params.max_rounds && done < params.max_iterations {
                 let t = Instant::now();
-                let connected = super::extract::extract(map, &x, start, goal).path.is_some();
+                let connected = super::extract::extract(map, &d.x, start, goal)
+                    .path
+                    .is_some();
                 timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
                 if !connected {
                     // Continuing from a broken field leaves it broken (its branches
                     // starve); the study's remedy was more mass from the start, so
-                    // restart with a raised bound.
+                    // restart with a raised bound (a carried start is dropped too).
                     rounds += 1;
-                    mmin *= params.mass_raise;
-                    total += loop_n;
+                    if first == 1 {
+                        mmin *= params.mass_raise;
+                    }
+                    total = done;
+                    first = 1;
                     loop_n = 0;
                     conv_count = 0;
                     cold = 0.0;
-                    x.fill(1.0);
+                    d.x.fill(1.0);
                     continue;
                 }
             }
@@ -464,9 +660,9 @@ pub fn optimize<O: Observer + ?Sized>(
         }
     }
     Ok(Optimized {
-        density: x,
+        density: d.x,
         // The coarse pre-solve's iterations are work done too.
-        iterations: coarse_iterations + total + loop_n,
+        iterations: coarse_iterations + total + loop_n + 1 - first,
         objective: obj,
         volume: vol,
         mmin,
