@@ -1,17 +1,17 @@
 //! Command-line interface over the core library (clap at the edge, anyhow for errors).
 
-use anyhow::{Context, anyhow};
+use anyhow::anyhow;
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use tomstar::compare::{self, TableFormat};
 use tomstar::io::{self, ReadOptions};
-use tomstar::map::{Map, Pos, Problem};
+use tomstar::map::{Map, MapError, Pos, Problem};
+use tomstar::planner::LinearSolver;
 use tomstar::planner::grid::{Connectivity, Corners};
 use tomstar::planner::heuristic::Heuristic;
-use tomstar::planner::tom::fe::LinearSolver;
 use tomstar::planner::tom::{MassMode, TomParams};
-use tomstar::planner::{AStarParams, PlannerSpec};
+use tomstar::planner::{AStarParams, Outcome, PlanResult, PlannerKind, PlannerSpec};
 
 /// Prints to stdout, ignoring a closed pipe (`tomstar ... | head`) instead of panicking.
 macro_rules! outln {
@@ -45,6 +45,40 @@ enum CornersArg {
 }
 
 #[derive(Clone, Copy, ValueEnum)]
+enum PlannerArg {
+    /// A* (Dijkstra with --heuristic dijkstra).
+    Astar,
+    /// The Topology Optimization Method.
+    Tom,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum HeuristicArg {
+    /// Zero: Dijkstra's algorithm.
+    #[value(alias = "zero")]
+    Dijkstra,
+    /// Straight-line distance.
+    #[value(alias = "straight", alias = "straight-line")]
+    Euclidean,
+    /// |dr| + |dc| (not admissible 8-connected).
+    Manhattan,
+    /// Octile distance (the study's "Diagonal").
+    #[value(alias = "diagonal")]
+    Octile,
+}
+
+impl From<HeuristicArg> for Heuristic {
+    fn from(h: HeuristicArg) -> Heuristic {
+        match h {
+            HeuristicArg::Dijkstra => Heuristic::Dijkstra,
+            HeuristicArg::Euclidean => Heuristic::Euclidean,
+            HeuristicArg::Manhattan => Heuristic::Manhattan,
+            HeuristicArg::Octile => Heuristic::Octile,
+        }
+    }
+}
+
+#[derive(Clone, Copy, ValueEnum)]
 enum FormatArg {
     Table,
     Csv,
@@ -69,12 +103,17 @@ enum SolverArg {
 /// How a map file is read: endpoints given from outside, unknown cells.
 #[derive(clap::Args, Clone)]
 struct MapInput {
-    /// Start cell R,C (replaces the map's start; needed for ROS and image maps).
-    #[arg(long, value_parser = parse_pos)]
+    /// Start cell R,C: row and column from 0, row 0 at the top (replaces the
+    /// map's start; needed for ROS and image maps).
+    #[arg(long, value_parser = parse_pos, allow_hyphen_values = true)]
     start: Option<Pos>,
     /// Goal cell R,C.
-    #[arg(long, value_parser = parse_pos)]
+    #[arg(long, value_parser = parse_pos, allow_hyphen_values = true)]
     goal: Option<Pos>,
+    /// Place start and goal far apart by the benchmark's rule (the ends of a
+    /// double sweep over the largest free region).
+    #[arg(long, conflicts_with_all = ["start", "goal"])]
+    far_apart: bool,
     /// Treat unknown cells of ROS maps as free (default: obstacles).
     #[arg(long)]
     unknown_free: bool,
@@ -91,8 +130,17 @@ impl MapInput {
         )
     }
 
-    /// Places `--start` / `--goal`; a flag given alone keeps the map's other endpoint.
+    /// Places `--start` / `--goal` (a flag given alone keeps the map's other
+    /// endpoint) or `--far-apart`.
     fn place(&self, m: Map, path: &Path) -> anyhow::Result<Map> {
+        if self.far_apart {
+            return tomstar::bench::realmap::place_far_apart(&m).ok_or_else(|| {
+                anyhow!(
+                    "{}: no free region to place start and goal in",
+                    path.display()
+                )
+            });
+        }
         if self.start.is_none() && self.goal.is_none() {
             return Ok(m);
         }
@@ -121,35 +169,111 @@ impl MapInput {
     }
 }
 
-/// Options shared by the commands that plan.
+/// Options shared by the commands that plan. Options a planner does not use
+/// are refused when that planner runs alone (never silently ignored).
 #[derive(clap::Args, Clone)]
 struct PlanOpts {
-    /// 8- or 4-connected moves.
-    #[arg(long, default_value_t = 8, value_parser = parse_connectivity)]
-    connectivity: u8,
-    /// Diagonal rule: cut (the study) or no-cut (both side cells free).
-    #[arg(long, value_enum, default_value = "cut")]
-    corners: CornersArg,
-    /// Runs per planner (times are the median / mean over them).
-    #[arg(long, default_value_t = 1)]
+    /// A*: 8- or 4-connected moves [default: 8].
+    #[arg(long, value_parser = parse_connectivity)]
+    connectivity: Option<Connectivity>,
+    /// A*: diagonal rule, cut (the study) or no-cut (both side cells free) [default: cut].
+    #[arg(long, value_enum)]
+    corners: Option<CornersArg>,
+    /// Runs per planner, at least 1 (times are the median / mean over them).
+    #[arg(long, default_value_t = 1, value_parser = parse_repeat)]
     repeat: usize,
     #[command(flatten)]
     input: MapInput,
-    /// TOM: minimum mass fraction Mmin (default: from the mass mode).
-    #[arg(long)]
+    /// TOM: minimum mass fraction Mmin, in (0, 1] (default: from the mass mode).
+    #[arg(long, value_parser = parse_mmin)]
     mmin: Option<f64>,
-    /// TOM: how Mmin is chosen.
-    #[arg(long, value_enum, default_value = "auto")]
-    mass: MassArg,
-    /// TOM, auto mass: first Mmin as a multiple of the geodesic distance.
-    #[arg(long, default_value_t = 1.5)]
-    mass_factor: f64,
-    /// TOM: iteration cap per leg.
-    #[arg(long, default_value_t = 300)]
-    max_iter: usize,
-    /// TOM: linear solver.
-    #[arg(long, value_enum, default_value = "direct")]
-    solver: SolverArg,
+    /// TOM: how Mmin is chosen [default: auto].
+    #[arg(long, value_enum)]
+    mass: Option<MassArg>,
+    /// TOM, auto mass: first Mmin as a multiple of the geodesic distance [default: 1.5].
+    #[arg(long, value_parser = parse_positive)]
+    mass_factor: Option<f64>,
+    /// TOM: iteration cap per leg, at least 1 [default: 300].
+    #[arg(long, value_parser = parse_repeat)]
+    max_iter: Option<usize>,
+    /// TOM: linear solver [default: direct].
+    #[arg(long, value_enum)]
+    solver: Option<SolverArg>,
+}
+
+impl PlanOpts {
+    /// The A*-only options given on the command line.
+    fn astar_only(&self) -> Vec<&'static str> {
+        let mut v = Vec::new();
+        if self.connectivity.is_some_and(|c| c != Connectivity::Eight) {
+            v.push("--connectivity 4");
+        }
+        if matches!(self.corners, Some(CornersArg::NoCut)) {
+            v.push("--corners no-cut");
+        }
+        v
+    }
+
+    /// The TOM-only options given on the command line.
+    fn tom_only(&self) -> Vec<&'static str> {
+        let mut v = Vec::new();
+        for (given, name) in [
+            (self.mmin.is_some(), "--mmin"),
+            (self.mass.is_some(), "--mass"),
+            (self.mass_factor.is_some(), "--mass-factor"),
+            (self.max_iter.is_some(), "--max-iter"),
+            (self.solver.is_some(), "--solver"),
+        ] {
+            if given {
+                v.push(name);
+            }
+        }
+        v
+    }
+}
+
+/// Arguments of `tomstar bench`.
+#[derive(Debug, Clone, clap::Args)]
+struct BenchArgs {
+    /// A folder with the study's maps to use instead of the compiled-in ones.
+    #[arg(long)]
+    maps: Option<PathBuf>,
+    /// Runs per measurement (the study averaged 10).
+    #[arg(long, default_value_t = 10)]
+    repeat: usize,
+    /// Side lengths of the refinement series, multiples of 40 (default 40,80,...,240,480,960).
+    #[arg(long, value_delimiter = ',')]
+    sizes: Option<Vec<usize>>,
+    /// Output folder.
+    #[arg(long, default_value = "bench-out")]
+    out: PathBuf,
+    /// Fewer repeats (2) and sizes up to 240.
+    #[arg(long)]
+    quick: bool,
+    /// A folder of ROS maps (a YAML and its image, in the folder or its subfolders).
+    #[arg(long, conflicts_with = "no_realmaps")]
+    realmaps: Option<PathBuf>,
+    /// Leave out Tables 4.8-4.9 (the real maps).
+    #[arg(long)]
+    no_realmaps: bool,
+}
+
+impl BenchArgs {
+    fn config(&self) -> tomstar::bench::BenchConfig {
+        let base = if self.quick {
+            tomstar::bench::BenchConfig::quick()
+        } else {
+            tomstar::bench::BenchConfig::full()
+        };
+        tomstar::bench::BenchConfig {
+            maps: self.maps.clone(),
+            repeat: if self.quick { base.repeat } else { self.repeat },
+            sizes: self.sizes.clone().unwrap_or(base.sizes),
+            out: self.out.clone(),
+            realmaps: self.realmaps.clone(),
+            skip_realmaps: self.no_realmaps,
+        }
+    }
 }
 
 #[derive(Subcommand)]
@@ -158,12 +282,12 @@ enum Command {
     Plan {
         /// The map file (any supported format).
         map: PathBuf,
-        /// astar or tom.
-        #[arg(long, default_value = "astar")]
-        planner: String,
-        /// A* heuristic: dijkstra, euclidean, manhattan, octile.
-        #[arg(long, default_value = "octile")]
-        heuristic: String,
+        /// The planner.
+        #[arg(long, value_enum, default_value = "astar")]
+        planner: PlannerArg,
+        /// A* heuristic [default: octile].
+        #[arg(long, value_enum)]
+        heuristic: Option<HeuristicArg>,
         #[command(flatten)]
         opts: PlanOpts,
         /// Print exactly one JSON object.
@@ -197,10 +321,6 @@ enum Command {
         /// Coarsen by this factor first (start and goal are then placed on the result).
         #[arg(long)]
         coarsen: Option<usize>,
-        /// Place start and goal far apart by the benchmark's rule (ends of a
-        /// double sweep over the largest free region).
-        #[arg(long, conflicts_with_all = ["start", "goal"])]
-        far_apart: bool,
     },
     /// Mesh refinement by an integer factor (as the study's editor), or coarsening.
     Refine {
@@ -227,32 +347,60 @@ enum Command {
         verbose: bool,
     },
     /// Reproduce the study's tables (writes report.md, CSVs and plots).
-    Bench(tomstar::bench::BenchArgs),
+    Bench(BenchArgs),
     /// Open the map editor, optionally on a file.
     Gui(crate::app::GuiArgs),
 }
 
-fn parse_connectivity(s: &str) -> Result<u8, String> {
+fn parse_connectivity(s: &str) -> Result<Connectivity, String> {
     match s {
-        "8" => Ok(8),
-        "4" => Ok(4),
+        "8" => Ok(Connectivity::Eight),
+        "4" => Ok(Connectivity::Four),
         _ => Err(format!("'{s}' is not 8 or 4")),
     }
 }
 
+fn parse_repeat(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(format!("'{s}' is not a whole number of at least 1")),
+    }
+}
+
+fn parse_mmin(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(x) if x > 0.0 && x <= 1.0 => Ok(x),
+        _ => Err(format!(
+            "'{s}' is not a mass fraction in (0, 1] (above 0, at most 1)"
+        )),
+    }
+}
+
+fn parse_positive(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(x) if x > 0.0 && x.is_finite() => Ok(x),
+        _ => Err(format!("'{s}' is not a positive number")),
+    }
+}
+
+/// A cell `R,C`: row and column from 0, row 0 at the top.
 fn parse_pos(s: &str) -> Result<Pos, String> {
     let (r, c) = s
         .split_once(',')
-        .ok_or_else(|| format!("'{s}' is not R,C"))?;
-    let r = r
-        .trim()
-        .parse()
-        .map_err(|_| format!("'{r}' is not a row number"))?;
-    let c = c
-        .trim()
-        .parse()
-        .map_err(|_| format!("'{c}' is not a column number"))?;
-    Ok((r, c))
+        .ok_or_else(|| format!("'{s}' is not R,C (row,column from 0)"))?;
+    let coordinate = |v: &str, what: &str| -> Result<usize, String> {
+        let v = v.trim();
+        if let Ok(n) = v.parse::<i64>()
+            && n < 0
+        {
+            return Err(format!(
+                "{what} {n} is outside the map (rows and columns count from 0)"
+            ));
+        }
+        v.parse()
+            .map_err(|_| format!("'{v}' is not a {what} number"))
+    };
+    Ok((coordinate(r, "row")?, coordinate(c, "column")?))
 }
 
 /// An error that maps to an exit status.
@@ -289,10 +437,24 @@ pub fn main() -> ExitCode {
     match run(cli) {
         Ok(code) => ExitCode::from(code),
         Err(f) => {
-            eprintln!("tomstar: {:#}", f.error);
+            eprintln!("tomstar: {}", one_line(&f.error));
             ExitCode::from(f.status)
         }
     }
+}
+
+/// The error and its causes on one line, each cause once (a file error's
+/// message already ends with the OS error it wraps).
+fn one_line(error: &anyhow::Error) -> String {
+    let mut msg = error.to_string();
+    for cause in error.chain().skip(1) {
+        let c = cause.to_string();
+        if !msg.contains(&c) {
+            msg += ": ";
+            msg += &c;
+        }
+    }
+    msg.replace('\n', " ")
 }
 
 fn run(cli: Cli) -> Result<u8, Failure> {
@@ -306,7 +468,7 @@ fn run(cli: Cli) -> Result<u8, Failure> {
             opts,
             json,
             png,
-        }) => cmd_plan(&map, &planner, &heuristic, &opts, json, png.as_deref()),
+        }) => cmd_plan(&map, planner, heuristic, &opts, json, png.as_deref()),
         Some(Command::Compare {
             map,
             planners,
@@ -318,8 +480,8 @@ fn run(cli: Cli) -> Result<u8, Failure> {
             output,
             map_input,
             coarsen,
-            far_apart,
         }) => {
+            refuse_other_pictures(&output)?;
             let mut m = map_input.read(&input)?;
             if let Some(k) = coarsen {
                 m = m
@@ -327,14 +489,6 @@ fn run(cli: Cli) -> Result<u8, Failure> {
                     .map_err(|e| anyhow!("{}: {e}", input.display()))?;
             }
             m = map_input.place(m, &input)?;
-            if far_apart {
-                m = tomstar::bench::realmap::place_far_apart(&m).ok_or_else(|| {
-                    anyhow!(
-                        "{}: no free region to place start and goal in",
-                        input.display()
-                    )
-                })?;
-            }
             io::save_map(&output, &m)?;
             outln!("wrote {} ({}x{})", output.display(), m.rows(), m.cols());
             Ok(0)
@@ -361,71 +515,199 @@ fn run(cli: Cli) -> Result<u8, Failure> {
             maps,
             verbose,
         }) => {
-            let summary = tomstar::bench::run_scen(&scen, maps.as_deref(), verbose)?;
+            let summary = tomstar::bench::run_scen(&scen, maps.as_deref(), &mut |line| {
+                if verbose {
+                    outln!("{}", line.tsv());
+                }
+            })?;
             out!("{}", summary.report());
             Ok(if summary.mismatches.is_empty() { 0 } else { 1 })
         }
-        Some(Command::Bench(args)) => {
-            tomstar::bench::run_bench(&args)?;
-            Ok(0)
-        }
+        Some(Command::Bench(args)) => cmd_bench(&args),
+    }
+}
+
+/// Pictures are written as PNG only: another picture extension is refused
+/// rather than filled with PNG bytes (or the study's text format).
+fn refuse_other_pictures(out: &Path) -> anyhow::Result<()> {
+    let ext = out
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    match ext.as_deref() {
+        Some("jpg" | "jpeg" | "gif" | "bmp" | "tif" | "tiff" | "webp") => Err(anyhow!(
+            "{}: tomstar writes pictures as PNG only: give a name ending in .png",
+            out.display()
+        )),
+        _ => Ok(()),
     }
 }
 
 fn load_problem(path: &Path, opts: &PlanOpts) -> anyhow::Result<Problem> {
     let m = opts.input.place(opts.input.read(path)?, path)?;
-    m.problem().map_err(|e| anyhow!("{}: {e}", path.display()))
+    m.problem().map_err(|e| match e {
+        MapError::NoStart | MapError::NoGoal => anyhow!(
+            "{}: {e}: give --start R,C and --goal R,C (row, column from 0), or --far-apart",
+            path.display()
+        ),
+        e => anyhow!("{}: {e}", path.display()),
+    })
 }
 
 fn astar_params(opts: &PlanOpts, heuristic: Heuristic) -> AStarParams {
     AStarParams {
         heuristic,
-        connectivity: if opts.connectivity == 4 {
-            Connectivity::Four
-        } else {
-            Connectivity::Eight
-        },
+        connectivity: opts.connectivity.unwrap_or_default(),
         corners: match opts.corners {
-            CornersArg::Cut => Corners::Cut,
-            CornersArg::NoCut => Corners::NoCut,
+            None | Some(CornersArg::Cut) => Corners::Cut,
+            Some(CornersArg::NoCut) => Corners::NoCut,
         },
     }
 }
 
 fn tom_params(opts: &PlanOpts) -> TomParams {
+    let d = TomParams::default();
     TomParams {
         mmin: opts.mmin,
         mass: match opts.mass {
-            MassArg::Auto => MassMode::Auto,
-            MassArg::Seed => MassMode::Seed,
-            MassArg::Euclidean => MassMode::Euclidean,
+            None | Some(MassArg::Auto) => MassMode::Auto,
+            Some(MassArg::Seed) => MassMode::Seed,
+            Some(MassArg::Euclidean) => MassMode::Euclidean,
         },
-        max_iterations: opts.max_iter.max(1),
-        auto_mass_factor: opts.mass_factor,
+        max_iterations: opts.max_iter.unwrap_or(d.max_iterations),
+        auto_mass_factor: opts.mass_factor.unwrap_or(d.auto_mass_factor),
         solver: match opts.solver {
-            SolverArg::Direct => LinearSolver::Direct,
-            SolverArg::Recycled => LinearSolver::Recycled,
-            SolverArg::Mg => LinearSolver::Mg,
+            None | Some(SolverArg::Direct) => LinearSolver::Direct,
+            Some(SolverArg::Recycled) => LinearSolver::Recycled,
+            Some(SolverArg::Mg) => LinearSolver::Mg,
         },
-        ..TomParams::default()
+        ..d
     }
+}
+
+/// Refuses options that none of the chosen planners uses.
+fn refuse_unused(
+    opts: &PlanOpts,
+    astar: bool,
+    tom: bool,
+    heuristic_given: bool,
+) -> anyhow::Result<()> {
+    if !astar {
+        let mut unused = opts.astar_only();
+        if heuristic_given {
+            unused.push("--heuristic");
+        }
+        if let Some(first) = unused.first() {
+            return Err(anyhow!(
+                "{first} applies to A* only: TOM plans 8-connected with corner cutting (the study's rule)"
+            ));
+        }
+    }
+    if !tom && let Some(first) = opts.tom_only().first() {
+        return Err(anyhow!(
+            "{first} applies to TOM only, and no TOM planner runs"
+        ));
+    }
+    Ok(())
+}
+
+/// The exit status of a plan: 0 found, 1 no path exists, 3 the planner
+/// failed although a path exists.
+fn exit_status(outcome: Outcome) -> u8 {
+    match outcome {
+        Outcome::Found => 0,
+        Outcome::NoPath => 1,
+        Outcome::PlannerFailed => 3,
+    }
+}
+
+fn pos_json(p: Pos) -> serde_json::Value {
+    serde_json::json!([p.0, p.1])
+}
+
+/// The one JSON object of `plan --json` (every key always present, `null`
+/// where it does not apply; documented in the README).
+fn plan_json(
+    path: &Path,
+    problem: &Problem,
+    spec: &PlannerSpec,
+    result: &PlanResult,
+    times: &[f64],
+) -> serde_json::Value {
+    let (connectivity, corners) = spec.rules();
+    let tom = result.tom.as_ref();
+    // TOM's numbers exist only once a leg has run.
+    let ran = tom.filter(|_| !result.segments.is_empty());
+    serde_json::json!({
+        "map": {
+            "file": path.display().to_string(),
+            "rows": problem.rows(),
+            "cols": problem.cols(),
+        },
+        "units": {
+            "cells": "[row, col], 0-based, row 0 at the top",
+            "length": "cells: 1 per straight step, sqrt 2 per diagonal",
+            "time": "ms",
+        },
+        "start": pos_json(problem.start),
+        "goal": pos_json(problem.goal),
+        "stops": problem.stops.iter().map(|&p| pos_json(p)).collect::<Vec<_>>(),
+        "connectivity": connectivity.neighbours(),
+        "corners": corners.name(),
+        "planner": result.planner,
+        "heuristic": result.heuristic,
+        "outcome": result.outcome,
+        "found": result.found,
+        "length": result.length,
+        "expanded": result.expanded,
+        "generated": result.generated,
+        "iterations": result.iterations,
+        "time_ms": compare::median(times),
+        "times_ms": times,
+        "path": result.path.iter().map(|&p| pos_json(p)).collect::<Vec<_>>(),
+        "segments": result.segments.iter().map(|s| serde_json::json!({
+            "from": pos_json(s.from),
+            "to": pos_json(s.to),
+            "found": s.found,
+            "length": s.length,
+            "work": s.work,
+        })).collect::<Vec<_>>(),
+        "admissible": result.admissible,
+        "message": result.message,
+        "mmin": ran.map(|t| t.mmin),
+        "mass_mode": tom.map(|t| t.mass_mode),
+        "objective": ran.map(|t| t.objective),
+        "volume": ran.map(|t| t.volume),
+        "side_cells": ran.map(|t| t.side_cells),
+        "material_cells": ran.map(|t| t.material_cells),
+        "converged": ran.map(|t| t.converged),
+        "rounds": ran.map(|t| t.rounds),
+        "timing": tom.map(|t| t.timing),
+    })
 }
 
 fn cmd_plan(
     path: &Path,
-    planner: &str,
-    heuristic: &str,
+    planner: PlannerArg,
+    heuristic: Option<HeuristicArg>,
     opts: &PlanOpts,
     json: bool,
     png: Option<&Path>,
 ) -> Result<u8, Failure> {
-    let h = Heuristic::parse(heuristic).ok_or_else(|| {
-        anyhow!("unknown heuristic '{heuristic}' (expected dijkstra, euclidean, manhattan, octile)")
-    })?;
+    let is_tom = matches!(planner, PlannerArg::Tom);
+    refuse_unused(opts, !is_tom, is_tom, heuristic.is_some())?;
+    if let Some(p) = png
+        && !p.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"))
+    {
+        return Err(anyhow!(
+            "{}: --png writes PNG only: give a name ending in .png",
+            p.display()
+        )
+        .into());
+    }
+    let h = heuristic.map_or(Heuristic::Octile, Heuristic::from);
     let spec = match planner {
-        "astar" => PlannerSpec::AStar(astar_params(opts, h)),
-        "tom" => PlannerSpec::Tom(tom_params(opts)),
-        other => return Err(anyhow!("unknown planner '{other}' (expected astar or tom)").into()),
+        PlannerArg::Astar => PlannerSpec::AStar(astar_params(opts, h)),
+        PlannerArg::Tom => PlannerSpec::Tom(tom_params(opts)),
     };
     let problem = load_problem(path, opts)?;
     let (result, times) = compare::run_repeated(&problem, &spec, opts.repeat)
@@ -442,87 +724,77 @@ fn cmd_plan(
     }
     let time_ms = compare::median(&times);
     if json {
-        let mut v = serde_json::json!({
-            "planner": result.planner,
-            "heuristic": result.heuristic,
-            "found": result.found,
-            "length": result.length,
-            "expanded": result.expanded,
-            "generated": result.generated,
-            "iterations": result.iterations,
-            "time_ms": time_ms,
-            "times_ms": times,
-            "path": result.path.iter().map(|&(r, c)| [r, c]).collect::<Vec<_>>(),
-            "segments": result.segments,
-            "admissible": result.admissible,
-            "message": result.message,
-        });
-        if let (Some(t), Some(obj)) = (&result.tom, v.as_object_mut()) {
-            obj.insert("mmin".into(), t.mmin.into());
-            obj.insert("mass_mode".into(), t.mass_mode.clone().into());
-            obj.insert("objective".into(), t.objective.into());
-            obj.insert("volume".into(), t.volume.into());
-            obj.insert("side_cells".into(), t.side_cells.into());
-            obj.insert(
-                "timing".into(),
-                serde_json::to_value(t.timing).context("timing")?,
-            );
-        }
-        outln!("{v}");
-    } else {
-        let name = match &result.heuristic {
-            Some(h) => format!("{} ({h})", result.planner),
-            None => result.planner.clone(),
-        };
-        if result.found {
-            outln!(
-                "{name}: path found, length {:.4}, {} cells, {} iterations, {:.3} ms (median of {})",
-                result.length.unwrap_or(0.0),
-                result.path.len(),
-                result.iterations,
-                time_ms,
-                times.len()
-            );
-        } else {
-            outln!(
-                "{name}: no path: {} ({} iterations, {:.3} ms)",
-                result.message.as_deref().unwrap_or("none found"),
-                result.iterations,
-                time_ms
-            );
-        }
-        if result.segments.len() > 1 {
-            for s in &result.segments {
-                outln!("  leg {:?} -> {:?}: length {:.4}", s.from, s.to, s.length);
+        outln!("{}", plan_json(path, &problem, &spec, &result, &times));
+        return Ok(exit_status(result.outcome));
+    }
+    let name = match result.heuristic {
+        Some(h) => format!("{} ({})", result.planner.name(), h.name()),
+        None => result.planner.name().to_string(),
+    };
+    let work = match (result.expanded, result.iterations) {
+        (Some(e), _) => format!("{e} expanded"),
+        (None, Some(i)) => format!("{i} iterations"),
+        (None, None) => String::new(),
+    };
+    match result.outcome {
+        Outcome::Found => outln!(
+            "{name}: path found, length {:.4}, {} cells, {work}, {:.3} ms (median of {})",
+            result.length.unwrap_or(0.0),
+            result.path.len(),
+            time_ms,
+            times.len()
+        ),
+        Outcome::NoPath => outln!(
+            "{name}: no path exists: {} ({work}, {:.3} ms)",
+            result.message.as_deref().unwrap_or("none found"),
+            time_ms
+        ),
+        Outcome::PlannerFailed => outln!(
+            "{name}: failed: {} ({work}, {:.3} ms)",
+            result.message.as_deref().unwrap_or("no path found"),
+            time_ms
+        ),
+    }
+    if result.segments.len() > 1 {
+        for s in &result.segments {
+            match s.length {
+                Some(l) => outln!("  leg {:?} -> {:?}: length {l:.4}", s.from, s.to),
+                None => outln!("  leg {:?} -> {:?}: no path", s.from, s.to),
             }
         }
-        if !result.admissible && result.planner == "astar" {
-            outln!("  note: this heuristic is not admissible here; the length may not be optimal");
-        }
-        if let Some(t) = result.tom.as_ref().filter(|_| result.iterations > 0) {
-            outln!(
-                "  TOM: mass {} Mmin {:.5}, objective {:.4}, volume {:.4}, {} material cells off the path",
-                t.mass_mode,
-                t.mmin,
-                t.objective,
-                t.volume,
-                t.side_cells
-            );
-            let tm = &t.timing;
-            outln!(
-                "  time: assembly {:.1} ms, factor {:.1} ms ({}x), solve {:.1} ms ({} CG its), filter {:.1} ms, OC {:.1} ms, extract {:.1} ms",
-                tm.assembly_ms,
-                tm.factor_ms,
-                tm.factorisations,
-                tm.solve_ms,
-                tm.cg_iterations,
-                tm.filter_ms,
-                tm.oc_ms,
-                tm.extract_ms
-            );
-        }
     }
-    Ok(if result.found { 0 } else { 1 })
+    if !result.admissible && result.planner == PlannerKind::AStar {
+        outln!("  note: this heuristic is not admissible here; the length may not be optimal");
+    }
+    if let Some(t) = result.tom.as_ref().filter(|_| !result.segments.is_empty()) {
+        outln!(
+            "  TOM: mass {} Mmin {:.5}, objective {:.4}, volume {:.4}, {} material cells off the path, {}, {} mass restarts",
+            t.mass_mode.name(),
+            t.mmin,
+            t.objective,
+            t.volume,
+            t.side_cells,
+            if t.converged {
+                "converged"
+            } else {
+                "stopped at the iteration cap"
+            },
+            t.rounds
+        );
+        let tm = &t.timing;
+        outln!(
+            "  time: assembly {:.1} ms, factor {:.1} ms ({}x), solve {:.1} ms ({} CG its), filter {:.1} ms, OC {:.1} ms, extract {:.1} ms",
+            tm.assembly_ms,
+            tm.factor_ms,
+            tm.factorisations,
+            tm.solve_ms,
+            tm.cg_iterations,
+            tm.filter_ms,
+            tm.oc_ms,
+            tm.extract_ms
+        );
+    }
+    Ok(exit_status(result.outcome))
 }
 
 fn cmd_compare(
@@ -546,8 +818,16 @@ fn cmd_compare(
     if specs.is_empty() {
         return Err(anyhow!("no planners given").into());
     }
+    let any_astar = specs.iter().any(|s| s.kind() == PlannerKind::AStar);
+    let any_tom = specs.iter().any(|s| s.kind() == PlannerKind::Tom);
+    refuse_unused(opts, any_astar, any_tom, false)?;
+    if any_tom && let Some(first) = opts.astar_only().first() {
+        eprintln!(
+            "tomstar: note: {first} applies to the A* planners; TOM plans 8-connected with corner cutting (see the connectivity and corners columns)"
+        );
+    }
     let problem = load_problem(path, opts)?;
-    let rows = compare::compare(&problem, &specs, opts.repeat, astar.corners)
+    let rows = compare::compare(&problem, &specs, opts.repeat)
         .map_err(|e| anyhow!("{}: {e}", path.display()))?;
     let f = match format {
         FormatArg::Table => TableFormat::Table,
@@ -559,9 +839,39 @@ fn cmd_compare(
     if f == TableFormat::Json {
         outln!("");
     }
-    Ok(if rows.iter().any(|r| r.result.found) {
-        0
-    } else {
-        1
-    })
+    // The best outcome of any planner: 0 if one found a path, 1 if no path
+    // exists, 3 if a path exists but none of them found it.
+    let status = rows
+        .iter()
+        .map(|r| exit_status(r.result.outcome))
+        .min_by_key(|&s| match s {
+            0 => 0,
+            3 => 1,
+            _ => 2,
+        })
+        .unwrap_or(1);
+    Ok(status)
+}
+
+fn cmd_bench(args: &BenchArgs) -> Result<u8, Failure> {
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {pos}/{len} {msg} (eta {eta})",
+        )
+        .map_err(|e| anyhow!("{e}"))?
+        .progress_chars("=> "),
+    );
+    let outcome = tomstar::bench::run_bench(&args.config(), &mut |p| {
+        bar.set_length(p.total);
+        bar.set_position(p.done);
+        bar.set_message(p.label.clone());
+    });
+    bar.finish_and_clear();
+    let outcome = outcome.map_err(|e| anyhow!(e))?;
+    for s in &outcome.skipped {
+        eprintln!("tomstar: skipped: {s}");
+    }
+    outln!("wrote {}", outcome.report.display());
+    Ok(0)
 }

@@ -5,6 +5,7 @@ use crate::planner::grid::{Connectivity, Corners};
 use crate::planner::heuristic::Heuristic;
 use crate::planner::tom::{MassMode, TomParams};
 use crate::planner::{AStarParams, NoObserver, PlanError, PlanResult, PlannerSpec, plan};
+use crate::table::{self, Column, Value};
 use serde::Serialize;
 
 /// Parses one planner name: `dijkstra`, `euclidean`, `manhattan`, `octile`
@@ -82,9 +83,31 @@ pub struct Row {
     pub times_ms: Vec<f64>,
     /// The optimal length (from Dijkstra), when known.
     pub optimal: Option<f64>,
+    /// The moves the planner used.
+    pub connectivity: Connectivity,
+    /// The corner rule the planner used.
+    pub corners: Corners,
 }
 
 impl Row {
+    /// A row for `spec`'s runs, labelled and with the rules it plans under.
+    pub fn new(
+        spec: &PlannerSpec,
+        result: PlanResult,
+        times_ms: Vec<f64>,
+        optimal: Option<f64>,
+    ) -> Row {
+        let (connectivity, corners) = spec.rules();
+        Row {
+            method: spec.label(),
+            result,
+            times_ms,
+            optimal,
+            connectivity,
+            corners,
+        }
+    }
+
     /// Mean time over the runs.
     pub fn mean_ms(&self) -> f64 {
         self.times_ms.iter().sum::<f64>() / self.times_ms.len().max(1) as f64
@@ -101,10 +124,11 @@ impl Row {
     pub fn median_ms(&self) -> f64 {
         median(&self.times_ms)
     }
-    /// Relative gap of the length to the optimum (0.01 = 1 % longer).
+    /// Relative gap of the length to the optimum (0.01 = 1 % longer). Lengths
+    /// equal to 1e-9 relative (sums of sqrt 2 in another order) count as equal.
     pub fn gap(&self) -> Option<f64> {
         match (self.result.length, self.optimal) {
-            (Some(l), Some(o)) if o > 0.0 => Some(l / o - 1.0),
+            (Some(l), Some(o)) if o > 0.0 && (l - o).abs() > 1e-9 * o => Some(l / o - 1.0),
             (Some(_), Some(_)) => Some(0.0),
             _ => None,
         }
@@ -161,128 +185,84 @@ pub fn optimal_length(
         .and_then(|r| r.length)
 }
 
-/// Runs every planner and builds the results table.
+/// Runs every planner and builds the results table. Each row's optimum is
+/// Dijkstra's length under that planner's own rules (connectivity and corner
+/// rule), so an optimal planner's gap is zero under any rule.
 pub fn compare(
     problem: &Problem,
     specs: &[PlannerSpec],
     repeat: usize,
-    corners: Corners,
 ) -> Result<Vec<Row>, PlanError> {
-    let optimal = optimal_length(problem, Connectivity::Eight, corners);
+    let mut optima: Vec<((Connectivity, Corners), Option<f64>)> = Vec::new();
     specs
         .iter()
         .map(|spec| {
+            let rules = spec.rules();
+            let optimal = match optima.iter().find(|o| o.0 == rules) {
+                Some(o) => o.1,
+                None => {
+                    let o = optimal_length(problem, rules.0, rules.1);
+                    optima.push((rules, o));
+                    o
+                }
+            };
             let (result, times_ms) = run_repeated(problem, spec, repeat)?;
-            Ok(Row {
-                method: spec.label(),
-                result,
-                times_ms,
-                optimal,
-            })
+            Ok(Row::new(spec, result, times_ms, optimal))
         })
         .collect()
 }
 
 /// Output formats of the table.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TableFormat {
-    /// Aligned text.
-    Table,
-    /// Comma-separated values.
-    Csv,
-    /// Markdown.
-    Markdown,
-    /// A JSON array.
-    Json,
+pub use crate::table::Format as TableFormat;
+
+/// TOM's mass bound, when a leg ran (none for A*, none before iterating).
+fn opt_mmin(r: &Row) -> Option<f64> {
+    r.result
+        .tom
+        .as_ref()
+        .filter(|_| !r.result.segments.is_empty())
+        .map(|t| t.mmin)
 }
 
-const HEADER: [&str; 10] = [
-    "method",
-    "found",
-    "length",
-    "optimal",
-    "gap_%",
-    "time_mean_ms",
-    "time_min_ms",
-    "time_max_ms",
-    "iterations",
-    "mmin",
+/// The results table's columns, the one definition every front end renders
+/// (the CLI's `compare`, the editor's results grid and its Copy buttons, the
+/// benchmark's per-case tables). Keys, units and meanings are those of
+/// `plan --json`: lengths in cells, times in ms, `gap_pct` in percent.
+pub const COLUMNS: [Column<Row>; 19] = [
+    Column::new("method", "", 0, |r| Value::Text(Some(r.method.clone()))),
+    Column::json("planner", "", |r| {
+        Value::Text(Some(r.result.planner.name().into()))
+    }),
+    Column::json("heuristic", "", |r| {
+        Value::Text(r.result.heuristic.map(|h| h.name().into()))
+    }),
+    Column::new("found", "", 0, |r| Value::Bool(r.result.found)),
+    Column::json("outcome", "", |r| {
+        Value::Text(Some(r.result.outcome.name().into()))
+    }),
+    Column::new("length", "cells", 4, |r| Value::Num(r.result.length)),
+    Column::new("optimal", "cells", 4, |r| Value::Num(r.optimal)),
+    Column::new("gap_pct", "%", 2, |r| {
+        Value::Num(r.gap().map(|g| g * 100.0))
+    }),
+    Column::json("time_ms", "ms", |r| Value::Num(Some(r.median_ms()))),
+    Column::new("time_mean_ms", "ms", 3, |r| Value::Num(Some(r.mean_ms()))),
+    Column::new("time_min_ms", "ms", 3, |r| Value::Num(Some(r.min_ms()))),
+    Column::new("time_max_ms", "ms", 3, |r| Value::Num(Some(r.max_ms()))),
+    Column::json("times_ms", "ms", |r| Value::Nums(r.times_ms.clone())),
+    Column::new("expanded", "", 0, |r| Value::Count(r.result.expanded)),
+    Column::new("iterations", "", 0, |r| Value::Count(r.result.iterations)),
+    Column::new("mmin", "fraction", 5, |r| Value::Num(opt_mmin(r))),
+    Column::new("connectivity", "", 0, |r| {
+        Value::Count(Some(u64::from(r.connectivity.neighbours())))
+    }),
+    Column::new("corners", "", 0, |r| {
+        Value::Text(Some(r.corners.name().into()))
+    }),
+    Column::json("message", "", |r| Value::Text(r.result.message.clone())),
 ];
-
-fn cells(row: &Row) -> [String; 10] {
-    let f = |v: Option<f64>, d: usize| v.map_or("-".to_string(), |x| format!("{x:.d$}"));
-    [
-        row.method.clone(),
-        if row.result.found {
-            "yes".into()
-        } else {
-            "no".into()
-        },
-        f(row.result.length, 4),
-        f(row.optimal, 4),
-        f(row.gap().map(|g| g * 100.0), 2),
-        format!("{:.3}", row.mean_ms()),
-        format!("{:.3}", row.min_ms()),
-        format!("{:.3}", row.max_ms()),
-        row.result.iterations.to_string(),
-        f(row.result.tom.as_ref().map(|t| t.mmin), 5),
-    ]
-}
 
 /// Formats the table.
 pub fn format_table(rows: &[Row], format: TableFormat) -> String {
-    let body: Vec<[String; 10]> = rows.iter().map(cells).collect();
-    match format {
-        TableFormat::Json => serde_json::to_string_pretty(
-            &rows
-                .iter()
-                .map(|r| {
-                    serde_json::json!({
-                        "method": r.method, "found": r.result.found, "length": r.result.length,
-                        "optimal": r.optimal, "gap": r.gap(), "time_mean_ms": r.mean_ms(),
-                        "time_min_ms": r.min_ms(), "time_max_ms": r.max_ms(), "times_ms": r.times_ms,
-                        "iterations": r.result.iterations, "expanded": r.result.expanded,
-                        "mmin": r.result.tom.as_ref().map(|t| t.mmin), "message": r.result.message,
-                    })
-                })
-                .collect::<Vec<_>>(),
-        )
-        .unwrap_or_default(),
-        TableFormat::Csv => {
-            let mut s = HEADER.join(",") + "\n";
-            for r in &body {
-                s += &(r.join(",") + "\n");
-            }
-            s
-        }
-        TableFormat::Markdown => {
-            let mut s = format!("| {} |\n|{}\n", HEADER.join(" | "), "---|".repeat(HEADER.len()));
-            for r in &body {
-                s += &format!("| {} |\n", r.join(" | "));
-            }
-            s
-        }
-        TableFormat::Table => {
-            let mut w: Vec<usize> = HEADER.iter().map(|h| h.len()).collect();
-            for r in &body {
-                for (i, c) in r.iter().enumerate() {
-                    w[i] = w[i].max(c.len());
-                }
-            }
-            let line = |r: &[String]| {
-                r.iter()
-                    .enumerate()
-                    .map(|(i, c)| if i == 0 { format!("{c:<0$}", w[i]) } else { format!("{c:>0$}", w[i]) })
-                    .collect::<Vec<_>>()
-                    .join("  ")
-                    .trim_end()
-                    .to_string()
-            };
-            let mut s = line(&HEADER.map(String::from)) + "\n";
-            for r in &body {
-                s += &(line(r) + "\n");
-            }
-            s
-        }
-    }
+    table::render(&COLUMNS, rows, format)
 }

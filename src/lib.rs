@@ -2,17 +2,21 @@
 //! Optimization Method (TOM), after the 2012 study "Topology Optimization versus
 //! A*: a comparison for 2D robot path planning".
 //!
-//! The library is the headless core, and knows nothing of the GUI:
+//! The library is the headless core: it knows nothing of the GUI or the
+//! command line and never prints.
 //! - [`map`]: the occupancy grid, validation, refinement, generators;
 //! - [`io`]: file formats (the study's `.map`, MovingAI, ROS map_server, PNG);
 //! - [`planner`]: A* (and Dijkstra), TOM, stopovers, one interface for all;
-//! - [`compare`]: running several planners and tabulating them;
+//! - [`compare`]: running several planners and tabulating them ([`table`]);
+//! - [`palette`]: the colours of every picture;
+//! - [`bench`](mod@bench): the study's tables regenerated, MovingAI scenarios;
 //! - [`run`]: worker threads, progress channels and cancellation for front ends.
-#![deny(missing_docs)]
 
 pub mod bench;
 pub mod compare;
 pub mod io;
 pub mod map;
+pub mod palette;
 pub mod planner;
 pub mod run;
+pub mod table;

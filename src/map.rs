@@ -97,8 +97,12 @@ pub enum MapError {
         second: Pos,
     },
     /// A position given from outside (flag, UI) is not on the map.
-    #[error("cell {pos:?} is outside the {rows}x{cols} map")]
+    #[error(
+        "the {what} {pos:?} is outside the {rows}x{cols} map (rows 0..{rows}, columns 0..{cols})"
+    )]
     OutOfBounds {
+        /// "start" or "goal".
+        what: &'static str,
         /// The position.
         pos: Pos,
         /// Map rows.
@@ -107,8 +111,16 @@ pub enum MapError {
         cols: usize,
     },
     /// A start or goal given from outside lies on an obstacle.
-    #[error("cell {0:?} is an obstacle")]
-    OnObstacle(Pos),
+    #[error("the {what} {pos:?} is on an obstacle")]
+    OnObstacle {
+        /// "start" or "goal".
+        what: &'static str,
+        /// The position.
+        pos: Pos,
+    },
+    /// Start and goal given from outside are the same cell.
+    #[error("the start and the goal are the same cell {0:?}: give two different cells")]
+    SameStartGoal(Pos),
     /// A refinement or coarsening factor of 0.
     #[error("the factor must be at least 1")]
     BadFactor,
@@ -283,16 +295,20 @@ impl Map {
     /// Places a start and a goal given from outside (CLI flags, ROS maps), removing
     /// any start and goal the map had.
     pub fn with_endpoints(mut self, start: Pos, goal: Pos) -> Result<Map, MapError> {
-        for p in [start, goal] {
+        if start == goal {
+            return Err(MapError::SameStartGoal(start));
+        }
+        for (what, p) in [("start", start), ("goal", goal)] {
             match self.get(p) {
                 None => {
                     return Err(MapError::OutOfBounds {
+                        what,
                         pos: p,
                         rows: self.rows,
                         cols: self.cols,
                     });
                 }
-                Some(Cell::Obstacle) => return Err(MapError::OnObstacle(p)),
+                Some(Cell::Obstacle) => return Err(MapError::OnObstacle { what, pos: p }),
                 Some(_) => {}
             }
         }

@@ -105,8 +105,8 @@ fn exit_codes() {
 
 #[test]
 fn bad_file_names_line_and_column() {
-    let dir = std::env::temp_dir().join(format!("tomstar-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
     let f = dir.join("bad.map");
     std::fs::write(&f, "3,0\n0,7\n").unwrap();
     let (code, _, err) = tomstar(&["plan", f.to_str().unwrap()]);
@@ -132,8 +132,8 @@ fn compare_convert_refine() {
     assert_eq!(code, 0);
     assert_eq!(out.lines().count(), 4);
     assert!(out.starts_with("method,found,length"));
-    let dir = std::env::temp_dir().join(format!("tomstar-cli2-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
     let r = dir.join("r.map");
     assert_eq!(
         tomstar(&[
@@ -155,4 +155,339 @@ fn compare_convert_refine() {
         0
     );
     assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+}
+
+// Issue findings, one test each: what a newcomer ran and what it must say.
+
+#[test]
+fn compare_optimum_follows_each_planners_rules() {
+    for rules in [
+        vec!["--connectivity", "4"],
+        vec!["--corners", "no-cut"],
+        vec![],
+    ] {
+        let mut args = vec![
+            "compare",
+            "maps/ryu2_multipath.map",
+            "--planners",
+            "dijkstra,octile,tom",
+            "--format",
+            "json",
+        ];
+        args.extend(&rules);
+        let (code, out, err) = tomstar(&args);
+        assert_eq!(code, 0, "{err}");
+        let rows: Vec<serde_json::Value> = serde_json::from_str(&out).unwrap();
+        assert_eq!(rows.len(), 3);
+        for r in &rows {
+            let gap = r["gap_pct"].as_f64().unwrap();
+            assert!(gap >= 0.0, "{rules:?}: negative gap {r}");
+            if r["planner"] == "astar" {
+                assert_eq!(gap, 0.0, "{rules:?}: Dijkstra and octile are optimal: {r}");
+            }
+        }
+        // TOM plans under its own rule, and the row says which.
+        assert_eq!(rows[2]["connectivity"], 8);
+        assert_eq!(rows[2]["corners"], "cut");
+        if rules.first() == Some(&"--connectivity") {
+            assert_eq!(rows[0]["connectivity"], 4);
+            assert!((rows[0]["length"].as_f64().unwrap() - 70.0).abs() < 1e-9);
+            assert!(err.contains("applies to the A* planners"), "{err}");
+        }
+    }
+}
+
+#[test]
+fn options_a_planner_does_not_use_are_refused() {
+    for args in [
+        vec![
+            "plan",
+            "maps/ryu2_multipath.map",
+            "--planner",
+            "tom",
+            "--connectivity",
+            "4",
+        ],
+        vec![
+            "plan",
+            "maps/ryu2_multipath.map",
+            "--planner",
+            "tom",
+            "--corners",
+            "no-cut",
+        ],
+        vec![
+            "plan",
+            "maps/ryu2_multipath.map",
+            "--planner",
+            "tom",
+            "--heuristic",
+            "octile",
+        ],
+        vec!["plan", "maps/ryu2_multipath.map", "--mmin", "0.05"],
+        vec!["plan", "maps/ryu2_multipath.map", "--max-iter", "10"],
+        vec![
+            "compare",
+            "maps/ryu2_multipath.map",
+            "--planners",
+            "octile",
+            "--mass",
+            "seed",
+        ],
+        vec!["plan", "maps/ryu2_multipath.map", "--repeat", "0"],
+        vec![
+            "plan",
+            "maps/ryu2_multipath.map",
+            "--planner",
+            "tom",
+            "--mmin",
+            "0",
+        ],
+        vec![
+            "plan",
+            "maps/ryu2_multipath.map",
+            "--planner",
+            "tom",
+            "--mmin",
+            "1.5",
+        ],
+        vec![
+            "plan",
+            "maps/ryu2_multipath.map",
+            "--planner",
+            "tom",
+            "--max-iter",
+            "0",
+        ],
+    ] {
+        let (code, out, err) = tomstar(&args);
+        assert_eq!(code, 2, "{args:?}: {out} {err}");
+        assert!(out.is_empty(), "{args:?}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+    let (_, _, err) = tomstar(&[
+        "plan",
+        "maps/ryu2_multipath.map",
+        "--planner",
+        "tom",
+        "--connectivity",
+        "4",
+    ]);
+    assert!(err.contains("applies to A* only"), "{err}");
+}
+
+#[test]
+fn tom_stopped_early_is_not_a_path() {
+    // One iteration: the field has not formed (the mass bound is still the whole map).
+    let (code, out, err) = tomstar(&[
+        "plan",
+        "maps/ryu2_multipath.map",
+        "--planner",
+        "tom",
+        "--max-iter",
+        "1",
+        "--json",
+    ]);
+    assert_eq!(code, 3, "{out} {err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["found"], false);
+    assert_eq!(v["outcome"], "planner_failed");
+    assert_eq!(v["converged"], false);
+    assert!(v["rounds"].is_u64());
+    assert!(v["path"].as_array().unwrap().is_empty());
+    assert!(
+        v["message"].as_str().unwrap().contains("stopped early"),
+        "{v}"
+    );
+    let (code, out, _) = tomstar(&[
+        "plan",
+        "maps/ryu2_multipath.map",
+        "--planner",
+        "tom",
+        "--max-iter",
+        "1",
+    ]);
+    assert_eq!(code, 3);
+    assert!(
+        out.contains("failed") && out.contains("stopped early"),
+        "{out}"
+    );
+}
+
+#[test]
+fn planner_failure_where_a_path_exists_has_its_own_status() {
+    // Far too little mass: TOM's material cannot connect, though a free path exists.
+    let (code, out, _) = tomstar(&[
+        "plan",
+        "maps/ryu2_multipath.map",
+        "--planner",
+        "tom",
+        "--mass",
+        "seed",
+        "--mmin",
+        "0.005",
+        "--json",
+    ]);
+    assert_eq!(code, 3, "{out}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["outcome"], "planner_failed");
+    // No path exists at all: exit 1, "no_path", for both planners.
+    for planner in ["astar", "tom"] {
+        let (code, out, _) = tomstar(&[
+            "plan",
+            "maps/unreachable.map",
+            "--planner",
+            planner,
+            "--json",
+        ]);
+        assert_eq!(code, 1);
+        let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+        assert_eq!(v["outcome"], "no_path");
+        assert_eq!(
+            v["message"], "no free path connects start and goal",
+            "{planner}"
+        );
+    }
+}
+
+#[test]
+fn endpoints_errors_say_which_and_where() {
+    let (code, _, err) = tomstar(&["plan", "maps/maze.map", "--start", "3,3", "--goal", "3,3"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("same cell (3, 3)"), "{err}");
+    // (0, 0) is an obstacle on the maze (its border).
+    let (code, _, err) = tomstar(&["plan", "maps/maze.map", "--start", "1,1", "--goal", "0,0"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("the goal (0, 0) is on an obstacle"), "{err}");
+    let (code, _, err) = tomstar(&["plan", "maps/maze.map", "--start", "-1,3", "--goal", "5,5"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("row -1 is outside the map"), "{err}");
+    assert!(!err.contains("-- -1"), "{err}");
+    let (code, _, err) = tomstar(&["plan", "maps/maze.map", "--start", "1,1", "--goal", "999,0"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("the goal (999, 0) is outside"), "{err}");
+}
+
+#[test]
+fn messages_name_the_way_out() {
+    // A map without start and goal (a ROS map's case).
+    let tmp = tempfile::tempdir().unwrap();
+    let bare = tmp.path().join("bare.map");
+    std::fs::write(&bare, "0,0,0\n0,1,0\n0,0,0\n").unwrap();
+    let (code, _, err) = tomstar(&["plan", bare.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("--start") && err.contains("--far-apart"),
+        "{err}"
+    );
+    let (code, out, err) = tomstar(&["plan", bare.to_str().unwrap(), "--far-apart"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("path found"), "{out}");
+    // The OS error once.
+    let (code, _, err) = tomstar(&["plan", "maps"]);
+    assert_eq!(code, 2);
+    assert_eq!(err.matches("os error").count(), 1, "{err}");
+    // Pictures are PNG only.
+    let jpg = tmp.path().join("out.jpg");
+    let (code, _, err) = tomstar(&["plan", "maps/maze.map", "--png", jpg.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains(".png"), "{err}");
+    assert!(!jpg.exists());
+    let (code, _, _) = tomstar(&["convert", "maps/maze.map", jpg.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(!jpg.exists());
+    // bench: a real-map folder that does not exist is an error, not a silent omission.
+    let (code, _, err) = tomstar(&[
+        "bench",
+        "--realmaps",
+        "/nonexistent-tomstar-folder",
+        "--out",
+        tmp.path().join("b").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("/nonexistent-tomstar-folder"), "{err}");
+    let (_, help, _) = tomstar(&["bench", "--help"]);
+    assert!(!help.contains("about a minute"), "{help}");
+}
+
+#[test]
+fn bench_runs_outside_the_repository() {
+    // The study's cases are compiled in: a bench from another folder works.
+    let tmp = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_tomstar"))
+        .args(["bench", "--repeat", "1", "--sizes", "40", "--out", "b"])
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    let report = std::fs::read_to_string(tmp.path().join("b/report.md")).unwrap();
+    assert!(report.contains("Table 4.1"));
+    // Without maps/ here the shipped real maps are named as skipped.
+    assert!(err.contains("skipped"), "{err}");
+}
+
+#[test]
+fn one_json_schema_for_plan_and_compare() {
+    let (_, plan, _) = tomstar(&["plan", "maps/ryu1_stopover.map", "--json"]);
+    let p: serde_json::Value = serde_json::from_str(plan.trim()).unwrap();
+    assert_eq!(p["map"]["rows"], 40);
+    assert_eq!(p["start"], serde_json::json!([19, 3]));
+    assert_eq!(p["stops"].as_array().unwrap().len(), 1);
+    assert_eq!(p["connectivity"], 8);
+    assert_eq!(p["corners"], "cut");
+    assert!(
+        p["units"]["cells"]
+            .as_str()
+            .unwrap()
+            .contains("row 0 at the top")
+    );
+    // A* has no iterations of its own: its work is `expanded`.
+    assert!(p["iterations"].is_null());
+    assert!(p["expanded"].as_u64().unwrap() > 0);
+    // TOM's keys are present and null for A*.
+    assert!(p.get("mmin").unwrap().is_null());
+    let (_, cmp, _) = tomstar(&[
+        "compare",
+        "maps/ryu1_stopover.map",
+        "--planners",
+        "octile",
+        "--format",
+        "json",
+    ]);
+    let c: Vec<serde_json::Value> = serde_json::from_str(&cmp).unwrap();
+    for key in [
+        "planner",
+        "heuristic",
+        "outcome",
+        "found",
+        "length",
+        "expanded",
+        "iterations",
+        "mmin",
+        "message",
+        "connectivity",
+        "corners",
+    ] {
+        assert_eq!(
+            c[0][key], p[key],
+            "{key} differs between plan --json and compare json"
+        );
+    }
+    // CSV: missing values are empty, never "-".
+    let (_, csv, _) = tomstar(&[
+        "compare",
+        "maps/ryu1_stopover.map",
+        "--planners",
+        "octile",
+        "--format",
+        "csv",
+    ]);
+    assert!(!csv.contains(",-"), "{csv}");
+    assert!(csv.lines().next().unwrap().contains("gap_pct"));
+    // Bad input with --json: stdout stays empty, the error is on stderr.
+    let (code, out, err) = tomstar(&["plan", "maps/nope.map", "--json"]);
+    assert_eq!(code, 2);
+    assert!(out.is_empty());
+    assert!(err.contains("nope.map"));
 }

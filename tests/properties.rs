@@ -108,8 +108,8 @@ proptest! {
 
     #[test]
     fn save_load_round_trip(m in arb_map()) {
-        let dir = std::env::temp_dir().join(format!("tomstar-prop-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path();
         let path = dir.join("m.map");
         io::save_map(&path, &m).unwrap();
         prop_assert_eq!(io::read_map(&path, ReadOptions::default()).unwrap(), m);

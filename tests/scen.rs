@@ -9,7 +9,7 @@ use tomstar::bench::run_scen;
 fn the_fixture_scenario_matches_every_optimum() {
     let scen = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/fixtures/movingai/maze-32-32-4-random-1.scen");
-    let s = run_scen(&scen, None, false).unwrap();
+    let s = run_scen(&scen, None, &mut |_| {}).unwrap();
     assert_eq!(s.problems, 395);
     assert!(s.mismatches.is_empty(), "{}", s.report());
 }
@@ -25,7 +25,7 @@ fn the_shared_benchmark_matches_all_problems_when_present() {
     for e in entries.flatten() {
         let p = e.path();
         if p.extension().is_some_and(|x| x == "scen") {
-            let s = run_scen(&p, None, false).unwrap();
+            let s = run_scen(&p, None, &mut |_| {}).unwrap();
             assert!(s.mismatches.is_empty(), "{}", s.report());
             total += s.problems;
         }
@@ -35,8 +35,8 @@ fn the_shared_benchmark_matches_all_problems_when_present() {
 
 #[test]
 fn a_mismatch_is_reported_with_its_line_and_cells() {
-    let dir = std::env::temp_dir().join(format!("tomstar-scen-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
     std::fs::write(
         dir.join("m.map"),
         "type octile\nheight 2\nwidth 3\nmap\n...\n...\n",
@@ -47,7 +47,7 @@ fn a_mismatch_is_reported_with_its_line_and_cells() {
         "version 1\n0\tm.map\t3\t2\t0\t0\t2\t1\t2.41421356\n0\tm.map\t3\t2\t0\t0\t2\t0\t3.0\n",
     )
     .unwrap();
-    let s = run_scen(&dir.join("m.scen"), None, false).unwrap();
+    let s = run_scen(&dir.join("m.scen"), None, &mut |_| {}).unwrap();
     assert_eq!(s.matches, 1);
     assert_eq!(s.mismatches.len(), 1);
     assert_eq!(s.mismatches[0].line, 3);

@@ -91,7 +91,8 @@ fn unreachable_is_no_path_before_iterating() {
     for mass in [MassMode::Auto, MassMode::Seed] {
         let (_, r) = tom("unreachable.map", mass);
         assert!(!r.found);
-        assert_eq!(r.iterations, 0, "detected by the connectivity check");
+        assert_eq!(r.iterations, Some(0), "detected by the connectivity check");
+        assert_eq!(r.outcome, tomstar::planner::Outcome::NoPath);
         assert_eq!(
             r.message.as_deref(),
             Some("no free path connects start and goal")

@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
 use tomstar::io::{ReadOptions, read_map};
-use tomstar::planner::tom::fe::LinearSolver;
+use tomstar::planner::LinearSolver;
 use tomstar::planner::tom::{TomIteration, TomParams};
 use tomstar::planner::{Flow, Observer, PlannerSpec, plan};
 
@@ -82,7 +82,7 @@ fn seed_mode_matches_the_reference_fields() {
         .filter(|l| !l.trim().is_empty())
         .count();
     assert_eq!(reference_iterations, 30);
-    assert_eq!(result.iterations as usize, reference_iterations);
+    assert_eq!(result.iterations, Some(reference_iterations as u64));
     let last = &fields.0.last().unwrap().1;
     assert!(max_diff(last, &csv("x_final.csv")) <= 1e-6);
     let rounded: Vec<f64> = last

@@ -1,8 +1,8 @@
 //! Drawing maps and results as textures (nearest filtering), with shared zoom and pan.
 
 use egui::{Color32, ColorImage, Pos2, Rect, TextureHandle, TextureOptions, Vec2};
-use tomstar::io::image::cell_rgb;
 use tomstar::map::{Cell, Map, Pos};
+use tomstar::palette;
 
 /// Zoom and pan shared by every panel.
 #[derive(Clone, Copy)]
@@ -33,35 +33,21 @@ pub struct Overlay {
     pub path: Vec<Pos>,
 }
 
-/// The path's colour (red, as in the study's figures).
-const PATH: Color32 = Color32::from_rgb(220, 20, 20);
+/// The path's colour.
+const PATH: Color32 = rgb(palette::PATH);
 
-/// The colour of one cell with an overlay, as in the study's figures.
+const fn rgb([r, g, b]: palette::Rgb) -> Color32 {
+    Color32::from_rgb(r, g, b)
+}
+
+/// The colour of one cell with an overlay: the core's palette, the same as
+/// `plan --png` draws.
 fn colour(map: &Map, ov: &Overlay, i: usize) -> Color32 {
-    let cell = map.cells()[i];
-    let [r, g, b] = cell_rgb(cell);
-    let mut c = Color32::from_rgb(r, g, b);
-    if cell == Cell::Free {
-        if let Some(d) = &ov.density {
-            let x = d.get(i).copied().unwrap_or(0.0).clamp(0.0, 1.0) as f32;
-            // Density from pale to deep blue (the study drew 0..1 as a colour map).
-            c = Color32::from_rgb(
-                (250.0 - 230.0 * x) as u8,
-                (250.0 - 170.0 * x) as u8,
-                (255.0 - 75.0 * x) as u8,
-            );
-        }
-        if let Some(m) = &ov.marks {
-            match m.get(i) {
-                Some(1) => c = Color32::from_rgb(150, 210, 255),
-                Some(2) => c = Color32::from_rgb(255, 230, 80),
-                _ => {}
-            }
-        }
-    } else if cell == Cell::Obstacle && ov.density.is_some() {
-        c = Color32::from_rgb(60, 60, 60);
-    }
-    c
+    let layers = palette::Layers {
+        marks: ov.marks.as_deref(),
+        density: ov.density.as_deref(),
+    };
+    rgb(palette::cell_colour(map, &layers, i))
 }
 
 /// A texture that mirrors a map plus an overlay.

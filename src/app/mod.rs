@@ -467,12 +467,7 @@ impl TomstarApp {
                                     j.overlay.density = Some(t.density.clone());
                                 }
                                 j.overlay_dirty = true;
-                                j.row = Some(Row {
-                                    method: j.spec.label(),
-                                    result,
-                                    times_ms,
-                                    optimal: None,
-                                });
+                                j.row = Some(Row::new(&j.spec, result, times_ms, None));
                             }
                             Err(e) => j.error = Some(e),
                         }

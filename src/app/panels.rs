@@ -267,39 +267,33 @@ impl TomstarApp {
             let table_width = (row.available_width() * 0.62).max(560.0);
             row.allocate_ui(egui::vec2(table_width, row.available_height()), |ui| {
                 egui::Grid::new("results").striped(true).show(ui, |ui| {
-                    for h in [
-                        "method", "found", "length", "optimal", "gap", "mean ms", "min", "max",
-                        "iters", "Mmin",
-                    ] {
+                    // The core's one definition of the results table.
+                    let columns = &tomstar::compare::COLUMNS;
+                    for h in tomstar::table::headers(columns) {
                         ui.strong(h);
                     }
                     ui.end_row();
                     for j in &self.jobs {
-                        ui.label(j.spec.label());
                         match (&j.row, &j.error) {
                             (Some(r), _) => {
-                                let res = &r.result;
-                                ui.label(if res.found { "yes" } else { "no" })
-                                    .on_hover_text(res.message.clone().unwrap_or_default());
-                                ui.label(res.length.map_or("-".into(), |l| format!("{l:.4}")));
-                                ui.label(r.optimal.map_or("-".into(), |l| format!("{l:.4}")));
-                                ui.label(
-                                    r.gap().map_or("-".into(), |g| format!("{:.2}%", g * 100.0)),
-                                );
-                                ui.label(format!("{:.2}", r.mean_ms()));
-                                ui.label(format!("{:.2}", r.min_ms()));
-                                ui.label(format!("{:.2}", r.max_ms()));
-                                ui.label(res.iterations.to_string());
-                                ui.label(
-                                    res.tom
-                                        .as_ref()
-                                        .map_or("-".into(), |t| format!("{:.4}", t.mmin)),
-                                );
+                                for (k, cell) in tomstar::table::text_cells(columns, r)
+                                    .into_iter()
+                                    .enumerate()
+                                {
+                                    let label = ui.label(cell);
+                                    if k == 1 {
+                                        label.on_hover_text(
+                                            r.result.message.clone().unwrap_or_default(),
+                                        );
+                                    }
+                                }
                             }
                             (None, Some(e)) => {
+                                ui.label(j.spec.label());
                                 ui.colored_label(Color32::from_rgb(200, 60, 40), e);
                             }
                             _ => {
+                                ui.label(j.spec.label());
                                 ui.label("running");
                             }
                         }

@@ -1,6 +1,9 @@
-//! Log-log line plots rendered to PNG without a plotting library: axes, grid
-//! lines at powers of ten, one coloured polyline per series, and labels drawn
-//! with a tiny built-in 3x5 pixel font.
+//! Log-log plots of the benchmark as PNG, drawn with `plotters` (bitmap
+//! backend) and an embedded font (Hack, the monospace face egui ships), so no
+//! system font is needed: real axes with ticks at powers of ten, labels, a legend.
+
+use plotters::prelude::*;
+use plotters::style::{FontStyle, register_font};
 
 /// One series: a name and its points (x, y), both > 0.
 pub struct Series {
@@ -12,227 +15,141 @@ pub struct Series {
     pub scatter: bool,
 }
 
-const COLOURS: [[u8; 3]; 6] = [
-    [31, 119, 180],
-    [214, 39, 40],
-    [44, 160, 44],
-    [255, 127, 14],
-    [148, 103, 189],
-    [23, 190, 207],
+const COLOURS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(23, 190, 207),
 ];
 
-fn glyph(c: char) -> [u8; 5] {
-    // Rows of 3 bits, top to bottom.
-    match c.to_ascii_uppercase() {
-        '0' => [7, 5, 5, 5, 7],
-        '1' => [2, 6, 2, 2, 7],
-        '2' => [7, 1, 7, 4, 7],
-        '3' => [7, 1, 7, 1, 7],
-        '4' => [5, 5, 7, 1, 1],
-        '5' => [7, 4, 7, 1, 7],
-        '6' => [7, 4, 7, 5, 7],
-        '7' => [7, 1, 1, 2, 2],
-        '8' => [7, 5, 7, 5, 7],
-        '9' => [7, 5, 7, 1, 7],
-        '.' => [0, 0, 0, 0, 2],
-        '-' => [0, 0, 7, 0, 0],
-        '^' => [2, 5, 0, 0, 0],
-        '*' => [0, 5, 2, 5, 0],
-        '(' => [1, 2, 2, 2, 1],
-        ')' => [4, 2, 2, 2, 4],
-        '=' => [0, 7, 0, 7, 0],
-        '[' => [3, 2, 2, 2, 3],
-        ']' => [6, 2, 2, 2, 6],
-        ':' => [0, 2, 0, 2, 0],
-        '/' => [1, 1, 2, 4, 4],
-        '\'' => [2, 2, 0, 0, 0],
-        'A' => [2, 5, 7, 5, 5],
-        'B' => [6, 5, 6, 5, 6],
-        'C' => [7, 4, 4, 4, 7],
-        'D' => [6, 5, 5, 5, 6],
-        'E' => [7, 4, 6, 4, 7],
-        'F' => [7, 4, 6, 4, 4],
-        'G' => [7, 4, 5, 5, 7],
-        'H' => [5, 5, 7, 5, 5],
-        'I' => [7, 2, 2, 2, 7],
-        'J' => [1, 1, 1, 5, 7],
-        'K' => [5, 5, 6, 5, 5],
-        'L' => [4, 4, 4, 4, 7],
-        'M' => [5, 7, 7, 5, 5],
-        'N' => [6, 5, 5, 5, 5],
-        'O' => [7, 5, 5, 5, 7],
-        'P' => [7, 5, 7, 4, 4],
-        'Q' => [7, 5, 5, 7, 1],
-        'R' => [6, 5, 6, 5, 5],
-        'S' => [7, 4, 7, 1, 7],
-        'T' => [7, 2, 2, 2, 2],
-        'U' => [5, 5, 5, 5, 7],
-        'V' => [5, 5, 5, 5, 2],
-        'W' => [5, 5, 7, 7, 5],
-        'X' => [5, 5, 2, 5, 5],
-        'Y' => [5, 5, 2, 2, 2],
-        'Z' => [7, 1, 2, 4, 7],
-        _ => [0, 0, 0, 0, 0],
+/// Width and height of the plots in pixels.
+pub const SIZE: (u32, u32) = (800, 560);
+
+/// The font family name the embedded font is registered under.
+const FAMILY: &str = "sans-serif";
+
+fn register() -> Result<(), String> {
+    static REGISTERED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    let ok = *REGISTERED.get_or_init(|| {
+        register_font(
+            FAMILY,
+            FontStyle::Normal,
+            epaint_default_fonts::HACK_REGULAR,
+        )
+        .is_ok()
+    });
+    if ok {
+        Ok(())
+    } else {
+        Err("the embedded font could not be loaded".into())
     }
 }
 
-struct Canvas {
-    w: usize,
-    h: usize,
-    px: Vec<u8>,
+/// The range of the points' x or y, widened to whole powers of ten.
+fn decades(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| *v > 0.0 && v.is_finite())
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if !lo.is_finite() || hi <= 0.0 {
+        return (0.1, 10.0);
+    }
+    let lo = 10f64.powf(lo.log10().floor());
+    let mut hi = 10f64.powf(hi.log10().ceil());
+    if hi <= lo {
+        hi = lo * 10.0;
+    }
+    (lo, hi)
 }
 
-impl Canvas {
-    fn set(&mut self, x: i64, y: i64, c: [u8; 3]) {
-        if x >= 0 && y >= 0 && (x as usize) < self.w && (y as usize) < self.h {
-            let i = (y as usize * self.w + x as usize) * 3;
-            self.px[i..i + 3].copy_from_slice(&c);
-        }
-    }
-    fn line(&mut self, (x0, y0): (f64, f64), (x1, y1): (f64, f64), c: [u8; 3], thick: i64) {
-        let n = ((x1 - x0).abs().max((y1 - y0).abs()) as usize).max(1);
-        for k in 0..=n {
-            let t = k as f64 / n as f64;
-            let (x, y) = (x0 + (x1 - x0) * t, y0 + (y1 - y0) * t);
-            for dx in 0..thick {
-                for dy in 0..thick {
-                    self.set(x as i64 + dx, y as i64 + dy, c);
-                }
-            }
-        }
-    }
-    fn text(&mut self, x: i64, y: i64, s: &str, c: [u8; 3], scale: i64) {
-        for (k, ch) in s.chars().enumerate() {
-            let g = glyph(ch);
-            for (row, bits) in g.iter().enumerate() {
-                for col in 0..3 {
-                    if bits & (4 >> col) != 0 {
-                        for dx in 0..scale {
-                            for dy in 0..scale {
-                                self.set(
-                                    x + (k as i64 * 4 + col) * scale + dx,
-                                    y + row as i64 * scale + dy,
-                                    c,
-                                );
-                            }
-                        }
-                    }
-                }
-            }
-        }
-    }
-}
-
-/// Renders a log-log plot of the series to PNG bytes.
+/// Draws series on log-log axes and returns the PNG bytes.
 pub fn loglog_png(
     title: &str,
-    xlabel: &str,
-    ylabel: &str,
+    x_label: &str,
+    y_label: &str,
     series: &[Series],
 ) -> Result<Vec<u8>, String> {
-    let (w, h) = (900usize, 600usize);
-    let mut cv = Canvas {
-        w,
-        h,
-        px: vec![255; w * h * 3],
-    };
-    let pts = series
-        .iter()
-        .flat_map(|s| s.points.iter())
-        .filter(|p| p.0 > 0.0 && p.1 > 0.0);
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64);
-    for &(x, y) in pts {
-        x0 = x0.min(x);
-        x1 = x1.max(x);
-        y0 = y0.min(y);
-        y1 = y1.max(y);
+    register()?;
+    let (w, h) = SIZE;
+    let mut rgb = vec![255u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        draw(&root, title, x_label, y_label, series).map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
     }
-    if !x0.is_finite() {
-        return Err("nothing to plot".into());
-    }
-    let (lx0, lx1) = (
-        x0.log10().floor(),
-        x1.log10().ceil().max(x0.log10().floor() + 1.0),
-    );
-    let (ly0, ly1) = (
-        y0.log10().floor(),
-        y1.log10().ceil().max(y0.log10().floor() + 1.0),
-    );
-    let (left, right, top, bottom) = (90.0, 260.0, 50.0, 60.0);
-    let pw = w as f64 - left - right;
-    let ph = h as f64 - top - bottom;
-    let sx = |x: f64| left + (x.log10() - lx0) / (lx1 - lx0) * pw;
-    let sy = |y: f64| top + ph - (y.log10() - ly0) / (ly1 - ly0) * ph;
-    let grey = [210, 210, 210];
-    let black = [0, 0, 0];
-    let mut e = lx0;
-    while e <= lx1 + 1e-9 {
-        let x = sx(10f64.powf(e));
-        cv.line((x, top), (x, top + ph), grey, 1);
-        cv.text(
-            x as i64 - 12,
-            (top + ph + 8.0) as i64,
-            &format!("1E{}", e as i64),
-            black,
-            2,
-        );
-        e += 1.0;
-    }
-    let mut e = ly0;
-    while e <= ly1 + 1e-9 {
-        let y = sy(10f64.powf(e));
-        cv.line((left, y), (left + pw, y), grey, 1);
-        cv.text(10, y as i64 - 5, &format!("1E{}", e as i64), black, 2);
-        e += 1.0;
-    }
-    cv.line((left, top + ph), (left + pw, top + ph), black, 2);
-    cv.line((left, top), (left, top + ph), black, 2);
-    cv.text(left as i64, 15, title, black, 3);
-    cv.text(
-        (left + pw / 2.0) as i64 - 40,
-        (h as f64 - 25.0) as i64,
-        xlabel,
-        black,
-        2,
-    );
-    cv.text(10, (top - 20.0) as i64, ylabel, black, 2);
+    encode_png(w, h, &rgb)
+}
+
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let all = || series.iter().flat_map(|s| s.points.iter());
+    let (x0, x1) = decades(all().map(|p| p.0));
+    let (y0, y1) = decades(all().map(|p| p.1));
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, (FAMILY, 22))
+        .margin(16)
+        .x_label_area_size(48)
+        .y_label_area_size(72)
+        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style((FAMILY, 14))
+        .axis_desc_style((FAMILY, 16))
+        .x_label_formatter(&|v| format!("{v:.0e}"))
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .draw()?;
     for (k, s) in series.iter().enumerate() {
-        let c = COLOURS[k % COLOURS.len()];
-        let p: Vec<(f64, f64)> = s
+        let colour = COLOURS[k % COLOURS.len()];
+        let points: Vec<(f64, f64)> = s
             .points
             .iter()
+            .copied()
             .filter(|p| p.0 > 0.0 && p.1 > 0.0)
-            .map(|&(x, y)| (sx(x), sy(y)))
             .collect();
-        for win in p.windows(2).filter(|_| !s.scatter) {
-            cv.line(win[0], win[1], c, 2);
-        }
-        for &(x, y) in &p {
-            for d in -3..=3 {
-                cv.line((x - 3.0, y + d as f64), (x + 3.0, y + d as f64), c, 1);
-            }
-        }
-        let ly = top + 10.0 + k as f64 * 22.0;
-        cv.line(
-            (left + pw + 15.0, ly + 4.0),
-            (left + pw + 40.0, ly + 4.0),
-            c,
-            3,
-        );
-        cv.text((left + pw + 48.0) as i64, ly as i64, &s.name, black, 2);
+        let anno = if s.scatter {
+            chart.draw_series(points.iter().map(|&p| Circle::new(p, 5, colour.filled())))?
+        } else {
+            chart.draw_series(
+                LineSeries::new(points.iter().copied(), colour.stroke_width(2)).point_size(3),
+            )?
+        };
+        anno.label(s.name.clone())
+            .legend(move |(x, y)| Rectangle::new([(x, y - 4), (x + 16, y + 4)], colour.filled()));
     }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FAMILY, 14))
+        .draw()?;
+    Ok(())
+}
+
+fn encode_png(w: u32, h: u32, rgb: &[u8]) -> Result<Vec<u8>, String> {
     let mut out = Vec::new();
     {
-        let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
+        let mut enc = png::Encoder::new(&mut out, w, h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
-        let mut wr = enc.write_header().map_err(|e| e.to_string())?;
-        wr.write_image_data(&cv.px).map_err(|e| e.to_string())?;
+        let mut writer = enc.write_header().map_err(|e| e.to_string())?;
+        writer.write_image_data(rgb).map_err(|e| e.to_string())?;
     }
     Ok(out)
 }
 
-/// Least-squares slope of log(y) against log(x): the exponent `a` in `y ~ x^a`.
+/// The least-squares slope of log y on log x: the exponent of a power law.
 pub fn fit_exponent(points: &[(f64, f64)]) -> Option<f64> {
     let p: Vec<(f64, f64)> = points
         .iter()
@@ -257,22 +174,36 @@ mod tests {
     use super::*;
 
     #[test]
-    fn exponent_of_a_power_law() {
+    fn exponent_of_a_power_law_and_a_plot_with_text() {
         let p: Vec<(f64, f64)> = (1..6)
-            .map(|i| (i as f64 * 100.0, 3.0 * (i as f64 * 100.0).powf(1.5)))
+            .map(|i| (i as f64 * 100.0, (i as f64 * 100.0).powf(1.5)))
             .collect();
         assert!((fit_exponent(&p).unwrap() - 1.5).abs() < 1e-9);
         let png = loglog_png(
-            "T",
-            "X",
-            "Y",
+            "Time vs cells",
+            "cells",
+            "time [s]",
             &[Series {
-                name: "A".into(),
+                name: "ours".into(),
                 points: p,
                 scatter: false,
             }],
         )
         .unwrap();
         assert!(png.starts_with(b"\x89PNG"));
+        // Decoded back: not blank, and the caption put dark (text) pixels in the top band.
+        let decoder = png::Decoder::new(std::io::Cursor::new(&png));
+        let mut reader = decoder.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!((info.width, info.height), SIZE);
+        let top_band_dark = buf[..(info.line_size * 40)]
+            .chunks(3)
+            .filter(|px| px.iter().all(|&v| v < 100))
+            .count();
+        assert!(
+            top_band_dark > 50,
+            "caption drawn: {top_band_dark} dark pixels"
+        );
     }
 }

@@ -2,8 +2,8 @@
 //! rule, and the study's "blocked" variant with an obstacle on the found path.
 
 use crate::map::{Cell, Map, Pos};
-use crate::planner::grid::{Connectivity, Corners, Moves};
-use crate::planner::{AStarParams, NoObserver, PlannerSpec, distances_from, plan};
+use crate::planner::grid::{Connectivity, Corners, Grid};
+use crate::planner::{AStarParams, NoObserver, PlannerSpec, plan};
 
 /// The rule: in the largest 8-connected free region, the start is the cell
 /// farthest (by shortest path) from the region's first cell in row-major order,
@@ -13,9 +13,8 @@ use crate::planner::{AStarParams, NoObserver, PlannerSpec, distances_from, plan}
 pub fn place_far_apart(map: &Map) -> Option<Map> {
     let mut m = map.clone();
     m.clear_special();
-    let passable: Vec<bool> = m.cells().iter().map(|c| c.passable()).collect();
-    let moves = Moves::new(m.rows(), m.cols(), Connectivity::Eight, Corners::Cut);
-    let mut state = crate::planner::astar::SearchState::default();
+    let grid = Grid::new(&m, Connectivity::Eight, Corners::Cut);
+    let passable = grid.passable();
     // Largest region: label regions by repeated searches.
     let mut region = vec![u32::MAX; passable.len()];
     let mut best: Option<(usize, usize)> = None; // (size, first cell)
@@ -24,7 +23,7 @@ pub fn place_far_apart(map: &Map) -> Option<Map> {
         if !passable[i] || region[i] != u32::MAX {
             continue;
         }
-        let d = distances_from(&mut state, &passable, &moves, i);
+        let d = grid.distances_from(grid.pos(i));
         let mut size = 0;
         for (j, dj) in d.iter().enumerate() {
             if dj.is_finite() {
@@ -41,8 +40,8 @@ pub fn place_far_apart(map: &Map) -> Option<Map> {
     if size < 2 {
         return None;
     }
-    let farthest = |from: usize, state: &mut crate::planner::astar::SearchState| -> usize {
-        let d = distances_from(state, &passable, &moves, from);
+    let farthest = |from: usize| -> usize {
+        let d = grid.distances_from(grid.pos(from));
         let mut arg = from;
         for (j, &dj) in d.iter().enumerate() {
             if dj.is_finite() && dj > d[arg] {
@@ -51,8 +50,8 @@ pub fn place_far_apart(map: &Map) -> Option<Map> {
         }
         arg
     };
-    let start = farthest(first, &mut state);
-    let goal = farthest(start, &mut state);
+    let start = farthest(first);
+    let goal = farthest(start);
     m.set(m.pos(start), Cell::Start);
     m.set(m.pos(goal), Cell::Goal);
     Some(m)

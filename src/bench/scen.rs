@@ -2,15 +2,18 @@
 
 use crate::io::movingai;
 use crate::io::{FileError, ParseError};
-use crate::planner::astar::{Search, SearchState};
-use crate::planner::grid::{Connectivity, Corners, Moves};
+use crate::planner::astar::SearchState;
+use crate::planner::grid::{Connectivity, Corners, Grid};
 use crate::planner::heuristic::Heuristic;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// A problem whose length differs from the scenario's optimum.
-#[derive(Debug, Clone)]
-pub struct Mismatch {
+pub type Mismatch = ScenLine;
+
+/// One problem of a scenario, as run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenLine {
     /// Line in the scenario file.
     pub line: usize,
     /// Start `(row, col)`.
@@ -21,6 +24,21 @@ pub struct Mismatch {
     pub expected: f64,
     /// Ours (`None`: no path found).
     pub got: Option<f64>,
+}
+
+impl ScenLine {
+    /// The tab-separated line `tomstar scen --verbose` prints: line, start,
+    /// goal, expected length, ours (or "none").
+    pub fn tsv(&self) -> String {
+        format!(
+            "{}\t{:?}\t{:?}\t{:.8}\t{}",
+            self.line,
+            self.start,
+            self.goal,
+            self.expected,
+            self.got.map_or("none".into(), |l| format!("{l:.8}"))
+        )
+    }
 }
 
 /// What a scenario run measured.
@@ -70,11 +88,12 @@ impl ScenSummary {
 }
 
 /// Runs every problem of a MovingAI scenario with the benchmark's rules
-/// (8-connected, sqrt 2 diagonals, no corner cutting, octile A*).
+/// (8-connected, sqrt 2 diagonals, no corner cutting, octile A*), handing each
+/// problem's outcome to `on_problem` as it is done.
 pub fn run_scen(
     scen: &Path,
     maps_dir: Option<&Path>,
-    verbose: bool,
+    on_problem: &mut dyn FnMut(&ScenLine),
 ) -> Result<ScenSummary, FileError> {
     let bytes = std::fs::read(scen).map_err(|source| FileError::Io {
         path: scen.to_path_buf(),
@@ -91,20 +110,21 @@ pub fn run_scen(
         file: scen.to_path_buf(),
         ..Default::default()
     };
-    let mut current: Option<(String, Vec<bool>, Moves)> = None;
+    let mut current: Option<(String, Grid)> = None;
     let mut state = SearchState::default();
     for p in &problems {
-        if current.as_ref().is_none_or(|(name, _, _)| name != &p.map) {
+        if current.as_ref().is_none_or(|(name, _)| name != &p.map) {
             let path = dir.join(&p.map);
             let map = crate::io::read_map(&path, Default::default())?;
-            let passable: Vec<bool> = map.cells().iter().map(|c| c.passable()).collect();
-            let moves = Moves::new(map.rows(), map.cols(), Connectivity::Eight, Corners::NoCut);
-            current = Some((p.map.clone(), passable, moves));
+            current = Some((
+                p.map.clone(),
+                Grid::new(&map, Connectivity::Eight, Corners::NoCut),
+            ));
         }
-        let Some((_, passable, moves)) = current.as_ref() else {
+        let Some((_, grid)) = current.as_ref() else {
             continue;
         };
-        let (rows, cols) = (moves.rows, moves.cols);
+        let (rows, cols) = (grid.rows(), grid.cols());
         let bad = |q: (usize, usize)| q.0 >= rows || q.1 >= cols;
         if bad(p.start) || bad(p.goal) {
             return Err(FileError::Parse {
@@ -117,9 +137,9 @@ pub fn run_scen(
             });
         }
         let t = Instant::now();
-        let (s, g) = (p.start.0 * cols + p.start.1, p.goal.0 * cols + p.goal.1);
-        let got = if passable[s] && passable[g] {
-            let mut search = Search::new(&mut state, passable, moves, s, g, Heuristic::Octile);
+        let got = if grid.is_passable(p.start) && grid.is_passable(p.goal) {
+            let (s, g) = (grid.index(p.start), grid.index(p.goal));
+            let mut search = grid.search(&mut state, s, g, Heuristic::Octile);
             search.finish();
             summary.expanded += search.state().expanded;
             search.path().map(|(_, l)| l)
@@ -129,26 +149,18 @@ pub fn run_scen(
         summary.total_s += t.elapsed().as_secs_f64();
         summary.problems += 1;
         let ok = got.is_some_and(|l| (l - p.optimal).abs() <= 1e-4);
-        if verbose {
-            println!(
-                "{}\t{:?}\t{:?}\t{:.8}\t{}",
-                p.line,
-                p.start,
-                p.goal,
-                p.optimal,
-                got.map_or("none".into(), |l| format!("{l:.8}"))
-            );
-        }
+        let outcome = ScenLine {
+            line: p.line,
+            start: p.start,
+            goal: p.goal,
+            expected: p.optimal,
+            got,
+        };
+        on_problem(&outcome);
         if ok {
             summary.matches += 1;
         } else {
-            summary.mismatches.push(Mismatch {
-                line: p.line,
-                start: p.start,
-                goal: p.goal,
-                expected: p.optimal,
-                got,
-            });
+            summary.mismatches.push(outcome);
         }
     }
     Ok(summary)

@@ -2,6 +2,7 @@
 
 use super::ParseError;
 use crate::map::{Cell, Map, Pos};
+use crate::palette;
 
 /// Whether bytes are a PNG.
 pub fn looks_like_png(bytes: &[u8]) -> bool {
@@ -45,57 +46,23 @@ pub fn parse_png(bytes: &[u8], threshold: u8) -> Result<Map, ParseError> {
 /// What to draw over the map in an exported picture.
 #[derive(Default)]
 pub struct Overlay<'a> {
-    /// A* marks per cell (1 open, 2 closed), drawn light blue and yellow.
+    /// A* marks per cell ([`crate::planner::astar::OPEN`], [`crate::planner::astar::CLOSED`]).
     pub marks: Option<&'a [u8]>,
-    /// A TOM density field (0..1) drawn as grey-to-blue.
+    /// A TOM density field (0..1).
     pub density: Option<&'a [f64]>,
-    /// The path, drawn red.
+    /// The path.
     pub path: &'a [Pos],
 }
 
-/// The colour of a map cell, as in the study's figures.
-pub fn cell_rgb(c: Cell) -> [u8; 3] {
-    match c {
-        Cell::Free => [255, 255, 255],
-        Cell::Obstacle => [40, 40, 40],
-        Cell::Stopover => [230, 120, 0],
-        Cell::Start => [0, 170, 0],
-        Cell::Goal => [200, 0, 200],
-    }
-}
-
-/// Renders the map and overlay to RGB pixels, `scale` pixels per cell.
+/// Renders the map and overlay to RGB pixels, `scale` pixels per cell, in the
+/// editor's colours ([`palette`]).
 pub fn render(map: &Map, overlay: &Overlay, scale: usize) -> (usize, usize, Vec<u8>) {
     let (w, h) = (map.cols() * scale, map.rows() * scale);
-    let mut cell_colour: Vec<[u8; 3]> = map.cells().iter().map(|&c| cell_rgb(c)).collect();
-    if let Some(d) = overlay.density {
-        for (i, col) in cell_colour.iter_mut().enumerate() {
-            if map.cells()[i] == Cell::Free {
-                let x = d.get(i).copied().unwrap_or(0.0).clamp(0.0, 1.0);
-                *col = [
-                    (255.0 * (1.0 - x)) as u8,
-                    (255.0 * (1.0 - 0.8 * x)) as u8,
-                    255,
-                ];
-            }
-        }
-    }
-    if let Some(m) = overlay.marks {
-        for (i, col) in cell_colour.iter_mut().enumerate() {
-            if map.cells()[i] == Cell::Free {
-                match m.get(i) {
-                    Some(1) => *col = [150, 210, 255],
-                    Some(2) => *col = [255, 230, 80],
-                    _ => {}
-                }
-            }
-        }
-    }
-    for &p in overlay.path {
-        if map.get(p) == Some(Cell::Free) {
-            cell_colour[map.index(p)] = [220, 20, 20];
-        }
-    }
+    let layers = palette::Layers {
+        marks: overlay.marks,
+        density: overlay.density,
+    };
+    let cell_colour = palette::colours(map, &layers, overlay.path);
     let mut px = vec![0u8; w * h * 3];
     for y in 0..h {
         for x in 0..w {

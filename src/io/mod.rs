@@ -230,8 +230,8 @@ mod tests {
 
     #[test]
     fn errors_name_the_file() {
-        let dir = std::env::temp_dir().join(format!("tomstar-io-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path();
         let p = dir.join("bad.map");
         std::fs::write(&p, "0,0\n0,9\n").unwrap();
         let e = read_map(&p, ReadOptions::default())
@@ -246,8 +246,8 @@ mod tests {
 
     #[test]
     fn atomic_save_replaces_and_keeps_on_failure() {
-        let dir = std::env::temp_dir().join(format!("tomstar-save-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path();
         let p = dir.join("m.map");
         let mut m = Map::reset(3, 4);
         m.set((1, 1), Cell::Obstacle);
@@ -255,7 +255,7 @@ mod tests {
         assert_eq!(read_map(&p, ReadOptions::default()).unwrap(), m);
         // Saving into a folder that does not exist fails and leaves nothing behind.
         assert!(save_map(&dir.join("nope/x.map"), &m).is_err());
-        let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        let leftovers: Vec<_> = std::fs::read_dir(dir)
             .unwrap()
             .filter_map(|e| e.ok())
             .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))

@@ -154,6 +154,21 @@ impl SearchState {
     }
 }
 
+thread_local! {
+    /// Search memory kept per thread between runs (repeats, the editor's jobs,
+    /// benchmark loops): a new run only resets the cells the last one touched.
+    static STATE: std::cell::RefCell<SearchState> = std::cell::RefCell::new(SearchState::default());
+}
+
+/// Runs `f` with this thread's reusable search memory (fresh memory when the
+/// thread's is already in use, e.g. a planner started from an observer).
+pub fn with_state<R>(f: impl FnOnce(&mut SearchState) -> R) -> R {
+    STATE.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut state) => f(&mut state),
+        Err(_) => f(&mut SearchState::default()),
+    })
+}
+
 /// What one step of the search did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Step {
@@ -192,7 +207,7 @@ impl<'a> Search<'a> {
         heuristic: Heuristic,
     ) -> Search<'a> {
         state.prepare(passable.len());
-        let cols = moves.cols;
+        let cols = moves.cols();
         let mut s = Search {
             state,
             passable,
@@ -200,11 +215,7 @@ impl<'a> Search<'a> {
             goal,
             goal_rc: (goal / cols, goal % cols),
             heuristic,
-            use_stack: heuristic.admissible(if moves.eight {
-                super::grid::Connectivity::Eight
-            } else {
-                super::grid::Connectivity::Four
-            }),
+            use_stack: heuristic.admissible(moves.connectivity()),
             done: None,
         };
         let h = s.h(start);
@@ -219,7 +230,7 @@ impl<'a> Search<'a> {
 
     #[inline(always)]
     fn h(&self, cell: usize) -> f64 {
-        let cols = self.moves.cols;
+        let cols = self.moves.cols();
         let (r, c) = (cell / cols, cell % cols);
         self.heuristic
             .estimate(r.abs_diff(self.goal_rc.0), c.abs_diff(self.goal_rc.1))
@@ -347,5 +358,79 @@ impl<'a> Search<'a> {
         }
         path.reverse();
         Some((path, self.state.nodes[self.goal].g))
+    }
+}
+
+/// A* (and Dijkstra) under the multi-leg driver: one search per leg, in this
+/// thread's reusable memory.
+pub struct AStarLegs {
+    params: super::AStarParams,
+    expanded: u64,
+    generated: u64,
+}
+
+impl AStarLegs {
+    /// A* with these settings.
+    pub fn new(params: super::AStarParams) -> AStarLegs {
+        AStarLegs {
+            params,
+            expanded: 0,
+            generated: 0,
+        }
+    }
+}
+
+impl super::LegPlanner for AStarLegs {
+    fn kind(&self) -> super::PlannerKind {
+        super::PlannerKind::AStar
+    }
+
+    fn heuristic(&self) -> Option<Heuristic> {
+        Some(self.params.heuristic)
+    }
+
+    fn admissible(&self) -> bool {
+        self.params.heuristic.admissible(self.params.connectivity)
+    }
+
+    fn complete(&self) -> bool {
+        true
+    }
+
+    fn plan_leg<O: Observer + ?Sized>(
+        &mut self,
+        _problem: &crate::map::Problem,
+        grid: &super::Grid,
+        leg: super::legs::Leg,
+        observer: &mut O,
+    ) -> Result<super::legs::LegOutcome, super::PlanError> {
+        let (a, b) = (grid.index(leg.from), grid.index(leg.to));
+        with_state(|state| {
+            let mut s = grid.search(state, a, b, self.params.heuristic);
+            let end = s.run(observer).ok_or(super::PlanError::Cancelled)?;
+            let work = s.state().expanded;
+            self.expanded += work;
+            self.generated += s.state().generated;
+            let found = (end == Step::Found).then(|| s.path()).flatten();
+            Ok(match found {
+                Some((cells, length)) => super::legs::LegOutcome {
+                    path: Some(cells.into_iter().map(|i| grid.pos(i)).collect()),
+                    length,
+                    work,
+                    detail: None,
+                },
+                None => super::legs::LegOutcome {
+                    path: None,
+                    length: 0.0,
+                    work,
+                    detail: None,
+                },
+            })
+        })
+    }
+
+    fn finish(self, result: &mut super::PlanResult) {
+        result.expanded = Some(self.expanded);
+        result.generated = Some(self.generated);
     }
 }

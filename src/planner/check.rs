@@ -1,7 +1,7 @@
 //! The path validity checker every planner's output must pass (tests use it on
 //! A* and TOM alike).
 
-use super::grid::{Connectivity, Corners, Moves};
+use super::grid::{Connectivity, Corners, Grid};
 use crate::map::{Pos, Problem};
 
 /// Checks that `path` starts at the start, ends at the goal, visits every stop,
@@ -29,14 +29,13 @@ pub fn check_path(
             problem.goal
         ));
     }
-    let passable = problem.passable();
-    let moves = Moves::new(map.rows(), map.cols(), connectivity, corners);
+    let grid = Grid::new(map, connectivity, corners);
     let mut length = 0.0;
     for w in path.windows(2) {
         if !map.contains(w[0]) || !map.contains(w[1]) {
             return Err(format!("step {:?} -> {:?} leaves the map", w[0], w[1]));
         }
-        match moves.step_cost(&passable, map.index(w[0]), map.index(w[1])) {
+        match grid.step_cost(w[0], w[1]) {
             Some(c) => length += c,
             None => return Err(format!("illegal step {:?} -> {:?}", w[0], w[1])),
         }

@@ -3,18 +3,54 @@
 //! [`plan`] takes a validated [`Problem`], a [`PlannerSpec`] and an [`Observer`]
 //! and returns a [`PlanResult`]. "No path" is an ordinary result (`found: false`),
 //! never an error; errors are cancellation and numerical failure.
+//!
+//! ```
+//! use tomstar::map::Map;
+//! use tomstar::planner::{plan, NoObserver, PlannerSpec, AStarParams};
+//!
+//! // The study's file format: one row per line, 0 free, 1 obstacle,
+//! // 2 stopover, 3 start, 4 goal.
+//! let map = tomstar::io::study::parse(b"3,0,1,0,0\n0,0,1,0,0\n0,0,0,0,4\n")?;
+//! let problem = map.problem()?;
+//! let result = plan(&problem, &PlannerSpec::AStar(AStarParams::default()), &mut NoObserver)?;
+//! assert!(result.found);
+//! assert_eq!(result.path.first(), Some(&(0, 0)));
+//! assert_eq!(result.path.last(), Some(&(2, 4)));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! # Adding a planner
+//!
+//! 1. Write it in its own file under `planner/` with one clear public function
+//!    for a single start-goal search on a [`grid::Grid`].
+//! 2. Implement [`legs::LegPlanner`] for a small struct holding its settings
+//!    and counters: `plan_leg` plans one leg, `complete` says whether it finds
+//!    every existing path, `finish` adds its own numbers to the result. The
+//!    driver ([`legs::drive`]) does the rest: visiting order of the stops,
+//!    joining legs, failure wording, timing, the result.
+//! 3. Add a variant to [`PlannerKind`] (its serde name is the JSON `planner`
+//!    string) and to [`PlannerSpec`], and one arm in [`plan`] that builds the
+//!    [`grid::Grid`] with the planner's rules and calls [`legs::drive`].
+//! 4. Give it a name in `compare::parse_planner` and the CLI's planner list;
+//!    the tests in `tests/cases.rs` check every planner against an independent
+//!    Dijkstra and [`check::check_path`].
 
 pub mod astar;
 pub mod check;
 pub mod grid;
 pub mod heuristic;
+pub mod legs;
 pub mod stopover;
 pub mod tom;
 
+pub use astar::{SearchState, Step};
+pub use grid::{Connectivity, Corners, Grid};
+pub use heuristic::Heuristic;
+pub use legs::{Failure, LegPlanner};
+pub use tom::fe::LinearSolver;
+pub use tom::{MassMode, TomParams};
+
 use crate::map::{Pos, Problem};
-use astar::{Search, SearchState, Step};
-use grid::{Connectivity, Corners, Moves};
-use heuristic::Heuristic;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 use thiserror::Error;
@@ -126,6 +162,23 @@ pub enum PlannerSpec {
 }
 
 impl PlannerSpec {
+    /// Which planner this is.
+    pub fn kind(&self) -> PlannerKind {
+        match self {
+            PlannerSpec::AStar(_) => PlannerKind::AStar,
+            PlannerSpec::Tom(_) => PlannerKind::Tom,
+        }
+    }
+
+    /// The moves and corner rule it plans under (TOM: always 8-connected,
+    /// corner cutting, the study's rule).
+    pub fn rules(&self) -> (Connectivity, Corners) {
+        match self {
+            PlannerSpec::AStar(p) => (p.connectivity, p.corners),
+            PlannerSpec::Tom(_) => (Connectivity::Eight, Corners::Cut),
+        }
+    }
+
     /// A short label: "A* Diagonal", "TOM".
     pub fn label(&self) -> String {
         match self {
@@ -144,10 +197,32 @@ pub struct Segment {
     pub to: Pos,
     /// Whether the leg was found.
     pub found: bool,
-    /// Its length (0 when not found).
-    pub length: f64,
-    /// Nodes expanded (A*) or iterations (TOM) for the leg.
+    /// Its length in cells (`None` when not found).
+    pub length: Option<f64>,
+    /// The planner's work on the leg: nodes expanded (A*), optimisation
+    /// iterations (TOM, the coarse pre-solve's included).
     pub work: u64,
+}
+
+/// Which planner produced a result; serialised as the JSON `planner` string.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum PlannerKind {
+    /// A* and its zero-heuristic case, Dijkstra.
+    #[serde(rename = "astar")]
+    AStar,
+    /// The Topology Optimization Method.
+    #[serde(rename = "tom")]
+    Tom,
+}
+
+impl PlannerKind {
+    /// The name used on the command line and in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlannerKind::AStar => "astar",
+            PlannerKind::Tom => "tom",
+        }
+    }
 }
 
 /// Extra numbers a TOM run reports.
@@ -155,12 +230,20 @@ pub struct Segment {
 pub struct TomReport {
     /// The mass bound used (last one, after any continuation).
     pub mmin: f64,
-    /// "seed" or "auto" (or "geodesic").
-    pub mass_mode: String,
+    /// How the mass bound was chosen (JSON: "seed", "euclidean", "auto").
+    pub mass_mode: MassMode,
     /// Final objective (compliance), summed over segments.
     pub objective: f64,
     /// Final volume fraction (mean density), of the last segment.
     pub volume: f64,
+    /// Whether every leg's loop was ended by a convergence test, not by the
+    /// iteration cap.
+    pub converged: bool,
+    /// Whether every leg's field formed under its real mass bound (the mass
+    /// schedule had reached `Mmin`); a path is reported only then.
+    pub mass_met: bool,
+    /// Mass restarts (auto mode), summed over the legs.
+    pub rounds: usize,
     /// Cells with density >= 0.5 that are not on the reported path.
     pub side_cells: usize,
     /// Cells with density >= 0.5 in all.
@@ -172,15 +255,41 @@ pub struct TomReport {
     pub density: Vec<f64>,
 }
 
+/// How a plan ended; serialised as the JSON `outcome` string.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// A complete path start -> stops -> goal (CLI exit status 0).
+    Found,
+    /// No free path connects them: no planner can succeed (exit status 1).
+    NoPath,
+    /// A free path exists, but this planner did not find one (TOM's field did
+    /// not connect, or stopped before it formed; exit status 3).
+    PlannerFailed,
+}
+
+impl Outcome {
+    /// The JSON name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Outcome::Found => "found",
+            Outcome::NoPath => "no_path",
+            Outcome::PlannerFailed => "planner_failed",
+        }
+    }
+}
+
 /// What a planner returns.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlanResult {
-    /// "astar" or "tom".
-    pub planner: String,
-    /// The heuristic's name, for A*.
-    pub heuristic: Option<String>,
+    /// Which planner ran (JSON: "astar", "tom").
+    pub planner: PlannerKind,
+    /// The heuristic, for A* (JSON: its name, e.g. "octile").
+    pub heuristic: Option<Heuristic>,
     /// Whether a complete path start -> stops -> goal was found.
     pub found: bool,
+    /// How the plan ended: found, no path exists, or the planner failed.
+    pub outcome: Outcome,
     /// Its length, if found.
     pub length: Option<f64>,
     /// The path's cells, start first (empty when not found).
@@ -191,8 +300,9 @@ pub struct PlanResult {
     pub expanded: Option<u64>,
     /// Nodes generated (A*).
     pub generated: Option<u64>,
-    /// Study-style iteration count: A* expansions, TOM iterations.
-    pub iterations: u64,
+    /// TOM's optimisation iterations, summed over the legs (`None` for A*,
+    /// whose work is `expanded`).
+    pub iterations: Option<u64>,
     /// Planning time in milliseconds (search only, not parsing).
     pub time_ms: f64,
     /// Whether the result is guaranteed optimal.
@@ -204,177 +314,42 @@ pub struct PlanResult {
 }
 
 /// Runs a planner on a validated problem.
+///
+/// ```
+/// use tomstar::map::{Cell, Map};
+/// use tomstar::planner::{plan, AStarParams, NoObserver, PlannerKind, PlannerSpec};
+///
+/// let mut map = Map::new(4, 6);
+/// map.set((0, 0), Cell::Start);
+/// map.set((3, 5), Cell::Goal);
+/// for r in 0..3 {
+///     map.set((r, 2), Cell::Obstacle); // a wall with a gap at the bottom
+/// }
+/// let problem = map.problem()?;
+/// let r = plan(&problem, &PlannerSpec::AStar(AStarParams::default()), &mut NoObserver)?;
+/// assert!(r.found);
+/// assert_eq!(r.planner, PlannerKind::AStar);
+/// // Down to the gap under the wall (two diagonals and a step), then along row 3.
+/// assert_eq!(r.path.first(), Some(&(0, 0)));
+/// assert_eq!(r.path.last(), Some(&(3, 5)));
+/// assert!((r.length.unwrap() - (4.0 + 2.0 * std::f64::consts::SQRT_2)).abs() < 1e-9);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn plan<O: Observer + ?Sized>(
     problem: &Problem,
     spec: &PlannerSpec,
     observer: &mut O,
 ) -> Result<PlanResult, PlanError> {
-    match spec {
-        PlannerSpec::AStar(p) => plan_astar(problem, p, observer),
-        PlannerSpec::Tom(p) => tom::plan_tom(problem, p, observer),
-    }
-}
-
-/// Shortest distances from `from` to every cell (Dijkstra, full expansion).
-pub fn distances_from(
-    state: &mut SearchState,
-    passable: &[bool],
-    moves: &Moves,
-    from: usize,
-) -> Vec<f64> {
-    // An unreachable goal index makes Dijkstra expand everything it can reach.
-    let mut s = Search::new(
-        state,
-        passable,
-        moves,
-        from,
-        usize::MAX,
-        Heuristic::Dijkstra,
-    );
-    s.finish();
-    (0..passable.len()).map(|i| s.state().g(i)).collect()
-}
-
-/// Picks the visiting order of the stops: the points in visiting order, start
-/// first and goal last, or the first stop that cannot be reached.
-pub fn visiting_points(
-    problem: &Problem,
-    passable: &[bool],
-    moves: &Moves,
-    state: &mut SearchState,
-) -> Result<Vec<Pos>, Pos> {
-    let map = &problem.map;
-    let stops = &problem.stops;
-    if stops.len() <= 1 {
-        let mut pts = vec![problem.start];
-        pts.extend(stops.iter().copied());
-        pts.push(problem.goal);
-        return Ok(pts);
-    }
-    let mut points = vec![problem.start];
-    points.extend(stops.iter().copied());
-    points.push(problem.goal);
-    let mut dist = vec![vec![f64::INFINITY; points.len()]; points.len()];
-    for (i, &p) in points.iter().enumerate().take(points.len() - 1) {
-        let d = distances_from(state, passable, moves, map.index(p));
-        for (j, &q) in points.iter().enumerate() {
-            dist[i][j] = d[map.index(q)];
-            if j < points.len() - 1 {
-                dist[j][i] = dist[i][j];
-            }
-        }
-    }
-    match stopover::visiting_order(&dist) {
-        Some(order) => {
-            let mut pts = vec![problem.start];
-            pts.extend(order.iter().map(|&i| points[i]));
-            pts.push(problem.goal);
-            Ok(pts)
-        }
-        None => {
-            let bad = (1..points.len())
-                .find(|&j| !dist[0][j].is_finite())
-                .unwrap_or(1);
-            Err(points[bad])
-        }
-    }
-}
-
-thread_local! {
-    /// Search memory kept per thread between runs (repeats, the editor's jobs,
-    /// benchmark loops): a new run only resets the cells the last one touched.
-    static ASTAR_STATE: std::cell::RefCell<SearchState> = std::cell::RefCell::new(SearchState::default());
-}
-
-fn plan_astar<O: Observer + ?Sized>(
-    problem: &Problem,
-    params: &AStarParams,
-    observer: &mut O,
-) -> Result<PlanResult, PlanError> {
-    ASTAR_STATE.with(|cell| match cell.try_borrow_mut() {
-        Ok(mut state) => plan_astar_with(problem, params, observer, &mut state),
-        // Re-entered from an observer: use fresh memory.
-        Err(_) => plan_astar_with(problem, params, observer, &mut SearchState::default()),
-    })
-}
-
-fn plan_astar_with<O: Observer + ?Sized>(
-    problem: &Problem,
-    params: &AStarParams,
-    observer: &mut O,
-    state: &mut SearchState,
-) -> Result<PlanResult, PlanError> {
     let t0 = Instant::now();
-    let map = &problem.map;
-    let passable = problem.passable();
-    let moves = Moves::new(map.rows(), map.cols(), params.connectivity, params.corners);
-    let mut result = PlanResult {
-        planner: "astar".into(),
-        heuristic: Some(params.heuristic.name().into()),
-        found: false,
-        length: None,
-        path: Vec::new(),
-        segments: Vec::new(),
-        expanded: Some(0),
-        generated: Some(0),
-        iterations: 0,
-        time_ms: 0.0,
-        admissible: params.heuristic.admissible(params.connectivity),
-        message: None,
-        tom: None,
-    };
-    let points = match visiting_points(problem, &passable, &moves, state) {
-        Ok(p) => p,
-        Err(bad) => {
-            result.message = Some(format!("stopover {bad:?} cannot be reached"));
-            result.time_ms = t0.elapsed().as_secs_f64() * 1e3;
-            return Ok(result);
+    match spec {
+        PlannerSpec::AStar(p) => {
+            let grid = Grid::new(&problem.map, p.connectivity, p.corners);
+            legs::drive(problem, &grid, astar::AStarLegs::new(*p), observer, t0)
         }
-    };
-    let (mut expanded, mut generated) = (0, 0);
-    let mut path: Vec<Pos> = Vec::new();
-    let mut length = 0.0;
-    let mut all_found = true;
-    for leg in points.windows(2) {
-        let (a, b) = (map.index(leg[0]), map.index(leg[1]));
-        let mut s = Search::new(state, &passable, &moves, a, b, params.heuristic);
-        let end = s.run(observer).ok_or(PlanError::Cancelled)?;
-        let work = s.state().expanded;
-        expanded += work;
-        generated += s.state().generated;
-        let found = end == Step::Found;
-        let mut seg_len = 0.0;
-        if let Some((cells, len)) = s.path() {
-            seg_len = len;
-            length += len;
-            let skip = usize::from(!path.is_empty());
-            path.extend(cells.iter().skip(skip).map(|&i| map.pos(i)));
-        }
-        result.segments.push(Segment {
-            from: leg[0],
-            to: leg[1],
-            found,
-            length: seg_len,
-            work,
-        });
-        if !found {
-            all_found = false;
-            result.message = Some(if leg[1] == problem.goal && points.len() == 2 {
-                "no path to the goal exists".into()
-            } else {
-                format!("no path from {:?} to {:?}", leg[0], leg[1])
-            });
-            break;
+        PlannerSpec::Tom(p) => {
+            // TOM's field is 8-connected with corner cutting (the study's rule).
+            let grid = Grid::new(&problem.map, Connectivity::Eight, Corners::Cut);
+            legs::drive(problem, &grid, tom::TomLegs::new(p), observer, t0)
         }
     }
-    result.found = all_found;
-    if all_found {
-        result.length = Some(length);
-        result.path = path;
-    }
-    result.expanded = Some(expanded);
-    result.generated = Some(generated);
-    result.iterations = expanded;
-    result.time_ms = t0.elapsed().as_secs_f64() * 1e3;
-    Ok(result)
 }

@@ -2,9 +2,7 @@
 //! that stays inside the material (density >= 0.5), or a report that there is none.
 
 use crate::map::{Map, Pos};
-use crate::planner::astar::{CLOSED, Search, SearchState};
-use crate::planner::grid::{Connectivity, Corners, Moves};
-use crate::planner::heuristic::Heuristic;
+use crate::planner::grid::{Connectivity, Corners, Grid};
 
 /// What the field holds.
 pub struct Extracted {
@@ -31,31 +29,35 @@ pub fn extract(map: &Map, density: &[f64], start: Pos, goal: Pos) -> Extracted {
     let (s, g) = (map.index(start), map.index(goal));
     material[s] = true;
     material[g] = true;
-    let moves = Moves::new(map.rows(), map.cols(), Connectivity::Eight, Corners::Cut);
-    let mut state = SearchState::default();
-    let mut search = Search::new(&mut state, &material, &moves, s, g, Heuristic::Octile);
-    search.finish();
-    let path = search.path().map(|(cells, _)| cells);
-    match path {
-        Some(cells) => {
+    let grid = Grid::from_mask(
+        map.rows(),
+        map.cols(),
+        material,
+        Connectivity::Eight,
+        Corners::Cut,
+    );
+    match grid.shortest(start, goal) {
+        Some((cells, _)) => {
             let on_path_material = cells
                 .iter()
-                .filter(|&&i| density[i] >= 0.5 && map.cells()[i].passable())
+                .filter(|&&p| {
+                    let i = map.index(p);
+                    density[i] >= 0.5 && map.cells()[i].passable()
+                })
                 .count();
             Extracted {
-                path: Some(cells.iter().map(|&i| map.pos(i)).collect()),
+                path: Some(cells),
                 material_cells,
                 side_cells: material_cells - on_path_material,
                 reached: material_cells,
             }
         }
         None => {
-            // Everything reachable from the start was expanded (the open set emptied).
-            let reached = search
-                .state()
-                .marks()
+            // The cells a search from the start can reach, the start itself not counted.
+            let reached = grid
+                .distances_from(start)
                 .iter()
-                .filter(|&&m| m == CLOSED)
+                .filter(|d| d.is_finite())
                 .count();
             Extracted {
                 path: None,

@@ -2,10 +2,106 @@
 //! (a sink) to the start (held at 0), material distributed by SIMP and optimality
 //! criteria until a conducting channel, the path, condenses.
 //!
-//! `seed` mode is the study's algorithm bit for bit (`../shared/spec/tom.md`);
+//! `seed` mode is the study's algorithm bit for bit (the specification below);
 //! `auto` mode (the default) adds what the study asked for: an obstacle-aware
 //! mass bound, obstacles as true insulators, and a continuation that raises the
 //! mass when the rounded field does not connect start and goal.
+//!
+//! In plain words: the map is a metal plate. The goal is a heat sink, the start
+//! is held cold, every cell produces a little heat. The optimiser may keep only
+//! a fixed amount of conducting material, and moves it to where it carries heat
+//! best; what remains is a channel from goal to start, read off as the path
+//! ([`extract`]). Whether that channel connects is not guaranteed, and the
+//! planner says so when it does not.
+//!
+//! # Specification: TOM as the seed study ran it
+//!
+//! Source: the study's Appendix B (`top88r_adapt`, itself an adaptation of the 88-line topology
+//! optimization code of Andreassen et al. 2011 to heat conduction, following Ryu, Park & Kim 2012).
+//! The PDF text lost minus signs and some symbols; this is the decoded algorithm. A runnable GNU
+//! Octave reconstruction was written from it; its fields on ryu1_symmetric after iterations 1, 5
+//! and 20 and at convergence are in `tests/fixtures/ryu1_fields/`, and `tests/tom_reference.rs`
+//! checks this port against them value by value.
+//!
+//! # Problem
+//! Map: `nely` rows by `nelx` columns of square elements. Cell values: 0 free, 1 obstacle,
+//! 2 stopover, 3 start, 4 goal. Each element e has a density x_e in 0..1; obstacles are held at 0.
+//!
+//! Steady heat conduction, bilinear 4-node elements, nodes `(nely+1) x (nelx+1)`, numbered
+//! column-major: node (r, c) (0-based) is `c*(nely+1) + r`. Element (r, c) has nodes, in order,
+//! top-left `n`, top-right `n + nely + 1`, bottom-right `n + nely + 2`, bottom-left `n + 1`, where
+//! `n = c*(nely+1) + r`. Element conductivity matrix (unit conductivity):
+//!
+//! ```text
+//!     KE = [ 2/3 -1/6 -1/3 -1/6
+//!           -1/6  2/3 -1/6 -1/3
+//!           -1/3 -1/6  2/3 -1/6
+//!           -1/6 -1/3 -1/6  2/3 ]
+//! ```
+//!
+//! Element conductivity: `k_e = Emin + (0.001 + 0.999 * x_e^p) * (E0 - Emin)`, `E0 = 1`, `Emin = 1e-9`
+//! (so obstacles conduct 1000x less than full material, not zero).
+//!
+//! Loads F (one per node): 0.01 everywhere; 0 at the top-left node of each obstacle element;
+//! `0.01 + qv` at the four nodes of the goal element, `qv = sqrt(nelx*nely)/10` ("convection" at the
+//! sink). Dirichlet: the four nodes of the start element fixed at 0. Solve `K U = F` on the free nodes.
+//!
+//! # Optimization loop (iteration n = 1, 2, ...)
+//! Start from x = 1 everywhere, obstacles included (the OC update of iteration 1 is what first sets
+//! them to 0, so the first FE solve sees them fully conducting). Elements are numbered
+//! column-major (`e = c*nely + r`) in the filter and everywhere else.
+//!
+//! 1. Allowed mass: `M0(n) = max(1/n^2, Mmin)` as a fraction of the element count
+//!    (the original used 1/n; "1/n^2 for large maps"). `Mmin = me * |P_goal - P_start|` with
+//!    `me = 1/(nelx*nely)`, the Euclidean distance in elements. The seed code computes it as
+//!    `sqrt(((gc+1) - sc)^2 + ((gr+1) - sr)^2)` with 0-based start (sr, sc) and goal (gr, gc): an
+//!    off-by-one. The reference fields use that seed value (0.0212592 on ryu1_symmetric). The study tuned Mmin by hand per case (its tables list the values).
+//! 2. Penalty: `p = 1` for `n <= nc`, else `min(3, 1 + 0.1*(n - 10))`; `nc = 10` in the editor.
+//! 3. FE solve with conductivities k_e(x).
+//! 4. Compliance `c = sum_e k_e * u_e' KE u_e`; sensitivity `dc_e = -0.999 p (E0-Emin) x_e^(p-1) u_e' KE u_e`.
+//! 5. Sensitivity filter (radius `rmin = 1.1` in the editor): `dc_e <- sum_f H_ef x_f dc_f / (H_e * max(1e-3, x_e))`,
+//!    `H_ef = max(0, rmin - dist(e,f))`, `H_e = sum_f H_ef`.
+//! 6. Optimality-criteria update, bisection on lambda in `[l1, l2] = [0.1, 1e9]` until
+//!    `(l2-l1)/(l1+l2) <= 1e-3` (at most 1000 halvings), move 0.2. The 0.1 is not a typo: at
+//!    iteration 1 the mass bound is the whole domain, the volume test never passes, and with l1 = 0
+//!    the bisection never converges; 0.1 acts as a floor on the multiplier and alone sets the
+//!    iteration-1 pattern (the Octave reconstruction's first design decision):
+//!    `x_new = max(0, max(x - 0.2, min(1, min(x + 0.2, x * sqrt(-dc / lambda)))))`, obstacles set to 0,
+//!    and `sum(x_new) > M0(n) * nelx * nely` moves l1 up, else l2 down.
+//! 7. `change = max |x_new - x|`. Stop when `change <= 0.01`, or when the relative objective change
+//!    `|c - c_old| / |c| <= 0.01` held for 3 consecutive iterations and `n > 3`.
+//! 8. The path is `round(x)`: the cells with density >= 0.5. In the reference runs the loop was
+//!    always ended by the objective test (about when p reaches 3, near iteration 30), and that test
+//!    can fire before the continuation starts (maze with Mmin 0.3 stops at iteration 9 with p = 1,
+//!    rounding a grey field).
+//!
+//! # What the reference runs showed
+//! - The seed's path walk fails on every case (it skips cells at L-shaped corners and runs off the
+//!   end of its list): the study's TOM lengths cannot have come from that code as printed.
+//! - The seed's TOM ignores stopovers (it reads only values 1, 3, 4).
+//! - Obstacles only partly insulate (conductivity floor 0.001, only one node's load zeroed), so heat
+//!   leaks through one-cell walls and the rounded field can look like a path across a wall: on the
+//!   A* challenge and the walled-off goal the field is broken, and nothing reports it.
+//! - With the seed's Mmin formula TOM is connected on ryu1, ryu2 and the stopover maps, and broken
+//!   on every refined map (80..240); a hand-raised Mmin (1.2x to 2.4x) connects 80..200, and
+//!   nothing tried connected 240.
+//!
+//! A plain transcription of this page (NumPy/SciPy, 60 lines) reproduces the reference fields of
+//! ryu1_symmetric to 1e-10 after iterations 1, 5 and 20, and converges at iteration 30 like the
+//! reference: the page is complete.
+//!
+//! # Reading the path off
+//! The seed walks 8-neighbours from the start through the rounded cells and sums Euclidean steps.
+//! It never checks that the walk reaches the goal: an incomplete path is silently reported. A
+//! real implementation must find the path inside the rounded cells (e.g. a shortest path restricted
+//! to them), report it only if it connects start, stopovers and goal, and otherwise report failure
+//! with what was reached. Stopovers: the study planned start->stop and stop->goal.
+//!
+//! # Known behaviour to reproduce (the study's findings)
+//! - Complete on simple maps, paths slightly longer than A* (heat spreads in arcs).
+//! - Paths wider than one element and dead-end side tracks when Mmin is off.
+//! - No complete path on an elaborate maze, even with tuning.
+//! - Time per run grows more slowly with map size than the study's A* (whose open list was a linear scan).
 
 pub mod extract;
 pub mod fe;
@@ -13,8 +109,9 @@ pub mod mg;
 pub mod oc;
 pub mod optimize;
 
-use super::grid::{Connectivity, Corners, Moves};
-use super::{Observer, PlanError, PlanResult, Segment, TomReport, visiting_points};
+use super::grid::Grid;
+use super::legs::{Leg, LegOutcome, LegPlanner};
+use super::{Observer, PlanError, PlanResult, PlannerKind, TomReport};
 use crate::map::{Pos, Problem};
 use fe::LinearSolver;
 use serde::{Deserialize, Serialize};
@@ -195,7 +292,7 @@ impl Timing {
     }
 }
 
-/// The study's Mmin formula, off-by-one included (spec/tom.md): 0-based start
+/// The study's Mmin formula, off-by-one included (see the module docs): 0-based start
 /// `(sr, sc)`, goal `(gr, gc)`, `me * sqrt(((gc+1)-sc)^2 + ((gr+1)-sr)^2)`.
 pub fn seed_mmin(rows: usize, cols: usize, start: Pos, goal: Pos) -> f64 {
     let me = 1.0 / (rows * cols) as f64;
@@ -204,138 +301,100 @@ pub fn seed_mmin(rows: usize, cols: usize, start: Pos, goal: Pos) -> f64 {
     me * (dc * dc + dr * dr).sqrt()
 }
 
-pub(crate) fn plan_tom<O: Observer + ?Sized>(
-    problem: &Problem,
-    params: &TomParams,
-    observer: &mut O,
-) -> Result<PlanResult, PlanError> {
-    let t0 = Instant::now();
-    let map = &problem.map;
-    let passable = problem.passable();
-    let moves = Moves::new(map.rows(), map.cols(), Connectivity::Eight, Corners::Cut);
-    let mut state = super::astar::SearchState::default();
-    let mut result = PlanResult {
-        planner: "tom".into(),
-        heuristic: None,
-        found: false,
-        length: None,
-        path: Vec::new(),
-        segments: Vec::new(),
-        expanded: None,
-        generated: None,
-        iterations: 0,
-        time_ms: 0.0,
-        admissible: false,
-        message: None,
-        tom: None,
-    };
-    let mut report = TomReport {
-        mass_mode: params.mass.name().into(),
-        ..TomReport::default()
-    };
-    // No free path at all: say so before iterating.
-    let points = match visiting_points(problem, &passable, &moves, &mut state) {
-        Ok(p) => p,
-        Err(bad) => {
-            result.message = Some(if bad == problem.goal {
-                "no free path connects start and goal".into()
-            } else {
-                format!("stopover {bad:?} cannot be reached")
-            });
-            result.tom = Some(report);
-            result.time_ms = t0.elapsed().as_secs_f64() * 1e3;
-            return Ok(result);
-        }
-    };
-    // Every leg must be reachable through free cells at all, or there is nothing to optimise.
-    for leg in points.windows(2) {
-        let mut s = super::astar::Search::new(
-            &mut state,
-            &passable,
-            &moves,
-            map.index(leg[0]),
-            map.index(leg[1]),
-            super::heuristic::Heuristic::Octile,
-        );
-        s.finish();
-        if s.path().is_none() {
-            result.message = Some(if points.len() == 2 {
-                "no free path connects start and goal".into()
-            } else {
-                format!("no free path connects {:?} and {:?}", leg[0], leg[1])
-            });
-            result.tom = Some(std::mem::take(&mut report));
-            result.time_ms = t0.elapsed().as_secs_f64() * 1e3;
-            return Ok(result);
+/// TOM under the multi-leg driver: one optimisation and one read-off per leg;
+/// the report sums objectives, cells and times over the legs and keeps the
+/// last leg's field.
+pub struct TomLegs<'a> {
+    params: &'a TomParams,
+    report: TomReport,
+}
+
+impl<'a> TomLegs<'a> {
+    /// TOM with these settings.
+    pub fn new(params: &'a TomParams) -> TomLegs<'a> {
+        TomLegs {
+            params,
+            report: TomReport {
+                mass_mode: params.mass,
+                converged: true,
+                mass_met: true,
+                ..TomReport::default()
+            },
         }
     }
-    let mut path: Vec<Pos> = Vec::new();
-    let mut length = 0.0;
-    let mut complete = true;
-    for (seg, leg) in points.windows(2).enumerate() {
+}
+
+impl LegPlanner for TomLegs<'_> {
+    fn kind(&self) -> PlannerKind {
+        PlannerKind::Tom
+    }
+
+    fn complete(&self) -> bool {
+        false
+    }
+
+    fn plan_leg<O: Observer + ?Sized>(
+        &mut self,
+        problem: &Problem,
+        _grid: &Grid,
+        leg: Leg,
+        observer: &mut O,
+    ) -> Result<LegOutcome, PlanError> {
+        let map = &problem.map;
+        let report = &mut self.report;
         let out = optimize::optimize(
             map,
-            leg[0],
-            leg[1],
-            params,
-            seg,
+            leg.from,
+            leg.to,
+            self.params,
+            leg.index,
             observer,
             &mut report.timing,
         )?;
-        result.iterations += out.iterations as u64;
         report.mmin = out.mmin;
         report.objective += out.objective;
         report.volume = out.volume;
+        report.converged &= out.converged;
+        report.mass_met &= out.mass_met;
+        report.rounds += out.rounds;
         let te = Instant::now();
-        let ex = extract::extract(map, &out.density, leg[0], leg[1]);
+        let ex = extract::extract(map, &out.density, leg.from, leg.to);
         report.timing.extract_ms += te.elapsed().as_secs_f64() * 1e3;
         report.material_cells += ex.material_cells;
         report.side_cells += ex.side_cells;
         report.density = out.density;
-        let found = ex.path.is_some();
-        let seg_len = ex
-            .path
-            .as_ref()
-            .map(|p| super::grid::path_length(p))
-            .unwrap_or(0.0);
-        result.segments.push(Segment {
-            from: leg[0],
-            to: leg[1],
-            found,
-            length: seg_len,
+        // A path only from a field that formed under the real mass bound: a
+        // field stopped early (iteration cap) still holds the initial material.
+        let (path, detail) = if !out.mass_met {
+            (
+                None,
+                Some(format!(
+                    "TOM stopped early after {} iterations: its field never met the mass bound (volume {:.4}, Mmin {:.5})",
+                    out.iterations, out.volume, out.mmin
+                )),
+            )
+        } else if ex.path.is_none() {
+            (
+                None,
+                Some(format!(
+                    "TOM's material does not connect them: reached {} of {} material cells",
+                    ex.reached, ex.material_cells
+                )),
+            )
+        } else {
+            (ex.path, None)
+        };
+        let length = path.as_deref().map_or(0.0, super::grid::path_length);
+        Ok(LegOutcome {
+            path,
+            length,
             work: out.iterations as u64,
-        });
-        match ex.path {
-            Some(p) => {
-                length += seg_len;
-                let skip = usize::from(!path.is_empty());
-                path.extend(p.into_iter().skip(skip));
-            }
-            None => {
-                complete = false;
-                result.message = Some(format!(
-                    "TOM's material does not connect {} {:?} and {} {:?} (reached {} of {} material cells)",
-                    if seg == 0 { "start" } else { "stop" },
-                    leg[0],
-                    if leg[1] == problem.goal {
-                        "goal"
-                    } else {
-                        "stop"
-                    },
-                    leg[1],
-                    ex.reached,
-                    ex.material_cells
-                ));
-                break;
-            }
-        }
+            detail,
+        })
     }
-    result.found = complete;
-    if complete {
-        result.length = Some(length);
-        result.path = path;
+
+    fn finish(self, result: &mut PlanResult) {
+        result.iterations = Some(result.segments.iter().map(|s| s.work).sum());
+        result.tom = Some(self.report);
     }
-    result.tom = Some(report);
-    result.time_ms = t0.elapsed().as_secs_f64() * 1e3;
-    Ok(result)
 }

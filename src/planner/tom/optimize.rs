@@ -8,7 +8,7 @@ use super::mg::{CgOutcome, Multigrid};
 use super::oc::OcWork;
 use super::{MassMode, Timing, TomIteration, TomParams, seed_mmin};
 use crate::map::{Cell, Map, Pos};
-use crate::planner::grid::{Connectivity, Corners, Moves};
+use crate::planner::grid::{Connectivity, Corners, Grid};
 use crate::planner::{CancelOnly, Flow, Observer, PlanError};
 use std::time::Instant;
 
@@ -28,6 +28,14 @@ pub struct Optimized {
     pub volume: f64,
     /// Mass bound at the end.
     pub mmin: f64,
+    /// Whether a convergence test ended the loop (not the iteration cap).
+    pub converged: bool,
+    /// Whether the bound in force at the end was `mmin` itself: the mass
+    /// schedule `max(1/n^exp, Mmin)` had reached it, so the field formed
+    /// under the real constraint.
+    pub mass_met: bool,
+    /// Mass restarts (auto mode) before the end.
+    pub rounds: usize,
 }
 
 /// The sensitivity filter as a stencil: offsets with weight `max(0, rmin - dist)`.
@@ -111,19 +119,9 @@ fn pow(x: f64, p: f64) -> f64 {
 
 /// Geodesic (8-connected, corner-cutting) distance in elements between two cells.
 fn geodesic(map: &Map, a: Pos, b: Pos) -> f64 {
-    let passable: Vec<bool> = map.cells().iter().map(|c| c.passable()).collect();
-    let moves = Moves::new(map.rows(), map.cols(), Connectivity::Eight, Corners::Cut);
-    let mut st = crate::planner::astar::SearchState::default();
-    let mut s = crate::planner::astar::Search::new(
-        &mut st,
-        &passable,
-        &moves,
-        map.index(a),
-        map.index(b),
-        crate::planner::heuristic::Heuristic::Octile,
-    );
-    s.finish();
-    s.path().map(|(_, l)| l).unwrap_or(f64::INFINITY)
+    Grid::new(map, Connectivity::Eight, Corners::Cut)
+        .shortest(a, b)
+        .map_or(f64::INFINITY, |(_, l)| l)
 }
 
 /// Above this many elements, `auto` first solves the map coarsened by 2.
@@ -591,6 +589,8 @@ pub fn optimize<O: Observer + ?Sized>(
     let mut loop_n = first - 1;
     let mut total = 0;
     let (mut obj, mut vol): (f64, f64);
+    let mut capped = false;
+    let mut bound_at_end: f64;
     loop {
         loop_n += 1;
         let mn = (1.0 / (loop_n as f64).powf(params.mass_exponent)).max(mmin);
@@ -628,8 +628,10 @@ pub fn optimize<O: Observer + ?Sized>(
             return Err(PlanError::Cancelled);
         }
         let done = total + loop_n + 1 - first;
-        if done >= params.max_iterations {
+        bound_at_end = mn;
+        if !converged && done >= params.max_iterations {
             converged = true;
+            capped = true;
         }
         if converged {
             // auto: a field that does not connect the leg gets more mass and goes on.
@@ -666,5 +668,8 @@ pub fn optimize<O: Observer + ?Sized>(
         objective: obj,
         volume: vol,
         mmin,
+        converged: !capped,
+        mass_met: bound_at_end <= mmin,
+        rounds,
     })
 }

@@ -1,0 +1,117 @@
+//! The one palette of every picture (the editor's canvas, `plan --png`,
+//! `convert` to PNG): the study's colours for cells, A*'s open and closed sets,
+//! TOM's density field and the path, and the one function that colours a cell.
+
+use crate::map::{Cell, Map};
+use crate::planner::astar::{CLOSED, OPEN};
+
+/// An sRGB colour.
+pub type Rgb = [u8; 3];
+
+/// A free cell.
+pub const FREE: Rgb = [255, 255, 255];
+/// An obstacle.
+pub const OBSTACLE: Rgb = [40, 40, 40];
+/// An obstacle under a density field (lighter, so the field's dark end stands out).
+pub const OBSTACLE_UNDER_FIELD: Rgb = [60, 60, 60];
+/// A stopover.
+pub const STOPOVER: Rgb = [230, 120, 0];
+/// The start.
+pub const START: Rgb = [0, 170, 0];
+/// The goal.
+pub const GOAL: Rgb = [200, 0, 200];
+/// A cell on A*'s open set.
+pub const OPEN_SET: Rgb = [150, 210, 255];
+/// A cell on A*'s closed set.
+pub const CLOSED_SET: Rgb = [255, 230, 80];
+/// The path (red, as in the study's figures).
+pub const PATH: Rgb = [220, 20, 20];
+/// Density 0 (no material) and density 1 (full material): the field is drawn
+/// on a straight line between them.
+pub const DENSITY: [Rgb; 2] = [[250, 250, 255], [20, 80, 180]];
+
+/// The colour of a map cell, as in the study's figures.
+pub fn cell_rgb(c: Cell) -> Rgb {
+    match c {
+        Cell::Free => FREE,
+        Cell::Obstacle => OBSTACLE,
+        Cell::Stopover => STOPOVER,
+        Cell::Start => START,
+        Cell::Goal => GOAL,
+    }
+}
+
+/// The colour of a density `x` (clamped to 0..1).
+pub fn density_rgb(x: f64) -> Rgb {
+    let x = x.clamp(0.0, 1.0);
+    let [lo, hi] = DENSITY;
+    std::array::from_fn(|k| (lo[k] as f64 + (hi[k] as f64 - lo[k] as f64) * x).round() as u8)
+}
+
+/// What is drawn over the map's cells (the path is drawn on top by [`colours`]).
+#[derive(Debug, Default, Clone, Copy)]
+pub struct Layers<'a> {
+    /// A* marks per cell ([`OPEN`], [`CLOSED`] or unseen).
+    pub marks: Option<&'a [u8]>,
+    /// A TOM density field (0..1) per cell.
+    pub density: Option<&'a [f64]>,
+}
+
+/// The colour of cell `i` (row-major) with the layers, the path not included:
+/// free cells show the density field, then A*'s marks; special cells keep
+/// their colour; obstacles are lighter under a field.
+pub fn cell_colour(map: &Map, layers: &Layers, i: usize) -> Rgb {
+    let cell = map.cells()[i];
+    match cell {
+        Cell::Free => {
+            let mut c = FREE;
+            if let Some(d) = layers.density {
+                c = density_rgb(d.get(i).copied().unwrap_or(0.0));
+            }
+            match layers.marks.and_then(|m| m.get(i)) {
+                Some(&OPEN) => OPEN_SET,
+                Some(&CLOSED) => CLOSED_SET,
+                _ => c,
+            }
+        }
+        Cell::Obstacle if layers.density.is_some() => OBSTACLE_UNDER_FIELD,
+        other => cell_rgb(other),
+    }
+}
+
+/// Every cell's colour, row-major, with the path (on free cells) on top.
+pub fn colours(map: &Map, layers: &Layers, path: &[crate::map::Pos]) -> Vec<Rgb> {
+    let mut out: Vec<Rgb> = (0..map.cells().len())
+        .map(|i| cell_colour(map, layers, i))
+        .collect();
+    for &p in path {
+        if map.get(p) == Some(Cell::Free) {
+            out[map.index(p)] = PATH;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn layers_in_order() {
+        let mut m = Map::new(1, 4);
+        m.set((0, 0), Cell::Start);
+        let density = [1.0, 1.0, 0.0, 0.5];
+        let marks = [0, OPEN, CLOSED, 0];
+        let layers = Layers {
+            marks: Some(&marks),
+            density: Some(&density),
+        };
+        let c = colours(&m, &layers, &[(0, 3)]);
+        assert_eq!(c[0], START);
+        assert_eq!(c[1], OPEN_SET);
+        assert_eq!(c[2], CLOSED_SET);
+        assert_eq!(c[3], PATH);
+        assert_eq!(density_rgb(0.0), DENSITY[0]);
+        assert_eq!(density_rgb(2.0), DENSITY[1]);
+    }
+}

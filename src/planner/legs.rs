@@ -1,0 +1,273 @@
+//! The one multi-leg driver every planner runs under.
+//!
+//! A problem with stopovers is a chain of legs `start -> stop -> ... -> goal`.
+//! The driver chooses the visiting order ([`visiting_points`]), checks that a
+//! free path exists where the planner cannot tell by itself, hands each leg to
+//! the planner through the small [`LegPlanner`] trait, joins the legs into one
+//! path, words every failure the same way for every planner ([`Failure`]), and
+//! builds the [`PlanResult`]. A planner only plans one leg.
+
+use super::grid::Grid;
+use super::heuristic::Heuristic;
+use super::stopover;
+use super::{Observer, Outcome, PlanError, PlanResult, PlannerKind, Segment};
+use crate::map::{Pos, Problem};
+use std::time::Instant;
+
+/// One leg handed to a planner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Leg {
+    /// Which leg, from 0, in visiting order.
+    pub index: usize,
+    /// Where it starts.
+    pub from: Pos,
+    /// Where it ends.
+    pub to: Pos,
+}
+
+/// What a planner found on one leg.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegOutcome {
+    /// The leg's cells, `from` first and `to` last; `None` when the planner
+    /// found no path.
+    pub path: Option<Vec<Pos>>,
+    /// The path's length (ignored when there is no path).
+    pub length: f64,
+    /// The planner's work on the leg: nodes expanded (A*), iterations (TOM).
+    pub work: u64,
+    /// For a planner that may fail where a path exists: what it reached.
+    pub detail: Option<String>,
+}
+
+/// A planner as the driver sees it: something that plans one leg at a time
+/// and then adds its own numbers to the result.
+pub trait LegPlanner {
+    /// Which planner this is (the result's `planner`).
+    fn kind(&self) -> PlannerKind;
+
+    /// The heuristic, for planners that have one.
+    fn heuristic(&self) -> Option<Heuristic> {
+        None
+    }
+
+    /// Whether the lengths are guaranteed optimal on the grid.
+    fn admissible(&self) -> bool {
+        false
+    }
+
+    /// Whether the planner finds a path whenever one exists (A*, Dijkstra,
+    /// JPS). For an incomplete planner (TOM) the driver first checks every leg
+    /// for a free path, so that "no path exists" and "the planner failed" are
+    /// told apart.
+    fn complete(&self) -> bool;
+
+    /// Plans one leg on `grid`.
+    fn plan_leg<O: Observer + ?Sized>(
+        &mut self,
+        problem: &Problem,
+        grid: &Grid,
+        leg: Leg,
+        observer: &mut O,
+    ) -> Result<LegOutcome, PlanError>;
+
+    /// Adds the planner's own fields to the finished result (counters, reports).
+    fn finish(self, result: &mut PlanResult);
+}
+
+/// Why a plan found no path: one wording per failure, whatever the planner.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Failure {
+    /// No free path connects two points of the problem: no planner can succeed.
+    Unreachable {
+        /// Where the unreachable leg starts.
+        from: Pos,
+        /// The point that cannot be reached.
+        to: Pos,
+    },
+    /// A free path exists, but the planner did not find it.
+    PlannerFailed {
+        /// Where the leg starts.
+        from: Pos,
+        /// Where it ends.
+        to: Pos,
+        /// The planner's account of it.
+        detail: String,
+    },
+}
+
+impl Failure {
+    /// The sentence for the result's `message`.
+    pub fn message(&self, problem: &Problem) -> String {
+        let name = |p: Pos| {
+            if p == problem.start {
+                format!("start {p:?}")
+            } else if p == problem.goal {
+                format!("goal {p:?}")
+            } else {
+                format!("stopover {p:?}")
+            }
+        };
+        match self {
+            Failure::Unreachable { from, to } => {
+                if problem.stops.is_empty() {
+                    "no free path connects start and goal".into()
+                } else {
+                    format!("no free path connects {} and {}", name(*from), name(*to))
+                }
+            }
+            Failure::PlannerFailed { from, to, detail } => format!(
+                "the planner found no path from {} to {} although a free path exists ({detail})",
+                name(*from),
+                name(*to)
+            ),
+        }
+    }
+}
+
+/// The points in visiting order, start first and goal last, or the first
+/// point that cannot be reached from the start. With two or more stops the
+/// order is the shortest tour ([`stopover::visiting_order`]); the check that
+/// every point is reachable comes with it. With fewer, no distances are
+/// computed (the legs themselves tell).
+pub fn visiting_points(problem: &Problem, grid: &Grid) -> Result<Vec<Pos>, Pos> {
+    let stops = &problem.stops;
+    let mut points = vec![problem.start];
+    points.extend(stops.iter().copied());
+    points.push(problem.goal);
+    if stops.len() <= 1 {
+        return Ok(points);
+    }
+    let n = points.len();
+    let mut dist = vec![vec![f64::INFINITY; n]; n];
+    for (i, &p) in points.iter().enumerate().take(n - 1) {
+        let d = grid.distances_from(p);
+        for (j, &q) in points.iter().enumerate() {
+            dist[i][j] = d[grid.index(q)];
+            if j < n - 1 {
+                dist[j][i] = dist[i][j];
+            }
+        }
+    }
+    match stopover::visiting_order(&dist) {
+        Some(order) => {
+            let mut pts = vec![problem.start];
+            pts.extend(order.iter().map(|&i| points[i]));
+            pts.push(problem.goal);
+            Ok(pts)
+        }
+        None => {
+            let bad = (1..n).find(|&j| !dist[0][j].is_finite()).unwrap_or(1);
+            Err(points[bad])
+        }
+    }
+}
+
+/// Plans `problem` leg by leg with `planner` on `grid` and builds the result.
+/// `t0` is when planning started (the grid's set-up counts).
+pub fn drive<P: LegPlanner, O: Observer + ?Sized>(
+    problem: &Problem,
+    grid: &Grid,
+    mut planner: P,
+    observer: &mut O,
+    t0: Instant,
+) -> Result<PlanResult, PlanError> {
+    let mut result = PlanResult {
+        planner: planner.kind(),
+        heuristic: planner.heuristic(),
+        found: false,
+        outcome: Outcome::NoPath,
+        length: None,
+        path: Vec::new(),
+        segments: Vec::new(),
+        expanded: None,
+        generated: None,
+        iterations: None,
+        time_ms: 0.0,
+        admissible: planner.admissible(),
+        message: None,
+        tom: None,
+    };
+    let failure = run_legs(problem, grid, &mut planner, observer, &mut result)?;
+    if let Some(f) = failure {
+        result.message = Some(f.message(problem));
+        result.outcome = match f {
+            Failure::Unreachable { .. } => Outcome::NoPath,
+            Failure::PlannerFailed { .. } => Outcome::PlannerFailed,
+        };
+        result.path.clear();
+    } else {
+        result.found = true;
+        result.outcome = Outcome::Found;
+        result.length = Some(result.segments.iter().filter_map(|s| s.length).sum());
+    }
+    planner.finish(&mut result);
+    result.time_ms = t0.elapsed().as_secs_f64() * 1e3;
+    Ok(result)
+}
+
+/// The legs in order; the joined path goes into `result.path`. Returns the
+/// failure that ended the plan, if any.
+fn run_legs<P: LegPlanner, O: Observer + ?Sized>(
+    problem: &Problem,
+    grid: &Grid,
+    planner: &mut P,
+    observer: &mut O,
+    result: &mut PlanResult,
+) -> Result<Option<Failure>, PlanError> {
+    let points = match visiting_points(problem, grid) {
+        Ok(p) => p,
+        Err(to) => {
+            return Ok(Some(Failure::Unreachable {
+                from: problem.start,
+                to,
+            }));
+        }
+    };
+    if !planner.complete() {
+        // Before any (costly) planning: is there a free path at all?
+        for w in points.windows(2) {
+            if grid.shortest(w[0], w[1]).is_none() {
+                return Ok(Some(Failure::Unreachable {
+                    from: w[0],
+                    to: w[1],
+                }));
+            }
+        }
+    }
+    for (index, w) in points.windows(2).enumerate() {
+        let leg = Leg {
+            index,
+            from: w[0],
+            to: w[1],
+        };
+        let out = planner.plan_leg(problem, grid, leg, observer)?;
+        let found = out.path.is_some();
+        result.segments.push(Segment {
+            from: leg.from,
+            to: leg.to,
+            found,
+            length: found.then_some(out.length),
+            work: out.work,
+        });
+        match out.path {
+            Some(cells) => {
+                let skip = usize::from(!result.path.is_empty());
+                result.path.extend(cells.into_iter().skip(skip));
+            }
+            None if planner.complete() => {
+                return Ok(Some(Failure::Unreachable {
+                    from: leg.from,
+                    to: leg.to,
+                }));
+            }
+            None => {
+                return Ok(Some(Failure::PlannerFailed {
+                    from: leg.from,
+                    to: leg.to,
+                    detail: out.detail.unwrap_or_else(|| "no path".into()),
+                }));
+            }
+        }
+    }
+    Ok(None)
+}
