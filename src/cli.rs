@@ -95,6 +95,7 @@ enum MassArg {
 
 #[derive(Clone, Copy, ValueEnum)]
 enum SolverArg {
+    Auto,
     Direct,
     Recycled,
     Mg,
@@ -196,7 +197,7 @@ struct PlanOpts {
     /// TOM: iteration cap per leg, at least 1 [default: 300].
     #[arg(long, value_parser = parse_repeat)]
     max_iter: Option<usize>,
-    /// TOM: linear solver [default: direct].
+    /// TOM: linear solver (auto: multigrid CG in seed/euclidean mode, direct in auto mode) [default: auto].
     #[arg(long, value_enum)]
     solver: Option<SolverArg>,
 }
@@ -576,7 +577,8 @@ fn tom_params(opts: &PlanOpts) -> TomParams {
         max_iterations: opts.max_iter.unwrap_or(d.max_iterations),
         auto_mass_factor: opts.mass_factor.unwrap_or(d.auto_mass_factor),
         solver: match opts.solver {
-            None | Some(SolverArg::Direct) => LinearSolver::Direct,
+            None | Some(SolverArg::Auto) => LinearSolver::Auto,
+            Some(SolverArg::Direct) => LinearSolver::Direct,
             Some(SolverArg::Recycled) => LinearSolver::Recycled,
             Some(SolverArg::Mg) => LinearSolver::Mg,
         },

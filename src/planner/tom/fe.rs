@@ -27,16 +27,21 @@ const FIXED: u32 = u32::MAX;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LinearSolver {
-    /// A fresh sparse Cholesky factorisation every iteration (the reference, and
-    /// the fastest here).
+    /// The measured fastest per mode: `Mg` where every element conducts (seed
+    /// and euclidean modes: 15-50 % faster than `Direct` from 120x120 up), `Direct`
+    /// in auto mode, where insulating obstacles can leave geometric coarsening
+    /// poor (the full-resolution arena needed ~150 CG iterations per solve).
     #[default]
+    Auto,
+    /// A fresh sparse Cholesky factorisation every iteration (the reference).
     Direct,
     /// Conjugate gradients preconditioned by the last Cholesky factor, which is
     /// refreshed only when CG needs too many iterations. Measured slower than
     /// `Direct` (CG needs 20-50 iterations as densities move by 0.2 per step).
     Recycled,
     /// Multigrid-preconditioned CG (Galerkin coarse operators), warm-started
-    /// from the last temperature ([`super::mg`]).
+    /// from the last temperature ([`super::mg`]); cancellable between CG
+    /// iterations. A leg whose CG does not converge falls back to `Direct`.
     Mg,
 }
 
@@ -44,9 +49,19 @@ impl LinearSolver {
     /// The command-line name.
     pub fn name(self) -> &'static str {
         match self {
+            LinearSolver::Auto => "auto",
             LinearSolver::Direct => "direct",
             LinearSolver::Recycled => "recycled",
             LinearSolver::Mg => "mg",
+        }
+    }
+
+    /// The solver `Auto` stands for in a mode where obstacles insulate or not.
+    pub fn resolve(self, insulating: bool) -> LinearSolver {
+        match self {
+            LinearSolver::Auto if insulating => LinearSolver::Direct,
+            LinearSolver::Auto => LinearSolver::Mg,
+            other => other,
         }
     }
 }

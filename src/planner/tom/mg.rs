@@ -37,6 +37,8 @@ struct Level {
     /// diagonal (0 at held nodes, which so stay 0).
     soa: [Vec<f64>; 9],
     inv_diag: Vec<f64>,
+    /// One column's worth of scratch for the sweeps.
+    tmp: Vec<f64>,
     /// Nodes held at 0 (and ghosts).
     fixed: Vec<bool>,
     /// Element matrices (row-major elements, 4x4 row-major), levels >= 1.
@@ -58,6 +60,7 @@ impl Level {
             a: vec![[0.0; 9]; len],
             soa: std::array::from_fn(|_| vec![0.0; len]),
             inv_diag: vec![0.0; len],
+            tmp: vec![0.0; stride],
             fixed: vec![true; len],
             elem: Vec::new(),
             x: vec![0.0; len],
@@ -138,87 +141,123 @@ impl Level {
 
     /// y = A x over the interior (held rows give x there, which is 0).
     fn apply(&self, x: &[f64], y: &mut [f64]) {
-        let st = self.stride;
         let a = &self.soa;
         for c in 0..=self.ec {
             let rg = self.col_range(c);
-            let (s, t) = (rg.start, rg.end);
-            let (xl, xc, xr) = (
-                &x[s - st - 1..t - st + 1],
-                &x[s - 1..t + 1],
-                &x[s + st - 1..t + st + 1],
-            );
-            let (a0, a1, a2, a3, a4, a5, a6, a7, a8) = (
-                &a[0][s..t],
-                &a[1][s..t],
-                &a[2][s..t],
-                &a[3][s..t],
-                &a[4][s..t],
-                &a[5][s..t],
-                &a[6][s..t],
-                &a[7][s..t],
-                &a[8][s..t],
-            );
-            let y = &mut y[s..t];
-            for k in 0..y.len() {
-                y[k] = a0[k] * xl[k]
-                    + a1[k] * xl[k + 1]
-                    + a2[k] * xl[k + 2]
-                    + a3[k] * xc[k]
-                    + a4[k] * xc[k + 1]
-                    + a5[k] * xc[k + 2]
-                    + a6[k] * xr[k]
-                    + a7[k] * xr[k + 1]
-                    + a8[k] * xr[k + 2];
+            let (s, n) = (rg.start, rg.len());
+            let w = Window::new(x, s, n, self.stride);
+            let y = &mut y[s..s + n];
+            let a: [&[f64]; 9] = std::array::from_fn(|j| &a[j][s..s + n]);
+            for k in 0..n {
+                y[k] = a[0][k] * w.l0[k]
+                    + a[1][k] * w.l1[k]
+                    + a[2][k] * w.l2[k]
+                    + a[3][k] * w.c0[k]
+                    + a[4][k] * w.c1[k]
+                    + a[5][k] * w.c2[k]
+                    + a[6][k] * w.r0[k]
+                    + a[7][k] * w.r1[k]
+                    + a[8][k] * w.r2[k];
             }
         }
     }
 
     /// One Gauss-Seidel sweep on `a x = b`, forward or backward (column by
-    /// column, down or up each column).
+    /// column, down or up each column). The left and right columns' part of each
+    /// row is summed first over the whole column (vectorisable); only the
+    /// coupling along the column is sequential.
     fn gauss_seidel(&mut self, forward: bool) {
-        let st = self.stride;
         let a = &self.soa;
+        let mut side = std::mem::take(&mut self.tmp);
         for cc in 0..=self.ec {
             let c = if forward { cc } else { self.ec - cc };
             let rg = self.col_range(c);
-            let (s, t) = (rg.start, rg.end);
-            let (left, rest) = self.x.split_at_mut(s - 1);
-            let (mid, right) = rest.split_at_mut(t - s + 2);
-            let xl = &left[s - st - 1..t - st + 1];
-            let xr = &right[s + st - 1 - (t + 1)..t + st + 1 - (t + 1)];
-            let n = t - s;
-            let (a0, a1, a2, a3, a5, a6, a7, a8) = (
-                &a[0][s..t],
-                &a[1][s..t],
-                &a[2][s..t],
-                &a[3][s..t],
-                &a[5][s..t],
-                &a[6][s..t],
-                &a[7][s..t],
-                &a[8][s..t],
-            );
-            let (b, inv) = (&self.b[s..t], &self.inv_diag[s..t]);
+            let (s, n) = (rg.start, rg.len());
+            {
+                let w = Window::new(&self.x, s, n, self.stride);
+                let a: [&[f64]; 9] = std::array::from_fn(|j| &a[j][s..s + n]);
+                let b = &self.b[s..s + n];
+                let side = &mut side[..n];
+                for k in 0..n {
+                    side[k] = b[k]
+                        - (a[0][k] * w.l0[k]
+                            + a[1][k] * w.l1[k]
+                            + a[2][k] * w.l2[k]
+                            + a[6][k] * w.r0[k]
+                            + a[7][k] * w.r1[k]
+                            + a[8][k] * w.r2[k]);
+                }
+            }
             // mid[k + 1] is node k of this column; mid[0], mid[n + 1] its ghosts.
-            let side = |k: usize| {
-                b[k] - (a0[k] * xl[k]
-                    + a1[k] * xl[k + 1]
-                    + a2[k] * xl[k + 2]
-                    + a6[k] * xr[k]
-                    + a7[k] * xr[k + 1]
-                    + a8[k] * xr[k + 2])
-            };
+            let mid = &mut self.x[s - 1..s + n + 1];
+            let (a3, a5, inv) = (&a[3][s..s + n], &a[5][s..s + n], &self.inv_diag[s..s + n]);
             if forward {
                 for k in 0..n {
-                    let v = side(k) - a5[k] * mid[k + 2];
-                    mid[k + 1] = (v - a3[k] * mid[k]) * inv[k];
+                    mid[k + 1] = (side[k] - a5[k] * mid[k + 2] - a3[k] * mid[k]) * inv[k];
                 }
             } else {
                 for k in (0..n).rev() {
-                    let v = side(k) - a3[k] * mid[k];
-                    mid[k + 1] = (v - a5[k] * mid[k + 2]) * inv[k];
+                    mid[k + 1] = (side[k] - a3[k] * mid[k] - a5[k] * mid[k + 2]) * inv[k];
                 }
             }
+        }
+        self.tmp = side;
+    }
+
+    /// r = b - A x over the interior.
+    fn residual(&self, r: &mut [f64]) {
+        let a = &self.soa;
+        for c in 0..=self.ec {
+            let rg = self.col_range(c);
+            let (s, n) = (rg.start, rg.len());
+            let w = Window::new(&self.x, s, n, self.stride);
+            let a: [&[f64]; 9] = std::array::from_fn(|j| &a[j][s..s + n]);
+            let (b, r) = (&self.b[s..s + n], &mut r[s..s + n]);
+            for k in 0..n {
+                r[k] = b[k]
+                    - (a[0][k] * w.l0[k]
+                        + a[1][k] * w.l1[k]
+                        + a[2][k] * w.l2[k]
+                        + a[3][k] * w.c0[k]
+                        + a[4][k] * w.c1[k]
+                        + a[5][k] * w.c2[k]
+                        + a[6][k] * w.r0[k]
+                        + a[7][k] * w.r1[k]
+                        + a[8][k] * w.r2[k]);
+            }
+        }
+    }
+}
+
+/// The 3x3 neighbourhood of a column of `n` nodes starting at padded index `s`:
+/// nine slices of length `n` (left, centre, right column; above, at, below).
+struct Window<'a> {
+    l0: &'a [f64],
+    l1: &'a [f64],
+    l2: &'a [f64],
+    c0: &'a [f64],
+    c1: &'a [f64],
+    c2: &'a [f64],
+    r0: &'a [f64],
+    r1: &'a [f64],
+    r2: &'a [f64],
+}
+
+impl<'a> Window<'a> {
+    #[inline(always)]
+    fn new(x: &'a [f64], s: usize, n: usize, stride: usize) -> Window<'a> {
+        let at = |o: usize| &x[o..o + n];
+        let (l, c, r) = (s - stride - 1, s - 1, s + stride - 1);
+        Window {
+            l0: at(l),
+            l1: at(l + 1),
+            l2: at(l + 2),
+            c0: at(c),
+            c1: at(c + 1),
+            c2: at(c + 2),
+            r0: at(r),
+            r1: at(r + 1),
+            r2: at(r + 2),
         }
     }
 }
@@ -538,12 +577,7 @@ impl Multigrid {
             lv.x.fill(0.0);
             lv.gauss_seidel(true);
             let mut r = std::mem::take(&mut lv.r);
-            lv.apply(&lv.x, &mut r);
-            for cols in lv.columns() {
-                for i in cols {
-                    r[i] = if lv.fixed[i] { 0.0 } else { lv.b[i] - r[i] };
-                }
-            }
+            lv.residual(&mut r);
             lv.r = r;
         }
         // Restrict: b_c(R, C) = sum over the 3x3 fine nodes around (2R, 2C).

@@ -203,14 +203,15 @@ impl Default for TomParams {
             auto_mass_factor: 1.5,
             max_rounds: 3,
             mass_raise: 1.5,
-            solver: LinearSolver::Direct,
+            solver: LinearSolver::Auto,
             carry_coarse: true,
         }
     }
 }
 
 impl TomParams {
-    /// The study's algorithm exactly (seed mass, direct solver).
+    /// The study's algorithm exactly (seed mass; the default solver, which
+    /// gives the reference fields to 1e-6).
     pub fn seed() -> TomParams {
         TomParams {
             mass: MassMode::Seed,
@@ -246,6 +247,9 @@ pub struct TomIteration<'a> {
 /// Time per phase in milliseconds, summed over a run.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Timing {
+    /// The linear solver that ran (`auto` resolved).
+    #[serde(default)]
+    pub solver: Option<LinearSolver>,
     /// Pattern set-up and value assembly.
     pub assembly_ms: f64,
     /// Numeric factorisations.
@@ -272,6 +276,10 @@ pub struct Timing {
     /// Multigrid: grids in the hierarchy (the largest over the run's legs).
     #[serde(default)]
     pub mg_levels: usize,
+    /// Multigrid: legs that fell back to the direct solver because CG did not
+    /// converge (then `factorisations` counts the direct solves).
+    #[serde(default)]
+    pub mg_fallbacks: usize,
 }
 
 impl Timing {

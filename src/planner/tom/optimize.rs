@@ -124,8 +124,10 @@ fn geodesic(map: &Map, a: Pos, b: Pos) -> f64 {
         .map_or(f64::INFINITY, |(_, l)| l)
 }
 
-/// Above this many elements, `auto` first solves the map coarsened by 2.
-pub const MULTIRES_CELLS: usize = 100_000;
+/// Above this many elements, `auto` first solves the map coarsened by 2 and
+/// starts from its density (at 240x240: 120 and 60 first, 0.55 s CPU instead of
+/// 1.3 s, the same path; at 3000 the 240x240 path was 1.3 % longer).
+pub const MULTIRES_CELLS: usize = 10_000;
 
 /// What the coarse pre-solve hands the fine grid.
 struct CoarseStart {
@@ -176,6 +178,10 @@ fn coarse_start<O: Observer + ?Sized>(
     }))
 }
 
+/// CG iterations after which multigrid gives up on a solve (and the leg falls
+/// back to the direct solver); a good solve takes 5-20.
+const MG_MAX_CG: usize = 150;
+
 /// The linear solver of one leg, set up once.
 enum FeSolver {
     /// Sparse Cholesky (refactorised each iteration), or CG preconditioned by
@@ -191,6 +197,30 @@ enum FeSolver {
 }
 
 impl FeSolver {
+    /// The direct solver (or the recycled-factor CG) for this mesh and load.
+    fn direct(
+        rows: usize,
+        cols: usize,
+        held: &[bool],
+        active: &[bool],
+        load: &[f64],
+        recycled: bool,
+    ) -> Result<FeSolver, PlanError> {
+        let system = System::new(rows, cols, held, active).map_err(PlanError::Numerical)?;
+        let mut f = vec![0.0; system.n];
+        for (n, &l) in load.iter().enumerate() {
+            if let Some(i) = system.free(n) {
+                f[i] = l;
+            }
+        }
+        Ok(FeSolver::Direct {
+            u_free: vec![0.0; system.n],
+            system: Box::new(system),
+            recycled,
+            f,
+        })
+    }
+
     /// Solves `K(k) u = load` (node arrays; held nodes give 0).
     fn solve<O: Observer + ?Sized>(
         &mut self,
@@ -245,7 +275,7 @@ impl FeSolver {
                 timing.hierarchy_ms += t.elapsed().as_secs_f64() * 1e3;
                 timing.mg_levels = timing.mg_levels.max(mg.level_count());
                 let t = Instant::now();
-                let outcome = mg.solve(load, u, *rel_tol, 500, &mut || observer.cancelled());
+                let outcome = mg.solve(load, u, *rel_tol, MG_MAX_CG, &mut || observer.cancelled());
                 timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
                 timing.cg_iterations += mg.last_cg_iterations;
                 if outcome == CgOutcome::Cancelled {
@@ -270,7 +300,9 @@ struct Leg {
     obstacle: Vec<bool>,
     /// Elements that conduct (all in seed mode; in auto those joined to the start).
     active: Vec<bool>,
-    /// Heat load per node (held nodes included; the solver ignores them).
+    /// Nodes held at 0 (the start element's; in auto those no conducting element touches).
+    held: Vec<bool>,
+    /// Heat load per node (0 at held nodes).
     load: Vec<f64>,
     solver: FeSolver,
     filter: Filter,
@@ -380,23 +412,16 @@ impl Leg {
             }
         }
 
-        let solver = match params.solver {
-            LinearSolver::Direct | LinearSolver::Recycled => {
-                let system =
-                    System::new(rows, cols, &held, &active).map_err(PlanError::Numerical)?;
-                let mut f = vec![0.0; system.n];
-                for (n, &l) in load.iter().enumerate() {
-                    if let Some(i) = system.free(n) {
-                        f[i] = l;
-                    }
-                }
-                FeSolver::Direct {
-                    u_free: vec![0.0; system.n],
-                    system: Box::new(system),
-                    recycled: params.solver == LinearSolver::Recycled,
-                    f,
-                }
-            }
+        let chosen = params.solver.resolve(insulating);
+        let solver = match chosen {
+            LinearSolver::Auto | LinearSolver::Direct | LinearSolver::Recycled => FeSolver::direct(
+                rows,
+                cols,
+                &held,
+                &active,
+                &load,
+                chosen == LinearSolver::Recycled,
+            )?,
             LinearSolver::Mg => FeSolver::Multigrid {
                 mg: Box::new(Multigrid::new(rows, cols, &held, &active)),
                 // seed mode must give the study's fields to 1e-6: solve tightly.
@@ -409,6 +434,7 @@ impl Leg {
             filter: Filter::new(rows, cols, params.rmin),
             obstacle,
             active,
+            held,
             load,
             solver,
         })
@@ -447,8 +473,27 @@ impl Leg {
         if observer.cancelled() {
             return Err(PlanError::Cancelled);
         }
-        self.solver
-            .solve(&d.k, &self.load, &mut d.u, observer, timing)?;
+        match self
+            .solver
+            .solve(&d.k, &self.load, &mut d.u, observer, timing)
+        {
+            Err(PlanError::Numerical(_)) if matches!(self.solver, FeSolver::Multigrid { .. }) => {
+                // Geometric coarsening can fail on intricate insulated layouts:
+                // the rest of this leg goes to the direct solver.
+                timing.mg_fallbacks += 1;
+                self.solver = FeSolver::direct(
+                    self.rows,
+                    self.cols,
+                    &self.held,
+                    &self.active,
+                    &self.load,
+                    false,
+                )?;
+                self.solver
+                    .solve(&d.k, &self.load, &mut d.u, observer, timing)?;
+            }
+            other => other?,
+        }
 
         // Objective, sensitivities, filter.
         let t = Instant::now();
@@ -561,6 +606,7 @@ pub fn optimize<O: Observer + ?Sized>(
     };
     let t_setup = Instant::now();
     let mut leg = Leg::new(map, start, goal, params)?;
+    timing.solver = Some(params.solver.resolve(insulating));
     let mut d = leg.design();
     // A carried density starts where the continuation ends: penalty 3.
     let mut first = 1;
