@@ -68,7 +68,7 @@ fn default_solver_in_seed_mode_matches_the_reference_fields() {
         let d = max_diff(&fields.0[iter - 1], &csv(file));
         assert!(d <= 1e-6, "iteration {iter}: max abs difference {d}");
     }
-    assert_eq!(result.iterations, 30);
+    assert_eq!(result.iterations, Some(30));
     let last = fields.0.last().unwrap();
     assert!(max_diff(last, &csv("x_final.csv")) <= 1e-6);
     let rounded: Vec<f64> = last
