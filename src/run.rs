@@ -1,72 +1,148 @@
-//! Running planners off the UI thread: one named worker thread per planner, a
-//! bounded progress channel, throttled snapshots, pause/step and cancellation.
+//! Running planners off the UI thread, honestly timed and recorded for a replay.
 //!
-//! The front end only starts a [`Run`], drains its events without blocking, and
-//! flips its flags. Nothing here knows about egui.
+//! One worker thread runs a [`Run`]'s jobs one after another, so that no
+//! planner's time is inflated by another planner (or by the window) competing
+//! for the same cores. Each job's first run is *recorded*: A*'s expansion and
+//! generation order per leg, TOM's density after every iteration. The front end
+//! replays the record at its own pace; the planners never wait for it. Reported
+//! times are the planners' own compute time: the time spent in the recorder's
+//! callbacks (copies, channel sends) is measured and taken out, and a warm-up
+//! search is done before the first A* job, so a fresh thread's first-use set-up
+//! (allocating and touching the search memory) is not charged to one measured
+//! run.
+//!
+//! The front end starts a [`Run`], drains [`Event`]s without blocking and may
+//! [`Control::cancel`]. Nothing here knows about egui.
 
 use crate::map::Problem;
 use crate::planner::astar::SearchState;
+use crate::planner::grid::{Connectivity, Corners};
 use crate::planner::tom::TomIteration;
 use crate::planner::{CancelOnly, Flow, Observer, PlanError, PlanResult, PlannerSpec, plan};
 use std::panic::AssertUnwindSafe;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
-use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::time::{Duration, Instant};
+use thiserror::Error;
 
-/// What a worker reports.
+/// Memory a job's record may take, in bytes (A*'s orders, TOM's density frames).
+/// Beyond it, A* records the first expansions only and TOM keeps the curves of
+/// every iteration but pictures of the first ones (and the final field).
+pub const RECORD_BUDGET: usize = 256 << 20;
+
+/// What one A* leg (start -> stop, ..., stop -> goal) did, in order.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct AStarLeg {
+    /// Expanded cells (row-major indices), in expansion order.
+    pub expanded: Vec<u32>,
+    /// Generated cells, in the order they were first generated.
+    pub generated: Vec<u32>,
+    /// After each expansion in `expanded`, how many of `generated` existed.
+    pub generated_after: Vec<u32>,
+    /// The search expanded more than the memory budget let it record.
+    pub truncated: bool,
+}
+
+/// One TOM iteration as recorded.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TomFrame {
+    /// Which leg, from 0.
+    pub leg: usize,
+    /// Iteration within the leg, from 1.
+    pub iteration: usize,
+    /// The density after the iteration, row-major, quantised to 0..=255; empty
+    /// once the record's memory budget is spent.
+    pub density: Vec<u8>,
+    /// Compliance (the objective).
+    pub objective: f64,
+    /// Volume fraction.
+    pub volume: f64,
+}
+
+/// A finished job: the recorded run's result and every run's compute time.
+#[derive(Debug, Clone)]
+pub struct JobResult {
+    /// The result of the recorded (first) run.
+    pub result: PlanResult,
+    /// Each run's own compute time in milliseconds (recording excluded).
+    pub times_ms: Vec<f64>,
+}
+
+/// Why a job has no result.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum JobError {
+    /// The run was cancelled before or during this job.
+    #[error("cancelled")]
+    Cancelled,
+    /// The planner reported a failure (numerics).
+    #[error("{0}")]
+    Failed(String),
+    /// The planner panicked; the message is the panic's.
+    #[error("the planner crashed: {0}")]
+    Crashed(String),
+    /// No worker thread could be started.
+    #[error("could not start a worker thread: {0}")]
+    NoThread(String),
+}
+
+/// What the worker reports, in order.
 #[derive(Debug)]
 pub enum Event {
-    /// A* open/closed marks (see [`crate::planner::astar::OPEN`]).
-    AStar {
+    /// A job has started computing.
+    Started {
         /// Which job.
         job: usize,
-        /// One mark per cell.
-        marks: Vec<u8>,
     },
-    /// A TOM iteration.
-    Tom {
+    /// An A* leg has ended; its record.
+    AStarLeg {
         /// Which job.
         job: usize,
-        /// Leg index.
-        segment: usize,
-        /// Iteration within the leg.
-        iteration: usize,
-        /// Density, row-major.
-        density: Vec<f64>,
-        /// Objective.
-        objective: f64,
-        /// Volume fraction.
-        volume: f64,
+        /// What the leg's search did.
+        leg: AStarLeg,
     },
-    /// A job ended.
+    /// A TOM iteration has ended.
+    TomFrame {
+        /// Which job.
+        job: usize,
+        /// The iteration's record.
+        frame: TomFrame,
+    },
+    /// A job has ended.
     Finished {
         /// Which job.
         job: usize,
-        /// The last run's result and every run's time, or why it failed.
-        outcome: Result<Box<(PlanResult, Vec<f64>)>, String>,
+        /// Its result, or why there is none.
+        outcome: Result<Box<JobResult>, JobError>,
+    },
+    /// The optimal length of the run's problem (Dijkstra with the run's rules),
+    /// computed after every job, from the same snapshot the jobs planned on.
+    Optimum {
+        /// `None` when no path exists (or the run was cancelled first).
+        length: Option<f64>,
     },
 }
 
-/// How a run is shown.
+/// What a run does besides planning.
 #[derive(Debug, Clone, Copy)]
-pub struct Animation {
-    /// Send snapshots at all (the editor's "Quick" off).
-    pub animate: bool,
-    /// At most this many snapshots per second and job.
-    pub snapshots_per_second: f64,
+pub struct RunOptions {
+    /// Runs per planner (the first is recorded); at least 1.
+    pub repeat: usize,
+    /// Record the first run for a replay.
+    pub record: bool,
+    /// Compute the optimum with these rules after the jobs.
+    pub optimum: Option<(Connectivity, Corners)>,
 }
 
-/// Flags shared by the UI and the workers.
+/// The flag shared by the front end and the worker.
 #[derive(Default)]
 pub struct Control {
     cancel: AtomicBool,
-    pause: AtomicBool,
-    steps: AtomicU32,
 }
 
 impl Control {
-    /// Asks every job to stop.
+    /// Asks the run to stop: the running job ends at its next check (every 4096
+    /// A* expansions, every TOM phase), the others do not start.
     pub fn cancel(&self) {
         self.cancel.store(true, Ordering::Relaxed);
     }
@@ -74,127 +150,91 @@ impl Control {
     pub fn is_cancelled(&self) -> bool {
         self.cancel.load(Ordering::Relaxed)
     }
-    /// Pauses or resumes.
-    pub fn set_paused(&self, paused: bool) {
-        self.pause.store(paused, Ordering::Relaxed);
-    }
-    /// Whether paused.
-    pub fn is_paused(&self) -> bool {
-        self.pause.load(Ordering::Relaxed)
-    }
-    /// While paused: let each job do one more expansion / iteration.
-    pub fn step(&self) {
-        self.steps.fetch_add(1, Ordering::Relaxed);
-    }
 }
 
-/// A live run of several jobs.
+/// A live run.
 pub struct Run {
-    /// Progress events, in order per job.
+    /// Progress events.
     pub events: Receiver<Event>,
-    /// Cancel, pause, step.
+    /// Cancellation.
     pub control: Arc<Control>,
     /// How many jobs were started.
     pub jobs: usize,
 }
 
-struct ChannelObserver {
+/// The observer of a recorded run: copies what the planner did into events and
+/// measures the time it takes doing so, to be taken out of the planner's time.
+struct Recorder<'a> {
     job: usize,
-    tx: SyncSender<Event>,
-    control: Arc<Control>,
-    animation: Animation,
-    /// Least time between snapshots, from `animation` (checked every expansion).
-    interval: Duration,
-    last: Option<Instant>,
-    steps_seen: u32,
-    wake: Arc<dyn Fn() + Send + Sync>,
+    tx: &'a SyncSender<Event>,
+    control: &'a Control,
+    wake: &'a (dyn Fn() + Send + Sync),
+    frame_bytes: usize,
+    overhead: Duration,
 }
 
-impl ChannelObserver {
-    /// Blocks while paused (unless a step is granted); `false` if cancelled.
-    fn gate(&mut self) -> bool {
-        loop {
-            if self.control.is_cancelled() {
-                return false;
-            }
-            if !self.control.is_paused() {
-                return true;
-            }
-            let granted = self.control.steps.load(Ordering::Relaxed);
-            if granted > self.steps_seen {
-                self.steps_seen = granted;
-                self.last = None; // always show a step
-                return true;
-            }
-            std::thread::sleep(Duration::from_millis(5));
-        }
-    }
-
-    fn due(&mut self) -> bool {
-        match self.last {
-            Some(t) if t.elapsed() < self.interval => false,
-            _ => {
-                self.last = Some(Instant::now());
-                true
-            }
-        }
-    }
-
-    fn send(&self, e: Event) {
-        // Never block a worker for a snapshot: a full channel drops it.
-        match self.tx.try_send(e) {
-            Ok(()) => (self.wake)(),
-            Err(TrySendError::Full(_)) | Err(TrySendError::Disconnected(_)) => {}
-        }
+impl Recorder<'_> {
+    fn send(&mut self, e: Event) {
+        // Blocking: a record must arrive whole. The UI drains every frame, and
+        // time spent waiting here is overhead, not planning.
+        let _ = self.tx.send(e);
+        (self.wake)();
     }
 }
 
-impl Observer for ChannelObserver {
+impl Observer for Recorder<'_> {
     fn astar_every(&self) -> Option<u64> {
-        Some(if self.animation.animate { 1 } else { 1024 })
+        Some(4096)
     }
 
-    fn astar_snapshot(&mut self, state: &SearchState) -> Flow {
-        if !self.gate() {
-            return Flow::Stop;
+    fn astar_snapshot(&mut self, _: &SearchState) -> Flow {
+        if self.control.is_cancelled() {
+            Flow::Stop
+        } else {
+            Flow::Continue
         }
-        if self.animation.animate && self.due() {
-            self.send(Event::AStar {
-                job: self.job,
-                marks: state.marks(),
-            });
-        }
-        Flow::Continue
+    }
+
+    fn astar_record_limit(&self) -> usize {
+        RECORD_BUDGET / 16
     }
 
     fn astar_finished(&mut self, state: &SearchState) {
-        if self.animation.animate {
-            // The end state must arrive: block briefly rather than drop it.
-            let _ = self.tx.send(Event::AStar {
-                job: self.job,
-                marks: state.marks(),
-            });
-            (self.wake)();
-        }
+        let t = Instant::now();
+        let r = state.record();
+        let leg = AStarLeg {
+            expanded: r.expanded.to_vec(),
+            generated: r.generated.to_vec(),
+            generated_after: r.generated_after.to_vec(),
+            truncated: r.truncated,
+        };
+        let job = self.job;
+        self.send(Event::AStarLeg { job, leg });
+        self.overhead += t.elapsed();
     }
 
     fn tom_iteration(&mut self, it: &TomIteration<'_>) -> Flow {
-        if !self.gate() {
+        if self.control.is_cancelled() {
             return Flow::Stop;
         }
-        // TOM iterations are few: send each (the plots need them), animated or not.
-        self.send(Event::Tom {
-            job: self.job,
-            segment: it.segment,
+        let t = Instant::now();
+        let picture = self.frame_bytes + it.density.len() <= RECORD_BUDGET;
+        let density = if picture {
+            self.frame_bytes += it.density.len();
+            it.density.iter().map(|&x| quantise(x)).collect()
+        } else {
+            Vec::new()
+        };
+        let frame = TomFrame {
+            leg: it.segment,
             iteration: it.iteration,
-            density: if self.animation.animate {
-                it.density.to_vec()
-            } else {
-                Vec::new()
-            },
+            density,
             objective: it.objective,
             volume: it.volume,
-        });
+        };
+        let job = self.job;
+        self.send(Event::TomFrame { job, frame });
+        self.overhead += t.elapsed();
         Flow::Continue
     }
 
@@ -203,61 +243,45 @@ impl Observer for ChannelObserver {
     }
 }
 
-/// Starts one worker thread per planner on a snapshot of the problem. Each runs
-/// `repeat` times (the first animated); `wake` is called when an event is sent.
+/// A density in 0..=1 as 0..=255 (what a picture of it needs).
+pub fn quantise(x: f64) -> u8 {
+    (x.clamp(0.0, 1.0) * 255.0).round() as u8
+}
+
+/// Starts the worker on a snapshot of the problem; `wake` is called after each
+/// event is sent (the editor asks for a repaint there).
 pub fn start(
     problem: Problem,
     specs: Vec<PlannerSpec>,
-    repeat: usize,
-    animation: Animation,
+    options: RunOptions,
     wake: Arc<dyn Fn() + Send + Sync>,
 ) -> Run {
     let (tx, rx) = sync_channel(256);
     let control = Arc::new(Control::default());
-    let problem = Arc::new(problem);
     let jobs = specs.len();
-    for (job, spec) in specs.into_iter().enumerate() {
-        let job_tx = tx.clone();
-        let control = control.clone();
-        let problem = problem.clone();
-        let wake = wake.clone();
-        let spawned = std::thread::Builder::new()
-            .name(format!("tomstar-job-{job}"))
-            .spawn(move || {
-                let tx = job_tx;
-                let mut observer = ChannelObserver {
-                    job,
-                    tx: tx.clone(),
-                    control: control.clone(),
-                    animation,
-                    interval: Duration::from_secs_f64(
-                        1.0 / animation.snapshots_per_second.max(0.1),
-                    ),
-                    last: None,
-                    steps_seen: 0,
-                    wake: wake.clone(),
-                };
-                let outcome = std::panic::catch_unwind(AssertUnwindSafe(|| {
-                    run_job(&problem, &spec, repeat, &mut observer, &control)
-                }))
-                .unwrap_or_else(|p| {
-                    let msg = p
-                        .downcast_ref::<&str>()
-                        .map(|s| s.to_string())
-                        .or_else(|| p.downcast_ref::<String>().cloned())
-                        .unwrap_or_else(|| "unknown panic".into());
-                    Err(format!("the planner crashed: {msg}"))
-                });
-                // The result must arrive: a blocking send (the UI drains every frame).
-                let _ = tx.send(Event::Finished { job, outcome });
-                wake();
-            });
-        if let Err(e) = spawned {
+    let worker_control = control.clone();
+    let worker_tx = tx.clone();
+    let worker_wake = wake.clone();
+    let spawned = std::thread::Builder::new()
+        .name("tomstar-worker".into())
+        .spawn(move || {
+            work(
+                &problem,
+                &specs,
+                options,
+                &worker_tx,
+                &worker_control,
+                &*worker_wake,
+            )
+        });
+    if let Err(e) = spawned {
+        for job in 0..jobs {
             let _ = tx.send(Event::Finished {
                 job,
-                outcome: Err(format!("could not start a worker thread: {e}")),
+                outcome: Err(JobError::NoThread(e.to_string())),
             });
         }
+        wake();
     }
     Run {
         events: rx,
@@ -266,21 +290,192 @@ pub fn start(
     }
 }
 
+fn work(
+    problem: &Problem,
+    specs: &[PlannerSpec],
+    options: RunOptions,
+    tx: &SyncSender<Event>,
+    control: &Control,
+    wake: &(dyn Fn() + Send + Sync),
+) {
+    let check = || control.is_cancelled();
+    let mut warmed = false;
+    for (job, spec) in specs.iter().enumerate() {
+        if control.is_cancelled() {
+            let _ = tx.send(Event::Finished {
+                job,
+                outcome: Err(JobError::Cancelled),
+            });
+            continue;
+        }
+        if !warmed && matches!(spec, PlannerSpec::AStar(_)) {
+            // Untimed: allocates this thread's search memory.
+            let _ = plan(problem, spec, &mut CancelOnly(&check));
+            warmed = true;
+        }
+        let _ = tx.send(Event::Started { job });
+        wake();
+        let outcome = std::panic::catch_unwind(AssertUnwindSafe(|| {
+            run_job(problem, spec, job, options, tx, control, wake)
+        }))
+        .unwrap_or_else(|p| {
+            let msg = p
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            Err(JobError::Crashed(msg))
+        });
+        let _ = tx.send(Event::Finished { job, outcome });
+        wake();
+    }
+    if let Some((connectivity, corners)) = options.optimum {
+        let length = if control.is_cancelled() {
+            None
+        } else {
+            crate::compare::optimal_length(problem, connectivity, corners)
+        };
+        let _ = tx.send(Event::Optimum { length });
+        wake();
+    }
+}
+
 fn run_job(
     problem: &Problem,
     spec: &PlannerSpec,
-    repeat: usize,
-    observer: &mut ChannelObserver,
-    control: &Arc<Control>,
-) -> Result<Box<(PlanResult, Vec<f64>)>, String> {
-    let msg = |e: PlanError| e.to_string();
-    let first = plan(problem, spec, observer).map_err(msg)?;
-    let mut times = vec![first.time_ms];
+    job: usize,
+    options: RunOptions,
+    tx: &SyncSender<Event>,
+    control: &Control,
+    wake: &(dyn Fn() + Send + Sync),
+) -> Result<Box<JobResult>, JobError> {
+    let err = |e: PlanError| match e {
+        PlanError::Cancelled => JobError::Cancelled,
+        other => JobError::Failed(other.to_string()),
+    };
     let check = || control.is_cancelled();
-    let mut quiet = CancelOnly(&check);
-    for _ in 1..repeat.max(1) {
-        let r = plan(problem, spec, &mut quiet).map_err(msg)?;
-        times.push(r.time_ms);
+    let first = if options.record {
+        let mut recorder = Recorder {
+            job,
+            tx,
+            control,
+            wake,
+            frame_bytes: 0,
+            overhead: Duration::ZERO,
+        };
+        let mut r = plan(problem, spec, &mut recorder).map_err(err)?;
+        r.time_ms = (r.time_ms - recorder.overhead.as_secs_f64() * 1e3).max(0.0);
+        r
+    } else {
+        plan(problem, spec, &mut CancelOnly(&check)).map_err(err)?
+    };
+    let mut times_ms = vec![first.time_ms];
+    for _ in 1..options.repeat.max(1) {
+        let r = plan(problem, spec, &mut CancelOnly(&check)).map_err(err)?;
+        times_ms.push(r.time_ms);
     }
-    Ok(Box::new((first, times)))
+    Ok(Box::new(JobResult {
+        result: first,
+        times_ms,
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::map::Map;
+    use crate::planner::AStarParams;
+    use crate::planner::tom::TomParams;
+
+    fn drain(run: &Run) -> Vec<Event> {
+        let mut v = Vec::new();
+        while let Ok(e) = run.events.recv_timeout(Duration::from_secs(60)) {
+            let last = matches!(e, Event::Optimum { .. });
+            v.push(e);
+            if last {
+                break;
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn a_recorded_run_replays_the_search_it_timed() {
+        let map = crate::io::study::parse(include_bytes!("../maps/ryu2_multipath.map"))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let problem = map.problem().unwrap_or_else(|e| panic!("{e}"));
+        let specs = vec![
+            PlannerSpec::AStar(AStarParams::default()),
+            PlannerSpec::Tom(TomParams::default()),
+        ];
+        let options = RunOptions {
+            repeat: 2,
+            record: true,
+            optimum: Some((Connectivity::Eight, Corners::Cut)),
+        };
+        let run = start(problem, specs, options, Arc::new(|| {}));
+        let events = drain(&run);
+        let legs: Vec<&AStarLeg> = events
+            .iter()
+            .filter_map(|e| match e {
+                Event::AStarLeg { job: 0, leg } => Some(leg),
+                _ => None,
+            })
+            .collect();
+        let frames = events
+            .iter()
+            .filter(|e| matches!(e, Event::TomFrame { job: 1, .. }))
+            .count();
+        let results: Vec<&JobResult> = events
+            .iter()
+            .filter_map(|e| match e {
+                Event::Finished { outcome: Ok(r), .. } => Some(&**r),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(results.len(), 2);
+        assert_eq!(legs.len(), 1);
+        // Every expansion of the timed search is in the record, goal last.
+        assert_eq!(legs[0].expanded.len() as u64, results[0].result.iterations);
+        assert_eq!(legs[0].generated_after.len(), legs[0].expanded.len());
+        assert!(!legs[0].truncated);
+        assert_eq!(results[0].times_ms.len(), 2);
+        // One picture per TOM iteration.
+        assert_eq!(frames as u64, results[1].result.iterations);
+        let optimum = events.iter().find_map(|e| match e {
+            Event::Optimum { length } => Some(*length),
+            _ => None,
+        });
+        let opt = optimum.flatten().unwrap_or(0.0);
+        assert!((opt - 61.2132).abs() < 1e-3, "{opt}");
+    }
+
+    #[test]
+    fn cancel_ends_every_job() {
+        let problem = Map::reset(300, 300)
+            .problem()
+            .unwrap_or_else(|e| panic!("{e}"));
+        let specs = vec![
+            PlannerSpec::Tom(TomParams::default()),
+            PlannerSpec::AStar(AStarParams::default()),
+        ];
+        let options = RunOptions {
+            repeat: 1,
+            record: true,
+            optimum: None,
+        };
+        let run = start(problem, specs, options, Arc::new(|| {}));
+        run.control.cancel();
+        let mut finished = 0;
+        while let Ok(e) = run.events.recv_timeout(Duration::from_secs(30)) {
+            if let Event::Finished { outcome, .. } = e {
+                assert_eq!(outcome.err(), Some(JobError::Cancelled));
+                finished += 1;
+                if finished == 2 {
+                    break;
+                }
+            }
+        }
+        assert_eq!(finished, 2);
+    }
 }

@@ -1,22 +1,22 @@
-//! The map being edited: brush strokes, undo/redo, the unsaved-changes flag.
-//! Pure logic (no egui), so it is tested directly.
+//! The map being edited: brush strokes (interpolated between pointer events),
+//! undo/redo, and whether the map differs from its file. Pure logic (no egui),
+//! so it is tested directly.
 
 use serde::{Deserialize, Serialize};
-use std::path::PathBuf;
 use tomstar::map::{Cell, Map, Pos};
 
 /// What the left mouse button paints.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Brush {
-    /// Obstacle (1).
+    /// Obstacle (1), a square of the brush size.
     Obstacle,
-    /// Free (0).
+    /// Free (0), a square of the brush size.
     Free,
-    /// Start (3), unique.
+    /// Start (3): one cell, unique (painting it moves it).
     Start,
-    /// Goal (4), unique.
+    /// Goal (4): one cell, unique.
     Goal,
-    /// Stopover (2).
+    /// Stopover (2): one cell per click.
     Stop,
 }
 
@@ -42,112 +42,208 @@ impl Brush {
             Brush::Stop => "Stop",
         }
     }
+
+    /// Whether the brush size applies (start, goal and stops are single cells).
+    pub fn sized(self) -> bool {
+        matches!(self, Brush::Obstacle | Brush::Free)
+    }
 }
 
-/// The edited map with its history.
+/// The cells a straight pointer move from `a` to `b` passes (Bresenham, both
+/// ends included), so that a fast drag paints a wall, not dots.
+pub fn segment(a: Pos, b: Pos) -> Vec<Pos> {
+    let (mut r, mut c) = (a.0 as i64, a.1 as i64);
+    let (r1, c1) = (b.0 as i64, b.1 as i64);
+    let (dr, dc) = ((r1 - r).abs(), (c1 - c).abs());
+    let (sr, sc) = ((r1 - r).signum(), (c1 - c).signum());
+    let mut err = dc - dr;
+    let mut out = Vec::with_capacity((dr.max(dc) + 1) as usize);
+    loop {
+        out.push((r as usize, c as usize));
+        if r == r1 && c == c1 {
+            return out;
+        }
+        let e2 = 2 * err;
+        if e2 > -dr {
+            err -= dr;
+            c += sc;
+        }
+        if e2 < dc {
+            err += dc;
+            r += sr;
+        }
+    }
+}
+
+/// The edited map with its history. Each state of the map has a version
+/// number; one version needs no saving (what the file holds, or a fresh map:
+/// New, an example, a generated map), so undoing back to it clears the unsaved
+/// marker.
 pub struct Editor {
     /// The map.
     pub map: Map,
-    /// Where it was loaded from or last saved to.
-    pub path: Option<PathBuf>,
-    /// Changed since the last load or save.
-    pub dirty: bool,
-    undo: Vec<Map>,
-    redo: Vec<Map>,
-    stroke_open: bool,
+    version: u64,
+    next_version: u64,
+    /// The version that needs no saving (`None`: every version does).
+    saved: Option<u64>,
+    undo: Vec<(Map, u64)>,
+    redo: Vec<(Map, u64)>,
+    stroke: Option<Stroke>,
     /// Cells changed since the view last looked (for partial texture updates).
     pub changed: Vec<usize>,
     /// Bumped on every change that replaces the whole map.
     pub generation: u64,
 }
 
+/// A stroke in progress: where the pointer was, what it paints.
+#[derive(Clone, Copy)]
+struct Stroke {
+    last: Pos,
+    cell: Cell,
+    size: usize,
+    changed_any: bool,
+}
+
 /// Undo steps kept (each a copy of the map: 1 MB at 1000x1000).
 const HISTORY: usize = 100;
 
 impl Editor {
-    /// Starts on a map.
-    pub fn new(map: Map, path: Option<PathBuf>) -> Editor {
+    /// Starts on a map; `saved`: it needs no saving (a file holds it, or it is fresh).
+    pub fn new(map: Map, saved: bool) -> Editor {
         Editor {
             map,
-            path,
-            dirty: false,
+            version: 0,
+            next_version: 1,
+            saved: saved.then_some(0),
             undo: Vec::new(),
             redo: Vec::new(),
-            stroke_open: false,
+            stroke: None,
             changed: Vec::new(),
             generation: 0,
         }
     }
 
-    /// Begins a stroke: one undo step however many cells it paints.
-    pub fn begin_stroke(&mut self) {
-        if !self.stroke_open {
-            self.push_undo();
-            self.stroke_open = true;
-        }
+    /// The map has changes worth saving (it differs from its file, or it is a
+    /// derived map no file holds, such as a refined one).
+    pub fn dirty(&self) -> bool {
+        self.saved != Some(self.version)
     }
 
-    /// Ends a stroke (drops the undo step if nothing changed).
-    pub fn end_stroke(&mut self) {
-        if self.stroke_open {
-            self.stroke_open = false;
-            if self.undo.last() == Some(&self.map) {
-                self.undo.pop();
-            }
-        }
+    /// The file now holds the current map (after a save).
+    pub fn mark_saved(&mut self) {
+        self.saved = Some(self.version);
     }
 
-    fn push_undo(&mut self) {
-        self.undo.push(self.map.clone());
+    fn bump(&mut self) {
+        self.version = self.next_version;
+        self.next_version += 1;
+    }
+
+    /// Begins a stroke at `at`: one undo step however many cells it paints.
+    /// Start and goal follow the pointer; a stop is placed once, here.
+    pub fn begin_stroke(&mut self, at: Pos, brush_cell: Cell, size: usize) {
+        self.end_stroke();
+        self.undo.push((self.map.clone(), self.version));
         if self.undo.len() > HISTORY {
             self.undo.remove(0);
         }
-        self.redo.clear();
+        self.stroke = Some(Stroke {
+            last: at,
+            cell: brush_cell,
+            size: if matches!(brush_cell, Cell::Obstacle | Cell::Free) {
+                size.max(1)
+            } else {
+                1
+            },
+            changed_any: false,
+        });
+        self.paint_footprint(at);
     }
 
-    /// Paints a square of `size` cells centred on `at`. Returns whether anything changed.
-    pub fn paint(&mut self, at: Pos, size: usize, cell: Cell) -> bool {
-        let size = size.max(1);
-        // Start and goal are single cells whatever the brush size.
-        let size = if matches!(cell, Cell::Start | Cell::Goal) {
-            1
-        } else {
-            size
-        };
-        let half = (size - 1) / 2;
-        let mut any = false;
-        for r in at.0.saturating_sub(half)..(at.0.saturating_sub(half) + size).min(self.map.rows())
+    /// Continues the stroke to `to`, painting every cell of the segment from the
+    /// last pointer cell (with the brush's footprint).
+    pub fn stroke_to(&mut self, to: Pos) {
+        let Some(s) = self.stroke else { return };
+        if s.last == to {
+            return;
+        }
+        match s.cell {
+            // One stop per click: dragging does not sow a row of them.
+            Cell::Stopover => {}
+            // Unique cells follow the pointer.
+            Cell::Start | Cell::Goal => self.paint_footprint(to),
+            _ => {
+                for p in segment(s.last, to).into_iter().skip(1) {
+                    self.paint_footprint(p);
+                }
+            }
+        }
+        if let Some(s) = &mut self.stroke {
+            s.last = to;
+        }
+    }
+
+    /// Whether a stroke is in progress.
+    pub fn in_stroke(&self) -> bool {
+        self.stroke.is_some()
+    }
+
+    /// Ends the stroke (drops its undo step if it changed nothing).
+    pub fn end_stroke(&mut self) {
+        if let Some(s) = self.stroke.take()
+            && !s.changed_any
         {
-            for c in
-                at.1.saturating_sub(half)..(at.1.saturating_sub(half) + size).min(self.map.cols())
-            {
-                let ch = self.map.paint((r, c), cell);
+            self.undo.pop();
+        }
+    }
+
+    fn paint_footprint(&mut self, at: Pos) {
+        let Some(s) = self.stroke else { return };
+        let half = (s.size - 1) / 2;
+        let (r0, c0) = (at.0.saturating_sub(half), at.1.saturating_sub(half));
+        let mut any = false;
+        for r in r0..(r0 + s.size).min(self.map.rows()) {
+            for c in c0..(c0 + s.size).min(self.map.cols()) {
+                let ch = self.map.paint((r, c), s.cell);
                 any |= !ch.is_empty();
                 self.changed.extend(ch);
             }
         }
         if any {
-            self.dirty = true;
+            if !s.changed_any {
+                // The first change of a stroke makes a new version; redo is gone.
+                self.bump();
+                self.redo.clear();
+            }
+            if let Some(st) = &mut self.stroke {
+                st.changed_any = true;
+            }
         }
-        any
     }
 
-    /// Replaces the whole map (New, Reset, Load, generators) as one undo step.
-    pub fn replace(&mut self, map: Map, path: Option<PathBuf>, dirty: bool) {
-        self.push_undo();
-        self.map = map;
-        self.path = path;
-        self.dirty = dirty;
+    /// Replaces the whole map (New, Reset, Load, generators) as one undo step;
+    /// `saved`: the new map needs no saving.
+    pub fn replace(&mut self, map: Map, saved: bool) {
+        self.end_stroke();
+        self.undo
+            .push((std::mem::replace(&mut self.map, map), self.version));
+        if self.undo.len() > HISTORY {
+            self.undo.remove(0);
+        }
+        self.redo.clear();
+        self.bump();
+        self.saved = saved.then_some(self.version);
         self.generation += 1;
     }
 
-    /// Undo one step.
+    /// Undo one step; `false` when there is none.
     pub fn undo(&mut self) -> bool {
         self.end_stroke();
         match self.undo.pop() {
-            Some(m) => {
-                self.redo.push(std::mem::replace(&mut self.map, m));
-                self.dirty = true;
+            Some((m, v)) => {
+                let old = std::mem::replace(&mut self.map, m);
+                self.redo.push((old, self.version));
+                self.version = v;
                 self.generation += 1;
                 true
             }
@@ -155,12 +251,14 @@ impl Editor {
         }
     }
 
-    /// Redo one step.
+    /// Redo one step; `false` when there is none.
     pub fn redo(&mut self) -> bool {
+        self.end_stroke();
         match self.redo.pop() {
-            Some(m) => {
-                self.undo.push(std::mem::replace(&mut self.map, m));
-                self.dirty = true;
+            Some((m, v)) => {
+                let old = std::mem::replace(&mut self.map, m);
+                self.undo.push((old, self.version));
+                self.version = v;
                 self.generation += 1;
                 true
             }
@@ -168,7 +266,7 @@ impl Editor {
         }
     }
 
-    /// Whether there is something to undo / redo.
+    /// Whether there is something to undo.
     pub fn can_undo(&self) -> bool {
         !self.undo.is_empty()
     }
@@ -184,24 +282,80 @@ mod tests {
 
     #[test]
     fn strokes_undo_as_one_step() {
-        let mut e = Editor::new(Map::reset(10, 10), None);
+        let mut e = Editor::new(Map::reset(10, 10), true);
         let before = e.map.clone();
-        e.begin_stroke();
-        e.paint((5, 5), 3, Cell::Obstacle);
-        e.paint((5, 6), 3, Cell::Obstacle);
+        e.begin_stroke((5, 5), Cell::Obstacle, 3);
+        e.stroke_to((5, 6));
         e.end_stroke();
         assert_eq!(e.map.find(Cell::Obstacle).len(), 12);
-        assert!(e.dirty);
+        assert!(e.dirty());
         assert!(e.undo());
         assert_eq!(e.map, before);
+        assert!(
+            !e.dirty(),
+            "undoing back to the saved map clears the marker"
+        );
         assert!(e.redo());
         assert_eq!(e.map.find(Cell::Obstacle).len(), 12);
+        assert!(e.dirty());
     }
 
     #[test]
-    fn start_moves_instead_of_duplicating() {
-        let mut e = Editor::new(Map::reset(5, 5), None);
-        e.paint((3, 3), 3, Cell::Start);
-        assert_eq!(e.map.find(Cell::Start), vec![(3, 3)]);
+    fn a_fast_drag_paints_every_cell_between_events() {
+        let mut e = Editor::new(Map::reset(30, 30), true);
+        // Two pointer events 20 columns and 7 rows apart.
+        e.begin_stroke((5, 3), Cell::Obstacle, 1);
+        e.stroke_to((12, 23));
+        e.end_stroke();
+        let cells = e.map.find(Cell::Obstacle);
+        assert_eq!(cells.len(), 21, "one cell per column of the segment");
+        // 8-connected without gaps: each cell touches the next.
+        let line = segment((5, 3), (12, 23));
+        for w in line.windows(2) {
+            assert!(w[0].0.abs_diff(w[1].0) <= 1 && w[0].1.abs_diff(w[1].1) <= 1);
+        }
+        // With size 3 the wall is 3 cells thick along its whole length.
+        let mut e = Editor::new(Map::new(30, 30), true);
+        e.begin_stroke((10, 2), Cell::Obstacle, 3);
+        e.stroke_to((10, 25));
+        e.end_stroke();
+        for c in 2..=25 {
+            for r in 9..=11 {
+                assert_eq!(e.map.get((r, c)), Some(Cell::Obstacle), "({r}, {c})");
+            }
+        }
+    }
+
+    #[test]
+    fn start_moves_and_stops_are_single_cells() {
+        let mut e = Editor::new(Map::reset(20, 20), true);
+        e.begin_stroke((3, 3), Cell::Start, 5);
+        e.stroke_to((6, 9));
+        e.end_stroke();
+        assert_eq!(e.map.find(Cell::Start), vec![(6, 9)]);
+        e.begin_stroke((10, 10), Cell::Stopover, 4);
+        e.stroke_to((10, 15));
+        e.end_stroke();
+        assert_eq!(e.map.find(Cell::Stopover), vec![(10, 10)]);
+    }
+
+    #[test]
+    fn an_empty_stroke_leaves_no_undo_step() {
+        let mut e = Editor::new(Map::reset(5, 5), true);
+        e.begin_stroke((2, 2), Cell::Free, 1);
+        e.end_stroke();
+        assert!(!e.can_undo());
+        assert!(!e.dirty());
+    }
+
+    #[test]
+    fn a_replaced_map_is_dirty_unless_a_file_holds_it() {
+        let mut e = Editor::new(Map::reset(5, 5), true);
+        e.replace(Map::reset(8, 8), false);
+        assert!(e.dirty());
+        e.replace(Map::reset(9, 9), true);
+        assert!(!e.dirty());
+        assert!(e.undo());
+        assert!(e.dirty());
     }
 }

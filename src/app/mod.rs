@@ -1,75 +1,41 @@
-//! The map editor (egui/eframe): the app struct owns the state; each panel is a
-//! small `fn ..._ui(&mut self, ui)`. Data flows one way: brush -> map edit ->
-//! job snapshot -> planners on worker threads -> progress events -> drawn frame.
+//! The map editor (egui/eframe). This file wires the parts together:
+//!
+//! - [`files`]: the document (map + file), load, save, file dialogs;
+//! - [`editor`]: strokes and undo (no egui); [`session`] and [`replay`]: a
+//!   run's jobs, records and replay positions (no egui; tests drive them);
+//! - [`action`]: everything a user can ask for, carried out in one place;
+//! - [`ui`]: the panels, each drawing and returning actions;
+//! - [`settings`], [`examples`], [`screenshot`].
+//!
+//! Data flows one way: brush -> map edit -> job snapshot -> planner (on the
+//! worker of `tomstar::run`) -> events -> session -> drawn frame.
 
-mod canvas;
-mod editor;
-mod panels;
+pub mod action;
+pub mod editor;
+pub mod examples;
+pub mod files;
+pub mod replay;
+pub mod screenshot;
+pub mod session;
+pub mod settings;
 #[cfg(test)]
 mod tests;
+pub mod ui;
 
-use canvas::{MapTexture, Overlay, View};
-use editor::{Brush, Editor};
-use serde::{Deserialize, Serialize};
+use action::Action;
+use files::{Document, FileDialogs};
+use replay::Playback;
+use screenshot::{FrameStats, Shot};
+use session::{Message, Session};
+use settings::Settings;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::time::{Duration, Instant};
-use tomstar::compare::Row;
+use std::time::Instant;
 use tomstar::map::Map;
-use tomstar::planner::grid::{Connectivity, Corners};
-use tomstar::planner::heuristic::Heuristic;
-use tomstar::planner::tom::TomParams;
-use tomstar::planner::{AStarParams, PlannerSpec};
-use tomstar::run::{self, Animation, Event, Run};
-
-/// The embedded default map: the study's case 2.
-pub const DEFAULT_MAP: &str = include_str!("../../maps/ryu2_multipath.map");
-
-/// The study's cases, compiled in for the Examples menu.
-pub const EXAMPLES: [(&str, &str); 12] = [
-    (
-        "ryu1_symmetric",
-        include_str!("../../maps/ryu1_symmetric.map"),
-    ),
-    (
-        "ryu2_multipath",
-        include_str!("../../maps/ryu2_multipath.map"),
-    ),
-    (
-        "astar_challenge",
-        include_str!("../../maps/astar_challenge.map"),
-    ),
-    ("maze", include_str!("../../maps/maze.map")),
-    (
-        "ryu1_stopover",
-        include_str!("../../maps/ryu1_stopover.map"),
-    ),
-    (
-        "ryu2_stopover",
-        include_str!("../../maps/ryu2_stopover.map"),
-    ),
-    ("unreachable", include_str!("../../maps/unreachable.map")),
-    (
-        "ryu2_refined_80",
-        include_str!("../../maps/ryu2_refined_80.map"),
-    ),
-    (
-        "ryu2_refined_120",
-        include_str!("../../maps/ryu2_refined_120.map"),
-    ),
-    (
-        "ryu2_refined_160",
-        include_str!("../../maps/ryu2_refined_160.map"),
-    ),
-    (
-        "ryu2_refined_200",
-        include_str!("../../maps/ryu2_refined_200.map"),
-    ),
-    (
-        "ryu2_refined_240",
-        include_str!("../../maps/ryu2_refined_240.map"),
-    ),
-];
+use tomstar::planner::grid::Connectivity;
+use ui::canvas::Canvas;
+use ui::dialogs::Dialogs;
+use ui::results::Tab;
 
 /// Arguments of `tomstar gui`.
 #[derive(Debug, Clone, Default, clap::Args)]
@@ -79,620 +45,330 @@ pub struct GuiArgs {
     /// Press Go at start.
     #[arg(long)]
     pub go: bool,
-    /// Planners for --go: comma-separated (dijkstra, euclidean, manhattan, octile, tom, tom-seed).
+    /// Planners for --go: comma-separated (dijkstra, euclidean, manhattan, octile, tom, tom-seed, tom-euclidean).
     #[arg(long)]
     pub planners: Option<String>,
     /// Show one panel per planner.
     #[arg(long)]
     pub subplot: bool,
-    /// Save a screenshot of the window here when the run has finished, then exit.
+    /// Show results at once (no replay).
+    #[arg(long)]
+    pub quick: bool,
+    /// Save a screenshot here when the run and its replay have ended, then exit.
     #[arg(long)]
     pub screenshot: Option<PathBuf>,
-}
-
-/// Settings kept between sessions (eframe storage).
-#[derive(Clone, Serialize, Deserialize)]
-#[serde(default)]
-pub struct Settings {
-    /// A* selected.
-    pub astar: bool,
-    /// Which heuristics (Dijkstra, Straight line, Manhattan, Diagonal).
-    pub heuristics: [bool; 4],
-    /// TopOpt selected.
-    pub topopt: bool,
-    /// TOM parameters.
-    pub tom: TomParams,
-    /// The diagonal rule.
-    pub corners: Corners,
-    /// Runs per planner.
-    pub iterations: usize,
-    /// Only show results (no animation).
-    pub quick: bool,
-    /// One panel per planner.
-    pub subplot: bool,
-    /// Plan through stopovers (and show the Stop brush).
-    pub stopover: bool,
-    /// Snapshots per second while animating.
-    pub speed: f64,
-    /// The brush.
-    pub brush: Brush,
-    /// Brush size in cells.
-    pub brush_size: usize,
-    /// The last folder used.
-    pub last_dir: Option<PathBuf>,
-}
-
-impl Default for Settings {
-    fn default() -> Self {
-        Settings {
-            astar: true,
-            heuristics: [false, false, false, true],
-            topopt: true,
-            tom: TomParams::default(),
-            corners: Corners::Cut,
-            iterations: 1,
-            quick: false,
-            subplot: true,
-            stopover: false,
-            speed: 30.0,
-            brush: Brush::Obstacle,
-            brush_size: 1,
-            last_dir: None,
-        }
-    }
-}
-
-impl Settings {
-    /// The selected planners, in the study's order.
-    pub fn planners(&self) -> Vec<PlannerSpec> {
-        let mut v = Vec::new();
-        if self.astar {
-            for (i, h) in Heuristic::ALL.iter().enumerate() {
-                if self.heuristics[i] {
-                    v.push(PlannerSpec::AStar(AStarParams {
-                        heuristic: *h,
-                        connectivity: Connectivity::Eight,
-                        corners: self.corners,
-                    }));
-                }
-            }
-        }
-        if self.topopt {
-            v.push(PlannerSpec::Tom(self.tom.clone()));
-        }
-        v
-    }
-}
-
-/// One planner's panel: its live overlay and, at the end, its result.
-pub struct Job {
-    /// The planner.
-    pub spec: PlannerSpec,
-    /// What is drawn over the map.
-    pub overlay: Overlay,
-    /// Redraw the texture.
-    pub overlay_dirty: bool,
-    /// The texture.
-    pub texture: MapTexture,
-    /// The result row, once finished.
-    pub row: Option<Row>,
-    /// An error, if the job failed.
-    pub error: Option<String>,
-    /// TOM: (iteration, objective, volume) so far.
-    pub history: Vec<(f64, f64, f64)>,
-    /// The map has been edited since the job started.
-    pub stale: bool,
-}
-
-/// What a file dialog returned: the path (if any), whether it was a save, the
-/// refinement factor for a load.
-type FileChoice = (Option<PathBuf>, bool, usize);
-
-/// An action waiting for "discard unsaved changes?".
-#[derive(Clone)]
-enum Pending {
-    Load(PathBuf, usize),
-    Replace(Map),
-    Close,
-}
-
-/// An open dialog.
-enum Dialog {
-    None,
-    NewMap {
-        rows: usize,
-        cols: usize,
-    },
-    Refine {
-        factor: usize,
-    },
-    Random {
-        rows: usize,
-        cols: usize,
-        density: f64,
-        seed: u64,
-    },
-    Maze {
-        rows: usize,
-        cols: usize,
-        seed: u64,
-    },
-    Discard(Pending),
+    /// Write the results table here (CSV, as `tomstar compare --format csv`) when the run has ended, then exit.
+    #[arg(long)]
+    pub results: Option<PathBuf>,
 }
 
 /// The editor application.
 pub struct TomstarApp {
-    /// The edited map.
-    pub editor: Editor,
+    /// The edited map and its file.
+    pub doc: Document,
     /// Persisted settings.
     pub settings: Settings,
-    view: View,
-    map_texture: MapTexture,
-    map_generation: u64,
-    /// Jobs of the current or last run.
-    pub jobs: Vec<Job>,
-    run: Option<Run>,
-    run_started: Option<Instant>,
-    /// The message line (errors, notes).
-    pub message: Option<String>,
+    /// The current or last run.
+    pub session: Session,
+    /// Map panels, view, textures.
+    pub canvas: Canvas,
     /// The typed-path field.
     pub path_field: String,
-    dialog: Dialog,
-    selected: usize,
-    status: String,
-    file_rx: Option<(std::sync::mpsc::Receiver<FileChoice>, Instant)>,
-    painting: bool,
-    frame_times: Vec<f32>,
-    screenshot: Option<(PathBuf, u32)>,
+    /// The status bar's message.
+    pub message: Option<Message>,
+    /// The open dialog.
+    pub dialogs: Dialogs,
+    files: FileDialogs,
+    /// What to do once a save has succeeded (the unsaved-changes dialog's Save).
+    after_save: Option<Action>,
+    tab: Tab,
+    frames: FrameStats,
+    shot: Option<Shot>,
     go_at_start: bool,
     /// Set when the window may close.
     allow_close: bool,
-    /// Frame time statistics for the status bar.
-    last_frame: Option<Instant>,
-    /// Where the first panel's map was drawn (tests aim at cells with it).
-    pub last_map_rect: Option<egui::Rect>,
-    /// While a run streams: (time spent building the frame, interval since the last frame), in s.
-    pub run_frames: Vec<(f32, f32)>,
     shown_title: Option<String>,
+    last_tick: Option<Instant>,
+    /// The context, for the worker's wake-ups (set on the first frame).
+    repaint: Option<egui::Context>,
 }
 
 impl TomstarApp {
     /// A new editor on the embedded default map.
     pub fn new(settings: Settings) -> TomstarApp {
-        let map = tomstar::io::study::parse(DEFAULT_MAP.as_bytes())
-            .unwrap_or_else(|_| Map::reset(10, 10));
+        let map = tomstar::io::study::parse(examples::DEFAULT_MAP.as_bytes())
+            .unwrap_or_else(|_| Map::reset(40, 40));
+        let playback = Playback {
+            playing: false,
+            astar_pace: settings.astar_pace,
+            tom_pace: settings.tom_pace,
+        };
         TomstarApp {
-            editor: Editor::new(map, None),
+            doc: Document::new(map, None),
             settings,
-            view: View::default(),
-            map_texture: MapTexture::new(),
-            map_generation: u64::MAX,
-            jobs: Vec::new(),
-            run: None,
-            run_started: None,
-            message: None,
+            session: Session::new(playback),
+            canvas: Canvas::default(),
             path_field: String::new(),
-            dialog: Dialog::None,
-            selected: 0,
-            status: String::new(),
-            file_rx: None,
-            painting: false,
-            frame_times: Vec::new(),
-            screenshot: None,
+            message: None,
+            dialogs: Dialogs::default(),
+            files: FileDialogs::default(),
+            after_save: None,
+            tab: Tab::Table,
+            frames: FrameStats::default(),
+            shot: None,
             go_at_start: false,
             allow_close: false,
-            last_frame: None,
-            last_map_rect: None,
-            run_frames: Vec::new(),
             shown_title: None,
+            last_tick: None,
+            repaint: None,
         }
     }
 
-    /// Whether planners are running.
+    /// Opens a file at start (`tomstar gui MAP`); on error the default map stays.
+    pub fn open_at_start(&mut self, path: PathBuf) {
+        self.load(path, 1);
+    }
+
+    /// Whether planners are computing.
     pub fn running(&self) -> bool {
-        self.run.is_some()
+        self.session.running()
     }
 
-    /// The window title (with the unsaved marker).
-    pub fn title(&self) -> String {
-        let name = self
-            .editor
-            .path
-            .as_ref()
-            .and_then(|p| p.file_name())
-            .map_or("untitled".to_string(), |n| n.to_string_lossy().into_owned());
-        format!(
-            "{}{} - tomstar",
-            if self.editor.dirty { "* " } else { "" },
-            name
-        )
+    /// Whether the window redraws continuously: computing or replaying.
+    pub fn busy(&self) -> bool {
+        self.running() || self.session.playback.playing
     }
 
-    /// Loads a file (any format), refined by `factor`; on error the map stays.
-    pub fn load_path(&mut self, path: PathBuf, factor: usize) {
-        match tomstar::io::read_map(&path, Default::default()) {
-            Ok(m) => {
-                let m = if factor > 1 {
-                    match m.refine(factor) {
-                        Ok(r) => r,
-                        Err(e) => {
-                            self.message = Some(format!("{}: {e}", path.display()));
-                            return;
-                        }
-                    }
-                } else {
-                    m
-                };
-                self.settings.last_dir = path.parent().map(|p| p.to_path_buf());
-                self.editor.replace(m, Some(path.clone()), factor > 1);
-                self.view = View::default();
-                self.jobs.clear();
-                self.message = Some(format!("loaded {}", path.display()));
-            }
-            Err(e) => self.message = Some(e.to_string()),
-        }
-    }
-
-    /// Saves to a path (atomically); on error the old file is untouched.
-    pub fn save_to(&mut self, path: PathBuf) {
-        match tomstar::io::save_map(&path, &self.editor.map) {
-            Ok(()) => {
-                self.editor.path = Some(path.clone());
-                self.editor.dirty = false;
-                self.settings.last_dir = path.parent().map(|p| p.to_path_buf());
-                self.message = Some(format!("saved {}", path.display()));
-            }
-            Err(e) => self.message = Some(format!("not saved: {e}")),
-        }
-    }
-
-    /// Runs `action` now, or asks first if there are unsaved changes.
-    fn guarded(&mut self, action: Pending) {
-        if self.editor.dirty {
-            self.dialog = Dialog::Discard(action);
-        } else {
-            self.perform(action);
-        }
-    }
-
-    fn perform(&mut self, action: Pending) {
-        match action {
-            Pending::Load(p, f) => self.load_path(p, f),
-            Pending::Replace(m) => {
-                self.editor.replace(m, None, false);
-                self.view = View::default();
-                self.jobs.clear();
-            }
-            Pending::Close => self.allow_close = true,
-        }
-    }
-
-    /// Go: validates the map and starts one job per selected planner.
-    pub fn go(&mut self, ctx: &egui::Context) {
+    /// Go: validates the map and starts the selected planners on a snapshot.
+    pub fn go(&mut self) {
         if self.running() {
             return;
         }
         let specs = self.settings.planners();
         if specs.is_empty() {
-            self.message =
-                Some("select at least one planner (A* with a heuristic, or TopOpt)".into());
+            self.message = Some(Message::warning(
+                "select at least one planner (A* with a heuristic, or TopOpt)",
+            ));
             return;
         }
-        let map = self.editor.map.clone();
-        let problem = match map.problem() {
+        let problem = match self.doc.editor.map.problem() {
             Ok(p) if self.settings.stopover => p,
             Ok(p) => p.without_stops(),
             Err(e) => {
-                self.message = Some(format!("cannot plan: {e}"));
+                self.message = Some(Message::error(format!("cannot plan: {e}")));
                 return;
             }
         };
-        let ctx2 = ctx.clone();
-        let run = run::start(
+        let wake: Arc<dyn Fn() + Send + Sync> = match &self.repaint {
+            Some(ctx) => {
+                let ctx = ctx.clone();
+                Arc::new(move || ctx.request_repaint())
+            }
+            None => Arc::new(|| {}),
+        };
+        self.session.start(
             problem,
-            specs.clone(),
+            specs,
             self.settings.iterations,
-            Animation {
-                animate: !self.settings.quick,
-                snapshots_per_second: self.settings.speed,
-            },
-            Arc::new(move || ctx2.request_repaint()),
+            (Connectivity::Eight, self.settings.corners),
+            self.settings.quick,
+            wake,
         );
-        self.jobs = specs
-            .into_iter()
-            .map(|spec| Job {
-                spec,
-                overlay: Overlay::default(),
-                overlay_dirty: true,
-                texture: MapTexture::new(),
-                row: None,
-                error: None,
-                history: Vec::new(),
-                stale: false,
-            })
-            .collect();
-        self.selected = self.selected.min(self.jobs.len().saturating_sub(1));
-        self.run = Some(run);
-        self.run_started = Some(Instant::now());
-        self.message = Some("running...".into());
-    }
-
-    /// Cancels every job.
-    pub fn cancel(&mut self) {
-        if let Some(r) = &self.run {
-            r.control.cancel();
-            r.control.set_paused(false);
-        }
-    }
-
-    /// Drains worker events within a small time budget (never blocks).
-    fn drain(&mut self) {
-        let Some(run) = &self.run else { return };
-        let budget = Instant::now() + Duration::from_millis(4);
-        while Instant::now() < budget {
-            let Ok(ev) = run.events.try_recv() else { break };
-            match ev {
-                Event::AStar { job, marks } => {
-                    if let Some(j) = self.jobs.get_mut(job) {
-                        j.overlay.marks = Some(marks);
-                        j.overlay_dirty = true;
-                    }
-                }
-                Event::Tom {
-                    job,
-                    density,
-                    objective,
-                    volume,
-                    ..
-                } => {
-                    if let Some(j) = self.jobs.get_mut(job) {
-                        if !density.is_empty() {
-                            j.overlay.density = Some(density);
-                            j.overlay_dirty = true;
-                        }
-                        // Numbered across legs, so a stopover run plots as one curve.
-                        let x = j.history.len() as f64 + 1.0;
-                        j.history.push((x, objective, volume));
-                    }
-                }
-                Event::Finished { job, outcome } => {
-                    if let Some(j) = self.jobs.get_mut(job) {
-                        match outcome {
-                            Ok(done) => {
-                                let (result, times_ms) = *done;
-                                j.overlay.path = result.path.clone();
-                                if let Some(t) = &result.tom
-                                    && !t.density.is_empty()
-                                {
-                                    j.overlay.density = Some(t.density.clone());
-                                }
-                                j.overlay_dirty = true;
-                                j.row = Some(Row::new(&j.spec, result, times_ms, None));
-                            }
-                            Err(e) => j.error = Some(e),
-                        }
-                    }
-                }
-            }
-        }
-        if self
-            .jobs
-            .iter()
-            .all(|j| j.row.is_some() || j.error.is_some())
-        {
-            let cancelled = self
-                .jobs
-                .iter()
-                .any(|j| j.error.as_deref() == Some("cancelled"));
-            self.run = None;
-            self.fill_optimal();
-            let secs = self.run_started.map_or(0.0, |t| t.elapsed().as_secs_f64());
-            self.message = Some(if cancelled {
-                "cancelled".into()
-            } else if let Some(e) = self.jobs.iter().find_map(|j| j.error.clone()) {
-                format!("a planner failed: {e}")
-            } else {
-                format!("done in {secs:.2} s")
-            });
-        }
-    }
-
-    /// The optimal length for the gap column, from Dijkstra (computed once per run).
-    fn fill_optimal(&mut self) {
-        let Ok(problem) = self.editor.map.problem() else {
-            return;
-        };
-        let problem = if self.settings.stopover {
-            problem
-        } else {
-            problem.without_stops()
-        };
-        let opt =
-            tomstar::compare::optimal_length(&problem, Connectivity::Eight, self.settings.corners);
-        for j in &mut self.jobs {
-            if let Some(r) = &mut j.row {
-                r.optimal = opt;
-            }
-        }
+        self.message = Some(Message::info("running..."));
     }
 
     /// The whole window; kittest tests drive this directly.
     pub fn root_ui(&mut self, ui: &mut egui::Ui) {
+        let t0 = Instant::now();
         let ctx = ui.ctx().clone();
-        let now = Instant::now();
-        if let Some(t) = self.last_frame.replace(now) {
-            self.frame_times.push(now.duration_since(t).as_secs_f32());
-            if self.frame_times.len() > 120 {
-                self.frame_times.remove(0);
-            }
+        self.repaint = Some(ctx.clone());
+        if let Some(m) = self.session.poll() {
+            self.message = Some(m);
+            self.finish_shot();
         }
-        self.drain();
-        self.shortcuts(&ctx);
-        self.dropped_files(&ctx);
-        self.poll_file_dialog();
-        if self.go_at_start {
-            self.go_at_start = false;
-            self.go(&ctx);
+        self.tick();
+        let mut actions = self.shortcuts(&ctx);
+        self.poll_file_dialogs();
+        if std::mem::take(&mut self.go_at_start) {
+            actions.push(Action::Go);
         }
-        egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
+        egui::Panel::top("menu").show(ui, |ui| {
+            ui::menu::ui(
+                ui,
+                &self.doc.editor,
+                &self.settings,
+                &mut self.path_field,
+                &mut actions,
+            );
+        });
+        egui::Panel::top("toolbar").show(ui, |ui| {
+            ui::toolbar::ui(ui, &self.session, &mut self.settings, &mut actions);
+        });
+        egui::Panel::bottom("status").show(ui, |ui| {
+            ui::status::ui(
+                ui,
+                &self.doc.editor.map,
+                self.canvas.hovered,
+                self.message.as_ref(),
+                self.frames.last_build.map(|s| s * 1e3),
+            );
+        });
         egui::Panel::left("controls")
-            .resizable(false)
-            .exact_size(230.0)
+            .resizable(true)
+            .default_size(240.0)
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| self.controls_ui(ui));
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    ui::controls::ui(
+                        ui,
+                        &mut self.settings,
+                        &self.doc.editor.map,
+                        &self.path_field,
+                        &mut actions,
+                    );
+                });
             });
-        egui::Panel::bottom("status").show(ui, |ui| self.status_ui(ui));
         egui::Panel::bottom("results")
             .resizable(true)
-            .default_size(190.0)
-            .show(ui, |ui| self.results_ui(ui));
-        egui::CentralPanel::default().show(ui, |ui| self.canvas_ui(ui));
-        self.dialog_ui(&ctx);
-        if self.running() {
-            ctx.request_repaint_after(Duration::from_millis(16));
+            .default_size(200.0)
+            .min_size(80.0)
+            .show(ui, |ui| ui::results::ui(ui, &self.session, &mut self.tab));
+        egui::CentralPanel::default().show(ui, |ui| {
+            self.canvas.ui(
+                ui,
+                &mut self.doc.editor,
+                &self.session,
+                &self.settings,
+                &mut actions,
+            );
+        });
+        actions.extend(self.dialogs.ui(&ctx));
+        for a in actions {
+            self.handle(a);
         }
+        if self.busy() {
+            // Replays advance with time; computing runs wake the window themselves.
+            ctx.request_repaint();
+        }
+        self.frames.record(t0, self.busy());
     }
 
-    fn shortcuts(&mut self, ctx: &egui::Context) {
+    /// Moves the replay by the time since the last frame.
+    fn tick(&mut self) {
+        let now = Instant::now();
+        let dt = self
+            .last_tick
+            .map_or(0.0, |t| now.duration_since(t).as_secs_f64())
+            // A long gap (the window was idle or hidden) is not playing time.
+            .min(0.1);
+        self.last_tick = Some(now);
+        self.session.playback.astar_pace = self.settings.astar_pace;
+        self.session.playback.tom_pace = self.settings.tom_pace;
+        self.session.advance(dt);
+    }
+
+    /// The keyboard shortcuts. Enter runs the planners and Ctrl+Z undoes map
+    /// edits unless a text field has the focus (it gets them: Enter ends the
+    /// edit, Ctrl+Z undoes typing); Esc, Ctrl+O and Ctrl+S work everywhere.
+    fn shortcuts(&mut self, ctx: &egui::Context) -> Vec<Action> {
         use egui::{Key, KeyboardShortcut, Modifiers};
+        // Asked before `input_mut`: calling the context inside its closure
+        // would take egui's lock twice and freeze the window.
+        let typing = ctx.egui_wants_keyboard_input();
+        let dialog = self.dialogs.is_open();
         let (redo, undo, redo_y, open, save, enter, esc) = ctx.input_mut(|i| {
+            let mut take = |m, k| !typing && i.consume_shortcut(&KeyboardShortcut::new(m, k));
             (
                 // Shift first: Ctrl+Z also matches Ctrl+Shift+Z logically.
-                i.consume_shortcut(&KeyboardShortcut::new(
-                    Modifiers::COMMAND | Modifiers::SHIFT,
-                    Key::Z,
-                )),
-                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Z)),
-                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Y)),
+                take(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z),
+                take(Modifiers::COMMAND, Key::Z),
+                take(Modifiers::COMMAND, Key::Y),
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::O)),
                 i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::S)),
-                i.key_pressed(Key::Enter) && !ctx.egui_wants_keyboard_input(),
+                !typing && i.key_pressed(Key::Enter),
                 i.key_pressed(Key::Escape),
             )
         });
+        let mut actions = Vec::new();
+        if dialog {
+            // A modal dialog owns the keys (Esc closes it).
+            return actions;
+        }
         if redo || redo_y {
-            self.edit_redo();
+            actions.push(Action::Redo);
         } else if undo {
-            self.edit_undo();
+            actions.push(Action::Undo);
         }
         if open {
-            self.open_dialog(1);
+            actions.push(Action::OpenDialog { factor: 1 });
         }
         if save {
-            self.save();
+            actions.push(Action::Save);
         }
-        if enter && matches!(self.dialog, Dialog::None) {
-            self.go(ctx);
+        if enter {
+            actions.push(Action::Go);
         }
-        if esc {
-            if self.running() {
-                self.cancel();
-            } else {
-                self.dialog = Dialog::None;
+        if esc && self.running() {
+            actions.push(Action::Cancel);
+        }
+        actions
+    }
+
+    /// After a run (with `--results` / `--screenshot`): writes the table now.
+    fn finish_shot(&mut self) {
+        let Some(shot) = &mut self.shot else { return };
+        if let Some(path) = shot.results.take() {
+            let rows = self.session.rows();
+            let csv = tomstar::compare::format_table(&rows, tomstar::compare::TableFormat::Csv);
+            match tomstar::io::write_atomic(&path, csv.as_bytes()) {
+                Ok(()) => {}
+                Err(e) => eprintln!("tomstar: {e}"),
             }
         }
     }
 
-    /// Undo, marking results stale.
-    pub fn edit_undo(&mut self) {
-        if self.editor.undo() {
-            self.mark_stale();
-        }
-    }
-
-    /// Redo.
-    pub fn edit_redo(&mut self) {
-        if self.editor.redo() {
-            self.mark_stale();
-        }
-    }
-
-    fn mark_stale(&mut self) {
-        // Textures follow the edit by themselves (partially for strokes).
-        for j in &mut self.jobs {
-            j.stale = true;
-        }
-    }
-
-    fn dropped_files(&mut self, ctx: &egui::Context) {
-        let dropped: Vec<PathBuf> = ctx.input(|i| {
-            i.raw
-                .dropped_files
-                .iter()
-                .map(|f| f.path().to_path_buf())
-                .filter(|p| !p.as_os_str().is_empty())
-                .collect()
-        });
-        if let Some(p) = dropped.into_iter().next() {
-            self.guarded(Pending::Load(p, 1));
-        }
-    }
-
-    /// Save (to the current file, or ask).
-    pub fn save(&mut self) {
-        match self.editor.path.clone() {
-            Some(p) => self.save_to(p),
-            None => self.save_dialog(),
-        }
-    }
-
-    fn open_dialog(&mut self, factor: usize) {
-        self.file_dialog(false, factor);
-    }
-
-    fn save_dialog(&mut self) {
-        self.file_dialog(true, 1);
-    }
-
-    /// rfd blocks, so the dialog runs off the UI thread and reports on a channel.
-    fn file_dialog(&mut self, save: bool, factor: usize) {
-        let dir = self.settings.last_dir.clone();
-        let (tx, rx) = std::sync::mpsc::channel();
-        let _ = std::thread::Builder::new()
-            .name("tomstar-file-dialog".into())
-            .spawn(move || {
-                let mut d = rfd::FileDialog::new();
-                if let Some(dir) = dir {
-                    d = d.set_directory(dir);
-                }
-                let picked = if save {
-                    d.add_filter("study map", &["map"])
-                        .add_filter("PNG", &["png"])
-                        .set_file_name("map.map")
-                        .save_file()
-                } else {
-                    d.add_filter("maps", &["map", "yaml", "yml", "pgm", "png"])
-                        .add_filter("all", &["*"])
-                        .pick_file()
-                };
-                let _ = tx.send((picked, save, factor));
-            });
-        self.file_rx = Some((rx, Instant::now()));
-    }
-
-    fn poll_file_dialog(&mut self) {
-        let Some((rx, since)) = &self.file_rx else {
+    /// With `--screenshot`/`--results`: once the run and replay have ended, a
+    /// few frames later, the picture; then close.
+    fn shot_step(&mut self, ctx: &egui::Context) {
+        if self.shot.is_none() {
             return;
-        };
-        match rx.try_recv() {
-            Ok((Some(p), true, _)) => {
-                self.file_rx = None;
-                self.save_to(p);
+        }
+        let ended = !self.running() && !self.session.jobs.is_empty();
+        if ended && !self.session.jobs.iter().all(|j| j.at_end()) {
+            // The picture shows the results, not a replay frame.
+            self.handle(Action::ToEnd);
+        }
+        let done = ended && !self.busy();
+        let Some(shot) = &mut self.shot else { return };
+        if !done {
+            ctx.request_repaint();
+            return;
+        }
+        shot.frames_after += 1;
+        ctx.request_repaint();
+        if shot.frames_after == 5 {
+            let stats = self.frames.summary();
+            match shot.image.clone() {
+                Some(path) => {
+                    let ctx2 = ctx.clone();
+                    ctx.request_screenshot(move |image| {
+                        match screenshot::png_bytes(&image) {
+                            Some(bytes) => {
+                                if let Err(e) = tomstar::io::write_atomic(&path, &bytes) {
+                                    eprintln!("tomstar: {e}");
+                                }
+                            }
+                            None => eprintln!("tomstar: could not encode the screenshot"),
+                        }
+                        eprintln!("{stats}");
+                        ctx2.send_viewport_cmd(egui::ViewportCommand::Close);
+                    });
+                }
+                None => {
+                    eprintln!("{stats}");
+                    self.allow_close = true;
+                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                }
             }
-            Ok((Some(p), false, f)) => {
-                self.file_rx = None;
-                self.guarded(Pending::Load(p, f));
-            }
-            Ok((None, _, _)) => {
-                let quick = since.elapsed() < Duration::from_millis(500);
-                self.file_rx = None;
-                self.message = Some(if quick {
-                    "no file dialog could open here (no desktop portal?): type a path in the field and press Open or Save".into()
-                } else {
-                    "cancelled".into()
-                });
-            }
-            Err(_) => {}
         }
     }
 }
@@ -702,33 +378,25 @@ impl eframe::App for TomstarApp {
         let ctx = ui.ctx().clone();
         // Closing with unsaved changes asks first.
         if ctx.input(|i| i.viewport().close_requested())
-            && self.editor.dirty
+            && self.doc.editor.dirty()
             && !self.allow_close
-            && self.screenshot.is_none()
+            && self.shot.is_none()
         {
             ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
-            self.dialog = Dialog::Discard(Pending::Close);
+            self.handle(Action::Close);
         }
         if self.allow_close {
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
         }
         // Only on change: a viewport command also requests a repaint, and an
         // idle editor should not redraw 60 times a second.
-        let title = self.title();
+        let title = self.doc.title();
         if self.shown_title.as_deref() != Some(title.as_str()) {
             ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
             self.shown_title = Some(title);
         }
-        let t0 = Instant::now();
-        let interval = self
-            .last_frame
-            .map_or(0.0, |t| t0.duration_since(t).as_secs_f32());
-        let was_running = self.running();
         self.root_ui(ui);
-        if was_running {
-            self.run_frames.push((t0.elapsed().as_secs_f32(), interval));
-        }
-        self.screenshot_step(&ctx);
+        self.shot_step(&ctx);
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
@@ -736,87 +404,24 @@ impl eframe::App for TomstarApp {
     }
 }
 
-impl TomstarApp {
-    fn screenshot_step(&mut self, ctx: &egui::Context) {
-        let busy = self.running()
-            || !self
-                .jobs
-                .iter()
-                .all(|j| j.row.is_some() || j.error.is_some());
-        let Some((path, frames)) = &mut self.screenshot else {
-            return;
-        };
-        if busy {
-            ctx.request_repaint();
-            return;
-        }
-        *frames += 1;
-        ctx.request_repaint();
-        if *frames == 5 {
-            let path = path.clone();
-            let stats = frame_stats(&self.run_frames);
-            let ctx2 = ctx.clone();
-            ctx.request_screenshot(move |image| {
-                let [w, h] = image.size;
-                let mut rgba = Vec::with_capacity(w * h * 4);
-                for p in &image.pixels {
-                    rgba.extend_from_slice(&p.to_srgba_unmultiplied());
-                }
-                let mut out = Vec::new();
-                let ok = {
-                    let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
-                    enc.set_color(png::ColorType::Rgba);
-                    enc.set_depth(png::BitDepth::Eight);
-                    enc.write_header()
-                        .and_then(|mut wr| wr.write_image_data(&rgba))
-                        .is_ok()
-                };
-                if ok && let Err(e) = tomstar::io::write_atomic(&path, &out) {
-                    eprintln!("tomstar: {e}");
-                }
-                eprintln!("{stats}");
-                ctx2.send_viewport_cmd(egui::ViewportCommand::Close);
-            });
-        }
-    }
-}
-
-/// A one-line summary of frame times while a run streamed.
-pub fn frame_stats(frames: &[(f32, f32)]) -> String {
-    if frames.is_empty() {
-        return "frames while running: none".into();
-    }
-    let pct = |mut v: Vec<f32>, q: f64| {
-        v.sort_by(f32::total_cmp);
-        v[((v.len() - 1) as f64 * q) as usize] * 1e3
-    };
-    let build: Vec<f32> = frames.iter().map(|f| f.0).collect();
-    let interval: Vec<f32> = frames.iter().skip(1).map(|f| f.1).collect();
-    let mean = build.iter().sum::<f32>() / build.len() as f32 * 1e3;
-    format!(
-        "frames while running: {}; UI build time per frame mean {:.2} ms, p95 {:.2} ms, max {:.2} ms; frame interval median {:.1} ms, p95 {:.1} ms",
-        frames.len(),
-        mean,
-        pct(build.clone(), 0.95),
-        pct(build, 1.0),
-        if interval.is_empty() {
-            0.0
-        } else {
-            pct(interval.clone(), 0.5)
-        },
-        if interval.is_empty() {
-            0.0
-        } else {
-            pct(interval, 0.95)
-        },
-    )
-}
-
 /// Opens the editor; returns the exit status.
 pub fn run(args: GuiArgs) -> anyhow::Result<u8> {
+    // Checked before a window opens: a bad list is a usage error (exit 2).
+    let mut planner_choice = None;
+    if let Some(list) = &args.planners {
+        let mut s = Settings::default();
+        s.select_planners(list).map_err(|e| anyhow::anyhow!(e))?;
+        planner_choice = Some(list.clone());
+    }
+    if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
+        anyhow::bail!(
+            "the editor needs an X11 display (DISPLAY is not set); under no display, run it with xvfb-run -a tomstar gui"
+        );
+    }
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_inner_size([1280.0, 800.0])
+            .with_min_inner_size([640.0, 480.0])
             .with_title("tomstar"),
         ..Default::default()
     };
@@ -831,8 +436,12 @@ pub fn run(args: GuiArgs) -> anyhow::Result<u8> {
             if args.subplot {
                 settings.subplot = true;
             }
-            if let Some(list) = &args.planners {
-                apply_planner_list(&mut settings, list)?;
+            if args.quick {
+                settings.quick = true;
+            }
+            if let Some(list) = &planner_choice {
+                // Checked above.
+                let _ = settings.select_planners(list);
             } else if args.go {
                 // The study's pair.
                 settings.astar = true;
@@ -841,46 +450,23 @@ pub fn run(args: GuiArgs) -> anyhow::Result<u8> {
             }
             let mut app = TomstarApp::new(settings);
             if let Some(p) = &args.map {
-                match tomstar::io::read_map(p, Default::default()) {
-                    Ok(m) => {
-                        app.editor = Editor::new(m, Some(p.clone()));
-                        app.settings.stopover =
-                            !app.editor.map.find(tomstar::map::Cell::Stopover).is_empty()
-                                || app.settings.stopover;
-                    }
-                    Err(e) => app.message = Some(e.to_string()),
-                }
+                app.open_at_start(p.clone());
             }
             app.go_at_start = args.go;
-            app.screenshot = args.screenshot.clone().map(|p| (p, 0));
+            if args.screenshot.is_some() || args.results.is_some() {
+                app.shot = Some(Shot {
+                    image: args.screenshot.clone(),
+                    results: args.results.clone(),
+                    frames_after: 0,
+                });
+            }
             Ok(Box::new(app))
         }),
     );
-    result.map_err(|e| anyhow::anyhow!("could not open the editor window: {e}"))?;
+    result.map_err(|e| {
+        anyhow::anyhow!(
+            "could not open the editor window (an X11 display with OpenGL is needed): {e}"
+        )
+    })?;
     Ok(0)
-}
-
-fn apply_planner_list(
-    settings: &mut Settings,
-    list: &str,
-) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
-    let specs = tomstar::compare::parse_planners(list, AStarParams::default(), &settings.tom)?;
-    settings.astar = false;
-    settings.topopt = false;
-    settings.heuristics = [false; 4];
-    for s in specs {
-        match s {
-            PlannerSpec::AStar(a) => {
-                settings.astar = true;
-                if let Some(i) = Heuristic::ALL.iter().position(|h| *h == a.heuristic) {
-                    settings.heuristics[i] = true;
-                }
-            }
-            PlannerSpec::Tom(t) => {
-                settings.topopt = true;
-                settings.tom.mass = t.mass;
-            }
-        }
-    }
-    Ok(())
 }

@@ -1,10 +1,13 @@
-//! egui_kittest tests: the editor driven headless by its labels and the mouse.
+//! egui_kittest tests: the editor driven headless, as a user drives it: by
+//! widget labels, the mouse and the keyboard.
 
-use super::{Settings, TomstarApp};
-use egui::{Pos2, Vec2};
+use super::TomstarApp;
+use super::settings::Settings;
+use egui::accesskit::Role;
+use egui::{Key, Modifiers, Pos2, Vec2};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use tomstar::map::Cell;
+use tomstar::map::{Cell, Map};
 
 fn harness(app: TomstarApp) -> Harness<'static, TomstarApp> {
     Harness::builder()
@@ -12,21 +15,34 @@ fn harness(app: TomstarApp) -> Harness<'static, TomstarApp> {
         .build_ui_state(|ui, app: &mut TomstarApp| app.root_ui(ui), app)
 }
 
+/// An editor whose runs show results at once (no replay keeps it busy).
+fn quick_app() -> TomstarApp {
+    TomstarApp::new(Settings {
+        quick: true,
+        ..Settings::default()
+    })
+}
+
 fn cell_pos(h: &Harness<'_, TomstarApp>, (r, c): (usize, usize)) -> Pos2 {
     let app = h.state();
-    let rect = app.last_map_rect.unwrap();
-    let (rows, cols) = (app.editor.map.rows() as f32, app.editor.map.cols() as f32);
+    let rect = app.canvas.last_map_rect.unwrap_or(egui::Rect::NOTHING);
+    let (rows, cols) = (
+        app.doc.editor.map.rows() as f32,
+        app.doc.editor.map.cols() as f32,
+    );
     Pos2::new(
         rect.min.x + (c as f32 + 0.5) * rect.width() / cols,
         rect.min.y + (r as f32 + 0.5) * rect.height() / rows,
     )
 }
 
-/// Steps until the run has ended (the workers are real threads).
+/// Steps until the run has ended (the worker is a real thread, so no settling
+/// while it is live).
 fn wait_done(h: &mut Harness<'_, TomstarApp>) {
-    for _ in 0..2000 {
+    for _ in 0..4000 {
         h.step();
         if !h.state().running() {
+            h.step();
             return;
         }
         std::thread::sleep(std::time::Duration::from_millis(5));
@@ -35,88 +51,314 @@ fn wait_done(h: &mut Harness<'_, TomstarApp>) {
 }
 
 #[test]
-fn dragging_paints_obstacles_and_undo_redo_restore() {
-    let mut h = harness(TomstarApp::new(Settings::default()));
+fn a_fast_drag_paints_an_unbroken_wall_and_ctrl_z_removes_it() {
+    let mut h = harness(quick_app());
     h.run();
-    let before = h.state().editor.map.clone();
-    assert_eq!(before.get((20, 2)), Some(Cell::Free));
+    let before = h.state().doc.editor.map.clone();
+    // Row 20 of case 2, columns 2..=30, in two pointer moves only.
     let a = cell_pos(&h, (20, 2));
-    let b = cell_pos(&h, (20, 6));
+    let m = cell_pos(&h, (20, 16));
+    let b = cell_pos(&h, (20, 30));
     h.hover_at(a);
     h.drag_at(a);
     h.run();
-    for k in 1..=8 {
-        h.hover_at(a + (b - a) * (k as f32 / 8.0));
-        h.run();
-    }
+    h.hover_at(m);
+    h.run();
+    h.hover_at(b);
+    h.run();
     h.drop_at(b);
     h.run();
-    for c in 2..=6 {
-        assert_eq!(
-            h.state().editor.map.get((20, c)),
-            Some(Cell::Obstacle),
-            "col {c}"
-        );
+    let map = &h.state().doc.editor.map;
+    for c in 2..=30 {
+        if before.get((20, c)) == Some(Cell::Free) {
+            assert_eq!(map.get((20, c)), Some(Cell::Obstacle), "col {c}");
+        }
     }
-    assert!(h.state().editor.dirty);
-    assert!(h.state().title().starts_with("* "));
-    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    assert!(h.state().doc.editor.dirty());
+    assert!(h.state().doc.title().starts_with("* "));
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.run();
-    assert_eq!(h.state().editor.map, before, "one stroke is one undo step");
-    h.key_press_modifiers(
-        egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
-        egui::Key::Z,
+    assert_eq!(
+        h.state().doc.editor.map,
+        before,
+        "one stroke is one undo step"
     );
+    assert!(
+        !h.state().doc.editor.dirty(),
+        "undone to the saved state: no *"
+    );
+    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
     h.run();
-    assert_eq!(h.state().editor.map.get((20, 4)), Some(Cell::Obstacle));
+    assert_eq!(h.state().doc.editor.map.get((20, 16)), Some(Cell::Obstacle));
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Y);
+    h.run();
+    assert_eq!(h.state().doc.editor.map.get((20, 16)), Some(Cell::Obstacle));
 }
 
 #[test]
-fn go_with_chosen_heuristics_shows_the_optimal_length() {
-    let mut h = harness(TomstarApp::new(Settings::default()));
+fn shortcuts_in_a_text_field_edit_the_text_and_never_freeze() {
+    let mut h = harness(quick_app());
     h.run();
-    h.get_by_label("Dijkstra").click();
-    h.get_by_label("TopOpt").click();
+    let before = h.state().doc.editor.map.clone();
+    let field = h.get_by_role(Role::TextInput);
+    field.click();
     h.run();
-    h.get_by_label("Go").click();
-    h.step(); // the workers keep waking the UI: no settling while live
+    h.get_by_role(Role::TextInput).type_text("abc");
+    h.run();
+    assert_eq!(h.state().path_field, "abc");
+    // Ctrl+Z belongs to the field: the map is untouched.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert_eq!(h.state().doc.editor.map, before);
+    // Enter ends the edit; it does not start a run (and does not deadlock).
+    h.key_press(Key::Enter);
+    h.run();
+    assert!(!h.state().running());
+    assert!(h.state().session.jobs.is_empty());
+    // With the focus back on the canvas, Enter is Go.
+    let p = cell_pos(&h, (1, 1));
+    h.hover_at(p);
+    h.run();
+    h.key_press(Key::Enter);
+    h.step();
     wait_done(&mut h);
-    h.run();
-    assert_eq!(h.state().jobs.len(), 2);
-    // ryu2_multipath: 61.2132 for both, in the table (length and optimal columns).
-    assert!(h.get_all_by_label("61.2132").count() >= 4);
-    assert!(h.query_by_label("A* Dijkstra").is_some());
+    assert_eq!(h.state().session.rows().len(), 2);
 }
 
 #[test]
-fn cancel_stops_a_long_run() {
+fn enter_runs_and_esc_cancels_and_the_replay_plays_pauses_and_steps() {
     let mut app = TomstarApp::new(Settings::default());
-    let big = tomstar::map::Map::random(400, 400, 0.2, 3);
-    app.editor.replace(big, None, false);
+    app.settings.topopt = false;
+    let mut h = harness(app);
+    h.run();
+    h.key_press(Key::Enter);
+    h.step();
+    wait_done(&mut h);
+    // Replay: playing, not at the end yet, no path drawn yet.
+    let s = &h.state().session;
+    assert!(s.playback.playing);
+    assert!(s.jobs[0].shown_path().is_empty());
+    h.get_by_label("Pause").click();
+    h.step();
+    assert!(!h.state().session.playback.playing);
+    let p0 = h.state().session.jobs[0].position;
+    h.get_by_label("+100").click();
+    h.step();
+    assert_eq!(h.state().session.jobs[0].position, p0.floor() + 100.0);
+    h.get_by_label("-10").click();
+    h.step();
+    assert_eq!(h.state().session.jobs[0].position, p0.floor() + 90.0);
+    h.get_by_label(">|").click();
+    h.step();
+    assert!(!h.state().session.jobs[0].shown_path().is_empty());
+    // The table shows the optimum of case 2 (length and optimal columns).
+    h.step();
+    assert!(h.get_all_by_label("61.2132").count() >= 2);
+
+    // Esc cancels a long run.
+    let mut app = quick_app();
     app.settings.astar = false;
-    app.settings.topopt = true;
+    app.doc.editor.replace(Map::random(400, 400, 0.2, 3), true);
     let mut h = harness(app);
     h.run();
     h.get_by_label("Go").click();
-    h.step(); // the workers keep waking the UI: no settling while live
+    h.step();
     assert!(h.state().running());
-    h.get_by_label("Cancel").click();
+    h.key_press(Key::Escape);
     let t = std::time::Instant::now();
     wait_done(&mut h);
     assert!(t.elapsed().as_secs_f64() < 5.0);
+    assert_eq!(
+        h.state().message.as_ref().map(|m| m.text.as_str()),
+        Some("cancelled")
+    );
+}
+
+#[test]
+fn the_stop_brush_places_single_stops() {
+    let mut app = quick_app();
+    app.settings.stopover = true;
+    let mut h = harness(app);
     h.run();
-    assert_eq!(h.state().message.as_deref(), Some("cancelled"));
+    h.get_by_label("Stop").click();
+    h.run();
+    h.state_mut().settings.brush_size = 4;
+    let a = cell_pos(&h, (10, 10));
+    let b = cell_pos(&h, (10, 20));
+    h.hover_at(a);
+    h.drag_at(a);
+    h.run();
+    h.hover_at(b);
+    h.run();
+    h.drop_at(b);
+    h.run();
+    assert_eq!(
+        h.state().doc.editor.map.find(Cell::Stopover),
+        vec![(10, 10)]
+    );
+}
+
+#[test]
+fn saving_an_untitled_map_never_overwrites_another_file() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let other = dir.path().join("big.map");
+    let big = Map::reset(60, 60);
+    tomstar::io::save_map(&other, &big).unwrap_or_else(|e| panic!("{e}"));
+    let mut app = quick_app();
+    app.path_field = other.display().to_string();
+    let mut h = harness(app);
+    h.run();
+    h.get_by_label("Open").click();
+    h.run();
+    assert_eq!(h.state().doc.path.as_deref(), Some(other.as_path()));
+    // An example makes the document untitled and clears the Path field.
+    h.get_by_label("Examples").click();
+    h.run();
+    h.get_by_label("maze").click();
+    h.run();
+    assert!(h.state().doc.path.is_none());
+    assert!(h.state().path_field.is_empty());
+    // Typing the other file's path and saving asks first; Cancel keeps it.
+    h.state_mut().path_field = other.display().to_string();
+    h.run();
+    h.get_by_label("Save as").click();
+    h.run();
+    assert!(h.query_by_label("Replace file?").is_some());
+    h.get_by_label("Keep the file").click();
+    h.run();
+    let on_disk =
+        tomstar::io::read_map(&other, Default::default()).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(on_disk, big);
+    // Replace writes it, and the document now belongs to it.
+    h.get_by_label("Save as").click();
+    h.run();
+    h.get_by_label("Replace").click();
+    h.run();
+    let on_disk =
+        tomstar::io::read_map(&other, Default::default()).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(on_disk, h.state().doc.editor.map);
+    assert_eq!(h.state().doc.path.as_deref(), Some(other.as_path()));
+    // Ctrl+S on the titled document saves in place, without asking.
+    let p = cell_pos(&h, (1, 1));
+    h.hover_at(p);
+    h.drag_at(p);
+    h.run();
+    h.drop_at(p);
+    h.run();
+    assert!(h.state().doc.editor.dirty());
+    h.key_press_modifiers(Modifiers::COMMAND, Key::S);
+    h.run();
+    assert!(!h.state().doc.editor.dirty());
+    let on_disk =
+        tomstar::io::read_map(&other, Default::default()).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(on_disk, h.state().doc.editor.map);
+}
+
+#[test]
+fn ctrl_s_on_an_untitled_map_and_ctrl_o_ask_where() {
+    let mut h = harness(quick_app());
+    h.run();
+    assert!(h.state().doc.path.is_none());
+    h.key_press_modifiers(Modifiers::COMMAND, Key::S);
+    h.run();
+    assert!(h.state().files.is_pending() || h.state().message.is_some());
+    assert!(
+        h.state().doc.path.is_none(),
+        "nothing saved without a place"
+    );
+    // Without a desktop portal the dialog returns at once: the window says so.
+    for _ in 0..100 {
+        h.step();
+        if !h.state().files.is_pending() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    h.key_press_modifiers(Modifiers::COMMAND, Key::O);
+    h.run();
+    assert!(h.state().files.is_pending() || h.state().message.is_some());
+}
+
+#[test]
+fn unsaved_changes_are_guarded_by_a_modal_dialog() {
+    let mut h = harness(quick_app());
+    h.run();
+    let p = cell_pos(&h, (10, 10));
+    h.hover_at(p);
+    h.drag_at(p);
+    h.run();
+    h.drop_at(p);
+    h.run();
+    let painted = h.state().doc.editor.map.clone();
+    h.get_by_label("Examples").click();
+    h.run();
+    h.get_by_label("maze").click();
+    h.run();
+    assert!(h.query_by_label("Unsaved changes").is_some());
+    // Modal: painting behind it does nothing.
+    let q = cell_pos(&h, (12, 12));
+    h.hover_at(q);
+    h.drag_at(q);
+    h.run();
+    h.drop_at(q);
+    h.run();
+    assert_eq!(h.state().doc.editor.map, painted);
+    // A click outside the dialog dismisses it, as Keep editing does.
+    assert!(h.query_by_label("Unsaved changes").is_none());
+    h.get_by_label("Examples").click();
+    h.run();
+    h.get_by_label("maze").click();
+    h.run();
+    h.get_by_label("Keep editing").click();
+    h.run();
+    assert_eq!(h.state().doc.editor.map, painted);
+    h.get_by_label("Examples").click();
+    h.run();
+    h.get_by_label("maze").click();
+    h.run();
+    h.get_by_label("Discard").click();
+    h.run();
+    assert_ne!(h.state().doc.editor.map, painted);
+    assert!(!h.state().doc.editor.dirty());
+}
+
+#[test]
+fn the_cell_under_the_pointer_stays_under_it_while_zooming() {
+    let mut h = harness(quick_app());
+    h.run();
+    let p = cell_pos(&h, (13, 27)) + Vec2::new(1.5, -2.0);
+    h.hover_at(p);
+    h.run();
+    assert_eq!(h.state().canvas.hovered, Some((13, 27)));
+    for _ in 0..4 {
+        h.event(egui::Event::MouseWheel {
+            unit: egui::MouseWheelUnit::Point,
+            delta: Vec2::new(0.0, 120.0),
+            phase: egui::TouchPhase::Move,
+            modifiers: Modifiers::NONE,
+            source: egui::MouseWheelSource::Wheel,
+        });
+        h.run();
+    }
+    assert!(h.state().canvas.view.zoom.is_some(), "the wheel zoomed");
+    h.hover_at(p + Vec2::new(0.0, 0.01));
+    h.run();
+    assert_eq!(h.state().canvas.hovered, Some((13, 27)));
+    h.get_by_label("Fit").click();
+    h.run();
+    assert_eq!(h.state().canvas.view, super::ui::view::View::FIT);
 }
 
 #[test]
 fn a_bad_file_shows_an_error_and_keeps_the_map() {
-    let dir = std::env::temp_dir().join(format!("tomstar-gui-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let bad = dir.join("bad.map");
-    std::fs::write(&bad, "0,0\n0,x\n").unwrap();
-    let mut app = TomstarApp::new(Settings::default());
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let bad = dir.path().join("bad.map");
+    std::fs::write(&bad, "0,0\n0,x\n").unwrap_or_else(|e| panic!("{e}"));
+    let mut app = quick_app();
     app.path_field = bad.display().to_string();
-    let before = app.editor.map.clone();
+    let before = app.doc.editor.map.clone();
     let mut h = harness(app);
     h.run();
     h.get_by_label("Open").click();
@@ -125,42 +367,16 @@ fn a_bad_file_shows_an_error_and_keeps_the_map() {
         h.query_by_label_contains("bad.map:2:3: 'x' is not an integer")
             .is_some()
     );
-    assert_eq!(h.state().editor.map, before);
-}
-
-#[test]
-fn unsaved_changes_are_guarded() {
-    let mut app = TomstarApp::new(Settings::default());
-    app.editor.paint((10, 10), 1, Cell::Obstacle);
-    let painted = app.editor.map.clone();
-    let mut h = harness(app);
-    h.run();
-    h.get_by_label("Examples").click();
-    h.run();
-    h.get_by_label("maze").click();
-    h.run();
-    assert!(
-        h.query_by_label("The map has unsaved changes. Discard them?")
-            .is_some()
-    );
-    h.get_by_label("Keep editing").click();
-    h.run();
-    assert_eq!(h.state().editor.map, painted);
-    h.get_by_label("Examples").click();
-    h.run();
-    h.get_by_label("maze").click();
-    h.run();
-    h.get_by_label("Discard").click();
-    h.run();
-    assert_ne!(h.state().editor.map, painted);
-    assert!(!h.state().editor.dirty);
+    assert_eq!(h.state().doc.editor.map, before);
 }
 
 #[test]
 fn go_without_a_goal_is_a_message_not_a_crash() {
-    let mut app = TomstarApp::new(Settings::default());
-    let g = app.editor.map.find(Cell::Goal)[0];
-    app.editor.paint(g, 1, Cell::Free);
+    let mut app = quick_app();
+    let g = app.doc.editor.map.find(Cell::Goal)[0];
+    let mut m = app.doc.editor.map.clone();
+    m.set(g, Cell::Free);
+    app.doc.editor.replace(m, true);
     let mut h = harness(app);
     h.run();
     h.get_by_label("Go").click();
@@ -173,23 +389,26 @@ fn go_without_a_goal_is_a_message_not_a_crash() {
 }
 
 #[test]
-fn editing_after_a_run_marks_results_stale() {
-    let mut app = TomstarApp::new(Settings::default());
+fn editing_during_a_run_keeps_the_gap_against_the_snapshot() {
+    let mut app = quick_app();
     app.settings.topopt = false;
     let mut h = harness(app);
     h.run();
     h.get_by_label("Go").click();
-    h.step(); // the workers keep waking the UI: no settling while live
-    wait_done(&mut h);
-    h.run();
-    assert!(h.state().jobs.iter().all(|j| !j.stale));
-    assert_eq!(h.state().editor.map.get((20, 2)), Some(Cell::Free));
+    h.step();
+    // Wall off a corridor right away, while the run may still go on.
     let p = cell_pos(&h, (20, 2));
     h.hover_at(p);
     h.drag_at(p);
-    h.run();
+    h.step();
     h.drop_at(p);
+    wait_done(&mut h);
     h.run();
-    assert!(h.state().jobs.iter().all(|j| j.stale));
-    assert!(h.query_by_label_contains("(stale").is_some());
+    assert!(h.state().session.jobs.iter().all(|j| j.stale));
+    assert!(h.query_all_by_label_contains("(stale").next().is_some());
+    let rows = h.state().session.rows();
+    assert!(
+        rows.iter().all(|r| r.gap() == Some(0.0)),
+        "the optimum is the snapshot's"
+    );
 }

@@ -76,8 +76,14 @@ pub trait Observer {
     fn astar_snapshot(&mut self, _state: &SearchState) -> Flow {
         Flow::Continue
     }
-    /// The final A* marks of a search (always called once when snapshots are on).
+    /// The final A* marks of a search (always called once when snapshots are on);
+    /// with recording on, [`astar::SearchState::record`] holds what it did.
     fn astar_finished(&mut self, _state: &SearchState) {}
+    /// Record up to this many expansions of each search for a replay (0: none).
+    /// Recording costs two pushes per expansion; nothing else changes.
+    fn astar_record_limit(&self) -> usize {
+        0
+    }
     /// One TOM iteration has finished.
     fn tom_iteration(&mut self, _it: &tom::TomIteration<'_>) -> Flow {
         Flow::Continue

@@ -1,0 +1,274 @@
+//! Replaying what a planner did: its record, a position on its timeline, and
+//! the open/closed marks or the density field at that position. No egui: the
+//! session moves positions, the canvas asks what changed and redraws that.
+//!
+//! A* is replayed expansion by expansion: after k expansions of a leg, the
+//! closed set is the first k expanded cells and the open set the cells
+//! generated so far that are not closed (closed cells never reopen with the
+//! consistent heuristics; with Manhattan the replay shows first closings).
+//! TOM is replayed iteration by iteration, one density picture each.
+
+use tomstar::planner::astar::{CLOSED, OPEN, UNSEEN};
+use tomstar::run::{AStarLeg, TomFrame};
+
+/// What a job recorded so far (records grow while the planner runs).
+#[derive(Debug, Clone, Default)]
+pub enum Record {
+    /// Nothing recorded (Quick, or not started).
+    #[default]
+    Empty,
+    /// A*'s legs, in visiting order.
+    AStar(Vec<AStarLeg>),
+    /// TOM's iterations, all legs in order.
+    Tom(Vec<TomFrame>),
+}
+
+impl Record {
+    /// The timeline's length in its own unit: expansions (A*) or iterations (TOM).
+    pub fn len(&self) -> usize {
+        match self {
+            Record::Empty => 0,
+            Record::AStar(legs) => legs.iter().map(|l| l.expanded.len()).sum(),
+            Record::Tom(frames) => frames.len(),
+        }
+    }
+
+    /// The unit of the timeline, for labels.
+    pub fn unit(&self) -> &'static str {
+        match self {
+            Record::Tom(_) => "iterations",
+            _ => "expansions",
+        }
+    }
+
+    /// Some leg expanded more than the memory budget let it record.
+    pub fn truncated(&self) -> bool {
+        matches!(self, Record::AStar(legs) if legs.iter().any(|l| l.truncated))
+    }
+}
+
+/// What a picture at a position shows over the map.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub enum Layer {
+    /// The bare map.
+    #[default]
+    None,
+    /// A* marks per cell ([`UNSEEN`], [`OPEN`], [`CLOSED`]).
+    Marks(Vec<u8>),
+    /// A TOM density per cell, 0..=255.
+    Density(Vec<u8>),
+}
+
+/// Which cells changed between two pictures.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Change {
+    /// Nothing.
+    None,
+    /// These cells (row-major indices).
+    Cells(Vec<usize>),
+    /// Everything: redraw the whole picture.
+    All,
+}
+
+/// A replay position and the picture there, kept incrementally: playing
+/// forward applies the cells that changed, scrubbing back rebuilds.
+#[derive(Debug, Clone, Default)]
+pub struct Cursor {
+    /// The position shown, in the record's unit.
+    pub shown: usize,
+    /// Which A* leg or TOM frame the picture belongs to.
+    leg: usize,
+    /// The picture.
+    pub layer: Layer,
+}
+
+/// How many cells were generated after `k` expansions of a leg (before any
+/// expansion: the start alone).
+fn generated_at(leg: &AStarLeg, k: usize) -> usize {
+    if k == 0 {
+        leg.generated.len().min(1)
+    } else {
+        leg.generated_after
+            .get(k - 1)
+            .map_or(leg.generated.len(), |&g| g as usize)
+    }
+}
+
+impl Cursor {
+    /// Moves to `pos` (clamped to the record) and says what changed.
+    pub fn seek(&mut self, record: &Record, cells: usize, pos: usize) -> Change {
+        let pos = pos.min(record.len());
+        match record {
+            Record::Empty => {
+                let was = std::mem::take(&mut self.layer);
+                self.shown = 0;
+                if was == Layer::None {
+                    Change::None
+                } else {
+                    Change::All
+                }
+            }
+            Record::AStar(legs) => self.seek_astar(legs, cells, pos),
+            Record::Tom(frames) => self.seek_tom(frames, pos),
+        }
+    }
+
+    fn seek_astar(&mut self, legs: &[AStarLeg], cells: usize, pos: usize) -> Change {
+        // The leg holding `pos`: positions run through each leg's expansions;
+        // the end of one leg shows it complete.
+        let (mut leg, mut k) = (0, pos);
+        while leg + 1 < legs.len() && k > legs[leg].expanded.len() {
+            k -= legs[leg].expanded.len();
+            leg += 1;
+        }
+        let Some(rec) = legs.get(leg) else {
+            return Change::None;
+        };
+        let k = k.min(rec.expanded.len());
+        let local_shown = self.local(legs);
+        let same_leg =
+            matches!(self.layer, Layer::Marks(ref m) if m.len() == cells) && self.leg == leg;
+        if same_leg && local_shown == Some(k) {
+            self.shown = pos;
+            return Change::None;
+        }
+        if let (true, Some(k0), Layer::Marks(marks)) = (same_leg, local_shown, &mut self.layer)
+            && k0 <= k
+        {
+            // Forward within a leg: only what those expansions touched.
+            let (g0, g1) = (generated_at(rec, k0), generated_at(rec, k));
+            let mut changed = Vec::with_capacity(g1 - g0 + k - k0);
+            for &c in &rec.generated[g0..g1] {
+                marks[c as usize] = OPEN;
+                changed.push(c as usize);
+            }
+            for &c in &rec.expanded[k0..k] {
+                marks[c as usize] = CLOSED;
+                changed.push(c as usize);
+            }
+            self.shown = pos;
+            return Change::Cells(changed);
+        }
+        let mut marks = vec![UNSEEN; cells];
+        for &c in &rec.generated[..generated_at(rec, k)] {
+            if let Some(m) = marks.get_mut(c as usize) {
+                *m = OPEN;
+            }
+        }
+        for &c in &rec.expanded[..k] {
+            if let Some(m) = marks.get_mut(c as usize) {
+                *m = CLOSED;
+            }
+        }
+        self.layer = Layer::Marks(marks);
+        self.leg = leg;
+        self.shown = pos;
+        Change::All
+    }
+
+    /// The position shown, within its leg.
+    fn local(&self, legs: &[AStarLeg]) -> Option<usize> {
+        let before: usize = legs.iter().take(self.leg).map(|l| l.expanded.len()).sum();
+        self.shown.checked_sub(before)
+    }
+
+    fn seek_tom(&mut self, frames: &[TomFrame], pos: usize) -> Change {
+        // The newest picture at or before the position (frames past the
+        // memory budget carry none).
+        let frame = frames[..pos].iter().rposition(|f| !f.density.is_empty());
+        self.shown = pos;
+        match frame {
+            None => {
+                if self.layer == Layer::None {
+                    Change::None
+                } else {
+                    self.layer = Layer::None;
+                    Change::All
+                }
+            }
+            Some(i) if self.leg == i && matches!(self.layer, Layer::Density(_)) => Change::None,
+            Some(i) => {
+                self.leg = i;
+                self.layer = Layer::Density(frames[i].density.clone());
+                Change::All
+            }
+        }
+    }
+}
+
+/// The replay clock: playing or paused, and the pace of each kind of planner.
+#[derive(Debug, Clone, Copy)]
+pub struct Playback {
+    /// Positions advance while playing.
+    pub playing: bool,
+    /// A* expansions per second.
+    pub astar_pace: f64,
+    /// TOM iterations per second.
+    pub tom_pace: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 1x5 corridor searched from cell 0 to cell 4: each expansion generates
+    /// the next cell.
+    fn corridor() -> Record {
+        Record::AStar(vec![AStarLeg {
+            expanded: vec![0, 1, 2, 3, 4],
+            generated: vec![0, 1, 2, 3, 4],
+            generated_after: vec![2, 3, 4, 5, 5],
+            truncated: false,
+        }])
+    }
+
+    fn marks(c: &Cursor) -> Vec<u8> {
+        match &c.layer {
+            Layer::Marks(m) => m.clone(),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn forward_and_back_give_the_same_picture_as_a_fresh_seek() {
+        let rec = corridor();
+        let mut c = Cursor::default();
+        assert_eq!(c.seek(&rec, 5, 0), Change::All);
+        assert_eq!(marks(&c), vec![OPEN, UNSEEN, UNSEEN, UNSEEN, UNSEEN]);
+        assert_eq!(c.seek(&rec, 5, 2), Change::Cells(vec![1, 2, 0, 1]));
+        assert_eq!(marks(&c), vec![CLOSED, CLOSED, OPEN, UNSEEN, UNSEEN]);
+        let mut fresh = Cursor::default();
+        fresh.seek(&rec, 5, 2);
+        assert_eq!(marks(&fresh), marks(&c));
+        // Back: rebuilt.
+        assert_eq!(c.seek(&rec, 5, 1), Change::All);
+        assert_eq!(marks(&c), vec![CLOSED, OPEN, UNSEEN, UNSEEN, UNSEEN]);
+        assert_eq!(c.seek(&rec, 5, 1), Change::None);
+        // Past the end: clamped.
+        c.seek(&rec, 5, 99);
+        assert_eq!(c.shown, 5);
+        assert_eq!(marks(&c), vec![CLOSED; 5]);
+    }
+
+    #[test]
+    fn tom_shows_the_newest_picture_so_far() {
+        let frame = |i: usize, d: Vec<u8>| TomFrame {
+            leg: 0,
+            iteration: i,
+            density: d,
+            objective: 1.0,
+            volume: 0.5,
+        };
+        let rec = Record::Tom(vec![
+            frame(1, vec![10, 20]),
+            frame(2, vec![]),
+            frame(3, vec![30, 40]),
+        ]);
+        let mut c = Cursor::default();
+        assert_eq!(c.seek(&rec, 2, 0), Change::None);
+        assert_eq!(c.seek(&rec, 2, 2), Change::All);
+        assert_eq!(c.layer, Layer::Density(vec![10, 20]));
+        assert_eq!(c.seek(&rec, 2, 3), Change::All);
+        assert_eq!(c.layer, Layer::Density(vec![30, 40]));
+    }
+}

@@ -1,0 +1,450 @@
+//! A run as the editor sees it, without egui: the problem snapshot the jobs
+//! plan on, each job's state and record, the replay positions, the optimum,
+//! and the results table. Worker events come in through [`Session::apply`];
+//! tests drive a session directly.
+
+use super::replay::{Playback, Record};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+use tomstar::compare::Row;
+use tomstar::map::{Pos, Problem};
+use tomstar::planner::PlannerSpec;
+use tomstar::planner::grid::{Connectivity, Corners};
+use tomstar::run::{self, Event, JobError, JobResult, Run, RunOptions};
+
+/// How serious a message is (its colour in the status bar).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Level {
+    /// Done, saved, loaded.
+    Info,
+    /// Something the user may want to know (a stale result, a cancelled run).
+    Warning,
+    /// Something failed (a file, a planner).
+    Error,
+}
+
+/// A line for the status bar.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Message {
+    /// Its seriousness.
+    pub level: Level,
+    /// What it says.
+    pub text: String,
+}
+
+impl Message {
+    /// An informational message.
+    pub fn info(text: impl Into<String>) -> Message {
+        Message {
+            level: Level::Info,
+            text: text.into(),
+        }
+    }
+    /// A warning.
+    pub fn warning(text: impl Into<String>) -> Message {
+        Message {
+            level: Level::Warning,
+            text: text.into(),
+        }
+    }
+    /// An error.
+    pub fn error(text: impl Into<String>) -> Message {
+        Message {
+            level: Level::Error,
+            text: text.into(),
+        }
+    }
+}
+
+/// Where a job is.
+#[derive(Debug, Clone)]
+pub enum Phase {
+    /// Waiting for the worker (jobs run one after another).
+    Waiting,
+    /// The planner is computing (its record grows).
+    Computing,
+    /// Finished with a result.
+    Done(Box<JobResult>),
+    /// Ended without one.
+    Failed(JobError),
+}
+
+/// One planner of a run.
+pub struct JobState {
+    /// The planner and its settings.
+    pub spec: PlannerSpec,
+    /// What it did so far, for the replay.
+    pub record: Record,
+    /// The replay position, in the record's unit (fractional while playing).
+    pub position: f64,
+    /// Where the job is.
+    pub phase: Phase,
+    /// TOM: (iteration across legs, objective, volume) per recorded iteration.
+    pub history: Vec<(f64, f64, f64)>,
+    /// The map has been edited since the run started.
+    pub stale: bool,
+}
+
+impl JobState {
+    /// The result, once finished.
+    pub fn result(&self) -> Option<&JobResult> {
+        match &self.phase {
+            Phase::Done(r) => Some(r),
+            _ => None,
+        }
+    }
+
+    /// Whether the job will not change any more.
+    pub fn ended(&self) -> bool {
+        matches!(self.phase, Phase::Done(_) | Phase::Failed(_))
+    }
+
+    /// Whether the replay has reached the end of a finished job (the path is shown then).
+    pub fn at_end(&self) -> bool {
+        self.ended() && self.position as usize >= self.record.len()
+    }
+
+    /// The path to draw: the result's, once the replay has reached the end.
+    pub fn shown_path(&self) -> &[Pos] {
+        match (&self.phase, self.at_end()) {
+            (Phase::Done(r), true) => &r.result.path,
+            _ => &[],
+        }
+    }
+
+    fn pace(&self, playback: &Playback) -> f64 {
+        match self.spec {
+            PlannerSpec::Tom(_) => playback.tom_pace,
+            _ => playback.astar_pace,
+        }
+    }
+}
+
+/// The editor's current (or last) run.
+pub struct Session {
+    /// The jobs, in the table's order.
+    pub jobs: Vec<JobState>,
+    /// The snapshot every job plans on (the map may be edited meanwhile).
+    pub problem: Option<Arc<Problem>>,
+    /// The optimum of the snapshot (Dijkstra with A*'s rules), once known.
+    pub optimum: Option<Option<f64>>,
+    /// The replay clock.
+    pub playback: Playback,
+    /// Show results at once, no replay.
+    pub quick: bool,
+    run: Option<Run>,
+    started: Option<Instant>,
+}
+
+impl Session {
+    /// No run yet.
+    pub fn new(playback: Playback) -> Session {
+        Session {
+            jobs: Vec::new(),
+            problem: None,
+            optimum: None,
+            playback,
+            quick: false,
+            run: None,
+            started: None,
+        }
+    }
+
+    /// Starts the jobs on the worker; `wake` asks the window for a frame.
+    pub fn start(
+        &mut self,
+        problem: Problem,
+        specs: Vec<PlannerSpec>,
+        repeat: usize,
+        rules: (Connectivity, Corners),
+        quick: bool,
+        wake: Arc<dyn Fn() + Send + Sync>,
+    ) {
+        self.cancel();
+        let options = RunOptions {
+            repeat: repeat.max(1),
+            record: !quick,
+            optimum: Some(rules),
+        };
+        self.quick = quick;
+        self.jobs = specs
+            .iter()
+            .map(|spec| JobState {
+                spec: spec.clone(),
+                record: Record::Empty,
+                position: 0.0,
+                phase: Phase::Waiting,
+                history: Vec::new(),
+                stale: false,
+            })
+            .collect();
+        self.optimum = None;
+        self.playback.playing = !quick;
+        self.problem = Some(Arc::new(problem.clone()));
+        self.run = Some(run::start(problem, specs, options, wake));
+        self.started = Some(Instant::now());
+    }
+
+    /// Whether the worker is still computing.
+    pub fn running(&self) -> bool {
+        self.run.is_some()
+    }
+
+    /// Asks the worker to stop; the replay of what was recorded stays.
+    pub fn cancel(&mut self) {
+        if let Some(r) = &self.run {
+            r.control.cancel();
+        }
+    }
+
+    /// Takes the worker's pending events (within a small time budget, never
+    /// blocking). Returns a message when the run has just ended.
+    pub fn poll(&mut self) -> Option<Message> {
+        let run = self.run.as_ref()?;
+        let budget = Instant::now() + Duration::from_millis(4);
+        let mut events = Vec::new();
+        while Instant::now() < budget {
+            match run.events.try_recv() {
+                Ok(e) => events.push(e),
+                Err(_) => break,
+            }
+        }
+        let mut ended = false;
+        for e in events {
+            ended |= self.apply(e);
+        }
+        ended.then(|| self.end_message())
+    }
+
+    /// Applies one worker event; `true` when it was the run's last.
+    pub fn apply(&mut self, event: Event) -> bool {
+        match event {
+            Event::Started { job } => {
+                if let Some(j) = self.jobs.get_mut(job) {
+                    j.phase = Phase::Computing;
+                }
+            }
+            Event::AStarLeg { job, leg } => {
+                if let Some(j) = self.jobs.get_mut(job) {
+                    match &mut j.record {
+                        Record::AStar(legs) => legs.push(leg),
+                        r => *r = Record::AStar(vec![leg]),
+                    }
+                }
+            }
+            Event::TomFrame { job, frame } => {
+                if let Some(j) = self.jobs.get_mut(job) {
+                    // Numbered across legs, so a stopover run plots as one curve.
+                    let x = j.history.len() as f64 + 1.0;
+                    j.history.push((x, frame.objective, frame.volume));
+                    match &mut j.record {
+                        Record::Tom(frames) => frames.push(frame),
+                        r => *r = Record::Tom(vec![frame]),
+                    }
+                }
+            }
+            Event::Finished { job, outcome } => {
+                if let Some(j) = self.jobs.get_mut(job) {
+                    j.phase = match outcome {
+                        Ok(r) => Phase::Done(r),
+                        Err(e) => Phase::Failed(e),
+                    };
+                }
+            }
+            Event::Optimum { length } => {
+                self.optimum = Some(length);
+                self.run = None;
+                if self.quick {
+                    self.skip_to_end();
+                }
+                return true;
+            }
+        }
+        if self.quick {
+            self.skip_to_end();
+        }
+        false
+    }
+
+    fn end_message(&self) -> Message {
+        let secs = self.started.map_or(0.0, |t| t.elapsed().as_secs_f64());
+        let failed = self.jobs.iter().find_map(|j| match &j.phase {
+            Phase::Failed(e) if *e != JobError::Cancelled => Some((j.spec.label(), e.clone())),
+            _ => None,
+        });
+        let cancelled = self
+            .jobs
+            .iter()
+            .any(|j| matches!(j.phase, Phase::Failed(JobError::Cancelled)));
+        if let Some((label, e)) = failed {
+            Message::error(format!("{label} failed: {e}"))
+        } else if cancelled {
+            Message::warning("cancelled")
+        } else {
+            Message::info(format!("done in {secs:.2} s"))
+        }
+    }
+
+    /// Advances every replay by `dt` of playing time; stops at the end.
+    pub fn advance(&mut self, dt: f64) {
+        if !self.playback.playing {
+            return;
+        }
+        let playback = self.playback;
+        let mut all_done = true;
+        for j in &mut self.jobs {
+            let len = j.record.len() as f64;
+            j.position = (j.position + dt * j.pace(&playback)).min(len);
+            all_done &= j.ended() && j.position >= len;
+        }
+        if all_done && !self.running() {
+            self.playback.playing = false;
+        }
+    }
+
+    /// Moves A* replays by `expansions` (negative: back), TOM replays by
+    /// `iterations`, and pauses.
+    pub fn step(&mut self, expansions: i64, iterations: i64) {
+        self.playback.playing = false;
+        for j in &mut self.jobs {
+            let by = match j.spec {
+                PlannerSpec::Tom(_) => iterations,
+                _ => expansions,
+            };
+            let len = j.record.len() as f64;
+            j.position = (j.position.floor() + by as f64).clamp(0.0, len);
+        }
+    }
+
+    /// The timeline as one number: seconds of playing time to the furthest job.
+    pub fn time(&self) -> f64 {
+        self.jobs
+            .iter()
+            .map(|j| j.position / j.pace(&self.playback))
+            .fold(0.0, f64::max)
+    }
+
+    /// The timeline's length in seconds of playing time (what is recorded so far).
+    pub fn duration(&self) -> f64 {
+        self.jobs
+            .iter()
+            .map(|j| j.record.len() as f64 / j.pace(&self.playback))
+            .fold(0.0, f64::max)
+    }
+
+    /// Puts every replay at `t` seconds of playing time (the timeline slider).
+    pub fn seek_time(&mut self, t: f64) {
+        let playback = self.playback;
+        for j in &mut self.jobs {
+            j.position = (t * j.pace(&playback)).clamp(0.0, j.record.len() as f64);
+        }
+    }
+
+    /// Every replay to its end (Quick, or the end button).
+    pub fn skip_to_end(&mut self) {
+        for j in &mut self.jobs {
+            j.position = j.record.len() as f64;
+        }
+    }
+
+    /// Marks every result as computed on an older map.
+    pub fn mark_stale(&mut self) {
+        for j in &mut self.jobs {
+            j.stale = true;
+        }
+    }
+
+    /// Forgets the run (a new map was loaded).
+    pub fn clear(&mut self) {
+        self.cancel();
+        self.run = None;
+        self.jobs.clear();
+        self.problem = None;
+        self.optimum = None;
+    }
+
+    /// The results table: one row per finished job, with the snapshot's optimum.
+    pub fn rows(&self) -> Vec<Row> {
+        let optimal = self.optimum.flatten();
+        self.jobs
+            .iter()
+            .filter_map(|j| {
+                j.result()
+                    .map(|r| Row::new(&j.spec, r.result.clone(), r.times_ms.clone(), optimal))
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use tomstar::planner::AStarParams;
+    use tomstar::planner::tom::TomParams;
+
+    fn case2() -> Problem {
+        let map = tomstar::io::study::parse(include_bytes!("../../maps/ryu2_multipath.map"))
+            .unwrap_or_else(|e| panic!("{e}"));
+        map.problem().unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    fn finish(s: &mut Session) -> Message {
+        for _ in 0..6000 {
+            if let Some(m) = s.poll() {
+                return m;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        panic!("the run did not end");
+    }
+
+    #[test]
+    fn a_run_records_replays_and_reports_on_its_snapshot() {
+        let mut s = Session::new(Playback {
+            playing: false,
+            astar_pace: 300.0,
+            tom_pace: 12.0,
+        });
+        let specs = vec![
+            PlannerSpec::AStar(AStarParams::default()),
+            PlannerSpec::Tom(TomParams::default()),
+        ];
+        s.start(
+            case2(),
+            specs,
+            1,
+            (Connectivity::Eight, Corners::Cut),
+            false,
+            Arc::new(|| {}),
+        );
+        let m = finish(&mut s);
+        assert_eq!(m.level, Level::Info, "{m:?}");
+        let optimum = s.optimum.flatten().unwrap_or(0.0);
+        assert!((optimum - 61.2132).abs() < 1e-4, "{optimum}");
+        // The replay starts at the beginning and shows no path yet.
+        assert!(s.playback.playing);
+        assert!(s.jobs.iter().all(|j| j.shown_path().is_empty()));
+        let expansions = s.jobs[0].record.len();
+        assert_eq!(
+            expansions as u64,
+            s.jobs[0].result().map_or(0, |r| r.result.iterations)
+        );
+        // Case 2 at the default paces takes 2 to 4 seconds.
+        assert!((2.0..=4.0).contains(&s.duration()), "{}", s.duration());
+        s.advance(1.0);
+        assert_eq!(s.jobs[0].position, 300.0);
+        s.step(10, 1);
+        assert!(!s.playback.playing);
+        assert_eq!(s.jobs[0].position, 310.0);
+        s.step(-1000, -1000);
+        assert_eq!(s.jobs[0].position, 0.0);
+        s.seek_time(1e9);
+        assert!(s.jobs.iter().all(|j| !j.shown_path().is_empty()));
+        let rows = s.rows();
+        assert_eq!(rows.len(), 2);
+        assert!(
+            rows.iter().all(|r| r.gap() == Some(0.0)),
+            "both optimal on case 2"
+        );
+    }
+}

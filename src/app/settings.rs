@@ -1,0 +1,126 @@
+//! What the editor remembers between sessions (eframe storage), and the
+//! planner choice it turns into jobs.
+
+use super::editor::Brush;
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+use tomstar::planner::grid::{Connectivity, Corners};
+use tomstar::planner::heuristic::Heuristic;
+use tomstar::planner::tom::TomParams;
+use tomstar::planner::{AStarParams, PlannerSpec};
+
+/// Settings kept between sessions.
+#[derive(Clone, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Settings {
+    /// A* selected.
+    pub astar: bool,
+    /// Which heuristics are ticked, in [`Heuristic::ALL`] order (Dijkstra,
+    /// Straight line, Manhattan, Diagonal).
+    pub heuristics: [bool; 4],
+    /// TopOpt selected.
+    pub topopt: bool,
+    /// TOM's parameters (mass mode, Mmin, nc, rmin, ...).
+    pub tom: TomParams,
+    /// A*'s diagonal rule (the study cuts corners).
+    pub corners: Corners,
+    /// Runs per planner; the table shows mean, min and max time.
+    pub iterations: usize,
+    /// Show results at once instead of replaying the run.
+    pub quick: bool,
+    /// One panel per planner instead of one panel with a selector.
+    pub subplot: bool,
+    /// Plan through stopovers (and offer the Stop brush).
+    pub stopover: bool,
+    /// Replay pace of A*: expansions per second.
+    pub astar_pace: f64,
+    /// Replay pace of TOM: iterations per second.
+    pub tom_pace: f64,
+    /// The brush of the left mouse button.
+    pub brush: Brush,
+    /// Brush size in cells (Obstacle and Free).
+    pub brush_size: usize,
+    /// The folder of the last file dialog.
+    pub last_dir: Option<PathBuf>,
+    /// The refinement factor Load Mesh asked for last.
+    pub refine_factor: usize,
+}
+
+/// Replay paces that make the study's 40x40 cases take 2 to 4 seconds
+/// (A* Diagonal expands 773 cells on case 2, TOM iterates about 35 times).
+pub const DEFAULT_ASTAR_PACE: f64 = 300.0;
+/// See [`DEFAULT_ASTAR_PACE`].
+pub const DEFAULT_TOM_PACE: f64 = 12.0;
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            astar: true,
+            heuristics: [false, false, false, true],
+            topopt: true,
+            tom: TomParams::default(),
+            corners: Corners::Cut,
+            iterations: 1,
+            quick: false,
+            subplot: true,
+            stopover: false,
+            astar_pace: DEFAULT_ASTAR_PACE,
+            tom_pace: DEFAULT_TOM_PACE,
+            brush: Brush::Obstacle,
+            brush_size: 1,
+            last_dir: None,
+            refine_factor: 2,
+        }
+    }
+}
+
+impl Settings {
+    /// The selected planners, in the study's order (A* heuristics, then TOM).
+    pub fn planners(&self) -> Vec<PlannerSpec> {
+        let mut v = Vec::new();
+        if self.astar {
+            for (i, h) in Heuristic::ALL.iter().enumerate() {
+                if self.heuristics[i] {
+                    v.push(PlannerSpec::AStar(self.astar_params(*h)));
+                }
+            }
+        }
+        if self.topopt {
+            v.push(PlannerSpec::Tom(self.tom.clone()));
+        }
+        v
+    }
+
+    /// A*'s rules with a heuristic: 8-connected, the chosen corner rule.
+    pub fn astar_params(&self, heuristic: Heuristic) -> AStarParams {
+        AStarParams {
+            heuristic,
+            connectivity: Connectivity::Eight,
+            corners: self.corners,
+        }
+    }
+
+    /// Selects exactly the planners of a `--planners` list (as `compare` parses it).
+    pub fn select_planners(&mut self, list: &str) -> Result<(), String> {
+        let specs = tomstar::compare::parse_planners(list, AStarParams::default(), &self.tom)
+            .map_err(|e| e.to_string())?;
+        self.astar = false;
+        self.topopt = false;
+        self.heuristics = [false; 4];
+        for s in specs {
+            match s {
+                PlannerSpec::AStar(a) => {
+                    self.astar = true;
+                    if let Some(i) = Heuristic::ALL.iter().position(|h| *h == a.heuristic) {
+                        self.heuristics[i] = true;
+                    }
+                }
+                PlannerSpec::Tom(t) => {
+                    self.topopt = true;
+                    self.tom.mass = t.mass;
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,356 @@
+//! The map panels: the map alone, or one panel per planner with its replay,
+//! sharing zoom and pan. Textures follow edits and replays by the cells that
+//! changed; start, goal, stops and paths are shapes over the texture with a
+//! least on-screen size, so they show at any zoom. Pointer input becomes
+//! actions (strokes, zoom, pan); the canvas changes nothing else itself.
+
+use super::texture::{MapTexture, PATH_COLOUR, cell_colour};
+use super::view::View;
+use crate::app::action::Action;
+use crate::app::editor::Editor;
+use crate::app::replay::{Change, Cursor, Layer};
+use crate::app::session::{JobState, Phase, Session};
+use crate::app::settings::Settings;
+use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2};
+use tomstar::map::{Cell, Map, Pos};
+
+/// The canvas's own state: view, textures, replay cursors, pointer.
+#[derive(Default)]
+pub struct Canvas {
+    /// Zoom and pan, shared by every panel.
+    pub view: View,
+    map_texture: MapTexture,
+    jobs: Vec<(MapTexture, Cursor)>,
+    generation: Option<u64>,
+    /// The job shown when not tiling.
+    pub selected: usize,
+    /// Where the first panel drew the map last frame (tests aim with it).
+    pub last_map_rect: Option<Rect>,
+    /// The last panel's rectangle (for zooming from the toolbar).
+    last_panel: Option<Rect>,
+    /// The cell under the pointer.
+    pub hovered: Option<Pos>,
+    /// Start, goal and stops, kept in step with the map's changed cells
+    /// (a scan of a 16-million-cell map per frame would be too slow).
+    markers: Vec<(Pos, Cell)>,
+}
+
+/// What one panel shows.
+#[derive(Clone, Copy)]
+enum Panel {
+    Map,
+    Job(usize),
+}
+
+impl Canvas {
+    /// Brings the textures up to date with the map and every replay position.
+    fn sync(&mut self, ctx: &egui::Context, editor: &mut Editor, session: &Session) {
+        let map = &editor.map;
+        let cells = map.cells().len();
+        if self.jobs.len() != session.jobs.len() {
+            self.jobs = (0..session.jobs.len())
+                .map(|_| Default::default())
+                .collect();
+            self.generation = None;
+        }
+        let whole = self.generation != Some(editor.generation);
+        let changed = std::mem::take(&mut editor.changed);
+        if whole {
+            self.markers = [Cell::Stopover, Cell::Start, Cell::Goal]
+                .into_iter()
+                .flat_map(|k| map.find(k).into_iter().map(move |p| (p, k)))
+                .collect();
+        } else if !changed.is_empty() {
+            self.markers.retain(|&(p, k)| map.get(p) == Some(k));
+            for &i in &changed {
+                let (p, k) = (map.pos(i), map.cells()[i]);
+                if matches!(k, Cell::Stopover | Cell::Start | Cell::Goal)
+                    && !self.markers.contains(&(p, k))
+                {
+                    self.markers.push((p, k));
+                }
+            }
+        }
+        if whole || !self.map_texture.update(map, &Layer::None, &changed) {
+            self.map_texture.rebuild(ctx, "map", map, &Layer::None);
+        }
+        for (k, ((tex, cursor), job)) in self.jobs.iter_mut().zip(&session.jobs).enumerate() {
+            let change = cursor.seek(&job.record, cells, job.position as usize);
+            let name = format!("job{k}");
+            match change {
+                _ if whole => tex.rebuild(ctx, &name, map, &cursor.layer),
+                Change::All => tex.rebuild(ctx, &name, map, &cursor.layer),
+                Change::Cells(mut c) => {
+                    c.extend_from_slice(&changed);
+                    if !tex.update(map, &cursor.layer, &c) {
+                        tex.rebuild(ctx, &name, map, &cursor.layer);
+                    }
+                }
+                Change::None => {
+                    if !tex.update(map, &cursor.layer, &changed) {
+                        tex.rebuild(ctx, &name, map, &cursor.layer);
+                    }
+                }
+            }
+        }
+        self.generation = Some(editor.generation);
+    }
+
+    /// Zooms about the centre of the last panel (the toolbar's buttons).
+    pub fn zoom_centre(&mut self, map: &Map, factor: f32) {
+        if let Some(p) = self.last_panel {
+            self.view
+                .zoom_about(p, map.rows(), map.cols(), p.center(), factor);
+        }
+    }
+
+    /// Draws the panels and turns pointer input into actions.
+    pub fn ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        editor: &mut Editor,
+        session: &Session,
+        settings: &Settings,
+        actions: &mut Vec<Action>,
+    ) {
+        let (tile, brush, brush_size) = (settings.subplot, settings.brush, settings.brush_size);
+        self.sync(ui.ctx(), editor, session);
+        let map = &editor.map;
+        let (rows, cols) = (map.rows(), map.cols());
+        let panels: Vec<Panel> = if session.jobs.is_empty() {
+            vec![Panel::Map]
+        } else if tile {
+            (0..session.jobs.len()).map(Panel::Job).collect()
+        } else {
+            ui.horizontal_wrapped(|ui| {
+                ui.label("show:");
+                for (i, j) in session.jobs.iter().enumerate() {
+                    ui.selectable_value(&mut self.selected, i, j.spec.label());
+                }
+            });
+            self.selected = self.selected.min(session.jobs.len() - 1);
+            vec![Panel::Job(self.selected)]
+        };
+        let area = ui.available_rect_before_wrap();
+        let response = ui.allocate_rect(area, Sense::click_and_drag());
+        let rects = layout(area, panels.len(), rows, cols);
+        let painter = ui.painter_at(area);
+        let mut hovered: Option<(Rect, Pos)> = None;
+        let pointer = response.hover_pos();
+        for (k, (&panel, &(title, prect))) in panels.iter().zip(&rects).enumerate() {
+            let mrect = self.view.map_rect(prect, rows, cols);
+            if k == 0 {
+                self.last_map_rect = Some(mrect);
+            }
+            self.last_panel = Some(prect);
+            let clip = painter.with_clip_rect(prect);
+            clip.rect_filled(prect, 0.0, ui.visuals().extreme_bg_color);
+            let tex = match panel {
+                Panel::Map => self.map_texture.id(),
+                Panel::Job(i) => self.jobs.get(i).and_then(|(t, _)| t.id()),
+            };
+            if let Some(id) = tex {
+                let uv = Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0));
+                clip.image(id, mrect, uv, Color32::WHITE);
+            }
+            let z = self.view.scale(prect, rows, cols);
+            if let Panel::Job(i) = panel
+                && let Some(job) = session.jobs.get(i)
+            {
+                draw_path(&clip, &self.view, prect, rows, cols, job.shown_path(), z);
+                let text = title_text(job);
+                ui.put(
+                    title,
+                    egui::Label::new(egui::RichText::new(text).size(13.0)).truncate(),
+                );
+            }
+            draw_markers(&clip, &self.view, prect, rows, cols, &self.markers, z);
+            if let Some(p) = pointer
+                && prect.contains(p)
+                && let Some(cell) = self.view.cell_at(prect, rows, cols, p)
+            {
+                hovered = Some((prect, cell));
+                let size = if brush.sized() { brush_size } else { 1 };
+                draw_brush_outline(&clip, &self.view, prect, rows, cols, cell, size, z);
+            }
+        }
+        self.hovered = hovered.map(|h| h.1);
+        // Zoom with the wheel about the pointer; pan with the middle button.
+        if let (Some((prect, _)), Some(p)) = (hovered, pointer) {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            if scroll != 0.0 {
+                self.view
+                    .zoom_about(prect, rows, cols, p, (scroll * 0.0025).exp());
+            }
+        }
+        if response.dragged_by(egui::PointerButton::Middle)
+            && let Some(&(_, prect)) = rects.first()
+        {
+            self.view.pan(prect, rows, cols, response.drag_delta());
+        }
+        if response.double_clicked_by(egui::PointerButton::Middle) {
+            self.view = View::FIT;
+        }
+        // Strokes: left paints with the brush, right erases to free. A stroke
+        // lasts while a button pressed on the canvas is held.
+        let (primary, secondary) =
+            ui.input(|i| (i.pointer.primary_down(), i.pointer.secondary_down()));
+        let down = response.is_pointer_button_down_on() && (primary || secondary);
+        let clicked = response.clicked_by(egui::PointerButton::Primary)
+            || response.clicked_by(egui::PointerButton::Secondary);
+        let at = response.interact_pointer_pos().or(pointer).and_then(|p| {
+            rects
+                .iter()
+                .find(|(_, prect)| prect.contains(p))
+                .and_then(|(_, prect)| self.view.cell_at(*prect, rows, cols, p))
+        });
+        let erase = secondary || response.clicked_by(egui::PointerButton::Secondary);
+        let cell = if erase { Cell::Free } else { brush.cell() };
+        let begin = |at| Action::StrokeBegin {
+            at,
+            cell,
+            size: brush_size,
+        };
+        match (editor.in_stroke(), down, at) {
+            (false, true, Some(at)) => actions.push(begin(at)),
+            (true, true, Some(at)) => actions.push(Action::StrokeTo(at)),
+            (true, false, _) => actions.push(Action::StrokeEnd),
+            // Press and release within one frame.
+            (false, false, Some(at)) if clicked => {
+                actions.push(begin(at));
+                actions.push(Action::StrokeEnd);
+            }
+            _ => {}
+        }
+    }
+}
+
+/// The panels' (title, map area) rectangles: a grid with as many columns as
+/// makes each map largest.
+fn layout(area: Rect, n: usize, rows: usize, cols: usize) -> Vec<(Rect, Rect)> {
+    let title_h = if n == 1 && rows == 0 { 0.0 } else { 18.0 };
+    let best = (1..=n.max(1))
+        .map(|gc| {
+            let gr = n.max(1).div_ceil(gc);
+            let w = area.width() / gc as f32 - 4.0;
+            let h = area.height() / gr as f32 - title_h - 4.0;
+            let scale = (w / cols.max(1) as f32).min(h / rows.max(1) as f32);
+            (gc, scale)
+        })
+        .fold((1, f32::MIN), |a, b| if b.1 > a.1 { b } else { a })
+        .0;
+    let gr = n.max(1).div_ceil(best);
+    let cell = Vec2::new(area.width() / best as f32, area.height() / gr as f32);
+    (0..n.max(1))
+        .map(|k| {
+            let (r, c) = (k / best, k % best);
+            let min = area.min + Vec2::new(c as f32 * cell.x, r as f32 * cell.y);
+            let title = Rect::from_min_size(min, Vec2::new(cell.x - 4.0, title_h));
+            let panel = Rect::from_min_size(
+                min + Vec2::new(0.0, title_h),
+                cell - Vec2::new(4.0, title_h + 4.0),
+            );
+            (title, panel)
+        })
+        .collect()
+}
+
+/// A panel's title: the planner and where it is.
+fn title_text(job: &JobState) -> String {
+    let state = match &job.phase {
+        Phase::Waiting => "waiting".to_string(),
+        Phase::Computing => format!("computing, {} {}", job.record.len(), job.record.unit()),
+        Phase::Done(r) if !job.at_end() => format!(
+            "replay {} / {} {}{}",
+            job.position as usize,
+            job.record.len(),
+            job.record.unit(),
+            if r.result.found { "" } else { " (no path)" }
+        ),
+        Phase::Done(r) if r.result.found => {
+            format!("length {:.2}", r.result.length.unwrap_or(0.0))
+        }
+        Phase::Done(r) => format!(
+            "INCOMPLETE: {}",
+            r.result.message.clone().unwrap_or_else(|| "no path".into())
+        ),
+        Phase::Failed(e) => e.to_string(),
+    };
+    let stale = if job.stale {
+        " (stale: map edited)"
+    } else {
+        ""
+    };
+    let truncated = if job.record.truncated() {
+        " (replay shortened to the memory budget)"
+    } else {
+        ""
+    };
+    format!("{}: {state}{stale}{truncated}", job.spec.label())
+}
+
+fn draw_path(
+    painter: &egui::Painter,
+    view: &View,
+    panel: Rect,
+    rows: usize,
+    cols: usize,
+    path: &[Pos],
+    zoom: f32,
+) {
+    if path.len() < 2 {
+        return;
+    }
+    let points: Vec<Pos2> = path
+        .iter()
+        .map(|&p| view.cell_center(panel, rows, cols, p))
+        .collect();
+    let width = (zoom * 0.4).clamp(2.5, 8.0);
+    painter.line(points, Stroke::new(width, PATH_COLOUR));
+}
+
+/// Start, goal and stops as discs of at least a few points.
+fn draw_markers(
+    painter: &egui::Painter,
+    view: &View,
+    panel: Rect,
+    rows: usize,
+    cols: usize,
+    markers: &[(Pos, Cell)],
+    zoom: f32,
+) {
+    let radius = (zoom * 0.6).clamp(5.0, 14.0);
+    for &(p, kind) in markers {
+        let c = view.cell_center(panel, rows, cols, p);
+        painter.circle(
+            c,
+            radius,
+            cell_colour(kind),
+            Stroke::new(1.5, Color32::WHITE),
+        );
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn draw_brush_outline(
+    painter: &egui::Painter,
+    view: &View,
+    panel: Rect,
+    rows: usize,
+    cols: usize,
+    (r, c): Pos,
+    size: usize,
+    zoom: f32,
+) {
+    let half = (size.max(1) - 1) / 2;
+    let (r0, c0) = (r.saturating_sub(half), c.saturating_sub(half));
+    let min = view.cell_center(panel, rows, cols, (r0, c0)) - Vec2::splat(zoom / 2.0);
+    let side = (size as f32 * zoom).max(6.0);
+    let rect = Rect::from_min_size(min, Vec2::splat(side));
+    painter.rect_stroke(
+        rect,
+        0.0,
+        Stroke::new(1.0, Color32::from_rgb(255, 120, 0)),
+        egui::StrokeKind::Outside,
+    );
+}

@@ -1,0 +1,178 @@
+//! The side panel: map buttons, brushes, planners and their settings, with a
+//! tooltip on every setting and a colour legend. It scrolls when the window is
+//! small; the run controls live in the toolbar, always visible.
+
+use super::texture::{CLOSED_COLOUR, OPEN_COLOUR, PATH_COLOUR, cell_colour, density_colour};
+use crate::app::action::Action;
+use crate::app::editor::Brush;
+use crate::app::settings::Settings;
+use crate::app::ui::dialogs::Dialog;
+use crate::app::ui::menu::refine_dialog;
+use egui::Color32;
+use tomstar::map::{Cell, Map};
+use tomstar::planner::grid::Corners;
+use tomstar::planner::heuristic::Heuristic;
+use tomstar::planner::tom::MassMode;
+
+/// Draws the side panel's contents.
+pub fn ui(
+    ui: &mut egui::Ui,
+    settings: &mut Settings,
+    map: &Map,
+    path_field: &str,
+    actions: &mut Vec<Action>,
+) {
+    ui.heading("Map");
+    ui.horizontal_wrapped(|ui| {
+        if ui
+            .button("Reset")
+            .on_hover_text("An empty map of this size, start top-left, goal bottom-right")
+            .clicked()
+        {
+            actions.push(Action::Replace {
+                map: Map::reset(map.rows(), map.cols()),
+                path: None,
+                saved: true,
+            });
+        }
+        if ui.button("New").clicked() {
+            actions.push(Action::Show(Dialog::NewMap {
+                rows: map.rows(),
+                cols: map.cols(),
+            }));
+        }
+        if ui.button("Load").clicked() {
+            actions.push(Action::OpenDialog { factor: 1 });
+        }
+        if ui
+            .button("Load Mesh")
+            .on_hover_text("Load (or refine the current map) with mesh refinement")
+            .clicked()
+        {
+            actions.push(Action::Show(refine_dialog(settings, path_field)));
+        }
+        if ui.button("Save").clicked() {
+            actions.push(Action::Save);
+        }
+    });
+    ui.separator();
+    ui.label("Brush (left paints, right erases)");
+    ui.horizontal_wrapped(|ui| {
+        let mut brushes = vec![Brush::Obstacle, Brush::Free, Brush::Start, Brush::Goal];
+        if settings.stopover {
+            brushes.push(Brush::Stop);
+        }
+        for b in brushes {
+            ui.selectable_value(&mut settings.brush, b, b.label());
+        }
+    });
+    if !settings.stopover && settings.brush == Brush::Stop {
+        settings.brush = Brush::Obstacle;
+    }
+    ui.add_enabled(
+        settings.brush.sized(),
+        egui::Slider::new(&mut settings.brush_size, 1..=15).text("brush size"),
+    )
+    .on_hover_text("Obstacle and Free paint squares of this many cells; start, goal and stops are single cells");
+    ui.checkbox(&mut settings.stopover, "Stop Over")
+        .on_hover_text("Plan through the stopovers (the Stop brush places them)");
+    ui.separator();
+    ui.heading("Planners");
+    ui.checkbox(&mut settings.astar, "A*");
+    ui.add_enabled_ui(settings.astar, |ui| {
+        ui.indent("heuristics", |ui| {
+            let tips = [
+                "No heuristic: Dijkstra's algorithm, optimal",
+                "Euclidean distance: admissible, optimal",
+                "Manhattan distance: not admissible with diagonal moves, may be longer",
+                "Octile distance: the exact free-space distance, optimal",
+            ];
+            for (i, h) in Heuristic::ALL.iter().enumerate() {
+                ui.checkbox(&mut settings.heuristics[i], h.label())
+                    .on_hover_text(tips[i]);
+            }
+            ui.horizontal(|ui| {
+                ui.label("corners:");
+                ui.selectable_value(&mut settings.corners, Corners::Cut, "cut")
+                    .on_hover_text(
+                        "Diagonal steps may pass an obstacle's corner (the study's rule)",
+                    );
+                ui.selectable_value(&mut settings.corners, Corners::NoCut, "no-cut")
+                    .on_hover_text("No diagonal step past an obstacle's corner (MovingAI's rule)");
+            });
+        });
+    });
+    ui.checkbox(&mut settings.topopt, "TopOpt").on_hover_text(
+        "The Topology Optimization Method: a heat-conduction layout whose material forms the path",
+    );
+    ui.add_enabled_ui(settings.topopt, |ui| {
+        ui.indent("tom", |ui| {
+            let t = &mut settings.tom;
+            ui.horizontal(|ui| {
+                ui.label("mass:");
+                ui.selectable_value(&mut t.mass, MassMode::Auto, "auto").on_hover_text(
+                    "Mmin from the geodesic start-goal distance, raised and restarted until the field connects",
+                );
+                ui.selectable_value(&mut t.mass, MassMode::Seed, "seed")
+                    .on_hover_text("The study's algorithm and Mmin, as it ran (may not connect)");
+                ui.selectable_value(&mut t.mass, MassMode::Euclidean, "euclid")
+                    .on_hover_text("Mmin from the straight-line start-goal distance");
+            });
+            let mut manual = t.mmin.is_some();
+            ui.checkbox(&mut manual, "set Mmin")
+                .on_hover_text("Fix the least material fraction instead of the mode's choice");
+            if manual {
+                let mut v = t.mmin.unwrap_or(0.03);
+                ui.add(
+                    egui::DragValue::new(&mut v)
+                        .speed(0.0005)
+                        .range(0.0001..=1.0)
+                        .prefix("Mmin "),
+                )
+                .on_hover_text("Least mean density (material share of the map), 0..1");
+                t.mmin = Some(v);
+            } else {
+                t.mmin = None;
+            }
+            ui.add(egui::Slider::new(&mut t.nc, 1..=40).text("nc"))
+                .on_hover_text("Continuation steps: iterations between raises of the SIMP penalty");
+            ui.add(egui::Slider::new(&mut t.rmin, 1.0..=3.0).text("rmin"))
+                .on_hover_text("Filter radius in cells: smooths the sensitivities");
+        });
+    });
+    ui.separator();
+    ui.add(egui::Slider::new(&mut settings.iterations, 1..=50).text("Iterations"))
+        .on_hover_text("Runs per planner: the table shows mean, min and max time, as the study averaged ten runs");
+    ui.checkbox(&mut settings.quick, "Quick")
+        .on_hover_text("Show results at once; off: replay how each planner worked");
+    ui.checkbox(&mut settings.subplot, "Subplot")
+        .on_hover_text("One panel per planner, side by side; off: one panel and a selector");
+    ui.separator();
+    legend(ui);
+}
+
+/// Swatches for every colour on the canvas.
+fn legend(ui: &mut egui::Ui) {
+    ui.label("Colours");
+    let swatch = |ui: &mut egui::Ui, c: Color32, text: &str| {
+        ui.horizontal(|ui| {
+            let (r, _) = ui.allocate_exact_size(egui::vec2(14.0, 14.0), egui::Sense::hover());
+            ui.painter().rect_filled(r, 2.0, c);
+            ui.label(text);
+        });
+    };
+    egui::Grid::new("legend").num_columns(2).show(ui, |ui| {
+        swatch(ui, cell_colour(Cell::Obstacle), "obstacle");
+        swatch(ui, cell_colour(Cell::Start), "start");
+        ui.end_row();
+        swatch(ui, cell_colour(Cell::Goal), "goal");
+        swatch(ui, cell_colour(Cell::Stopover), "stopover");
+        ui.end_row();
+        swatch(ui, OPEN_COLOUR, "A* open set");
+        swatch(ui, CLOSED_COLOUR, "A* closed set");
+        ui.end_row();
+        swatch(ui, PATH_COLOUR, "path");
+        swatch(ui, density_colour(255), "TOM density 1");
+        ui.end_row();
+    });
+}
