@@ -37,6 +37,9 @@ use ui::canvas::Canvas;
 use ui::dialogs::Dialogs;
 use ui::results::Tab;
 
+/// The least time between frames while planners compute.
+const COMPUTING_FRAME: std::time::Duration = std::time::Duration::from_millis(100);
+
 /// Arguments of `tomstar gui`.
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct GuiArgs {
@@ -162,7 +165,9 @@ impl TomstarApp {
         let wake: Arc<dyn Fn() + Send + Sync> = match &self.repaint {
             Some(ctx) => {
                 let ctx = ctx.clone();
-                Arc::new(move || ctx.request_repaint())
+                // At most about ten frames a second while the planners compute:
+                // under software GL a frame costs CPU the planner would lose.
+                Arc::new(move || ctx.request_repaint_after(COMPUTING_FRAME))
             }
             None => Arc::new(|| {}),
         };
@@ -229,7 +234,7 @@ impl TomstarApp {
             });
         egui::Panel::bottom("results")
             .resizable(true)
-            .default_size(200.0)
+            .default_size(240.0)
             .min_size(80.0)
             .show(ui, |ui| ui::results::ui(ui, &self.session, &mut self.tab));
         egui::CentralPanel::default().show(ui, |ui| {
@@ -245,8 +250,10 @@ impl TomstarApp {
         for a in actions {
             self.handle(a);
         }
-        if self.busy() {
-            // Replays advance with time; computing runs wake the window themselves.
+        if self.running() {
+            ctx.request_repaint_after(COMPUTING_FRAME);
+        } else if self.session.playback.playing {
+            // A replay advances with time.
             ctx.request_repaint();
         }
         self.frames.record(t0, self.busy());
@@ -273,7 +280,16 @@ impl TomstarApp {
         use egui::{Key, KeyboardShortcut, Modifiers};
         // Asked before `input_mut`: calling the context inside its closure
         // would take egui's lock twice and freeze the window.
-        let typing = ctx.egui_wants_keyboard_input();
+        let typing = ctx.text_edit_focused();
+        if !typing && ctx.input(|i| i.key_pressed(Key::Enter)) {
+            // Enter is Go, not a click of whichever button was clicked last
+            // (egui presses the focused widget on Enter).
+            ctx.memory_mut(|m| {
+                if let Some(id) = m.focused() {
+                    m.surrender_focus(id);
+                }
+            });
+        }
         let dialog = self.dialogs.is_open();
         let (redo, undo, redo_y, open, save, enter, esc) = ctx.input_mut(|i| {
             let mut take = |m, k| !typing && i.consume_shortcut(&KeyboardShortcut::new(m, k));
@@ -338,9 +354,14 @@ impl TomstarApp {
             self.handle(Action::ToEnd);
         }
         let done = ended && !self.busy();
+        let running = self.running();
         let Some(shot) = &mut self.shot else { return };
         if !done {
-            ctx.request_repaint();
+            if running {
+                ctx.request_repaint_after(COMPUTING_FRAME);
+            } else {
+                ctx.request_repaint();
+            }
             return;
         }
         shot.frames_after += 1;

@@ -10,7 +10,7 @@ use tomstar::compare::Row;
 use tomstar::map::{Pos, Problem};
 use tomstar::planner::PlannerSpec;
 use tomstar::planner::grid::{Connectivity, Corners};
-use tomstar::run::{self, Event, JobError, JobResult, Run, RunOptions};
+use tomstar::run::{self, Event, JobError, JobResult, Run, RunOptions, TomFrame};
 
 /// How serious a message is (its colour in the status bar).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -109,6 +109,34 @@ impl JobState {
         match (&self.phase, self.at_end()) {
             (Phase::Done(r), true) => &r.result.path,
             _ => &[],
+        }
+    }
+
+    /// TOM's final field is the replay's last picture, also when the record
+    /// has none (Quick, or past the memory budget).
+    fn keep_final_field(&mut self, r: &JobResult) {
+        let Some(tom) = &r.result.tom else { return };
+        if tom.density.is_empty() {
+            return;
+        }
+        let density: Vec<u8> = tom.density.iter().map(|&x| run::quantise(x)).collect();
+        match &mut self.record {
+            Record::Tom(frames) => {
+                if let Some(last) = frames.last_mut()
+                    && last.density.is_empty()
+                {
+                    last.density = density;
+                }
+            }
+            r => {
+                *r = Record::Tom(vec![TomFrame {
+                    leg: 0,
+                    iteration: 0,
+                    density,
+                    objective: tom.objective,
+                    volume: tom.volume,
+                }]);
+            }
         }
     }
 
@@ -245,6 +273,9 @@ impl Session {
             }
             Event::Finished { job, outcome } => {
                 if let Some(j) = self.jobs.get_mut(job) {
+                    if let Ok(r) = &outcome {
+                        j.keep_final_field(r);
+                    }
                     j.phase = match outcome {
                         Ok(r) => Phase::Done(r),
                         Err(e) => Phase::Failed(e),

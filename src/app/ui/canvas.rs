@@ -132,7 +132,9 @@ impl Canvas {
             vec![Panel::Job(self.selected)]
         };
         let area = ui.available_rect_before_wrap();
-        let response = ui.allocate_rect(area, Sense::click_and_drag());
+        // Not focusable: a focused canvas would turn Enter into a click (a stray
+        // paint stroke) and keep the shortcuts' text-field test busy.
+        let response = ui.allocate_rect(area, Sense::CLICK | Sense::DRAG);
         let rects = layout(area, panels.len(), rows, cols);
         let painter = ui.painter_at(area);
         let mut hovered: Option<(Rect, Pos)> = None;

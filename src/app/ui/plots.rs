@@ -3,7 +3,7 @@
 
 use crate::app::session::Session;
 use egui::Color32;
-use egui_plot::{Bar, BarChart, Line, Plot, PlotPoints, VLine};
+use egui_plot::{Bar, BarChart, GridMark, Line, Plot, PlotPoints, VLine};
 use tomstar::compare::Row;
 
 /// Line colours per TOM job.
@@ -34,7 +34,8 @@ pub fn times(ui: &mut egui::Ui, rows: &[Row]) {
                 .width(0.6)
         })
         .collect();
-    let names_for_axis = names.clone();
+    let n = names.len();
+    let names_for_axis = names;
     Plot::new("times")
         .x_axis_label("mean compute time [ms], log scale")
         .x_axis_formatter(|m, _| format_ms(10f64.powf(m.value)))
@@ -47,6 +48,15 @@ pub fn times(ui: &mut egui::Ui, rows: &[Row]) {
             }
         })
         .y_axis_min_width(110.0)
+        // One mark per bar, so every bar has its name.
+        .y_grid_spacer(move |_| {
+            (0..n)
+                .map(|i| GridMark {
+                    value: i as f64,
+                    step_size: 1.0,
+                })
+                .collect()
+        })
         .allow_drag(false)
         .allow_zoom(false)
         .allow_scroll(false)
@@ -89,7 +99,7 @@ pub fn convergence(ui: &mut egui::Ui, session: &Session) {
             .width(w)
             .height(h)
             .x_axis_label("iteration")
-            .y_axis_label("compliance (objective), log10")
+            .y_axis_label("log10 compliance")
             .show(ui, |p| {
                 for (k, j) in toms.iter().enumerate() {
                     let pts: PlotPoints = j
@@ -105,7 +115,7 @@ pub fn convergence(ui: &mut egui::Ui, session: &Session) {
             .width(w)
             .height(h)
             .x_axis_label("iteration")
-            .y_axis_label("volume fraction")
+            .y_axis_label("volume")
             .show(ui, |p| {
                 for (k, j) in toms.iter().enumerate() {
                     let pts: PlotPoints = j.history.iter().map(|h| [h.0, h.2]).collect();
