@@ -436,12 +436,15 @@ mod tests {
         assert_eq!(results.len(), 2);
         assert_eq!(legs.len(), 1);
         // Every expansion of the timed search is in the record, goal last.
-        assert_eq!(legs[0].expanded.len() as u64, results[0].result.iterations);
+        assert_eq!(
+            Some(legs[0].expanded.len() as u64),
+            results[0].result.expanded
+        );
         assert_eq!(legs[0].generated_after.len(), legs[0].expanded.len());
         assert!(!legs[0].truncated);
         assert_eq!(results[0].times_ms.len(), 2);
         // One picture per TOM iteration.
-        assert_eq!(frames as u64, results[1].result.iterations);
+        assert_eq!(Some(frames as u64), results[1].result.iterations);
         let optimum = events.iter().find_map(|e| match e {
             Event::Optimum { length } => Some(*length),
             _ => None,

@@ -458,7 +458,10 @@ mod tests {
         let expansions = s.jobs[0].record.len();
         assert_eq!(
             expansions as u64,
-            s.jobs[0].result().map_or(0, |r| r.result.iterations)
+            s.jobs[0]
+                .result()
+                .and_then(|r| r.result.expanded)
+                .unwrap_or(0)
         );
         // Case 2 at the default paces takes 2 to 4 seconds.
         assert!((2.0..=4.0).contains(&s.duration()), "{}", s.duration());

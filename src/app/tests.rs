@@ -412,3 +412,59 @@ fn editing_during_a_run_keeps_the_gap_against_the_snapshot() {
         "the optimum is the snapshot's"
     );
 }
+
+#[test]
+fn file_and_run_shortcuts_work_with_the_focus_in_a_text_field() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let file = dir.path().join("case.map");
+    let mut app = quick_app();
+    tomstar::io::save_map(&file, &app.doc.editor.map).unwrap_or_else(|e| panic!("{e}"));
+    app.path_field = file.display().to_string();
+    let mut h = harness(app);
+    h.run();
+    h.get_by_label("Open").click();
+    h.run();
+    // Paint, then put the focus in the Path field.
+    let p = cell_pos(&h, (10, 10));
+    h.hover_at(p);
+    h.drag_at(p);
+    h.run();
+    h.drop_at(p);
+    h.run();
+    assert!(h.state().doc.editor.dirty());
+    h.get_by_role(Role::TextInput).click();
+    h.run();
+    // Ctrl+Y and Ctrl+Shift+Z belong to the field: no map redo, no undo.
+    let painted = h.state().doc.editor.map.clone();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Y);
+    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
+    h.run();
+    assert_eq!(h.state().doc.editor.map, painted);
+    // Ctrl+S saves the document from anywhere.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::S);
+    h.run();
+    assert!(!h.state().doc.editor.dirty());
+    let on_disk =
+        tomstar::io::read_map(&file, Default::default()).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(on_disk, painted);
+    // Ctrl+O asks for a file from anywhere.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::O);
+    h.run();
+    assert!(h.state().files.is_pending() || h.state().message.is_some());
+    // Esc cancels a run from anywhere.
+    let mut app = quick_app();
+    app.settings.astar = false;
+    app.doc.editor.replace(Map::random(400, 400, 0.2, 3), true);
+    let mut h = harness(app);
+    h.run();
+    h.get_by_label("Go").click();
+    h.step();
+    h.get_by_role(Role::TextInput).click();
+    h.step();
+    h.key_press(Key::Escape);
+    wait_done(&mut h);
+    assert_eq!(
+        h.state().message.as_ref().map(|m| m.text.as_str()),
+        Some("cancelled")
+    );
+}

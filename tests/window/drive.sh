@@ -1,55 +1,59 @@
 #!/usr/bin/env bash
-# Drives the editor in a real X window (Xvfb + xdotool) as a user would, and
-# leaves screenshots in OUT (default: /tmp/tomstar-window). Not run by CI.
+# Drives the editor in a real X window (Xvfb + xdotool) as a user would and
+# leaves screenshots in OUT (default /tmp/tomstar-window) to look at. CI does
+# not run it (it needs an X server); run it after changing the editor:
 #   apt-get install -y xvfb libgl1-mesa-dri xdotool imagemagick
 #   cargo build --release && tests/window/drive.sh [OUT]
-# It checks what it can from outside: a fast drag across the map, saved
-# through the Path field, is an unbroken wall; Ctrl+Z removes it; Enter runs
-# the planners while the window keeps answering; 800x600 still shows Go.
+# Checked from outside the window: one fast drag paints an unbroken wall (the
+# map is saved through the Path field and read back); Ctrl+Z and redo move the
+# unsaved marker; Enter runs the planners while the window keeps answering.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-out=${1:-/tmp/tomstar-window}
+out=$(realpath -m "${1:-/tmp/tomstar-window}")
 mkdir -p "$out"
-bin=target/release/tomstar
-export HOME=$(mktemp -d)          # no persisted settings from earlier runs
-export DISPLAY=:77
+rm -f "$out"/*.png "$out/wall.map"
+bin=$PWD/target/release/tomstar
+home=$(mktemp -d)   # no settings persisted by earlier runs
+export HOME=$home DISPLAY=:77
 Xvfb :77 -screen 0 1280x800x24 >/dev/null 2>&1 &
 xvfb=$!
-trap 'kill $app $xvfb 2>/dev/null || true; rm -rf "$HOME"' EXIT
+app=
+trap 'kill $app $xvfb 2>/dev/null || true; rm -rf "$home"' EXIT
 sleep 1
 cp maps/ryu2_multipath.map "$out/case2.map"
 "$bin" gui "$out/case2.map" >"$out/app.log" 2>&1 &
 app=$!
+win=
 for _ in $(seq 50); do
   win=$(xdotool search --name "tomstar" 2>/dev/null | head -1 || true)
   [ -n "$win" ] && break
   sleep 0.2
 done
-[ -n "$win" ] || { echo "no window"; exit 1; }
+[ -n "$win" ] || { echo "FAIL: no window"; exit 1; }
 xdotool windowmove "$win" 0 0 windowsize "$win" 1280 800
 sleep 1.5
+xdotool windowfocus --sync "$win"
+fail() { echo "FAIL: $*"; exit 1; }
+title() { timeout 2 xdotool getwindowname "$win" || echo "NO ANSWER"; }
 shot() { import -window root "$out/$1.png"; echo "screenshot $out/$1.png"; }
 shot 01-start
-# The canvas: find the map's square from the screenshot (the darkest frame of
-# obstacle cells is case 2's border); the caller passes cells as x,y pixels.
-read -r x0 y0 x1 y1 < <(python3 - "$out/01-start.png" <<'PY'
-import sys, subprocess
-# Bounding box of pixels with the obstacle colour (40,40,40).
-w, h = 1280, 800
-data = subprocess.run(["convert", sys.argv[1], "-depth", "8", "rgb:-"], capture_output=True).stdout
-xs, ys = [], []
-for y in range(0, h, 2):
-    for x in range(0, w, 2):
-        i = (y * w + x) * 3
-        if data[i] == 40 and data[i+1] == 40 and data[i+2] == 40:
-            xs.append(x); ys.append(y)
-print(min(xs), min(ys), max(xs), max(ys))
-PY
-)
-cell=$(( (x1 - x0) / 40 ))
-cx() { echo $(( x0 + $1 * (x1 - x0) / 40 + cell / 2 )); }
-cy() { echo $(( y0 + $1 * (y1 - y0) / 40 + cell / 2 )); }
-# One fast drag along row 20 from column 2 to 37: a single pointer jump.
+# The map's square on screen: the bounding box of case 2's obstacle colour.
+# (Cropped to the canvas, right of the side panel and above the results.)
+read -r x0 y0 x1 y1 < <(convert "$out/01-start.png" -crop 1030x590+245+95 +repage \
+  -fill black +opaque "rgb(40,40,40)" -fill white -opaque "rgb(40,40,40)" -trim \
+  -format '%X %Y %w %h\n' info: | tr -d '+' | awk '{print $1+245, $2+95, $1+245+$3, $2+95+$4}')
+# Case 2's obstacles span columns 4..39 and rows 6..35 of its 40x40 cells;
+# the rows and columns are measured from the map's full square instead:
+# the canvas fits the 40x40 map to the panel's height (a square).
+read -r mx0 my0 < <(python3 -c "
+x0,y0,x1,y1=$x0,$y0,$x1,$y1
+# obstacles cover rows 6..35 and columns 4..39 (case 2), so one cell is:
+cell=(y1-y0)/30.0
+print(int(x1-40*cell), int(y0-6*cell))")
+cell=$(python3 -c "print(($y1-$y0)/30.0)")
+cx() { python3 -c "print(int($mx0+($1+0.5)*$cell))"; }
+cy() { python3 -c "print(int($my0+($1+0.5)*$cell))"; }
+# 1. One fast drag along row 20 from column 2 to 37: a single pointer jump.
 xdotool mousemove "$(cx 2)" "$(cy 20)" mousedown 1
 sleep 0.1
 xdotool mousemove "$(cx 37)" "$(cy 20)"
@@ -57,30 +61,48 @@ sleep 0.1
 xdotool mouseup 1
 sleep 0.5
 shot 02-fast-drag
-# Save through the Path field and check the row.
-save() {
-  xdotool mousemove 600 12 click 1   # the menu bar's Path field
-  sleep 0.2
-  xdotool key ctrl+a
-  xdotool type --delay 5 "$out/$1"
-  xdotool key Escape
-  sleep 0.3
-}
-python3 - <<'PY' "$out" || true
-PY
-xdotool key ctrl+z
+case "$(title)" in "* "*) ;; *) fail "no unsaved marker after painting";; esac
+# 2. Save through the Path field (Save as) and read the row back.
+xdotool mousemove 340 12 click 1
 sleep 0.5
-shot 03-undo
-xdotool mousemove "$(cx 30)" "$(cy 30)"
-xdotool key Return
+xdotool key ctrl+a BackSpace
+xdotool type --delay 5 "$out/wall.map"
 sleep 0.3
-# The window answers while the planners run: its title is readable and a
-# screenshot can be taken at once.
-xdotool getwindowname "$win"
-shot 04-running
-sleep 6
-shot 05-replay-done
+xdotool key Escape
+sleep 0.3
+xdotool mousemove 527 12 click 1
+sleep 0.8
+[ -f "$out/wall.map" ] || fail "Save as wrote nothing"
+python3 - "$out/wall.map" <<'PY' || fail "the wall has holes"
+import sys
+rows = [l.strip().split(",") for l in open(sys.argv[1]) if l.strip()]
+row = rows[20]
+holes = [c for c in range(2, 38) if row[c] == "0"]
+print("row 20, columns 2..37: holes at", holes or "none")
+sys.exit(1 if holes else 0)
+PY
+case "$(title)" in "wall.map"*) ;; *) fail "title after saving: $(title)";; esac
+# 3. Ctrl+Z removes the stroke (unsaved again); redo returns to the saved map.
+xdotool mousemove "$(cx 30)" "$(cy 38)"
+xdotool key ctrl+z
+sleep 0.4
+shot 03-undo
+case "$(title)" in "* wall.map"*) ;; *) fail "title after Ctrl+Z: $(title)";; esac
+xdotool key ctrl+shift+z
+sleep 0.4
+case "$(title)" in "wall.map"*) ;; *) fail "title after redo: $(title)";; esac
+xdotool key ctrl+z
+sleep 0.3
+# 4. Enter runs the planners; the window answers while they work and replay.
+xdotool key Return
+sleep 0.5
+[ "$(title)" != "NO ANSWER" ] || fail "the window froze after Enter"
+shot 04-replaying
+sleep 5
+[ "$(title)" != "NO ANSWER" ] || fail "the window froze"
+shot 05-done
+# 5. A small window: the run controls must still be there (look at it).
 xdotool windowsize "$win" 800 600
 sleep 1.5
 shot 06-small-window
-echo "done: look at $out/*.png"
+echo "PASS: look at $out/*.png"

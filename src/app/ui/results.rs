@@ -58,7 +58,10 @@ fn table(ui: &mut egui::Ui, session: &Session) {
     let headers = tomstar::table::headers(columns);
     let optimal = session.optimum.flatten();
     egui::Grid::new("results").striped(true).show(ui, |ui| {
-        for (h, c) in headers.iter().zip(columns.iter().filter(|c| headers.contains(&c.key))) {
+        for (h, c) in headers
+            .iter()
+            .zip(columns.iter().filter(|c| headers.contains(&c.key)))
+        {
             let head = ui.strong(*h);
             if !c.unit.is_empty() {
                 head.on_hover_text(format!("unit: {}", c.unit));

@@ -3,8 +3,8 @@
 
 use crate::app::replay::Layer;
 use egui::{Color32, ColorImage, TextureHandle, TextureOptions};
-use tomstar::palette;
 use tomstar::map::{Cell, Map};
+use tomstar::palette;
 use tomstar::planner::astar::{CLOSED, OPEN};
 
 /// The open set's colour (the core's palette, as `plan --png` draws it).
