@@ -125,9 +125,18 @@ fn geodesic(map: &Map, a: Pos, b: Pos) -> f64 {
 }
 
 /// Above this many elements, `auto` first solves the map coarsened by 2 and
-/// starts from its density (at 240x240: 120 and 60 first, 0.55 s CPU instead of
-/// 1.3 s, the same path; at 3000 the 240x240 path was 1.3 % longer).
+/// starts from its density (at 240x240: 120 and 60 first, the same path and
+/// about the same field, in ~60 % of the time).
 pub const MULTIRES_CELLS: usize = 10_000;
+
+/// Above this many elements the coarse pre-solve's mass fraction is also the
+/// starting mass here, as it was before densities were carried (480x480 and
+/// 960x960 then need one round, not two and four). Below, its half (the same
+/// channel width in fine cells) is only a floor: the map's own estimate rules,
+/// and the field is as thin as without a pre-solve (240x240: giving it the
+/// 60x60 mass made it 0.48 s CPU instead of 0.77, but 1796 material cells off
+/// the path instead of 114).
+pub const MASS_CARRY_CELLS: usize = 100_000;
 
 /// What the coarse pre-solve hands the fine grid.
 struct CoarseStart {
@@ -612,7 +621,8 @@ pub fn optimize<O: Observer + ?Sized>(
     let mut first = 1;
     let coarse_iterations = coarse.as_ref().map_or(0, |c| c.iterations);
     if let Some(c) = &coarse {
-        mmin = mmin.max(c.mmin);
+        let carried = if ne > MASS_CARRY_CELLS { 1.0 } else { 0.5 };
+        mmin = mmin.max(c.mmin * carried);
         if params.carry_coarse {
             for r in 0..rows {
                 for col in 0..cols {
