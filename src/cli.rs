@@ -79,6 +79,12 @@ impl From<HeuristicArg> for Heuristic {
 }
 
 #[derive(Clone, Copy, ValueEnum)]
+enum ScenPlannerArg {
+    Astar,
+    Jps,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
 enum FormatArg {
     Table,
     Csv,
@@ -346,6 +352,16 @@ enum Command {
         /// Print a line per problem.
         #[arg(long)]
         verbose: bool,
+        /// The planner (both 8-connected without corner cutting, the benchmark's rule).
+        #[arg(long, value_enum, default_value = "astar")]
+        planner: ScenPlannerArg,
+        /// Worker threads (default: every core); 1 for timing runs.
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+        jobs: Option<u32>,
+        /// Print exactly one JSON object: problems, matched, mismatched,
+        /// search_ms (summed), wall_ms, jobs, speedup, precompute_ms, expanded.
+        #[arg(long, conflicts_with = "verbose")]
+        json: bool,
     },
     /// Reproduce the study's tables (writes report.md, CSVs and plots).
     Bench(BenchArgs),
@@ -515,13 +531,28 @@ fn run(cli: Cli) -> Result<u8, Failure> {
             scen,
             maps,
             verbose,
+            planner,
+            jobs,
+            json,
         }) => {
-            let summary = tomstar::bench::run_scen(&scen, maps.as_deref(), &mut |line| {
-                if verbose {
-                    outln!("{}", line.tsv());
-                }
-            })?;
-            out!("{}", summary.report());
+            let options = tomstar::bench::ScenOptions {
+                planner: match planner {
+                    ScenPlannerArg::Astar => tomstar::bench::ScenPlanner::AStar,
+                    ScenPlannerArg::Jps => tomstar::bench::ScenPlanner::Jps,
+                },
+                jobs: jobs.map(|j| j as usize),
+            };
+            let summary =
+                tomstar::bench::run_scen(&scen, maps.as_deref(), &options, &mut |line| {
+                    if verbose {
+                        outln!("{}", line.tsv());
+                    }
+                })?;
+            if json {
+                outln!("{}", summary.json());
+            } else {
+                out!("{}", summary.report());
+            }
             Ok(if summary.mismatches.is_empty() { 0 } else { 1 })
         }
         Some(Command::Bench(args)) => cmd_bench(&args),

@@ -3,13 +3,13 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
 use std::path::Path;
-use tomstar::bench::run_scen;
+use tomstar::bench::{ScenOptions, ScenPlanner, run_scen};
 
 #[test]
 fn the_fixture_scenario_matches_every_optimum() {
     let scen = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/fixtures/movingai/maze-32-32-4-random-1.scen");
-    let s = run_scen(&scen, None, &mut |_| {}).unwrap();
+    let s = run_scen(&scen, None, &ScenOptions::default(), &mut |_| {}).unwrap();
     assert_eq!(s.problems, 395);
     assert!(s.mismatches.is_empty(), "{}", s.report());
 }
@@ -25,7 +25,7 @@ fn the_shared_benchmark_matches_all_problems_when_present() {
     for e in entries.flatten() {
         let p = e.path();
         if p.extension().is_some_and(|x| x == "scen") {
-            let s = run_scen(&p, None, &mut |_| {}).unwrap();
+            let s = run_scen(&p, None, &ScenOptions::default(), &mut |_| {}).unwrap();
             assert!(s.mismatches.is_empty(), "{}", s.report());
             total += s.problems;
         }
@@ -47,7 +47,13 @@ fn a_mismatch_is_reported_with_its_line_and_cells() {
         "version 1\n0\tm.map\t3\t2\t0\t0\t2\t1\t2.41421356\n0\tm.map\t3\t2\t0\t0\t2\t0\t3.0\n",
     )
     .unwrap();
-    let s = run_scen(&dir.join("m.scen"), None, &mut |_| {}).unwrap();
+    let s = run_scen(
+        &dir.join("m.scen"),
+        None,
+        &ScenOptions::default(),
+        &mut |_| {},
+    )
+    .unwrap();
     assert_eq!(s.matches, 1);
     assert_eq!(s.mismatches.len(), 1);
     assert_eq!(s.mismatches[0].line, 3);
@@ -57,4 +63,39 @@ fn a_mismatch_is_reported_with_its_line_and_cells() {
         "{}",
         s.report()
     );
+}
+
+#[test]
+fn jps_on_every_core_matches_the_fixture_as_a_star_does() {
+    let scen = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/movingai/maze-32-32-4-random-1.scen");
+    let mut astar_lines = Vec::new();
+    let options = ScenOptions {
+        planner: ScenPlanner::AStar,
+        jobs: Some(1),
+    };
+    let astar = run_scen(&scen, None, &options, &mut |l| astar_lines.push(l.clone())).unwrap();
+    for jobs in [Some(1), Some(2), None] {
+        let mut lines = Vec::new();
+        let options = ScenOptions {
+            planner: ScenPlanner::Jps,
+            jobs,
+        };
+        let s = run_scen(&scen, None, &options, &mut |l| lines.push(l.clone())).unwrap();
+        assert_eq!(s.problems, 395);
+        assert!(s.mismatches.is_empty(), "{}", s.report());
+        // Lines come in file order whatever the threads, with A*'s lengths.
+        assert_eq!(lines.len(), 395);
+        for (a, j) in astar_lines.iter().zip(&lines) {
+            assert_eq!(a.line, j.line);
+            assert!((a.got.unwrap() - j.got.unwrap()).abs() < 1e-9);
+        }
+        // Jump points are far fewer than A*'s expansions.
+        assert!(
+            s.expanded < astar.expanded,
+            "{} vs {}",
+            s.expanded,
+            astar.expanded
+        );
+    }
 }

@@ -21,7 +21,7 @@ pub mod report;
 pub mod scen;
 pub mod study;
 
-pub use scen::{Mismatch, ScenLine, ScenSummary, run_scen};
+pub use scen::{Mismatch, ScenLine, ScenOptions, ScenPlanner, ScenSummary, run_scen};
 
 use crate::compare::{Row, run_repeated};
 use crate::io::{self, FileError};

@@ -3,8 +3,11 @@
 use crate::io::movingai;
 use crate::io::{FileError, ParseError};
 use crate::planner::astar::SearchState;
+use crate::planner::bitgrid::BitGrid;
 use crate::planner::grid::{Connectivity, Corners, Grid};
 use crate::planner::heuristic::Heuristic;
+use crate::planner::jps::{JpsSearch, JpsState};
+use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -41,29 +44,84 @@ impl ScenLine {
     }
 }
 
+/// Which planner a scenario run uses (both 8-connected without corner cutting).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ScenPlanner {
+    /// A* with the octile heuristic.
+    #[default]
+    AStar,
+    /// Jump Point Search.
+    Jps,
+}
+
+impl ScenPlanner {
+    /// The name the CLI and JSON use.
+    pub fn name(self) -> &'static str {
+        match self {
+            ScenPlanner::AStar => "astar",
+            ScenPlanner::Jps => "jps",
+        }
+    }
+}
+
+/// How a scenario is run.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ScenOptions {
+    /// The planner.
+    pub planner: ScenPlanner,
+    /// Worker threads (`None`: one per core). Each problem is solved and timed
+    /// on one thread; use 1 for timing runs on a shared machine.
+    pub jobs: Option<usize>,
+}
+
+/// One problem as solved: its line and what the search cost.
+#[derive(Debug, Clone)]
+struct Solved {
+    line: ScenLine,
+    /// Search time in seconds, on the thread that solved it.
+    time_s: f64,
+    /// Nodes (A*) or jump points (JPS) expanded.
+    expanded: u64,
+}
+
 /// What a scenario run measured.
 #[derive(Debug, Clone, Default)]
 pub struct ScenSummary {
     /// The scenario file.
     pub file: PathBuf,
+    /// The planner used.
+    pub planner: ScenPlanner,
     /// Problems run.
     pub problems: usize,
     /// Problems whose length matched within 1e-4.
     pub matches: usize,
     /// The others.
     pub mismatches: Vec<Mismatch>,
-    /// Total search time in seconds.
+    /// Summed search time of all problems in seconds (each timed on its thread).
     pub total_s: f64,
+    /// Wall time of the parallel solve in seconds.
+    pub wall_s: f64,
+    /// Worker threads used.
+    pub jobs: usize,
+    /// Per-map set-up before the searches (reading is not counted): the
+    /// passability mask, and for JPS its bit planes.
+    pub precompute_s: f64,
     /// Nodes expanded in all.
     pub expanded: u64,
 }
 
 impl ScenSummary {
+    /// The summed search time over the wall time: the speed-up from the threads.
+    pub fn speedup(&self) -> f64 {
+        self.total_s / self.wall_s.max(1e-12)
+    }
+
     /// The printed report.
     pub fn report(&self) -> String {
         let mut s = format!(
-            "{}: {} problems, {} match, {} mismatch\nsearch time: total {:.3} s, mean {:.3} ms per problem, {:.1} M expansions/s ({} expanded, {:.1} ns per expansion)\n",
+            "{} ({}): {} problems, {} match, {} mismatch\nsearch time: total {:.3} s, mean {:.3} ms per problem, {:.1} M expansions/s ({} expanded, {:.1} ns per expansion)\nwall time {:.3} s on {} thread{} (speed-up {:.2}x over the summed search time); set-up {:.3} ms\n",
             self.file.display(),
+            self.planner.name(),
             self.problems,
             self.matches,
             self.mismatches.len(),
@@ -72,6 +130,11 @@ impl ScenSummary {
             self.expanded as f64 / self.total_s.max(1e-12) / 1e6,
             self.expanded,
             1e9 * self.total_s / self.expanded.max(1) as f64,
+            self.wall_s,
+            self.jobs,
+            if self.jobs == 1 { "" } else { "s" },
+            self.speedup(),
+            1e3 * self.precompute_s,
         );
         for m in self.mismatches.iter().take(5) {
             s += &format!(
@@ -85,14 +148,48 @@ impl ScenSummary {
         }
         s
     }
+
+    /// One JSON object: `planner, problems, matched, mismatched, search_ms`
+    /// (summed), `wall_ms, jobs, speedup, precompute_ms, expanded`.
+    pub fn json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "file": self.file.display().to_string(),
+            "planner": self.planner.name(),
+            "problems": self.problems,
+            "matched": self.matches,
+            "mismatched": self.mismatches.len(),
+            "search_ms": 1e3 * self.total_s,
+            "wall_ms": 1e3 * self.wall_s,
+            "jobs": self.jobs,
+            "speedup": self.speedup(),
+            "precompute_ms": 1e3 * self.precompute_s,
+            "expanded": self.expanded,
+        })
+    }
+}
+
+/// A map as the searches read it, built once per map of the scenario.
+struct Prepared {
+    name: String,
+    grid: Grid,
+    bits: Option<BitGrid>,
+}
+
+/// Per-thread search memory.
+#[derive(Default)]
+struct Memory {
+    astar: SearchState,
+    jps: JpsState,
 }
 
 /// Runs every problem of a MovingAI scenario with the benchmark's rules
-/// (8-connected, sqrt 2 diagonals, no corner cutting, octile A*), handing each
-/// problem's outcome to `on_problem` as it is done.
+/// (8-connected, sqrt 2 diagonals, no corner cutting): octile A* or JPS, on
+/// `options.jobs` threads. Each problem's outcome goes to `on_problem`, in
+/// file order, once all are solved.
 pub fn run_scen(
     scen: &Path,
     maps_dir: Option<&Path>,
+    options: &ScenOptions,
     on_problem: &mut dyn FnMut(&ScenLine),
 ) -> Result<ScenSummary, FileError> {
     let bytes = std::fs::read(scen).map_err(|source| FileError::Io {
@@ -108,23 +205,32 @@ pub fn run_scen(
         .unwrap_or_else(|| scen.parent().unwrap_or(Path::new(".")).to_path_buf());
     let mut summary = ScenSummary {
         file: scen.to_path_buf(),
+        planner: options.planner,
         ..Default::default()
     };
-    let mut current: Option<(String, Grid)> = None;
-    let mut state = SearchState::default();
+    // Read and prepare every map first (a scenario names one map, or a few),
+    // and check every problem's cells, before any search.
+    let mut maps: Vec<Prepared> = Vec::new();
+    let mut which = Vec::with_capacity(problems.len());
     for p in &problems {
-        if current.as_ref().is_none_or(|(name, _)| name != &p.map) {
-            let path = dir.join(&p.map);
-            let map = crate::io::read_map(&path, Default::default())?;
-            current = Some((
-                p.map.clone(),
-                Grid::new(&map, Connectivity::Eight, Corners::NoCut),
-            ));
-        }
-        let Some((_, grid)) = current.as_ref() else {
-            continue;
+        let k = match maps.iter().position(|m| m.name == p.map) {
+            Some(k) => k,
+            None => {
+                let map = crate::io::read_map(&dir.join(&p.map), Default::default())?;
+                let t = Instant::now();
+                let grid = Grid::new(&map, Connectivity::Eight, Corners::NoCut);
+                let bits = (options.planner == ScenPlanner::Jps)
+                    .then(|| BitGrid::new(map.rows(), map.cols(), grid.passable()));
+                summary.precompute_s += t.elapsed().as_secs_f64();
+                maps.push(Prepared {
+                    name: p.map.clone(),
+                    grid,
+                    bits,
+                });
+                maps.len() - 1
+            }
         };
-        let (rows, cols) = (grid.rows(), grid.cols());
+        let (rows, cols) = (maps[k].grid.rows(), maps[k].grid.cols());
         let bad = |q: (usize, usize)| q.0 >= rows || q.1 >= cols;
         if bad(p.start) || bad(p.goal) {
             return Err(FileError::Parse {
@@ -136,31 +242,79 @@ pub fn run_scen(
                 ),
             });
         }
+        which.push(k);
+    }
+    let solve = |memory: &mut Memory, (p, &k): (&movingai::ScenProblem, &usize)| {
+        let m = &maps[k];
         let t = Instant::now();
-        let got = if grid.is_passable(p.start) && grid.is_passable(p.goal) {
-            let (s, g) = (grid.index(p.start), grid.index(p.goal));
-            let mut search = grid.search(&mut state, s, g, Heuristic::Octile);
-            search.finish();
-            summary.expanded += search.state().expanded;
-            search.path().map(|(_, l)| l)
+        let (got, expanded) = if !(m.grid.is_passable(p.start) && m.grid.is_passable(p.goal)) {
+            (None, 0)
         } else {
-            None
+            let (s, g) = (m.grid.index(p.start), m.grid.index(p.goal));
+            if let Some(bits) = &m.bits {
+                let mut search = JpsSearch::new(bits, &mut memory.jps, s, g, false);
+                search.finish();
+                (search.path().map(|(_, l)| l), search.state().expanded)
+            } else {
+                let mut search = m.grid.search(&mut memory.astar, s, g, Heuristic::Octile);
+                search.finish();
+                (search.path().map(|(_, l)| l), search.state().expanded)
+            }
         };
-        summary.total_s += t.elapsed().as_secs_f64();
+        Solved {
+            line: ScenLine {
+                line: p.line,
+                start: p.start,
+                goal: p.goal,
+                expected: p.optimal,
+                got,
+            },
+            time_s: t.elapsed().as_secs_f64(),
+            expanded,
+        }
+    };
+    let jobs = options
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let t = Instant::now();
+    let solved: Vec<Solved> = if jobs == 1 {
+        let mut memory = Memory::default();
+        problems
+            .iter()
+            .zip(&which)
+            .map(|x| solve(&mut memory, x))
+            .collect()
+    } else {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs)
+            .build()
+            .map_err(|e| FileError::Io {
+                path: scen.to_path_buf(),
+                source: std::io::Error::other(e),
+            })?;
+        pool.install(|| {
+            problems
+                .par_iter()
+                .zip(which.par_iter())
+                .map_init(Memory::default, solve)
+                .collect()
+        })
+    };
+    summary.wall_s = t.elapsed().as_secs_f64();
+    summary.jobs = jobs;
+    for o in solved {
+        summary.total_s += o.time_s;
+        summary.expanded += o.expanded;
         summary.problems += 1;
-        let ok = got.is_some_and(|l| (l - p.optimal).abs() <= 1e-4);
-        let outcome = ScenLine {
-            line: p.line,
-            start: p.start,
-            goal: p.goal,
-            expected: p.optimal,
-            got,
-        };
-        on_problem(&outcome);
-        if ok {
+        on_problem(&o.line);
+        if o.line
+            .got
+            .is_some_and(|l| (l - o.line.expected).abs() <= 1e-4)
+        {
             summary.matches += 1;
         } else {
-            summary.mismatches.push(outcome);
+            summary.mismatches.push(o.line);
         }
     }
     Ok(summary)

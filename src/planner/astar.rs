@@ -44,20 +44,20 @@ const NO_PARENT: u32 = u32::MAX;
 /// preference), then the smaller cell index, for determinism. 16 bytes, one
 /// comparison: the heap is most of A*'s time.
 #[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-struct Entry(u128);
+pub(crate) struct Entry(u128);
 
 impl Entry {
     #[inline(always)]
-    fn new(f: f64, g: f64, cell: usize) -> Entry {
+    pub(crate) fn new(f: f64, g: f64, cell: usize) -> Entry {
         let tie = !(g as f32).to_bits();
         Entry(((f.to_bits() as u128) << 64) | ((tie as u128) << 32) | cell as u128)
     }
     #[inline(always)]
-    fn f_bits(self) -> u64 {
+    pub(crate) fn f_bits(self) -> u64 {
         (self.0 >> 64) as u64
     }
     #[inline(always)]
-    fn cell(self) -> usize {
+    pub(crate) fn cell(self) -> usize {
         (self.0 as u32) as usize
     }
 }

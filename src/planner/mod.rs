@@ -36,11 +36,15 @@
 //!    Dijkstra and [`check::check_path`].
 
 pub mod astar;
+pub mod bitgrid;
 pub mod check;
 pub mod grid;
 pub mod heuristic;
+pub mod jps;
 pub mod legs;
+pub mod los;
 pub mod stopover;
+pub mod theta;
 pub mod tom;
 
 pub use astar::{SearchState, Step};
@@ -84,6 +88,14 @@ pub trait Observer {
     fn astar_record_limit(&self) -> usize {
         0
     }
+    /// A snapshot of a Jump Point Search (every `astar_every()` jump points):
+    /// its marks tell jump points ([`astar::OPEN`], [`astar::CLOSED`]) from the
+    /// cells its jumps scanned ([`jps::SCANNED`]), see [`jps::JpsState::marks_into`].
+    fn jps_snapshot(&mut self, _state: &jps::JpsState) -> Flow {
+        Flow::Continue
+    }
+    /// The final JPS marks of a search (always called once when snapshots are on).
+    fn jps_finished(&mut self, _state: &jps::JpsState) {}
     /// One TOM iteration has finished.
     fn tom_iteration(&mut self, _it: &tom::TomIteration<'_>) -> Flow {
         Flow::Continue
@@ -108,6 +120,13 @@ impl Observer for CancelOnly<'_> {
         Some(4096)
     }
     fn astar_snapshot(&mut self, _: &SearchState) -> Flow {
+        if (self.0)() {
+            Flow::Stop
+        } else {
+            Flow::Continue
+        }
+    }
+    fn jps_snapshot(&mut self, _: &jps::JpsState) -> Flow {
         if (self.0)() {
             Flow::Stop
         } else {

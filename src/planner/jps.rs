@@ -1,0 +1,547 @@
+//! Jump Point Search (Harabor & Grastien 2011) on 8-connected grids without
+//! corner cutting (the MovingAI rule), with block-based bit scanning (Harabor &
+//! Grastien 2014): the same optimal lengths as A*, expanding only jump points.
+//!
+//! Why it is fast: A* pushes every cell of an open area through its heap; JPS
+//! only pushes the cells where an optimal path may have to turn (jump points)
+//! and skips the straight runs between them. The runs are scanned 64 cells at a
+//! time on bit planes of the grid ([`BitGrid`], built once per map), so a scan
+//! costs a few word operations instead of a loop over cells.
+//!
+//! The pruning rules for the no-corner-cutting rule (a diagonal step needs both
+//! side cells free):
+//! - moving straight, a cell is a jump point when a side cell is free while the
+//!   side cell just behind it is blocked (that side cell can only be reached
+//!   optimally through this one); its successors are the straight move, the side
+//!   move and the diagonal between them;
+//! - moving diagonally, a cell is a jump point when one of its two straight scans
+//!   (along the diagonal's components) finds a jump point or the goal; its
+//!   successors are those two straight moves and the diagonal.
+//!
+//! Corner cutting is not supported: the pruning rules above are only correct
+//! without it (the planner interface refuses `Corners::Cut` for JPS).
+//!
+//! ```
+//! use tomstar::planner::bitgrid::BitGrid;
+//! use tomstar::planner::jps::{JpsState, jps};
+//!
+//! // A 3x3 grid with an obstacle in the middle: top-left to bottom-right.
+//! let passable = [true, true, true, true, false, true, true, true, true];
+//! let grid = BitGrid::new(3, 3, &passable);
+//! let mut state = JpsState::default();
+//! let (path, length) = jps(&grid, &mut state, 0, 8).unwrap();
+//! // No corner cutting past the obstacle: four straight steps around it.
+//! assert_eq!(length, 4.0);
+//! assert_eq!(path.len(), 5);
+//! assert_eq!((path[0], path[4]), (0, 8));
+//! ```
+
+use super::astar::{CLOSED, Entry, OPEN, UNSEEN};
+use super::bitgrid::{BitGrid, EAST, NORTH, SOUTH, WEST};
+use super::grid::SQRT2;
+use super::{Flow, Observer};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+/// A cell a jump scanned over without stopping (recorded only when traced).
+pub const SCANNED: u8 = 3;
+
+const NO_PARENT: u32 = u32::MAX;
+
+/// Per-cell search memory.
+#[derive(Clone, Copy)]
+struct Node {
+    g: f64,
+    parent: u32,
+    mark: u8,
+}
+
+const FRESH: Node = Node {
+    g: f64::INFINITY,
+    parent: NO_PARENT,
+    mark: UNSEEN,
+};
+
+/// Reusable search memory for one grid size: only the cells a run touched are
+/// reset by the next run.
+#[derive(Default)]
+pub struct JpsState {
+    nodes: Vec<Node>,
+    touched: Vec<u32>,
+    heap: BinaryHeap<Reverse<Entry>>,
+    /// Jump points expanded (closed) in the current run.
+    pub expanded: u64,
+    /// Jump points pushed onto the open set in the current run.
+    pub generated: u64,
+    /// Cells the jumps stepped over in the current run (each time it was scanned).
+    pub scanned: u64,
+    trace: bool,
+}
+
+impl JpsState {
+    fn prepare(&mut self, cells: usize, trace: bool) {
+        if self.nodes.len() != cells {
+            self.nodes = vec![FRESH; cells];
+        } else {
+            for &i in &self.touched {
+                self.nodes[i as usize] = FRESH;
+            }
+        }
+        self.touched.clear();
+        self.heap.clear();
+        self.expanded = 0;
+        self.generated = 0;
+        self.scanned = 0;
+        self.trace = trace;
+    }
+
+    /// The mark of one cell: [`UNSEEN`], [`OPEN`] or [`CLOSED`] for jump
+    /// points, [`SCANNED`] for cells a jump passed over (traced runs only).
+    pub fn mark(&self, cell: usize) -> u8 {
+        self.nodes.get(cell).map_or(UNSEEN, |n| n.mark)
+    }
+
+    /// Writes the mark of every cell into `out` (for drawing snapshots).
+    pub fn marks_into(&self, out: &mut Vec<u8>) {
+        out.clear();
+        out.extend(self.nodes.iter().map(|n| n.mark));
+    }
+
+    /// Cost from the start to a jump point found so far (infinite if unseen).
+    pub fn g(&self, cell: usize) -> f64 {
+        self.nodes.get(cell).map_or(f64::INFINITY, |n| n.g)
+    }
+
+    #[inline(always)]
+    fn touch(&mut self, cell: usize) {
+        if self.nodes[cell].mark == UNSEEN {
+            self.touched.push(cell as u32);
+        }
+    }
+}
+
+/// How a search ended, or what one step did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JpsStep {
+    /// A jump point was expanded.
+    Expanded(usize),
+    /// The goal was taken off the open set: the path is optimal.
+    Found,
+    /// The open set is empty: the goal cannot be reached.
+    Exhausted,
+}
+
+/// One JPS search, steppable one jump point at a time.
+pub struct JpsSearch<'a> {
+    grid: &'a BitGrid,
+    state: &'a mut JpsState,
+    start: usize,
+    goal: usize,
+    goal_rc: (usize, usize),
+    done: Option<JpsStep>,
+}
+
+#[inline(always)]
+fn octile(dr: usize, dc: usize) -> f64 {
+    let (lo, hi) = if dr < dc { (dr, dc) } else { (dc, dr) };
+    (hi - lo) as f64 + SQRT2 * lo as f64
+}
+
+impl<'a> JpsSearch<'a> {
+    /// Starts a search from cell `start` to cell `goal` (row-major indices).
+    /// With `trace`, the cells the jumps scan are marked [`SCANNED`] (slower;
+    /// for drawing).
+    pub fn new(
+        grid: &'a BitGrid,
+        state: &'a mut JpsState,
+        start: usize,
+        goal: usize,
+        trace: bool,
+    ) -> JpsSearch<'a> {
+        let cols = grid.cols().max(1);
+        state.prepare(grid.rows() * grid.cols(), trace);
+        let mut s = JpsSearch {
+            grid,
+            state,
+            start,
+            goal,
+            goal_rc: (goal / cols, goal % cols),
+            done: None,
+        };
+        if !grid.passable(start) || !grid.passable(goal) {
+            s.done = Some(JpsStep::Exhausted);
+            return s;
+        }
+        let h = s.h(start / cols, start % cols);
+        let st = &mut s.state;
+        st.touched.push(start as u32);
+        st.nodes[start] = Node {
+            g: 0.0,
+            parent: NO_PARENT,
+            mark: OPEN,
+        };
+        st.heap.push(Reverse(Entry::new(h, 0.0, start)));
+        st.generated = 1;
+        s
+    }
+
+    #[inline(always)]
+    fn h(&self, r: usize, c: usize) -> f64 {
+        octile(r.abs_diff(self.goal_rc.0), c.abs_diff(self.goal_rc.1))
+    }
+
+    /// Marks the cells after `(r, c)` up to `(r2, c2)` (a straight or diagonal
+    /// line) as scanned, when tracing; cells off the grid or blocked are skipped.
+    fn trace_line(&mut self, r: isize, c: isize, r2: isize, c2: isize) {
+        let (dr, dc) = (r2 - r, c2 - c);
+        let n = dr.abs().max(dc.abs());
+        let (rows, cols) = (self.grid.rows() as isize, self.grid.cols() as isize);
+        for k in 1..=n {
+            let (rr, cc) = (r + dr.signum() * k, c + dc.signum() * k);
+            if rr < 0 || cc < 0 || rr >= rows || cc >= cols {
+                break;
+            }
+            let i = (rr * cols + cc) as usize;
+            if self.state.nodes[i].mark == UNSEEN && self.grid.passable(i) {
+                self.state.touch(i);
+                self.state.nodes[i].mark = SCANNED;
+            }
+        }
+    }
+
+    /// The straight jump from `(r, c)` in direction `dir`: the jump point (or
+    /// the goal) it reaches, if any.
+    #[inline(always)]
+    fn jump_straight(&mut self, r: usize, c: usize, dir: usize) -> Option<(usize, usize)> {
+        let (q, jump_point) = self.grid.scan(r, c, dir);
+        let (gr, gc) = (self.goal_rc.0 as isize, self.goal_rc.1 as isize);
+        let (ri, ci) = (r as isize, c as isize);
+        let horizontal = dir == EAST || dir == WEST;
+        // The goal on this line, between the start of the scan and where it stopped.
+        let goal_hit = match dir {
+            EAST => gr == ri && gc > ci && gc <= q,
+            WEST => gr == ri && gc < ci && gc >= q,
+            SOUTH => gc == ci && gr > ri && gr <= q,
+            _ => gc == ci && gr < ri && gr >= q,
+        };
+        let end = if goal_hit {
+            Some(self.goal_rc)
+        } else if jump_point {
+            Some(if horizontal {
+                (r, q as usize)
+            } else {
+                (q as usize, c)
+            })
+        } else {
+            None
+        };
+        let stop = if horizontal { (ri, q) } else { (q, ci) };
+        self.state.scanned += (stop.0 - ri)
+            .unsigned_abs()
+            .max((stop.1 - ci).unsigned_abs()) as u64;
+        if self.state.trace {
+            let last = end.map_or(stop, |(a, b)| (a as isize, b as isize));
+            self.trace_line(ri, ci, last.0, last.1);
+        }
+        end
+    }
+
+    /// The diagonal jump from `(r, c)` by `(dr, dc)`: the first diagonal cell
+    /// that is the goal or from which a straight scan finds a jump point.
+    fn jump_diagonal(
+        &mut self,
+        r: usize,
+        c: usize,
+        dr: isize,
+        dc: isize,
+    ) -> Option<(usize, usize)> {
+        let (horizontal, vertical) = (
+            if dc > 0 { EAST } else { WEST },
+            if dr > 0 { SOUTH } else { NORTH },
+        );
+        let (mut r, mut c) = (r as isize, c as isize);
+        let grid = self.grid;
+        loop {
+            let (nr, nc) = (r + dr, c + dc);
+            if !(grid.open(nr, c) && grid.open(r, nc) && grid.open(nr, nc)) {
+                return None;
+            }
+            (r, c) = (nr, nc);
+            let (ur, uc) = (r as usize, c as usize);
+            self.state.scanned += 1;
+            if self.state.trace {
+                let i = ur * grid.cols() + uc;
+                if self.state.nodes[i].mark == UNSEEN {
+                    self.state.touch(i);
+                    self.state.nodes[i].mark = SCANNED;
+                }
+            }
+            if (ur, uc) == self.goal_rc
+                || self.jump_straight(ur, uc, horizontal).is_some()
+                || self.jump_straight(ur, uc, vertical).is_some()
+            {
+                return Some((ur, uc));
+            }
+        }
+    }
+
+    /// Jumps from `(r, c)` by `(dr, dc)` and relaxes the jump point it finds.
+    #[inline(always)]
+    fn jump_and_relax(&mut self, from: usize, r: usize, c: usize, g: f64, dr: isize, dc: isize) {
+        let found = if dr == 0 {
+            self.jump_straight(r, c, if dc > 0 { EAST } else { WEST })
+        } else if dc == 0 {
+            self.jump_straight(r, c, if dr > 0 { SOUTH } else { NORTH })
+        } else {
+            self.jump_diagonal(r, c, dr, dc)
+        };
+        let Some((jr, jc)) = found else {
+            return;
+        };
+        let cell = jr * self.grid.cols() + jc;
+        let ng = g + octile(jr.abs_diff(r), jc.abs_diff(c));
+        let h = self.h(jr, jc);
+        let st = &mut *self.state;
+        let node = st.nodes[cell];
+        if node.mark == CLOSED || ng >= node.g {
+            return;
+        }
+        st.touch(cell);
+        st.nodes[cell] = Node {
+            g: ng,
+            parent: from as u32,
+            mark: OPEN,
+        };
+        st.generated += 1;
+        st.heap.push(Reverse(Entry::new(ng + h, ng, cell)));
+    }
+
+    /// Expands the best open jump point (or reports that the search has ended).
+    pub fn step(&mut self) -> JpsStep {
+        if let Some(done) = self.done {
+            return done;
+        }
+        let cell = loop {
+            let Some(Reverse(e)) = self.state.heap.pop() else {
+                self.done = Some(JpsStep::Exhausted);
+                return JpsStep::Exhausted;
+            };
+            // Lazy deletion: a cheaper push of the same cell was closed first.
+            if self.state.nodes[e.cell()].mark != CLOSED {
+                break e.cell();
+            }
+        };
+        self.state.nodes[cell].mark = CLOSED;
+        self.state.expanded += 1;
+        if cell == self.goal {
+            self.done = Some(JpsStep::Found);
+            return JpsStep::Found;
+        }
+        let cols = self.grid.cols();
+        let (r, c) = (cell / cols, cell % cols);
+        let node = self.state.nodes[cell];
+        let g = node.g;
+        let (ri, ci) = (r as isize, c as isize);
+        if node.parent == NO_PARENT {
+            for (dr, dc) in [
+                (0, 1),
+                (0, -1),
+                (1, 0),
+                (-1, 0),
+                (1, 1),
+                (1, -1),
+                (-1, 1),
+                (-1, -1),
+            ] {
+                self.jump_and_relax(cell, r, c, g, dr, dc);
+            }
+            return JpsStep::Expanded(cell);
+        }
+        let p = node.parent as usize;
+        let dr = (ri - (p / cols) as isize).signum();
+        let dc = (ci - (p % cols) as isize).signum();
+        let grid = self.grid;
+        if dr != 0 && dc != 0 {
+            self.jump_and_relax(cell, r, c, g, dr, 0);
+            self.jump_and_relax(cell, r, c, g, 0, dc);
+            self.jump_and_relax(cell, r, c, g, dr, dc);
+        } else {
+            self.jump_and_relax(cell, r, c, g, dr, dc);
+            // The two sides: (dc, dr) and (-dc, -dr) are perpendicular to (dr, dc).
+            for (sr, sc) in [(dc, dr), (-dc, -dr)] {
+                if grid.open(ri + sr, ci + sc) && !grid.open(ri + sr - dr, ci + sc - dc) {
+                    self.jump_and_relax(cell, r, c, g, sr, sc);
+                    self.jump_and_relax(cell, r, c, g, sr + dr, sc + dc);
+                }
+            }
+        }
+        JpsStep::Expanded(cell)
+    }
+
+    /// Runs to the end unobserved: [`JpsStep::Found`] or [`JpsStep::Exhausted`].
+    pub fn finish(&mut self) -> JpsStep {
+        loop {
+            match self.step() {
+                JpsStep::Expanded(_) => {}
+                end => return end,
+            }
+        }
+    }
+
+    /// Runs to the end, giving the observer a snapshot every
+    /// `observer.astar_every()` expansions. `None` if the observer cancelled.
+    pub fn run<O: Observer + ?Sized>(&mut self, observer: &mut O) -> Option<JpsStep> {
+        let Some(every) = observer.astar_every() else {
+            return Some(self.finish());
+        };
+        let every = every.max(1);
+        loop {
+            match self.step() {
+                JpsStep::Expanded(_) => {
+                    if self.state.expanded.is_multiple_of(every)
+                        && observer.jps_snapshot(self.state) == Flow::Stop
+                    {
+                        return None;
+                    }
+                }
+                end => {
+                    observer.jps_finished(self.state);
+                    return Some(end);
+                }
+            }
+        }
+    }
+
+    /// The search memory (marks, counters).
+    pub fn state(&self) -> &JpsState {
+        self.state
+    }
+
+    /// The jump points of the path, start first, once the goal has been found.
+    pub fn jump_points(&self) -> Option<Vec<usize>> {
+        if self.done != Some(JpsStep::Found) {
+            return None;
+        }
+        let mut points = vec![self.goal];
+        let mut c = self.goal;
+        while c != self.start {
+            c = self.state.nodes[c].parent as usize;
+            points.push(c);
+        }
+        points.reverse();
+        Some(points)
+    }
+
+    /// The path as every cell (start first) and its length, once the goal has
+    /// been found. Between two jump points the path is a straight or a
+    /// diagonal line.
+    pub fn path(&self) -> Option<(Vec<usize>, f64)> {
+        let points = self.jump_points()?;
+        let cols = self.grid.cols();
+        let mut cells = vec![self.start];
+        for w in points.windows(2) {
+            let (r0, c0) = ((w[0] / cols) as isize, (w[0] % cols) as isize);
+            let (r1, c1) = ((w[1] / cols) as isize, (w[1] % cols) as isize);
+            let (dr, dc) = ((r1 - r0).signum(), (c1 - c0).signum());
+            let n = (r1 - r0).abs().max((c1 - c0).abs());
+            for k in 1..=n {
+                cells.push(((r0 + dr * k) * cols as isize + c0 + dc * k) as usize);
+            }
+        }
+        Some((cells, self.state.nodes[self.goal].g))
+    }
+}
+
+/// The shortest path from cell `start` to cell `goal` (row-major indices) and
+/// its length, or `None` when there is none: every cell of the path, start first.
+pub fn jps(
+    grid: &BitGrid,
+    state: &mut JpsState,
+    start: usize,
+    goal: usize,
+) -> Option<(Vec<usize>, f64)> {
+    let mut s = JpsSearch::new(grid, state, start, goal, false);
+    s.finish();
+    s.path()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid(rows: &[&str]) -> (BitGrid, usize) {
+        let cols = rows[0].len();
+        let passable: Vec<bool> = rows
+            .iter()
+            .flat_map(|r| r.bytes().map(|b| b == b'.'))
+            .collect();
+        (BitGrid::new(rows.len(), cols, &passable), cols)
+    }
+
+    #[test]
+    fn scans_stop_at_walls_and_forced_neighbours() {
+        let (g, _) = grid(&["....@...", "........", "........"]);
+        // Row 1 eastwards from column 0: the cell above (0, 5) is free and the
+        // one behind it, (0, 4), is blocked: (1, 5) is a jump point.
+        assert_eq!(g.scan(1, 0, EAST), (5, true));
+        // Row 0 eastwards stops at the wall.
+        assert_eq!(g.scan(0, 0, EAST), (4, false));
+        // Westwards along row 1 from column 7: (0, 3) is free behind-blocked by (0, 4).
+        assert_eq!(g.scan(1, 7, WEST), (3, true));
+        // Off the grid: the border (one past the last cell) stops a scan.
+        assert_eq!(g.scan(2, 0, EAST), (8, false));
+        assert_eq!(g.scan(2, 7, WEST), (-1, false));
+        assert_eq!(g.scan(0, 0, SOUTH), (3, false));
+    }
+
+    #[test]
+    fn long_rows_cross_word_boundaries() {
+        let mut row = vec![b'.'; 200];
+        row[130] = b'@';
+        let r: &str = std::str::from_utf8(&row).unwrap_or_default();
+        let (g, _) = grid(&[r, r]);
+        assert_eq!(g.scan(0, 3, EAST), (130, false));
+        assert_eq!(g.scan(0, 199, WEST), (130, false));
+        let (g, _) = grid(&[&"@".repeat(200), &".".repeat(200)]);
+        assert_eq!(g.scan(1, 0, EAST), (200, false));
+    }
+
+    #[test]
+    fn finds_the_goal_on_a_straight_line_and_around_walls() {
+        let (g, cols) = grid(&[".....", ".@@@.", "....."]);
+        let mut st = JpsState::default();
+        let (path, len) = jps(&g, &mut st, 0, 4).unwrap_or_default();
+        assert_eq!(len, 4.0);
+        assert_eq!(path, vec![0, 1, 2, 3, 4]);
+        // Start (1, 0) to goal (1, 4): round the wall, straight at its ends
+        // (a diagonal there would cut its corner).
+        let (path, len) = jps(&g, &mut st, cols, 2 * cols - 1).unwrap_or_default();
+        assert_eq!(len, 6.0);
+        assert_eq!(path.len(), 7);
+    }
+
+    #[test]
+    fn no_path_through_a_wall_or_a_diagonal_gap() {
+        // The two free cells touch only at a corner: no corner cutting.
+        let (g, _) = grid(&[".@", "@."]);
+        let mut st = JpsState::default();
+        assert!(jps(&g, &mut st, 0, 3).is_none());
+        let (g, _) = grid(&[".@.", ".@.", ".@."]);
+        assert!(jps(&g, &mut st, 0, 2).is_none());
+    }
+
+    #[test]
+    fn traced_runs_mark_scanned_cells_apart_from_jump_points() {
+        let (g, cols) = grid(&["........", "...@....", "........", "........"]);
+        let mut st = JpsState::default();
+        let goal = 3 * cols + 7;
+        let mut s = JpsSearch::new(&g, &mut st, 0, goal, true);
+        assert_eq!(s.finish(), JpsStep::Found);
+        let mut marks = Vec::new();
+        s.state().marks_into(&mut marks);
+        assert!(marks.contains(&SCANNED));
+        assert!(marks.contains(&CLOSED));
+        assert_eq!(marks[0], CLOSED, "the start is expanded");
+        assert_eq!(marks[cols + 3], UNSEEN, "a wall is never scanned");
+    }
+}

@@ -1,0 +1,269 @@
+//! Lazy Theta* (Nash, Koenig & Tovey 2010): any-angle paths on the 8-connected
+//! grid without corner cutting, as straight segments between cell centres.
+//!
+//! Theta* is A* whose nodes may take their parent's parent as their own parent
+//! when the two see each other ([`super::bitgrid::BitGrid::line_of_sight`]), so paths are not bound
+//! to the grid's eight directions. The lazy variant assumes line of sight when it
+//! generates a node and checks it once, when the node is expanded, instead of for
+//! every neighbour: about eight times fewer checks.
+//!
+//! One change to the published algorithm makes the length guarantee hold: when a
+//! node's line of sight fails at expansion, its cost is corrected from its
+//! expanded neighbours and it goes back on the open set with the corrected key,
+//! instead of being expanded at once with the larger cost. Every node is then
+//! expanded with its true cost in f order, and (Euclidean heuristic, every grid
+//! step in line of sight) the path is never longer than the 8-connected no-cut
+//! optimum.
+//!
+//! ```
+//! use tomstar::planner::bitgrid::BitGrid;
+//! use tomstar::planner::theta::{ThetaState, theta_star};
+//!
+//! // Open 3x5 grid: one straight segment from the top-left to the bottom-right.
+//! let grid = BitGrid::new(3, 5, &[true; 15]);
+//! let mut state = ThetaState::default();
+//! let (points, length) = theta_star(&grid, &mut state, (0, 0), (2, 4)).unwrap();
+//! assert_eq!(points, vec![(0, 0), (2, 4)]);
+//! assert!((length - 20f64.sqrt()).abs() < 1e-12);
+//! ```
+
+use super::astar::{CLOSED, Entry, OPEN, UNSEEN};
+use super::bitgrid::BitGrid;
+use super::grid::SQRT2;
+use super::los::distance;
+use crate::map::Pos;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+/// Per-cell search memory.
+#[derive(Clone, Copy)]
+struct Node {
+    g: f64,
+    parent: u32,
+    mark: u8,
+}
+
+const FRESH: Node = Node {
+    g: f64::INFINITY,
+    parent: u32::MAX,
+    mark: UNSEEN,
+};
+
+/// Reusable search memory: only the cells a run touched are reset by the next.
+#[derive(Default)]
+pub struct ThetaState {
+    nodes: Vec<Node>,
+    touched: Vec<u32>,
+    heap: BinaryHeap<Reverse<Entry>>,
+    /// Nodes expanded in the current run.
+    pub expanded: u64,
+    /// Nodes pushed onto the open set (including re-pushes after a failed check).
+    pub generated: u64,
+    /// Line-of-sight checks made.
+    pub los_checks: u64,
+}
+
+impl ThetaState {
+    /// The mark of one cell: [`UNSEEN`], [`OPEN`] or [`CLOSED`].
+    pub fn mark(&self, cell: usize) -> u8 {
+        self.nodes.get(cell).map_or(UNSEEN, |n| n.mark)
+    }
+
+    /// Writes the mark of every cell into `out` (for drawing).
+    pub fn marks_into(&self, out: &mut Vec<u8>) {
+        out.clear();
+        out.extend(self.nodes.iter().map(|n| n.mark));
+    }
+}
+
+/// The any-angle path from `start` to `goal` on `grid`: its waypoints (cell centres, start first, goal last;
+/// consecutive waypoints in line of sight) and its length, the sum of the
+/// straight segments. `None` when no path exists.
+pub fn theta_star(
+    grid: &BitGrid,
+    state: &mut ThetaState,
+    start: Pos,
+    goal: Pos,
+) -> Option<(Vec<Pos>, f64)> {
+    let (rows, cols) = (grid.rows(), grid.cols());
+    let cells = rows * cols;
+    if start.0 >= rows || start.1 >= cols || goal.0 >= rows || goal.1 >= cols {
+        return None;
+    }
+    if state.nodes.len() != cells {
+        state.nodes = vec![FRESH; cells];
+    } else {
+        for &i in &state.touched {
+            state.nodes[i as usize] = FRESH;
+        }
+    }
+    state.touched.clear();
+    state.heap.clear();
+    state.expanded = 0;
+    state.generated = 0;
+    state.los_checks = 0;
+    let index = |p: Pos| p.0 * cols + p.1;
+    let pos = |i: usize| (i / cols, i % cols);
+    let (s, g) = (index(start), index(goal));
+    if !grid.passable(s) || !grid.passable(g) {
+        return None;
+    }
+    let h = |p: Pos| distance(p, goal);
+    state.nodes[s] = Node {
+        g: 0.0,
+        parent: s as u32,
+        mark: OPEN,
+    };
+    state.touched.push(s as u32);
+    state.heap.push(Reverse(Entry::new(h(start), 0.0, s)));
+    state.generated = 1;
+    while let Some(Reverse(e)) = state.heap.pop() {
+        let cell = e.cell();
+        let node = state.nodes[cell];
+        let p = pos(cell);
+        // Skip closed nodes and entries whose key is no longer the node's own
+        // (its cost went down, or up after a failed check).
+        if node.mark == CLOSED || e.f_bits() != (node.g + h(p)).to_bits() {
+            continue;
+        }
+        let parent = node.parent as usize;
+        if parent != cell {
+            state.los_checks += 1;
+        }
+        if parent != cell && !grid.line_of_sight(pos(parent), p) {
+            // The assumed shortcut is blocked: the best expanded neighbour
+            // becomes the parent, and the node waits for its corrected key.
+            let mut best = (f64::INFINITY, u32::MAX);
+            grid_steps(grid, p, |n, _, cost| {
+                let nn = state.nodes[n];
+                if nn.mark == CLOSED && nn.g + cost < best.0 {
+                    best = (nn.g + cost, n as u32);
+                }
+            });
+            if best.1 == u32::MAX {
+                // Unreachable: a generated node always has an expanded neighbour.
+                continue;
+            }
+            state.nodes[cell].g = best.0;
+            state.nodes[cell].parent = best.1;
+            state
+                .heap
+                .push(Reverse(Entry::new(best.0 + h(p), best.0, cell)));
+            state.generated += 1;
+            continue;
+        }
+        state.nodes[cell].mark = CLOSED;
+        state.expanded += 1;
+        if cell == g {
+            let mut points = vec![goal];
+            let mut c = g;
+            while c != s {
+                c = state.nodes[c].parent as usize;
+                points.push(pos(c));
+            }
+            points.reverse();
+            return Some((points, node.g));
+        }
+        // Every neighbour is offered the parent's straight line; the check
+        // waits until it is expanded.
+        let (pg, pp) = (state.nodes[parent].g, pos(parent));
+        grid_steps(grid, p, |n, np, _| {
+            let nn = state.nodes[n];
+            if nn.mark == CLOSED {
+                return;
+            }
+            let ng = pg + distance(pp, np);
+            if ng < nn.g {
+                if nn.mark == UNSEEN {
+                    state.touched.push(n as u32);
+                }
+                state.nodes[n] = Node {
+                    g: ng,
+                    parent: parent as u32,
+                    mark: OPEN,
+                };
+                state.generated += 1;
+                state.heap.push(Reverse(Entry::new(ng + h(np), ng, n)));
+            }
+        });
+    }
+    None
+}
+
+/// Calls `f(neighbour, its position, cost)` for each legal 8-connected step
+/// from `p` without corner cutting.
+#[inline(always)]
+fn grid_steps(grid: &BitGrid, p: Pos, mut f: impl FnMut(usize, Pos, f64)) {
+    let (r, c) = p;
+    let (ri, ci) = (r as isize, c as isize);
+    let cols = grid.cols();
+    let i = r * cols + c;
+    let up = grid.open(ri - 1, ci);
+    let down = grid.open(ri + 1, ci);
+    let left = grid.open(ri, ci - 1);
+    let right = grid.open(ri, ci + 1);
+    if up {
+        f(i - cols, (r - 1, c), 1.0);
+    }
+    if down {
+        f(i + cols, (r + 1, c), 1.0);
+    }
+    if left {
+        f(i - 1, (r, c - 1), 1.0);
+    }
+    if right {
+        f(i + 1, (r, c + 1), 1.0);
+    }
+    if up && left && grid.open(ri - 1, ci - 1) {
+        f(i - cols - 1, (r - 1, c - 1), SQRT2);
+    }
+    if up && right && grid.open(ri - 1, ci + 1) {
+        f(i - cols + 1, (r - 1, c + 1), SQRT2);
+    }
+    if down && left && grid.open(ri + 1, ci - 1) {
+        f(i + cols - 1, (r + 1, c - 1), SQRT2);
+    }
+    if down && right && grid.open(ri + 1, ci + 1) {
+        f(i + cols + 1, (r + 1, c + 1), SQRT2);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid(rows: &[&str]) -> BitGrid {
+        let passable: Vec<bool> = rows
+            .iter()
+            .flat_map(|r| r.bytes().map(|b| b == b'.'))
+            .collect();
+        BitGrid::new(rows.len(), rows[0].len(), &passable)
+    }
+
+    #[test]
+    fn cuts_under_a_wall_in_straight_segments() {
+        let g = grid(&[".....", "..@..", "..@..", "....."]);
+        let mut st = ThetaState::default();
+        let (points, len) = theta_star(&g, &mut st, (2, 0), (2, 4)).unwrap_or_default();
+        assert_eq!(points.first(), Some(&(2, 0)));
+        assert_eq!(points.last(), Some(&(2, 4)));
+        // Under the wall's lower end through the cell below it, (3, 2): two
+        // segments of sqrt 5, shorter than the grid's 2 + 2 sqrt 2.
+        assert_eq!(points, vec![(2, 0), (3, 2), (2, 4)]);
+        assert!((len - 2.0 * 5f64.sqrt()).abs() < 1e-9, "{points:?} {len}");
+    }
+
+    #[test]
+    fn no_path_and_start_equals_goal() {
+        let g = grid(&[".@.", ".@.", ".@."]);
+        let mut st = ThetaState::default();
+        assert!(theta_star(&g, &mut st, (0, 0), (0, 2)).is_none());
+        assert_eq!(
+            theta_star(&g, &mut st, (1, 0), (1, 0)),
+            Some((vec![(1, 0)], 0.0))
+        );
+        // A blocked goal, or one off the grid.
+        assert!(theta_star(&g, &mut st, (0, 0), (1, 1)).is_none());
+        assert!(theta_star(&g, &mut st, (0, 0), (9, 9)).is_none());
+    }
+}
