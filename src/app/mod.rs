@@ -37,8 +37,14 @@ use ui::canvas::Canvas;
 use ui::dialogs::Dialogs;
 use ui::results::Tab;
 
-/// The least time between frames while planners compute.
-const COMPUTING_FRAME: std::time::Duration = std::time::Duration::from_millis(100);
+/// The least time between frames while planners compute: under software GL
+/// (Xvfb, llvmpipe) ten frames a second took a third of the planners' CPU on
+/// this 2-core machine (TOM at 240x240 1.3-2x slower than `tomstar compare`);
+/// two frames a second keep the progress visible (1.2-1.5x at 1 to 4 fps).
+const COMPUTING_FRAME: std::time::Duration = std::time::Duration::from_millis(500);
+
+/// How long `--go` waits after the first frame.
+const GO_AT_START_DELAY: std::time::Duration = std::time::Duration::from_millis(700);
 
 /// Arguments of `tomstar gui`.
 #[derive(Debug, Clone, Default, clap::Args)]
@@ -92,6 +98,8 @@ pub struct TomstarApp {
     allow_close: bool,
     shown_title: Option<String>,
     last_tick: Option<Instant>,
+    /// When the first frame was drawn.
+    opened: Option<Instant>,
     /// The context, for the worker's wake-ups (set on the first frame).
     repaint: Option<egui::Context>,
 }
@@ -124,6 +132,7 @@ impl TomstarApp {
             shown_title: None,
             last_tick: None,
             repaint: None,
+            opened: None,
         }
     }
 
@@ -194,8 +203,15 @@ impl TomstarApp {
         self.tick();
         let mut actions = self.shortcuts(&ctx);
         self.poll_file_dialogs();
-        if std::mem::take(&mut self.go_at_start) {
+        // `--go` presses Go once the window has settled: its first frames
+        // (fonts, shaders; heavy under software GL) would otherwise compete
+        // with the planners for the CPU and inflate their times.
+        let opened = *self.opened.get_or_insert(t0);
+        if self.go_at_start && t0.duration_since(opened) >= GO_AT_START_DELAY {
+            self.go_at_start = false;
             actions.push(Action::Go);
+        } else if self.go_at_start {
+            ctx.request_repaint_after(GO_AT_START_DELAY);
         }
         egui::Panel::top("menu").show(ui, |ui| {
             ui::menu::ui(

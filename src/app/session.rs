@@ -316,9 +316,12 @@ impl Session {
         }
     }
 
-    /// Advances every replay by `dt` of playing time; stops at the end.
+    /// Advances every replay by `dt` of playing time; stops at the end. The
+    /// replay starts when every planner has finished, so that they play side
+    /// by side from the same moment (and the window draws little while they
+    /// compute).
     pub fn advance(&mut self, dt: f64) {
-        if !self.playback.playing {
+        if !self.playback.playing || self.running() {
             return;
         }
         let playback = self.playback;
