@@ -6,13 +6,25 @@ use super::study::{self, StudyRefinement};
 use super::{Bench, BenchConfig, BenchError, astar, plot, tom};
 use crate::compare::{Row, optimal_length};
 use crate::io::{self, ReadOptions};
+use crate::planner::PlannerSpec;
 use crate::planner::grid::{Connectivity, Corners};
 use crate::planner::heuristic::Heuristic;
-use crate::planner::tom::MassMode;
+use crate::planner::tom::fe::LinearSolver;
+use crate::planner::tom::{MassMode, TomParams};
 use crate::table::{self, Column, Format, Value};
 
-/// Measurements per size: A*, TOM auto, TOM seed.
-pub const MEASUREMENTS: u64 = 3;
+/// Measurements per size: A*, TOM auto and seed, each with the default solver
+/// and the other one.
+pub const MEASUREMENTS: u64 = 5;
+
+/// TOM with an explicit linear solver.
+fn tom_with(mass: MassMode, solver: LinearSolver) -> PlannerSpec {
+    PlannerSpec::Tom(TomParams {
+        mass,
+        solver,
+        ..TomParams::default()
+    })
+}
 
 /// Above this side TOM runs once per size and seed mode is skipped.
 pub const TOM_REPEAT_LIMIT: usize = 240;
@@ -25,10 +37,14 @@ pub struct SizeRow {
     pub optimal: Option<f64>,
     /// A* octile.
     pub astar: Row,
-    /// TOM auto.
+    /// TOM auto (default solver: direct).
     pub tom_auto: Row,
-    /// TOM seed (up to [`TOM_REPEAT_LIMIT`]).
+    /// TOM auto with the multigrid solver.
+    pub tom_auto_mg: Row,
+    /// TOM seed (up to [`TOM_REPEAT_LIMIT`]; default solver: multigrid).
     pub tom_seed: Option<Row>,
+    /// TOM seed with the direct solver.
+    pub tom_seed_direct: Option<Row>,
     /// The study's figures at this size, if it measured it.
     pub study: Option<StudyRefinement>,
 }
@@ -50,7 +66,7 @@ impl SizeRow {
 }
 
 /// The series' columns: CSV and the report's Markdown are rendered from this list.
-pub const COLUMNS: [Column<SizeRow>; 16] = [
+pub const COLUMNS: [Column<SizeRow>; 19] = [
     Column::new("side", "cells", 0, |r| Value::Count(Some(r.side as u64))),
     Column::new("cells", "cells", 0, |r| {
         Value::Count(Some((r.side * r.side) as u64))
@@ -81,12 +97,21 @@ pub const COLUMNS: [Column<SizeRow>; 16] = [
     Column::new("tom_solver_share", "fraction", 3, |r| {
         Value::Num(Some(r.solver_share()))
     }),
+    Column::new("tom_auto_mg_ms", "ms", 4, |r| {
+        Value::Num(Some(r.tom_auto_mg.mean_ms()))
+    }),
+    Column::new("tom_auto_mg_length", "cells", 6, |r| {
+        Value::Num(r.tom_auto_mg.result.length)
+    }),
     Column::new("tom_seed_ms", "ms", 4, |r| {
         Value::Num(r.tom_seed.as_ref().map(Row::mean_ms))
     }),
     Column::new("tom_seed_found", "", 0, |r| match &r.tom_seed {
         Some(s) => Value::Bool(s.result.found),
         None => Value::Text(None),
+    }),
+    Column::new("tom_seed_direct_ms", "ms", 4, |r| {
+        Value::Num(r.tom_seed_direct.as_ref().map(Row::mean_ms))
     }),
     Column::new("study_astar_s", "s", 2, |r| {
         Value::Num(r.study.map(|s| s.astar_s))
@@ -133,24 +158,42 @@ pub(super) fn series(
             tom_repeat,
             optimal,
         )?;
-        let s = if side <= TOM_REPEAT_LIMIT {
-            Some(b.measure(
-                &format!("refined {side}: TOM seed"),
-                &problem,
-                &tom(MassMode::Seed, None),
-                tom_repeat,
-                optimal,
-            )?)
+        let t_mg = b.measure(
+            &format!("refined {side}: TOM auto, mg"),
+            &problem,
+            &tom_with(MassMode::Auto, LinearSolver::Mg),
+            tom_repeat,
+            optimal,
+        )?;
+        let (s, s_direct) = if side <= TOM_REPEAT_LIMIT {
+            (
+                Some(b.measure(
+                    &format!("refined {side}: TOM seed"),
+                    &problem,
+                    &tom(MassMode::Seed, None),
+                    tom_repeat,
+                    optimal,
+                )?),
+                Some(b.measure(
+                    &format!("refined {side}: TOM seed, direct"),
+                    &problem,
+                    &tom_with(MassMode::Seed, LinearSolver::Direct),
+                    tom_repeat,
+                    optimal,
+                )?),
+            )
         } else {
-            b.tick(&format!("refined {side}: TOM seed skipped"), 1);
-            None
+            b.tick(&format!("refined {side}: TOM seed skipped"), 2);
+            (None, None)
         };
         rows.push(SizeRow {
             side,
             optimal,
             astar: a,
             tom_auto: t,
+            tom_auto_mg: t_mg,
             tom_seed: s,
+            tom_seed_direct: s_direct,
             study: study::REFINEMENT.iter().find(|x| x.side == side).copied(),
         });
     }
@@ -179,6 +222,14 @@ pub(super) fn series(
         .iter()
         .filter_map(|r| Some((cells(r), r.tom_seed.as_ref()?.mean_ms() / 1e3)))
         .collect();
+    let ours_t_mg: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| (cells(r), r.tom_auto_mg.mean_ms() / 1e3))
+        .collect();
+    let ours_s_direct: Vec<(f64, f64)> = rows
+        .iter()
+        .filter_map(|r| Some((cells(r), r.tom_seed_direct.as_ref()?.mean_ms() / 1e3)))
+        .collect();
     let st_a: Vec<(f64, f64)> = rows
         .iter()
         .filter_map(|r| Some((cells(r), r.study?.astar_s)))
@@ -190,8 +241,10 @@ pub(super) fn series(
     let mut exps = String::new();
     for (name, pts) in [
         ("our A* (octile)", &ours_a),
-        ("our TOM auto", &ours_t),
-        ("our TOM seed", &ours_s),
+        ("our TOM auto (direct)", &ours_t),
+        ("our TOM auto (mg)", &ours_t_mg),
+        ("our TOM seed (mg)", &ours_s),
+        ("our TOM seed (direct)", &ours_s_direct),
         ("study A* (MATLAB)", &st_a),
         ("study TOM (MATLAB)", &st_t),
     ] {
@@ -209,8 +262,10 @@ pub(super) fn series(
         named("study A*", st_a),
         named("study TOM", st_t),
         named("our A*", ours_a),
-        named("our TOM auto", ours_t),
-        named("our TOM seed", ours_s),
+        named("our TOM auto (direct)", ours_t),
+        named("our TOM auto (mg)", ours_t_mg),
+        named("our TOM seed (mg)", ours_s),
+        named("our TOM seed (direct)", ours_s_direct),
     ];
     let png = plot::loglog_png(
         "Time vs cells (refined case 2)",
@@ -222,6 +277,7 @@ pub(super) fn series(
     b.write("refinement_loglog.png", &png)?;
     b.report += &format!(
         "## Table 4.7: mesh refinement of case 2, extended\n\nCase 2 refined by side/40 (the study's editor rule). Times in ms here, in s for the study. \
+         TOM with each linear solver: the default (`auto`: direct in auto mode, multigrid in seed mode) and the other. \
          TOM runs once per size above {TOM_REPEAT_LIMIT}. ![time against cells](refinement_loglog.png)\n\n{}\nFitted exponents (least squares of log time on log cells):\n\n{exps}\n",
         table::render(&COLUMNS, &rows, Format::Markdown)
     );
