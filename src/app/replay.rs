@@ -33,14 +33,6 @@ impl Record {
         }
     }
 
-    /// The unit of the timeline, for labels.
-    pub fn unit(&self) -> &'static str {
-        match self {
-            Record::Tom(_) => "iterations",
-            _ => "expansions",
-        }
-    }
-
     /// Some leg expanded more than the memory budget let it record.
     pub fn truncated(&self) -> bool {
         matches!(self, Record::AStar(legs) if legs.iter().any(|l| l.truncated))

@@ -4,7 +4,7 @@
 //! least on-screen size, so they show at any zoom. Pointer input becomes
 //! actions (strokes, zoom, pan); the canvas changes nothing else itself.
 
-use super::texture::{MapTexture, PATH_COLOUR, cell_colour};
+use super::texture::{MapTexture, PATH_COLOUR, cell_colour, pool_for};
 use super::view::View;
 use crate::app::action::Action;
 use crate::app::editor::Editor;
@@ -33,6 +33,8 @@ pub struct Canvas {
     /// Start, goal and stops, kept in step with the map's changed cells
     /// (a scan of a 16-million-cell map per frame would be too slow).
     markers: Vec<(Pos, Cell)>,
+    /// Cells per texel of the textures (1 unless zoomed out past a pixel a cell).
+    pool: usize,
 }
 
 /// What one panel shows.
@@ -53,7 +55,12 @@ impl Canvas {
                 .collect();
             self.generation = None;
         }
-        let whole = self.generation != Some(editor.generation);
+        // Zoomed out, a texel stands for a block of cells (see texture::pool_for).
+        let pool = self.last_panel.map_or(1, |p| {
+            pool_for(self.view.scale(p, map.rows(), map.cols()) * ctx.pixels_per_point())
+        });
+        let whole = self.generation != Some(editor.generation) || pool != self.pool;
+        self.pool = pool;
         let changed = std::mem::take(&mut editor.changed);
         if whole {
             self.markers = [Cell::Stopover, Cell::Start, Cell::Goal]
@@ -71,26 +78,25 @@ impl Canvas {
                 }
             }
         }
-        if whole || !self.map_texture.update(map, &Layer::None, &changed) {
-            self.map_texture.rebuild(ctx, "map", map, &Layer::None);
+        if whole || !self.map_texture.update(map, &Layer::None, &changed, pool) {
+            self.map_texture
+                .rebuild(ctx, "map", map, &Layer::None, pool);
         }
         for (k, ((tex, cursor), job)) in self.jobs.iter_mut().zip(&session.jobs).enumerate() {
             let change = cursor.seek(&job.record, cells, job.position as usize);
             let name = format!("job{k}");
-            match change {
-                _ if whole => tex.rebuild(ctx, &name, map, &cursor.layer),
-                Change::All => tex.rebuild(ctx, &name, map, &cursor.layer),
+            let cells = match change {
+                _ if whole => None,
+                Change::All => None,
                 Change::Cells(mut c) => {
                     c.extend_from_slice(&changed);
-                    if !tex.update(map, &cursor.layer, &c) {
-                        tex.rebuild(ctx, &name, map, &cursor.layer);
-                    }
+                    Some(c)
                 }
-                Change::None => {
-                    if !tex.update(map, &cursor.layer, &changed) {
-                        tex.rebuild(ctx, &name, map, &cursor.layer);
-                    }
-                }
+                Change::None => Some(changed.clone()),
+            };
+            let updated = cells.is_some_and(|c| tex.update(map, &cursor.layer, &c, pool));
+            if !updated {
+                tex.rebuild(ctx, &name, map, &cursor.layer, pool);
             }
         }
         self.generation = Some(editor.generation);
@@ -148,12 +154,13 @@ impl Canvas {
             let clip = painter.with_clip_rect(prect);
             clip.rect_filled(prect, 0.0, ui.visuals().extreme_bg_color);
             let tex = match panel {
-                Panel::Map => self.map_texture.id(),
-                Panel::Job(i) => self.jobs.get(i).and_then(|(t, _)| t.id()),
+                Panel::Map => Some(&self.map_texture),
+                Panel::Job(i) => self.jobs.get(i).map(|(t, _)| t),
             };
-            if let Some(id) = tex {
-                let uv = Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0));
-                clip.image(id, mrect, uv, Color32::WHITE);
+            if let Some(tex) = tex
+                && let Some(id) = tex.id()
+            {
+                clip.image(id, mrect, tex.uv(map), Color32::WHITE);
             }
             let z = self.view.scale(prect, rows, cols);
             if let Panel::Job(i) = panel
@@ -259,14 +266,17 @@ fn layout(area: Rect, n: usize, rows: usize, cols: usize) -> Vec<(Rect, Rect)> {
 
 /// A panel's title: the planner and where it is.
 fn title_text(job: &JobState) -> String {
+    let unit = match job.spec {
+        tomstar::planner::PlannerSpec::Tom(_) => "iterations",
+        _ => "expansions",
+    };
     let state = match &job.phase {
         Phase::Waiting => "waiting".to_string(),
-        Phase::Computing => format!("computing, {} {}", job.record.len(), job.record.unit()),
+        Phase::Computing => format!("computing, {} {unit}", job.record.len()),
         Phase::Done(r) if !job.at_end() => format!(
-            "replay {} / {} {}{}",
+            "replay {} / {} {unit}{}",
             job.position as usize,
             job.record.len(),
-            job.record.unit(),
             if r.result.found { "" } else { " (no path)" }
         ),
         Phase::Done(r) if r.result.found => {

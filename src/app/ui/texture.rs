@@ -45,8 +45,7 @@ fn colour(map: &Map, layer: &Layer, i: usize) -> Color32 {
     }
 }
 
-/// Magnified cells stay sharp; minified (big maps), neighbouring cells are
-/// averaged through mipmaps, so that a thin wall still shows.
+/// Magnified cells stay sharp; between pooling levels mipmaps smooth.
 const OPTIONS: TextureOptions = TextureOptions {
     magnification: egui::TextureFilter::Nearest,
     minification: egui::TextureFilter::Linear,
@@ -54,35 +53,89 @@ const OPTIONS: TextureOptions = TextureOptions {
     mipmap_mode: Some(egui::TextureFilter::Linear),
 };
 
-/// A texture mirroring a map plus a layer.
+/// The colour of a `pool` x `pool` block of cells (top-left `(r0, c0)`) as one
+/// texel: what matters most wins (an obstacle, then A*'s closed and open
+/// sets, then the densest cell), so that a one-cell wall on a 4096x4096 map
+/// still shows when the whole map fits the window. Averaging would fade it.
+fn block_colour(map: &Map, layer: &Layer, r0: usize, c0: usize, pool: usize) -> Color32 {
+    if pool == 1 {
+        return colour(map, layer, r0 * map.cols() + c0);
+    }
+    let (mut rank, mut best) = (0u8, 0usize);
+    let mut densest: Option<(u8, usize)> = None;
+    for r in r0..(r0 + pool).min(map.rows()) {
+        for c in c0..(c0 + pool).min(map.cols()) {
+            let i = r * map.cols() + c;
+            let k = match (map.cells()[i], layer) {
+                (Cell::Obstacle, _) => 4,
+                (_, Layer::Marks(m)) if m.get(i) == Some(&CLOSED) => 3,
+                (_, Layer::Marks(m)) if m.get(i) == Some(&OPEN) => 2,
+                (_, Layer::Density(d)) => {
+                    let x = d.get(i).copied().unwrap_or(0);
+                    if densest.is_none_or(|(y, _)| x > y) {
+                        densest = Some((x, i));
+                    }
+                    1
+                }
+                _ => 1,
+            };
+            if k > rank {
+                (rank, best) = (k, i);
+            }
+        }
+    }
+    match densest {
+        Some((_, i)) if rank == 1 => colour(map, layer, i),
+        _ => colour(map, layer, best),
+    }
+}
+
+/// A texture mirroring a map plus a layer, one texel per `pool` x `pool`
+/// cells (1 when a cell takes a screen pixel or more).
 #[derive(Default)]
 pub struct MapTexture {
     handle: Option<TextureHandle>,
+    /// Texels (columns, rows).
     size: [usize; 2],
+    pool: usize,
 }
 
 impl MapTexture {
-    /// Redraws the whole texture.
-    pub fn rebuild(&mut self, ctx: &egui::Context, name: &str, map: &Map, layer: &Layer) {
-        let size = [map.cols(), map.rows()];
-        let pixels: Vec<Color32> = (0..map.cells().len())
-            .map(|i| colour(map, layer, i))
-            .collect();
+    /// Redraws the whole texture at a pooling level.
+    pub fn rebuild(
+        &mut self,
+        ctx: &egui::Context,
+        name: &str,
+        map: &Map,
+        layer: &Layer,
+        pool: usize,
+    ) {
+        let pool = pool.max(1);
+        let size = [map.cols().div_ceil(pool), map.rows().div_ceil(pool)];
+        let mut pixels = Vec::with_capacity(size[0] * size[1]);
+        for br in 0..size[1] {
+            for bc in 0..size[0] {
+                pixels.push(block_colour(map, layer, br * pool, bc * pool, pool));
+            }
+        }
         let image = ColorImage::new(size, pixels);
         match &mut self.handle {
             Some(h) if self.size == size => h.set(image, OPTIONS),
             _ => self.handle = Some(ctx.load_texture(name, image, OPTIONS)),
         }
         self.size = size;
+        self.pool = pool;
     }
 
-    /// Redraws the bounding box of `cells`; `false` if there is no texture of
-    /// this map's size to update (rebuild instead).
-    pub fn update(&mut self, map: &Map, layer: &Layer, cells: &[usize]) -> bool {
+    /// Redraws the blocks holding `cells`; `false` if the texture does not
+    /// match this map and pooling level (rebuild instead).
+    pub fn update(&mut self, map: &Map, layer: &Layer, cells: &[usize], pool: usize) -> bool {
         let Some(h) = &mut self.handle else {
             return false;
         };
-        if self.size != [map.cols(), map.rows()] {
+        let pool = pool.max(1);
+        if self.pool != pool || self.size != [map.cols().div_ceil(pool), map.rows().div_ceil(pool)]
+        {
             return false;
         }
         if cells.is_empty() {
@@ -91,6 +144,7 @@ impl MapTexture {
         let (mut r0, mut c0, mut r1, mut c1) = (usize::MAX, usize::MAX, 0, 0);
         for &i in cells {
             let (r, c) = map.pos(i);
+            let (r, c) = (r / pool, c / pool);
             r0 = r0.min(r);
             c0 = c0.min(c);
             r1 = r1.max(r);
@@ -98,9 +152,9 @@ impl MapTexture {
         }
         let (w, hgt) = (c1 - c0 + 1, r1 - r0 + 1);
         let mut pixels = Vec::with_capacity(w * hgt);
-        for r in r0..=r1 {
-            for c in c0..=c1 {
-                pixels.push(colour(map, layer, r * map.cols() + c));
+        for br in r0..=r1 {
+            for bc in c0..=c1 {
+                pixels.push(block_colour(map, layer, br * pool, bc * pool, pool));
             }
         }
         h.set_partial([c0, r0], ColorImage::new([w, hgt], pixels), OPTIONS);
@@ -110,5 +164,58 @@ impl MapTexture {
     /// The texture id, once built.
     pub fn id(&self) -> Option<egui::TextureId> {
         self.handle.as_ref().map(|h| h.id())
+    }
+
+    /// The part of the texture the map covers (the last block may overhang).
+    pub fn uv(&self, map: &Map) -> egui::Rect {
+        let pool = self.pool.max(1) as f32;
+        let u = map.cols() as f32 / (self.size[0].max(1) as f32 * pool);
+        let v = map.rows() as f32 / (self.size[1].max(1) as f32 * pool);
+        egui::Rect::from_min_max(egui::Pos2::ZERO, egui::Pos2::new(u, v))
+    }
+}
+
+/// The pooling level for a zoom in screen pixels per cell: the least power
+/// of two cells per texel that makes a texel at least a pixel wide.
+pub fn pool_for(pixels_per_cell: f32) -> usize {
+    let mut pool = 1;
+    while (pool as f32) * pixels_per_cell < 1.0 && pool < 1 << 16 {
+        pool *= 2;
+    }
+    pool
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_one_cell_wall_survives_pooling() {
+        let mut map = Map::new(8, 8);
+        map.set((3, 5), Cell::Obstacle);
+        // Blocks of 4x4: the block holding (3, 5) is an obstacle texel.
+        assert_eq!(
+            block_colour(&map, &Layer::None, 0, 4, 4),
+            cell_colour(Cell::Obstacle)
+        );
+        assert_eq!(
+            block_colour(&map, &Layer::None, 4, 4, 4),
+            cell_colour(Cell::Free)
+        );
+        // A closed cell outranks open and free ones in its block.
+        let mut marks = vec![0; 64];
+        marks[0] = OPEN;
+        marks[9] = CLOSED;
+        let layer = Layer::Marks(marks);
+        assert_eq!(block_colour(&map, &layer, 0, 0, 4), CLOSED_COLOUR);
+    }
+
+    #[test]
+    fn texels_are_at_least_a_pixel() {
+        assert_eq!(pool_for(14.6), 1);
+        assert_eq!(pool_for(1.0), 1);
+        assert_eq!(pool_for(0.5), 2);
+        // A 4096-cell side in 584 pixels: 8 cells a texel, 1.14 pixels each.
+        assert_eq!(pool_for(584.0 / 4096.0), 8);
     }
 }
