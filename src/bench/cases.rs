@@ -46,7 +46,7 @@ pub const REPORT_KEYS: [&str; 9] = [
 ];
 
 /// The case's map: from `--maps` when given, else the compiled-in copy.
-fn load(config: &BenchConfig, case: &StudyCase) -> Result<Map, BenchError> {
+pub(super) fn load(config: &BenchConfig, case: &StudyCase) -> Result<Map, BenchError> {
     match &config.maps {
         Some(dir) => Ok(io::read_map(&dir.join(case.file), ReadOptions::default())?),
         None => io::study::parse(case.map.as_bytes())

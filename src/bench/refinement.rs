@@ -5,7 +5,6 @@ use super::report::Summary;
 use super::study::{self, StudyRefinement};
 use super::{Bench, BenchConfig, BenchError, astar, plot, tom};
 use crate::compare::{Row, optimal_length};
-use crate::io::{self, ReadOptions};
 use crate::planner::PlannerSpec;
 use crate::planner::grid::{Connectivity, Corners};
 use crate::planner::heuristic::Heuristic;
@@ -128,11 +127,7 @@ pub(super) fn series(
     summary: &mut Summary,
 ) -> Result<(), BenchError> {
     let case = study::REFINED_CASE;
-    let base = match &config.maps {
-        Some(dir) => io::read_map(&dir.join(case.file), ReadOptions::default())?,
-        None => io::study::parse(case.map.as_bytes())
-            .map_err(|e| BenchError::Run(format!("{} (compiled in): {e}", case.file)))?,
-    };
+    let base = super::cases::load(config, case)?;
     let mut rows: Vec<SizeRow> = Vec::new();
     for &side in sizes {
         let map = base

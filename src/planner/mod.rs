@@ -265,7 +265,8 @@ pub struct TomReport {
     /// iteration cap.
     pub converged: bool,
     /// Whether every leg's field formed under its real mass bound (the mass
-    /// schedule had reached `Mmin`); a path is reported only then.
+    /// schedule had reached `Mmin` and the volume came down to it, within
+    /// 5 %); a path is reported only then.
     pub mass_met: bool,
     /// Mass restarts (auto mode), summed over the legs.
     pub rounds: usize,

@@ -1,4 +1,4 @@
-//! The TOM optimisation loop for one leg: [`Leg`] is set up once (conducting
+//! The TOM optimisation loop for one leg: `Leg` is set up once (conducting
 //! elements, held nodes, loads, the filter, the linear solver), then each
 //! iteration is a few passes over flat per-element arrays: conductivities, one
 //! linear solve, sensitivities and filter, the optimality-criteria update.
@@ -725,7 +725,9 @@ pub fn optimize<O: Observer + ?Sized>(
         volume: vol,
         mmin,
         converged: !capped,
-        mass_met: bound_at_end <= mmin,
+        // The bound in force was Mmin itself and the field got down to it (the
+        // move limit can hold the volume above the bound for a while).
+        mass_met: bound_at_end <= mmin && vol <= 1.05 * mmin,
         rounds,
     })
 }
