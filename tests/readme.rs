@@ -59,7 +59,8 @@ fn inputs(cmd: &str) -> Vec<String> {
             sub = Some(w);
             continue;
         }
-        let is_output_flag = ["--png", "--screenshot", "--out", ">", "-o"].contains(&prev);
+        let is_output_flag =
+            ["--png", "--screenshot", "--out", "--results", ">", "-o"].contains(&prev);
         if sub.is_some() && !w.starts_with('-') && !prev.starts_with("--") {
             positional_after_sub += 1;
             if positional_after_sub == 2 {
@@ -94,7 +95,8 @@ fn every_file_a_readme_example_reads_exists() {
         // What this line writes may be read by the next ones.
         let words: Vec<&str> = c.split_whitespace().collect();
         for (i, w) in words.iter().enumerate() {
-            if i > 0 && ["--png", "--out", ">", "--screenshot"].contains(&words[i - 1]) {
+            if i > 0 && ["--png", "--out", "--results", ">", "--screenshot"].contains(&words[i - 1])
+            {
                 written.push(w.to_string());
             }
             if let Some(t) = w.strip_prefix('>') {
