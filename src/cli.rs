@@ -50,6 +50,10 @@ enum PlannerArg {
     Astar,
     /// The Topology Optimization Method.
     Tom,
+    /// Jump Point Search (8-connected, no corner cutting; A*'s optimal lengths).
+    Jps,
+    /// Lazy Theta*: any-angle waypoints (8-connected, no corner cutting).
+    Theta,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -643,6 +647,34 @@ fn refuse_unused(
     Ok(())
 }
 
+/// JPS and Theta* plan 8-connected without corner cutting (MovingAI's rule):
+/// `--corners cut`, `--connectivity 4`, `--heuristic` and TOM's options are
+/// refused rather than ignored.
+fn refuse_for_no_cut(opts: &PlanOpts, name: &str, heuristic_given: bool) -> anyhow::Result<()> {
+    let rule = "plans 8-connected without corner cutting (MovingAI's rule; --corners no-cut is its default)";
+    if matches!(opts.corners, Some(CornersArg::Cut)) {
+        return Err(anyhow!(
+            "--corners cut is not supported by {name}: it {rule}; its pruning (JPS) and line-of-sight rule (Theta*) are only correct without corner cutting"
+        ));
+    }
+    if opts.connectivity == Some(Connectivity::Four) {
+        return Err(anyhow!(
+            "--connectivity 4 is not supported by {name}: it {rule}"
+        ));
+    }
+    if heuristic_given {
+        return Err(anyhow!(
+            "--heuristic applies to A* only: {name} uses its own (octile for jps, Euclidean for theta)"
+        ));
+    }
+    if let Some(first) = opts.tom_only().first() {
+        return Err(anyhow!(
+            "{first} applies to TOM only, and no TOM planner runs"
+        ));
+    }
+    Ok(())
+}
+
 /// The exit status of a plan: 0 found, 1 no path exists, 3 the planner
 /// failed although a path exists.
 fn exit_status(outcome: Outcome) -> u8 {
@@ -727,7 +759,11 @@ fn cmd_plan(
     png: Option<&Path>,
 ) -> Result<u8, Failure> {
     let is_tom = matches!(planner, PlannerArg::Tom);
-    refuse_unused(opts, !is_tom, is_tom, heuristic.is_some())?;
+    match planner {
+        PlannerArg::Jps => refuse_for_no_cut(opts, "jps", heuristic.is_some())?,
+        PlannerArg::Theta => refuse_for_no_cut(opts, "theta", heuristic.is_some())?,
+        _ => refuse_unused(opts, !is_tom, is_tom, heuristic.is_some())?,
+    }
     if let Some(p) = png
         && !p.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"))
     {
@@ -741,6 +777,8 @@ fn cmd_plan(
     let spec = match planner {
         PlannerArg::Astar => PlannerSpec::AStar(astar_params(opts, h)),
         PlannerArg::Tom => PlannerSpec::Tom(tom_params(opts)),
+        PlannerArg::Jps => PlannerSpec::Jps,
+        PlannerArg::Theta => PlannerSpec::Theta,
     };
     let problem = load_problem(path, opts)?;
     let (result, times) = compare::run_repeated(&problem, &spec, opts.repeat)
@@ -771,9 +809,14 @@ fn cmd_plan(
     };
     match result.outcome {
         Outcome::Found => outln!(
-            "{name}: path found, length {:.4}, {} cells, {work}, {:.3} ms (median of {})",
+            "{name}: path found, length {:.4}, {} {}, {work}, {:.3} ms (median of {})",
             result.length.unwrap_or(0.0),
             result.path.len(),
+            if result.planner == PlannerKind::Theta {
+                "waypoints"
+            } else {
+                "cells"
+            },
             time_ms,
             times.len()
         ),

@@ -9,7 +9,8 @@ use crate::table::{self, Column, Value};
 use serde::Serialize;
 
 /// Parses one planner name: `dijkstra`, `euclidean`, `manhattan`, `octile`
-/// (or `diagonal`, `astar`), `tom` (auto mass), `tom-seed`, `tom-euclidean`.
+/// (or `diagonal`, `astar`), `tom` (auto mass), `tom-seed`, `tom-euclidean`,
+/// `jps`, `theta` (both 8-connected without corner cutting, whatever `astar` says).
 /// A* names take the given connectivity and corner rule; TOM names take `tom`'s
 /// other settings.
 pub fn parse_planner(name: &str, astar: AStarParams, tom: &TomParams) -> Option<PlannerSpec> {
@@ -26,6 +27,11 @@ pub fn parse_planner(name: &str, astar: AStarParams, tom: &TomParams) -> Option<
             heuristic: h,
             ..astar
         }));
+    }
+    match n {
+        "jps" => return Some(PlannerSpec::Jps),
+        "theta" | "theta*" => return Some(PlannerSpec::Theta),
+        _ => {}
     }
     let mass = match n {
         "tom" | "topopt" => tom.mass,
@@ -48,7 +54,7 @@ pub fn parse_planners(
         .map(|s| {
             parse_planner(s, astar, tom).ok_or_else(|| {
                 format!(
-                    "unknown planner '{}' (expected dijkstra, euclidean, manhattan, octile, astar, tom, tom-seed, tom-euclidean)",
+                    "unknown planner '{}' (expected dijkstra, euclidean, manhattan, octile, astar, tom, tom-seed, tom-euclidean, jps, theta)",
                     s.trim()
                 )
             })

@@ -491,3 +491,97 @@ fn one_json_schema_for_plan_and_compare() {
     assert!(out.is_empty());
     assert!(err.contains("nope.map"));
 }
+
+#[test]
+fn jps_and_theta_plan_without_corner_cutting_and_refuse_it() {
+    let (code, out, _) = tomstar(&[
+        "plan",
+        "maps/ryu1_stopover.map",
+        "--planner",
+        "jps",
+        "--json",
+    ]);
+    assert_eq!(code, 0);
+    let jps: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let (code, out, _) = tomstar(&[
+        "plan",
+        "maps/ryu1_stopover.map",
+        "--corners",
+        "no-cut",
+        "--json",
+    ]);
+    assert_eq!(code, 0);
+    let astar: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(jps["planner"], "jps");
+    assert_eq!(jps["corners"], "no-cut");
+    let (j, a) = (
+        jps["length"].as_f64().unwrap(),
+        astar["length"].as_f64().unwrap(),
+    );
+    assert!(
+        (j - a).abs() < 1e-9,
+        "JPS {j} vs A* no-cut {a}, through the stopover"
+    );
+    let (code, out, _) = tomstar(&[
+        "plan",
+        "maps/ryu1_stopover.map",
+        "--planner",
+        "theta",
+        "--json",
+    ]);
+    assert_eq!(code, 0);
+    let theta: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert!(theta["length"].as_f64().unwrap() <= a + 1e-9);
+    let path = theta["path"].as_array().unwrap();
+    assert_eq!(path.first().unwrap(), &serde_json::json!([19, 3]));
+    assert!(
+        path.contains(&serde_json::json!([5, 20])),
+        "the stopover is a waypoint"
+    );
+    for planner in ["jps", "theta"] {
+        let (code, _, err) = tomstar(&[
+            "plan",
+            "maps/ryu1_stopover.map",
+            "--planner",
+            planner,
+            "--corners",
+            "cut",
+        ]);
+        assert_eq!(code, 2, "{planner}");
+        assert!(err.contains("--corners cut is not supported"), "{err}");
+        let (code, _, err) = tomstar(&[
+            "plan",
+            "maps/ryu1_stopover.map",
+            "--planner",
+            planner,
+            "--connectivity",
+            "4",
+        ]);
+        assert_eq!(code, 2, "{err}");
+    }
+    let (code, _, _) = tomstar(&["plan", "maps/unreachable.map", "--planner", "jps"]);
+    assert_eq!(code, 1);
+    let (code, _, _) = tomstar(&["plan", "maps/unreachable.map", "--planner", "theta"]);
+    assert_eq!(code, 1);
+}
+
+#[test]
+fn scen_json_is_one_object() {
+    let (code, out, _) = tomstar(&[
+        "scen",
+        "tests/fixtures/movingai/maze-32-32-4-random-1.scen",
+        "--planner",
+        "jps",
+        "--jobs",
+        "2",
+        "--json",
+    ]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["problems"], 395);
+    assert_eq!(v["matched"], 395);
+    assert_eq!(v["mismatched"], 0);
+    assert_eq!(v["jobs"], 2);
+    assert!(v["search_ms"].as_f64().unwrap() > 0.0);
+    assert!(v["expanded"].as_u64().unwrap() > 0);
+}

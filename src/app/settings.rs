@@ -119,6 +119,12 @@ impl Settings {
                     self.topopt = true;
                     self.tom.mass = t.mass;
                 }
+                PlannerSpec::Jps | PlannerSpec::Theta => {
+                    return Err(format!(
+                        "{} is not in the editor yet: use `tomstar plan --planner jps|theta` or `compare`",
+                        s.label()
+                    ));
+                }
             }
         }
         Ok(())

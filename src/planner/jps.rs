@@ -465,6 +465,87 @@ pub fn jps(
     s.path()
 }
 
+thread_local! {
+    /// Search memory kept per thread between runs (repeats, legs, benchmark
+    /// loops): a new run only resets the cells the last one touched.
+    static STATE: std::cell::RefCell<JpsState> = std::cell::RefCell::new(JpsState::default());
+}
+
+/// Runs `f` with this thread's reusable search memory (fresh memory when
+/// re-entered from an observer).
+fn with_state<R>(f: impl FnOnce(&mut JpsState) -> R) -> R {
+    STATE.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut state) => f(&mut state),
+        Err(_) => f(&mut JpsState::default()),
+    })
+}
+
+/// JPS as the leg driver ([`super::legs::drive`]) runs it: the bit planes are
+/// built once per plan, each leg is one search. The grid must be 8-connected
+/// without corner cutting ([`super::plan`] builds it so).
+pub struct JpsLegs {
+    bits: BitGrid,
+    expanded: u64,
+    generated: u64,
+}
+
+impl JpsLegs {
+    /// JPS on `grid`'s passable cells.
+    pub fn new(grid: &super::Grid) -> JpsLegs {
+        JpsLegs {
+            bits: BitGrid::new(grid.rows(), grid.cols(), grid.passable()),
+            expanded: 0,
+            generated: 0,
+        }
+    }
+}
+
+impl super::LegPlanner for JpsLegs {
+    fn kind(&self) -> super::PlannerKind {
+        super::PlannerKind::Jps
+    }
+
+    fn admissible(&self) -> bool {
+        true
+    }
+
+    fn complete(&self) -> bool {
+        true
+    }
+
+    fn plan_leg<O: Observer + ?Sized>(
+        &mut self,
+        _problem: &crate::map::Problem,
+        grid: &super::Grid,
+        leg: super::legs::Leg,
+        observer: &mut O,
+    ) -> Result<super::legs::LegOutcome, super::PlanError> {
+        let (a, b) = (grid.index(leg.from), grid.index(leg.to));
+        // Tracing (scanned cells) only when someone watches.
+        let trace = observer.astar_every().is_some();
+        with_state(|state| {
+            let mut s = JpsSearch::new(&self.bits, state, a, b, trace);
+            let end = s.run(observer).ok_or(super::PlanError::Cancelled)?;
+            let work = s.state().expanded;
+            self.expanded += work;
+            self.generated += s.state().generated;
+            let found = (end == JpsStep::Found).then(|| s.path()).flatten();
+            Ok(super::legs::LegOutcome {
+                length: found.as_ref().map_or(0.0, |f| f.1),
+                path: found.map(|(cells, _)| cells.into_iter().map(|i| grid.pos(i)).collect()),
+                work,
+                detail: None,
+            })
+        })
+    }
+
+    fn finish(self, result: &mut super::PlanResult) {
+        result.expanded = Some(self.expanded);
+        result.generated = Some(self.generated);
+        result.iterations = Some(self.expanded);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -184,6 +184,12 @@ pub enum PlannerSpec {
     AStar(AStarParams),
     /// The Topology Optimization Method.
     Tom(tom::TomParams),
+    /// Jump Point Search: A*'s optimal lengths, 8-connected without corner
+    /// cutting only.
+    Jps,
+    /// Lazy Theta*: any-angle paths (waypoints), 8-connected without corner
+    /// cutting, never longer than that grid's optimum.
+    Theta,
 }
 
 impl PlannerSpec {
@@ -192,6 +198,8 @@ impl PlannerSpec {
         match self {
             PlannerSpec::AStar(_) => PlannerKind::AStar,
             PlannerSpec::Tom(_) => PlannerKind::Tom,
+            PlannerSpec::Jps => PlannerKind::Jps,
+            PlannerSpec::Theta => PlannerKind::Theta,
         }
     }
 
@@ -201,6 +209,7 @@ impl PlannerSpec {
         match self {
             PlannerSpec::AStar(p) => (p.connectivity, p.corners),
             PlannerSpec::Tom(_) => (Connectivity::Eight, Corners::Cut),
+            PlannerSpec::Jps | PlannerSpec::Theta => (Connectivity::Eight, Corners::NoCut),
         }
     }
 
@@ -209,6 +218,8 @@ impl PlannerSpec {
         match self {
             PlannerSpec::AStar(p) => format!("A* {}", p.heuristic.label()),
             PlannerSpec::Tom(p) => format!("TOM ({})", p.mass.name()),
+            PlannerSpec::Jps => "JPS".into(),
+            PlannerSpec::Theta => "Theta*".into(),
         }
     }
 }
@@ -238,6 +249,12 @@ pub enum PlannerKind {
     /// The Topology Optimization Method.
     #[serde(rename = "tom")]
     Tom,
+    /// Jump Point Search.
+    #[serde(rename = "jps")]
+    Jps,
+    /// Lazy Theta* (any-angle).
+    #[serde(rename = "theta")]
+    Theta,
 }
 
 impl PlannerKind {
@@ -246,6 +263,8 @@ impl PlannerKind {
         match self {
             PlannerKind::AStar => "astar",
             PlannerKind::Tom => "tom",
+            PlannerKind::Jps => "jps",
+            PlannerKind::Theta => "theta",
         }
     }
 }
@@ -318,7 +337,8 @@ pub struct PlanResult {
     pub outcome: Outcome,
     /// Its length, if found.
     pub length: Option<f64>,
-    /// The path's cells, start first (empty when not found).
+    /// The path's cells, start first (empty when not found); for Theta*, its
+    /// waypoints (consecutive ones in line of sight, see [`los`]).
     pub path: Vec<Pos>,
     /// The legs in visiting order.
     pub segments: Vec<Segment>,
@@ -376,6 +396,14 @@ pub fn plan<O: Observer + ?Sized>(
             // TOM's field is 8-connected with corner cutting (the study's rule).
             let grid = Grid::new(&problem.map, Connectivity::Eight, Corners::Cut);
             legs::drive(problem, &grid, tom::TomLegs::new(p), observer, t0)
+        }
+        PlannerSpec::Jps => {
+            let grid = Grid::new(&problem.map, Connectivity::Eight, Corners::NoCut);
+            legs::drive(problem, &grid, jps::JpsLegs::new(&grid), observer, t0)
+        }
+        PlannerSpec::Theta => {
+            let grid = Grid::new(&problem.map, Connectivity::Eight, Corners::NoCut);
+            legs::drive(problem, &grid, theta::ThetaLegs::new(&grid), observer, t0)
         }
     }
 }

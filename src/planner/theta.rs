@@ -228,6 +228,77 @@ fn grid_steps(grid: &BitGrid, p: Pos, mut f: impl FnMut(usize, Pos, f64)) {
     }
 }
 
+thread_local! {
+    /// Search memory kept per thread between runs.
+    static STATE: std::cell::RefCell<ThetaState> = std::cell::RefCell::new(ThetaState::default());
+}
+
+/// Lazy Theta* as the leg driver ([`super::legs::drive`]) runs it: the bit
+/// planes are built once per plan, each leg's path is its waypoints. Its
+/// lengths are not grid-optimal (shorter: `admissible` is false) and the path
+/// is not a chain of grid steps.
+pub struct ThetaLegs {
+    bits: BitGrid,
+    expanded: u64,
+    generated: u64,
+}
+
+impl ThetaLegs {
+    /// Theta* on `grid`'s passable cells.
+    pub fn new(grid: &super::Grid) -> ThetaLegs {
+        ThetaLegs {
+            bits: BitGrid::new(grid.rows(), grid.cols(), grid.passable()),
+            expanded: 0,
+            generated: 0,
+        }
+    }
+}
+
+impl super::LegPlanner for ThetaLegs {
+    fn kind(&self) -> super::PlannerKind {
+        super::PlannerKind::Theta
+    }
+
+    fn complete(&self) -> bool {
+        true
+    }
+
+    fn plan_leg<O: super::Observer + ?Sized>(
+        &mut self,
+        _problem: &crate::map::Problem,
+        _grid: &super::Grid,
+        leg: super::legs::Leg,
+        observer: &mut O,
+    ) -> Result<super::legs::LegOutcome, super::PlanError> {
+        if observer.cancelled() {
+            return Err(super::PlanError::Cancelled);
+        }
+        let state_cell = &STATE;
+        let run = |state: &mut ThetaState| {
+            let found = theta_star(&self.bits, state, leg.from, leg.to);
+            (found, state.expanded, state.generated)
+        };
+        let (found, work, generated) = state_cell.with(|cell| match cell.try_borrow_mut() {
+            Ok(mut state) => run(&mut state),
+            Err(_) => run(&mut ThetaState::default()),
+        });
+        self.expanded += work;
+        self.generated += generated;
+        Ok(super::legs::LegOutcome {
+            length: found.as_ref().map_or(0.0, |f| f.1),
+            path: found.map(|(points, _)| points),
+            work,
+            detail: None,
+        })
+    }
+
+    fn finish(self, result: &mut super::PlanResult) {
+        result.expanded = Some(self.expanded);
+        result.generated = Some(self.generated);
+        result.iterations = Some(self.expanded);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
