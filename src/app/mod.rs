@@ -501,8 +501,12 @@ pub fn run(args: GuiArgs) -> anyhow::Result<u8> {
         }),
     );
     result.map_err(|e| {
+        // winit's message carries a source path; the reason is its last part.
+        let full = e.to_string();
+        let reason = full.rsplit(": ").next().unwrap_or(&full).to_string();
+        let display = std::env::var("DISPLAY").unwrap_or_default();
         anyhow::anyhow!(
-            "could not open the editor window (an X11 display with OpenGL is needed): {e}"
+            "could not open the editor window on display '{display}' (an X11 display with OpenGL is needed): {reason}"
         )
     })?;
     Ok(0)
