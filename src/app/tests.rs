@@ -36,6 +36,16 @@ fn cell_pos(h: &Harness<'_, TomstarApp>, (r, c): (usize, usize)) -> Pos2 {
     )
 }
 
+/// A click on a cell with the left button (press, settle, release, settle).
+fn paint_cell(h: &mut Harness<'_, TomstarApp>, cell: (usize, usize)) {
+    let p = cell_pos(h, cell);
+    h.hover_at(p);
+    h.drag_at(p);
+    h.run();
+    h.drop_at(p);
+    h.run();
+}
+
 /// Steps until the run has ended (the worker is a real thread, so no settling
 /// while it is live).
 fn wait_done(h: &mut Harness<'_, TomstarApp>) {
@@ -241,12 +251,7 @@ fn saving_an_untitled_map_never_overwrites_another_file() {
     assert_eq!(on_disk, h.state().doc.editor.map);
     assert_eq!(h.state().doc.path.as_deref(), Some(other.as_path()));
     // Ctrl+S on the titled document saves in place, without asking.
-    let p = cell_pos(&h, (1, 1));
-    h.hover_at(p);
-    h.drag_at(p);
-    h.run();
-    h.drop_at(p);
-    h.run();
+    paint_cell(&mut h, (1, 1));
     assert!(h.state().doc.editor.dirty());
     h.key_press_modifiers(Modifiers::COMMAND, Key::S);
     h.run();
@@ -285,12 +290,7 @@ fn ctrl_s_on_an_untitled_map_and_ctrl_o_ask_where() {
 fn unsaved_changes_are_guarded_by_a_modal_dialog() {
     let mut h = harness(quick_app());
     h.run();
-    let p = cell_pos(&h, (10, 10));
-    h.hover_at(p);
-    h.drag_at(p);
-    h.run();
-    h.drop_at(p);
-    h.run();
+    paint_cell(&mut h, (10, 10));
     let painted = h.state().doc.editor.map.clone();
     h.get_by_label("Examples").click();
     h.run();
@@ -298,12 +298,7 @@ fn unsaved_changes_are_guarded_by_a_modal_dialog() {
     h.run();
     assert!(h.query_by_label("Unsaved changes").is_some());
     // Modal: painting behind it does nothing.
-    let q = cell_pos(&h, (12, 12));
-    h.hover_at(q);
-    h.drag_at(q);
-    h.run();
-    h.drop_at(q);
-    h.run();
+    paint_cell(&mut h, (12, 12));
     assert_eq!(h.state().doc.editor.map, painted);
     // A click outside the dialog dismisses it, as Keep editing does.
     assert!(h.query_by_label("Unsaved changes").is_none());
@@ -425,12 +420,7 @@ fn file_and_run_shortcuts_work_with_the_focus_in_a_text_field() {
     h.get_by_label("Open").click();
     h.run();
     // Paint, then put the focus in the Path field.
-    let p = cell_pos(&h, (10, 10));
-    h.hover_at(p);
-    h.drag_at(p);
-    h.run();
-    h.drop_at(p);
-    h.run();
+    paint_cell(&mut h, (10, 10));
     assert!(h.state().doc.editor.dirty());
     h.get_by_role(Role::TextInput).click();
     h.run();
