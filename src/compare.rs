@@ -191,6 +191,39 @@ pub fn optimal_length(
         .and_then(|r| r.length)
 }
 
+/// The optimal lengths of one problem under each rule set some planners plan
+/// with (Dijkstra through the stops), so that each planner's gap is measured
+/// under its own rules.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Optima(Vec<((Connectivity, Corners), Option<f64>)>);
+
+impl Optima {
+    /// The optima for every rule set of `specs`, computed once each (in
+    /// parallel: nothing here is timed).
+    pub fn of(problem: &Problem, specs: &[PlannerSpec]) -> Optima {
+        let mut rules: Vec<(Connectivity, Corners)> = Vec::new();
+        for s in specs {
+            if !rules.contains(&s.rules()) {
+                rules.push(s.rules());
+            }
+        }
+        use rayon::prelude::*;
+        Optima(
+            rules
+                .into_par_iter()
+                .map(|r| (r, optimal_length(problem, r.0, r.1)))
+                .collect(),
+        )
+    }
+
+    /// The optimal length under `spec`'s rules: `None` when unknown or when
+    /// no path exists.
+    pub fn length(&self, spec: &PlannerSpec) -> Option<f64> {
+        let rules = spec.rules();
+        self.0.iter().find(|o| o.0 == rules).and_then(|o| o.1)
+    }
+}
+
 /// Runs every planner and builds the results table. Each row's optimum is
 /// Dijkstra's length under that planner's own rules (connectivity and corner
 /// rule), so an optimal planner's gap is zero under any rule.
@@ -199,21 +232,12 @@ pub fn compare(
     specs: &[PlannerSpec],
     repeat: usize,
 ) -> Result<Vec<Row>, PlanError> {
-    let mut optima: Vec<((Connectivity, Corners), Option<f64>)> = Vec::new();
+    let optima = Optima::of(problem, specs);
     specs
         .iter()
         .map(|spec| {
-            let rules = spec.rules();
-            let optimal = match optima.iter().find(|o| o.0 == rules) {
-                Some(o) => o.1,
-                None => {
-                    let o = optimal_length(problem, rules.0, rules.1);
-                    optima.push((rules, o));
-                    o
-                }
-            };
             let (result, times_ms) = run_repeated(problem, spec, repeat)?;
-            Ok(Row::new(spec, result, times_ms, optimal))
+            Ok(Row::new(spec, result, times_ms, optima.length(spec)))
         })
         .collect()
 }

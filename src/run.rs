@@ -14,11 +14,14 @@
 //! The front end starts a [`Run`], drains [`Event`]s without blocking and may
 //! [`Control::cancel`]. Nothing here knows about egui.
 
+use crate::compare::Optima;
 use crate::map::Problem;
 use crate::planner::astar::SearchState;
-use crate::planner::grid::{Connectivity, Corners};
+use crate::planner::jps::JpsState;
 use crate::planner::tom::TomIteration;
-use crate::planner::{CancelOnly, Flow, Observer, PlanError, PlanResult, PlannerSpec, plan};
+use crate::planner::{
+    CancelOnly, Flow, Observer, PlanError, PlanResult, PlannerKind, PlannerSpec, plan,
+};
 use std::panic::AssertUnwindSafe;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -31,17 +34,36 @@ use thiserror::Error;
 /// every iteration but pictures of the first ones (and the final field).
 pub const RECORD_BUDGET: usize = 256 << 20;
 
-/// What one A* leg (start -> stop, ..., stop -> goal) did, in order.
+/// What one leg (start -> stop, ..., stop -> goal) of a search planner (A*,
+/// JPS) did, in order.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct AStarLeg {
-    /// Expanded cells (row-major indices), in expansion order.
+pub struct SearchLeg {
+    /// Expanded cells (row-major indices), in expansion order: A*'s closed
+    /// cells, JPS's expanded jump points.
     pub expanded: Vec<u32>,
     /// Generated cells, in the order they were first generated.
     pub generated: Vec<u32>,
     /// After each expansion in `expanded`, how many of `generated` existed.
     pub generated_after: Vec<u32>,
+    /// Cells JPS's jumps passed over, in the order first scanned (empty for A*).
+    pub scanned: Vec<u32>,
+    /// After each expansion in `expanded`, how many of `scanned` existed.
+    pub scanned_after: Vec<u32>,
     /// The search expanded more than the memory budget let it record.
     pub truncated: bool,
+}
+
+impl SearchLeg {
+    fn of(r: crate::planner::astar::SearchRecord<'_>) -> SearchLeg {
+        SearchLeg {
+            expanded: r.expanded.to_vec(),
+            generated: r.generated.to_vec(),
+            generated_after: r.generated_after.to_vec(),
+            scanned: r.scanned.to_vec(),
+            scanned_after: r.scanned_after.to_vec(),
+            truncated: r.truncated,
+        }
+    }
 }
 
 /// One TOM iteration as recorded.
@@ -94,12 +116,12 @@ pub enum Event {
         /// Which job.
         job: usize,
     },
-    /// An A* leg has ended; its record.
-    AStarLeg {
+    /// An A* or JPS leg has ended; its record.
+    SearchLeg {
         /// Which job.
         job: usize,
         /// What the leg's search did.
-        leg: AStarLeg,
+        leg: SearchLeg,
     },
     /// A TOM iteration has ended.
     TomFrame {
@@ -115,11 +137,12 @@ pub enum Event {
         /// Its result, or why there is none.
         outcome: Result<Box<JobResult>, JobError>,
     },
-    /// The optimal length of the run's problem (Dijkstra with the run's rules),
-    /// computed after every job, from the same snapshot the jobs planned on.
+    /// The optimal lengths of the run's problem under each job's rules
+    /// (Dijkstra), computed after every job, from the same snapshot the jobs
+    /// planned on; the run's last event.
     Optimum {
-        /// `None` when no path exists (or the run was cancelled first).
-        length: Option<f64>,
+        /// One length per rule set (empty when the run was cancelled first).
+        optima: Optima,
     },
 }
 
@@ -130,8 +153,8 @@ pub struct RunOptions {
     pub repeat: usize,
     /// Record the first run for a replay.
     pub record: bool,
-    /// Compute the optimum with these rules after the jobs.
-    pub optimum: Option<(Connectivity, Corners)>,
+    /// Compute the optimum under each job's rules after the jobs.
+    pub optimum: bool,
 }
 
 /// The flag shared by the front end and the worker.
@@ -201,15 +224,25 @@ impl Observer for Recorder<'_> {
 
     fn astar_finished(&mut self, state: &SearchState) {
         let t = Instant::now();
-        let r = state.record();
-        let leg = AStarLeg {
-            expanded: r.expanded.to_vec(),
-            generated: r.generated.to_vec(),
-            generated_after: r.generated_after.to_vec(),
-            truncated: r.truncated,
-        };
+        let leg = SearchLeg::of(state.record());
         let job = self.job;
-        self.send(Event::AStarLeg { job, leg });
+        self.send(Event::SearchLeg { job, leg });
+        self.overhead += t.elapsed();
+    }
+
+    fn jps_snapshot(&mut self, _: &JpsState) -> Flow {
+        if self.control.is_cancelled() {
+            Flow::Stop
+        } else {
+            Flow::Continue
+        }
+    }
+
+    fn jps_finished(&mut self, state: &JpsState) {
+        let t = Instant::now();
+        let leg = SearchLeg::of(state.record());
+        let job = self.job;
+        self.send(Event::SearchLeg { job, leg });
         self.overhead += t.elapsed();
     }
 
@@ -299,7 +332,8 @@ fn work(
     wake: &(dyn Fn() + Send + Sync),
 ) {
     let check = || control.is_cancelled();
-    let mut warmed = false;
+    // Search planners keep per-thread memory (A*, JPS and Theta* each their own).
+    let mut warmed: Vec<PlannerKind> = Vec::new();
     for (job, spec) in specs.iter().enumerate() {
         if control.is_cancelled() {
             let _ = tx.send(Event::Finished {
@@ -308,10 +342,11 @@ fn work(
             });
             continue;
         }
-        if !warmed && matches!(spec, PlannerSpec::AStar(_)) {
+        let kind = spec.kind();
+        if kind != PlannerKind::Tom && !warmed.contains(&kind) {
             // Untimed: allocates this thread's search memory.
             let _ = plan(problem, spec, &mut CancelOnly(&check));
-            warmed = true;
+            warmed.push(kind);
         }
         let _ = tx.send(Event::Started { job });
         wake();
@@ -329,13 +364,13 @@ fn work(
         let _ = tx.send(Event::Finished { job, outcome });
         wake();
     }
-    if let Some((connectivity, corners)) = options.optimum {
-        let length = if control.is_cancelled() {
-            None
+    if options.optimum {
+        let optima = if control.is_cancelled() {
+            Optima::default()
         } else {
-            crate::compare::optimal_length(problem, connectivity, corners)
+            Optima::of(problem, specs)
         };
-        let _ = tx.send(Event::Optimum { length });
+        let _ = tx.send(Event::Optimum { optima });
         wake();
     }
 }
@@ -365,6 +400,13 @@ fn run_job(
         };
         let mut r = plan(problem, spec, &mut recorder).map_err(err)?;
         r.time_ms = (r.time_ms - recorder.overhead.as_secs_f64() * 1e3).max(0.0);
+        if matches!(spec, PlannerSpec::Jps) {
+            // Tracing JPS's scanned cells is work inside its jumps, not in a
+            // callback, so it cannot be taken out: time an untraced run instead.
+            r.time_ms = plan(problem, spec, &mut CancelOnly(&check))
+                .map_err(err)?
+                .time_ms;
+        }
         r
     } else {
         plan(problem, spec, &mut CancelOnly(&check)).map_err(err)?
@@ -411,14 +453,14 @@ mod tests {
         let options = RunOptions {
             repeat: 2,
             record: true,
-            optimum: Some((Connectivity::Eight, Corners::Cut)),
+            optimum: true,
         };
         let run = start(problem, specs, options, Arc::new(|| {}));
         let events = drain(&run);
-        let legs: Vec<&AStarLeg> = events
+        let legs: Vec<&SearchLeg> = events
             .iter()
             .filter_map(|e| match e {
-                Event::AStarLeg { job: 0, leg } => Some(leg),
+                Event::SearchLeg { job: 0, leg } => Some(leg),
                 _ => None,
             })
             .collect();
@@ -446,10 +488,10 @@ mod tests {
         // One picture per TOM iteration.
         assert_eq!(Some(frames as u64), results[1].result.iterations);
         let optimum = events.iter().find_map(|e| match e {
-            Event::Optimum { length } => Some(*length),
+            Event::Optimum { optima } => optima.length(&PlannerSpec::Tom(TomParams::default())),
             _ => None,
         });
-        let opt = optimum.flatten().unwrap_or(0.0);
+        let opt = optimum.unwrap_or(0.0);
         assert!((opt - 61.2132).abs() < 1e-3, "{opt}");
     }
 
@@ -465,7 +507,7 @@ mod tests {
         let options = RunOptions {
             repeat: 1,
             record: true,
-            optimum: None,
+            optimum: false,
         };
         let run = start(problem, specs, options, Arc::new(|| {}));
         run.control.cancel();

@@ -32,7 +32,6 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 use tomstar::map::Map;
-use tomstar::planner::grid::Connectivity;
 use ui::canvas::Canvas;
 use ui::dialogs::Dialogs;
 use ui::results::Tab;
@@ -184,7 +183,6 @@ impl TomstarApp {
             problem,
             specs,
             self.settings.iterations,
-            (Connectivity::Eight, self.settings.corners),
             self.settings.quick,
             wake,
         );

@@ -6,10 +6,13 @@
 //! closed set is the first k expanded cells and the open set the cells
 //! generated so far that are not closed (closed cells never reopen with the
 //! consistent heuristics; with Manhattan the replay shows first closings).
+//! JPS is replayed the same way over its jump points, with the cells its
+//! jumps scanned so far shown apart ([`SCANNED`]).
 //! TOM is replayed iteration by iteration, one density picture each.
 
 use tomstar::planner::astar::{CLOSED, OPEN, UNSEEN};
-use tomstar::run::{AStarLeg, TomFrame};
+use tomstar::planner::jps::SCANNED;
+use tomstar::run::{SearchLeg, TomFrame};
 
 /// What a job recorded so far (records grow while the planner runs).
 #[derive(Debug, Clone, Default)]
@@ -17,25 +20,26 @@ pub enum Record {
     /// Nothing recorded (Quick, or not started).
     #[default]
     Empty,
-    /// A*'s legs, in visiting order.
-    AStar(Vec<AStarLeg>),
+    /// A*'s or JPS's legs, in visiting order.
+    Search(Vec<SearchLeg>),
     /// TOM's iterations, all legs in order.
     Tom(Vec<TomFrame>),
 }
 
 impl Record {
-    /// The timeline's length in its own unit: expansions (A*) or iterations (TOM).
+    /// The timeline's length in its own unit: expansions (A*, JPS) or
+    /// iterations (TOM).
     pub fn len(&self) -> usize {
         match self {
             Record::Empty => 0,
-            Record::AStar(legs) => legs.iter().map(|l| l.expanded.len()).sum(),
+            Record::Search(legs) => legs.iter().map(|l| l.expanded.len()).sum(),
             Record::Tom(frames) => frames.len(),
         }
     }
 
     /// Some leg expanded more than the memory budget let it record.
     pub fn truncated(&self) -> bool {
-        matches!(self, Record::AStar(legs) if legs.iter().any(|l| l.truncated))
+        matches!(self, Record::Search(legs) if legs.iter().any(|l| l.truncated))
     }
 }
 
@@ -45,7 +49,7 @@ pub enum Layer {
     /// The bare map.
     #[default]
     None,
-    /// A* marks per cell ([`UNSEEN`], [`OPEN`], [`CLOSED`]).
+    /// Search marks per cell ([`UNSEEN`], [`OPEN`], [`CLOSED`], [`SCANNED`]).
     Marks(Vec<u8>),
     /// A TOM density per cell, 0..=255.
     Density(Vec<u8>),
@@ -76,13 +80,24 @@ pub struct Cursor {
 
 /// How many cells were generated after `k` expansions of a leg (before any
 /// expansion: the start alone).
-fn generated_at(leg: &AStarLeg, k: usize) -> usize {
+fn generated_at(leg: &SearchLeg, k: usize) -> usize {
     if k == 0 {
         leg.generated.len().min(1)
     } else {
         leg.generated_after
             .get(k - 1)
             .map_or(leg.generated.len(), |&g| g as usize)
+    }
+}
+
+/// How many cells JPS's jumps had scanned after `k` expansions of a leg.
+fn scanned_at(leg: &SearchLeg, k: usize) -> usize {
+    match k {
+        0 => 0,
+        _ => leg
+            .scanned_after
+            .get(k - 1)
+            .map_or(leg.scanned.len(), |&s| s as usize),
     }
 }
 
@@ -100,12 +115,12 @@ impl Cursor {
                     Change::All
                 }
             }
-            Record::AStar(legs) => self.seek_astar(legs, cells, pos),
+            Record::Search(legs) => self.seek_search(legs, cells, pos),
             Record::Tom(frames) => self.seek_tom(frames, pos),
         }
     }
 
-    fn seek_astar(&mut self, legs: &[AStarLeg], cells: usize, pos: usize) -> Change {
+    fn seek_search(&mut self, legs: &[SearchLeg], cells: usize, pos: usize) -> Change {
         // The leg holding `pos`: positions run through each leg's expansions;
         // the end of one leg shows it complete.
         let (mut leg, mut k) = (0, pos);
@@ -129,7 +144,14 @@ impl Cursor {
         {
             // Forward within a leg: only what those expansions touched.
             let (g0, g1) = (generated_at(rec, k0), generated_at(rec, k));
-            let mut changed = Vec::with_capacity(g1 - g0 + k - k0);
+            let (s0, s1) = (scanned_at(rec, k0), scanned_at(rec, k));
+            let mut changed = Vec::with_capacity(s1 - s0 + g1 - g0 + k - k0);
+            for &c in &rec.scanned[s0..s1] {
+                if marks[c as usize] == UNSEEN {
+                    marks[c as usize] = SCANNED;
+                    changed.push(c as usize);
+                }
+            }
             for &c in &rec.generated[g0..g1] {
                 marks[c as usize] = OPEN;
                 changed.push(c as usize);
@@ -142,6 +164,11 @@ impl Cursor {
             return Change::Cells(changed);
         }
         let mut marks = vec![UNSEEN; cells];
+        for &c in &rec.scanned[..scanned_at(rec, k)] {
+            if let Some(m) = marks.get_mut(c as usize) {
+                *m = SCANNED;
+            }
+        }
         for &c in &rec.generated[..generated_at(rec, k)] {
             if let Some(m) = marks.get_mut(c as usize) {
                 *m = OPEN;
@@ -159,7 +186,7 @@ impl Cursor {
     }
 
     /// The position shown, within its leg.
-    fn local(&self, legs: &[AStarLeg]) -> Option<usize> {
+    fn local(&self, legs: &[SearchLeg]) -> Option<usize> {
         let before: usize = legs.iter().take(self.leg).map(|l| l.expanded.len()).sum();
         self.shown.checked_sub(before)
     }
@@ -206,11 +233,11 @@ mod tests {
     /// A 1x5 corridor searched from cell 0 to cell 4: each expansion generates
     /// the next cell.
     fn corridor() -> Record {
-        Record::AStar(vec![AStarLeg {
+        Record::Search(vec![SearchLeg {
             expanded: vec![0, 1, 2, 3, 4],
             generated: vec![0, 1, 2, 3, 4],
             generated_after: vec![2, 3, 4, 5, 5],
-            truncated: false,
+            ..SearchLeg::default()
         }])
     }
 
@@ -240,6 +267,33 @@ mod tests {
         c.seek(&rec, 5, 99);
         assert_eq!(c.shown, 5);
         assert_eq!(marks(&c), vec![CLOSED; 5]);
+    }
+
+    #[test]
+    fn jps_shows_scanned_cells_apart_from_jump_points() {
+        // 1x6: the start (0) jumps east over 1..=4 to the goal (5).
+        let rec = Record::Search(vec![SearchLeg {
+            expanded: vec![0, 5],
+            generated: vec![0, 5],
+            generated_after: vec![2, 2],
+            scanned: vec![1, 2, 3, 4, 5],
+            scanned_after: vec![5, 5],
+            truncated: false,
+        }]);
+        let mut c = Cursor::default();
+        c.seek(&rec, 6, 0);
+        assert_eq!(
+            marks(&c),
+            vec![OPEN, UNSEEN, UNSEEN, UNSEEN, UNSEEN, UNSEEN]
+        );
+        c.seek(&rec, 6, 1);
+        let after_one = vec![CLOSED, SCANNED, SCANNED, SCANNED, SCANNED, OPEN];
+        assert_eq!(marks(&c), after_one);
+        let mut fresh = Cursor::default();
+        fresh.seek(&rec, 6, 1);
+        assert_eq!(marks(&fresh), after_one, "forward and fresh agree");
+        c.seek(&rec, 6, 2);
+        assert_eq!(marks(&c)[5], CLOSED);
     }
 
     #[test]

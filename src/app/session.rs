@@ -6,10 +6,9 @@
 use super::replay::{Playback, Record};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use tomstar::compare::Row;
+use tomstar::compare::{Optima, Row};
 use tomstar::map::{Pos, Problem};
 use tomstar::planner::PlannerSpec;
-use tomstar::planner::grid::{Connectivity, Corners};
 use tomstar::run::{self, Event, JobError, JobResult, Run, RunOptions, TomFrame};
 
 /// How serious a message is (its colour in the status bar).
@@ -143,6 +142,9 @@ impl JobState {
     fn pace(&self, playback: &Playback) -> f64 {
         match self.spec {
             PlannerSpec::Tom(_) => playback.tom_pace,
+            // A jump point stands for a whole scan: a tenth of A*'s pace keeps
+            // JPS's few expansions watchable.
+            PlannerSpec::Jps => playback.astar_pace / 10.0,
             _ => playback.astar_pace,
         }
     }
@@ -154,8 +156,8 @@ pub struct Session {
     pub jobs: Vec<JobState>,
     /// The snapshot every job plans on (the map may be edited meanwhile).
     pub problem: Option<Arc<Problem>>,
-    /// The optimum of the snapshot (Dijkstra with A*'s rules), once known.
-    pub optimum: Option<Option<f64>>,
+    /// The optima of the snapshot (Dijkstra under each job's rules), once known.
+    pub optimum: Option<Optima>,
     /// The replay clock.
     pub playback: Playback,
     /// Show results at once, no replay.
@@ -184,7 +186,6 @@ impl Session {
         problem: Problem,
         specs: Vec<PlannerSpec>,
         repeat: usize,
-        rules: (Connectivity, Corners),
         quick: bool,
         wake: Arc<dyn Fn() + Send + Sync>,
     ) {
@@ -192,7 +193,7 @@ impl Session {
         let options = RunOptions {
             repeat: repeat.max(1),
             record: !quick,
-            optimum: Some(rules),
+            optimum: true,
         };
         self.quick = quick;
         self.jobs = specs
@@ -252,11 +253,11 @@ impl Session {
                     j.phase = Phase::Computing;
                 }
             }
-            Event::AStarLeg { job, leg } => {
+            Event::SearchLeg { job, leg } => {
                 if let Some(j) = self.jobs.get_mut(job) {
                     match &mut j.record {
-                        Record::AStar(legs) => legs.push(leg),
-                        r => *r = Record::AStar(vec![leg]),
+                        Record::Search(legs) => legs.push(leg),
+                        r => *r = Record::Search(vec![leg]),
                     }
                 }
             }
@@ -282,8 +283,8 @@ impl Session {
                     };
                 }
             }
-            Event::Optimum { length } => {
-                self.optimum = Some(length);
+            Event::Optimum { optima } => {
+                self.optimum = Some(optima);
                 self.run = None;
                 if self.quick {
                     self.skip_to_end();
@@ -399,14 +400,20 @@ impl Session {
 
     /// The results table: one row per finished job, with the snapshot's optimum.
     pub fn rows(&self) -> Vec<Row> {
-        let optimal = self.optimum.flatten();
         self.jobs
             .iter()
             .filter_map(|j| {
-                j.result()
-                    .map(|r| Row::new(&j.spec, r.result.clone(), r.times_ms.clone(), optimal))
+                j.result().map(|r| {
+                    let optimal = self.optimal(&j.spec);
+                    Row::new(&j.spec, r.result.clone(), r.times_ms.clone(), optimal)
+                })
             })
             .collect()
+    }
+
+    /// The snapshot's optimal length under a planner's rules, once known.
+    pub fn optimal(&self, spec: &PlannerSpec) -> Option<f64> {
+        self.optimum.as_ref().and_then(|o| o.length(spec))
     }
 }
 
@@ -443,17 +450,12 @@ mod tests {
             PlannerSpec::AStar(AStarParams::default()),
             PlannerSpec::Tom(TomParams::default()),
         ];
-        s.start(
-            case2(),
-            specs,
-            1,
-            (Connectivity::Eight, Corners::Cut),
-            false,
-            Arc::new(|| {}),
-        );
+        s.start(case2(), specs, 1, false, Arc::new(|| {}));
         let m = finish(&mut s);
         assert_eq!(m.level, Level::Info, "{m:?}");
-        let optimum = s.optimum.flatten().unwrap_or(0.0);
+        let optimum = s
+            .optimal(&PlannerSpec::Tom(TomParams::default()))
+            .unwrap_or(0.0);
         assert!((optimum - 61.2132).abs() < 1e-4, "{optimum}");
         // The replay starts at the beginning and shows no path yet.
         assert!(s.playback.playing);

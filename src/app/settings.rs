@@ -18,6 +18,10 @@ pub struct Settings {
     /// Which heuristics are ticked, in [`Heuristic::ALL`] order (Dijkstra,
     /// Straight line, Manhattan, Diagonal).
     pub heuristics: [bool; 4],
+    /// Jump Point Search selected (8-connected, no corner cutting).
+    pub jps: bool,
+    /// Lazy Theta* selected (any-angle, no corner cutting).
+    pub theta: bool,
     /// TopOpt selected.
     pub topopt: bool,
     /// TOM's parameters (mass mode, Mmin, nc, rmin, ...).
@@ -57,6 +61,8 @@ impl Default for Settings {
         Settings {
             astar: true,
             heuristics: [false, false, false, true],
+            jps: false,
+            theta: false,
             topopt: true,
             tom: TomParams::default(),
             corners: Corners::Cut,
@@ -75,7 +81,8 @@ impl Default for Settings {
 }
 
 impl Settings {
-    /// The selected planners, in the study's order (A* heuristics, then TOM).
+    /// The selected planners, in the study's order (A* heuristics, then TOM),
+    /// JPS and Theta* between them.
     pub fn planners(&self) -> Vec<PlannerSpec> {
         let mut v = Vec::new();
         if self.astar {
@@ -84,6 +91,12 @@ impl Settings {
                     v.push(PlannerSpec::AStar(self.astar_params(*h)));
                 }
             }
+        }
+        if self.jps {
+            v.push(PlannerSpec::Jps);
+        }
+        if self.theta {
+            v.push(PlannerSpec::Theta);
         }
         if self.topopt {
             v.push(PlannerSpec::Tom(self.tom.clone()));
@@ -105,6 +118,8 @@ impl Settings {
         let specs = tomstar::compare::parse_planners(list, AStarParams::default(), &self.tom)
             .map_err(|e| e.to_string())?;
         self.astar = false;
+        self.jps = false;
+        self.theta = false;
         self.topopt = false;
         self.heuristics = [false; 4];
         for s in specs {
@@ -119,12 +134,8 @@ impl Settings {
                     self.topopt = true;
                     self.tom.mass = t.mass;
                 }
-                PlannerSpec::Jps | PlannerSpec::Theta => {
-                    return Err(format!(
-                        "{} is not in the editor yet: use `tomstar plan --planner jps|theta` or `compare`",
-                        s.label()
-                    ));
-                }
+                PlannerSpec::Jps => self.jps = true,
+                PlannerSpec::Theta => self.theta = true,
             }
         }
         Ok(())

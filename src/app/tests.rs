@@ -458,3 +458,46 @@ fn file_and_run_shortcuts_work_with_the_focus_in_a_text_field() {
         Some("cancelled")
     );
 }
+
+#[test]
+fn jps_and_theta_star_run_beside_a_star_with_jps_scans_replayed() {
+    use super::replay::{Cursor, Layer, Record};
+    use tomstar::planner::PlannerSpec;
+    use tomstar::planner::jps::SCANNED;
+    let mut h = harness(TomstarApp::new(Settings::default()));
+    h.run();
+    h.get_by_label("TopOpt").click();
+    h.get_by_label("JPS").click();
+    h.get_by_label("Theta*").click();
+    h.run();
+    h.get_by_label("Go").click();
+    h.step();
+    wait_done(&mut h);
+    let s = &h.state().session;
+    let specs: Vec<&PlannerSpec> = s.jobs.iter().map(|j| &j.spec).collect();
+    assert_eq!(specs.len(), 3, "{specs:?}");
+    assert_eq!(specs[1], &PlannerSpec::Jps);
+    assert_eq!(specs[2], &PlannerSpec::Theta);
+    // JPS's record: jump points expanded, and the cells its jumps scanned.
+    let Record::Search(legs) = &s.jobs[1].record else {
+        panic!("JPS recorded no search");
+    };
+    assert!(!legs[0].scanned.is_empty());
+    let mut cursor = Cursor::default();
+    let cells = h.state().doc.editor.map.cells().len();
+    cursor.seek(&s.jobs[1].record, cells, s.jobs[1].record.len());
+    assert!(matches!(&cursor.layer, Layer::Marks(m) if m.contains(&SCANNED)));
+    // Each planner's gap is under its own rules: A* cuts corners (the
+    // study's rule), JPS does not, and both are optimal.
+    let rows = s.rows();
+    assert_eq!(rows[0].gap(), Some(0.0));
+    assert_eq!(rows[1].gap(), Some(0.0));
+    let (jps, theta) = (rows[1].result.length, rows[2].result.length);
+    assert!(theta.unwrap_or(f64::MAX) <= jps.unwrap_or(0.0) + 1e-9);
+    // The replay's end draws every path; Theta*'s is its few waypoints.
+    h.get_by_label(">|").click();
+    h.step();
+    let s = &h.state().session;
+    assert!(s.jobs.iter().all(|j| !j.shown_path().is_empty()));
+    assert!(s.jobs[2].shown_path().len() < s.jobs[1].shown_path().len());
+}

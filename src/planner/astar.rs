@@ -131,6 +131,11 @@ pub struct SearchRecord<'a> {
     pub generated: &'a [u32],
     /// For each recorded expansion, how many of `generated` existed after it.
     pub generated_after: &'a [u32],
+    /// Cells passed over without being generated, in the order first seen
+    /// (Jump Point Search's scanned cells; empty for A*).
+    pub scanned: &'a [u32],
+    /// For each recorded expansion, how many of `scanned` existed after it.
+    pub scanned_after: &'a [u32],
     /// The search expanded more than was recorded (a memory limit).
     pub truncated: bool,
 }
@@ -163,6 +168,8 @@ impl SearchState {
             expanded: &self.order,
             generated: &self.touched[..n.min(self.touched.len())],
             generated_after: &self.touched_after,
+            scanned: &[],
+            scanned_after: &[],
             truncated: (self.order.len() as u64) < self.expanded,
         }
     }

@@ -36,7 +36,7 @@
 //! assert_eq!((path[0], path[4]), (0, 8));
 //! ```
 
-use super::astar::{CLOSED, Entry, OPEN, UNSEEN};
+use super::astar::{CLOSED, Entry, OPEN, SearchRecord, UNSEEN};
 use super::bitgrid::{BitGrid, EAST, NORTH, SOUTH, WEST};
 use super::grid::SQRT2;
 use super::{Flow, Observer};
@@ -76,6 +76,18 @@ pub struct JpsState {
     /// Cells the jumps stepped over in the current run (each time it was scanned).
     pub scanned: u64,
     trace: bool,
+    /// Record at most this many expansions of a traced run (0: record nothing).
+    record_limit: usize,
+    /// Expanded jump points in expansion order (while recording).
+    order: Vec<u32>,
+    /// Jump points in the order they were first put on the open set (traced runs).
+    generated_order: Vec<u32>,
+    /// After each recorded expansion, how many of `generated_order` existed.
+    generated_after: Vec<u32>,
+    /// Cells in the order a jump first scanned them (traced runs).
+    scanned_order: Vec<u32>,
+    /// After each recorded expansion, how many of `scanned_order` existed.
+    scanned_after: Vec<u32>,
 }
 
 impl JpsState {
@@ -93,6 +105,48 @@ impl JpsState {
         self.generated = 0;
         self.scanned = 0;
         self.trace = trace;
+        self.record_limit = 0;
+        self.order.clear();
+        self.generated_order.clear();
+        self.generated_after.clear();
+        self.scanned_order.clear();
+        self.scanned_after.clear();
+    }
+
+    /// What a recorded run did, in order (empty unless it was traced and
+    /// recorded): the jump points as A*'s record has its cells, and the cells
+    /// the jumps scanned, in the order they were first scanned.
+    pub fn record(&self) -> SearchRecord<'_> {
+        let g = self.generated_after.last().map_or(0, |&n| n as usize);
+        let s = self.scanned_after.last().map_or(0, |&n| n as usize);
+        SearchRecord {
+            expanded: &self.order,
+            generated: &self.generated_order[..g.min(self.generated_order.len())],
+            generated_after: &self.generated_after,
+            scanned: &self.scanned_order[..s.min(self.scanned_order.len())],
+            scanned_after: &self.scanned_after,
+            truncated: (self.order.len() as u64) < self.expanded,
+        }
+    }
+
+    /// Notes an expansion in the record (traced runs, up to the limit).
+    #[inline(always)]
+    fn record_expansion(&mut self, cell: usize) {
+        if self.trace && self.order.len() < self.record_limit {
+            self.order.push(cell as u32);
+            self.generated_after.push(self.generated_order.len() as u32);
+            self.scanned_after.push(self.scanned_order.len() as u32);
+        }
+    }
+
+    /// Marks a passable cell as scanned over, if nothing marked it before.
+    #[inline(always)]
+    fn mark_scanned(&mut self, cell: usize) {
+        if self.nodes[cell].mark == UNSEEN {
+            self.touched.push(cell as u32);
+            self.nodes[cell].mark = SCANNED;
+            self.scanned_order.push(cell as u32);
+        }
     }
 
     /// The mark of one cell: [`UNSEEN`], [`OPEN`] or [`CLOSED`] for jump
@@ -182,6 +236,9 @@ impl<'a> JpsSearch<'a> {
         };
         st.heap.push(Reverse(Entry::new(h, 0.0, start)));
         st.generated = 1;
+        if trace {
+            st.generated_order.push(start as u32);
+        }
         s
     }
 
@@ -202,9 +259,8 @@ impl<'a> JpsSearch<'a> {
                 break;
             }
             let i = (rr * cols + cc) as usize;
-            if self.state.nodes[i].mark == UNSEEN && self.grid.passable(i) {
-                self.state.touch(i);
-                self.state.nodes[i].mark = SCANNED;
+            if self.grid.passable(i) {
+                self.state.mark_scanned(i);
             }
         }
     }
@@ -270,11 +326,7 @@ impl<'a> JpsSearch<'a> {
             let (ur, uc) = (r as usize, c as usize);
             self.state.scanned += 1;
             if self.state.trace {
-                let i = ur * grid.cols() + uc;
-                if self.state.nodes[i].mark == UNSEEN {
-                    self.state.touch(i);
-                    self.state.nodes[i].mark = SCANNED;
-                }
+                self.state.mark_scanned(ur * grid.cols() + uc);
             }
             if (ur, uc) == self.goal_rc
                 || self.jump_straight(ur, uc, horizontal).is_some()
@@ -307,6 +359,9 @@ impl<'a> JpsSearch<'a> {
             return;
         }
         st.touch(cell);
+        if st.trace && node.mark != OPEN {
+            st.generated_order.push(cell as u32);
+        }
         st.nodes[cell] = Node {
             g: ng,
             parent: from as u32,
@@ -334,6 +389,7 @@ impl<'a> JpsSearch<'a> {
         self.state.nodes[cell].mark = CLOSED;
         self.state.expanded += 1;
         if cell == self.goal {
+            self.state.record_expansion(cell);
             self.done = Some(JpsStep::Found);
             return JpsStep::Found;
         }
@@ -355,6 +411,7 @@ impl<'a> JpsSearch<'a> {
             ] {
                 self.jump_and_relax(cell, r, c, g, dr, dc);
             }
+            self.state.record_expansion(cell);
             return JpsStep::Expanded(cell);
         }
         let p = node.parent as usize;
@@ -375,6 +432,7 @@ impl<'a> JpsSearch<'a> {
                 }
             }
         }
+        self.state.record_expansion(cell);
         JpsStep::Expanded(cell)
     }
 
@@ -391,6 +449,7 @@ impl<'a> JpsSearch<'a> {
     /// Runs to the end, giving the observer a snapshot every
     /// `observer.astar_every()` expansions. `None` if the observer cancelled.
     pub fn run<O: Observer + ?Sized>(&mut self, observer: &mut O) -> Option<JpsStep> {
+        self.state.record_limit = observer.astar_record_limit();
         let Some(every) = observer.astar_every() else {
             return Some(self.finish());
         };
@@ -521,8 +580,9 @@ impl super::LegPlanner for JpsLegs {
         observer: &mut O,
     ) -> Result<super::legs::LegOutcome, super::PlanError> {
         let (a, b) = (grid.index(leg.from), grid.index(leg.to));
-        // Tracing (scanned cells) only when someone watches.
-        let trace = observer.astar_every().is_some();
+        // Tracing (scanned cells) only for a recorded run: it costs a pass
+        // over every scanned cell, so timed-only runs never trace.
+        let trace = observer.astar_record_limit() > 0;
         with_state(|state| {
             let mut s = JpsSearch::new(&self.bits, state, a, b, trace);
             let end = s.run(observer).ok_or(super::PlanError::Cancelled)?;

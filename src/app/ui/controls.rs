@@ -2,7 +2,9 @@
 //! tooltip on every setting and a colour legend. It scrolls when the window is
 //! small; the run controls live in the toolbar, always visible.
 
-use super::texture::{CLOSED_COLOUR, OPEN_COLOUR, PATH_COLOUR, cell_colour, density_colour};
+use super::texture::{
+    CLOSED_COLOUR, OPEN_COLOUR, PATH_COLOUR, SCANNED_COLOUR, cell_colour, density_colour,
+};
 use crate::app::action::Action;
 use crate::app::editor::Brush;
 use crate::app::settings::Settings;
@@ -102,6 +104,14 @@ pub fn ui(
             });
         });
     });
+    ui.checkbox(&mut settings.jps, "JPS").on_hover_text(
+        "Jump Point Search: A*'s optimal length, jumping over straight runs; \
+         8-connected without corner cutting whatever the corners setting",
+    );
+    ui.checkbox(&mut settings.theta, "Theta*").on_hover_text(
+        "Lazy Theta*: any-angle paths of straight segments between cell centres, \
+         never longer than the no-cut 8-connected optimum",
+    );
     ui.checkbox(&mut settings.topopt, "TopOpt").on_hover_text(
         "The Topology Optimization Method: a heat-conduction layout whose material forms the path",
     );
@@ -171,7 +181,9 @@ fn legend(ui: &mut egui::Ui) {
         swatch(ui, OPEN_COLOUR, "A* open set");
         swatch(ui, CLOSED_COLOUR, "A* closed set");
         ui.end_row();
+        swatch(ui, SCANNED_COLOUR, "JPS scanned");
         swatch(ui, PATH_COLOUR, "path");
+        ui.end_row();
         swatch(ui, density_colour(255), "TOM density 1");
         ui.end_row();
     });

@@ -56,7 +56,6 @@ pub fn ui(ui: &mut egui::Ui, session: &Session, tab: &mut Tab) {
 fn table(ui: &mut egui::Ui, session: &Session) {
     let columns = &tomstar::compare::COLUMNS;
     let headers = tomstar::table::headers(columns);
-    let optimal = session.optimum.flatten();
     egui::Grid::new("results").striped(true).show(ui, |ui| {
         for (h, c) in headers
             .iter()
@@ -75,7 +74,7 @@ fn table(ui: &mut egui::Ui, session: &Session) {
                         &j.spec,
                         r.result.clone(),
                         r.times_ms.clone(),
-                        optimal,
+                        session.optimal(&j.spec),
                     );
                     for (k, cell) in tomstar::table::text_cells(columns, &row)
                         .into_iter()
