@@ -248,6 +248,19 @@ impl Grid {
         r < self.rows() && c < self.cols() && self.passable[r * self.cols() + c]
     }
 
+    /// Makes one cell passable or not; returns whether that changed anything
+    /// (`false` also for a cell outside). For planners that edit their grid in
+    /// place as the map changes ([`super::dstar`]).
+    pub fn set_passable(&mut self, (r, c): Pos, passable: bool) -> bool {
+        if r >= self.rows() || c >= self.cols() {
+            return false;
+        }
+        let i = r * self.cols() + c;
+        let changed = self.passable[i] != passable;
+        self.passable[i] = passable;
+        changed
+    }
+
     /// The move rules.
     pub fn moves(&self) -> &Moves {
         &self.moves

@@ -38,6 +38,7 @@
 pub mod astar;
 pub mod bitgrid;
 pub mod check;
+pub mod dstar;
 pub mod grid;
 pub mod heuristic;
 pub mod jps;

@@ -1,0 +1,206 @@
+//! D* Lite against an independent Dijkstra: on random maps, after every batch
+//! of random cell edits and every random move of the start along the path, the
+//! repaired length is the optimum of planning from scratch, found/not found
+//! agree, and the path is a valid one of that length.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
+
+mod common;
+use proptest::prelude::*;
+use tomstar::map::{Cell, Map};
+use tomstar::planner::check::check_path;
+use tomstar::planner::dstar::DStarLite;
+use tomstar::planner::grid::{Connectivity, Corners, Grid};
+
+/// One step of a scenario: cell edits `(row, col, obstacle)` (positions taken
+/// modulo the map's size), then a move of the start `advance` cells along the
+/// current path (0: stay).
+#[derive(Debug, Clone)]
+struct Step {
+    edits: Vec<(usize, usize, bool)>,
+    advance: usize,
+}
+
+fn arb_step() -> impl Strategy<Value = Step> {
+    (
+        proptest::collection::vec((0usize..64, 0usize..64, any::<bool>()), 1..6),
+        prop_oneof![3 => Just(0usize), 2 => 1usize..4],
+    )
+        .prop_map(|(edits, advance)| Step { edits, advance })
+}
+
+fn rounded(x: Option<f64>) -> Option<i64> {
+    x.map(|l| (l * 1e6).round() as i64)
+}
+
+/// Runs one scenario, checking every step against the independent Dijkstra.
+#[allow(clippy::too_many_arguments)]
+fn scenario(
+    rows: usize,
+    cols: usize,
+    density: f64,
+    seed: u64,
+    four: bool,
+    cut: bool,
+    steps: &[Step],
+) -> Result<(), TestCaseError> {
+    let mut map = Map::random(rows, cols, density, seed);
+    let problem = map.problem().unwrap();
+    let (mut start, goal) = (problem.start, problem.goal);
+    map.set(start, Cell::Free);
+    let conn = if four {
+        Connectivity::Four
+    } else {
+        Connectivity::Eight
+    };
+    let corners = if cut { Corners::Cut } else { Corners::NoCut };
+    let mut planner = DStarLite::new(Grid::new(&map, conn, corners), start, goal).unwrap();
+    for (k, step) in std::iter::once(None)
+        .chain(steps.iter().map(Some))
+        .enumerate()
+    {
+        if let Some(step) = step {
+            let edits: Vec<_> = step
+                .edits
+                .iter()
+                .map(|&(r, c, obstacle)| ((r % rows, c % cols), !obstacle))
+                .filter(|&(p, _)| p != start && p != goal)
+                .collect();
+            for &(p, passable) in &edits {
+                map.set(p, if passable { Cell::Free } else { Cell::Obstacle });
+            }
+            planner.update_cells(&edits).unwrap();
+        }
+        planner.compute();
+        let want = common::plain_dijkstra(&map, start, goal, !four, cut);
+        let got = planner.path();
+        prop_assert_eq!(
+            rounded(got.as_ref().map(|(_, l)| *l)),
+            rounded(want),
+            "step {}",
+            k
+        );
+        if let Some((path, length)) = &got {
+            if start == goal {
+                prop_assert_eq!(path, &vec![goal]);
+            } else {
+                let mut m = map.clone();
+                m.set(start, Cell::Start);
+                m.set(goal, Cell::Goal);
+                let len = check_path(&m.problem().unwrap(), path, conn, corners)
+                    .map_err(TestCaseError::fail)?;
+                prop_assert!((len - length).abs() < 1e-9);
+            }
+            // The robot drives on along the path it was given.
+            if let Some(step) = step {
+                let next = path[step.advance.min(path.len() - 1)];
+                planner.move_start(next).unwrap();
+                start = next;
+            }
+        }
+    }
+    // The robot's final position, planned once more.
+    planner.compute();
+    let want = common::plain_dijkstra(&map, start, goal, !four, cut);
+    prop_assert_eq!(rounded(planner.path().map(|(_, l)| l)), rounded(want));
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    #[test]
+    fn repairs_match_dijkstra_after_every_step(
+        rows in 2usize..13,
+        cols in 2usize..13,
+        density in 0.0f64..0.4,
+        seed in any::<u64>(),
+        four in any::<bool>(),
+        cut in any::<bool>(),
+        steps in proptest::collection::vec(arb_step(), 1..12),
+    ) {
+        scenario(rows, cols, density, seed, four, cut, &steps)?;
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(40))]
+
+    /// Larger, more open maps: long ties between equally short paths.
+    #[test]
+    fn repairs_match_dijkstra_on_larger_maps(
+        rows in 20usize..40,
+        cols in 20usize..40,
+        density in 0.0f64..0.25,
+        seed in any::<u64>(),
+        four in any::<bool>(),
+        cut in any::<bool>(),
+        steps in proptest::collection::vec(arb_step(), 1..16),
+    ) {
+        scenario(rows, cols, density, seed, four, cut, &steps)?;
+    }
+}
+
+/// Found by the property test when distances were floats: after two moves of
+/// the start, a cell on the only shortest path tied with the start in the
+/// queue's first key component, came out an ulp larger, and the search
+/// stopped before repairing the path (no path reported; the optimum is
+/// 3 + 2 sqrt 2 from (0, 4)).
+#[test]
+fn ties_with_the_start_are_processed_after_the_start_moves() {
+    let steps = [
+        Step {
+            edits: vec![(1, 7, false)],
+            advance: 2,
+        },
+        Step {
+            edits: vec![(1, 7, true)],
+            advance: 2,
+        },
+        Step {
+            edits: vec![(2, 7, true)],
+            advance: 0,
+        },
+    ];
+    scenario(4, 9, 0.0, 0, false, false, &steps).unwrap();
+}
+
+#[test]
+fn a_repair_expands_a_fraction_of_the_first_search() {
+    // An open 60x60 room, corner to corner: one cell blocked in the middle of
+    // the path is repaired locally.
+    let mut map = Map::new(60, 60);
+    map.set((5, 5), Cell::Start);
+    map.set((54, 50), Cell::Goal);
+    let grid = Grid::new(&map, Connectivity::Eight, Corners::NoCut);
+    let mut planner = DStarLite::new(grid, (5, 5), (54, 50)).unwrap();
+    let first = planner.compute();
+    let (path, before) = planner.path().unwrap();
+    let blocked = path[path.len() / 2];
+    planner.update_cells(&[(blocked, false)]).unwrap();
+    let repair = planner.compute();
+    let (path, after) = planner.path().unwrap();
+    assert!(!path.contains(&blocked));
+    assert!(after >= before - 1e-9);
+    assert!(repair * 4 < first, "repair {repair} vs first {first}");
+    assert_eq!(planner.total_expanded(), first + repair);
+}
+
+#[test]
+fn blocking_the_start_or_goal_is_refused_and_changes_nothing() {
+    let map = Map::new(4, 4);
+    let grid = Grid::new(&map, Connectivity::Eight, Corners::Cut);
+    let mut planner = DStarLite::new(grid, (0, 0), (3, 3)).unwrap();
+    planner.compute();
+    let err = planner.update_cells(&[((1, 1), false), ((3, 3), false)]);
+    assert_eq!(
+        err.unwrap_err().to_string(),
+        "cell (3, 3) is the goal; it cannot be blocked"
+    );
+    assert!(planner.grid().is_passable((1, 1)));
+    let err = planner.update_cells(&[((4, 0), false)]).unwrap_err();
+    assert_eq!(err.to_string(), "cell (4, 0) is outside the 4x4 map");
+    planner.update_cells(&[((1, 1), false)]).unwrap();
+    assert!(planner.move_start((1, 1)).is_err());
+    planner.compute();
+    assert!(planner.path().is_some_and(|(p, _)| !p.contains(&(1, 1))));
+}
