@@ -367,6 +367,28 @@ enum Command {
         #[arg(long, conflicts_with = "verbose")]
         json: bool,
     },
+    /// Plan, then repair the path after each step of cell edits (D* Lite),
+    /// beside A* from scratch on the same map.
+    Replan {
+        /// The map file (start to goal; stopovers are refused).
+        map: PathBuf,
+        /// The edits: a header `step,row,col,value`, one edit per line (value
+        /// 0 free, 1 obstacle); the edits of one step apply together.
+        #[arg(long)]
+        edits: PathBuf,
+        /// 8- or 4-connected moves [default: 8].
+        #[arg(long, value_parser = parse_connectivity)]
+        connectivity: Option<Connectivity>,
+        /// Diagonal rule, cut (the study) or no-cut (both side cells free) [default: cut].
+        #[arg(long, value_enum)]
+        corners: Option<CornersArg>,
+        #[command(flatten)]
+        input: MapInput,
+        /// One JSON object per step, one per line: step, found, length, path,
+        /// expanded, time_ms, scratch_length, scratch_expanded, scratch_time_ms.
+        #[arg(long)]
+        json: bool,
+    },
     /// Reproduce the study's tables (writes report.md, CSVs and plots).
     Bench(BenchArgs),
     /// Open the map editor, optionally on a file.
@@ -560,7 +582,62 @@ fn run(cli: Cli) -> Result<u8, Failure> {
             Ok(if summary.mismatches.is_empty() { 0 } else { 1 })
         }
         Some(Command::Bench(args)) => cmd_bench(&args),
+        Some(Command::Replan {
+            map,
+            edits,
+            connectivity,
+            corners,
+            input,
+            json,
+        }) => cmd_replan(&map, &edits, connectivity, corners, &input, json),
     }
+}
+
+/// `tomstar replan`: every step runs (exit 0), found or not.
+fn cmd_replan(
+    map: &Path,
+    edits: &Path,
+    connectivity: Option<Connectivity>,
+    corners: Option<CornersArg>,
+    input: &MapInput,
+    json: bool,
+) -> Result<u8, Failure> {
+    use tomstar::planner::replan;
+    let m = input.place(input.read(map)?, map)?;
+    let problem = m.problem().map_err(|e| match e {
+        MapError::NoStart | MapError::NoGoal => anyhow!(
+            "{}: {e}: give --start R,C and --goal R,C (row, column from 0), or --far-apart",
+            map.display()
+        ),
+        e => anyhow!("{}: {e}", map.display()),
+    })?;
+    let edits = io::edits::read(edits, &problem)?;
+    let corners = match corners {
+        None | Some(CornersArg::Cut) => Corners::Cut,
+        Some(CornersArg::NoCut) => Corners::NoCut,
+    };
+    let mut rows = Vec::new();
+    replan::run(
+        &problem,
+        &edits,
+        connectivity.unwrap_or_default(),
+        corners,
+        |step| {
+            if json {
+                outln!("{}", replan::step_json(step));
+            } else {
+                rows.push(step.clone());
+            }
+        },
+    )
+    .map_err(|e| anyhow!("{}: {e}", map.display()))?;
+    if !json {
+        out!(
+            "{}",
+            tomstar::table::render(&replan::STEP_COLUMNS, &rows, tomstar::table::Format::Table)
+        );
+    }
+    Ok(0)
 }
 
 /// Pictures are written as PNG only: another picture extension is refused

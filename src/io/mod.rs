@@ -8,6 +8,7 @@
 //! | ROS map_server YAML + PGM (P5, P2), or a bare PGM | yes | no |
 //! | PNG | yes (dark = obstacle) | yes (with a result overlay) |
 
+pub mod edits;
 pub mod image;
 pub mod movingai;
 pub mod ros;

@@ -44,6 +44,7 @@ pub mod heuristic;
 pub mod jps;
 pub mod legs;
 pub mod los;
+pub mod replan;
 pub mod stopover;
 pub mod theta;
 pub mod tom;

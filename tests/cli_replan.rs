@@ -1,0 +1,156 @@
+//! `tomstar replan` as a subprocess: one JSON object per step, repaired
+//! lengths equal to A* from scratch, every step run (exit 0) found or not, and
+//! one-line errors naming the edit file's line (exit 2).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
+
+use std::path::Path;
+use std::process::Command;
+
+fn tomstar(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_tomstar"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// A 7x7 room, start (3, 0), goal (3, 6).
+const ROOM: &str = "0,0,0,0,0,0,0\n0,0,0,0,0,0,0\n0,0,0,0,0,0,0\n3,0,0,0,0,0,4\n0,0,0,0,0,0,0\n0,0,0,0,0,0,0\n0,0,0,0,0,0,0\n";
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_string_lossy().into_owned()
+}
+
+#[test]
+fn every_step_is_a_json_line_and_matches_a_star_from_scratch() {
+    let tmp = tempfile::tempdir().unwrap();
+    let map = write(tmp.path(), "room.map", ROOM);
+    // Step 1: a wall across column 3 with a gap at row 6; step 2: the gap
+    // closes (no path); step 3: the middle opens again.
+    let mut edits = String::from("step,row,col,value\n");
+    for r in 0..6 {
+        edits += &format!("1,{r},3,1\n");
+    }
+    edits += "2,6,3,1\n3,3,3,0\n";
+    let edits = write(tmp.path(), "edits.csv", &edits);
+    for corners in ["cut", "no-cut"] {
+        let (code, out, err) = tomstar(&[
+            "replan",
+            &map,
+            "--edits",
+            &edits,
+            "--corners",
+            corners,
+            "--json",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let steps: Vec<serde_json::Value> = out
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        assert_eq!(steps.len(), 4);
+        for (k, v) in steps.iter().enumerate() {
+            assert_eq!(v["step"], k);
+            for key in [
+                "found",
+                "length",
+                "path",
+                "expanded",
+                "time_ms",
+                "scratch_length",
+                "scratch_expanded",
+                "scratch_time_ms",
+            ] {
+                assert!(v.get(key).is_some(), "missing {key}");
+            }
+            let (a, b) = (v["length"].as_f64(), v["scratch_length"].as_f64());
+            assert_eq!(a.is_some(), b.is_some(), "step {k}: {v}");
+            assert!(
+                a.zip(b).is_none_or(|(a, b)| (a - b).abs() < 1e-9),
+                "step {k}: {v}"
+            );
+        }
+        assert_eq!(steps[0]["length"], 6.0);
+        assert_eq!(steps[0]["path"][0], serde_json::json!([3, 0]));
+        // Around the wall through the gap at the bottom.
+        let detour = steps[1]["length"].as_f64().unwrap();
+        assert!(detour > 6.0 + 1e-9);
+        assert_eq!(
+            steps[1]["path"].as_array().unwrap().last().unwrap(),
+            &serde_json::json!([3, 6])
+        );
+        assert_eq!(steps[2]["found"], false);
+        assert!(steps[2]["length"].is_null());
+        assert_eq!(steps[2]["path"], serde_json::json!([]));
+        assert_eq!(steps[3]["found"], true);
+        assert_eq!(steps[3]["length"], 6.0);
+    }
+    let (code, out, _) = tomstar(&["replan", &map, "--edits", &edits, "--connectivity", "4"]);
+    assert_eq!(code, 0);
+    let header = out.lines().next().unwrap();
+    assert!(header.contains("scratch_expanded"), "{header}");
+    assert_eq!(out.lines().count(), 5);
+}
+
+#[test]
+fn bad_edits_name_their_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    let map = write(tmp.path(), "room.map", ROOM);
+    let cases = [
+        (
+            "step,row,col,value\n1,1,1,1\n1,3,0,1\n",
+            "edits.csv:3:1: cell (3, 0) is the start",
+        ),
+        (
+            "step,row,col,value\n1,3,6,0\n",
+            "edits.csv:2:1: cell (3, 6) is the goal",
+        ),
+        (
+            "step,row,col,value\n1,7,0,1\n",
+            "edits.csv:2:1: cell (7, 0) is outside the 7x7 map",
+        ),
+        (
+            "step,row,col,value\n1,1,1,2\n",
+            "edits.csv:2:7: value 2 is neither 0",
+        ),
+        (
+            "step,row,col,value\n1,1,1\n",
+            "edits.csv:2:1: expected 4 fields",
+        ),
+        (
+            "step,row,col,value\n1,-1,1,1\n",
+            "edits.csv:2:3: row '-1' is not a whole number",
+        ),
+        (
+            "step,row,col,value\n0,1,1,1\n",
+            "edits.csv:2:1: step 0 is the first plan",
+        ),
+        (
+            "row,col,value\n",
+            "edits.csv:1:1: expected the header 'step,row,col,value'",
+        ),
+    ];
+    for (text, want) in cases {
+        let edits = write(tmp.path(), "edits.csv", text);
+        let (code, out, err) = tomstar(&["replan", &map, "--edits", &edits]);
+        assert_eq!(code, 2, "{text}");
+        assert!(out.is_empty());
+        assert!(err.contains(want), "{err} lacks {want}");
+        assert_eq!(err.trim().lines().count(), 1);
+    }
+    let edits = write(tmp.path(), "edits.csv", "step,row,col,value\n1,1,1,1\n");
+    let stops = write(tmp.path(), "stops.map", &ROOM.replacen("0", "2", 1));
+    let (code, _, err) = tomstar(&["replan", &stops, "--edits", &edits]);
+    assert_eq!(code, 2);
+    assert!(err.contains("stopover"), "{err}");
+    let (code, _, err) = tomstar(&["replan", &map, "--edits", "no/such.csv"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no/such.csv"), "{err}");
+}
