@@ -10,6 +10,7 @@ use tomstar::map::{Map, MapError, Pos, Problem};
 use tomstar::planner::LinearSolver;
 use tomstar::planner::grid::{Connectivity, Corners};
 use tomstar::planner::heuristic::Heuristic;
+use tomstar::planner::hybrid::HybridParams;
 use tomstar::planner::tom::{MassMode, TomParams};
 use tomstar::planner::{AStarParams, Outcome, PlanResult, PlannerKind, PlannerSpec};
 
@@ -54,6 +55,8 @@ enum PlannerArg {
     Jps,
     /// Lazy Theta*: any-angle waypoints (8-connected, no corner cutting).
     Theta,
+    /// TOM's corridor, then A* in it (complete; --connectivity and --corners apply).
+    Hybrid,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -752,6 +755,23 @@ fn refuse_for_no_cut(opts: &PlanOpts, name: &str, heuristic_given: bool) -> anyh
     Ok(())
 }
 
+/// The hybrid plans with A*'s moves and corner rule and its own TOM settings
+/// (see `planner::hybrid::HybridParams`): `--heuristic` and TOM's options are
+/// refused rather than ignored.
+fn refuse_for_hybrid(opts: &PlanOpts, heuristic_given: bool) -> anyhow::Result<()> {
+    if heuristic_given {
+        return Err(anyhow!(
+            "--heuristic applies to A* only: hybrid searches its corridor with the octile (8-connected) or Manhattan (4-connected) heuristic"
+        ));
+    }
+    if let Some(first) = opts.tom_only().first() {
+        return Err(anyhow!(
+            "{first} applies to TOM only: hybrid runs TOM with its own settings (a few iterations, a generous mass)"
+        ));
+    }
+    Ok(())
+}
+
 /// The exit status of a plan: 0 found, 1 no path exists, 3 the planner
 /// failed although a path exists.
 fn exit_status(outcome: Outcome) -> u8 {
@@ -777,6 +797,7 @@ fn plan_json(
 ) -> serde_json::Value {
     let (connectivity, corners) = spec.rules();
     let tom = result.tom.as_ref();
+    let hybrid = result.hybrid.as_ref();
     // TOM's numbers exist only once a leg has run.
     let ran = tom.filter(|_| !result.segments.is_empty());
     serde_json::json!({
@@ -824,6 +845,13 @@ fn plan_json(
         "converged": ran.map(|t| t.converged),
         "rounds": ran.map(|t| t.rounds),
         "timing": tom.map(|t| t.timing),
+        "tom_ms": hybrid.map(|h| h.tom_ms),
+        "corridor_ms": hybrid.map(|h| h.corridor_ms),
+        "astar_ms": hybrid.map(|h| h.astar_ms),
+        "corridor_cells": hybrid.map(|h| h.corridor_cells),
+        "widenings": hybrid.map(|h| h.widenings),
+        "fallback": hybrid.map(|h| h.fallback),
+        "coarsening": hybrid.map(|h| h.coarsening),
     })
 }
 
@@ -839,6 +867,7 @@ fn cmd_plan(
     match planner {
         PlannerArg::Jps => refuse_for_no_cut(opts, "jps", heuristic.is_some())?,
         PlannerArg::Theta => refuse_for_no_cut(opts, "theta", heuristic.is_some())?,
+        PlannerArg::Hybrid => refuse_for_hybrid(opts, heuristic.is_some())?,
         _ => refuse_unused(opts, !is_tom, is_tom, heuristic.is_some())?,
     }
     if let Some(p) = png
@@ -856,6 +885,14 @@ fn cmd_plan(
         PlannerArg::Tom => PlannerSpec::Tom(tom_params(opts)),
         PlannerArg::Jps => PlannerSpec::Jps,
         PlannerArg::Theta => PlannerSpec::Theta,
+        PlannerArg::Hybrid => {
+            let a = astar_params(opts, h);
+            PlannerSpec::Hybrid(HybridParams {
+                connectivity: a.connectivity,
+                corners: a.corners,
+                ..HybridParams::default()
+            })
+        }
     };
     let problem = load_problem(path, opts)?;
     let (result, times) = compare::run_repeated(&problem, &spec, opts.repeat)
@@ -919,6 +956,31 @@ fn cmd_plan(
     if !result.admissible && result.planner == PlannerKind::AStar {
         outln!("  note: this heuristic is not admissible here; the length may not be optimal");
     }
+    if let Some(h) = result
+        .hybrid
+        .as_ref()
+        .filter(|_| !result.segments.is_empty())
+    {
+        outln!(
+            "  hybrid: TOM {:.3} ms ({} iterations{}), corridor {} cells ({:.3} ms), {} widenings, {}, A* {:.3} ms",
+            h.tom_ms,
+            h.tom_iterations,
+            if h.coarsening > 1 {
+                format!(", on the map coarsened by {}", h.coarsening)
+            } else {
+                String::new()
+            },
+            h.corridor_cells,
+            h.corridor_ms,
+            h.widenings,
+            if h.fallback {
+                "fell back to A* on the whole map"
+            } else {
+                "no fallback"
+            },
+            h.astar_ms
+        );
+    }
     if let Some(t) = result.tom.as_ref().filter(|_| !result.segments.is_empty()) {
         outln!(
             "  TOM: mass {} Mmin {:.5}, objective {:.4}, volume {:.4}, {} material cells off the path, {}, {} mass restarts",
@@ -971,7 +1033,10 @@ fn cmd_compare(
     if specs.is_empty() {
         return Err(anyhow!("no planners given").into());
     }
-    let any_astar = specs.iter().any(|s| s.kind() == PlannerKind::AStar);
+    // The hybrid's A* takes the connectivity and the corner rule too.
+    let any_astar = specs
+        .iter()
+        .any(|s| matches!(s.kind(), PlannerKind::AStar | PlannerKind::Hybrid));
     let any_tom = specs.iter().any(|s| s.kind() == PlannerKind::Tom);
     refuse_unused(opts, any_astar, any_tom, false)?;
     if any_tom && let Some(first) = opts.astar_only().first() {

@@ -3,6 +3,7 @@
 use crate::map::Problem;
 use crate::planner::grid::{Connectivity, Corners};
 use crate::planner::heuristic::Heuristic;
+use crate::planner::hybrid::HybridParams;
 use crate::planner::tom::{MassMode, TomParams};
 use crate::planner::{AStarParams, NoObserver, PlanError, PlanResult, PlannerSpec, plan};
 use crate::table::{self, Column, Value};
@@ -10,9 +11,10 @@ use serde::Serialize;
 
 /// Parses one planner name: `dijkstra`, `euclidean`, `manhattan`, `octile`
 /// (or `diagonal`, `astar`), `tom` (auto mass), `tom-seed`, `tom-euclidean`,
-/// `jps`, `theta` (both 8-connected without corner cutting, whatever `astar` says).
-/// A* names take the given connectivity and corner rule; TOM names take `tom`'s
-/// other settings.
+/// `jps`, `theta` (both 8-connected without corner cutting, whatever `astar` says),
+/// `hybrid` (TOM's corridor, then A*; see [`crate::planner::hybrid`]).
+/// A* names and `hybrid` take the given connectivity and corner rule; TOM names
+/// take `tom`'s other settings.
 pub fn parse_planner(name: &str, astar: AStarParams, tom: &TomParams) -> Option<PlannerSpec> {
     let n = name.trim().to_ascii_lowercase();
     let n = n.strip_prefix("astar-").unwrap_or(&n);
@@ -31,6 +33,13 @@ pub fn parse_planner(name: &str, astar: AStarParams, tom: &TomParams) -> Option<
     match n {
         "jps" => return Some(PlannerSpec::Jps),
         "theta" | "theta*" => return Some(PlannerSpec::Theta),
+        "hybrid" => {
+            return Some(PlannerSpec::Hybrid(HybridParams {
+                connectivity: astar.connectivity,
+                corners: astar.corners,
+                ..HybridParams::default()
+            }));
+        }
         _ => {}
     }
     let mass = match n {
@@ -54,7 +63,7 @@ pub fn parse_planners(
         .map(|s| {
             parse_planner(s, astar, tom).ok_or_else(|| {
                 format!(
-                    "unknown planner '{}' (expected dijkstra, euclidean, manhattan, octile, astar, tom, tom-seed, tom-euclidean, jps, theta)",
+                    "unknown planner '{}' (expected dijkstra, euclidean, manhattan, octile, astar, tom, tom-seed, tom-euclidean, jps, theta, hybrid)",
                     s.trim()
                 )
             })
@@ -258,7 +267,7 @@ fn opt_mmin(r: &Row) -> Option<f64> {
 /// (the CLI's `compare`, the editor's results grid and its Copy buttons, the
 /// benchmark's per-case tables). Keys, units and meanings are those of
 /// `plan --json`: lengths in cells, times in ms, `gap_pct` in percent.
-pub const COLUMNS: [Column<Row>; 19] = [
+pub const COLUMNS: [Column<Row>; 24] = [
     Column::new("method", "", 0, |r| Value::Text(Some(r.method.clone()))),
     Column::json("planner", "", |r| {
         Value::Text(Some(r.result.planner.name().into()))
@@ -290,6 +299,22 @@ pub const COLUMNS: [Column<Row>; 19] = [
         Value::Text(Some(r.corners.name().into()))
     }),
     Column::json("message", "", |r| Value::Text(r.result.message.clone())),
+    Column::json("tom_ms", "ms", |r| {
+        Value::Num(r.result.hybrid.as_ref().map(|h| h.tom_ms))
+    }),
+    Column::json("astar_ms", "ms", |r| {
+        Value::Num(r.result.hybrid.as_ref().map(|h| h.astar_ms))
+    }),
+    Column::json("corridor_cells", "cells", |r| {
+        Value::Count(r.result.hybrid.as_ref().map(|h| h.corridor_cells as u64))
+    }),
+    Column::json("widenings", "", |r| {
+        Value::Count(r.result.hybrid.as_ref().map(|h| h.widenings as u64))
+    }),
+    Column::json("fallback", "", |r| match r.result.hybrid.as_ref() {
+        Some(h) => Value::Bool(h.fallback),
+        None => Value::Text(None),
+    }),
 ];
 
 /// Formats the table.

@@ -585,3 +585,71 @@ fn scen_json_is_one_object() {
     assert!(v["search_ms"].as_f64().unwrap() > 0.0);
     assert!(v["expanded"].as_u64().unwrap() > 0);
 }
+
+#[test]
+fn hybrid_json_has_its_extra_keys() {
+    let (code, out, err) = tomstar(&[
+        "plan",
+        "maps/ryu2_multipath.map",
+        "--planner",
+        "hybrid",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["planner"], "hybrid");
+    assert!(v["tom_ms"].as_f64().unwrap() > 0.0);
+    assert!(v["astar_ms"].as_f64().unwrap() >= 0.0);
+    // The corridor is part of the 40x40 map, and here TOM's channel suffices.
+    let corridor = v["corridor_cells"].as_u64().unwrap();
+    assert!(corridor > 0 && corridor < 1600, "{corridor}");
+    assert_eq!(v["widenings"], 0);
+    assert_eq!(v["fallback"], false);
+    assert!(v["length"].as_f64().unwrap() >= 61.2132 - 1e-4);
+    let legs: u64 = v["segments"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["work"].as_u64().unwrap())
+        .sum();
+    assert_eq!(v["expanded"].as_u64(), Some(legs));
+    // No path exists: the whole-map A* says so, exit 1.
+    let (code, out, _) = tomstar(&[
+        "plan",
+        "maps/unreachable.map",
+        "--planner",
+        "hybrid",
+        "--json",
+    ]);
+    assert_eq!(code, 1);
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["outcome"], "no_path");
+    assert_eq!(v["fallback"], true);
+    // A* planners have the keys, null.
+    let (_, out, _) = tomstar(&["plan", "maps/ryu2_multipath.map", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert!(v["tom_ms"].is_null() && v["fallback"].is_null());
+    // compare names it and carries the same extras in JSON.
+    let (code, out, _) = tomstar(&[
+        "compare",
+        "maps/ryu2_multipath.map",
+        "--planners",
+        "octile,hybrid",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 0);
+    let rows: Vec<serde_json::Value> = serde_json::from_str(&out).unwrap();
+    assert_eq!(rows[1]["planner"], "hybrid");
+    assert_eq!(rows[1]["fallback"], false);
+    assert!(rows[1]["corridor_cells"].as_u64().unwrap() > 0);
+    assert!(rows[0]["corridor_cells"].is_null());
+    // Options it does not use are refused, exit 2.
+    for extra in [["--heuristic", "manhattan"], ["--mmin", "0.1"]] {
+        let mut args = vec!["plan", "maps/ryu2_multipath.map", "--planner", "hybrid"];
+        args.extend(extra);
+        let (code, _, err) = tomstar(&args);
+        assert_eq!(code, 2, "{extra:?}");
+        assert!(err.contains(extra[0]), "{err}");
+    }
+}

@@ -136,6 +136,12 @@ impl Settings {
                 }
                 PlannerSpec::Jps => self.jps = true,
                 PlannerSpec::Theta => self.theta = true,
+                PlannerSpec::Hybrid(_) => {
+                    return Err(format!(
+                        "{} is not in the editor yet: use `tomstar plan --planner hybrid` or `compare`",
+                        s.label()
+                    ));
+                }
             }
         }
         Ok(())

@@ -186,6 +186,7 @@ pub fn drive<P: LegPlanner, O: Observer + ?Sized>(
         admissible: planner.admissible(),
         message: None,
         tom: None,
+        hybrid: None,
     };
     let failure = run_legs(problem, grid, &mut planner, observer, &mut result)?;
     if let Some(f) = failure {

@@ -41,6 +41,7 @@ pub mod check;
 pub mod dstar;
 pub mod grid;
 pub mod heuristic;
+pub mod hybrid;
 pub mod jps;
 pub mod legs;
 pub mod los;
@@ -192,6 +193,8 @@ pub enum PlannerSpec {
     /// Lazy Theta*: any-angle paths (waypoints), 8-connected without corner
     /// cutting, never longer than that grid's optimum.
     Theta,
+    /// TOM narrows A*'s search to a corridor (complete, not always optimal).
+    Hybrid(hybrid::HybridParams),
 }
 
 impl PlannerSpec {
@@ -202,6 +205,7 @@ impl PlannerSpec {
             PlannerSpec::Tom(_) => PlannerKind::Tom,
             PlannerSpec::Jps => PlannerKind::Jps,
             PlannerSpec::Theta => PlannerKind::Theta,
+            PlannerSpec::Hybrid(_) => PlannerKind::Hybrid,
         }
     }
 
@@ -212,6 +216,7 @@ impl PlannerSpec {
             PlannerSpec::AStar(p) => (p.connectivity, p.corners),
             PlannerSpec::Tom(_) => (Connectivity::Eight, Corners::Cut),
             PlannerSpec::Jps | PlannerSpec::Theta => (Connectivity::Eight, Corners::NoCut),
+            PlannerSpec::Hybrid(p) => (p.connectivity, p.corners),
         }
     }
 
@@ -222,6 +227,7 @@ impl PlannerSpec {
             PlannerSpec::Tom(p) => format!("TOM ({})", p.mass.name()),
             PlannerSpec::Jps => "JPS".into(),
             PlannerSpec::Theta => "Theta*".into(),
+            PlannerSpec::Hybrid(_) => "Hybrid TOM->A*".into(),
         }
     }
 }
@@ -257,6 +263,9 @@ pub enum PlannerKind {
     /// Lazy Theta* (any-angle).
     #[serde(rename = "theta")]
     Theta,
+    /// TOM's corridor, then A* in it ([`hybrid`]).
+    #[serde(rename = "hybrid")]
+    Hybrid,
 }
 
 impl PlannerKind {
@@ -267,6 +276,7 @@ impl PlannerKind {
             PlannerKind::Tom => "tom",
             PlannerKind::Jps => "jps",
             PlannerKind::Theta => "theta",
+            PlannerKind::Hybrid => "hybrid",
         }
     }
 }
@@ -359,6 +369,8 @@ pub struct PlanResult {
     pub message: Option<String>,
     /// TOM's extra numbers.
     pub tom: Option<TomReport>,
+    /// The hybrid's extra numbers (its TOM and A* parts, the corridor).
+    pub hybrid: Option<hybrid::HybridReport>,
 }
 
 /// Runs a planner on a validated problem.
@@ -406,6 +418,10 @@ pub fn plan<O: Observer + ?Sized>(
         PlannerSpec::Theta => {
             let grid = Grid::new(&problem.map, Connectivity::Eight, Corners::NoCut);
             legs::drive(problem, &grid, theta::ThetaLegs::new(&grid), observer, t0)
+        }
+        PlannerSpec::Hybrid(p) => {
+            let grid = Grid::new(&problem.map, p.connectivity, p.corners);
+            legs::drive(problem, &grid, hybrid::HybridLegs::new(*p), observer, t0)
         }
     }
 }

@@ -1,0 +1,423 @@
+//! The hybrid TOM -> A* planner the study proposed: a short, rough TOM run
+//! narrows A*'s search to a corridor.
+//!
+//! Per leg: TOM runs a few iterations with a generous mass on the map (on
+//! maps above [`HybridParams::tom_cells`] cells, on a copy coarsened by the
+//! smallest factor `k` that brings it under, see [`Map::coarsen`]); the cells
+//! whose density exceeds [`HybridParams::threshold`] (each TOM cell standing
+//! for its `k x k` block), plus the leg's endpoints, dilated by
+//! [`HybridParams::margin`] TOM cells, are the corridor. A* searches only the
+//! corridor's free cells. When it finds no path there the margin is doubled
+//! and A* tries again, at most [`HybridParams::max_widenings`] times; then A*
+//! searches the whole map. So the hybrid is complete: it reports "no path"
+//! only when the whole-map A* finds none, i.e. exactly when none exists. Its
+//! paths are legal on the map (the corridor grid allows a subset of the map's
+//! moves under the same rules) but may be longer than the optimum when the
+//! corridor misses the shortest way.
+//!
+//! ```
+//! use tomstar::planner::hybrid::HybridParams;
+//! use tomstar::planner::{NoObserver, PlannerKind, PlannerSpec, plan};
+//!
+//! let map = tomstar::io::study::parse(include_bytes!("../../maps/ryu2_multipath.map"))?;
+//! let problem = map.problem()?;
+//! let r = plan(&problem, &PlannerSpec::Hybrid(HybridParams::default()), &mut NoObserver)?;
+//! assert_eq!(r.planner, PlannerKind::Hybrid);
+//! assert!(r.found);
+//! let report = r.hybrid.as_ref().unwrap();
+//! // A* searched a corridor, not the whole 40x40 map.
+//! assert!(report.corridor_cells < 40 * 40);
+//! assert!(r.length.unwrap() >= 61.2132);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use super::astar::{Step, with_state};
+use super::grid::{Connectivity, Corners, Grid};
+use super::legs::{Leg, LegOutcome, LegPlanner};
+use super::tom::{MassMode, TomParams};
+use super::{CancelOnly, Observer, PlanError, PlanResult, PlannerKind, PlannerSpec};
+use crate::map::{Cell, Map, Problem};
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// The hybrid's settings. The defaults were chosen on the study's maps: a
+/// field that has only started to condense already marks the channels worth
+/// searching, and a wide margin costs A* little.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct HybridParams {
+    /// TOM's iteration cap (default 15: the penalty is still 1 to 1.5, the
+    /// field grey but placed).
+    pub tom_iterations: usize,
+    /// TOM's mass: this times the geodesic start-goal distance over the cell
+    /// count (default 4, against TOM's own 1.5: a wider channel).
+    pub mass_factor: f64,
+    /// A cell is in the corridor when its density exceeds this (default 0.3).
+    pub threshold: f64,
+    /// The corridor's dilation in TOM cells (Chebyshev radius; default 2).
+    pub margin: usize,
+    /// How often the margin is doubled before A* searches the whole map
+    /// (default 2).
+    pub max_widenings: usize,
+    /// TOM runs on a coarsened copy when the map has more cells than this
+    /// (default 4096, i.e. 64 x 64).
+    pub tom_cells: usize,
+    /// A*'s moves (default 8-connected).
+    pub connectivity: Connectivity,
+    /// A*'s corner rule (default corner cutting, the study's rule).
+    pub corners: Corners,
+}
+
+impl Default for HybridParams {
+    fn default() -> Self {
+        HybridParams {
+            tom_iterations: 15,
+            mass_factor: 4.0,
+            threshold: 0.3,
+            margin: 2,
+            max_widenings: 2,
+            tom_cells: 4096,
+            connectivity: Connectivity::Eight,
+            corners: Corners::Cut,
+        }
+    }
+}
+
+impl HybridParams {
+    /// The coarsening factor for a `rows x cols` map: the smallest `k` with
+    /// `ceil(rows/k) * ceil(cols/k) <= tom_cells` (1 on small maps).
+    ///
+    /// ```
+    /// use tomstar::planner::hybrid::HybridParams;
+    /// let p = HybridParams::default();
+    /// assert_eq!(p.coarsening(40, 40), 1);
+    /// assert_eq!(p.coarsening(240, 240), 4); // 60 x 60
+    /// ```
+    pub fn coarsening(&self, rows: usize, cols: usize) -> usize {
+        let limit = self.tom_cells.max(1);
+        (1..=rows.max(cols).max(1))
+            .find(|&k| rows.div_ceil(k) * cols.div_ceil(k) <= limit)
+            .unwrap_or(1)
+    }
+
+    /// The TOM settings of the hybrid's first phase.
+    pub fn tom_params(&self) -> TomParams {
+        TomParams {
+            max_iterations: self.tom_iterations,
+            auto_mass_factor: self.mass_factor,
+            mass: MassMode::Auto,
+            max_rounds: 0,
+            ..TomParams::default()
+        }
+    }
+}
+
+/// The hybrid's own numbers (JSON: `tom_ms`, `astar_ms`, `corridor_cells`,
+/// `widenings`, `fallback`, `coarsening`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct HybridReport {
+    /// Time in TOM (building its map included), summed over the legs.
+    pub tom_ms: f64,
+    /// Time building corridors, summed over the legs.
+    pub corridor_ms: f64,
+    /// Time in A* (every attempt), summed over the legs.
+    pub astar_ms: f64,
+    /// Free cells of the corridor A* last searched on each leg, summed (the
+    /// whole map's free cells for a leg that fell back).
+    pub corridor_cells: usize,
+    /// Times a corridor was widened, summed over the legs.
+    pub widenings: usize,
+    /// Whether some leg fell back to A* on the whole map.
+    pub fallback: bool,
+    /// The coarsening factor of TOM's map (1: TOM ran on the map itself).
+    pub coarsening: usize,
+    /// TOM's iterations, summed over the legs.
+    pub tom_iterations: u64,
+    /// The corridors A* last searched, all legs together, row-major (for
+    /// drawing; the whole map where a leg fell back).
+    #[serde(skip)]
+    pub corridor: Vec<bool>,
+}
+
+/// The hybrid under the multi-leg driver.
+pub struct HybridLegs {
+    params: HybridParams,
+    report: HybridReport,
+    expanded: u64,
+    generated: u64,
+}
+
+impl HybridLegs {
+    /// The hybrid with these settings.
+    pub fn new(params: HybridParams) -> HybridLegs {
+        HybridLegs {
+            params,
+            report: HybridReport::default(),
+            expanded: 0,
+            generated: 0,
+        }
+    }
+}
+
+/// TOM's density on the leg's map (coarsened by `k`), or `None` when TOM had
+/// nothing to say (its map does not connect the leg, its numerics failed).
+fn tom_density<O: Observer + ?Sized>(
+    map: &Map,
+    leg: Leg,
+    k: usize,
+    params: &HybridParams,
+    observer: &O,
+) -> Result<Option<(Vec<f64>, u64)>, PlanError> {
+    let mut leg_map = map.clone();
+    leg_map.clear_special();
+    leg_map.set(leg.from, Cell::Start);
+    leg_map.set(leg.to, Cell::Goal);
+    let tom_map = if k > 1 {
+        match leg_map.coarsen(k) {
+            Ok(m) => m,
+            Err(_) => return Ok(None),
+        }
+    } else {
+        leg_map
+    };
+    // Both ends in one coarse block: nothing for TOM to do.
+    let Ok(problem) = tom_map.problem() else {
+        return Ok(None);
+    };
+    let check = || observer.cancelled();
+    let spec = PlannerSpec::Tom(params.tom_params());
+    match super::plan(&problem, &spec, &mut CancelOnly(&check)) {
+        Ok(r) => {
+            let iterations = r.iterations.unwrap_or(0);
+            Ok(r.tom
+                .map(|t| t.density)
+                .filter(|d| d.len() == tom_map.rows() * tom_map.cols())
+                .map(|d| (d, iterations)))
+        }
+        Err(PlanError::Cancelled) => Err(PlanError::Cancelled),
+        // A numerical failure only costs the corridor: A* still plans.
+        Err(PlanError::Numerical(_)) => Ok(None),
+    }
+}
+
+/// Dilates `mask` (`rows x cols`, row-major) by a Chebyshev radius: a cell is
+/// set when any cell within `radius` rows and columns is. Two passes of
+/// prefix counts, O(cells) whatever the radius.
+pub fn dilate(mask: &[bool], rows: usize, cols: usize, radius: usize) -> Vec<bool> {
+    if radius == 0 {
+        return mask.to_vec();
+    }
+    let mut across = vec![false; mask.len()];
+    let mut prefix = vec![0u32; rows.max(cols) + 1];
+    for r in 0..rows {
+        let row = &mask[r * cols..(r + 1) * cols];
+        for (c, &m) in row.iter().enumerate() {
+            prefix[c + 1] = prefix[c] + u32::from(m);
+        }
+        for c in 0..cols {
+            let (lo, hi) = (c.saturating_sub(radius), (c + radius + 1).min(cols));
+            across[r * cols + c] = prefix[hi] > prefix[lo];
+        }
+    }
+    let mut out = vec![false; mask.len()];
+    for c in 0..cols {
+        for r in 0..rows {
+            prefix[r + 1] = prefix[r] + u32::from(across[r * cols + c]);
+        }
+        for r in 0..rows {
+            let (lo, hi) = (r.saturating_sub(radius), (r + radius + 1).min(rows));
+            out[r * cols + c] = prefix[hi] > prefix[lo];
+        }
+    }
+    out
+}
+
+/// The leg's corridor seed on the full map: the cells whose TOM cell's density
+/// exceeds the threshold, and the leg's endpoints.
+fn corridor_seed(
+    rows: usize,
+    cols: usize,
+    density: Option<&[f64]>,
+    k: usize,
+    threshold: f64,
+    leg: Leg,
+) -> Vec<bool> {
+    let mut seed = vec![false; rows * cols];
+    if let Some(d) = density {
+        let tcols = cols.div_ceil(k);
+        for r in 0..rows {
+            for c in 0..cols {
+                seed[r * cols + c] = d[(r / k) * tcols + c / k] > threshold;
+            }
+        }
+    }
+    seed[leg.from.0 * cols + leg.from.1] = true;
+    seed[leg.to.0 * cols + leg.to.1] = true;
+    seed
+}
+
+/// One A* search from `leg.from` to `leg.to` on `grid`: the path and its
+/// length, or `None`; counts its expansions.
+fn search<O: Observer + ?Sized>(
+    grid: &Grid,
+    leg: Leg,
+    observer: &mut O,
+    counts: (&mut u64, &mut u64),
+) -> Result<Option<(Vec<crate::map::Pos>, f64)>, PlanError> {
+    let (a, b) = (grid.index(leg.from), grid.index(leg.to));
+    with_state(|state| {
+        let mut s = grid.search(state, a, b, grid.heuristic());
+        let end = s.run(observer).ok_or(PlanError::Cancelled)?;
+        *counts.0 += s.state().expanded;
+        *counts.1 += s.state().generated;
+        Ok((end == Step::Found)
+            .then(|| s.path())
+            .flatten()
+            .map(|(cells, len)| (cells.into_iter().map(|i| grid.pos(i)).collect(), len)))
+    })
+}
+
+impl LegPlanner for HybridLegs {
+    fn kind(&self) -> PlannerKind {
+        PlannerKind::Hybrid
+    }
+
+    fn complete(&self) -> bool {
+        true
+    }
+
+    fn plan_leg<O: Observer + ?Sized>(
+        &mut self,
+        problem: &Problem,
+        grid: &Grid,
+        leg: Leg,
+        observer: &mut O,
+    ) -> Result<LegOutcome, PlanError> {
+        let p = self.params;
+        let (rows, cols) = (grid.rows(), grid.cols());
+        let k = p.coarsening(rows, cols);
+        self.report.coarsening = k;
+        if self.report.corridor.len() != rows * cols {
+            self.report.corridor = vec![false; rows * cols];
+        }
+
+        let t = Instant::now();
+        let tom = tom_density(&problem.map, leg, k, &p, observer)?;
+        self.report.tom_ms += t.elapsed().as_secs_f64() * 1e3;
+        self.report.tom_iterations += tom.as_ref().map_or(0, |t| t.1);
+
+        let t = Instant::now();
+        let seed = corridor_seed(
+            rows,
+            cols,
+            tom.as_ref().map(|t| t.0.as_slice()),
+            k,
+            p.threshold,
+            leg,
+        );
+        self.report.corridor_ms += t.elapsed().as_secs_f64() * 1e3;
+
+        let free = grid.passable().iter().filter(|&&x| x).count();
+        let before = self.expanded;
+        let mut previous_cells = 0;
+        for attempt in 0..=p.max_widenings {
+            let t = Instant::now();
+            let margin = (p.margin << attempt) * k;
+            let mut mask = dilate(&seed, rows, cols, margin);
+            for (m, &free) in mask.iter_mut().zip(grid.passable()) {
+                *m &= free;
+            }
+            let cells = mask.iter().filter(|&&x| x).count();
+            self.report.corridor_ms += t.elapsed().as_secs_f64() * 1e3;
+            // A corridor as large as the map, or no larger than the last one,
+            // would repeat a search: go on to the next step at once.
+            if cells == free {
+                break;
+            }
+            if attempt > 0 {
+                self.report.widenings += 1;
+            }
+            if cells == previous_cells {
+                continue;
+            }
+            previous_cells = cells;
+            let corridor = Grid::from_mask(rows, cols, mask, grid.connectivity(), grid.corners());
+            let t = Instant::now();
+            let found = search(
+                &corridor,
+                leg,
+                observer,
+                (&mut self.expanded, &mut self.generated),
+            )?;
+            self.report.astar_ms += t.elapsed().as_secs_f64() * 1e3;
+            if let Some((path, length)) = found {
+                self.report.corridor_cells += cells;
+                for (all, &m) in self.report.corridor.iter_mut().zip(corridor.passable()) {
+                    *all |= m;
+                }
+                return Ok(LegOutcome {
+                    path: Some(path),
+                    length,
+                    work: self.expanded - before,
+                    detail: None,
+                });
+            }
+        }
+        // The whole map: what decides, exactly, whether a path exists.
+        self.report.fallback = true;
+        self.report.corridor_cells += free;
+        for (all, &m) in self.report.corridor.iter_mut().zip(grid.passable()) {
+            *all |= m;
+        }
+        let t = Instant::now();
+        let found = search(
+            grid,
+            leg,
+            observer,
+            (&mut self.expanded, &mut self.generated),
+        )?;
+        self.report.astar_ms += t.elapsed().as_secs_f64() * 1e3;
+        let (path, length) = match found {
+            Some((path, length)) => (Some(path), length),
+            None => (None, 0.0),
+        };
+        Ok(LegOutcome {
+            path,
+            length,
+            work: self.expanded - before,
+            detail: None,
+        })
+    }
+
+    fn finish(self, result: &mut PlanResult) {
+        result.expanded = Some(self.expanded);
+        result.generated = Some(self.generated);
+        result.iterations = Some(self.report.tom_iterations);
+        result.hybrid = Some(self.report);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dilation_is_a_chebyshev_square() {
+        let mut m = vec![false; 5 * 6];
+        m[2 * 6 + 3] = true;
+        let d = dilate(&m, 5, 6, 1);
+        let set: Vec<usize> = (0..30).filter(|&i| d[i]).collect();
+        assert_eq!(set, vec![8, 9, 10, 14, 15, 16, 20, 21, 22]);
+        assert_eq!(dilate(&m, 5, 6, 10).iter().filter(|&&x| x).count(), 30);
+        assert_eq!(dilate(&m, 5, 6, 0), m);
+    }
+
+    #[test]
+    fn coarsening_brings_the_map_under_the_limit() {
+        let p = HybridParams::default();
+        for (r, c) in [(1, 1), (64, 64), (65, 64), (240, 240), (1000, 17)] {
+            let k = p.coarsening(r, c);
+            assert!(r.div_ceil(k) * c.div_ceil(k) <= p.tom_cells, "{r}x{c}: {k}");
+            assert!(k == 1 || r.div_ceil(k - 1) * c.div_ceil(k - 1) > p.tom_cells);
+        }
+    }
+}

@@ -1,0 +1,193 @@
+//! The hybrid TOM -> A* planner against checks written here: on random maps
+//! and random settings (corridor threshold, margin, widenings, coarsening, both
+//! corner rules, 4/8-connected) it reports no path exactly when an independent
+//! Dijkstra finds none, every path passes the path checker, and no path is
+//! shorter than the optimum; on the study's cases the same, with the corridor
+//! actually narrowing the search where TOM's field is good.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
+
+mod common;
+use common::{case, plain_dijkstra};
+use proptest::prelude::*;
+use tomstar::map::{Cell, Map, Pos, Problem};
+use tomstar::planner::check::check_path;
+use tomstar::planner::grid::{Connectivity, Corners};
+use tomstar::planner::hybrid::HybridParams;
+use tomstar::planner::{NoObserver, Outcome, PlannerSpec, plan};
+
+/// The independent optimum through the stops: the best visiting order of at
+/// most two stops, each leg by the plain Dijkstra.
+fn optimum(m: &Map, p: &Problem, eight: bool, cut: bool) -> Option<f64> {
+    let leg = |a: Pos, b: Pos| plain_dijkstra(m, a, b, eight, cut);
+    let tour = |stops: &[Pos]| -> Option<f64> {
+        let mut pts = vec![p.start];
+        pts.extend_from_slice(stops);
+        pts.push(p.goal);
+        pts.windows(2).map(|w| leg(w[0], w[1])).sum()
+    };
+    match p.stops.len() {
+        0 | 1 => tour(&p.stops),
+        2 => {
+            let (a, b) = (p.stops[0], p.stops[1]);
+            match (tour(&[a, b]), tour(&[b, a])) {
+                (Some(x), Some(y)) => Some(x.min(y)),
+                (x, y) => x.or(y),
+            }
+        }
+        _ => unreachable!("at most two stops"),
+    }
+}
+
+fn arb_map() -> impl Strategy<Value = Map> {
+    (
+        2usize..16,
+        2usize..16,
+        0.0f64..0.45,
+        any::<u64>(),
+        0usize..3,
+    )
+        .prop_map(|(r, c, d, seed, stops)| {
+            let mut m = Map::random(r, c, d, seed);
+            let free: Vec<_> = m.find(Cell::Free);
+            for k in 0..stops.min(free.len()) {
+                m.set(
+                    free[(seed as usize).wrapping_add(k * 7919) % free.len()],
+                    Cell::Stopover,
+                );
+            }
+            m
+        })
+}
+
+fn arb_params() -> impl Strategy<Value = HybridParams> {
+    (
+        1usize..12,
+        0.5f64..6.0,
+        0.0f64..1.0,
+        0usize..3,
+        0usize..3,
+        4usize..300,
+        any::<bool>(),
+        any::<bool>(),
+    )
+        .prop_map(
+            |(it, mass, threshold, margin, widen, cells, four, cut)| HybridParams {
+                tom_iterations: it,
+                mass_factor: mass,
+                threshold,
+                margin,
+                max_widenings: widen,
+                tom_cells: cells,
+                connectivity: if four {
+                    Connectivity::Four
+                } else {
+                    Connectivity::Eight
+                },
+                corners: if cut { Corners::Cut } else { Corners::NoCut },
+            },
+        )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(150))]
+
+    #[test]
+    fn the_hybrid_is_complete_valid_and_never_beats_the_optimum(m in arb_map(), params in arb_params()) {
+        let p = m.problem().unwrap();
+        let eight = params.connectivity == Connectivity::Eight;
+        let cut = params.corners == Corners::Cut;
+        let best = optimum(&m, &p, eight, cut);
+        let r = plan(&p, &PlannerSpec::Hybrid(params), &mut NoObserver).unwrap();
+        prop_assert_eq!(r.found, best.is_some(), "{:?}", r.message);
+        let report = r.hybrid.as_ref().unwrap();
+        if let Some(best) = best {
+            prop_assert_eq!(r.outcome, Outcome::Found);
+            let len = check_path(&p, &r.path, params.connectivity, params.corners)
+                .map_err(TestCaseError::fail)?;
+            prop_assert!((len - r.length.unwrap()).abs() < 1e-9);
+            prop_assert!(len >= best - 1e-9, "{} shorter than the optimum {}", len, best);
+            // Every A* expansion counted, the legs' included.
+            let legs: u64 = r.segments.iter().map(|s| s.work).sum();
+            prop_assert_eq!(Some(legs), r.expanded);
+        } else {
+            prop_assert_eq!(r.outcome, Outcome::NoPath);
+            prop_assert!(r.path.is_empty());
+            prop_assert!(r.message.is_some());
+            // Only A* on the whole map may say so.
+            prop_assert!(report.fallback || r.segments.is_empty());
+        }
+        prop_assert!(report.widenings <= params.max_widenings * r.segments.len().max(1));
+    }
+}
+
+#[test]
+fn the_study_cases_through_the_hybrid() {
+    for (name, k) in [
+        ("ryu1_symmetric.map", 1),
+        ("ryu2_multipath.map", 1),
+        ("astar_challenge.map", 1),
+        ("maze.map", 1),
+        ("ryu2_stopover.map", 1),
+        ("unreachable.map", 1),
+        ("ryu2_refined_120.map", 2),
+    ] {
+        let m = case(name);
+        let p = m.problem().unwrap();
+        let best = optimum(&m, &p, true, true);
+        let params = HybridParams::default();
+        let r = plan(&p, &PlannerSpec::Hybrid(params), &mut NoObserver).unwrap();
+        assert_eq!(r.found, best.is_some(), "{name}");
+        let report = r.hybrid.as_ref().unwrap();
+        if let Some(best) = best {
+            let len = check_path(&p, &r.path, Connectivity::Eight, Corners::Cut).unwrap();
+            assert!(len >= best - 1e-9, "{name}: {len} < {best}");
+            assert_eq!(report.coarsening, k, "{name}");
+            assert!(report.tom_iterations > 0, "{name}: TOM ran");
+        }
+    }
+    // Where TOM's channel is clear, A* searches a corridor, not the map, and
+    // expands fewer cells than on the whole map.
+    let m = case("ryu2_multipath.map");
+    let p = m.problem().unwrap();
+    let r = plan(
+        &p,
+        &PlannerSpec::Hybrid(HybridParams::default()),
+        &mut NoObserver,
+    )
+    .unwrap();
+    let report = r.hybrid.as_ref().unwrap();
+    let free = m.cells().iter().filter(|c| c.passable()).count();
+    assert!(!report.fallback);
+    assert!(
+        report.corridor_cells < free / 2,
+        "{}",
+        report.corridor_cells
+    );
+    let full = plan(
+        &p,
+        &PlannerSpec::AStar(tomstar::planner::AStarParams::default()),
+        &mut NoObserver,
+    )
+    .unwrap();
+    assert!(r.expanded.unwrap() < full.expanded.unwrap());
+}
+
+#[test]
+fn an_empty_corridor_widens_then_falls_back() {
+    // A threshold no density exceeds: the corridor is the endpoints and their
+    // margin, too small for the 40x40 case; it widens twice, then A* searches
+    // the whole map and still finds the optimum.
+    let m = case("ryu2_multipath.map");
+    let p = m.problem().unwrap();
+    let params = HybridParams {
+        threshold: 2.0,
+        margin: 1,
+        max_widenings: 2,
+        ..HybridParams::default()
+    };
+    let r = plan(&p, &PlannerSpec::Hybrid(params), &mut NoObserver).unwrap();
+    let report = r.hybrid.as_ref().unwrap();
+    assert!(report.fallback);
+    assert_eq!(report.widenings, 2);
+    assert!((r.length.unwrap() - 61.213203).abs() < 1e-5);
+}
