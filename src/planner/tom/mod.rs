@@ -184,7 +184,9 @@ pub struct TomParams {
     /// The linear solver.
     pub solver: LinearSolver,
     /// `auto` on big maps: start the fine grid from the coarse pre-solve's
-    /// density at the final penalty (otherwise only its mass is carried).
+    /// density at the final penalty, and stop it as soon as its rounded field
+    /// gives the same connected path length twice in a row (otherwise only the
+    /// coarse mass is carried and the fine grid starts over).
     pub carry_coarse: bool,
 }
 

@@ -8,7 +8,7 @@ use super::mg::{CgOutcome, Multigrid};
 use super::oc::OcWork;
 use super::{MassMode, Timing, TomIteration, TomParams, seed_mmin};
 use crate::map::{Cell, Map, Pos};
-use crate::planner::grid::{Connectivity, Corners, Grid};
+use crate::planner::grid::{Connectivity, Corners, Grid, path_length};
 use crate::planner::{CancelOnly, Flow, Observer, PlanError};
 use std::time::Instant;
 
@@ -647,6 +647,8 @@ pub fn optimize<O: Observer + ?Sized>(
     let (mut obj, mut vol): (f64, f64);
     let mut capped = false;
     let mut bound_at_end: f64;
+    // A carried start: the path length of the last iteration's rounded field, if it connected.
+    let mut last_length: Option<f64> = None;
     loop {
         loop_n += 1;
         let mn = (1.0 / (loop_n as f64).powf(params.mass_exponent)).max(mmin);
@@ -667,6 +669,21 @@ pub fn optimize<O: Observer + ?Sized>(
         let mut converged =
             settled && (step.change <= params.tolerance || (loop_n > 3 && conv_count >= 3));
         cold = c;
+        if !converged && first > 1 {
+            // A carried start has its channel already; the fine grid only narrows it.
+            // It stops once the rounded field connects the leg with the same path
+            // length twice in a row (240x240: 5 fine iterations instead of 15, the
+            // same path; the objective test would wait for a 1 % plateau while
+            // the channel's sides thin out).
+            let t = Instant::now();
+            let length = super::extract::extract(map, &d.x, start, goal)
+                .path
+                .map(|p| path_length(&p));
+            timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
+            converged =
+                matches!((length, last_length), (Some(a), Some(b)) if (a - b).abs() <= 1e-9 * a);
+            last_length = length;
+        }
 
         if observer.tom_iteration(&TomIteration {
             segment,
