@@ -809,6 +809,7 @@ fn plan_json(
         "units": {
             "cells": "[row, col], 0-based, row 0 at the top",
             "length": "cells: 1 per straight step, sqrt 2 per diagonal",
+            "cost": "per step its length x the mean of its two cells' costs (= length on uniform ground)",
             "time": "ms",
         },
         "start": pos_json(problem.start),
@@ -821,6 +822,7 @@ fn plan_json(
         "outcome": result.outcome,
         "found": result.found,
         "length": result.length,
+        "cost": result.cost,
         "expanded": result.expanded,
         "generated": result.generated,
         "iterations": result.iterations,
@@ -832,6 +834,7 @@ fn plan_json(
             "to": pos_json(s.to),
             "found": s.found,
             "length": s.length,
+            "cost": s.cost,
             "work": s.work,
         })).collect::<Vec<_>>(),
         "admissible": result.admissible,

@@ -96,7 +96,8 @@ pub struct Row {
     pub result: PlanResult,
     /// Every run's time in milliseconds.
     pub times_ms: Vec<f64>,
-    /// The optimal length (from Dijkstra), when known.
+    /// The optimal cost (from Dijkstra; on uniform ground, the optimal
+    /// length), when known. The gap is on cost.
     pub optimal: Option<f64>,
     /// The moves the planner used.
     pub connectivity: Connectivity,
@@ -139,10 +140,11 @@ impl Row {
     pub fn median_ms(&self) -> f64 {
         median(&self.times_ms)
     }
-    /// Relative gap of the length to the optimum (0.01 = 1 % longer). Lengths
-    /// equal to 1e-9 relative (sums of sqrt 2 in another order) count as equal.
+    /// Relative gap of the cost to the optimum (0.01 = 1 % dearer; on uniform
+    /// ground cost is length). Costs equal to 1e-9 relative (sums of sqrt 2 in
+    /// another order) count as equal.
     pub fn gap(&self) -> Option<f64> {
-        match (self.result.length, self.optimal) {
+        match (self.result.cost, self.optimal) {
             (Some(l), Some(o)) if o > 0.0 && (l - o).abs() > 1e-9 * o => Some(l / o - 1.0),
             (Some(_), Some(_)) => Some(0.0),
             _ => None,
@@ -184,25 +186,38 @@ pub fn run_repeated(
     }
 }
 
-/// The optimal length with the given rules (Dijkstra through the stops).
+/// The length of Dijkstra's path with the given rules, through the stops (on
+/// uniform ground the optimal length; with costs, the cheapest path's length).
 pub fn optimal_length(
     problem: &Problem,
     connectivity: Connectivity,
     corners: Corners,
 ) -> Option<f64> {
+    dijkstra(problem, connectivity, corners).and_then(|r| r.length)
+}
+
+/// The optimal cost with the given rules (Dijkstra through the stops; on
+/// uniform ground, the optimal length): what the results table's gap is on.
+pub fn optimal_cost(
+    problem: &Problem,
+    connectivity: Connectivity,
+    corners: Corners,
+) -> Option<f64> {
+    dijkstra(problem, connectivity, corners).and_then(|r| r.cost)
+}
+
+fn dijkstra(problem: &Problem, connectivity: Connectivity, corners: Corners) -> Option<PlanResult> {
     let spec = PlannerSpec::AStar(AStarParams {
         heuristic: Heuristic::Dijkstra,
         connectivity,
         corners,
     });
-    plan(problem, &spec, &mut NoObserver)
-        .ok()
-        .and_then(|r| r.length)
+    plan(problem, &spec, &mut NoObserver).ok()
 }
 
-/// The optimal lengths of one problem under each rule set some planners plan
-/// with (Dijkstra through the stops), so that each planner's gap is measured
-/// under its own rules.
+/// The optimal costs (on uniform ground, lengths) of one problem under each
+/// rule set some planners plan with (Dijkstra through the stops), so that each
+/// planner's gap is measured under its own rules.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Optima(Vec<((Connectivity, Corners), Option<f64>)>);
 
@@ -220,13 +235,13 @@ impl Optima {
         Optima(
             rules
                 .into_par_iter()
-                .map(|r| (r, optimal_length(problem, r.0, r.1)))
+                .map(|r| (r, optimal_cost(problem, r.0, r.1)))
                 .collect(),
         )
     }
 
-    /// The optimal length under `spec`'s rules: `None` when unknown or when
-    /// no path exists.
+    /// The optimal cost (length on uniform ground) under `spec`'s rules:
+    /// `None` when unknown or when no path exists.
     pub fn length(&self, spec: &PlannerSpec) -> Option<f64> {
         let rules = spec.rules();
         self.0.iter().find(|o| o.0 == rules).and_then(|o| o.1)
@@ -234,7 +249,7 @@ impl Optima {
 }
 
 /// Runs every planner and builds the results table. Each row's optimum is
-/// Dijkstra's length under that planner's own rules (connectivity and corner
+/// Dijkstra's cost (length on uniform ground) under that planner's own rules (connectivity and corner
 /// rule), so an optimal planner's gap is zero under any rule.
 pub fn compare(
     problem: &Problem,
@@ -266,8 +281,9 @@ fn opt_mmin(r: &Row) -> Option<f64> {
 /// The results table's columns, the one definition every front end renders
 /// (the CLI's `compare`, the editor's results grid and its Copy buttons, the
 /// benchmark's per-case tables). Keys, units and meanings are those of
-/// `plan --json`: lengths in cells, times in ms, `gap_pct` in percent.
-pub const COLUMNS: [Column<Row>; 24] = [
+/// `plan --json`: lengths in cells, times in ms, `gap_pct` in percent (on
+/// cost; `optimal` is the optimal cost, which is the length on uniform ground).
+pub const COLUMNS: [Column<Row>; 25] = [
     Column::new("method", "", 0, |r| Value::Text(Some(r.method.clone()))),
     Column::json("planner", "", |r| {
         Value::Text(Some(r.result.planner.name().into()))
@@ -280,6 +296,7 @@ pub const COLUMNS: [Column<Row>; 24] = [
         Value::Text(Some(r.result.outcome.name().into()))
     }),
     Column::new("length", "cells", 4, |r| Value::Num(r.result.length)),
+    Column::new("cost", "", 4, |r| Value::Num(r.result.cost)),
     Column::new("optimal", "cells", 4, |r| Value::Num(r.optimal)),
     Column::new("gap_pct", "%", 2, |r| {
         Value::Num(r.gap().map(|g| g * 100.0))

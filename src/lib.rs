@@ -5,6 +5,7 @@
 //! The library is the headless core: it knows nothing of the GUI or the
 //! command line and never prints.
 //! - [`map`]: the occupancy grid, validation, refinement, generators;
+//! - [`terrain`]: cell costs, the robot's clearance and inflation;
 //! - [`io`]: file formats (the study's `.map`, MovingAI, ROS map_server, PNG);
 //! - [`planner`]: A* (and Dijkstra), TOM, stopovers, one interface for all;
 //! - [`compare`]: running several planners and tabulating them ([`table`]);
@@ -20,3 +21,4 @@ pub mod palette;
 pub mod planner;
 pub mod run;
 pub mod table;
+pub mod terrain;

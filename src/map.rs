@@ -5,6 +5,7 @@
 //! Coordinates are `(row, col)`, 0-based, everywhere. Storage is row-major:
 //! cell `(r, c)` lives at index `r * cols + c`.
 
+use crate::terrain::{Terrain, TerrainError};
 use thiserror::Error;
 
 /// A cell position `(row, col)`, 0-based.
@@ -126,12 +127,14 @@ pub enum MapError {
     BadFactor,
 }
 
-/// A rectangular occupancy grid.
+/// A rectangular occupancy grid and its terrain (costs, clearance, inflation;
+/// see [`crate::terrain`]).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Map {
     rows: usize,
     cols: usize,
     cells: Vec<Cell>,
+    terrain: Terrain,
 }
 
 impl Map {
@@ -142,6 +145,7 @@ impl Map {
             rows,
             cols,
             cells: vec![Cell::Free; rows * cols],
+            terrain: Terrain::default(),
         }
     }
 
@@ -157,7 +161,50 @@ impl Map {
 
     /// Builds a map from row-major cells. Returns `None` when the length does not match.
     pub fn from_cells(rows: usize, cols: usize, cells: Vec<Cell>) -> Option<Map> {
-        (cells.len() == rows * cols).then_some(Map { rows, cols, cells })
+        (cells.len() == rows * cols).then_some(Map {
+            rows,
+            cols,
+            cells,
+            terrain: Terrain::default(),
+        })
+    }
+
+    /// The terrain: costs, clearance, inflation (the default changes nothing).
+    pub fn terrain(&self) -> &Terrain {
+        &self.terrain
+    }
+
+    /// Replaces the terrain, after checking it against the map's size.
+    pub fn set_terrain(&mut self, terrain: Terrain) -> Result<(), TerrainError> {
+        terrain.validate(self.rows, self.cols)?;
+        self.terrain = terrain;
+        Ok(())
+    }
+
+    /// The cost of one cell before inflation (1 without costs, or outside).
+    pub fn cost(&self, p: Pos) -> f64 {
+        if self.contains(p) {
+            self.terrain.cost(self.index(p))
+        } else {
+            1.0
+        }
+    }
+
+    /// Sets the cost of one cell (the editor's Terrain brush); a cost that is
+    /// not a finite number >= 1, or a position outside, changes nothing.
+    /// Returns whether it changed. Setting every cost back to 1 keeps the
+    /// cost layer (the planners see it as uniform all the same).
+    pub fn set_cost(&mut self, p: Pos, cost: f64) -> bool {
+        let c = cost as f32;
+        if !(self.contains(p) && c.is_finite() && c >= 1.0) {
+            return false;
+        }
+        let i = self.index(p);
+        let n = self.cells.len();
+        let costs = self.terrain.costs.get_or_insert_with(|| vec![1.0; n]);
+        let changed = costs[i] != c;
+        costs[i] = c;
+        changed
     }
 
     /// Number of rows.
@@ -319,6 +366,8 @@ impl Map {
 
     /// Mesh refinement by `k`, as the study's editor: each obstacle cell becomes a
     /// `k x k` block; start, goal and stopover land on the top-left cell of their block.
+    /// Each cell's cost covers its block; the clearance and the inflation
+    /// radius, in cells, grow by `k` (the same robot on a finer mesh).
     pub fn refine(&self, k: usize) -> Result<Map, MapError> {
         if k == 0 {
             return Err(MapError::BadFactor);
@@ -326,6 +375,13 @@ impl Map {
         let (rows, cols) = (self.rows * k, self.cols * k);
         Map::validate_size(rows, cols)?;
         let mut out = Map::new(rows, cols);
+        out.terrain = self.terrain.scaled(k as f64, None);
+        if let Some(costs) = &self.terrain.costs {
+            let fine: Vec<f32> = (0..rows * cols)
+                .map(|i| costs[(i / cols / k) * self.cols + (i % cols) / k])
+                .collect();
+            out.terrain.costs = Some(fine);
+        }
         for r in 0..self.rows {
             for c in 0..self.cols {
                 match self.cells[r * self.cols + c] {
@@ -346,12 +402,38 @@ impl Map {
     /// Coarsening by `k` (for large real maps): a block is an obstacle if any of its
     /// cells is; a block holding a start, goal or stopover keeps it (those win over
     /// obstacles). Partial blocks at the right and bottom edges count as blocks.
+    /// A block costs the mean of its passable cells' costs; the clearance and
+    /// the inflation radius, in cells, shrink by `k`.
     pub fn coarsen(&self, k: usize) -> Result<Map, MapError> {
         if k == 0 {
             return Err(MapError::BadFactor);
         }
         let (rows, cols) = (self.rows.div_ceil(k), self.cols.div_ceil(k));
         let mut out = Map::new(rows, cols);
+        out.terrain = self.terrain.scaled(1.0 / k as f64, None);
+        if let Some(costs) = &self.terrain.costs {
+            let mut sum = vec![0.0f64; rows * cols];
+            let mut count = vec![0u32; rows * cols];
+            for (i, (&c, &cell)) in costs.iter().zip(&self.cells).enumerate() {
+                let b = (i / self.cols / k) * cols + (i % self.cols) / k;
+                if cell.passable() {
+                    sum[b] += f64::from(c);
+                    count[b] += 1;
+                }
+            }
+            let coarse = sum
+                .iter()
+                .zip(&count)
+                .map(|(&s, &n)| {
+                    if n == 0 {
+                        1.0
+                    } else {
+                        ((s / f64::from(n)) as f32).max(1.0)
+                    }
+                })
+                .collect();
+            out.terrain.costs = Some(coarse);
+        }
         for r in 0..self.rows {
             for c in 0..self.cols {
                 let cell = self.cells[r * self.cols + c];

@@ -137,8 +137,8 @@ pub enum Event {
         /// Its result, or why there is none.
         outcome: Result<Box<JobResult>, JobError>,
     },
-    /// The optimal lengths of the run's problem under each job's rules
-    /// (Dijkstra), computed after every job, from the same snapshot the jobs
+    /// The optimal costs (lengths on uniform ground) of the run's problem
+    /// under each job's rules (Dijkstra), computed after every job, from the same snapshot the jobs
     /// planned on; the run's last event.
     Optimum {
         /// One length per rule set (empty when the run was cancelled first).

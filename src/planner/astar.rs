@@ -229,6 +229,12 @@ pub struct Search<'a> {
     state: &'a mut SearchState,
     passable: &'a [bool],
     moves: &'a Moves,
+    /// Cell costs ([`crate::terrain`]'s rule: a step costs its length times the
+    /// mean of its two cells' costs); `None`: every cell costs 1, and the loop
+    /// is the uniform one, with no cost read per neighbour.
+    costs: Option<&'a [f32]>,
+    /// The least cell cost: the heuristic is scaled by it, so it stays admissible.
+    least: f64,
     goal: usize,
     goal_rc: (usize, usize),
     heuristic: Heuristic,
@@ -241,11 +247,43 @@ pub struct Search<'a> {
 }
 
 impl<'a> Search<'a> {
-    /// Starts a search; `passable` and `moves` describe the grid.
+    /// Starts a search on uniform ground; `passable` and `moves` describe the grid.
     pub fn new(
         state: &'a mut SearchState,
         passable: &'a [bool],
         moves: &'a Moves,
+        start: usize,
+        goal: usize,
+        heuristic: Heuristic,
+    ) -> Search<'a> {
+        Search::costed(state, passable, moves, None, start, goal, heuristic)
+    }
+
+    /// Starts a search over cell costs (`Some((costs, least))`: a cost per cell
+    /// and the least cost of a passable cell, which scales the heuristic); with
+    /// `None`, as [`Search::new`].
+    ///
+    /// ```
+    /// use tomstar::planner::astar::{SearchState, Search, Step};
+    /// use tomstar::planner::grid::{Moves, Connectivity, Corners};
+    /// use tomstar::planner::heuristic::Heuristic;
+    ///
+    /// // A 2x3 grid whose top middle cell costs 5: the path dips under it.
+    /// let passable = [true; 6];
+    /// let costs = [1.0, 5.0, 1.0, 1.0, 1.0, 1.0];
+    /// let moves = Moves::new(2, 3, Connectivity::Four, Corners::Cut);
+    /// let mut state = SearchState::default();
+    /// let mut s = Search::costed(&mut state, &passable, &moves, Some((&costs, 1.0)), 0, 2, Heuristic::Manhattan);
+    /// assert_eq!(s.finish(), Step::Found);
+    /// let (path, cost) = s.path().unwrap();
+    /// assert_eq!(path, vec![0, 3, 4, 5, 2]);
+    /// assert_eq!(cost, 4.0);
+    /// ```
+    pub fn costed(
+        state: &'a mut SearchState,
+        passable: &'a [bool],
+        moves: &'a Moves,
+        costs: Option<(&'a [f32], f64)>,
         start: usize,
         goal: usize,
         heuristic: Heuristic,
@@ -256,6 +294,8 @@ impl<'a> Search<'a> {
             state,
             passable,
             moves,
+            costs: costs.map(|c| c.0),
+            least: costs.map_or(1.0, |c| c.1),
             goal,
             goal_rc: (goal / cols, goal % cols),
             heuristic,
@@ -276,13 +316,26 @@ impl<'a> Search<'a> {
     fn h(&self, cell: usize) -> f64 {
         let cols = self.moves.cols();
         let (r, c) = (cell / cols, cell % cols);
-        self.heuristic
-            .estimate(r.abs_diff(self.goal_rc.0), c.abs_diff(self.goal_rc.1))
+        // x * 1.0 == x: on uniform ground the estimate is the plain one.
+        self.least
+            * self
+                .heuristic
+                .estimate(r.abs_diff(self.goal_rc.0), c.abs_diff(self.goal_rc.1))
     }
 
     /// Expands the best open node (or reports that the search has ended).
     #[inline]
     pub fn step(&mut self) -> Step {
+        // One branch per expansion picks the loop: the uniform one reads no costs.
+        if self.costs.is_some() {
+            self.step_with::<true>()
+        } else {
+            self.step_with::<false>()
+        }
+    }
+
+    #[inline(always)]
+    fn step_with<const COSTED: bool>(&mut self) -> Step {
         if let Some(done) = self.done {
             return done;
         }
@@ -324,13 +377,22 @@ impl<'a> Search<'a> {
             let g = self.state.nodes[cell].g;
             let (passable, moves) = (self.passable, self.moves);
             let (heuristic, goal_rc, use_stack) = (self.heuristic, self.goal_rc, self.use_stack);
+            let (costs, least, here): (&[f32], f64, f64) = match self.costs {
+                Some(c) if COSTED => (c, self.least, 0.5 * f64::from(c[cell])),
+                _ => (&[], 1.0, 0.0),
+            };
             let st = &mut *self.state;
-            moves.for_each_rc(passable, cell, |n, nr, nc, cost| {
+            moves.for_each_rc(passable, cell, |n, nr, nc, length| {
                 let node = &mut st.nodes[n];
                 if node.mark == CLOSED {
                     return;
                 }
-                let ng = g + cost;
+                // A step costs its length times the mean of its cells' costs.
+                let ng = if COSTED {
+                    g + length * (here + 0.5 * f64::from(costs[n]))
+                } else {
+                    g + length
+                };
                 if ng < node.g {
                     if node.mark == UNSEEN {
                         st.touched.push(n as u32);
@@ -341,7 +403,8 @@ impl<'a> Search<'a> {
                         mark: OPEN,
                     };
                     st.generated += 1;
-                    let f = ng + heuristic.estimate(nr.abs_diff(goal_rc.0), nc.abs_diff(goal_rc.1));
+                    let h = heuristic.estimate(nr.abs_diff(goal_rc.0), nc.abs_diff(goal_rc.1));
+                    let f = if COSTED { ng + least * h } else { ng + h };
                     if use_stack && f.to_bits() <= st.current_f {
                         st.stack.push(n as u32);
                     } else {
@@ -359,8 +422,17 @@ impl<'a> Search<'a> {
 
     /// Runs to the end unobserved: [`Step::Found`] or [`Step::Exhausted`].
     pub fn finish(&mut self) -> Step {
+        // The loop is chosen once, not per expansion.
+        if self.costs.is_some() {
+            self.finish_with::<true>()
+        } else {
+            self.finish_with::<false>()
+        }
+    }
+
+    fn finish_with<const COSTED: bool>(&mut self) -> Step {
         loop {
-            match self.step() {
+            match self.step_with::<COSTED>() {
                 Step::Expanded(_) => {}
                 end => return end,
             }
@@ -399,7 +471,8 @@ impl<'a> Search<'a> {
         self.state
     }
 
-    /// The path (start first) and its length, once the goal has been found.
+    /// The path (start first) and its cost (its length on uniform ground),
+    /// once the goal has been found.
     pub fn path(&self) -> Option<(Vec<usize>, f64)> {
         if self.done != Some(Step::Found) {
             return None;
@@ -467,12 +540,22 @@ impl super::LegPlanner for AStarLegs {
             self.generated += s.state().generated;
             let found = (end == Step::Found).then(|| s.path()).flatten();
             Ok(match found {
-                Some((cells, length)) => super::legs::LegOutcome {
-                    path: Some(cells.into_iter().map(|i| grid.pos(i)).collect()),
-                    length,
-                    work,
-                    detail: None,
-                },
+                Some((cells, cost)) => {
+                    let cells: Vec<_> = cells.into_iter().map(|i| grid.pos(i)).collect();
+                    // On uniform ground the search's cost is the length, summed
+                    // in the same order as path_length would.
+                    let length = if grid.uniform() {
+                        cost
+                    } else {
+                        super::grid::path_length(&cells)
+                    };
+                    super::legs::LegOutcome {
+                        path: Some(cells),
+                        length,
+                        work,
+                        detail: None,
+                    }
+                }
                 None => super::legs::LegOutcome {
                     path: None,
                     length: 0.0,

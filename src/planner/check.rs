@@ -5,8 +5,9 @@ use super::grid::{Connectivity, Corners, Grid};
 use crate::map::{Pos, Problem};
 
 /// Checks that `path` starts at the start, ends at the goal, visits every stop,
-/// and takes only legal steps over passable cells under the given rules.
-/// Returns the path's length, or a sentence saying what is wrong.
+/// and takes only legal steps over passable cells under the given rules (cells
+/// the map's clearance blocks are not passable). Returns the path's length, or
+/// a sentence saying what is wrong.
 pub fn check_path(
     problem: &Problem,
     path: &[Pos],
@@ -35,7 +36,7 @@ pub fn check_path(
         if !map.contains(w[0]) || !map.contains(w[1]) {
             return Err(format!("step {:?} -> {:?} leaves the map", w[0], w[1]));
         }
-        match grid.step_cost(w[0], w[1]) {
+        match grid.step_length(w[0], w[1]) {
             Some(c) => length += c,
             None => return Err(format!("illegal step {:?} -> {:?}", w[0], w[1])),
         }

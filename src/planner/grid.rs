@@ -191,22 +191,75 @@ pub fn path_length(path: &[(usize, usize)]) -> f64 {
         .sum()
 }
 
-/// A map as planners see it: the passable mask and the move rules, built once.
+/// A map as planners see it: the passable mask, the cell costs and the move
+/// rules, built once.
 ///
 /// Every planner, the path checker, the benchmark's start/goal placement and
 /// TOM's read-off of a density field take their grid from here, so "which
-/// cells and which steps" has one definition.
+/// cells and which steps, at what cost" has one definition (the rule is in
+/// [`crate::terrain`]: a step costs its length times the mean of its two
+/// cells' costs).
 #[derive(Debug, Clone)]
 pub struct Grid {
     passable: Vec<bool>,
     moves: Moves,
+    /// Cost per cell; `None` when every passable cell costs 1 (the fast path).
+    costs: Option<Vec<f32>>,
+    /// The least cost of a passable cell (1 on uniform ground).
+    least: f64,
 }
 
 impl Grid {
-    /// The grid of a map: free, start, goal and stopover cells are passable.
+    /// The grid of a map: free, start, goal and stopover cells are passable,
+    /// unless the map's clearance blocks them; cells cost what the map's
+    /// terrain says, inflation included.
     pub fn new(map: &Map, connectivity: Connectivity, corners: Corners) -> Grid {
-        let passable = map.cells().iter().map(|c| c.passable()).collect();
-        Grid::from_mask(map.rows(), map.cols(), passable, connectivity, corners)
+        let terrain = map.terrain();
+        if terrain.is_plain() {
+            let passable = map.cells().iter().map(|c| c.passable()).collect();
+            return Grid::from_mask(map.rows(), map.cols(), passable, connectivity, corners);
+        }
+        let field = terrain.field(map);
+        let passable = field.blocked.iter().map(|&b| !b).collect();
+        Grid {
+            passable,
+            moves: Moves::new(map.rows(), map.cols(), connectivity, corners),
+            costs: field.costs,
+            least: field.least,
+        }
+    }
+
+    /// A grid over a row-major mask and a cost per cell (TOM reads its path
+    /// off the cheapest route through its material). `costs` of `None`, or
+    /// every passable cell costing 1, is uniform ground.
+    ///
+    /// # Panics
+    /// If the mask or the costs do not have `rows * cols` entries (a programming error).
+    pub fn from_mask_costs(
+        rows: usize,
+        cols: usize,
+        passable: Vec<bool>,
+        costs: Option<Vec<f32>>,
+        connectivity: Connectivity,
+        corners: Corners,
+    ) -> Grid {
+        let mut grid = Grid::from_mask(rows, cols, passable, connectivity, corners);
+        if let Some(c) = costs {
+            assert_eq!(c.len(), rows * cols, "costs size");
+            let mut least = f64::INFINITY;
+            let mut uniform = true;
+            for (&p, &x) in grid.passable.iter().zip(&c) {
+                if p {
+                    least = least.min(f64::from(x));
+                    uniform &= x == 1.0;
+                }
+            }
+            if !uniform {
+                grid.costs = Some(c);
+                grid.least = least;
+            }
+        }
+        grid
     }
 
     /// A grid over any row-major mask of `rows x cols` cells (TOM reads its path
@@ -225,6 +278,33 @@ impl Grid {
         Grid {
             passable,
             moves: Moves::new(rows, cols, connectivity, corners),
+            costs: None,
+            least: 1.0,
+        }
+    }
+
+    /// Whether every passable cell costs 1 (then a path's cost is its length,
+    /// and the uniform-cost planners, JPS and Theta*, may run).
+    pub fn uniform(&self) -> bool {
+        self.costs.is_none()
+    }
+
+    /// The cost of every cell, row-major (`None` on uniform ground).
+    pub fn costs(&self) -> Option<&[f32]> {
+        self.costs.as_deref()
+    }
+
+    /// The least cost of a passable cell (1 on uniform ground): the factor
+    /// that keeps a distance heuristic admissible.
+    pub fn least_cost(&self) -> f64 {
+        self.least
+    }
+
+    /// The cost of one cell (1 on uniform ground).
+    pub fn cost(&self, p: Pos) -> f64 {
+        match &self.costs {
+            Some(c) => f64::from(c[self.index(p)]),
+            None => 1.0,
         }
     }
 
@@ -286,14 +366,34 @@ impl Grid {
         (i / self.cols(), i % self.cols())
     }
 
-    /// The cost of one step from `a` to `b`, if the step is legal (both cells
-    /// inside and passable, neighbours under the connectivity and corner rule).
-    pub fn step_cost(&self, a: Pos, b: Pos) -> Option<f64> {
+    /// The length of one step from `a` to `b` (1 or sqrt 2), if the step is
+    /// legal (both cells inside and passable, neighbours under the
+    /// connectivity and corner rule).
+    pub fn step_length(&self, a: Pos, b: Pos) -> Option<f64> {
         if !self.is_passable(a) || !self.is_passable(b) {
             return None;
         }
         self.moves
             .step_cost(&self.passable, self.index(a), self.index(b))
+    }
+
+    /// The cost of one step from `a` to `b`, if it is legal: its length times
+    /// `(c(a) + c(b)) / 2` (its length on uniform ground).
+    pub fn step_cost(&self, a: Pos, b: Pos) -> Option<f64> {
+        let length = self.step_length(a, b)?;
+        Some(match &self.costs {
+            None => length,
+            Some(c) => {
+                length * (0.5 * f64::from(c[self.index(a)]) + 0.5 * f64::from(c[self.index(b)]))
+            }
+        })
+    }
+
+    /// The cost of a path of cells, summed step by step from its first cell,
+    /// or `None` if a step is illegal. On uniform ground it is the length.
+    pub fn path_cost(&self, path: &[Pos]) -> Option<f64> {
+        path.windows(2)
+            .try_fold(0.0, |acc, w| Some(acc + self.step_cost(w[0], w[1])?))
     }
 
     /// A consistent heuristic for these moves (octile, or Manhattan when 4-connected).
@@ -312,11 +412,21 @@ impl Grid {
         goal: usize,
         heuristic: Heuristic,
     ) -> Search<'a> {
-        Search::new(state, &self.passable, &self.moves, start, goal, heuristic)
+        let costs = self.costs.as_deref().map(|c| (c, self.least));
+        Search::costed(
+            state,
+            &self.passable,
+            &self.moves,
+            costs,
+            start,
+            goal,
+            heuristic,
+        )
     }
 
-    /// A shortest path from `a` to `b` (cells, `a` first) and its length, or
-    /// `None` when no path connects them or either cell is blocked or outside.
+    /// A cheapest path from `a` to `b` (cells, `a` first) and its cost (on
+    /// uniform ground, a shortest path and its length), or `None` when no
+    /// path connects them or either cell is blocked or outside.
     pub fn shortest(&self, a: Pos, b: Pos) -> Option<(Vec<Pos>, f64)> {
         if !self.is_passable(a) || !self.is_passable(b) {
             return None;
@@ -330,8 +440,9 @@ impl Grid {
         })
     }
 
-    /// Shortest distances from `from` to every cell, row-major (infinite where
-    /// no path leads; all infinite when `from` is blocked or outside).
+    /// Least costs (on uniform ground: shortest distances) from `from` to
+    /// every cell, row-major (infinite where no path leads; all infinite when
+    /// `from` is blocked or outside).
     pub fn distances_from(&self, from: Pos) -> Vec<f64> {
         if !self.is_passable(from) {
             return vec![f64::INFINITY; self.passable.len()];

@@ -84,6 +84,12 @@ pub enum Failure {
         /// The point that cannot be reached.
         to: Pos,
     },
+    /// A point of the problem lies where the robot's clearance does not let
+    /// it stand (within its radius of an obstacle): no planner can succeed.
+    Cleared {
+        /// The point.
+        at: Pos,
+    },
     /// A free path exists, but the planner did not find it.
     PlannerFailed {
         /// Where the leg starts.
@@ -115,6 +121,11 @@ impl Failure {
                     format!("no free path connects {} and {}", name(*from), name(*to))
                 }
             }
+            Failure::Cleared { at } => format!(
+                "the {} lies within the clearance {} of an obstacle: the robot cannot stand there",
+                name(*at),
+                problem.map.terrain().clearance
+            ),
             Failure::PlannerFailed { from, to, detail } => format!(
                 "the planner found no path from {} to {} although a free path exists ({detail})",
                 name(*from),
@@ -177,6 +188,7 @@ pub fn drive<P: LegPlanner, O: Observer + ?Sized>(
         found: false,
         outcome: Outcome::NoPath,
         length: None,
+        cost: None,
         path: Vec::new(),
         segments: Vec::new(),
         expanded: None,
@@ -192,7 +204,7 @@ pub fn drive<P: LegPlanner, O: Observer + ?Sized>(
     if let Some(f) = failure {
         result.message = Some(f.message(problem));
         result.outcome = match f {
-            Failure::Unreachable { .. } => Outcome::NoPath,
+            Failure::Unreachable { .. } | Failure::Cleared { .. } => Outcome::NoPath,
             Failure::PlannerFailed { .. } => Outcome::PlannerFailed,
         };
         result.path.clear();
@@ -200,6 +212,7 @@ pub fn drive<P: LegPlanner, O: Observer + ?Sized>(
         result.found = true;
         result.outcome = Outcome::Found;
         result.length = Some(result.segments.iter().filter_map(|s| s.length).sum());
+        result.cost = Some(result.segments.iter().filter_map(|s| s.cost).sum());
     }
     planner.finish(&mut result);
     result.time_ms = t0.elapsed().as_secs_f64() * 1e3;
@@ -215,6 +228,15 @@ fn run_legs<P: LegPlanner, O: Observer + ?Sized>(
     observer: &mut O,
     result: &mut PlanResult,
 ) -> Result<Option<Failure>, PlanError> {
+    // A point on a passable cell that the grid blocks lies in the cleared zone.
+    let ends = [problem.start, problem.goal];
+    if let Some(&at) = ends
+        .iter()
+        .chain(&problem.stops)
+        .find(|&&p| !grid.is_passable(p))
+    {
+        return Ok(Some(Failure::Cleared { at }));
+    }
     let points = match visiting_points(problem, grid) {
         Ok(p) => p,
         Err(to) => {
@@ -243,11 +265,19 @@ fn run_legs<P: LegPlanner, O: Observer + ?Sized>(
         };
         let out = planner.plan_leg(problem, grid, leg, observer)?;
         let found = out.path.is_some();
+        // The cost under the one rule (the grid's), whatever the planner; on
+        // uniform ground it is the length.
+        let cost = match &out.path {
+            Some(_) if grid.uniform() => Some(out.length),
+            Some(cells) => grid.path_cost(cells),
+            None => None,
+        };
         result.segments.push(Segment {
             from: leg.from,
             to: leg.to,
             found,
             length: found.then_some(out.length),
+            cost,
             work: out.work,
         });
         match out.path {

@@ -157,6 +157,10 @@ pub enum PlanError {
     /// The numerics failed (factorisation, NaN).
     #[error("numerical failure: {0}")]
     Numerical(String),
+    /// The planner cannot plan this problem honestly (JPS and Theta* on a
+    /// map whose cells do not all cost the same).
+    #[error("{0}")]
+    Unsupported(String),
 }
 
 /// Settings of the A* family.
@@ -243,6 +247,9 @@ pub struct Segment {
     pub found: bool,
     /// Its length in cells (`None` when not found).
     pub length: Option<f64>,
+    /// Its cost under the terrain's rule (its length on uniform ground;
+    /// `None` when not found).
+    pub cost: Option<f64>,
     /// The planner's work on the leg: nodes expanded (A*), optimisation
     /// iterations (TOM, the coarse pre-solve's included).
     pub work: u64,
@@ -347,8 +354,11 @@ pub struct PlanResult {
     pub found: bool,
     /// How the plan ended: found, no path exists, or the planner failed.
     pub outcome: Outcome,
-    /// Its length, if found.
+    /// Its length (geometric, in cells), if found.
     pub length: Option<f64>,
+    /// Its cost, if found: the sum over its steps of length x the mean of the
+    /// two cells' costs ([`crate::terrain`]); equal to `length` on uniform ground.
+    pub cost: Option<f64>,
     /// The path's cells, start first (empty when not found); for Theta*, its
     /// waypoints (consecutive ones in line of sight, see [`los`]).
     pub path: Vec<Pos>,
@@ -413,15 +423,30 @@ pub fn plan<O: Observer + ?Sized>(
         }
         PlannerSpec::Jps => {
             let grid = Grid::new(&problem.map, Connectivity::Eight, Corners::NoCut);
+            uniform_only(&grid, "JPS")?;
             legs::drive(problem, &grid, jps::JpsLegs::new(&grid), observer, t0)
         }
         PlannerSpec::Theta => {
             let grid = Grid::new(&problem.map, Connectivity::Eight, Corners::NoCut);
+            uniform_only(&grid, "Theta*")?;
             legs::drive(problem, &grid, theta::ThetaLegs::new(&grid), observer, t0)
         }
         PlannerSpec::Hybrid(p) => {
             let grid = Grid::new(&problem.map, p.connectivity, p.corners);
             legs::drive(problem, &grid, hybrid::HybridLegs::new(*p), observer, t0)
         }
+    }
+}
+
+/// JPS's pruning and Theta*'s line-of-sight shortcuts assume every cell costs
+/// the same: on other ground they would return a wrong cost, so they refuse.
+/// (Clearance only blocks cells, which they honour.)
+fn uniform_only(grid: &Grid, name: &str) -> Result<(), PlanError> {
+    if grid.uniform() {
+        Ok(())
+    } else {
+        Err(PlanError::Unsupported(format!(
+            "{name} plans on uniform cost only, and this map's cells cost different amounts (terrain costs or inflation): use A* or TOM"
+        )))
     }
 }

@@ -311,6 +311,28 @@ pub fn seed_mmin(rows: usize, cols: usize, start: Pos, goal: Pos) -> f64 {
     me * (dc * dc + dr * dr).sqrt()
 }
 
+/// The map as TOM plans on it: the cells the clearance blocks become
+/// obstacles, and the costs are the grid's (terrain and inflation), with no
+/// clearance or inflation left to apply again.
+fn as_seen(map: &crate::map::Map, grid: &Grid) -> crate::map::Map {
+    let mut seen = map.clone();
+    for (i, &p) in grid.passable().iter().enumerate() {
+        if !p {
+            seen.set(map.pos(i), crate::map::Cell::Obstacle);
+        }
+    }
+    let terrain = crate::terrain::Terrain {
+        costs: grid.costs().map(<[f32]>::to_vec),
+        ..crate::terrain::Terrain::default()
+    };
+    // The grid's costs are its map's validated costs plus inflation (>= 0):
+    // valid; should they not be, TOM plans on uniform ground, never wrongly blocked.
+    if seen.set_terrain(terrain).is_err() {
+        let _ = seen.set_terrain(crate::terrain::Terrain::default());
+    }
+    seen
+}
+
 /// TOM under the multi-leg driver: one optimisation and one read-off per leg;
 /// the report sums objectives, cells and times over the legs and keeps the
 /// last leg's field.
@@ -346,11 +368,17 @@ impl LegPlanner for TomLegs<'_> {
     fn plan_leg<O: Observer + ?Sized>(
         &mut self,
         problem: &Problem,
-        _grid: &Grid,
+        grid: &Grid,
         leg: Leg,
         observer: &mut O,
     ) -> Result<LegOutcome, PlanError> {
-        let map = &problem.map;
+        let terrain_map;
+        let map = if problem.map.terrain().is_plain() {
+            &problem.map
+        } else {
+            terrain_map = as_seen(&problem.map, grid);
+            &terrain_map
+        };
         let report = &mut self.report;
         let out = optimize::optimize(
             map,
