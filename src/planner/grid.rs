@@ -338,6 +338,11 @@ impl Grid {
         let i = r * self.cols() + c;
         let changed = self.passable[i] != passable;
         self.passable[i] = passable;
+        // A cell opened may be the cheapest: the heuristic's factor must stay
+        // at most every passable cell's cost.
+        if passable && let Some(costs) = &self.costs {
+            self.least = self.least.min(f64::from(costs[i]));
+        }
         changed
     }
 
