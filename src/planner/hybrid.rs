@@ -195,7 +195,7 @@ fn tom_density<O: Observer + ?Sized>(
         }
         Err(PlanError::Cancelled) => Err(PlanError::Cancelled),
         // A numerical failure only costs the corridor: A* still plans.
-        Err(PlanError::Numerical(_)) => Ok(None),
+        Err(PlanError::Numerical(_) | PlanError::Unsupported(_)) => Ok(None),
     }
 }
 
@@ -272,7 +272,16 @@ fn search<O: Observer + ?Sized>(
         Ok((end == Step::Found)
             .then(|| s.path())
             .flatten()
-            .map(|(cells, len)| (cells.into_iter().map(|i| grid.pos(i)).collect(), len)))
+            .map(|(cells, cost)| {
+                let cells: Vec<_> = cells.into_iter().map(|i| grid.pos(i)).collect();
+                // The search's g is the cost; on uniform ground, the length.
+                let length = if grid.uniform() {
+                    cost
+                } else {
+                    super::grid::path_length(&cells)
+                };
+                (cells, length)
+            }))
     })
 }
 
@@ -340,7 +349,15 @@ impl LegPlanner for HybridLegs {
                 continue;
             }
             previous_cells = cells;
-            let corridor = Grid::from_mask(rows, cols, mask, grid.connectivity(), grid.corners());
+            // The corridor keeps the map's cell costs: A* in it plans cost, not length.
+            let corridor = Grid::from_mask_costs(
+                rows,
+                cols,
+                mask,
+                grid.costs().map(<[f32]>::to_vec),
+                grid.connectivity(),
+                grid.corners(),
+            );
             let t = Instant::now();
             let found = search(
                 &corridor,
