@@ -6,6 +6,7 @@
 //! - [`refinement`]: Table 4.7, the mesh-refinement series;
 //! - [`realmaps`]: Tables 4.8-4.9 on real occupancy maps ([`realmap`]: start,
 //!   goal and block placement);
+//! - [`planners`]: JPS and Theta* against A* on all of those maps;
 //! - [`report`]: the closing summary of `report.md`;
 //! - [`plot`]: the PNG plots; [`scen`]: MovingAI scenarios.
 //!
@@ -13,6 +14,7 @@
 //! return values.
 
 pub mod cases;
+pub mod planners;
 pub mod plot;
 pub mod realmap;
 pub mod realmaps;
@@ -174,6 +176,36 @@ impl Bench<'_> {
     }
 }
 
+/// The maps JPS and Theta* are compared on: the study's cases, case 2 refined
+/// to 240x240, and the real maps with start and goal placed as Table 4.8 has them.
+fn more_planner_maps(
+    config: &BenchConfig,
+    real: &[(String, crate::map::Map)],
+) -> Result<Vec<(String, Problem)>, BenchError> {
+    let mut out = Vec::new();
+    let problem = |name: &str, m: &crate::map::Map| {
+        m.problem()
+            .map_err(|e| BenchError::Run(format!("{name}: {e}")))
+    };
+    for case in &study::CASES {
+        let m = cases::load(config, case)?;
+        out.push((case.file.to_string(), problem(case.file, &m)?));
+    }
+    let refined = cases::load(config, study::REFINED_CASE)?
+        .refine(6)
+        .map_err(|e| BenchError::Run(format!("refine: {e}")))?;
+    out.push((
+        format!("{} refined to 240x240", study::REFINED_CASE.file),
+        problem("refined 240", &refined)?,
+    ));
+    for (name, m) in real {
+        if let Some(placed) = realmap::place_far_apart(m) {
+            out.push((name.clone(), problem(name, &placed)?));
+        }
+    }
+    Ok(out)
+}
+
 /// Runs the study's comparison and writes `report.md`, CSVs and plots into
 /// `config.out`, telling `progress` before and after each measurement.
 pub fn run_bench(
@@ -191,9 +223,11 @@ pub fn run_bench(
         path: config.out.clone(),
         source,
     })?;
+    let more = more_planner_maps(config, &real)?;
     let total = cases::MEASUREMENTS * study::CASES.len() as u64
         + refinement::MEASUREMENTS * config.sizes.len() as u64
-        + realmaps::MEASUREMENTS * real.len() as u64;
+        + realmaps::MEASUREMENTS * real.len() as u64
+        + planners::MEASUREMENTS * more.len() as u64;
     let mut b = Bench {
         out: config.out.clone(),
         report: String::new(),
@@ -217,6 +251,7 @@ pub fn run_bench(
     for (name, map) in &real {
         realmaps::bench(&mut b, name, map, &mut summary)?;
     }
+    planners::section(&mut b, &more)?;
     for s in &skipped {
         b.report += &format!("Skipped: {s}\n\n");
     }
