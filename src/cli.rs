@@ -315,7 +315,7 @@ enum Command {
     Compare {
         /// The map file.
         map: PathBuf,
-        /// Comma-separated: dijkstra,euclidean,manhattan,octile,tom,tom-seed (default: all four A* and tom).
+        /// Comma-separated: dijkstra,euclidean,manhattan,octile,jps,theta,tom,tom-seed,tom-euclidean (default: all four A* and tom).
         #[arg(long)]
         planners: Option<String>,
         #[command(flatten)]

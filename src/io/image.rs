@@ -70,6 +70,40 @@ pub fn render(map: &Map, overlay: &Overlay, scale: usize) -> (usize, usize, Vec<
             px[(y * w + x) * 3..(y * w + x) * 3 + 3].copy_from_slice(&c);
         }
     }
+    // Any-angle paths (Theta*'s waypoints) jump over cells: their straight
+    // segments are drawn between the cell centres, as the editor draws them.
+    let half = (scale as f64 / 4.0).max(0.5);
+    for pair in overlay.path.windows(2) {
+        let (a, b) = (pair[0], pair[1]);
+        if a.0.abs_diff(b.0) <= 1 && a.1.abs_diff(b.1) <= 1 {
+            continue;
+        }
+        let centre = |p: Pos| {
+            (
+                (p.1 as f64 + 0.5) * scale as f64,
+                (p.0 as f64 + 0.5) * scale as f64,
+            )
+        };
+        let ((x0, y0), (x1, y1)) = (centre(a), centre(b));
+        let steps = ((x1 - x0).abs().max((y1 - y0).abs()) * 2.0).ceil() as usize;
+        for k in 0..=steps {
+            let t = k as f64 / steps.max(1) as f64;
+            let (x, y) = (x0 + (x1 - x0) * t, y0 + (y1 - y0) * t);
+            let (xa, xb) = (
+                (x - half).floor().max(0.0) as usize,
+                (x + half).ceil() as usize,
+            );
+            let (ya, yb) = (
+                (y - half).floor().max(0.0) as usize,
+                (y + half).ceil() as usize,
+            );
+            for py in ya..yb.min(h) {
+                for pxl in xa..xb.min(w) {
+                    px[(py * w + pxl) * 3..(py * w + pxl) * 3 + 3].copy_from_slice(&palette::PATH);
+                }
+            }
+        }
+    }
     (w, h, px)
 }
 
@@ -92,6 +126,21 @@ pub fn write_png(map: &Map, overlay: &Overlay) -> Result<Vec<u8>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn any_angle_segments_are_drawn_between_waypoints() {
+        let m = Map::new(10, 10);
+        let path = [(0, 0), (9, 9)];
+        let overlay = Overlay {
+            path: &path,
+            ..Overlay::default()
+        };
+        let (w, _, px) = render(&m, &overlay, 4);
+        // The diagonal's middle, far from both waypoints' cells, is path-red.
+        let at = |x: usize, y: usize| &px[(y * w + x) * 3..(y * w + x) * 3 + 3];
+        assert_eq!(at(20, 20), &palette::PATH);
+        assert_eq!(at(36, 4), &palette::FREE, "off the segment");
+    }
 
     #[test]
     fn png_round_trip_of_obstacles() {

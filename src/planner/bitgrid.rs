@@ -32,12 +32,20 @@ impl Plane {
         let stride = (len + 2).div_ceil(64) + 1;
         let mut bits = vec![0u64; stride * (lines + 2)];
         for l in 0..lines {
+            // A word at a time in a register, stored when full: no
+            // read-modify-write per cell, no branch on the cell.
+            let line = &mut bits[(l + 1) * stride..(l + 2) * stride];
+            let mut word = 0u64;
             for p in 0..len {
-                if free(l, p) {
-                    let b = p + 1;
-                    bits[(l + 1) * stride + b / 64] |= 1 << (b % 64);
+                let b = p + 1;
+                word |= u64::from(free(l, p)) << (b % 64);
+                if b % 64 == 63 {
+                    line[b / 64] = word;
+                    word = 0;
                 }
             }
+            // The last cell is at bit len: its word, if not stored full above.
+            line[len / 64] |= word;
         }
         Plane { stride, bits }
     }
@@ -99,6 +107,10 @@ pub struct BitGrid {
     free: Vec<bool>,
     /// East, west, south, north.
     planes: [Plane; 4],
+    /// Blocked cells above and left of each corner, `(rows + 1) x (cols + 1)`
+    /// (a summed-area table), when built by [`BitGrid::with_sight`]: a box of
+    /// cells is free when its count is 0, four reads whatever its size.
+    blocked_sums: Vec<u32>,
 }
 
 /// The four straight directions, indexing [`BitGrid::planes`].
@@ -136,7 +148,39 @@ impl BitGrid {
                 Plane::new(cols, rows, |l, p| at(p, l)),
                 Plane::new(cols, rows, |l, p| at(rows - 1 - p, l)),
             ],
+            blocked_sums: Vec::new(),
         }
+    }
+
+    /// Adds the summed-area table of blocked cells that speeds up
+    /// [`BitGrid::line_of_sight`] (O(cells) once; 4 bytes a cell). Long
+    /// segments in open space are then accepted a box of lines at a time.
+    pub fn with_sight(mut self) -> BitGrid {
+        let (rows, cols) = (self.rows, self.cols);
+        let w = cols + 1;
+        let mut sums = vec![0u32; (rows + 1) * w];
+        for r in 0..rows {
+            let mut in_row = 0u32;
+            for c in 0..cols {
+                in_row += u32::from(!self.free[(r + 1) * (cols + 2) + c + 1]);
+                sums[(r + 1) * w + c + 1] = sums[r * w + c + 1] + in_row;
+            }
+        }
+        self.blocked_sums = sums;
+        self
+    }
+
+    /// Whether the box of rows `r0..=r1`, columns `c0..=c1` has no blocked
+    /// cell (needs [`BitGrid::with_sight`]).
+    #[inline(always)]
+    fn box_free(&self, r0: usize, r1: usize, c0: usize, c1: usize) -> bool {
+        let w = self.cols + 1;
+        let s = &self.blocked_sums;
+        let total = s[(r1 + 1) * w + c1 + 1]
+            .wrapping_sub(s[r0 * w + c1 + 1])
+            .wrapping_sub(s[(r1 + 1) * w + c0])
+            .wrapping_add(s[r0 * w + c0]);
+        total == 0
     }
 
     /// Rows of the grid.
@@ -194,6 +238,9 @@ impl BitGrid {
             return false;
         }
         let (ar, ac) = (a.0.abs_diff(b.0), a.1.abs_diff(b.1));
+        if !self.blocked_sums.is_empty() {
+            return self.sight_by_boxes(a, b);
+        }
         if ac >= ar {
             // Shallow: one run of columns per row, on the row plane.
             runs_free(ar, ac, |j, m_lo, m_hi| {
@@ -216,6 +263,105 @@ impl BitGrid {
                 };
                 self.planes[SOUTH].run_free(c, lo, hi)
             })
+        }
+    }
+}
+
+impl BitGrid {
+    /// [`BitGrid::line_of_sight`] with the summed-area table: the lines of the
+    /// segment are taken in halves, and a group of lines whose bounding box of
+    /// touched cells holds no blocked cell is accepted at once; only groups of
+    /// a few lines next to an obstacle are checked run by run. Same answer.
+    fn sight_by_boxes(&self, a: Pos, b: Pos) -> bool {
+        let (ar, ac) = (a.0.abs_diff(b.0), a.1.abs_diff(b.1));
+        let (shallow, minor, major) = if ac >= ar {
+            (true, ar, ac)
+        } else {
+            (false, ac, ar)
+        };
+        // Along the minor axis (lines) and the major axis (cells in a line),
+        // from `a` towards `b`, as absolute rows and columns.
+        let (line0, along0, line_up, along_up) = if shallow {
+            (a.0, a.1, b.0 >= a.0, b.1 >= a.1)
+        } else {
+            (a.1, a.0, b.1 >= a.1, b.0 >= a.0)
+        };
+        let abs = |base: usize, up: bool, lo: usize, hi: usize| {
+            if up {
+                (base + lo, base + hi)
+            } else {
+                (base - hi, base - lo)
+            }
+        };
+        let span = Span { minor, major };
+        // The box of lines j0..=j1 in rows and columns.
+        let box_free = |j0: usize, j1: usize| {
+            let (l0, l1) = abs(line0, line_up, j0, j1);
+            let (m0, m1) = abs(along0, along_up, span.lo(j0), span.hi(j1));
+            if shallow {
+                self.box_free(l0, l1, m0, m1)
+            } else {
+                self.box_free(m0, m1, l0, l1)
+            }
+        };
+        let run_free = |j: usize| {
+            let l = if line_up { line0 + j } else { line0 - j };
+            let (m0, m1) = abs(along0, along_up, span.lo(j), span.hi(j));
+            let plane = if shallow { EAST } else { SOUTH };
+            self.planes[plane].run_free(l, m0, m1)
+        };
+        // Depth-first over halves, no recursion: a stack of line ranges.
+        let mut stack = [(0usize, 0usize); 64];
+        stack[0] = (0, minor);
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let (j0, j1) = stack[top];
+            if box_free(j0, j1) {
+                continue;
+            }
+            if j1 - j0 < 4 {
+                if !(j0..=j1).all(run_free) {
+                    return false;
+                }
+                continue;
+            }
+            let mid = j0 + (j1 - j0) / 2;
+            // The half nearer `a` first (pushed last).
+            stack[top] = (mid + 1, j1);
+            stack[top + 1] = (j0, mid);
+            top += 2;
+        }
+        true
+    }
+}
+
+/// The cells a segment touches along line `j` of its `minor + 1` lines, as
+/// offsets along the major axis (the closed forms behind [`runs_free`]).
+#[derive(Clone, Copy)]
+struct Span {
+    minor: usize,
+    major: usize,
+}
+
+impl Span {
+    /// The first offset line `j` touches.
+    #[inline(always)]
+    fn lo(self, j: usize) -> usize {
+        if j == 0 || self.minor == 0 {
+            0
+        } else {
+            ((2 * j - 1) * self.major + self.minor - 1) / (2 * self.minor)
+        }
+    }
+
+    /// The last offset line `j` touches.
+    #[inline(always)]
+    fn hi(self, j: usize) -> usize {
+        if j >= self.minor {
+            self.major
+        } else {
+            ((2 * j + 1) * self.major + self.minor) / (2 * self.minor)
         }
     }
 }
@@ -285,6 +431,7 @@ mod tests {
             (5, 70, 0.1),
             (70, 4, 0.1),
             (1, 66, 0.05),
+            (23, 26, 0.04),
         ] {
             let passable: Vec<bool> = (0..rows * cols)
                 .map(|_| {
@@ -295,14 +442,21 @@ mod tests {
                 })
                 .collect();
             let grid = BitGrid::new(rows, cols, &passable);
+            let boxed = grid.clone().with_sight();
             let free = |r: usize, c: usize| passable[r * cols + c];
             for a in 0..rows * cols {
                 for b in 0..rows * cols {
                     let (pa, pb) = ((a / cols, a % cols), (b / cols, b % cols));
+                    let exact = line_of_sight(free, pa, pb);
                     assert_eq!(
                         grid.line_of_sight(pa, pb),
-                        line_of_sight(free, pa, pb),
+                        exact,
                         "{rows}x{cols}: {pa:?} -> {pb:?}"
+                    );
+                    assert_eq!(
+                        boxed.line_of_sight(pa, pb),
+                        exact,
+                        "boxes, {rows}x{cols}: {pa:?} -> {pb:?}"
                     );
                 }
             }

@@ -172,6 +172,12 @@ pub fn theta_star(
             if nn.mark == CLOSED {
                 return;
             }
+            // The straight line is at least the larger coordinate difference:
+            // when even that does not improve the node, skip the square root.
+            let cheb = pp.0.abs_diff(np.0).max(pp.1.abs_diff(np.1)) as f64;
+            if pg + cheb >= nn.g {
+                return;
+            }
             let ng = pg + distance(pp, np);
             if ng < nn.g {
                 if nn.mark == UNSEEN {
@@ -247,7 +253,7 @@ impl ThetaLegs {
     /// Theta* on `grid`'s passable cells.
     pub fn new(grid: &super::Grid) -> ThetaLegs {
         ThetaLegs {
-            bits: BitGrid::new(grid.rows(), grid.cols(), grid.passable()),
+            bits: BitGrid::new(grid.rows(), grid.cols(), grid.passable()).with_sight(),
             expanded: 0,
             generated: 0,
         }
