@@ -270,6 +270,9 @@ struct BenchArgs {
     /// Leave out Tables 4.8-4.9 (the real maps).
     #[arg(long)]
     no_realmaps: bool,
+    /// Run only the hybrid TOM -> A* comparison (study cases, sizes, real maps).
+    #[arg(long)]
+    only_hybrid: bool,
 }
 
 impl BenchArgs {
@@ -286,6 +289,7 @@ impl BenchArgs {
             out: self.out.clone(),
             realmaps: self.realmaps.clone(),
             skip_realmaps: self.no_realmaps,
+            only_hybrid: self.only_hybrid,
         }
     }
 }

@@ -425,6 +425,25 @@ fn bench_runs_outside_the_repository() {
     assert!(report.contains("Table 4.1"));
     // Without maps/ here the shipped real maps are named as skipped.
     assert!(err.contains("skipped"), "{err}");
+    // The hybrid's section: one row per study case and size, A* beside it.
+    assert!(report.contains("## Hybrid TOM -> A*"));
+    let csv = std::fs::read_to_string(tmp.path().join("b/hybrid.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for key in [
+        "astar_expanded",
+        "hybrid_expanded",
+        "tom_ms",
+        "hybrid_astar_ms",
+        "gap_pct",
+    ] {
+        assert!(header.contains(&key), "{key} in {header:?}");
+    }
+    let gap = header.iter().position(|k| *k == "gap_pct").unwrap();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 7, "six cases and the size 40: {csv}");
+    // Every study case has a path: the hybrid finds one (a gap) on each.
+    assert!(rows.iter().all(|r| !r[gap].is_empty()), "{csv}");
 }
 
 #[test]

@@ -174,13 +174,14 @@ fn the_study_cases_through_the_hybrid() {
 
 #[test]
 fn an_empty_corridor_widens_then_falls_back() {
-    // A threshold no density exceeds: the corridor is the endpoints and their
-    // margin, too small for the 40x40 case; it widens twice, then A* searches
-    // the whole map and still finds the optimum.
+    // A threshold no density exceeds, however often it is halved: the
+    // corridor is the endpoints and their margin, too small for the 40x40
+    // case; it widens twice, then A* searches the whole map and still finds
+    // the optimum.
     let m = case("ryu2_multipath.map");
     let p = m.problem().unwrap();
     let params = HybridParams {
-        threshold: 2.0,
+        threshold: f64::INFINITY,
         margin: 1,
         max_widenings: 2,
         ..HybridParams::default()

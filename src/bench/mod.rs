@@ -7,6 +7,7 @@
 //! - [`realmaps`]: Tables 4.8-4.9 on real occupancy maps ([`realmap`]: start,
 //!   goal and block placement);
 //! - [`planners`]: JPS and Theta* against A* on all of those maps;
+//! - [`hybrid`]: the hybrid TOM -> A* planner against A* on all of them;
 //! - [`report`]: the closing summary of `report.md`;
 //! - [`plot`]: the PNG plots; [`scen`]: MovingAI scenarios.
 //!
@@ -14,6 +15,7 @@
 //! return values.
 
 pub mod cases;
+pub mod hybrid;
 pub mod planners;
 pub mod plot;
 pub mod realmap;
@@ -51,6 +53,8 @@ pub struct BenchConfig {
     pub realmaps: Option<PathBuf>,
     /// Leave out Tables 4.8-4.9 (the real maps).
     pub skip_realmaps: bool,
+    /// Run only the hybrid TOM -> A* section (on the same maps).
+    pub only_hybrid: bool,
 }
 
 impl BenchConfig {
@@ -63,6 +67,7 @@ impl BenchConfig {
             out: PathBuf::from("bench-out"),
             realmaps: None,
             skip_realmaps: false,
+            only_hybrid: false,
         }
     }
 
@@ -224,10 +229,12 @@ pub fn run_bench(
         source,
     })?;
     let more = more_planner_maps(config, &real)?;
-    let total = cases::MEASUREMENTS * study::CASES.len() as u64
+    let study_total = cases::MEASUREMENTS * study::CASES.len() as u64
         + refinement::MEASUREMENTS * config.sizes.len() as u64
         + realmaps::MEASUREMENTS * real.len() as u64
         + planners::MEASUREMENTS * more.len() as u64;
+    let total =
+        hybrid::measurements(config, real.len()) + if config.only_hybrid { 0 } else { study_total };
     let mut b = Bench {
         out: config.out.clone(),
         report: String::new(),
@@ -243,19 +250,24 @@ pub fn run_bench(
          `optimal` is Dijkstra's length with the same corner rule; `gap` is the excess over it.\n\n"
     );
     let mut summary = report::Summary::default();
-    for case in &study::CASES {
-        cases::study_case(&mut b, config, case, &mut summary)?;
+    if !config.only_hybrid {
+        for case in &study::CASES {
+            cases::study_case(&mut b, config, case, &mut summary)?;
+        }
+        cases::plot(&mut b, &summary)?;
+        refinement::series(&mut b, config, &config.sizes, &mut summary)?;
+        for (name, map) in &real {
+            realmaps::bench(&mut b, name, map, &mut summary)?;
+        }
+        planners::section(&mut b, &more)?;
     }
-    cases::plot(&mut b, &summary)?;
-    refinement::series(&mut b, config, &config.sizes, &mut summary)?;
-    for (name, map) in &real {
-        realmaps::bench(&mut b, name, map, &mut summary)?;
-    }
-    planners::section(&mut b, &more)?;
+    hybrid::section(&mut b, config, &real)?;
     for s in &skipped {
         b.report += &format!("Skipped: {s}\n\n");
     }
-    b.report += &report::closing(&summary);
+    if !config.only_hybrid {
+        b.report += &report::closing(&summary);
+    }
     let text = std::mem::take(&mut b.report);
     b.write("report.md", text.as_bytes())?;
     Ok(BenchOutcome {

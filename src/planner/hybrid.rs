@@ -3,12 +3,13 @@
 //!
 //! Per leg: TOM runs a few iterations with a generous mass on the map (on
 //! maps above [`HybridParams::tom_cells`] cells, on a copy coarsened by the
-//! smallest factor `k` that brings it under, see [`Map::coarsen`]); the cells
+//! smallest factor `k` that brings it under, see [`Map::coarsen`], or at half
+//! that factor when the coarse copy closes the way); the cells
 //! whose density exceeds [`HybridParams::threshold`] (each TOM cell standing
 //! for its `k x k` block), plus the leg's endpoints, dilated by
 //! [`HybridParams::margin`] TOM cells, are the corridor. A* searches only the
-//! corridor's free cells. When it finds no path there the margin is doubled
-//! and A* tries again, at most [`HybridParams::max_widenings`] times; then A*
+//! corridor's free cells. When it finds no path there the threshold is halved
+//! and the margin doubled, and A* tries again, at most [`HybridParams::max_widenings`] times; then A*
 //! searches the whole map. So the hybrid is complete: it reports "no path"
 //! only when the whole-map A* finds none, i.e. exactly when none exists. Its
 //! paths are legal on the map (the corridor grid allows a subset of the map's
@@ -55,7 +56,8 @@ pub struct HybridParams {
     pub threshold: f64,
     /// The corridor's dilation in TOM cells (Chebyshev radius; default 2).
     pub margin: usize,
-    /// How often the margin is doubled before A* searches the whole map
+    /// How often the corridor is widened (threshold halved, margin doubled)
+    /// before A* searches the whole map
     /// (default 2).
     pub max_widenings: usize,
     /// TOM runs on a coarsened copy when the map has more cells than this
@@ -128,7 +130,9 @@ pub struct HybridReport {
     pub widenings: usize,
     /// Whether some leg fell back to A* on the whole map.
     pub fallback: bool,
-    /// The coarsening factor of TOM's map (1: TOM ran on the map itself).
+    /// The coarsening factor of TOM's map, the largest over the legs (1: TOM
+    /// ran on the map itself). When the coarse copy does not connect a leg's
+    /// ends, TOM runs once more at half the factor.
     pub coarsening: usize,
     /// TOM's iterations, summed over the legs.
     pub tom_iterations: u64,
@@ -169,14 +173,23 @@ fn tom_density<O: Observer + ?Sized>(
 ) -> Result<Option<(Vec<f64>, u64)>, PlanError> {
     let mut leg_map = map.clone();
     leg_map.clear_special();
-    leg_map.set(leg.from, Cell::Start);
-    leg_map.set(leg.to, Cell::Goal);
     let tom_map = if k > 1 {
-        match leg_map.coarsen(k) {
-            Ok(m) => m,
-            Err(_) => return Ok(None),
-        }
+        let Ok(mut coarse) = leg_map.coarsen(k) else {
+            return Ok(None);
+        };
+        let grid = Grid::new(&leg_map, Connectivity::Eight, Corners::Cut);
+        let (Some(s), Some(g)) = (
+            coarse_end(&grid, &coarse, leg.from, k),
+            coarse_end(&grid, &coarse, leg.to, k),
+        ) else {
+            return Ok(None);
+        };
+        coarse.set(s, Cell::Start);
+        coarse.set(g, Cell::Goal);
+        coarse
     } else {
+        leg_map.set(leg.from, Cell::Start);
+        leg_map.set(leg.to, Cell::Goal);
         leg_map
     };
     // Both ends in one coarse block: nothing for TOM to do.
@@ -199,15 +212,57 @@ fn tom_density<O: Observer + ?Sized>(
     }
 }
 
+/// The coarse cell standing for the fine cell `p`: its own block when the
+/// block is free (wholly free fine cells), else the nearest free block among
+/// its eight neighbours that `p` reaches inside the 3x3 blocks around it.
+/// Marking a block that holds an obstacle as the start would let TOM's
+/// channel pass a wall inside it (a start in a pocket behind a wall). `None`
+/// when no such block exists.
+fn coarse_end(fine: &Grid, coarse: &Map, p: crate::map::Pos, k: usize) -> Option<crate::map::Pos> {
+    let own = (p.0 / k, p.1 / k);
+    if coarse.get(own) == Some(Cell::Free) {
+        return Some(own);
+    }
+    // Breadth-first over the fine cells of the 3x3 blocks around `own`.
+    let (r0, c0) = (own.0.saturating_sub(1) * k, own.1.saturating_sub(1) * k);
+    let (r1, c1) = (
+        ((own.0 + 2) * k).min(fine.rows()),
+        ((own.1 + 2) * k).min(fine.cols()),
+    );
+    let w = c1 - c0;
+    let mut seen = vec![false; (r1 - r0) * w];
+    let mut queue = std::collections::VecDeque::from([p]);
+    seen[(p.0 - r0) * w + p.1 - c0] = true;
+    while let Some(q) = queue.pop_front() {
+        let block = (q.0 / k, q.1 / k);
+        if block != own && coarse.get(block) == Some(Cell::Free) {
+            return Some(block);
+        }
+        fine.moves()
+            .for_each(fine.passable(), fine.index(q), |n, _| {
+                let (nr, nc) = fine.pos(n);
+                if (r0..r1).contains(&nr) && (c0..c1).contains(&nc) {
+                    let i = (nr - r0) * w + nc - c0;
+                    if !seen[i] {
+                        seen[i] = true;
+                        queue.push_back((nr, nc));
+                    }
+                }
+            });
+    }
+    None
+}
+
 /// Dilates `mask` (`rows x cols`, row-major) by a Chebyshev radius: a cell is
 /// set when any cell within `radius` rows and columns is. Two passes of
-/// prefix counts, O(cells) whatever the radius.
+/// running counts (along the rows, then down the columns), O(cells) whatever
+/// the radius.
 pub fn dilate(mask: &[bool], rows: usize, cols: usize, radius: usize) -> Vec<bool> {
     if radius == 0 {
         return mask.to_vec();
     }
     let mut across = vec![false; mask.len()];
-    let mut prefix = vec![0u32; rows.max(cols) + 1];
+    let mut prefix = vec![0u32; cols + 1];
     for r in 0..rows {
         let row = &mask[r * cols..(r + 1) * cols];
         for (c, &m) in row.iter().enumerate() {
@@ -218,14 +273,30 @@ pub fn dilate(mask: &[bool], rows: usize, cols: usize, radius: usize) -> Vec<boo
             across[r * cols + c] = prefix[hi] > prefix[lo];
         }
     }
+    // Down the columns with a sliding window of counts per column, row by
+    // row (cache-friendly: no strided walk).
     let mut out = vec![false; mask.len()];
-    for c in 0..cols {
-        for r in 0..rows {
-            prefix[r + 1] = prefix[r] + u32::from(across[r * cols + c]);
+    let mut window = vec![0u32; cols];
+    for r in 0..=radius.min(rows.saturating_sub(1)) {
+        for (w, &a) in window.iter_mut().zip(&across[r * cols..(r + 1) * cols]) {
+            *w += u32::from(a);
         }
-        for r in 0..rows {
-            let (lo, hi) = (r.saturating_sub(radius), (r + radius + 1).min(rows));
-            out[r * cols + c] = prefix[hi] > prefix[lo];
+    }
+    for r in 0..rows {
+        for (o, &w) in out[r * cols..(r + 1) * cols].iter_mut().zip(&window) {
+            *o = w > 0;
+        }
+        if r + radius + 1 < rows {
+            let add = (r + radius + 1) * cols;
+            for (w, &a) in window.iter_mut().zip(&across[add..add + cols]) {
+                *w += u32::from(a);
+            }
+        }
+        if r >= radius {
+            let sub = (r - radius) * cols;
+            for (w, &a) in window.iter_mut().zip(&across[sub..sub + cols]) {
+                *w -= u32::from(a);
+            }
         }
     }
     out
@@ -303,33 +374,38 @@ impl LegPlanner for HybridLegs {
     ) -> Result<LegOutcome, PlanError> {
         let p = self.params;
         let (rows, cols) = (grid.rows(), grid.cols());
-        let k = p.coarsening(rows, cols);
-        self.report.coarsening = k;
+        let mut k = p.coarsening(rows, cols);
         if self.report.corridor.len() != rows * cols {
             self.report.corridor = vec![false; rows * cols];
         }
 
         let t = Instant::now();
-        let tom = tom_density(&problem.map, leg, k, &p, observer)?;
+        let mut tom = tom_density(&problem.map, leg, k, &p, observer)?;
+        if tom.is_none() && k > 1 {
+            // The coarse copy closed the way (a door narrower than a block):
+            // once more at half the coarsening.
+            k = k.div_ceil(2);
+            tom = tom_density(&problem.map, leg, k, &p, observer)?;
+        }
+        self.report.coarsening = self.report.coarsening.max(k);
         self.report.tom_ms += t.elapsed().as_secs_f64() * 1e3;
         self.report.tom_iterations += tom.as_ref().map_or(0, |t| t.1);
-
-        let t = Instant::now();
-        let seed = corridor_seed(
-            rows,
-            cols,
-            tom.as_ref().map(|t| t.0.as_slice()),
-            k,
-            p.threshold,
-            leg,
-        );
-        self.report.corridor_ms += t.elapsed().as_secs_f64() * 1e3;
 
         let free = grid.passable().iter().filter(|&&x| x).count();
         let before = self.expanded;
         let mut previous_cells = 0;
         for attempt in 0..=p.max_widenings {
             let t = Instant::now();
+            // Widening: half the threshold (a grey, broken channel joins up)
+            // and twice the margin.
+            let seed = corridor_seed(
+                rows,
+                cols,
+                tom.as_ref().map(|t| t.0.as_slice()),
+                k,
+                p.threshold / f64::from(1u32 << attempt.min(31)),
+                leg,
+            );
             let margin = (p.margin << attempt) * k;
             let mut mask = dilate(&seed, rows, cols, margin);
             for (m, &free) in mask.iter_mut().zip(grid.passable()) {
@@ -426,6 +502,20 @@ mod tests {
         assert_eq!(set, vec![8, 9, 10, 14, 15, 16, 20, 21, 22]);
         assert_eq!(dilate(&m, 5, 6, 10).iter().filter(|&&x| x).count(), 30);
         assert_eq!(dilate(&m, 5, 6, 0), m);
+        // Against the definition, on a scattered mask of odd shape.
+        let (rows, cols) = (7, 11);
+        let m: Vec<bool> = (0..rows * cols).map(|i| (i * 37 + 5) % 23 == 0).collect();
+        for radius in 0..5 {
+            let d = dilate(&m, rows, cols, radius);
+            for r in 0..rows {
+                for c in 0..cols {
+                    let near = (0..rows * cols).any(|j| {
+                        m[j] && (j / cols).abs_diff(r) <= radius && (j % cols).abs_diff(c) <= radius
+                    });
+                    assert_eq!(d[r * cols + c], near, "radius {radius} at ({r}, {c})");
+                }
+            }
+        }
     }
 
     #[test]
