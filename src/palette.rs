@@ -4,6 +4,7 @@
 
 use crate::map::{Cell, Map};
 use crate::planner::astar::{CLOSED, OPEN};
+use crate::planner::hybrid::CORRIDOR;
 use crate::planner::jps::SCANNED;
 
 /// An sRGB colour.
@@ -27,6 +28,8 @@ pub const OPEN_SET: Rgb = [150, 210, 255];
 pub const CLOSED_SET: Rgb = [255, 230, 80];
 /// A cell Jump Point Search's jumps scanned over (not a jump point).
 pub const SCANNED_CELL: Rgb = [214, 200, 240];
+/// A cell of the hybrid planner's corridor that A* did not reach.
+pub const CORRIDOR_CELL: Rgb = [205, 238, 205];
 /// The path (red, as in the study's figures).
 pub const PATH: Rgb = [220, 20, 20];
 /// Density 0 (no material) and density 1 (full material): the field is drawn
@@ -54,7 +57,8 @@ pub fn density_rgb(x: f64) -> Rgb {
 /// What is drawn over the map's cells (the path is drawn on top by [`colours`]).
 #[derive(Debug, Default, Clone, Copy)]
 pub struct Layers<'a> {
-    /// Search marks per cell ([`OPEN`], [`CLOSED`], [`SCANNED`] or unseen).
+    /// Search marks per cell ([`OPEN`], [`CLOSED`], [`SCANNED`], [`CORRIDOR`]
+    /// or unseen).
     pub marks: Option<&'a [u8]>,
     /// A TOM density field (0..1) per cell.
     pub density: Option<&'a [f64]>,
@@ -75,6 +79,7 @@ pub fn cell_colour(map: &Map, layers: &Layers, i: usize) -> Rgb {
                 Some(&OPEN) => OPEN_SET,
                 Some(&CLOSED) => CLOSED_SET,
                 Some(&SCANNED) => SCANNED_CELL,
+                Some(&CORRIDOR) => CORRIDOR_CELL,
                 _ => c,
             }
         }

@@ -53,7 +53,7 @@ pub struct GuiArgs {
     /// Press Go at start.
     #[arg(long)]
     pub go: bool,
-    /// Planners for --go: comma-separated (dijkstra, euclidean, manhattan, octile, tom, tom-seed, tom-euclidean).
+    /// Planners for --go: comma-separated (dijkstra, euclidean, manhattan, octile, jps, theta, hybrid, tom, tom-seed, tom-euclidean).
     #[arg(long)]
     pub planners: Option<String>,
     /// Show one panel per planner.

@@ -8,9 +8,12 @@
 //! consistent heuristics; with Manhattan the replay shows first closings).
 //! JPS is replayed the same way over its jump points, with the cells its
 //! jumps scanned so far shown apart ([`SCANNED`]).
+//! The hybrid is replayed as A* (each corridor attempt a leg of its own), over
+//! its final corridor ([`CORRIDOR`]).
 //! TOM is replayed iteration by iteration, one density picture each.
 
 use tomstar::planner::astar::{CLOSED, OPEN, UNSEEN};
+use tomstar::planner::hybrid::CORRIDOR;
 use tomstar::planner::jps::SCANNED;
 use tomstar::run::{SearchLeg, TomFrame};
 
@@ -49,7 +52,8 @@ pub enum Layer {
     /// The bare map.
     #[default]
     None,
-    /// Search marks per cell ([`UNSEEN`], [`OPEN`], [`CLOSED`], [`SCANNED`]).
+    /// Search marks per cell ([`UNSEEN`], [`OPEN`], [`CLOSED`], [`SCANNED`],
+    /// [`CORRIDOR`]).
     Marks(Vec<u8>),
     /// A TOM density per cell, 0..=255.
     Density(Vec<u8>),
@@ -76,6 +80,8 @@ pub struct Cursor {
     leg: usize,
     /// The picture.
     pub layer: Layer,
+    /// Marks under the search's (the hybrid's corridor), empty for none.
+    base: Vec<u8>,
 }
 
 /// How many cells were generated after `k` expansions of a leg (before any
@@ -102,6 +108,23 @@ fn scanned_at(leg: &SearchLeg, k: usize) -> usize {
 }
 
 impl Cursor {
+    /// Draws these cells as [`CORRIDOR`] where the search has not marked them
+    /// (the hybrid's corridor, known when its job has finished); `None`
+    /// clears it. A change redraws the picture at the next seek.
+    pub fn set_corridor(&mut self, corridor: Option<&[bool]>) {
+        let base: Vec<u8> = corridor.map_or_else(Vec::new, |c| {
+            c.iter()
+                .map(|&x| if x { CORRIDOR } else { UNSEEN })
+                .collect()
+        });
+        if base != self.base {
+            self.base = base;
+            if matches!(self.layer, Layer::Marks(_)) {
+                self.layer = Layer::None;
+            }
+        }
+    }
+
     /// Moves to `pos` (clamped to the record) and says what changed.
     pub fn seek(&mut self, record: &Record, cells: usize, pos: usize) -> Change {
         let pos = pos.min(record.len());
@@ -147,7 +170,7 @@ impl Cursor {
             let (s0, s1) = (scanned_at(rec, k0), scanned_at(rec, k));
             let mut changed = Vec::with_capacity(s1 - s0 + g1 - g0 + k - k0);
             for &c in &rec.scanned[s0..s1] {
-                if marks[c as usize] == UNSEEN {
+                if matches!(marks[c as usize], UNSEEN | CORRIDOR) {
                     marks[c as usize] = SCANNED;
                     changed.push(c as usize);
                 }
@@ -163,7 +186,11 @@ impl Cursor {
             self.shown = pos;
             return Change::Cells(changed);
         }
-        let mut marks = vec![UNSEEN; cells];
+        let mut marks = if self.base.len() == cells {
+            self.base.clone()
+        } else {
+            vec![UNSEEN; cells]
+        };
         for &c in &rec.scanned[..scanned_at(rec, k)] {
             if let Some(m) = marks.get_mut(c as usize) {
                 *m = SCANNED;

@@ -111,6 +111,14 @@ impl JobState {
         }
     }
 
+    /// The hybrid's corridor (the cells A* was confined to), once finished.
+    pub fn corridor(&self) -> Option<&[bool]> {
+        self.result()
+            .and_then(|r| r.result.hybrid.as_ref())
+            .map(|h| h.corridor.as_slice())
+            .filter(|c| !c.is_empty())
+    }
+
     /// TOM's final field is the replay's last picture, also when the record
     /// has none (Quick, or past the memory budget).
     fn keep_final_field(&mut self, r: &JobResult) {

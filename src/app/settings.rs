@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use tomstar::planner::grid::{Connectivity, Corners};
 use tomstar::planner::heuristic::Heuristic;
+use tomstar::planner::hybrid::HybridParams;
 use tomstar::planner::tom::TomParams;
 use tomstar::planner::{AStarParams, PlannerSpec};
 
@@ -22,6 +23,8 @@ pub struct Settings {
     pub jps: bool,
     /// Lazy Theta* selected (any-angle, no corner cutting).
     pub theta: bool,
+    /// The hybrid TOM -> A* planner selected.
+    pub hybrid: bool,
     /// TopOpt selected.
     pub topopt: bool,
     /// TOM's parameters (mass mode, Mmin, nc, rmin, ...).
@@ -63,6 +66,7 @@ impl Default for Settings {
             heuristics: [false, false, false, true],
             jps: false,
             theta: false,
+            hybrid: false,
             topopt: true,
             tom: TomParams::default(),
             corners: Corners::Cut,
@@ -82,7 +86,7 @@ impl Default for Settings {
 
 impl Settings {
     /// The selected planners, in the study's order (A* heuristics, then TOM),
-    /// JPS and Theta* between them.
+    /// JPS, Theta* and the hybrid between them.
     pub fn planners(&self) -> Vec<PlannerSpec> {
         let mut v = Vec::new();
         if self.astar {
@@ -97,6 +101,12 @@ impl Settings {
         }
         if self.theta {
             v.push(PlannerSpec::Theta);
+        }
+        if self.hybrid {
+            v.push(PlannerSpec::Hybrid(HybridParams {
+                corners: self.corners,
+                ..HybridParams::default()
+            }));
         }
         if self.topopt {
             v.push(PlannerSpec::Tom(self.tom.clone()));
@@ -120,6 +130,7 @@ impl Settings {
         self.astar = false;
         self.jps = false;
         self.theta = false;
+        self.hybrid = false;
         self.topopt = false;
         self.heuristics = [false; 4];
         for s in specs {
@@ -136,12 +147,7 @@ impl Settings {
                 }
                 PlannerSpec::Jps => self.jps = true,
                 PlannerSpec::Theta => self.theta = true,
-                PlannerSpec::Hybrid(_) => {
-                    return Err(format!(
-                        "{} is not in the editor yet: use `tomstar plan --planner hybrid` or `compare`",
-                        s.label()
-                    ));
-                }
+                PlannerSpec::Hybrid(_) => self.hybrid = true,
             }
         }
         Ok(())

@@ -501,3 +501,51 @@ fn jps_and_theta_star_run_beside_a_star_with_jps_scans_replayed() {
     assert!(s.jobs.iter().all(|j| !j.shown_path().is_empty()));
     assert!(s.jobs[2].shown_path().len() < s.jobs[1].shown_path().len());
 }
+
+#[test]
+fn the_hybrid_runs_beside_a_star_over_its_corridor() {
+    use super::replay::{Cursor, Layer, Record};
+    use tomstar::planner::PlannerSpec;
+    use tomstar::planner::astar::CLOSED;
+    use tomstar::planner::hybrid::CORRIDOR;
+    let mut h = harness(TomstarApp::new(Settings::default()));
+    h.run();
+    h.get_by_label("TopOpt").click();
+    h.get_by_label("Hybrid").click();
+    h.run();
+    h.get_by_label("Go").click();
+    h.step();
+    wait_done(&mut h);
+    let s = &h.state().session;
+    assert_eq!(s.jobs.len(), 2);
+    assert!(matches!(s.jobs[1].spec, PlannerSpec::Hybrid(_)));
+    // Its A* was recorded, and its corridor is known: the replay's end shows
+    // the closed set over the corridor, the corridor where A* did not go.
+    assert!(matches!(&s.jobs[1].record, Record::Search(legs) if !legs.is_empty()));
+    let corridor = s.jobs[1].corridor().expect("the hybrid's corridor");
+    let cells = h.state().doc.editor.map.cells().len();
+    assert_eq!(corridor.len(), cells);
+    assert!(corridor.iter().filter(|&&c| c).count() < cells);
+    let mut cursor = Cursor::default();
+    cursor.set_corridor(Some(corridor));
+    cursor.seek(&s.jobs[1].record, cells, s.jobs[1].record.len());
+    let Layer::Marks(marks) = &cursor.layer else {
+        panic!("no search picture");
+    };
+    assert!(marks.contains(&CORRIDOR) && marks.contains(&CLOSED));
+    // Nothing outside the corridor was searched or drawn as corridor.
+    assert!(
+        marks
+            .iter()
+            .zip(corridor)
+            .all(|(&m, &c)| c || m != CORRIDOR && m != CLOSED)
+    );
+    // The table: found, never shorter than the optimum.
+    let rows = s.rows();
+    assert!(rows[1].result.found);
+    assert!(rows[1].gap().is_some_and(|g| g >= 0.0));
+    // The --planners list names it too.
+    let mut settings = Settings::default();
+    settings.select_planners("octile,hybrid").unwrap();
+    assert!(settings.hybrid && !settings.topopt);
+}

@@ -41,6 +41,11 @@ use crate::map::{Cell, Map, Problem};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
+/// The search mark of a corridor cell A* did not reach, beside
+/// [`super::astar::OPEN`] and [`super::astar::CLOSED`] (the editor draws the
+/// corridor under A*'s sets, see [`crate::palette::CORRIDOR_CELL`]).
+pub const CORRIDOR: u8 = 4;
+
 /// The hybrid's settings. The defaults were chosen on the study's maps: a
 /// field that has only started to condense already marks the channels worth
 /// searching, and a wide margin costs A* little.

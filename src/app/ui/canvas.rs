@@ -83,6 +83,7 @@ impl Canvas {
                 .rebuild(ctx, "map", map, &Layer::None, pool);
         }
         for (k, ((tex, cursor), job)) in self.jobs.iter_mut().zip(&session.jobs).enumerate() {
+            cursor.set_corridor(job.corridor());
             let change = cursor.seek(&job.record, cells, job.position as usize);
             let name = format!("job{k}");
             let cells = match change {

@@ -3,7 +3,8 @@
 //! small; the run controls live in the toolbar, always visible.
 
 use super::texture::{
-    CLOSED_COLOUR, OPEN_COLOUR, PATH_COLOUR, SCANNED_COLOUR, cell_colour, density_colour,
+    CLOSED_COLOUR, CORRIDOR_COLOUR, OPEN_COLOUR, PATH_COLOUR, SCANNED_COLOUR, cell_colour,
+    density_colour,
 };
 use crate::app::action::Action;
 use crate::app::editor::Brush;
@@ -112,6 +113,11 @@ pub fn ui(
         "Lazy Theta*: any-angle paths of straight segments between cell centres, \
          never longer than the no-cut 8-connected optimum",
     );
+    ui.checkbox(&mut settings.hybrid, "Hybrid").on_hover_text(
+        "Hybrid TOM->A*: a short TOM run marks a corridor (drawn light green), A* searches it, \
+         widening it and finally the whole map when it holds no path; complete, not always optimal; \
+         A*'s corner rule",
+    );
     ui.checkbox(&mut settings.topopt, "TopOpt").on_hover_text(
         "The Topology Optimization Method: a heat-conduction layout whose material forms the path",
     );
@@ -185,6 +191,7 @@ fn legend(ui: &mut egui::Ui) {
         swatch(ui, PATH_COLOUR, "path");
         ui.end_row();
         swatch(ui, density_colour(255), "TOM density 1");
+        swatch(ui, CORRIDOR_COLOUR, "hybrid corridor");
         ui.end_row();
     });
 }

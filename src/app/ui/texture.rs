@@ -6,6 +6,7 @@ use egui::{Color32, ColorImage, TextureHandle, TextureOptions};
 use tomstar::map::{Cell, Map};
 use tomstar::palette;
 use tomstar::planner::astar::{CLOSED, OPEN};
+use tomstar::planner::hybrid::CORRIDOR;
 use tomstar::planner::jps::SCANNED;
 
 /// The open set's colour (the core's palette, as `plan --png` draws it).
@@ -14,6 +15,8 @@ pub const OPEN_COLOUR: Color32 = rgb(palette::OPEN_SET);
 pub const CLOSED_COLOUR: Color32 = rgb(palette::CLOSED_SET);
 /// The colour of cells JPS's jumps scanned.
 pub const SCANNED_COLOUR: Color32 = rgb(palette::SCANNED_CELL);
+/// The colour of the hybrid's corridor cells A* did not reach.
+pub const CORRIDOR_COLOUR: Color32 = rgb(palette::CORRIDOR_CELL);
 /// The path's colour.
 pub const PATH_COLOUR: Color32 = rgb(palette::PATH);
 
@@ -41,6 +44,7 @@ fn colour(map: &Map, layer: &Layer, i: usize) -> Color32 {
             Some(&OPEN) => OPEN_COLOUR,
             Some(&CLOSED) => CLOSED_COLOUR,
             Some(&SCANNED) => SCANNED_COLOUR,
+            Some(&CORRIDOR) => CORRIDOR_COLOUR,
             _ => cell_colour(Cell::Free),
         },
         (Cell::Free, Layer::Density(d)) => density_colour(d.get(i).copied().unwrap_or(0)),
@@ -59,7 +63,7 @@ const OPTIONS: TextureOptions = TextureOptions {
 
 /// The colour of a `pool` x `pool` block of cells (top-left `(r0, c0)`) as one
 /// texel: what matters most wins (an obstacle, then A*'s closed and open
-/// sets, then JPS's scanned cells, then the densest cell), so that a one-cell wall on a 4096x4096 map
+/// sets, then JPS's scanned cells or the hybrid's corridor, then the densest cell), so that a one-cell wall on a 4096x4096 map
 /// still shows when the whole map fits the window. Averaging would fade it.
 fn block_colour(map: &Map, layer: &Layer, r0: usize, c0: usize, pool: usize) -> Color32 {
     if pool == 1 {
@@ -74,7 +78,7 @@ fn block_colour(map: &Map, layer: &Layer, r0: usize, c0: usize, pool: usize) -> 
                 (Cell::Obstacle, _) => 5,
                 (_, Layer::Marks(m)) if m.get(i) == Some(&CLOSED) => 4,
                 (_, Layer::Marks(m)) if m.get(i) == Some(&OPEN) => 3,
-                (_, Layer::Marks(m)) if m.get(i) == Some(&SCANNED) => 2,
+                (_, Layer::Marks(m)) if matches!(m.get(i), Some(&SCANNED | &CORRIDOR)) => 2,
                 (_, Layer::Density(d)) => {
                     let x = d.get(i).copied().unwrap_or(0);
                     if densest.is_none_or(|(y, _)| x > y) {
