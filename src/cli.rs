@@ -13,6 +13,7 @@ use tomstar::planner::heuristic::Heuristic;
 use tomstar::planner::hybrid::HybridParams;
 use tomstar::planner::tom::{MassMode, TomParams};
 use tomstar::planner::{AStarParams, Outcome, PlanResult, PlannerKind, PlannerSpec};
+use tomstar::terrain::Inflation;
 
 /// Prints to stdout, ignoring a closed pipe (`tomstar ... | head`) instead of panicking.
 macro_rules! outln {
@@ -131,6 +132,10 @@ struct MapInput {
     /// Treat unknown cells of ROS maps as free (default: obstacles).
     #[arg(long)]
     unknown_free: bool,
+    /// ROS maps: grey levels between the free and occupied thresholds become
+    /// free cells costing 1 (light) up to MAX (dark), instead of unknown.
+    #[arg(long, value_name = "MAX", value_parser = parse_cost)]
+    grey_costs: Option<f32>,
 }
 
 impl MapInput {
@@ -139,6 +144,7 @@ impl MapInput {
             path,
             ReadOptions {
                 unknown_free: self.unknown_free,
+                grey_costs: self.grey_costs,
                 ..Default::default()
             },
         )
@@ -198,6 +204,18 @@ struct PlanOpts {
     repeat: usize,
     #[command(flatten)]
     input: MapInput,
+    /// Cell costs: a CSV of reals >= 1, one row per map row, the map's shape
+    /// (values on obstacle cells are ignored). Replaces the map file's costs.
+    #[arg(long, value_name = "COSTS.csv")]
+    costs: Option<PathBuf>,
+    /// The robot's radius in cells (a real >= 0): cells whose centre is within
+    /// it of an obstacle cell's centre are blocked. Replaces the map file's.
+    #[arg(long, value_name = "R", value_parser = parse_clearance, allow_hyphen_values = true)]
+    clearance: Option<f64>,
+    /// Soft costs near obstacles, as Nav2's inflation layer: a cell at
+    /// distance d <= RADIUS from an obstacle costs 4 exp(-SCALE (d - R)) more.
+    #[arg(long, value_name = "RADIUS,SCALE", value_parser = parse_inflation, allow_hyphen_values = true)]
+    inflation: Option<Inflation>,
     /// TOM: minimum mass fraction Mmin, in (0, 1] (default: from the mass mode).
     #[arg(long, value_parser = parse_mmin)]
     mmin: Option<f64>,
@@ -332,7 +350,8 @@ enum Command {
     Convert {
         /// Input map.
         input: PathBuf,
-        /// Output file (.png for a picture, anything else: the study's format).
+        /// Output file (.png for a picture, anything else: the study's format,
+        /// or the terrain map format when the map has costs, clearance or inflation).
         output: PathBuf,
         #[command(flatten)]
         map_input: MapInput,
@@ -424,6 +443,38 @@ fn parse_mmin(s: &str) -> Result<f64, String> {
             "'{s}' is not a mass fraction in (0, 1] (above 0, at most 1)"
         )),
     }
+}
+
+fn parse_cost(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(x) if x >= 1.0 && x.is_finite() => Ok(x),
+        _ => Err(format!("'{s}' is not a cost: a finite number >= 1")),
+    }
+}
+
+fn parse_clearance(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(x) if x >= 0.0 && x.is_finite() => Ok(x),
+        _ => Err(format!(
+            "'{s}' is not a clearance: a finite number of cells >= 0"
+        )),
+    }
+}
+
+fn parse_inflation(s: &str) -> Result<Inflation, String> {
+    let bad = || format!("'{s}' is not RADIUS,SCALE: two finite numbers >= 0, e.g. 5,0.8");
+    let (r, k) = s.split_once(',').ok_or_else(bad)?;
+    let num = |v: &str| {
+        v.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite() && *x >= 0.0)
+            .ok_or_else(bad)
+    };
+    Ok(Inflation {
+        radius: num(r)?,
+        scale: num(k)?,
+    })
 }
 
 fn parse_positive(s: &str) -> Result<f64, String> {
@@ -663,7 +714,22 @@ fn refuse_other_pictures(out: &Path) -> anyhow::Result<()> {
 }
 
 fn load_problem(path: &Path, opts: &PlanOpts) -> anyhow::Result<Problem> {
-    let m = opts.input.place(opts.input.read(path)?, path)?;
+    let mut m = opts.input.read(path)?;
+    // --costs, --clearance and --inflation replace what the map file says;
+    // before the endpoints, so that --far-apart places them where the robot fits.
+    let mut terrain = m.terrain().clone();
+    if let Some(c) = &opts.costs {
+        terrain.costs = Some(io::read_costs(c, &m)?);
+    }
+    if let Some(r) = opts.clearance {
+        terrain.clearance = r;
+    }
+    if let Some(i) = opts.inflation {
+        terrain.inflation = Some(i);
+    }
+    m.set_terrain(terrain)
+        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    let m = opts.input.place(m, path)?;
     m.problem().map_err(|e| match e {
         MapError::NoStart | MapError::NoGoal => anyhow!(
             "{}: {e}: give --start R,C and --goal R,C (row, column from 0), or --far-apart",
@@ -930,8 +996,12 @@ fn cmd_plan(
     };
     match result.outcome {
         Outcome::Found => outln!(
-            "{name}: path found, length {:.4}, {} {}, {work}, {:.3} ms (median of {})",
+            "{name}: path found, length {:.4}{}, {} {}, {work}, {:.3} ms (median of {})",
             result.length.unwrap_or(0.0),
+            match result.cost {
+                Some(c) if !problem.map.terrain().is_plain() => format!(", cost {c:.4}"),
+                _ => String::new(),
+            },
             result.path.len(),
             if result.planner == PlannerKind::Theta {
                 "waypoints"

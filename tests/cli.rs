@@ -672,3 +672,126 @@ fn hybrid_json_has_its_extra_keys() {
         assert!(err.contains(extra[0]), "{err}");
     }
 }
+
+#[test]
+fn terrain_flags_plan_on_costs_clearance_and_inflation() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let map = d.join("m.map");
+    // A wall with two gaps: a short route through column 2's top gap, a long
+    // one round the bottom. A costly band over the short route sends A* round.
+    std::fs::write(&map, "3,0,0,0,0\n0,1,0,1,0\n0,1,1,1,0\n0,0,0,0,4\n").unwrap();
+    let costs = d.join("c.csv");
+    std::fs::write(&costs, "1,1,50,1,1\n1,0,50,0,1\n1,0,0,0,1\n1,1,1,1,1\n").unwrap();
+    let m = map.to_str().unwrap();
+    let c = costs.to_str().unwrap();
+    let (code, out, err) = tomstar(&["plan", m, "--costs", c, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let (len, cost) = (v["length"].as_f64().unwrap(), v["cost"].as_f64().unwrap());
+    assert!(cost < 50.0, "the band is walked round: {out}");
+    assert!(
+        (cost - len).abs() < 1e-9,
+        "round the bottom, every cell costs 1: {out}"
+    );
+    assert!(v["segments"][0]["cost"].as_f64().is_some());
+    // A start inside the cleared zone: exit 1, naming it.
+    let (code, out, _) = tomstar(&["plan", m, "--clearance", "1.5"]);
+    assert_eq!(code, 1);
+    assert!(
+        out.contains("start (0, 0)") && out.contains("clearance"),
+        "{out}"
+    );
+    // Inflation makes costs non-uniform: JPS refuses with exit 2.
+    let (code, _, err) = tomstar(&["plan", m, "--inflation", "2,1", "--planner", "jps"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("uniform cost"), "{err}");
+    // Compare's gap is on cost.
+    let (code, out, err) = tomstar(&[
+        "compare",
+        m,
+        "--costs",
+        c,
+        "--planners",
+        "octile,dijkstra",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let rows: Vec<serde_json::Value> = serde_json::from_str(&out).unwrap();
+    for r in &rows {
+        assert_eq!(r["gap_pct"].as_f64(), Some(0.0));
+        assert_eq!(r["optimal"], r["cost"]);
+    }
+}
+
+#[test]
+fn bad_costs_files_exit_2_with_file_line_and_column() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let map = d.join("m.map");
+    std::fs::write(&map, "3,0,0\n0,1,4\n").unwrap();
+    for (text, want) in [
+        (
+            "1,1\n1,1,1\n",
+            "c.csv:1:4: row has 2 costs, the map has 3 columns",
+        ),
+        ("1,1,1\n", "c.csv:1:1: 1 rows of costs, the map has 2 rows"),
+        (
+            "1,0.5,1\n1,1,1\n",
+            "c.csv:1:3: the cost 0.5 is not a finite number >= 1",
+        ),
+        ("1,1,NaN\n1,1,1\n", "c.csv:1:5: the cost NaN"),
+        ("1,1,1\ninf,1,1\n", "c.csv:2:1: the cost inf"),
+        ("1,1,1\n1,1,carpet\n", "c.csv:2:5: 'carpet' is not a number"),
+        ("", "c.csv:1:1: no costs"),
+    ] {
+        let costs = d.join("c.csv");
+        std::fs::write(&costs, text).unwrap();
+        let (code, out, err) = tomstar(&[
+            "plan",
+            map.to_str().unwrap(),
+            "--costs",
+            costs.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 2, "{text:?}: {err}");
+        assert!(out.is_empty());
+        assert!(
+            err.contains(want),
+            "{text:?}: {err:?} should contain {want:?}"
+        );
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    }
+    for bad in [
+        ["--clearance", "-1"],
+        ["--clearance", "nan"],
+        ["--inflation", "3"],
+        ["--inflation", "3,-1"],
+    ] {
+        let (code, _, err) = tomstar(&["plan", map.to_str().unwrap(), bad[0], bad[1]]);
+        assert_eq!(code, 2, "{bad:?}: {err}");
+        assert!(err.contains(bad[0]), "{err}");
+    }
+}
+
+#[test]
+fn a_terrain_map_keeps_costs_clearance_and_inflation_through_convert() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let src = d.join("t.tmap");
+    let text = "tomstar terrain 1\nclearance 0.5\ninflation 3 1.5\nmap\n3,0,0,0\n0,0,1,0\n0,0,0,4\ncosts\n1,2,2,1\n1,1.5,1,1\n1,1,1,1\n";
+    std::fs::write(&src, text).unwrap();
+    let out = d.join("copy.map");
+    let (code, _, err) = tomstar(&["convert", src.to_str().unwrap(), out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), text);
+    let (code, a, _) = tomstar(&["plan", src.to_str().unwrap(), "--json"]);
+    let (_, b, _) = tomstar(&["plan", out.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0);
+    let (a, b): (serde_json::Value, serde_json::Value) = (
+        serde_json::from_str(a.trim()).unwrap(),
+        serde_json::from_str(b.trim()).unwrap(),
+    );
+    assert_eq!(a["cost"], b["cost"]);
+    assert!(a["cost"].as_f64().unwrap() > a["length"].as_f64().unwrap());
+}

@@ -215,6 +215,32 @@ proptest! {
     }
 
     #[test]
+    fn terrain_maps_round_trip((m, costs, clearance, inflation) in arb_case(), plain in any::<bool>()) {
+        let map = if plain { with_terrain(&m, &costs, clearance, inflation) } else { m.clone() };
+        let bytes = tomstar::io::terrain::write(&map);
+        prop_assert_eq!(tomstar::io::terrain::parse(&bytes).unwrap(), map.clone());
+        // The costs CSV alone too.
+        let csv = tomstar::io::terrain::write_costs(&map);
+        let back = tomstar::io::terrain::parse_costs(&csv, &map, 1).unwrap();
+        for (i, &c) in back.iter().enumerate() {
+            if map.cells()[i] != Cell::Obstacle {
+                prop_assert_eq!(c.to_bits(), (map.cost(map.pos(i)) as f32).to_bits());
+            }
+        }
+    }
+
+    #[test]
+    fn terrain_parsers_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..200), cut in 0usize..200) {
+        let good = b"tomstar terrain 1\nclearance 1\ninflation 2 1\nmap\n3,0,1\n0,0,4\ncosts\n1,2,1\n1,1,1\n";
+        let mut mixed = good[..cut.min(good.len())].to_vec();
+        mixed.extend(&bytes);
+        let _ = tomstar::io::terrain::parse(&bytes);
+        let _ = tomstar::io::terrain::parse(&mixed);
+        let m = Map::reset(2, 3);
+        let _ = tomstar::io::terrain::parse_costs(&bytes, &m, 1);
+    }
+
+    #[test]
     fn uniform_ground_changes_nothing((m, _costs, _c, _i) in arb_case()) {
         // Every cost 1, no clearance: bit for bit the plain result.
         let ones = vec![1.0f32; m.rows() * m.cols()];

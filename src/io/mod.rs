@@ -7,12 +7,14 @@
 //! | MovingAI `.map` / `.scen` | yes | no |
 //! | ROS map_server YAML + PGM (P5, P2), or a bare PGM | yes | no |
 //! | PNG | yes (dark = obstacle) | yes (with a result overlay) |
+//! | tomstar terrain map (map, costs, clearance, inflation) | yes | yes |
 
 pub mod edits;
 pub mod image;
 pub mod movingai;
 pub mod ros;
 pub mod study;
+pub mod terrain;
 
 use crate::map::Map;
 use std::fmt;
@@ -102,6 +104,8 @@ pub enum Format {
     Pgm,
     /// A PNG picture.
     Png,
+    /// A tomstar terrain map ([`terrain`]).
+    Terrain,
 }
 
 /// Options for reading occupancy images.
@@ -111,6 +115,9 @@ pub struct ReadOptions {
     pub unknown_free: bool,
     /// PNG luminance below which a pixel is an obstacle.
     pub png_threshold: u8,
+    /// ROS maps: grey levels between the free and occupied thresholds become
+    /// free cells with costs rising linearly from 1 to this (see [`ros::to_map_with`]).
+    pub grey_costs: Option<f32>,
 }
 
 impl Default for ReadOptions {
@@ -118,6 +125,7 @@ impl Default for ReadOptions {
         ReadOptions {
             unknown_free: false,
             png_threshold: 128,
+            grey_costs: None,
         }
     }
 }
@@ -127,6 +135,8 @@ impl Default for ReadOptions {
 pub fn detect(bytes: &[u8]) -> Format {
     if image::looks_like_png(bytes) {
         Format::Png
+    } else if terrain::looks_like_terrain(bytes) {
+        Format::Terrain
     } else if ros::looks_like_pgm(bytes) {
         Format::Pgm
     } else if movingai::looks_like_map(bytes) {
@@ -146,6 +156,7 @@ pub fn read_map(path: &Path, opts: ReadOptions) -> Result<Map, FileError> {
     })?;
     match detect(&bytes) {
         Format::Study => study::parse(&bytes).map_err(|e| FileError::parse(path, e)),
+        Format::Terrain => terrain::parse(&bytes).map_err(|e| FileError::parse(path, e)),
         Format::MovingAi => movingai::parse_map(&bytes).map_err(|e| FileError::parse(path, e)),
         Format::Png => {
             image::parse_png(&bytes, opts.png_threshold).map_err(|e| FileError::parse(path, e))
@@ -160,7 +171,12 @@ pub fn read_map(path: &Path, opts: ReadOptions) -> Result<Map, FileError> {
                 occupied_thresh: 0.65,
                 free_thresh: 0.196,
             };
-            Ok(ros::to_map(&img, &meta, opts.unknown_free))
+            Ok(ros::to_map_with(
+                &img,
+                &meta,
+                opts.unknown_free,
+                opts.grey_costs,
+            ))
         }
         Format::RosYaml => {
             let meta = ros::parse_yaml(&bytes).map_err(|e| FileError::parse(path, e))?;
@@ -170,7 +186,12 @@ pub fn read_map(path: &Path, opts: ReadOptions) -> Result<Map, FileError> {
                 source,
             })?;
             let img = ros::parse_pgm(&img_bytes).map_err(|e| FileError::parse(&image, e))?;
-            Ok(ros::to_map(&img, &meta, opts.unknown_free))
+            Ok(ros::to_map_with(
+                &img,
+                &meta,
+                opts.unknown_free,
+                opts.grey_costs,
+            ))
         }
     }
 }
@@ -208,7 +229,18 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
     result.map_err(err)
 }
 
-/// Saves a map: PNG when the name ends in `.png`, the study's format otherwise.
+/// Reads a costs CSV for `map` ([`terrain::parse_costs`]); errors name the file.
+pub fn read_costs(path: &Path, map: &Map) -> Result<Vec<f32>, FileError> {
+    let bytes = std::fs::read(path).map_err(|source| FileError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    terrain::parse_costs(&bytes, map, 1).map_err(|e| FileError::parse(path, e))
+}
+
+/// Saves a map: PNG when the name ends in `.png`; otherwise the study's
+/// format, or the terrain map format when the map has costs, clearance or
+/// inflation (which the study's format cannot hold).
 pub fn save_map(path: &Path, map: &Map) -> Result<(), FileError> {
     let is_png = path
         .extension()
@@ -218,8 +250,10 @@ pub fn save_map(path: &Path, map: &Map) -> Result<(), FileError> {
             path: path.to_path_buf(),
             source: std::io::Error::other(e),
         })?
-    } else {
+    } else if map.terrain().is_plain() {
         study::write(map)
+    } else {
+        terrain::write(map)
     };
     write_atomic(path, &bytes)
 }

@@ -1,11 +1,16 @@
 //! MovingAI benchmark maps (`type octile` header) and scenario files (`.scen`).
 //!
-//! Terrain: `.` and `G` are passable; `@`, `O`, `T` are blocked. `S` (swamp) and
-//! `W` (water) carry costs this tool does not model, so they are rejected with a
-//! message rather than guessed.
+//! Terrain: `.` and `G` are passable; `@`, `O`, `T` are blocked. `S` (swamp,
+//! "passable from regular terrain") is passable at the cost [`SWAMP_COST`]
+//! (MovingAI gives it no number). `W` (water, "traversable, but not passable
+//! from terrain") needs moves that depend on where they come from, which this
+//! tool's grid does not have: it is rejected with a message, never guessed.
 
 use super::ParseError;
 use crate::map::{Cell, Map, Pos};
+
+/// The cost of a swamp cell `S` (plain floor costs 1; see [`crate::terrain`]).
+pub const SWAMP_COST: f32 = 3.0;
 
 /// One problem of a scenario file.
 #[derive(Debug, Clone, PartialEq)]
@@ -72,6 +77,7 @@ pub fn parse_map(bytes: &[u8]) -> Result<Map, ParseError> {
     };
     Map::validate_size(h, w).map_err(|e| ParseError::whole(e.to_string()))?;
     let mut cells = Vec::with_capacity(h * w);
+    let mut swamp = Vec::new();
     let mut rows = 0;
     for (i, line) in lines {
         let line = line.trim_end_matches('\r');
@@ -92,14 +98,15 @@ pub fn parse_map(bytes: &[u8]) -> Result<Map, ParseError> {
             cells.push(match ch {
                 b'.' | b'G' => Cell::Free,
                 b'@' | b'O' | b'T' => Cell::Obstacle,
-                b'S' | b'W' => {
+                b'S' => {
+                    swamp.push(rows * w + j);
+                    Cell::Free
+                }
+                b'W' => {
                     return Err(ParseError::at(
                         i + 1,
                         j + 1,
-                        format!(
-                            "terrain '{}' (swamp/water) has costs this tool does not model",
-                            ch as char
-                        ),
+                        "terrain 'W' (water: MovingAI lets only water cells enter it) is not modelled here: write '@' to block it or 'S' for a costly passable cell",
                     ));
                 }
                 other => {
@@ -118,7 +125,20 @@ pub fn parse_map(bytes: &[u8]) -> Result<Map, ParseError> {
             "{rows} rows, the header says {h}"
         )));
     }
-    Map::from_cells(h, w, cells).ok_or_else(|| ParseError::whole("inconsistent size"))
+    let mut map =
+        Map::from_cells(h, w, cells).ok_or_else(|| ParseError::whole("inconsistent size"))?;
+    if !swamp.is_empty() {
+        let mut costs = vec![1.0f32; h * w];
+        for i in swamp {
+            costs[i] = SWAMP_COST;
+        }
+        map.set_terrain(crate::terrain::Terrain {
+            costs: Some(costs),
+            ..Default::default()
+        })
+        .map_err(|e| ParseError::whole(e.to_string()))?;
+    }
+    Ok(map)
 }
 
 /// Parses a `.scen` file (version line, then 9 tab-separated fields per problem).
@@ -186,7 +206,12 @@ mod tests {
         assert_eq!(m.get((0, 1)), Some(Cell::Obstacle));
         assert_eq!(m.get((1, 0)), Some(Cell::Free));
         let e = parse_map(b"type octile\nheight 1\nwidth 2\nmap\n.W\n").unwrap_err();
-        assert!(e.to_string().starts_with("5:2:"), "{e}");
+        assert!(e.to_string().starts_with("5:2: terrain 'W'"), "{e}");
+        // Swamp: passable at its documented cost.
+        let m = parse_map(b"type octile\nheight 1\nwidth 3\nmap\n.S.\n").unwrap();
+        assert_eq!(m.get((0, 1)), Some(Cell::Free));
+        assert_eq!(m.cost((0, 1)), f64::from(SWAMP_COST));
+        assert_eq!(m.cost((0, 0)), 1.0);
         let s = parse_scen(b"version 1\n0\tm.map\t3\t2\t0\t1\t2\t0\t2.41421356\n").unwrap();
         assert_eq!(s[0].start, (1, 0));
         assert_eq!(s[0].goal, (0, 2));

@@ -197,15 +197,58 @@ pub fn parse_pgm(bytes: &[u8]) -> Result<Gray, ParseError> {
 /// Turns an occupancy image into a map (trinary). Unknown cells are obstacles
 /// unless `unknown_free`.
 pub fn to_map(img: &Gray, meta: &RosMeta, unknown_free: bool) -> Map {
+    to_map_with(img, meta, unknown_free, None)
+}
+
+/// As [`to_map`]; with `grey_costs: Some(max)`, a pixel whose occupancy `p`
+/// lies strictly between `free_thresh` and `occupied_thresh` is free with the
+/// cost `1 + (max - 1) * (p - free_thresh) / (occupied_thresh - free_thresh)`
+/// (light grey nearly floor, dark grey nearly `max`; as map_server's `scale`
+/// mode, which passes such levels on as costs) instead of unknown.
+pub fn to_map_with(img: &Gray, meta: &RosMeta, unknown_free: bool, grey_costs: Option<f32>) -> Map {
+    let mut map = to_trinary(img, meta, unknown_free);
+    let Some(max) = grey_costs.filter(|m| m.is_finite() && *m >= 1.0) else {
+        return map;
+    };
+    let span = meta.occupied_thresh - meta.free_thresh;
+    let mut costs = vec![1.0f32; map.cells().len()];
+    let mut any = false;
+    for (i, &v) in img.pixels.iter().enumerate() {
+        let p = occupancy(v, meta);
+        if p > meta.free_thresh && p < meta.occupied_thresh && span > 0.0 {
+            let (r, c) = (i / img.width.max(1), i % img.width.max(1));
+            map.set((r, c), Cell::Free);
+            let x = 1.0 + (f64::from(max) - 1.0) * (p - meta.free_thresh) / span;
+            costs[i] = (x as f32).max(1.0);
+            any = true;
+        }
+    }
+    if any {
+        let terrain = crate::terrain::Terrain {
+            costs: Some(costs),
+            ..Default::default()
+        };
+        // Costs are >= 1 and finite by construction.
+        let _ = map.set_terrain(terrain);
+    }
+    map
+}
+
+/// map_server's occupancy of a pixel value, 0 (free) to 1 (occupied).
+fn occupancy(v: u8, meta: &RosMeta) -> f64 {
+    if meta.negate {
+        v as f64 / 255.0
+    } else {
+        (255.0 - v as f64) / 255.0
+    }
+}
+
+fn to_trinary(img: &Gray, meta: &RosMeta, unknown_free: bool) -> Map {
     let cells = img
         .pixels
         .iter()
         .map(|&v| {
-            let p = if meta.negate {
-                v as f64 / 255.0
-            } else {
-                (255.0 - v as f64) / 255.0
-            };
+            let p = occupancy(v, meta);
             if p >= meta.occupied_thresh {
                 Cell::Obstacle
             } else if p <= meta.free_thresh || unknown_free {
@@ -236,5 +279,28 @@ mod tests {
         let img = parse_pgm(&p5).unwrap();
         assert_eq!(img.pixels, vec![254, 0]);
         assert!(parse_pgm(b"P5 4 4 255\n\x00").is_err());
+    }
+
+    #[test]
+    fn grey_levels_become_costs() {
+        let meta = parse_yaml(b"image: m.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n").unwrap();
+        // 254 free, 205 just past the free threshold, 128 mid grey, 0 occupied.
+        let img = parse_pgm(b"P2\n4 1\n255\n254 205 128 0\n").unwrap();
+        let m = to_map_with(&img, &meta, false, Some(11.0));
+        assert_eq!(
+            m.cells(),
+            &[Cell::Free, Cell::Free, Cell::Free, Cell::Obstacle]
+        );
+        assert_eq!(m.cost((0, 0)), 1.0);
+        assert!(
+            m.cost((0, 1)) > 1.0 && m.cost((0, 1)) < 1.01,
+            "{}",
+            m.cost((0, 1))
+        );
+        let p = 127.0 / 255.0;
+        let want = 1.0 + 10.0 * (p - 0.196) / (0.65 - 0.196);
+        assert!((m.cost((0, 2)) - want).abs() < 1e-5);
+        // Without the option, grey is unknown: an obstacle.
+        assert_eq!(to_map(&img, &meta, false).get((0, 2)), Some(Cell::Obstacle));
     }
 }
