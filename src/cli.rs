@@ -388,8 +388,12 @@ enum Command {
         /// Worker threads (default: every core); 1 for timing runs.
         #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
         jobs: Option<u32>,
+        /// Solve on one thread first and report the speed-up as the wall time
+        /// on one thread over the wall time on --jobs threads.
+        #[arg(long)]
+        baseline: bool,
         /// Print exactly one JSON object: problems, matched, mismatched,
-        /// search_ms (summed), wall_ms, jobs, speedup, precompute_ms, expanded.
+        /// search_ms (summed), wall_ms, jobs, speedup, wall_one_ms, precompute_ms, expanded.
         #[arg(long, conflicts_with = "verbose")]
         json: bool,
     },
@@ -617,9 +621,11 @@ fn run(cli: Cli) -> Result<u8, Failure> {
             verbose,
             planner,
             jobs,
+            baseline,
             json,
         }) => {
             let options = tomstar::bench::ScenOptions {
+                baseline,
                 planner: match planner {
                     ScenPlannerArg::Astar => tomstar::bench::ScenPlanner::AStar,
                     ScenPlannerArg::Jps => tomstar::bench::ScenPlanner::Jps,

@@ -73,6 +73,7 @@ fn jps_on_every_core_matches_the_fixture_as_a_star_does() {
     let options = ScenOptions {
         planner: ScenPlanner::AStar,
         jobs: Some(1),
+        baseline: false,
     };
     let astar = run_scen(&scen, None, &options, &mut |l| astar_lines.push(l.clone())).unwrap();
     for jobs in [Some(1), Some(2), None] {
@@ -80,6 +81,7 @@ fn jps_on_every_core_matches_the_fixture_as_a_star_does() {
         let options = ScenOptions {
             planner: ScenPlanner::Jps,
             jobs,
+            baseline: jobs == Some(2),
         };
         let s = run_scen(&scen, None, &options, &mut |l| lines.push(l.clone())).unwrap();
         assert_eq!(s.problems, 395);
@@ -89,6 +91,13 @@ fn jps_on_every_core_matches_the_fixture_as_a_star_does() {
         for (a, j) in astar_lines.iter().zip(&lines) {
             assert_eq!(a.line, j.line);
             assert!((a.got.unwrap() - j.got.unwrap()).abs() < 1e-9);
+        }
+        // With a one-thread baseline, the speed-up is the ratio of wall times.
+        if jobs == Some(2) {
+            let one = s.wall_one_s.expect("a baseline was asked for");
+            assert!((s.speedup() - one / s.wall_s).abs() < 1e-9);
+        } else {
+            assert!(s.wall_one_s.is_none());
         }
         // Jump points are far fewer than A*'s expansions.
         assert!(

@@ -72,6 +72,10 @@ pub struct ScenOptions {
     /// Worker threads (`None`: one per core). Each problem is solved and timed
     /// on one thread; use 1 for timing runs on a shared machine.
     pub jobs: Option<usize>,
+    /// Solve everything on one thread first, so that the speed-up is the
+    /// wall time on one thread over the wall time on `jobs` threads (without
+    /// it, the summed search time stands in for the one-thread wall time).
+    pub baseline: bool,
 }
 
 /// One problem as solved: its line and what the search cost.
@@ -101,6 +105,9 @@ pub struct ScenSummary {
     pub total_s: f64,
     /// Wall time of the parallel solve in seconds.
     pub wall_s: f64,
+    /// Wall time of the same problems on one thread, when measured
+    /// ([`ScenOptions::baseline`]).
+    pub wall_one_s: Option<f64>,
     /// Worker threads used.
     pub jobs: usize,
     /// Per-map set-up before the searches (reading is not counted): the
@@ -111,15 +118,25 @@ pub struct ScenSummary {
 }
 
 impl ScenSummary {
-    /// The summed search time over the wall time: the speed-up from the threads.
+    /// The speed-up from the threads: the one-thread wall time over this
+    /// run's when it was measured, else the summed search time over the wall
+    /// time (which counts each search's own time, inflated when the threads
+    /// compete for cores or memory).
     pub fn speedup(&self) -> f64 {
-        self.total_s / self.wall_s.max(1e-12)
+        self.wall_one_s.unwrap_or(self.total_s) / self.wall_s.max(1e-12)
+    }
+
+    fn speedup_basis(&self) -> String {
+        match self.wall_one_s {
+            Some(w) => format!("against {w:.3} s on one thread"),
+            None => "over the summed search time; --baseline measures one thread".into(),
+        }
     }
 
     /// The printed report.
     pub fn report(&self) -> String {
         let mut s = format!(
-            "{} ({}): {} problems, {} match, {} mismatch\nsearch time: total {:.3} s, mean {:.3} ms per problem, {:.1} M expansions/s ({} expanded, {:.1} ns per expansion)\nwall time {:.3} s on {} thread{} (speed-up {:.2}x over the summed search time); set-up {:.3} ms\n",
+            "{} ({}): {} problems, {} match, {} mismatch\nsearch time: total {:.3} s, mean {:.3} ms per problem, {:.1} M expansions/s ({} expanded, {:.1} ns per expansion)\nwall time {:.3} s on {} thread{} (speed-up {:.2}x {}); set-up {:.3} ms\n",
             self.file.display(),
             self.planner.name(),
             self.problems,
@@ -134,6 +151,7 @@ impl ScenSummary {
             self.jobs,
             if self.jobs == 1 { "" } else { "s" },
             self.speedup(),
+            self.speedup_basis(),
             1e3 * self.precompute_s,
         );
         for m in self.mismatches.iter().take(5) {
@@ -162,6 +180,7 @@ impl ScenSummary {
             "wall_ms": 1e3 * self.wall_s,
             "jobs": self.jobs,
             "speedup": self.speedup(),
+            "wall_one_ms": self.wall_one_s.map(|w| 1e3 * w),
             "precompute_ms": 1e3 * self.precompute_s,
             "expanded": self.expanded,
         })
@@ -277,14 +296,22 @@ pub fn run_scen(
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .max(1);
-    let t = Instant::now();
-    let solved: Vec<Solved> = if jobs == 1 {
+    let one_thread = || {
         let mut memory = Memory::default();
         problems
             .iter()
             .zip(&which)
             .map(|x| solve(&mut memory, x))
-            .collect()
+            .collect::<Vec<Solved>>()
+    };
+    if options.baseline && jobs > 1 {
+        let t = Instant::now();
+        let _ = one_thread();
+        summary.wall_one_s = Some(t.elapsed().as_secs_f64());
+    }
+    let t = Instant::now();
+    let solved: Vec<Solved> = if jobs == 1 {
+        one_thread()
     } else {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(jobs)
