@@ -37,8 +37,17 @@ struct Level {
     /// diagonal (0 at held nodes, which so stay 0).
     soa: [Vec<f64>; 9],
     inv_diag: Vec<f64>,
-    /// One column's worth of scratch for the sweeps.
+    /// The couplings along a column scaled by the inverse diagonal (up: entry 3,
+    /// down: entry 5), so the sweeps' sequential part is one multiply-add a node.
+    up_scaled: Vec<f64>,
+    down_scaled: Vec<f64>,
+    /// 1 at free nodes, 0 at held nodes and ghosts.
+    free: Vec<f64>,
+    /// One column's worth of scratch for the sweeps and the transfers.
     tmp: Vec<f64>,
+    /// Two more for the sweeps' two-node steps.
+    pair_b: Vec<f64>,
+    pair_m: Vec<f64>,
     /// Nodes held at 0 (and ghosts).
     fixed: Vec<bool>,
     /// Element matrices (row-major elements, 4x4 row-major), levels >= 1.
@@ -60,7 +69,12 @@ impl Level {
             a: vec![[0.0; 9]; len],
             soa: std::array::from_fn(|_| vec![0.0; len]),
             inv_diag: vec![0.0; len],
-            tmp: vec![0.0; stride],
+            up_scaled: vec![0.0; len],
+            down_scaled: vec![0.0; len],
+            free: vec![0.0; len],
+            tmp: vec![0.0; stride.max(er + 2)],
+            pair_b: vec![0.0; stride],
+            pair_m: vec![0.0; stride],
             fixed: vec![true; len],
             elem: Vec::new(),
             x: vec![0.0; len],
@@ -129,6 +143,9 @@ impl Level {
                 soa[i] = v;
             }
             self.inv_diag[i] = if self.fixed[i] { 0.0 } else { 1.0 / a[4] };
+            self.up_scaled[i] = a[3] * self.inv_diag[i];
+            self.down_scaled[i] = a[5] * self.inv_diag[i];
+            self.free[i] = if self.fixed[i] { 0.0 } else { 1.0 };
         }
     }
 
@@ -141,6 +158,14 @@ impl Level {
 
     /// y = A x over the interior (held rows give x there, which is 0).
     fn apply(&self, x: &[f64], y: &mut [f64]) {
+        simd(
+            #[inline(always)]
+            || self.apply_body(x, y),
+        );
+    }
+
+    #[inline(always)]
+    fn apply_body(&self, x: &[f64], y: &mut [f64]) {
         let a = &self.soa;
         for c in 0..=self.ec {
             let rg = self.col_range(c);
@@ -163,10 +188,19 @@ impl Level {
     }
 
     /// One Gauss-Seidel sweep on `a x = b`, forward or backward (column by
-    /// column, down or up each column). The left and right columns' part of each
-    /// row is summed first over the whole column (vectorisable); only the
-    /// coupling along the column is sequential.
+    /// column, down or up each column). Everything but the coupling to the node
+    /// just updated (above going down, below going up) is summed first over the
+    /// whole column and scaled by the inverse diagonal (vectorisable); the
+    /// sequential part is one multiply-add per two nodes.
     fn gauss_seidel(&mut self, forward: bool) {
+        simd(
+            #[inline(always)]
+            || self.gauss_seidel_body(forward),
+        );
+    }
+
+    #[inline(always)]
+    fn gauss_seidel_body(&mut self, forward: bool) {
         let a = &self.soa;
         let mut side = std::mem::take(&mut self.tmp);
         for cc in 0..=self.ec {
@@ -176,28 +210,62 @@ impl Level {
             {
                 let w = Window::new(&self.x, s, n, self.stride);
                 let a: [&[f64]; 9] = std::array::from_fn(|j| &a[j][s..s + n]);
-                let b = &self.b[s..s + n];
+                let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
                 let side = &mut side[..n];
+                // The old value of the node not yet updated in this column.
+                let (a_old, x_old) = if forward { (a[5], w.c2) } else { (a[3], w.c0) };
                 for k in 0..n {
-                    side[k] = b[k]
+                    side[k] = (b[k]
                         - (a[0][k] * w.l0[k]
                             + a[1][k] * w.l1[k]
                             + a[2][k] * w.l2[k]
+                            + a_old[k] * x_old[k]
                             + a[6][k] * w.r0[k]
                             + a[7][k] * w.r1[k]
-                            + a[8][k] * w.r2[k]);
+                            + a[8][k] * w.r2[k]))
+                        * inv[k];
                 }
             }
-            // mid[k + 1] is node k of this column; mid[0], mid[n + 1] its ghosts.
+            // Two nodes a step: node k + 1 straight from node k - 1 (its
+            // coefficients summed in a vectorisable pass), so the dependency
+            // chain is half the column long.
+            let (pb, pm) = (&mut self.pair_b[..n], &mut self.pair_m[..n]);
+            // mid[k + 1] is node k of this column; mid[0], mid[n + 1] its ghosts (0).
             let mid = &mut self.x[s - 1..s + n + 1];
-            let (a3, a5, inv) = (&a[3][s..s + n], &a[5][s..s + n], &self.inv_diag[s..s + n]);
             if forward {
-                for k in 0..n {
-                    mid[k + 1] = (side[k] - a5[k] * mid[k + 2] - a3[k] * mid[k]) * inv[k];
+                let up = &self.up_scaled[s..s + n];
+                for k in 0..n - 1 {
+                    pb[k] = side[k + 1] - up[k + 1] * side[k];
+                    pm[k] = up[k + 1] * up[k];
+                }
+                let mut prev = mid[0];
+                let mut k = 0;
+                while k + 1 < n {
+                    mid[k + 1] = side[k] - up[k] * prev;
+                    prev = pb[k] + pm[k] * prev;
+                    mid[k + 2] = prev;
+                    k += 2;
+                }
+                if k < n {
+                    mid[k + 1] = side[k] - up[k] * prev;
                 }
             } else {
-                for k in (0..n).rev() {
-                    mid[k + 1] = (side[k] - a3[k] * mid[k] - a5[k] * mid[k + 2]) * inv[k];
+                let down = &self.down_scaled[s..s + n];
+                for k in 1..n {
+                    pb[k] = side[k - 1] - down[k - 1] * side[k];
+                    pm[k] = down[k - 1] * down[k];
+                }
+                let mut next = mid[n + 1];
+                let mut k = n;
+                while k >= 2 {
+                    let j = k - 1;
+                    mid[j + 1] = side[j] - down[j] * next;
+                    next = pb[j] + pm[j] * next;
+                    mid[j] = next;
+                    k -= 2;
+                }
+                if k == 1 {
+                    mid[1] = side[0] - down[0] * next;
                 }
             }
         }
@@ -206,6 +274,14 @@ impl Level {
 
     /// r = b - A x over the interior.
     fn residual(&self, r: &mut [f64]) {
+        simd(
+            #[inline(always)]
+            || self.residual_body(r),
+        );
+    }
+
+    #[inline(always)]
+    fn residual_body(&self, r: &mut [f64]) {
         let a = &self.soa;
         for c in 0..=self.ec {
             let rg = self.col_range(c);
@@ -227,6 +303,98 @@ impl Level {
             }
         }
     }
+}
+
+/// Runs `f` compiled for the best vector instructions this CPU offers (AVX2
+/// and FMA where present, detected once): the sweeps are plain loops over
+/// columns, which the compiler vectorises per instruction set. Element-wise
+/// loops give the same values with either width.
+#[inline(always)]
+fn simd<R>(f: impl FnOnce() -> R) -> R {
+    pulp::Arch::new().dispatch(f)
+}
+
+/// The restriction (`P^T`): `b_c(R, C)` = the fine residuals of the 3x3 nodes
+/// around `(2R, 2C)`, weights 1/2 and 1 each way; the three fine columns are
+/// combined first (a vectorisable pass), then the rows. Ghost residuals are 0.
+fn restrict(fine: &Level, coarse: &mut Level) {
+    simd(
+        #[inline(always)]
+        || restrict_body(fine, coarse),
+    );
+}
+
+#[inline(always)]
+fn restrict_body(fine: &Level, coarse: &mut Level) {
+    let fs = fine.stride;
+    let mut t = std::mem::take(&mut coarse.tmp);
+    if t.len() < fs {
+        t.resize(fs, 0.0);
+    }
+    for cc in 0..=coarse.ec {
+        // Fine column 2cc - 1 is padded column 2cc.
+        let o = 2 * cc * fs;
+        let (left, mid, right) = (
+            &fine.r[o..o + fs],
+            &fine.r[o + fs..o + 2 * fs],
+            &fine.r[o + 2 * fs..o + 3 * fs],
+        );
+        for i in 0..fs {
+            t[i] = 0.5 * (left[i] + right[i]) + mid[i];
+        }
+        let cs = coarse.idx(0, cc);
+        let (b, free) = (
+            &mut coarse.b[cs..cs + coarse.er + 1],
+            &coarse.free[cs..cs + coarse.er + 1],
+        );
+        // Fine row 2R - 1 is padded row 2R.
+        for (cr, (b, &m)) in b.iter_mut().zip(free).enumerate() {
+            *b = (0.5 * (t[2 * cr] + t[2 * cr + 2]) + t[2 * cr + 1]) * m;
+        }
+    }
+    coarse.tmp = t;
+}
+
+/// The bilinear prolongation (`P`), added to the fine solution: the coarse
+/// column (or the mean of two) first, then along the fine column.
+fn prolong_add(coarse: &Level, fine: &mut Level) {
+    simd(
+        #[inline(always)]
+        || prolong_body(coarse, fine),
+    );
+}
+
+#[inline(always)]
+fn prolong_body(coarse: &Level, fine: &mut Level) {
+    let nc = coarse.er + 1;
+    let mut t = std::mem::take(&mut fine.tmp);
+    if t.len() < nc {
+        t.resize(nc, 0.0);
+    }
+    for c in 0..=fine.ec {
+        let s0 = coarse.idx(0, c / 2);
+        if c % 2 == 0 {
+            t[..nc].copy_from_slice(&coarse.x[s0..s0 + nc]);
+        } else {
+            let s1 = coarse.idx(0, c / 2 + 1);
+            let (x0, x1) = (&coarse.x[s0..s0 + nc], &coarse.x[s1..s1 + nc]);
+            for k in 0..nc {
+                t[k] = 0.5 * (x0[k] + x1[k]);
+            }
+        }
+        let fsr = fine.idx(0, c);
+        let n = fine.er + 1;
+        let (x, free) = (&mut fine.x[fsr..fsr + n], &fine.free[fsr..fsr + n]);
+        for r in 0..n {
+            let e = if r % 2 == 0 {
+                t[r / 2]
+            } else {
+                0.5 * (t[r / 2] + t[r / 2 + 1])
+            };
+            x[r] += e * free[r];
+        }
+    }
+    fine.tmp = t;
 }
 
 /// The 3x3 neighbourhood of a column of `n` nodes starting at padded index `s`:
@@ -580,65 +748,15 @@ impl Multigrid {
             lv.residual(&mut r);
             lv.r = r;
         }
-        // Restrict: b_c(R, C) = sum over the 3x3 fine nodes around (2R, 2C).
         {
             let (fl, cl) = self.levels.split_at_mut(l + 1);
-            let (fine, coarse) = (&fl[l], &mut cl[0]);
-            const W: [f64; 3] = [0.5, 1.0, 0.5];
-            for cc in 0..=coarse.ec {
-                for cr in 0..=coarse.er {
-                    let ci = coarse.idx(cr, cc);
-                    if coarse.fixed[ci] {
-                        coarse.b[ci] = 0.0;
-                        continue;
-                    }
-                    let mut s = 0.0;
-                    for (dc, wc) in W.iter().enumerate() {
-                        // Fine column 2cc + dc - 1, padded: may be the low ghost.
-                        let fcol = (2 * cc + dc + PAD_LO - 1) * fine.stride;
-                        for (dr, wr) in W.iter().enumerate() {
-                            s += wc * wr * fine.r[fcol + 2 * cr + dr + PAD_LO - 1];
-                        }
-                    }
-                    coarse.b[ci] = s;
-                }
-            }
+            restrict(&fl[l], &mut cl[0]);
         }
         self.vcycle(l + 1);
-        // Prolong and correct, then smooth backwards.
         let (fl, cl) = self.levels.split_at_mut(l + 1);
-        let (fine, coarse) = (&mut fl[l], &cl[0]);
-        for c in 0..=fine.ec {
-            let (c0, c1, wc) = if c % 2 == 0 {
-                (c / 2, c / 2, 1.0)
-            } else {
-                (c / 2, c / 2 + 1, 0.5)
-            };
-            for r in 0..=fine.er {
-                let i = fine.idx(r, c);
-                if fine.fixed[i] {
-                    continue;
-                }
-                let (r0, r1, wr) = if r % 2 == 0 {
-                    (r / 2, r / 2, 1.0)
-                } else {
-                    (r / 2, r / 2 + 1, 0.5)
-                };
-                let e = if r0 == r1 && c0 == c1 {
-                    coarse.x[coarse.idx(r0, c0)]
-                } else if c0 == c1 {
-                    wr * (coarse.x[coarse.idx(r0, c0)] + coarse.x[coarse.idx(r1, c0)])
-                } else if r0 == r1 {
-                    wc * (coarse.x[coarse.idx(r0, c0)] + coarse.x[coarse.idx(r0, c1)])
-                } else {
-                    0.25 * (coarse.x[coarse.idx(r0, c0)]
-                        + coarse.x[coarse.idx(r1, c0)]
-                        + coarse.x[coarse.idx(r0, c1)]
-                        + coarse.x[coarse.idx(r1, c1)])
-                };
-                fine.x[i] += e;
-            }
-        }
+        let fine = &mut fl[l];
+        prolong_add(&cl[0], fine);
+        // Then smooth backwards.
         fine.gauss_seidel(false);
     }
 
