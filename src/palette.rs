@@ -30,6 +30,9 @@ pub const CLOSED_SET: Rgb = [255, 230, 80];
 pub const SCANNED_CELL: Rgb = [214, 200, 240];
 /// A cell of the hybrid planner's corridor that A* did not reach.
 pub const CORRIDOR_CELL: Rgb = [205, 238, 205];
+/// The ring of an open jump point (the open set's hue, dark enough to read
+/// on [`SCANNED_CELL`]); closed jump points are discs of [`CLOSED_SET`].
+pub const JUMP_POINT_OPEN: Rgb = [30, 110, 200];
 /// The path (red, as in the study's figures).
 pub const PATH: Rgb = [220, 20, 20];
 /// Density 0 (no material) and density 1 (full material): the field is drawn

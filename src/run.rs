@@ -18,6 +18,7 @@ use crate::compare::Optima;
 use crate::map::Problem;
 use crate::planner::astar::SearchState;
 use crate::planner::jps::JpsState;
+use crate::planner::theta::ThetaState;
 use crate::planner::tom::TomIteration;
 use crate::planner::{
     CancelOnly, Flow, Observer, PlanError, PlanResult, PlannerKind, PlannerSpec, plan,
@@ -35,7 +36,7 @@ use thiserror::Error;
 pub const RECORD_BUDGET: usize = 256 << 20;
 
 /// What one leg (start -> stop, ..., stop -> goal) of a search planner (A*,
-/// JPS) did, in order.
+/// JPS, Theta*) did, in order.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct SearchLeg {
     /// Expanded cells (row-major indices), in expansion order: A*'s closed
@@ -239,6 +240,14 @@ impl Observer for Recorder<'_> {
     }
 
     fn jps_finished(&mut self, state: &JpsState) {
+        let t = Instant::now();
+        let leg = SearchLeg::of(state.record());
+        let job = self.job;
+        self.send(Event::SearchLeg { job, leg });
+        self.overhead += t.elapsed();
+    }
+
+    fn theta_finished(&mut self, state: &ThetaState) {
         let t = Instant::now();
         let leg = SearchLeg::of(state.record());
         let job = self.job;

@@ -212,6 +212,18 @@ impl Cursor {
         Change::All
     }
 
+    /// The cells the shown search leg has generated so far (JPS: its jump
+    /// points, drawn as discs over the picture); empty for other records.
+    pub fn generated<'r>(&self, record: &'r Record) -> &'r [u32] {
+        let Record::Search(legs) = record else {
+            return &[];
+        };
+        match (legs.get(self.leg), self.local(legs)) {
+            (Some(rec), Some(k)) => &rec.generated[..generated_at(rec, k.min(rec.expanded.len()))],
+            _ => &[],
+        }
+    }
+
     /// The position shown, within its leg.
     fn local(&self, legs: &[SearchLeg]) -> Option<usize> {
         let before: usize = legs.iter().take(self.leg).map(|l| l.expanded.len()).sum();
@@ -319,6 +331,7 @@ mod tests {
         let mut fresh = Cursor::default();
         fresh.seek(&rec, 6, 1);
         assert_eq!(marks(&fresh), after_one, "forward and fresh agree");
+        assert_eq!(c.generated(&rec), &[0, 5], "the jump points so far");
         c.seek(&rec, 6, 2);
         assert_eq!(marks(&c)[5], CLOSED);
     }

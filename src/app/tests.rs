@@ -483,6 +483,8 @@ fn jps_and_theta_star_run_beside_a_star_with_jps_scans_replayed() {
         panic!("JPS recorded no search");
     };
     assert!(!legs[0].scanned.is_empty());
+    // Theta* is replayed expansion by expansion, as A* is.
+    assert!(matches!(&s.jobs[2].record, Record::Search(l) if !l[0].expanded.is_empty()));
     let mut cursor = Cursor::default();
     let cells = h.state().doc.editor.map.cells().len();
     cursor.seek(&s.jobs[1].record, cells, s.jobs[1].record.len());

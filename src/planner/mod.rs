@@ -99,6 +99,10 @@ pub trait Observer {
     }
     /// The final JPS marks of a search (always called once when snapshots are on).
     fn jps_finished(&mut self, _state: &jps::JpsState) {}
+    /// A Theta* leg has ended (called only when recording, see
+    /// [`Observer::astar_record_limit`]); [`theta::ThetaState::record`] holds
+    /// what it did.
+    fn theta_finished(&mut self, _state: &theta::ThetaState) {}
     /// One TOM iteration has finished.
     fn tom_iteration(&mut self, _it: &tom::TomIteration<'_>) -> Flow {
         Flow::Continue

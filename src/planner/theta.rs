@@ -27,7 +27,7 @@
 //! assert!((length - 20f64.sqrt()).abs() < 1e-12);
 //! ```
 
-use super::astar::{CLOSED, Entry, OPEN, UNSEEN};
+use super::astar::{CLOSED, Entry, OPEN, SearchRecord, UNSEEN};
 use super::bitgrid::BitGrid;
 use super::grid::SQRT2;
 use super::los::distance;
@@ -61,6 +61,13 @@ pub struct ThetaState {
     pub generated: u64,
     /// Line-of-sight checks made.
     pub los_checks: u64,
+    /// Record at most this many expansions of the current run (0: none).
+    record_limit: usize,
+    /// Expanded cells in expansion order (while recording).
+    order: Vec<u32>,
+    /// After each recorded expansion, how many cells had been generated (a
+    /// prefix of `touched`, the cells in first-generation order).
+    touched_after: Vec<u32>,
 }
 
 impl ThetaState {
@@ -74,6 +81,28 @@ impl ThetaState {
         out.clear();
         out.extend(self.nodes.iter().map(|n| n.mark));
     }
+
+    /// What a recorded run did, in order (as A*'s record: expansions, and
+    /// the cells in the order they were first generated).
+    pub fn record(&self) -> SearchRecord<'_> {
+        let n = self.touched_after.last().map_or(0, |&t| t as usize);
+        SearchRecord {
+            expanded: &self.order,
+            generated: &self.touched[..n.min(self.touched.len())],
+            generated_after: &self.touched_after,
+            scanned: &[],
+            scanned_after: &[],
+            truncated: (self.order.len() as u64) < self.expanded,
+        }
+    }
+
+    #[inline(always)]
+    fn record_expansion(&mut self, cell: usize) {
+        if self.order.len() < self.record_limit {
+            self.order.push(cell as u32);
+            self.touched_after.push(self.touched.len() as u32);
+        }
+    }
 }
 
 /// The any-angle path from `start` to `goal` on `grid`: its waypoints (cell centres, start first, goal last;
@@ -84,6 +113,17 @@ pub fn theta_star(
     state: &mut ThetaState,
     start: Pos,
     goal: Pos,
+) -> Option<(Vec<Pos>, f64)> {
+    search(grid, state, start, goal, 0)
+}
+
+/// [`theta_star`], recording up to `record_limit` expansions in `state`.
+fn search(
+    grid: &BitGrid,
+    state: &mut ThetaState,
+    start: Pos,
+    goal: Pos,
+    record_limit: usize,
 ) -> Option<(Vec<Pos>, f64)> {
     let (rows, cols) = (grid.rows(), grid.cols());
     let cells = rows * cols;
@@ -99,6 +139,9 @@ pub fn theta_star(
     }
     state.touched.clear();
     state.heap.clear();
+    state.order.clear();
+    state.touched_after.clear();
+    state.record_limit = record_limit;
     state.expanded = 0;
     state.generated = 0;
     state.los_checks = 0;
@@ -155,6 +198,7 @@ pub fn theta_star(
         state.nodes[cell].mark = CLOSED;
         state.expanded += 1;
         if cell == g {
+            state.record_expansion(cell);
             let mut points = vec![goal];
             let mut c = g;
             while c != s {
@@ -192,6 +236,7 @@ pub fn theta_star(
                 state.heap.push(Reverse(Entry::new(ng + h(np), ng, n)));
             }
         });
+        state.record_expansion(cell);
     }
     None
 }
@@ -280,8 +325,12 @@ impl super::LegPlanner for ThetaLegs {
             return Err(super::PlanError::Cancelled);
         }
         let state_cell = &STATE;
-        let run = |state: &mut ThetaState| {
-            let found = theta_star(&self.bits, state, leg.from, leg.to);
+        let limit = observer.astar_record_limit();
+        let mut run = |state: &mut ThetaState| {
+            let found = search(&self.bits, state, leg.from, leg.to, limit);
+            if limit > 0 {
+                observer.theta_finished(state);
+            }
             (found, state.expanded, state.generated)
         };
         let (found, work, generated) = state_cell.with(|cell| match cell.try_borrow_mut() {

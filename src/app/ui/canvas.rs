@@ -4,7 +4,9 @@
 //! least on-screen size, so they show at any zoom. Pointer input becomes
 //! actions (strokes, zoom, pan); the canvas changes nothing else itself.
 
-use super::texture::{MapTexture, PATH_COLOUR, cell_colour, pool_for};
+use super::texture::{
+    CLOSED_COLOUR, JUMP_POINT_OPEN_COLOUR, MapTexture, PATH_COLOUR, cell_colour, pool_for,
+};
 use super::view::View;
 use crate::app::action::Action;
 use crate::app::editor::Editor;
@@ -13,6 +15,8 @@ use crate::app::session::{JobState, Phase, Session};
 use crate::app::settings::Settings;
 use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2};
 use tomstar::map::{Cell, Map, Pos};
+use tomstar::planner::PlannerSpec;
+use tomstar::planner::astar::CLOSED;
 
 /// The canvas's own state: view, textures, replay cursors, pointer.
 #[derive(Default)]
@@ -167,6 +171,11 @@ impl Canvas {
             if let Panel::Job(i) = panel
                 && let Some(job) = session.jobs.get(i)
             {
+                if job.spec == PlannerSpec::Jps
+                    && let Some((_, cursor)) = self.jobs.get(i)
+                {
+                    draw_jump_points(&clip, &self.view, prect, (rows, cols), cursor, job, z);
+                }
                 draw_path(&clip, &self.view, prect, rows, cols, job.shown_path(), z);
                 let text = title_text(job);
                 ui.put(
@@ -320,6 +329,37 @@ fn draw_path(
         .collect();
     let width = (zoom * 0.4).clamp(2.5, 8.0);
     painter.line(points, Stroke::new(width, PATH_COLOUR));
+}
+
+/// JPS's jump points as small discs (a few dozen on a whole map, too few
+/// cells to see in the picture): closed ones filled, open ones ringed.
+fn draw_jump_points(
+    painter: &egui::Painter,
+    view: &View,
+    panel: Rect,
+    (rows, cols): (usize, usize),
+    cursor: &Cursor,
+    job: &JobState,
+    zoom: f32,
+) {
+    let points = cursor.generated(&job.record);
+    // Beyond a few thousand, discs would hide the map: the picture shows them.
+    if points.len() > 4000 {
+        return;
+    }
+    let Layer::Marks(marks) = &cursor.layer else {
+        return;
+    };
+    let radius = (zoom * 0.45).clamp(2.5, 8.0);
+    for &c in points {
+        let p = (c as usize / cols, c as usize % cols);
+        let at = view.cell_center(panel, rows, cols, p);
+        if marks.get(c as usize) == Some(&CLOSED) {
+            painter.circle(at, radius, CLOSED_COLOUR, Stroke::new(1.0, Color32::BLACK));
+        } else {
+            painter.circle_stroke(at, radius, Stroke::new(1.5, JUMP_POINT_OPEN_COLOUR));
+        }
+    }
 }
 
 /// Start, goal and stops as discs of at least a few points.

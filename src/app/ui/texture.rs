@@ -17,6 +17,8 @@ pub const CLOSED_COLOUR: Color32 = rgb(palette::CLOSED_SET);
 pub const SCANNED_COLOUR: Color32 = rgb(palette::SCANNED_CELL);
 /// The colour of the hybrid's corridor cells A* did not reach.
 pub const CORRIDOR_COLOUR: Color32 = rgb(palette::CORRIDOR_CELL);
+/// The ring of a JPS jump point on the open set.
+pub const JUMP_POINT_OPEN_COLOUR: Color32 = rgb(palette::JUMP_POINT_OPEN);
 /// The path's colour.
 pub const PATH_COLOUR: Color32 = rgb(palette::PATH);
 
