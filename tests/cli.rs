@@ -423,6 +423,7 @@ fn bench_runs_outside_the_repository() {
     assert_eq!(out.status.code(), Some(0), "{err}");
     let report = std::fs::read_to_string(tmp.path().join("b/report.md")).unwrap();
     assert!(report.contains("Table 4.1"));
+    assert!(report.contains("Re-planning: D* Lite repairs"), "{report}");
     // Without maps/ here the shipped real maps are named as skipped.
     assert!(err.contains("skipped"), "{err}");
     // The hybrid's section: one row per study case and size, A* beside it.

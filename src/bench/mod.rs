@@ -8,6 +8,7 @@
 //!   goal and block placement);
 //! - [`planners`]: JPS and Theta* against A* on all of those maps;
 //! - [`hybrid`]: the hybrid TOM -> A* planner against A* on all of them;
+//! - [`replan`]: re-planning, D* Lite repairs against A* from scratch;
 //! - [`report`]: the closing summary of `report.md`;
 //! - [`plot`]: the PNG plots; [`scen`]: MovingAI scenarios.
 //!
@@ -21,6 +22,7 @@ pub mod plot;
 pub mod realmap;
 pub mod realmaps;
 pub mod refinement;
+pub mod replan;
 pub mod report;
 pub mod scen;
 pub mod study;
@@ -232,7 +234,9 @@ pub fn run_bench(
     let study_total = cases::MEASUREMENTS * study::CASES.len() as u64
         + refinement::MEASUREMENTS * config.sizes.len() as u64
         + realmaps::MEASUREMENTS * real.len() as u64
-        + planners::MEASUREMENTS * more.len() as u64;
+        + planners::MEASUREMENTS * more.len() as u64
+        + 1
+        + real.len().min(1) as u64;
     let total =
         hybrid::measurements(config, real.len()) + if config.only_hybrid { 0 } else { study_total };
     let mut b = Bench {
@@ -260,6 +264,8 @@ pub fn run_bench(
             realmaps::bench(&mut b, name, map, &mut summary)?;
         }
         planners::section(&mut b, &more)?;
+        let replan_maps = replan_maps(config, &real)?;
+        replan::section(&mut b, &replan_maps)?;
     }
     hybrid::section(&mut b, config, &real)?;
     for s in &skipped {
@@ -275,4 +281,27 @@ pub fn run_bench(
         files: b.files,
         skipped,
     })
+}
+
+/// The re-planning benchmark's maps: case 2 refined to 240x240, and the
+/// largest real map with start and goal placed far apart.
+fn replan_maps(
+    config: &BenchConfig,
+    real: &[(String, crate::map::Map)],
+) -> Result<Vec<(String, Problem)>, BenchError> {
+    let base = cases::load(config, study::REFINED_CASE)?;
+    let refined = base
+        .refine(6)
+        .and_then(|m| m.problem())
+        .map_err(|e| BenchError::Run(format!("refined 240: {e}")))?;
+    let mut maps = vec![("case 2 refined 240".to_string(), refined)];
+    if let Some((name, map)) = real.iter().max_by_key(|(_, m)| m.rows() * m.cols())
+        && let Some(placed) = realmap::place_far_apart(map)
+    {
+        let problem = placed
+            .problem()
+            .map_err(|e| BenchError::Run(format!("{name}: {e}")))?;
+        maps.push((name.clone(), problem));
+    }
+    Ok(maps)
 }
