@@ -204,3 +204,51 @@ fn blocking_the_start_or_goal_is_refused_and_changes_nothing() {
     planner.compute();
     assert!(planner.path().is_some_and(|(p, _)| !p.contains(&(1, 1))));
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(100))]
+
+    /// With per-cell costs (the terrain brush), every repair costs what A*
+    /// from scratch costs on the same map.
+    #[test]
+    fn repairs_with_cell_costs_match_a_star_from_scratch(
+        rows in 2usize..16,
+        cols in 2usize..16,
+        density in 0.0f64..0.3,
+        seed in any::<u64>(),
+        costs in proptest::collection::vec(1.0f32..5.0, 256),
+        four in any::<bool>(),
+        cut in any::<bool>(),
+        steps in proptest::collection::vec(arb_step(), 1..10),
+    ) {
+        use tomstar::planner::replan::Replanner;
+        let mut map = Map::random(rows, cols, density, seed);
+        let terrain = tomstar::terrain::Terrain {
+            costs: Some(costs[..rows * cols].to_vec()),
+            ..Default::default()
+        };
+        map.set_terrain(terrain).unwrap();
+        let problem = map.problem().unwrap();
+        let conn = if four { Connectivity::Four } else { Connectivity::Eight };
+        let corners = if cut { Corners::Cut } else { Corners::NoCut };
+        let mut r = Replanner::new(&problem, conn, corners).unwrap();
+        for step in std::iter::once(None).chain(steps.iter().map(Some)) {
+            if let Some(step) = step {
+                let edits: Vec<_> = step
+                    .edits
+                    .iter()
+                    .map(|&(a, b, obstacle)| ((a % rows, b % cols), !obstacle))
+                    .filter(|&(p, _)| p != problem.start && p != problem.goal)
+                    .collect();
+                r.apply(&edits).unwrap();
+            }
+            let repair = r.plan();
+            let scratch = r.scratch();
+            prop_assert_eq!(repair.found, scratch.length.is_some());
+            if let (Some(a), Some(b)) = (repair.length, scratch.length) {
+                // Fixed point rounds each step by < 2^-33: near-ties may differ by that.
+                prop_assert!((a - b).abs() < 1e-7 * b.max(1.0), "{} vs {}", a, b);
+            }
+        }
+    }
+}

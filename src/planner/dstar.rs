@@ -113,9 +113,13 @@ const NOT_QUEUED: Key = (u64::MAX, u64::MAX);
 pub struct DStarLite {
     grid: Grid,
     heuristic: Heuristic,
-    /// The fixed-point costs of a straight and a diagonal step, for the heuristic.
+    /// The fixed-point costs of a straight and a diagonal step, for the
+    /// heuristic (times the least cell cost on a map with costs).
     straight: Fixed,
     diagonal: Fixed,
+    /// The cost of each cell (`None`: every cell costs 1): a step costs its
+    /// length times the mean of its two cells' costs, as in [`Grid::step_cost`].
+    costs: Option<Vec<f32>>,
     start: usize,
     /// The start when `km` was last brought up to date.
     last: usize,
@@ -153,10 +157,17 @@ impl DStarLite {
             }
         };
         let (s, t) = (check(start, "start")?, check(goal, "goal")?);
+        // The heuristic's factor: the least cost of any cell, passable or not,
+        // so that opening a cell never makes it inadmissible (costs are >= 1).
+        let costs = grid.costs().map(<[f32]>::to_vec);
+        let least = costs.as_ref().map_or(1.0, |c| {
+            c.iter().copied().fold(f32::INFINITY, f32::min).max(1.0) as f64
+        });
         let mut planner = DStarLite {
             heuristic: grid.heuristic(),
-            straight: fixed(1.0),
-            diagonal: fixed(super::grid::SQRT2),
+            straight: fixed(least),
+            diagonal: fixed(super::grid::SQRT2 * least),
+            costs,
             grid,
             start: s,
             last: s,
@@ -291,20 +302,20 @@ impl DStarLite {
                 let gu = self.rhs[u];
                 self.g[u] = gu;
                 let goal = self.goal;
-                let mut around = [0usize; 8];
+                let mut around = [(0usize, 0 as Fixed); 8];
                 let mut count = 0;
                 self.grid
                     .moves()
                     .for_each(self.grid.passable(), u, |s, cost| {
-                        let via = fixed(cost).saturating_add(gu);
-                        if s != goal && via < self.rhs[s] {
-                            self.rhs[s] = via;
-                            around[count] = s;
-                            count += 1;
-                        }
+                        around[count] = (s, fixed(self.step(u, s, cost)));
+                        count += 1;
                     });
-                for &s in &around[..count] {
-                    self.update_vertex(s);
+                for &(s, cost) in &around[..count] {
+                    let via = cost.saturating_add(gu);
+                    if s != goal && via < self.rhs[s] {
+                        self.rhs[s] = via;
+                        self.update_vertex(s);
+                    }
                 }
             } else {
                 // Underconsistent: the cell got farther (or blocked); forget
@@ -320,7 +331,7 @@ impl DStarLite {
                     self.grid
                         .moves()
                         .for_each(self.grid.passable(), u, |s, cost| {
-                            around[count] = (s, fixed(cost));
+                            around[count] = (s, fixed(self.step(u, s, cost)));
                             count += 1;
                         });
                 }
@@ -358,6 +369,7 @@ impl DStarLite {
             self.grid
                 .moves()
                 .for_each(self.grid.passable(), cell, |s, cost| {
+                    let cost = self.step(cell, s, cost);
                     let via = fixed(cost).saturating_add(self.g[s]);
                     if via < INF && best.is_none_or(|(b, _, _)| via < b) {
                         best = Some((via, s, cost));
@@ -407,6 +419,15 @@ impl DStarLite {
         }
     }
 
+    /// The cost of a step of `length` between cells `a` and `b` (the same both ways).
+    #[inline(always)]
+    fn step(&self, a: usize, b: usize, length: f64) -> f64 {
+        match &self.costs {
+            None => length,
+            Some(c) => length * (0.5 * f64::from(c[a]) + 0.5 * f64::from(c[b])),
+        }
+    }
+
     /// `min over neighbours s' of cost(s, s') + g(s')` (infinite for a blocked cell).
     fn lookahead(&self, s: usize) -> Fixed {
         if !self.grid.passable()[s] {
@@ -416,7 +437,7 @@ impl DStarLite {
         self.grid
             .moves()
             .for_each(self.grid.passable(), s, |n, cost| {
-                best = best.min(fixed(cost).saturating_add(self.g[n]));
+                best = best.min(fixed(self.step(s, n, cost)).saturating_add(self.g[n]));
             });
         best
     }

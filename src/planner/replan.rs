@@ -39,6 +39,12 @@ pub enum ReplanError {
         "the map has {0} stopover(s): replan plans start to goal only (remove the stopovers, or plan them with `tomstar plan`)"
     )]
     Stopovers(usize),
+    /// A robot's clearance or inflation would have to be recomputed around
+    /// every edited cell; re-planning keeps per-cell costs only.
+    #[error(
+        "the map's terrain has a clearance or an inflation: replan plans on per-cell costs only (an edit would change the cells around it)"
+    )]
+    Clearance,
     /// D* Lite refused a cell.
     #[error(transparent)]
     Cell(#[from] DStarError),
@@ -49,7 +55,9 @@ pub enum ReplanError {
 pub struct Repair {
     /// Whether a path connects the start and the goal.
     pub found: bool,
-    /// Its length (cells; 1 per straight step, sqrt 2 per diagonal).
+    /// Its length (cells; 1 per straight step, sqrt 2 per diagonal), on a map
+    /// with cell costs its cost (a step: its length times the mean of its two
+    /// cells' costs), as A*'s.
     pub length: Option<f64>,
     /// The path, start first (empty when none).
     pub path: Vec<Pos>,
@@ -89,6 +97,10 @@ impl Replanner {
     ) -> Result<Replanner, ReplanError> {
         if !problem.stops.is_empty() {
             return Err(ReplanError::Stopovers(problem.stops.len()));
+        }
+        let terrain = problem.map.terrain();
+        if terrain.clearance > 0.0 || terrain.inflation.is_some() {
+            return Err(ReplanError::Clearance);
         }
         let grid = Grid::new(&problem.map, connectivity, corners);
         Ok(Replanner {
