@@ -310,27 +310,36 @@ impl BitGrid {
             let plane = if shallow { EAST } else { SOUTH };
             self.planes[plane].run_free(l, m0, m1)
         };
-        // Depth-first over halves, no recursion: a stack of line ranges.
-        let mut stack = [(0usize, 0usize); 64];
-        stack[0] = (0, minor);
-        let mut top = 1;
-        while top > 0 {
-            top -= 1;
-            let (j0, j1) = stack[top];
-            if box_free(j0, j1) {
-                continue;
-            }
-            if j1 - j0 < 4 {
-                if !(j0..=j1).all(run_free) {
-                    return false;
+        // Depth-first over the dyadic groups of lines [k 2^l, (k + 1) 2^l),
+        // the whole segment first: a group is split only when its box holds a
+        // blocked cell; groups of up to 4 lines are then checked run by run.
+        // The walk needs no stack: the next group is the right sibling of the
+        // nearest left-child ancestor.
+        let top = (usize::BITS - minor.leading_zeros()) as usize;
+        let (mut l, mut k) = (top, 0usize);
+        loop {
+            let j0 = k << l;
+            if j0 <= minor {
+                let j1 = (((k + 1) << l) - 1).min(minor);
+                if !box_free(j0, j1) {
+                    if l > 2 {
+                        l -= 1;
+                        k *= 2;
+                        continue;
+                    }
+                    if !(j0..=j1).all(run_free) {
+                        return false;
+                    }
                 }
-                continue;
             }
-            let mid = j0 + (j1 - j0) / 2;
-            // The half nearer `a` first (pushed last).
-            stack[top] = (mid + 1, j1);
-            stack[top + 1] = (j0, mid);
-            top += 2;
+            while k & 1 == 1 {
+                k >>= 1;
+                l += 1;
+            }
+            if l >= top {
+                break;
+            }
+            k += 1;
         }
         true
     }
