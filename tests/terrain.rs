@@ -340,3 +340,56 @@ fn jps_and_theta_honour_clearance() {
         }
     }
 }
+
+#[test]
+fn tom_on_terrain_reports_only_valid_paths_and_mostly_completes() {
+    let (mut solvable, mut found) = (0, 0);
+    for seed in 0..40u64 {
+        let (r, c) = (8 + (seed % 7) as usize, 8 + (seed % 5) as usize);
+        let m = Map::random(r, c, 0.15, seed);
+        let costs: Vec<f32> = (0..r * c)
+            .map(|i| 1.0 + ((i as u64 * 2654435761 + seed) % 7) as f32 * 0.5)
+            .collect();
+        let clearance = [0.0, 0.0, 1.0][(seed % 3) as usize];
+        let inflation = (seed % 4 == 0).then_some((2.5, 1.0));
+        let map = with_terrain(&m, &costs, clearance, inflation);
+        let problem = map.problem().unwrap();
+        let rules = Rules::new(&m, &costs, clearance, inflation);
+        let best = rules.cheapest(problem.start, problem.goal, true, true);
+        let spec = PlannerSpec::Tom(tomstar::planner::TomParams::default());
+        let res = plan(&problem, &spec, &mut NoObserver).unwrap();
+        match best {
+            None => assert_eq!(res.outcome, Outcome::NoPath, "seed {seed}"),
+            Some(best) => {
+                solvable += 1;
+                if res.outcome != Outcome::Found {
+                    assert_eq!(res.outcome, Outcome::PlannerFailed, "seed {seed}");
+                    continue;
+                }
+                found += 1;
+                assert_eq!(res.path.first(), Some(&problem.start));
+                assert_eq!(res.path.last(), Some(&problem.goal));
+                let mut own = 0.0;
+                for w in res.path.windows(2) {
+                    own += rules.step(w[0], w[1], true, true).unwrap_or_else(|| {
+                        panic!("seed {seed}: illegal step {:?} -> {:?}", w[0], w[1])
+                    });
+                }
+                let cost = res.cost.unwrap();
+                assert!(
+                    (own - cost).abs() <= 1e-9 * cost,
+                    "seed {seed}: {own} against {cost}"
+                );
+                assert!(
+                    cost >= best - 1e-9 * best,
+                    "seed {seed}: cheaper than the optimum?"
+                );
+            }
+        }
+    }
+    assert!(solvable >= 20, "{solvable} solvable maps");
+    assert!(
+        found * 10 >= solvable * 8,
+        "TOM completed {found} of {solvable} solvable terrain maps"
+    );
+}

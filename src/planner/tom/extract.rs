@@ -1,5 +1,6 @@
-//! Reading the path off a density field, honestly: the shortest 8-connected path
-//! that stays inside the material (density >= 0.5), or a report that there is none.
+//! Reading the path off a density field, honestly: the shortest (on terrain,
+//! the cheapest) 8-connected path that stays inside the material (density >=
+//! 0.5), or a report that there is none.
 
 use crate::map::{Map, Pos};
 use crate::planner::grid::{Connectivity, Corners, Grid};
@@ -29,10 +30,12 @@ pub fn extract(map: &Map, density: &[f64], start: Pos, goal: Pos) -> Extracted {
     let (s, g) = (map.index(start), map.index(goal));
     material[s] = true;
     material[g] = true;
-    let grid = Grid::from_mask(
+    // On terrain, the cheapest path through the material (the map's costs).
+    let grid = Grid::from_mask_costs(
         map.rows(),
         map.cols(),
         material,
+        map.terrain().costs.clone(),
         Connectivity::Eight,
         Corners::Cut,
     );

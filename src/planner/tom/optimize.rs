@@ -117,11 +117,18 @@ fn pow(x: f64, p: f64) -> f64 {
     }
 }
 
-/// Geodesic (8-connected, corner-cutting) distance in elements between two cells.
+/// Geodesic (8-connected, corner-cutting) distance in elements between two
+/// cells: on terrain, the length of the cheapest path (the channel the mass
+/// must build follows it).
 fn geodesic(map: &Map, a: Pos, b: Pos) -> f64 {
-    Grid::new(map, Connectivity::Eight, Corners::Cut)
-        .shortest(a, b)
-        .map_or(f64::INFINITY, |(_, l)| l)
+    let grid = Grid::new(map, Connectivity::Eight, Corners::Cut);
+    grid.shortest(a, b).map_or(f64::INFINITY, |(cells, l)| {
+        if grid.uniform() {
+            l
+        } else {
+            crate::planner::grid::path_length(&cells)
+        }
+    })
 }
 
 /// Above this many elements, `auto` first solves the map coarsened by 2 and
@@ -313,6 +320,9 @@ struct Leg {
     held: Vec<bool>,
     /// Heat load per node (0 at held nodes).
     load: Vec<f64>,
+    /// Terrain: each element's conductivity is divided by its cell's cost
+    /// (heat prefers cheap ground); `None` on uniform ground.
+    inv_cost: Option<Vec<f64>>,
     solver: FeSolver,
     filter: Filter,
 }
@@ -437,9 +447,15 @@ impl Leg {
                 rel_tol: if insulating { 1e-8 } else { 1e-10 },
             },
         };
+        let inv_cost = map
+            .terrain()
+            .costs
+            .as_ref()
+            .map(|c| c.iter().map(|&x| 1.0 / f64::from(x)).collect());
         Ok(Leg {
             rows,
             cols,
+            inv_cost,
             filter: Filter::new(rows, cols, params.rmin),
             obstacle,
             active,
@@ -477,6 +493,11 @@ impl Leg {
         let t = Instant::now();
         for (ke, &xe) in d.k.iter_mut().zip(&d.x) {
             *ke = EMIN + 0.001 + 0.999 * pow(xe, penal) * (E0 - EMIN);
+        }
+        if let Some(w) = &self.inv_cost {
+            for (ke, &we) in d.k.iter_mut().zip(w) {
+                *ke *= we;
+            }
         }
         timing.assembly_ms += t.elapsed().as_secs_f64() * 1e3;
         if observer.cancelled() {
@@ -527,6 +548,12 @@ impl Leg {
                 }
                 c += d.k[e] * s;
                 d.dc[e] = -0.999 * penal * (E0 - EMIN) * pow(d.x[e], penal - 1.0) * s;
+            }
+        }
+        if let Some(w) = &self.inv_cost {
+            // d(k_e)/d(x_e) carries the same factor as k_e.
+            for (dce, &we) in d.dc.iter_mut().zip(w) {
+                *dce *= we;
             }
         }
         if !c.is_finite() {
