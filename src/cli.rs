@@ -228,7 +228,7 @@ struct PlanOpts {
     /// TOM: iteration cap per leg, at least 1 [default: 300].
     #[arg(long, value_parser = parse_repeat)]
     max_iter: Option<usize>,
-    /// TOM: linear solver (auto: multigrid CG in seed/euclidean mode, direct in auto mode) [default: auto].
+    /// TOM: linear solver (auto: multigrid CG; direct in auto mode where most of the map is walled off or CG is slow) [default: auto].
     #[arg(long, value_enum)]
     solver: Option<SolverArg>,
 }

@@ -27,10 +27,12 @@ const FIXED: u32 = u32::MAX;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LinearSolver {
-    /// The measured fastest per mode: `Mg` where every element conducts (seed
-    /// and euclidean modes: 15-50 % faster than `Direct` from 120x120 up), `Direct`
-    /// in auto mode, where insulating obstacles can leave geometric coarsening
-    /// poor (the full-resolution arena needed ~150 CG iterations per solve).
+    /// The measured fastest: `Mg` where every element conducts (seed and
+    /// euclidean modes: 40 % faster than `Direct` at 240x240) and in auto mode
+    /// where at least half the map conducts (240x240 0.25 against 0.37 s CPU,
+    /// 960x960 2.45 against 3.9 s and 418 against 680 MB); `Direct` where most
+    /// of the map is walled off, or when a multigrid solve needs more than 40 CG
+    /// iterations (insulating layouts can leave geometric coarsening poor).
     #[default]
     Auto,
     /// A fresh sparse Cholesky factorisation every iteration (the reference).
@@ -56,10 +58,21 @@ impl LinearSolver {
         }
     }
 
-    /// The solver `Auto` stands for in a mode where obstacles insulate or not.
+    /// The solver `Auto` stands for in a mode where obstacles insulate or not,
+    /// when the map's conducting share is not known (see [`LinearSolver::choose`]).
     pub fn resolve(self, insulating: bool) -> LinearSolver {
+        self.choose(insulating, 0.0)
+    }
+
+    /// The solver `Auto` stands for, given whether obstacles insulate and the
+    /// share of the map's elements that conduct: multigrid, which works on the
+    /// whole node grid, where every element conducts or at least half do; the
+    /// direct solver, which sees only the conducting part, where most of the map
+    /// is walled off (a real map's unknown surroundings: the Nav2 sandbox, 5 %
+    /// conducting, 0.16 s direct against 0.64 s multigrid).
+    pub fn choose(self, insulating: bool, conducting_share: f64) -> LinearSolver {
         match self {
-            LinearSolver::Auto if insulating => LinearSolver::Direct,
+            LinearSolver::Auto if insulating && conducting_share < 0.5 => LinearSolver::Direct,
             LinearSolver::Auto => LinearSolver::Mg,
             other => other,
         }

@@ -198,6 +198,11 @@ fn coarse_start<O: Observer + ?Sized>(
 /// back to the direct solver); a good solve takes 5-20.
 const MG_MAX_CG: usize = 150;
 
+/// CG iterations of one solve above which `auto` gives the rest of the leg to
+/// the direct solver (a good multigrid solve takes 5-20; the full-resolution
+/// arena's insulated layout took ~150).
+const AUTO_MG_SLOW_CG: usize = 40;
+
 /// The linear solver of one leg, set up once.
 enum FeSolver {
     /// Sparse Cholesky (refactorised each iteration), or CG preconditioned by
@@ -313,6 +318,11 @@ impl FeSolver {
 struct Leg {
     rows: usize,
     cols: usize,
+    /// The solver this leg started with (`auto` resolved).
+    chosen: LinearSolver,
+    /// Whether multigrid gives way to the direct solver when its CG is slow
+    /// (`auto` chose it), not only when it fails.
+    switch_when_slow: bool,
     obstacle: Vec<bool>,
     /// Elements that conduct (all in seed mode; in auto those joined to the start).
     active: Vec<bool>,
@@ -431,7 +441,10 @@ impl Leg {
             }
         }
 
-        let chosen = params.solver.resolve(insulating);
+        let conducting = active.iter().filter(|&&a| a).count();
+        let chosen = params
+            .solver
+            .choose(insulating, conducting as f64 / ne as f64);
         let solver = match chosen {
             LinearSolver::Auto | LinearSolver::Direct | LinearSolver::Recycled => FeSolver::direct(
                 rows,
@@ -456,6 +469,8 @@ impl Leg {
             rows,
             cols,
             inv_cost,
+            chosen,
+            switch_when_slow: params.solver == LinearSolver::Auto,
             filter: Filter::new(rows, cols, params.rmin),
             obstacle,
             active,
@@ -523,6 +538,21 @@ impl Leg {
                     .solve(&d.k, &self.load, &mut d.u, observer, timing)?;
             }
             other => other?,
+        }
+        if self.switch_when_slow
+            && matches!(&self.solver, FeSolver::Multigrid { mg, .. } if mg.last_cg_iterations > AUTO_MG_SLOW_CG)
+        {
+            // Geometric coarsening is poor on this layout (the solve converged,
+            // slowly): the rest of the leg goes to the direct solver.
+            timing.mg_fallbacks += 1;
+            self.solver = FeSolver::direct(
+                self.rows,
+                self.cols,
+                &self.held,
+                &self.active,
+                &self.load,
+                false,
+            )?;
         }
 
         // Objective, sensitivities, filter.
@@ -642,7 +672,7 @@ pub fn optimize<O: Observer + ?Sized>(
     };
     let t_setup = Instant::now();
     let mut leg = Leg::new(map, start, goal, params)?;
-    timing.solver = Some(params.solver.resolve(insulating));
+    timing.solver = Some(leg.chosen);
     let mut d = leg.design();
     // A carried density starts where the continuation ends: penalty 3.
     let mut first = 1;
