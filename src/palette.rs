@@ -35,6 +35,10 @@ pub const CORRIDOR_CELL: Rgb = [205, 238, 205];
 pub const JUMP_POINT_OPEN: Rgb = [30, 110, 200];
 /// The path (red, as in the study's figures).
 pub const PATH: Rgb = [220, 20, 20];
+/// The path the live planner (D* Lite) keeps repaired, in the editor's Live and Drive modes.
+pub const LIVE_PATH: Rgb = [255, 140, 0];
+/// The robot of the editor's Drive mode.
+pub const ROBOT: Rgb = [0, 90, 200];
 /// Density 0 (no material) and density 1 (full material): the field is drawn
 /// on a straight line between them.
 pub const DENSITY: [Rgb; 2] = [[250, 250, 255], [20, 80, 180]];

@@ -14,6 +14,7 @@ pub mod action;
 pub mod editor;
 pub mod examples;
 pub mod files;
+pub mod live;
 pub mod replay;
 pub mod screenshot;
 pub mod session;
@@ -101,6 +102,10 @@ pub struct TomstarApp {
     opened: Option<Instant>,
     /// The context, for the worker's wake-ups (set on the first frame).
     repaint: Option<egui::Context>,
+    /// Live re-planning (Live and Drive modes).
+    pub live: live::Live,
+    /// The map generation Live last saw (a replaced map is a change).
+    live_generation: u64,
 }
 
 impl TomstarApp {
@@ -132,6 +137,8 @@ impl TomstarApp {
             last_tick: None,
             repaint: None,
             opened: None,
+            live: live::Live::default(),
+            live_generation: 0,
         }
     }
 
@@ -199,6 +206,7 @@ impl TomstarApp {
             self.finish_shot();
         }
         self.tick();
+        self.live_frame(t0);
         let mut actions = self.shortcuts(&ctx);
         self.poll_file_dialogs();
         // `--go` presses Go once the window has settled: its first frames
@@ -222,6 +230,11 @@ impl TomstarApp {
         });
         egui::Panel::top("toolbar").show(ui, |ui| {
             ui::toolbar::ui(ui, &self.session, &mut self.settings, &mut actions);
+        });
+        egui::Panel::top("live").show(ui, |ui| {
+            if let Some(mode) = ui::live::ui(ui, &mut self.live) {
+                self.live.set_mode(mode, self.settings.corners);
+            }
         });
         egui::Panel::bottom("status").show(ui, |ui| {
             ui::status::ui(
@@ -270,7 +283,24 @@ impl TomstarApp {
             // A replay advances with time.
             ctx.request_repaint();
         }
+        if self.live.busy() {
+            // A robot drives, or a change waits for its repair.
+            ctx.request_repaint_after(std::time::Duration::from_millis(30));
+        }
         self.frames.record(t0, self.busy());
+    }
+
+    /// Tells the live planner about edits since the last frame (the cells the
+    /// canvas has not taken yet, or a replaced map), lets it repair or drive,
+    /// and hands its overlay to the canvas.
+    fn live_frame(&mut self, now: Instant) {
+        let editor = &self.doc.editor;
+        if !editor.changed.is_empty() || editor.generation != self.live_generation {
+            self.live_generation = editor.generation;
+            self.live.map_changed(now);
+        }
+        self.live.update(&self.doc.editor.map, now);
+        self.canvas.live = ui::live::Overlay::of(&self.live);
     }
 
     /// Moves the replay by the time since the last frame.

@@ -551,3 +551,27 @@ fn the_hybrid_runs_beside_a_star_over_its_corridor() {
     settings.select_planners("octile,hybrid").unwrap();
     assert!(settings.hybrid && !settings.topopt);
 }
+
+#[test]
+fn live_mode_is_switched_by_label_and_plans_at_once() {
+    let mut h = harness(quick_app());
+    h.run();
+    h.get_by_label("Live").click();
+    for _ in 0..5 {
+        h.step();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert_eq!(h.state().live.mode, super::live::LiveMode::Live);
+    assert!(!h.state().live.path.is_empty(), "{}", h.state().live.status);
+    assert!(h.state().canvas.live.is_some());
+    h.get_by_label("Drive").click();
+    h.step();
+    h.step();
+    assert_eq!(h.state().live.mode, super::live::LiveMode::Drive);
+    assert!(h.state().live.robot.is_some());
+    h.get_by_label("Off").click();
+    h.step();
+    h.step();
+    assert_eq!(h.state().live.mode, super::live::LiveMode::Off);
+    assert!(h.state().canvas.live.is_none());
+}

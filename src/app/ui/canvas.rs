@@ -39,6 +39,9 @@ pub struct Canvas {
     markers: Vec<(Pos, Cell)>,
     /// Cells per texel of the textures (1 unless zoomed out past a pixel a cell).
     pool: usize,
+    /// Drawn over every panel: the live planner's path, its robot and sensor
+    /// radius (set each frame by the app, see [`crate::app::live`]).
+    pub live: Option<super::live::Overlay>,
 }
 
 /// What one panel shows.
@@ -184,6 +187,9 @@ impl Canvas {
                 );
             }
             draw_markers(&clip, &self.view, prect, rows, cols, &self.markers, z);
+            if let Some(o) = &self.live {
+                super::live::draw(&clip, &self.view, prect, rows, cols, o, z);
+            }
             if let Some(p) = pointer
                 && prect.contains(p)
                 && let Some(cell) = self.view.cell_at(prect, rows, cols, p)

@@ -5,6 +5,7 @@
 pub mod canvas;
 pub mod controls;
 pub mod dialogs;
+pub mod live;
 pub mod menu;
 pub mod plots;
 pub mod results;
