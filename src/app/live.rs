@@ -27,9 +27,11 @@ pub enum LiveMode {
 /// pace while it goes on).
 pub const DEBOUNCE: Duration = Duration::from_millis(40);
 
-/// Largest map Live and Drive run on: the first plan and each check of the
-/// map for changes scan every cell on the UI thread.
-pub const MAX_CELLS: usize = 4_000_000;
+/// Largest map Live and Drive run on (500x500): they plan on the UI thread,
+/// and D* Lite's first plan expands up to every cell (86-110 ms for the
+/// 175 000 cells of the depot map from its far-apart pair, under load 6-7);
+/// repairs afterwards take microseconds to a millisecond.
+pub const MAX_CELLS: usize = 250_000;
 
 /// The live planner's state.
 pub struct Live {
