@@ -337,7 +337,7 @@ enum Command {
     Compare {
         /// The map file.
         map: PathBuf,
-        /// Comma-separated: dijkstra,euclidean,manhattan,octile,jps,theta,tom,tom-seed,tom-euclidean (default: all four A* and tom).
+        /// Comma-separated: dijkstra,euclidean,manhattan,octile,jps,theta,hybrid,tom,tom-seed,tom-euclidean (default: all four A* and tom).
         #[arg(long)]
         planners: Option<String>,
         #[command(flatten)]

@@ -108,3 +108,31 @@ fn jps_on_every_core_matches_the_fixture_as_a_star_does() {
         );
     }
 }
+
+#[test]
+fn swamp_cells_are_plain_ground_for_the_benchmark_optimum() {
+    // MovingAI's optima count every passable cell alike: a row of swamp is
+    // 3 steps long for A* and JPS alike, whatever cost `S` carries elsewhere.
+    let dir = std::env::temp_dir().join(format!("tomstar-swamp-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("sw.map"),
+        "type octile\nheight 1\nwidth 4\nmap\nSSSS\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("sw.map.scen"),
+        "version 1\n0\tsw.map\t4\t1\t0\t0\t3\t0\t3.00000000\n",
+    )
+    .unwrap();
+    for planner in [ScenPlanner::AStar, ScenPlanner::Jps] {
+        let options = ScenOptions {
+            planner,
+            ..ScenOptions::default()
+        };
+        let s = run_scen(&dir.join("sw.map.scen"), None, &options, &mut |_| {}).unwrap();
+        assert_eq!(s.problems, 1);
+        assert!(s.mismatches.is_empty(), "{planner:?}: {}", s.report());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

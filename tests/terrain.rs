@@ -252,6 +252,7 @@ proptest! {
             prop_assert_eq!(&a.path, &b.path);
             prop_assert_eq!(a.length.map(f64::to_bits), b.length.map(f64::to_bits));
             prop_assert_eq!(a.cost.map(f64::to_bits), a.length.map(f64::to_bits));
+            prop_assert_eq!(b.cost.map(f64::to_bits), b.length.map(f64::to_bits));
             prop_assert_eq!(a.expanded, b.expanded);
         }
     }

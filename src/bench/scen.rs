@@ -237,7 +237,18 @@ pub fn run_scen(
             None => {
                 let map = crate::io::read_map(&dir.join(&p.map), Default::default())?;
                 let t = Instant::now();
-                let grid = Grid::new(&map, Connectivity::Eight, Corners::NoCut);
+                // MovingAI's optimal lengths are octile distances over the
+                // passable cells whatever their terrain (swamp `S` included),
+                // so the cell costs a map carries are left out here.
+                let grid = Grid::from_mask(
+                    map.rows(),
+                    map.cols(),
+                    Grid::new(&map, Connectivity::Eight, Corners::NoCut)
+                        .passable()
+                        .to_vec(),
+                    Connectivity::Eight,
+                    Corners::NoCut,
+                );
                 let bits = (options.planner == ScenPlanner::Jps)
                     .then(|| BitGrid::new(map.rows(), map.cols(), grid.passable()));
                 summary.precompute_s += t.elapsed().as_secs_f64();
