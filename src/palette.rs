@@ -43,6 +43,51 @@ pub const ROBOT: Rgb = [0, 90, 200];
 /// on a straight line between them.
 pub const DENSITY: [Rgb; 2] = [[250, 250, 255], [20, 80, 180]];
 
+/// Terrain: a free cell of cost 1 is [`FREE`]; dearer ground shades towards
+/// this brown, reached at [`TERRAIN_SHADE_COST`] (a log scale between).
+pub const TERRAIN_DEEP: Rgb = [165, 120, 70];
+/// The cost drawn as [`TERRAIN_DEEP`] (and anything dearer).
+pub const TERRAIN_SHADE_COST: f64 = 20.0;
+/// A free cell the robot's clearance blocks (within its radius of an obstacle).
+pub const CLEARED: Rgb = [175, 175, 190];
+/// The second path of a two-path picture (the bench's TOM path beside A*'s red).
+pub const PATH_SECOND: Rgb = [20, 60, 200];
+
+/// The shade of ground of cost `c` (1 = [`FREE`]).
+pub fn terrain_rgb(c: f64) -> Rgb {
+    let t = (c.max(1.0).ln() / TERRAIN_SHADE_COST.ln()).clamp(0.0, 1.0);
+    std::array::from_fn(|k| {
+        (FREE[k] as f64 + (TERRAIN_DEEP[k] as f64 - FREE[k] as f64) * t).round() as u8
+    })
+}
+
+/// The colour of a free cell before any overlay: cleared, or its terrain shade.
+pub fn ground_rgb(map: &Map, cleared: Option<&[bool]>, i: usize) -> Rgb {
+    if cleared.and_then(|c| c.get(i)) == Some(&true) {
+        CLEARED
+    } else if map.terrain().costs.is_some() {
+        terrain_rgb(map.terrain().cost(i))
+    } else {
+        FREE
+    }
+}
+
+/// The cells the map's clearance blocks that are not obstacles (`None`
+/// without clearance): what [`Layers::cleared`] draws.
+pub fn cleared_cells(map: &Map) -> Option<Vec<bool>> {
+    if map.terrain().clearance <= 0.0 {
+        return None;
+    }
+    let f = map.terrain().field(map);
+    Some(
+        f.blocked
+            .iter()
+            .zip(map.cells())
+            .map(|(&b, &c)| b && c != Cell::Obstacle)
+            .collect(),
+    )
+}
+
 /// The colour of a map cell, as in the study's figures.
 pub fn cell_rgb(c: Cell) -> Rgb {
     match c {
@@ -69,16 +114,19 @@ pub struct Layers<'a> {
     pub marks: Option<&'a [u8]>,
     /// A TOM density field (0..1) per cell.
     pub density: Option<&'a [f64]>,
+    /// The cells the clearance blocks ([`cleared_cells`]), drawn as [`CLEARED`].
+    pub cleared: Option<&'a [bool]>,
 }
 
 /// The colour of cell `i` (row-major) with the layers, the path not included:
 /// free cells show the density field, then A*'s marks; special cells keep
-/// their colour; obstacles are lighter under a field.
+/// their colour; obstacles are lighter under a field. Under them all, a free
+/// cell shows its ground: cleared, or its terrain's shade.
 pub fn cell_colour(map: &Map, layers: &Layers, i: usize) -> Rgb {
     let cell = map.cells()[i];
     match cell {
         Cell::Free => {
-            let mut c = FREE;
+            let mut c = ground_rgb(map, layers.cleared, i);
             if let Some(d) = layers.density {
                 c = density_rgb(d.get(i).copied().unwrap_or(0.0));
             }
@@ -121,6 +169,7 @@ mod tests {
         let layers = Layers {
             marks: Some(&marks),
             density: Some(&density),
+            cleared: None,
         };
         let c = colours(&m, &layers, &[(0, 3)]);
         assert_eq!(c[0], START);

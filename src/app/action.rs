@@ -27,6 +27,22 @@ pub enum Action {
         /// The brush size (used by Obstacle and Free).
         size: usize,
     },
+    /// A terrain stroke begins at a cell: the cells under the brush get `cost`.
+    TerrainStrokeBegin {
+        /// Where.
+        at: Pos,
+        /// The cost painted (1 for the eraser).
+        cost: f32,
+        /// The brush size.
+        size: usize,
+    },
+    /// Set the robot's clearance and inflation (one undo step).
+    SetRobot {
+        /// Radius in cells.
+        clearance: f64,
+        /// Soft costs near obstacles.
+        inflation: Option<tomstar::terrain::Inflation>,
+    },
     /// The stroke continues to a cell.
     StrokeTo(Pos),
     /// The stroke ends (one undo step).
@@ -140,6 +156,20 @@ impl TomstarApp {
             Action::StrokeBegin { at, cell, size } => {
                 self.doc.editor.begin_stroke(at, cell, size);
                 if !self.doc.editor.changed.is_empty() {
+                    self.session.mark_stale();
+                }
+            }
+            Action::TerrainStrokeBegin { at, cost, size } => {
+                self.doc.editor.begin_terrain_stroke(at, cost, size);
+                if !self.doc.editor.changed.is_empty() {
+                    self.session.mark_stale();
+                }
+            }
+            Action::SetRobot {
+                clearance,
+                inflation,
+            } => {
+                if self.doc.editor.set_robot(clearance, inflation) {
                     self.session.mark_stale();
                 }
             }

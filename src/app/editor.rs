@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 use tomstar::map::{Cell, Map, Pos};
+use tomstar::terrain::{Inflation, Terrain};
 
 /// What the left mouse button paints.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -18,6 +19,9 @@ pub enum Brush {
     Goal,
     /// Stopover (2): one cell per click.
     Stop,
+    /// Terrain: sets the cost of the cells under it (a square of the brush
+    /// size) to the brush's cost; the right button sets them back to 1.
+    Terrain,
 }
 
 impl Brush {
@@ -29,6 +33,8 @@ impl Brush {
             Brush::Start => Cell::Start,
             Brush::Goal => Cell::Goal,
             Brush::Stop => Cell::Stopover,
+            // The terrain brush changes costs, not cells.
+            Brush::Terrain => Cell::Free,
         }
     }
 
@@ -40,12 +46,13 @@ impl Brush {
             Brush::Start => "Start",
             Brush::Goal => "Goal",
             Brush::Stop => "Stop",
+            Brush::Terrain => "Terrain",
         }
     }
 
     /// Whether the brush size applies (start, goal and stops are single cells).
     pub fn sized(self) -> bool {
-        matches!(self, Brush::Obstacle | Brush::Free)
+        matches!(self, Brush::Obstacle | Brush::Free | Brush::Terrain)
     }
 }
 
@@ -93,6 +100,9 @@ pub struct Editor {
     pub changed: Vec<usize>,
     /// Bumped on every change that replaces the whole map.
     pub generation: u64,
+    /// The last change was [`Editor::set_robot`]: a drag of its value
+    /// continues the same undo step.
+    robot_step: bool,
 }
 
 /// A stroke in progress: where the pointer was, what it paints.
@@ -100,6 +110,8 @@ pub struct Editor {
 struct Stroke {
     last: Pos,
     cell: Cell,
+    /// The terrain brush: the cost it paints (then `cell` is not painted).
+    cost: Option<f32>,
     size: usize,
     changed_any: bool,
 }
@@ -120,6 +132,7 @@ impl Editor {
             stroke: None,
             changed: Vec::new(),
             generation: 0,
+            robot_step: false,
         }
     }
 
@@ -142,7 +155,18 @@ impl Editor {
     /// Begins a stroke at `at`: one undo step however many cells it paints.
     /// Start and goal follow the pointer; a stop is placed once, here.
     pub fn begin_stroke(&mut self, at: Pos, brush_cell: Cell, size: usize) {
+        self.begin(at, brush_cell, None, size);
+    }
+
+    /// Begins a terrain stroke at `at`: the cells under the brush get `cost`
+    /// (a finite number >= 1; anything else paints nothing).
+    pub fn begin_terrain_stroke(&mut self, at: Pos, cost: f32, size: usize) {
+        self.begin(at, Cell::Free, Some(cost), size);
+    }
+
+    fn begin(&mut self, at: Pos, brush_cell: Cell, cost: Option<f32>, size: usize) {
         self.end_stroke();
+        self.robot_step = false;
         self.undo.push((self.map.clone(), self.version));
         if self.undo.len() > HISTORY {
             self.undo.remove(0);
@@ -150,6 +174,7 @@ impl Editor {
         self.stroke = Some(Stroke {
             last: at,
             cell: brush_cell,
+            cost,
             size: if matches!(brush_cell, Cell::Obstacle | Cell::Free) {
                 size.max(1)
             } else {
@@ -204,6 +229,13 @@ impl Editor {
         let mut any = false;
         for r in r0..(r0 + s.size).min(self.map.rows()) {
             for c in c0..(c0 + s.size).min(self.map.cols()) {
+                if let Some(cost) = s.cost {
+                    if self.map.set_cost((r, c), f64::from(cost)) {
+                        any = true;
+                        self.changed.push(self.map.index((r, c)));
+                    }
+                    continue;
+                }
                 let ch = self.map.paint((r, c), s.cell);
                 any |= !ch.is_empty();
                 self.changed.extend(ch);
@@ -225,6 +257,7 @@ impl Editor {
     /// `saved`: the new map needs no saving.
     pub fn replace(&mut self, map: Map, saved: bool) {
         self.end_stroke();
+        self.robot_step = false;
         self.undo
             .push((std::mem::replace(&mut self.map, map), self.version));
         if self.undo.len() > HISTORY {
@@ -236,9 +269,42 @@ impl Editor {
         self.generation += 1;
     }
 
+    /// Sets the robot's clearance and inflation (one undo step; the whole
+    /// map is redrawn, since the cleared zone moves). `false` when the values
+    /// are invalid or unchanged.
+    pub fn set_robot(&mut self, clearance: f64, inflation: Option<Inflation>) -> bool {
+        let t = Terrain {
+            clearance,
+            inflation,
+            ..self.map.terrain().clone()
+        };
+        if &t == self.map.terrain() || t.validate(self.map.rows(), self.map.cols()).is_err() {
+            return false;
+        }
+        let mut map = self.map.clone();
+        if map.set_terrain(t).is_err() {
+            return false;
+        }
+        // As an edit, not a replaced map: the saved version stays the saved one.
+        self.end_stroke();
+        let old = std::mem::replace(&mut self.map, map);
+        if !self.robot_step {
+            self.undo.push((old, self.version));
+            if self.undo.len() > HISTORY {
+                self.undo.remove(0);
+            }
+        }
+        self.redo.clear();
+        self.bump();
+        self.generation += 1;
+        self.robot_step = true;
+        true
+    }
+
     /// Undo one step; `false` when there is none.
     pub fn undo(&mut self) -> bool {
         self.end_stroke();
+        self.robot_step = false;
         match self.undo.pop() {
             Some((m, v)) => {
                 let old = std::mem::replace(&mut self.map, m);
@@ -254,6 +320,7 @@ impl Editor {
     /// Redo one step; `false` when there is none.
     pub fn redo(&mut self) -> bool {
         self.end_stroke();
+        self.robot_step = false;
         match self.redo.pop() {
             Some((m, v)) => {
                 let old = std::mem::replace(&mut self.map, m);
@@ -279,6 +346,26 @@ impl Editor {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_terrain_brush_paints_costs_and_robot_settings_undo() {
+        let mut e = Editor::new(Map::reset(6, 6), true);
+        e.begin_terrain_stroke((2, 2), 4.0, 3);
+        e.end_stroke();
+        assert_eq!(e.map.cost((1, 1)), 4.0);
+        assert_eq!(e.map.cost((3, 3)), 4.0);
+        assert_eq!(e.map.cost((4, 4)), 1.0);
+        assert!(e.dirty());
+        assert!(e.set_robot(1.0, None));
+        assert!(e.set_robot(1.5, None), "a drag goes on: the same undo step");
+        assert_eq!(e.map.terrain().clearance, 1.5);
+        assert!(!e.set_robot(-1.0, None), "invalid values change nothing");
+        assert!(e.undo());
+        assert_eq!(e.map.terrain().clearance, 0.0);
+        assert!(e.undo());
+        assert_eq!(e.map.cost((1, 1)), 1.0);
+        assert!(!e.dirty());
+    }
 
     #[test]
     fn strokes_undo_as_one_step() {

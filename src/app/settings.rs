@@ -45,8 +45,10 @@ pub struct Settings {
     pub tom_pace: f64,
     /// The brush of the left mouse button.
     pub brush: Brush,
-    /// Brush size in cells (Obstacle and Free).
+    /// Brush size in cells (Obstacle, Free and Terrain).
     pub brush_size: usize,
+    /// The cost the Terrain brush paints (>= 1).
+    pub terrain_cost: f32,
     /// The folder of the last file dialog.
     pub last_dir: Option<PathBuf>,
     /// The refinement factor Load Mesh asked for last.
@@ -78,6 +80,7 @@ impl Default for Settings {
             tom_pace: DEFAULT_TOM_PACE,
             brush: Brush::Obstacle,
             brush_size: 1,
+            terrain_cost: 5.0,
             last_dir: None,
             refine_factor: 2,
         }

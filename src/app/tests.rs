@@ -574,4 +574,56 @@ fn live_mode_is_switched_by_label_and_plans_at_once() {
     h.step();
     assert_eq!(h.state().live.mode, super::live::LiveMode::Off);
     assert!(h.state().canvas.live.is_none());
+
+fn the_terrain_brush_and_the_robot_controls_edit_the_map_and_save_keeps_them() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let file = dir.path().join("terrain.tmap");
+    let mut h = harness(quick_app());
+    h.run();
+    h.get_by_label("Terrain").click();
+    h.run();
+    h.get_by_role_and_label(Role::SpinButton, "Terrain cost")
+        .set_value_accesskit(7.0);
+    h.run();
+    assert_eq!(h.state().settings.terrain_cost, 7.0);
+    // Case 2: (20, 5) is free ground left of the long wall.
+    paint_cell(&mut h, (20, 5));
+    let map = &h.state().doc.editor.map;
+    assert_eq!(map.cost((20, 5)), 7.0);
+    assert_eq!(
+        map.get((20, 5)),
+        Some(Cell::Free),
+        "the brush paints cost, not cells"
+    );
+    assert!(h.state().doc.editor.dirty());
+    // The robot's clearance: the cleared zone is computed and drawn.
+    h.get_by_role_and_label(Role::SpinButton, "Clearance")
+        .set_value_accesskit(1.5);
+    h.run();
+    h.run();
+    assert_eq!(h.state().doc.editor.map.terrain().clearance, 1.5);
+    let cleared = h.state().canvas.cleared().map(<[bool]>::to_vec);
+    let cleared = cleared.unwrap_or_else(|| panic!("no cleared zone drawn"));
+    // (12, 9) is one cell left of the wall at column 10: cleared; (20, 5) is not.
+    assert!(cleared[12 * 40 + 9] && !cleared[20 * 40 + 5]);
+    h.get_by_label("Inflation").click();
+    h.run();
+    assert!(h.state().doc.editor.map.terrain().inflation.is_some());
+    // Save keeps costs, clearance and inflation.
+    h.state_mut().path_field = file.display().to_string();
+    h.run();
+    h.get_by_label("Save as").click();
+    h.run();
+    let back = tomstar::io::read_map(&file, Default::default()).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(back, h.state().doc.editor.map);
+    assert_eq!(back.cost((20, 5)), 7.0);
+    assert_eq!(back.terrain().clearance, 1.5);
+    assert!(back.terrain().inflation.is_some());
+    // One undo step per control: inflation, clearance, then the stroke.
+    for _ in 0..3 {
+        h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+        h.run();
+    }
+    assert_eq!(h.state().doc.editor.map.terrain().clearance, 0.0);
+    assert_eq!(h.state().doc.editor.map.cost((20, 5)), 1.0);
 }

@@ -9,6 +9,7 @@
 //! - [`planners`]: JPS and Theta* against A* on all of those maps;
 //! - [`hybrid`]: the hybrid TOM -> A* planner against A* on all of them;
 //! - [`replan`]: re-planning, D* Lite repairs against A* from scratch;
+//! - [`terrain`]: A* and TOM on costly ground and with a robot's clearance;
 //! - [`report`]: the closing summary of `report.md`;
 //! - [`plot`]: the PNG plots; [`scen`]: MovingAI scenarios.
 //!
@@ -26,6 +27,7 @@ pub mod replan;
 pub mod report;
 pub mod scen;
 pub mod study;
+pub mod terrain;
 
 pub use scen::{Mismatch, ScenLine, ScenOptions, ScenPlanner, ScenSummary, run_scen};
 
@@ -236,7 +238,8 @@ pub fn run_bench(
         + realmaps::MEASUREMENTS * real.len() as u64
         + planners::MEASUREMENTS * more.len() as u64
         + 1
-        + real.len().min(1) as u64;
+        + real.len().min(1) as u64
+        + terrain::MEASUREMENTS;
     let total =
         hybrid::measurements(config, real.len()) + if config.only_hybrid { 0 } else { study_total };
     let mut b = Bench {
@@ -266,6 +269,7 @@ pub fn run_bench(
         planners::section(&mut b, &more)?;
         let replan_maps = replan_maps(config, &real)?;
         replan::section(&mut b, &replan_maps)?;
+        terrain::section(&mut b, config, &real)?;
     }
     hybrid::section(&mut b, config, &real)?;
     for s in &skipped {

@@ -58,9 +58,11 @@ pub struct Overlay<'a> {
 /// editor's colours ([`palette`]).
 pub fn render(map: &Map, overlay: &Overlay, scale: usize) -> (usize, usize, Vec<u8>) {
     let (w, h) = (map.cols() * scale, map.rows() * scale);
+    let cleared = palette::cleared_cells(map);
     let layers = palette::Layers {
         marks: overlay.marks,
         density: overlay.density,
+        cleared: cleared.as_deref(),
     };
     let cell_colour = palette::colours(map, &layers, overlay.path);
     let mut px = vec![0u8; w * h * 3];
@@ -109,16 +111,25 @@ pub fn render(map: &Map, overlay: &Overlay, scale: usize) -> (usize, usize, Vec<
 
 /// Encodes a map with an overlay as PNG; small maps are scaled up to about 480 px.
 pub fn write_png(map: &Map, overlay: &Overlay) -> Result<Vec<u8>, String> {
+    let (w, h, px) = render(map, overlay, png_scale(map));
+    encode_rgb(w, h, &px)
+}
+
+/// The pixels per cell of [`write_png`]: small maps are scaled up to about 480 px.
+pub fn png_scale(map: &Map) -> usize {
     let side = map.rows().max(map.cols()).max(1);
-    let scale = (480 / side).clamp(1, 16);
-    let (w, h, px) = render(map, overlay, scale);
+    (480 / side).clamp(1, 16)
+}
+
+/// Encodes `w x h` RGB pixels (row-major, 3 bytes each) as PNG.
+pub fn encode_rgb(w: usize, h: usize, px: &[u8]) -> Result<Vec<u8>, String> {
     let mut out = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         let mut writer = enc.write_header().map_err(|e| e.to_string())?;
-        writer.write_image_data(&px).map_err(|e| e.to_string())?;
+        writer.write_image_data(px).map_err(|e| e.to_string())?;
     }
     Ok(out)
 }

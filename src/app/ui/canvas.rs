@@ -9,7 +9,7 @@ use super::texture::{
 };
 use super::view::View;
 use crate::app::action::Action;
-use crate::app::editor::Editor;
+use crate::app::editor::{Brush, Editor};
 use crate::app::replay::{Change, Cursor, Layer};
 use crate::app::session::{JobState, Phase, Session};
 use crate::app::settings::Settings;
@@ -42,6 +42,8 @@ pub struct Canvas {
     /// Drawn over every panel: the live planner's path, its robot and sensor
     /// radius (set each frame by the app, see [`crate::app::live`]).
     pub live: Option<super::live::Overlay>,
+    /// The cells the map's clearance blocks, drawn under every layer.
+    cleared: Option<Vec<bool>>,
 }
 
 /// What one panel shows.
@@ -66,9 +68,17 @@ impl Canvas {
         let pool = self.last_panel.map_or(1, |p| {
             pool_for(self.view.scale(p, map.rows(), map.cols()) * ctx.pixels_per_point())
         });
-        let whole = self.generation != Some(editor.generation) || pool != self.pool;
+        let mut whole = self.generation != Some(editor.generation) || pool != self.pool;
         self.pool = pool;
         let changed = std::mem::take(&mut editor.changed);
+        // The cleared zone follows every edit of the obstacles: recomputed
+        // (a distance transform) and redrawn whole when the clearance is on.
+        if whole || (!changed.is_empty() && map.terrain().clearance > 0.0) {
+            let cleared = tomstar::palette::cleared_cells(map);
+            whole |= cleared != self.cleared;
+            self.cleared = cleared;
+        }
+        let cleared = self.cleared.as_deref();
         if whole {
             self.markers = [Cell::Stopover, Cell::Start, Cell::Goal]
                 .into_iter()
@@ -85,9 +95,13 @@ impl Canvas {
                 }
             }
         }
-        if whole || !self.map_texture.update(map, &Layer::None, &changed, pool) {
+        if whole
+            || !self
+                .map_texture
+                .update(map, &Layer::None, cleared, &changed, pool)
+        {
             self.map_texture
-                .rebuild(ctx, "map", map, &Layer::None, pool);
+                .rebuild(ctx, "map", map, &Layer::None, cleared, pool);
         }
         for (k, ((tex, cursor), job)) in self.jobs.iter_mut().zip(&session.jobs).enumerate() {
             cursor.set_corridor(job.corridor());
@@ -102,12 +116,18 @@ impl Canvas {
                 }
                 Change::None => Some(changed.clone()),
             };
-            let updated = cells.is_some_and(|c| tex.update(map, &cursor.layer, &c, pool));
+            let updated = cells.is_some_and(|c| tex.update(map, &cursor.layer, cleared, &c, pool));
             if !updated {
-                tex.rebuild(ctx, &name, map, &cursor.layer, pool);
+                tex.rebuild(ctx, &name, map, &cursor.layer, cleared, pool);
             }
         }
         self.generation = Some(editor.generation);
+    }
+
+    /// The cells the clearance blocks, as last drawn (`None` without clearance).
+    #[cfg(test)]
+    pub fn cleared(&self) -> Option<&[bool]> {
+        self.cleared.as_deref()
     }
 
     /// Zooms about the centre of the last panel (the toolbar's buttons).
@@ -231,10 +251,21 @@ impl Canvas {
         });
         let erase = secondary || response.clicked_by(egui::PointerButton::Secondary);
         let cell = if erase { Cell::Free } else { brush.cell() };
-        let begin = |at| Action::StrokeBegin {
-            at,
-            cell,
-            size: brush_size,
+        let terrain_cost = if erase { 1.0 } else { settings.terrain_cost };
+        let begin = |at| {
+            if brush == Brush::Terrain {
+                Action::TerrainStrokeBegin {
+                    at,
+                    cost: terrain_cost,
+                    size: brush_size,
+                }
+            } else {
+                Action::StrokeBegin {
+                    at,
+                    cell,
+                    size: brush_size,
+                }
+            }
         };
         match (editor.in_stroke(), down, at) {
             (false, true, Some(at)) => actions.push(begin(at)),

@@ -3,8 +3,8 @@
 //! small; the run controls live in the toolbar, always visible.
 
 use super::texture::{
-    CLOSED_COLOUR, CORRIDOR_COLOUR, OPEN_COLOUR, PATH_COLOUR, SCANNED_COLOUR, cell_colour,
-    density_colour,
+    CLEARED_COLOUR, CLOSED_COLOUR, CORRIDOR_COLOUR, OPEN_COLOUR, PATH_COLOUR, SCANNED_COLOUR,
+    cell_colour, density_colour, terrain_colour,
 };
 use crate::app::action::Action;
 use crate::app::editor::Brush;
@@ -16,6 +16,7 @@ use tomstar::map::{Cell, Map};
 use tomstar::planner::grid::Corners;
 use tomstar::planner::heuristic::Heuristic;
 use tomstar::planner::tom::MassMode;
+use tomstar::terrain::Inflation;
 
 /// Draws the side panel's contents.
 pub fn ui(
@@ -65,6 +66,7 @@ pub fn ui(
         if settings.stopover {
             brushes.push(Brush::Stop);
         }
+        brushes.push(Brush::Terrain);
         for b in brushes {
             ui.selectable_value(&mut settings.brush, b, b.label());
         }
@@ -76,7 +78,23 @@ pub fn ui(
         settings.brush.sized(),
         egui::Slider::new(&mut settings.brush_size, 1..=15).text("brush size"),
     )
-    .on_hover_text("Obstacle and Free paint squares of this many cells; start, goal and stops are single cells");
+    .on_hover_text("Obstacle, Free and Terrain paint squares of this many cells; start, goal and stops are single cells");
+    ui.add_enabled_ui(settings.brush == Brush::Terrain, |ui| {
+        ui.horizontal(|ui| {
+            let l = ui.label("Terrain cost");
+            ui.add(
+                egui::DragValue::new(&mut settings.terrain_cost)
+                    .speed(0.1)
+                    .range(1.0..=1000.0),
+            )
+            .labelled_by(l.id)
+            .on_hover_text(
+                "The cost the Terrain brush paints (1 = plain floor; a step costs its length \
+                 times the mean of its two cells' costs); the right button paints 1",
+            );
+        });
+    });
+    robot(ui, map, actions);
     ui.checkbox(&mut settings.stopover, "Stop Over")
         .on_hover_text("Plan through the stopovers (the Stop brush places them)");
     ui.separator();
@@ -167,6 +185,61 @@ pub fn ui(
     legend(ui);
 }
 
+/// The robot: clearance (hard) and inflation (soft), the map's own settings
+/// (kept by Save; each change is one undo step).
+fn robot(ui: &mut egui::Ui, map: &Map, actions: &mut Vec<Action>) {
+    let t = map.terrain();
+    let mut clearance = t.clearance;
+    let mut inflate = t.inflation.is_some();
+    let mut inf = t.inflation.unwrap_or(Inflation {
+        radius: (t.clearance + 4.0).ceil(),
+        scale: 0.8,
+    });
+    ui.horizontal(|ui| {
+        let l = ui.label("Clearance");
+        ui.add(
+            egui::DragValue::new(&mut clearance)
+                .speed(0.05)
+                .range(0.0..=50.0)
+                .suffix(" cells"),
+        )
+        .labelled_by(l.id)
+        .on_hover_text(
+            "The robot's radius: free cells whose centre is within it of an obstacle cell's \
+             centre are blocked (drawn grey-blue); a start, goal or stop there has no path",
+        );
+    });
+    ui.checkbox(&mut inflate, "Inflation").on_hover_text(
+        "Soft costs near obstacles, as Nav2's inflation layer: a cell at distance d <= radius \
+         costs 4 exp(-scale (d - clearance)) more",
+    );
+    ui.add_enabled_ui(inflate, |ui| {
+        ui.horizontal(|ui| {
+            let l = ui.label("radius");
+            ui.add(
+                egui::DragValue::new(&mut inf.radius)
+                    .speed(0.1)
+                    .range(0.0..=100.0),
+            )
+            .labelled_by(l.id);
+            let l = ui.label("scale");
+            ui.add(
+                egui::DragValue::new(&mut inf.scale)
+                    .speed(0.05)
+                    .range(0.0..=20.0),
+            )
+            .labelled_by(l.id);
+        });
+    });
+    let inflation = inflate.then_some(inf);
+    if clearance != t.clearance || inflation != t.inflation {
+        actions.push(Action::SetRobot {
+            clearance,
+            inflation,
+        });
+    }
+}
+
 /// Swatches for every colour on the canvas.
 fn legend(ui: &mut egui::Ui) {
     ui.label("Colours");
@@ -192,6 +265,11 @@ fn legend(ui: &mut egui::Ui) {
         ui.end_row();
         swatch(ui, density_colour(255), "TOM density 1");
         swatch(ui, CORRIDOR_COLOUR, "hybrid corridor");
+        ui.end_row();
+        swatch(ui, terrain_colour(3.0), "terrain cost 3");
+        swatch(ui, terrain_colour(20.0), "terrain cost 20+");
+        ui.end_row();
+        swatch(ui, CLEARED_COLOUR, "cleared (clearance)");
         ui.end_row();
     });
 }

@@ -26,6 +26,14 @@ const fn rgb([r, g, b]: palette::Rgb) -> Color32 {
     Color32::from_rgb(r, g, b)
 }
 
+/// The cleared zone's colour.
+pub const CLEARED_COLOUR: Color32 = rgb(palette::CLEARED);
+
+/// The shade of ground of cost `c`.
+pub fn terrain_colour(c: f64) -> Color32 {
+    rgb(palette::terrain_rgb(c))
+}
+
 /// A map cell's colour.
 pub fn cell_colour(cell: Cell) -> Color32 {
     rgb(palette::cell_rgb(cell))
@@ -39,7 +47,7 @@ pub fn density_colour(d: u8) -> Color32 {
 /// The colour of cell `i` with a replay layer over it: the palette's rules
 /// ([`palette::cell_colour`]) for a layer quantised to bytes. Start, goal and
 /// stops are also drawn as markers over the texture.
-fn colour(map: &Map, layer: &Layer, i: usize) -> Color32 {
+fn colour(map: &Map, layer: &Layer, cleared: Option<&[bool]>, i: usize) -> Color32 {
     let cell = map.cells()[i];
     match (cell, layer) {
         (Cell::Free, Layer::Marks(m)) => match m.get(i) {
@@ -47,8 +55,9 @@ fn colour(map: &Map, layer: &Layer, i: usize) -> Color32 {
             Some(&CLOSED) => CLOSED_COLOUR,
             Some(&SCANNED) => SCANNED_COLOUR,
             Some(&CORRIDOR) => CORRIDOR_COLOUR,
-            _ => cell_colour(Cell::Free),
+            _ => rgb(palette::ground_rgb(map, cleared, i)),
         },
+        (Cell::Free, Layer::None) => rgb(palette::ground_rgb(map, cleared, i)),
         (Cell::Free, Layer::Density(d)) => density_colour(d.get(i).copied().unwrap_or(0)),
         (Cell::Obstacle, Layer::Density(_)) => rgb(palette::OBSTACLE_UNDER_FIELD),
         (other, _) => cell_colour(other),
@@ -67,9 +76,15 @@ const OPTIONS: TextureOptions = TextureOptions {
 /// texel: what matters most wins (an obstacle, then A*'s closed and open
 /// sets, then JPS's scanned cells or the hybrid's corridor, then the densest cell), so that a one-cell wall on a 4096x4096 map
 /// still shows when the whole map fits the window. Averaging would fade it.
-fn block_colour(map: &Map, layer: &Layer, r0: usize, c0: usize, pool: usize) -> Color32 {
+fn block_colour(
+    map: &Map,
+    layer: &Layer,
+    cleared: Option<&[bool]>,
+    (r0, c0): (usize, usize),
+    pool: usize,
+) -> Color32 {
     if pool == 1 {
-        return colour(map, layer, r0 * map.cols() + c0);
+        return colour(map, layer, cleared, r0 * map.cols() + c0);
     }
     let (mut rank, mut best) = (0u8, 0usize);
     let mut densest: Option<(u8, usize)> = None;
@@ -96,8 +111,8 @@ fn block_colour(map: &Map, layer: &Layer, r0: usize, c0: usize, pool: usize) -> 
         }
     }
     match densest {
-        Some((_, i)) if rank == 1 => colour(map, layer, i),
-        _ => colour(map, layer, best),
+        Some((_, i)) if rank == 1 => colour(map, layer, cleared, i),
+        _ => colour(map, layer, cleared, best),
     }
 }
 
@@ -119,6 +134,7 @@ impl MapTexture {
         name: &str,
         map: &Map,
         layer: &Layer,
+        cleared: Option<&[bool]>,
         pool: usize,
     ) {
         let pool = pool.max(1);
@@ -126,7 +142,13 @@ impl MapTexture {
         let mut pixels = Vec::with_capacity(size[0] * size[1]);
         for br in 0..size[1] {
             for bc in 0..size[0] {
-                pixels.push(block_colour(map, layer, br * pool, bc * pool, pool));
+                pixels.push(block_colour(
+                    map,
+                    layer,
+                    cleared,
+                    (br * pool, bc * pool),
+                    pool,
+                ));
             }
         }
         let image = ColorImage::new(size, pixels);
@@ -140,7 +162,14 @@ impl MapTexture {
 
     /// Redraws the blocks holding `cells`; `false` if the texture does not
     /// match this map and pooling level (rebuild instead).
-    pub fn update(&mut self, map: &Map, layer: &Layer, cells: &[usize], pool: usize) -> bool {
+    pub fn update(
+        &mut self,
+        map: &Map,
+        layer: &Layer,
+        cleared: Option<&[bool]>,
+        cells: &[usize],
+        pool: usize,
+    ) -> bool {
         let Some(h) = &mut self.handle else {
             return false;
         };
@@ -165,7 +194,13 @@ impl MapTexture {
         let mut pixels = Vec::with_capacity(w * hgt);
         for br in r0..=r1 {
             for bc in c0..=c1 {
-                pixels.push(block_colour(map, layer, br * pool, bc * pool, pool));
+                pixels.push(block_colour(
+                    map,
+                    layer,
+                    cleared,
+                    (br * pool, bc * pool),
+                    pool,
+                ));
             }
         }
         h.set_partial([c0, r0], ColorImage::new([w, hgt], pixels), OPTIONS);
@@ -206,11 +241,11 @@ mod tests {
         map.set((3, 5), Cell::Obstacle);
         // Blocks of 4x4: the block holding (3, 5) is an obstacle texel.
         assert_eq!(
-            block_colour(&map, &Layer::None, 0, 4, 4),
+            block_colour(&map, &Layer::None, None, (0, 4), 4),
             cell_colour(Cell::Obstacle)
         );
         assert_eq!(
-            block_colour(&map, &Layer::None, 4, 4, 4),
+            block_colour(&map, &Layer::None, None, (4, 4), 4),
             cell_colour(Cell::Free)
         );
         // A closed cell outranks open and free ones in its block.
@@ -218,7 +253,7 @@ mod tests {
         marks[0] = OPEN;
         marks[9] = CLOSED;
         let layer = Layer::Marks(marks);
-        assert_eq!(block_colour(&map, &layer, 0, 0, 4), CLOSED_COLOUR);
+        assert_eq!(block_colour(&map, &layer, None, (0, 0), 4), CLOSED_COLOUR);
     }
 
     #[test]
