@@ -574,7 +574,9 @@ fn live_mode_is_switched_by_label_and_plans_at_once() {
     h.step();
     assert_eq!(h.state().live.mode, super::live::LiveMode::Off);
     assert!(h.state().canvas.live.is_none());
+}
 
+#[test]
 fn the_terrain_brush_and_the_robot_controls_edit_the_map_and_save_keeps_them() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
     let file = dir.path().join("terrain.tmap");
