@@ -58,14 +58,16 @@ pub fn parse_costs(bytes: &[u8], map: &Map, line0: usize) -> Result<Vec<f32>, Pa
         let (line, col) = study::line_col(bytes, e.valid_up_to());
         ParseError::at(line + line0 - 1, col, "not text (invalid UTF-8)")
     })?;
+    // A spreadsheet's byte-order mark is not part of the first value.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let (rows, cols) = (map.rows(), map.cols());
     let mut costs = Vec::with_capacity(rows * cols);
     let lines: Vec<&str> = text.split('\n').collect();
-    let n = if text.ends_with('\n') {
-        lines.len() - 1
-    } else {
-        lines.len()
-    };
+    // Blank lines at the end (an editor's trailing newlines) hold no row.
+    let n = lines
+        .iter()
+        .rposition(|l| !l.trim().is_empty())
+        .map_or(0, |last| last + 1);
     if n == 0 || text.trim().is_empty() {
         return Err(ParseError::at(
             line0,
@@ -95,9 +97,10 @@ pub fn parse_costs(bytes: &[u8], map: &Map, line0: usize) -> Result<Vec<f32>, Pa
                     format!("more than {cols} costs in the row: the map has {cols} columns"),
                 ));
             }
-            // Read as f32, the precision costs are kept in, so that a written
-            // value reads back to the same bits.
-            let c: f32 = v.parse().map_err(|_| {
+            // Checked as written (0.99999999 is below 1 even if its f32 is
+            // not), then kept as f32, the precision costs are stored in, so
+            // that a written value reads back to the same bits.
+            let exact: f64 = v.parse().map_err(|_| {
                 ParseError::at(
                     line_no,
                     at,
@@ -108,8 +111,9 @@ pub fn parse_costs(bytes: &[u8], map: &Map, line0: usize) -> Result<Vec<f32>, Pa
                     },
                 )
             })?;
+            let c = exact as f32;
             let obstacle = map.cells()[li * cols + count] == Cell::Obstacle;
-            let valid = c.is_finite() && c >= 1.0;
+            let valid = exact.is_finite() && exact >= 1.0 && c.is_finite();
             if obstacle {
                 // Ignored by the planners; kept when valid, so a file reads
                 // back as written.
@@ -357,6 +361,12 @@ mod tests {
         // Values on obstacle cells are ignored, even below 1.
         let c = parse_costs(b"1,2.5,0\n1,1,1\n", &m, 1).unwrap();
         assert_eq!(c, vec![1.0, 2.5, 1.0, 1.0, 1.0, 1.0]);
+        // Below 1 as written, though its f32 rounds to 1.
+        let e = parse_costs(b"1,1,1\n0.99999999,1,1\n", &m, 1).unwrap_err();
+        assert!(e.to_string().starts_with("2:1: the cost 0.99999999"), "{e}");
+        // A spreadsheet's byte-order mark and trailing blank lines are fine.
+        let c = parse_costs("\u{feff}1,2,1\r\n1,1,3\r\n\r\n\n".as_bytes(), &m, 1).unwrap();
+        assert_eq!(c, vec![1.0, 2.0, 1.0, 1.0, 1.0, 3.0]);
     }
 
     #[test]
