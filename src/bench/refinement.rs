@@ -36,10 +36,10 @@ pub struct SizeRow {
     pub optimal: Option<f64>,
     /// A* octile.
     pub astar: Row,
-    /// TOM auto (default solver: direct).
+    /// TOM auto (the default solver: multigrid on these maps).
     pub tom_auto: Row,
-    /// TOM auto with the multigrid solver.
-    pub tom_auto_mg: Row,
+    /// TOM auto with the direct solver (the reference).
+    pub tom_auto_direct: Row,
     /// TOM seed (up to [`TOM_REPEAT_LIMIT`]; default solver: multigrid).
     pub tom_seed: Option<Row>,
     /// TOM seed with the direct solver.
@@ -96,11 +96,11 @@ pub const COLUMNS: [Column<SizeRow>; 19] = [
     Column::new("tom_solver_share", "fraction", 3, |r| {
         Value::Num(Some(r.solver_share()))
     }),
-    Column::new("tom_auto_mg_ms", "ms", 4, |r| {
-        Value::Num(Some(r.tom_auto_mg.mean_ms()))
+    Column::new("tom_auto_direct_ms", "ms", 4, |r| {
+        Value::Num(Some(r.tom_auto_direct.mean_ms()))
     }),
-    Column::new("tom_auto_mg_length", "cells", 6, |r| {
-        Value::Num(r.tom_auto_mg.result.length)
+    Column::new("tom_auto_direct_length", "cells", 6, |r| {
+        Value::Num(r.tom_auto_direct.result.length)
     }),
     Column::new("tom_seed_ms", "ms", 4, |r| {
         Value::Num(r.tom_seed.as_ref().map(Row::mean_ms))
@@ -153,10 +153,10 @@ pub(super) fn series(
             tom_repeat,
             optimal,
         )?;
-        let t_mg = b.measure(
-            &format!("refined {side}: TOM auto, mg"),
+        let t_direct = b.measure(
+            &format!("refined {side}: TOM auto, direct"),
             &problem,
-            &tom_with(MassMode::Auto, LinearSolver::Mg),
+            &tom_with(MassMode::Auto, LinearSolver::Direct),
             tom_repeat,
             optimal,
         )?;
@@ -186,7 +186,7 @@ pub(super) fn series(
             optimal,
             astar: a,
             tom_auto: t,
-            tom_auto_mg: t_mg,
+            tom_auto_direct: t_direct,
             tom_seed: s,
             tom_seed_direct: s_direct,
             study: study::REFINEMENT.iter().find(|x| x.side == side).copied(),
@@ -217,9 +217,9 @@ pub(super) fn series(
         .iter()
         .filter_map(|r| Some((cells(r), r.tom_seed.as_ref()?.mean_ms() / 1e3)))
         .collect();
-    let ours_t_mg: Vec<(f64, f64)> = rows
+    let ours_t_direct: Vec<(f64, f64)> = rows
         .iter()
-        .map(|r| (cells(r), r.tom_auto_mg.mean_ms() / 1e3))
+        .map(|r| (cells(r), r.tom_auto_direct.mean_ms() / 1e3))
         .collect();
     let ours_s_direct: Vec<(f64, f64)> = rows
         .iter()
@@ -236,9 +236,9 @@ pub(super) fn series(
     let mut exps = String::new();
     for (name, pts) in [
         ("our A* (octile)", &ours_a),
-        ("our TOM auto (direct)", &ours_t),
-        ("our TOM auto (mg)", &ours_t_mg),
-        ("our TOM seed (mg)", &ours_s),
+        ("our TOM auto (default)", &ours_t),
+        ("our TOM auto (direct)", &ours_t_direct),
+        ("our TOM seed (default)", &ours_s),
         ("our TOM seed (direct)", &ours_s_direct),
         ("study A* (MATLAB)", &st_a),
         ("study TOM (MATLAB)", &st_t),
@@ -257,9 +257,9 @@ pub(super) fn series(
         named("study A*", st_a),
         named("study TOM", st_t),
         named("our A*", ours_a),
-        named("our TOM auto (direct)", ours_t),
-        named("our TOM auto (mg)", ours_t_mg),
-        named("our TOM seed (mg)", ours_s),
+        named("our TOM auto (default)", ours_t),
+        named("our TOM auto (direct)", ours_t_direct),
+        named("our TOM seed (default)", ours_s),
         named("our TOM seed (direct)", ours_s_direct),
     ];
     let png = plot::loglog_png(

@@ -99,7 +99,7 @@ pub fn closing(s: &Summary) -> String {
         let et = s
             .exponents
             .iter()
-            .find(|e| e.0 == "our TOM auto (direct)")
+            .find(|e| e.0 == "our TOM auto (default)")
             .map(|e| e.1);
         let sa = s
             .exponents
