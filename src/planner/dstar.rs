@@ -87,18 +87,34 @@ pub enum DStarError {
     },
 }
 
-/// A distance in fixed point: 2^-32 of a cell. Exact sums for paths of up to
-/// 2^31 cells; the rounding of sqrt 2 (< 2^-33 per step) is far below the
-/// smallest difference of two path lengths on any map tomstar accepts.
+/// A distance in fixed point: 2^-32 of a cell on uniform ground (exact sums
+/// for paths of up to 2^31 cells; the rounding of sqrt 2, < 2^-33 per step,
+/// is far below the smallest difference of two path lengths on any map
+/// tomstar accepts). With cell costs, the unit grows with the largest cost so
+/// that no path's cost can overflow (see [`fixed_scale`]).
 pub type Fixed = u64;
+
+/// Fixed-point units per unit of cost for a grid of `cells` cells whose
+/// costliest cell costs `most`: 2^32, or less (a power of two, below 1 for
+/// costs past ~1e9), so that the costliest possible path (every cell,
+/// diagonally, at the largest cost), with the heuristic and the moving
+/// start's offset on top, stays below 2^62. A coarser unit can only confuse
+/// paths whose costs differ by less than a unit per step, a relative 1e-12
+/// of such costs; the reported length is summed in `f64` along the path.
+pub fn fixed_scale(cells: usize, most: f64) -> f64 {
+    let bound = 4.0 * (cells.max(1) as f64) * super::grid::SQRT2 * most.max(1.0);
+    let shift = (2f64.powi(62) / bound).log2().floor().clamp(-1000.0, 32.0);
+    2f64.powi(shift as i32)
+}
 
 /// "No path": larger than any distance.
 const INF: Fixed = u64::MAX;
 
-/// A step cost in fixed point.
+/// A step cost in fixed point, `scale` units per unit of cost (a float to
+/// integer cast saturates, so a cost past the range is "no path", never a wrap).
 #[inline(always)]
-fn fixed(cost: f64) -> Fixed {
-    (cost * 4_294_967_296.0).round() as Fixed
+fn fixed(cost: f64, scale: f64) -> Fixed {
+    (cost * scale).round() as Fixed
 }
 
 /// A queue key `[min(g, rhs) + h(start, s) + km, min(g, rhs)]`.
@@ -117,6 +133,8 @@ pub struct DStarLite {
     /// heuristic (times the least cell cost on a map with costs).
     straight: Fixed,
     diagonal: Fixed,
+    /// Fixed-point units per unit of cost ([`fixed_scale`]).
+    scale: f64,
     /// The cost of each cell (`None`: every cell costs 1): a step costs its
     /// length times the mean of its two cells' costs, as in [`Grid::step_cost`].
     costs: Option<Vec<f32>>,
@@ -163,10 +181,15 @@ impl DStarLite {
         let least = costs.as_ref().map_or(1.0, |c| {
             c.iter().copied().fold(f32::INFINITY, f32::min).max(1.0) as f64
         });
+        let most = costs
+            .as_ref()
+            .map_or(1.0, |c| c.iter().copied().fold(1.0f32, f32::max) as f64);
+        let scale = fixed_scale(n, most);
         let mut planner = DStarLite {
             heuristic: grid.heuristic(),
-            straight: fixed(least),
-            diagonal: fixed(super::grid::SQRT2 * least),
+            straight: fixed(least, scale),
+            diagonal: fixed(super::grid::SQRT2 * least, scale),
+            scale,
             costs,
             grid,
             start: s,
@@ -307,7 +330,7 @@ impl DStarLite {
                 self.grid
                     .moves()
                     .for_each(self.grid.passable(), u, |s, cost| {
-                        around[count] = (s, fixed(self.step(u, s, cost)));
+                        around[count] = (s, fixed(self.step(u, s, cost), self.scale));
                         count += 1;
                     });
                 for &(s, cost) in &around[..count] {
@@ -331,7 +354,7 @@ impl DStarLite {
                     self.grid
                         .moves()
                         .for_each(self.grid.passable(), u, |s, cost| {
-                            around[count] = (s, fixed(self.step(u, s, cost)));
+                            around[count] = (s, fixed(self.step(u, s, cost), self.scale));
                             count += 1;
                         });
                 }
@@ -370,7 +393,7 @@ impl DStarLite {
                 .moves()
                 .for_each(self.grid.passable(), cell, |s, cost| {
                     let cost = self.step(cell, s, cost);
-                    let via = fixed(cost).saturating_add(self.g[s]);
+                    let via = fixed(cost, self.scale).saturating_add(self.g[s]);
                     if via < INF && best.is_none_or(|(b, _, _)| via < b) {
                         best = Some((via, s, cost));
                     }
@@ -388,7 +411,7 @@ impl DStarLite {
     pub fn distance_to_goal(&self, pos: Pos) -> Option<f64> {
         let i = self.grid.index(pos);
         let g = *self.g.get(i)?;
-        (g < INF && self.grid.is_passable(pos)).then(|| g as f64 / 4_294_967_296.0)
+        (g < INF && self.grid.is_passable(pos)).then(|| g as f64 / self.scale)
     }
 
     /// The octile (8-connected) or Manhattan distance, from the same fixed-point
@@ -398,8 +421,11 @@ impl DStarLite {
         let (dr, dc) = ((a / cols).abs_diff(b / cols), (a % cols).abs_diff(b % cols));
         let (lo, hi) = (dr.min(dc) as Fixed, dr.max(dc) as Fixed);
         match self.heuristic {
-            Heuristic::Octile => self.straight * (hi - lo) + self.diagonal * lo,
-            _ => self.straight * (lo + hi),
+            Heuristic::Octile => self
+                .straight
+                .saturating_mul(hi - lo)
+                .saturating_add(self.diagonal.saturating_mul(lo)),
+            _ => self.straight.saturating_mul(lo + hi),
         }
     }
 
@@ -437,7 +463,7 @@ impl DStarLite {
         self.grid
             .moves()
             .for_each(self.grid.passable(), s, |n, cost| {
-                best = best.min(fixed(self.step(s, n, cost)).saturating_add(self.g[n]));
+                best = best.min(fixed(self.step(s, n, cost), self.scale).saturating_add(self.g[n]));
             });
         best
     }
@@ -478,5 +504,37 @@ impl DStarLite {
             self.heap
                 .retain(|&Reverse((key, u))| queued[u as usize] == key);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planner::grid::{Connectivity, Corners};
+
+    #[test]
+    fn huge_costs_neither_overflow_nor_lose_the_path() {
+        // A 1x3 corridor whose middle cell costs 1e10 (any finite cost >= 1 is
+        // accepted): the only path costs 1e10 and must be found, as A* does.
+        for most in [1e10f32, 1e30, f32::MAX] {
+            let grid = Grid::from_mask_costs(
+                1,
+                3,
+                vec![true; 3],
+                Some(vec![1.0, most, 1.0]),
+                Connectivity::Eight,
+                Corners::Cut,
+            );
+            let scratch = grid.shortest((0, 0), (0, 2)).map(|p| p.1);
+            let mut planner =
+                DStarLite::new(grid, (0, 0), (0, 2)).unwrap_or_else(|e| panic!("{e}"));
+            planner.compute();
+            let repaired = planner.path().map(|p| p.1);
+            assert!(repaired.is_some(), "cost {most}: no path");
+            let (a, b) = (repaired.unwrap_or(0.0), scratch.unwrap_or(0.0));
+            assert!((a - b).abs() <= 1e-9 * b, "cost {most}: {a} vs {b}");
+        }
+        // On uniform ground the unit is 2^-32 of a cell, as before.
+        assert_eq!(fixed_scale(1 << 20, 1.0), 4_294_967_296.0);
     }
 }
