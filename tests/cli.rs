@@ -796,3 +796,37 @@ fn a_terrain_map_keeps_costs_clearance_and_inflation_through_convert() {
     assert_eq!(a["cost"], b["cost"]);
     assert!(a["cost"].as_f64().unwrap() > a["length"].as_f64().unwrap());
 }
+
+#[test]
+fn ros_grey_levels_become_costs_with_grey_costs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let pgm = tmp.path().join("grey.pgm");
+    // 3 rows of 5: a mid-grey column in the middle (p = 0.5, between the
+    // thresholds 0.196 and 0.65), free elsewhere.
+    std::fs::write(
+        &pgm,
+        "P2\n5 3\n255\n254 254 128 254 254\n254 254 128 254 254\n254 254 128 254 254\n",
+    )
+    .unwrap();
+    let p = pgm.to_str().unwrap();
+    let args = ["plan", p, "--start", "1,0", "--goal", "1,4", "--json"];
+    // Without the option grey is unknown, an obstacle: no path.
+    let (code, _, _) = tomstar(&args);
+    assert_eq!(code, 1);
+    let mut with = args.to_vec();
+    with.extend(["--grey-costs", "10"]);
+    let (code, out, err) = tomstar(&with);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let (len, cost) = (v["length"].as_f64().unwrap(), v["cost"].as_f64().unwrap());
+    // Crossing the grey column: two half steps at 1 + 9 (0.5 - 0.196) / (0.65 - 0.196).
+    let c = 1.0 + 9.0 * ((127.0 / 255.0) - 0.196) / (0.65 - 0.196);
+    assert!((len - 4.0).abs() < 1e-9, "{out}");
+    assert!(
+        (cost - (3.0 + c)).abs() < 1e-4,
+        "{cost} against {}",
+        3.0 + c
+    );
+    let (code, _, err) = tomstar(&["plan", p, "--grey-costs", "0.5"]);
+    assert_eq!(code, 2, "{err}");
+}
