@@ -414,8 +414,9 @@ enum Command {
         corners: Option<CornersArg>,
         #[command(flatten)]
         input: MapInput,
-        /// One JSON object per step, one per line: step, found, length, path,
-        /// expanded, time_ms, scratch_length, scratch_expanded, scratch_time_ms.
+        /// One JSON object per step, one per line: step, found, length (geometric),
+        /// cost, path, expanded, time_ms, scratch_length, scratch_cost,
+        /// scratch_expanded, scratch_time_ms.
         #[arg(long)]
         json: bool,
     },

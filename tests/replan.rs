@@ -244,8 +244,8 @@ proptest! {
             }
             let repair = r.plan();
             let scratch = r.scratch();
-            prop_assert_eq!(repair.found, scratch.length.is_some());
-            if let (Some(a), Some(b)) = (repair.length, scratch.length) {
+            prop_assert_eq!(repair.found, scratch.cost.is_some());
+            if let (Some(a), Some(b)) = (repair.cost, scratch.cost) {
                 // Fixed point rounds each step by < 2^-33: near-ties may differ by that.
                 prop_assert!((a - b).abs() < 1e-7 * b.max(1.0), "{} vs {}", a, b);
             }

@@ -115,7 +115,7 @@ pub fn blocks_on_path(
             .map_err(|e| BenchError::Run(format!("{name}: {e}")))?;
         let repair = replanner.plan();
         let scratch = replanner.scratch();
-        let agree = match (repair.length, scratch.length) {
+        let agree = match (repair.cost, scratch.cost) {
             (Some(a), Some(b)) => (a - b).abs() <= 1e-9,
             (a, b) => a.is_none() && b.is_none(),
         };

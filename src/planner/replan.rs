@@ -55,10 +55,11 @@ pub enum ReplanError {
 pub struct Repair {
     /// Whether a path connects the start and the goal.
     pub found: bool,
-    /// Its length (cells; 1 per straight step, sqrt 2 per diagonal), on a map
-    /// with cell costs its cost (a step: its length times the mean of its two
-    /// cells' costs), as A*'s.
+    /// Its geometric length (cells; 1 per straight step, sqrt 2 per diagonal).
     pub length: Option<f64>,
+    /// Its cost: what D* Lite minimises (a step: its length times the mean of
+    /// its two cells' costs); the length on uniform ground.
+    pub cost: Option<f64>,
     /// The path, start first (empty when none).
     pub path: Vec<Pos>,
     /// Cells D* Lite expanded for this plan or repair.
@@ -70,8 +71,10 @@ pub struct Repair {
 /// A* from scratch on the same map, for comparison.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scratch {
-    /// Its length, if found.
+    /// Its geometric length, if found.
     pub length: Option<f64>,
+    /// Its cost, if found (the length on uniform ground).
+    pub cost: Option<f64>,
     /// Cells A* expanded.
     pub expanded: u64,
     /// The search's time (ms).
@@ -140,13 +143,14 @@ impl Replanner {
         let path = self.planner.path();
         let time_ms = self.pending_ms + t0.elapsed().as_secs_f64() * 1e3;
         self.pending_ms = 0.0;
-        let (path, length) = match path {
-            Some((p, l)) => (p, Some(l)),
+        let (path, cost) = match path {
+            Some((p, c)) => (p, Some(c)),
             None => (Vec::new(), None),
         };
         Repair {
-            found: length.is_some(),
-            length,
+            found: cost.is_some(),
+            length: cost.map(|_| super::grid::path_length(&path)),
+            cost,
             path,
             expanded,
             time_ms,
@@ -165,13 +169,17 @@ impl Replanner {
             let t0 = Instant::now();
             let mut search = grid.search(state, s, g, grid.heuristic());
             let end = search.finish();
-            let length = (end == Step::Found)
-                .then(|| search.path())
-                .flatten()
-                .map(|(_, l)| l);
+            let found = (end == Step::Found).then(|| search.path()).flatten();
             let time_ms = t0.elapsed().as_secs_f64() * 1e3;
+            let cost = found.as_ref().map(|f| f.1);
+            let length = found.map(|(cells, _)| {
+                let cols = grid.cols();
+                let path: Vec<Pos> = cells.iter().map(|&i| (i / cols, i % cols)).collect();
+                super::grid::path_length(&path)
+            });
             Scratch {
                 length,
+                cost,
                 expanded: search.state().expanded,
                 time_ms,
             }
@@ -227,10 +235,11 @@ pub fn run(
 /// The columns of a re-planning run, one row per step: the one definition the
 /// CLI's table and its `--json` lines are rendered from (JSON adds `path`, see
 /// [`step_json`]). Lengths in cells, times in ms.
-pub const STEP_COLUMNS: [Column<StepReport>; 8] = [
+pub const STEP_COLUMNS: [Column<StepReport>; 10] = [
     Column::new("step", "", 0, |r| Value::Count(Some(r.step as u64))),
     Column::new("found", "", 0, |r| Value::Bool(r.repair.found)),
     Column::new("length", "cells", 3, |r| Value::Num(r.repair.length)),
+    Column::new("cost", "", 3, |r| Value::Num(r.repair.cost)),
     Column::new("expanded", "cells", 0, |r| {
         Value::Count(Some(r.repair.expanded))
     }),
@@ -238,6 +247,7 @@ pub const STEP_COLUMNS: [Column<StepReport>; 8] = [
     Column::new("scratch_length", "cells", 3, |r| {
         Value::Num(r.scratch.length)
     }),
+    Column::new("scratch_cost", "", 3, |r| Value::Num(r.scratch.cost)),
     Column::new("scratch_expanded", "cells", 0, |r| {
         Value::Count(Some(r.scratch.expanded))
     }),
