@@ -100,7 +100,7 @@ pub(super) fn section(b: &mut Bench, maps: &[(String, Problem)]) -> Result<(), B
         };
         debug_assert_eq!(l.jps_length.is_some(), l.astar_length.is_some());
         md += &format!(
-            "| {} | {} | {:.3} | {} | {:.3} | {} | {:.1}x | {} | {:.2} % | {:.3} | {:.1}x |\n",
+            "| {} | {} | {:.3} | {} | {:.3} | {} | {:.2}x | {} | {:.2} % | {:.3} | {:.2}x |\n",
             l.name,
             fmt_len(l.astar_length),
             l.astar_ms,
