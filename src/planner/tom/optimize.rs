@@ -645,6 +645,42 @@ pub fn optimize<O: Observer + ?Sized>(
     observer: &mut O,
     timing: &mut Timing,
 ) -> Result<Optimized, PlanError> {
+    optimize_from(map, start, goal, params, None, segment, observer, timing)
+}
+
+/// Re-plans a leg after the map changed, warm-started from the density field
+/// of the last plan (`previous`, one value per cell of the same map size): the
+/// field starts where the continuation ends (penalty 3) and the material of a
+/// blocked channel moves instead of being grown again from a full field. It
+/// stops as a carried start does (the same connected path length twice in a
+/// row) and falls back to a cold restart, as every auto run, if the field does
+/// not connect. `previous` of the wrong size is ignored (a cold start).
+#[allow(clippy::too_many_arguments)]
+pub fn optimize_warm<O: Observer + ?Sized>(
+    map: &Map,
+    start: Pos,
+    goal: Pos,
+    params: &TomParams,
+    previous: &[f64],
+    segment: usize,
+    observer: &mut O,
+    timing: &mut Timing,
+) -> Result<Optimized, PlanError> {
+    let warm = (previous.len() == map.rows() * map.cols()).then_some(previous);
+    optimize_from(map, start, goal, params, warm, segment, observer, timing)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn optimize_from<O: Observer + ?Sized>(
+    map: &Map,
+    start: Pos,
+    goal: Pos,
+    params: &TomParams,
+    warm: Option<&[f64]>,
+    segment: usize,
+    observer: &mut O,
+    timing: &mut Timing,
+) -> Result<Optimized, PlanError> {
     let (rows, cols) = (map.rows(), map.cols());
     let ne = rows * cols;
     let insulating = params.mass == MassMode::Auto;
@@ -665,7 +701,7 @@ pub fn optimize<O: Observer + ?Sized>(
     // mass a connected channel needs (as a fraction) is about what the coarse
     // map needed, far more than the geodesic estimate; and its density, carried
     // to this grid, is most of the way to this grid's answer.
-    let coarse = if insulating && params.mmin.is_none() && ne > MULTIRES_CELLS {
+    let coarse = if warm.is_none() && insulating && params.mmin.is_none() && ne > MULTIRES_CELLS {
         coarse_start(map, start, goal, params, segment, observer, timing)?
     } else {
         None
@@ -693,6 +729,16 @@ pub fn optimize<O: Observer + ?Sized>(
             }
             first = params.nc + 21;
         }
+    }
+    if let Some(w) = warm {
+        for (e, x) in d.x.iter_mut().enumerate() {
+            *x = if leg.obstacle[e] {
+                0.0
+            } else {
+                w[e].clamp(0.0, 1.0)
+            };
+        }
+        first = params.nc + 21;
     }
     timing.assembly_ms += t_setup.elapsed().as_secs_f64() * 1e3;
 
