@@ -198,6 +198,15 @@ struct Recorder<'a> {
 }
 
 impl Recorder<'_> {
+    /// Sends a search leg's record (A*, JPS, Theta*), its copying booked as overhead.
+    fn send_leg(&mut self, record: crate::planner::astar::SearchRecord<'_>) {
+        let t = Instant::now();
+        let leg = SearchLeg::of(record);
+        let job = self.job;
+        self.send(Event::SearchLeg { job, leg });
+        self.overhead += t.elapsed();
+    }
+
     fn send(&mut self, e: Event) {
         // Blocking: a record must arrive whole. The UI drains every frame, and
         // time spent waiting here is overhead, not planning.
@@ -224,11 +233,7 @@ impl Observer for Recorder<'_> {
     }
 
     fn astar_finished(&mut self, state: &SearchState) {
-        let t = Instant::now();
-        let leg = SearchLeg::of(state.record());
-        let job = self.job;
-        self.send(Event::SearchLeg { job, leg });
-        self.overhead += t.elapsed();
+        self.send_leg(state.record());
     }
 
     fn jps_snapshot(&mut self, _: &JpsState) -> Flow {
@@ -240,19 +245,11 @@ impl Observer for Recorder<'_> {
     }
 
     fn jps_finished(&mut self, state: &JpsState) {
-        let t = Instant::now();
-        let leg = SearchLeg::of(state.record());
-        let job = self.job;
-        self.send(Event::SearchLeg { job, leg });
-        self.overhead += t.elapsed();
+        self.send_leg(state.record());
     }
 
     fn theta_finished(&mut self, state: &ThetaState) {
-        let t = Instant::now();
-        let leg = SearchLeg::of(state.record());
-        let job = self.job;
-        self.send(Event::SearchLeg { job, leg });
-        self.overhead += t.elapsed();
+        self.send_leg(state.record());
     }
 
     fn tom_iteration(&mut self, it: &TomIteration<'_>) -> Flow {

@@ -87,12 +87,9 @@ pub struct Cursor {
 /// How many cells were generated after `k` expansions of a leg (before any
 /// expansion: the start alone).
 fn generated_at(leg: &SearchLeg, k: usize) -> usize {
-    if k == 0 {
-        leg.generated.len().min(1)
-    } else {
-        leg.generated_after
-            .get(k - 1)
-            .map_or(leg.generated.len(), |&g| g as usize)
+    match k {
+        0 => leg.generated.len().min(1),
+        _ => after(&leg.generated_after, leg.generated.len(), k),
     }
 }
 
@@ -100,11 +97,13 @@ fn generated_at(leg: &SearchLeg, k: usize) -> usize {
 fn scanned_at(leg: &SearchLeg, k: usize) -> usize {
     match k {
         0 => 0,
-        _ => leg
-            .scanned_after
-            .get(k - 1)
-            .map_or(leg.scanned.len(), |&s| s as usize),
+        _ => after(&leg.scanned_after, leg.scanned.len(), k),
     }
+}
+
+/// The count recorded after expansion `k >= 1` (`all` past the record).
+fn after(counts: &[u32], all: usize, k: usize) -> usize {
+    counts.get(k - 1).map_or(all, |&n| n as usize)
 }
 
 impl Cursor {

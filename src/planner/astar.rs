@@ -207,10 +207,7 @@ thread_local! {
 /// Runs `f` with this thread's reusable search memory (fresh memory when the
 /// thread's is already in use, e.g. a planner started from an observer).
 pub fn with_state<R>(f: impl FnOnce(&mut SearchState) -> R) -> R {
-    STATE.with(|cell| match cell.try_borrow_mut() {
-        Ok(mut state) => f(&mut state),
-        Err(_) => f(&mut SearchState::default()),
-    })
+    super::with_thread_state(&STATE, f)
 }
 
 /// What one step of the search did.

@@ -533,10 +533,7 @@ thread_local! {
 /// Runs `f` with this thread's reusable search memory (fresh memory when
 /// re-entered from an observer).
 fn with_state<R>(f: impl FnOnce(&mut JpsState) -> R) -> R {
-    STATE.with(|cell| match cell.try_borrow_mut() {
-        Ok(mut state) => f(&mut state),
-        Err(_) => f(&mut JpsState::default()),
-    })
+    super::with_thread_state(&STATE, f)
 }
 
 /// JPS as the leg driver ([`super::legs::drive`]) runs it: the bit planes are

@@ -113,6 +113,19 @@ pub trait Observer {
     }
 }
 
+/// Runs `f` with the search memory kept in a thread-local `key` (reused
+/// between runs: repeats, legs, benchmark loops), or with fresh memory when
+/// re-entered from an observer while the thread's own is in use.
+pub(crate) fn with_thread_state<T: Default + 'static, R>(
+    key: &'static std::thread::LocalKey<std::cell::RefCell<T>>,
+    f: impl FnOnce(&mut T) -> R,
+) -> R {
+    key.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut state) => f(&mut state),
+        Err(_) => f(&mut T::default()),
+    })
+}
+
 /// The observer that watches nothing.
 pub struct NoObserver;
 impl Observer for NoObserver {}

@@ -324,18 +324,13 @@ impl super::LegPlanner for ThetaLegs {
         if observer.cancelled() {
             return Err(super::PlanError::Cancelled);
         }
-        let state_cell = &STATE;
         let limit = observer.astar_record_limit();
-        let mut run = |state: &mut ThetaState| {
+        let (found, work, generated) = super::with_thread_state(&STATE, |state| {
             let found = search(&self.bits, state, leg.from, leg.to, limit);
             if limit > 0 {
                 observer.theta_finished(state);
             }
             (found, state.expanded, state.generated)
-        };
-        let (found, work, generated) = state_cell.with(|cell| match cell.try_borrow_mut() {
-            Ok(mut state) => run(&mut state),
-            Err(_) => run(&mut ThetaState::default()),
         });
         self.expanded += work;
         self.generated += generated;

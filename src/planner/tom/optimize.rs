@@ -494,6 +494,20 @@ impl Leg {
         }
     }
 
+    /// Hands the rest of the leg to the direct solver (counted in `mg_fallbacks`).
+    fn fall_back_to_direct(&mut self, timing: &mut Timing) -> Result<(), PlanError> {
+        timing.mg_fallbacks += 1;
+        self.solver = FeSolver::direct(
+            self.rows,
+            self.cols,
+            &self.held,
+            &self.active,
+            &self.load,
+            false,
+        )?;
+        Ok(())
+    }
+
     /// One iteration at penalty `penal` and mass bound `mn`: solve, sensitivities,
     /// filter, OC update (`d.x` holds the new densities afterwards).
     fn iterate<O: Observer + ?Sized>(
@@ -525,15 +539,7 @@ impl Leg {
             Err(PlanError::Numerical(_)) if matches!(self.solver, FeSolver::Multigrid { .. }) => {
                 // Geometric coarsening can fail on intricate insulated layouts:
                 // the rest of this leg goes to the direct solver.
-                timing.mg_fallbacks += 1;
-                self.solver = FeSolver::direct(
-                    self.rows,
-                    self.cols,
-                    &self.held,
-                    &self.active,
-                    &self.load,
-                    false,
-                )?;
+                self.fall_back_to_direct(timing)?;
                 self.solver
                     .solve(&d.k, &self.load, &mut d.u, observer, timing)?;
             }
@@ -544,15 +550,7 @@ impl Leg {
         {
             // Geometric coarsening is poor on this layout (the solve converged,
             // slowly): the rest of the leg goes to the direct solver.
-            timing.mg_fallbacks += 1;
-            self.solver = FeSolver::direct(
-                self.rows,
-                self.cols,
-                &self.held,
-                &self.active,
-                &self.load,
-                false,
-            )?;
+            self.fall_back_to_direct(timing)?;
         }
 
         // Objective, sensitivities, filter.
