@@ -400,7 +400,8 @@ enum Command {
     /// Plan, then repair the path after each step of cell edits (D* Lite),
     /// beside A* from scratch on the same map.
     Replan {
-        /// The map file (start to goal; stopovers are refused).
+        /// The map file (start, stopovers in the order plan visits them, goal:
+        /// one D* Lite per leg).
         map: PathBuf,
         /// The edits: a header `step,row,col,value`, one edit per line (value
         /// 0 free, 1 obstacle); the edits of one step apply together.
@@ -414,6 +415,10 @@ enum Command {
         corners: Option<CornersArg>,
         #[command(flatten)]
         input: MapInput,
+        /// Cell costs: a CSV of reals >= 1, one row per map row, the map's shape
+        /// (values on obstacle cells are ignored). Replaces the map file's costs.
+        #[arg(long, value_name = "COSTS.csv")]
+        costs: Option<PathBuf>,
         /// One JSON object per step, one per line: step, found, length (geometric),
         /// cost, path, expanded, time_ms, scratch_length, scratch_cost,
         /// scratch_expanded, scratch_time_ms.
@@ -653,8 +658,17 @@ fn run(cli: Cli) -> Result<u8, Failure> {
             connectivity,
             corners,
             input,
+            costs,
             json,
-        }) => cmd_replan(&map, &edits, connectivity, corners, &input, json),
+        }) => cmd_replan(
+            &map,
+            &edits,
+            connectivity,
+            corners,
+            &input,
+            costs.as_deref(),
+            json,
+        ),
     }
 }
 
@@ -665,10 +679,19 @@ fn cmd_replan(
     connectivity: Option<Connectivity>,
     corners: Option<CornersArg>,
     input: &MapInput,
+    costs: Option<&Path>,
     json: bool,
 ) -> Result<u8, Failure> {
     use tomstar::planner::replan;
-    let m = input.place(input.read(map)?, map)?;
+    let mut m = input.read(map)?;
+    // As plan's --costs: replaces the map file's costs, before the endpoints.
+    if let Some(c) = costs {
+        let mut terrain = m.terrain().clone();
+        terrain.costs = Some(io::read_costs(c, &m)?);
+        m.set_terrain(terrain)
+            .map_err(|e| anyhow!("{}: {e}", map.display()))?;
+    }
+    let m = input.place(m, map)?;
     let problem = m.problem().map_err(|e| match e {
         MapError::NoStart | MapError::NoGoal => anyhow!(
             "{}: {e}: give --start R,C and --goal R,C (row, column from 0), or --far-apart",

@@ -145,12 +145,111 @@ fn bad_edits_name_their_line() {
         assert!(err.contains(want), "{err} lacks {want}");
         assert_eq!(err.trim().lines().count(), 1);
     }
-    let edits = write(tmp.path(), "edits.csv", "step,row,col,value\n1,1,1,1\n");
+    // An edit on a stopover: exit 2 with its line.
+    let edits = write(
+        tmp.path(),
+        "edits.csv",
+        "step,row,col,value\n1,1,1,1\n1,0,0,1\n",
+    );
     let stops = write(tmp.path(), "stops.map", &ROOM.replacen("0", "2", 1));
-    let (code, _, err) = tomstar(&["replan", &stops, "--edits", &edits]);
+    let (code, out, err) = tomstar(&["replan", &stops, "--edits", &edits]);
     assert_eq!(code, 2);
-    assert!(err.contains("stopover"), "{err}");
+    assert!(out.is_empty());
+    assert!(
+        err.contains("edits.csv:3:1: cell (0, 0) is a stopover"),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1);
     let (code, _, err) = tomstar(&["replan", &map, "--edits", "no/such.csv"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no/such.csv"), "{err}");
+}
+
+fn json_lines(out: &str) -> Vec<serde_json::Value> {
+    out.lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
+#[test]
+fn stopovers_are_replanned_leg_by_leg() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Stops at (0, 3) and (6, 3): the path goes up, across, and down again.
+    let mut rows: Vec<String> = ROOM.lines().map(str::to_string).collect();
+    rows[0] = "0,0,0,2,0,0,0".into();
+    rows[6] = "0,0,0,2,0,0,0".into();
+    let map = write(tmp.path(), "stops.map", &(rows.join("\n") + "\n"));
+    // Step 1: a wall across row 1 from column 1 to 5: the stop at the top is
+    // reached round its ends.
+    let mut edits = String::from("step,row,col,value\n");
+    for c in 1..6 {
+        edits += &format!("1,1,{c},1\n");
+    }
+    let edits = write(tmp.path(), "edits.csv", &edits);
+    let (code, out, err) = tomstar(&["replan", &map, "--edits", &edits, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let steps = json_lines(&out);
+    assert_eq!(steps.len(), 2);
+    // Step 0 is what plan finds (the same leg order).
+    let (code, planned, err) = tomstar(&["plan", &map, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let planned: serde_json::Value = serde_json::from_str(planned.trim()).unwrap();
+    let first = steps[0]["length"].as_f64().unwrap();
+    assert!((first - planned["length"].as_f64().unwrap()).abs() < 1e-9);
+    for v in &steps {
+        let path = v["path"].as_array().unwrap();
+        assert_eq!(path[0], serde_json::json!([3, 0]));
+        assert_eq!(path.last().unwrap(), &serde_json::json!([3, 6]));
+        for stop in [[0, 3], [6, 3]] {
+            assert!(path.contains(&serde_json::json!(stop)), "{v}");
+        }
+        let (a, b) = (v["length"].as_f64(), v["scratch_length"].as_f64());
+        assert!((a.unwrap() - b.unwrap()).abs() < 1e-9, "{v}");
+    }
+    assert!(steps[1]["length"].as_f64().unwrap() > first + 1e-9);
+}
+
+#[test]
+fn costs_replace_the_map_files_costs_as_in_plan() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    // plan's terrain test map: a costly band over the short route.
+    let map = write(d, "m.map", "3,0,0,0,0\n0,1,0,1,0\n0,1,1,1,0\n0,0,0,0,4\n");
+    let costs = write(d, "c.csv", "1,1,50,1,1\n1,0,50,0,1\n1,0,0,0,1\n1,1,1,1,1\n");
+    // Step 1 closes the long route round the bottom: through the band.
+    let edits = write(d, "edits.csv", "step,row,col,value\n1,3,2,1\n");
+    let (code, out, err) = tomstar(&[
+        "replan", &map, "--edits", &edits, "--costs", &costs, "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let steps = json_lines(&out);
+    let (code, planned, err) = tomstar(&["plan", &map, "--costs", &costs, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let planned: serde_json::Value = serde_json::from_str(planned.trim()).unwrap();
+    let cost = |v: &serde_json::Value| v["cost"].as_f64().unwrap();
+    assert!((cost(&steps[0]) - cost(&planned)).abs() < 1e-9, "{out}");
+    assert!(cost(&steps[0]) < 50.0, "the band is walked round: {out}");
+    assert!(cost(&steps[1]) > 50.0, "through the band: {out}");
+    assert!((cost(&steps[1]) - steps[1]["scratch_cost"].as_f64().unwrap()).abs() < 1e-6);
+    // Without --costs every cell costs 1: cost is length.
+    let (_, out, _) = tomstar(&["replan", &map, "--edits", &edits, "--json"]);
+    let plain = json_lines(&out);
+    assert_eq!(plain[0]["cost"], plain[0]["length"]);
+    // A bad costs file: exit 2, the file, its line and column, one line.
+    let bad = write(
+        d,
+        "bad.csv",
+        "1,1,1,1,1\n0.5,1,1,1,1\n1,1,1,1,1\n1,1,1,1,1\n",
+    );
+    let (code, out, err) = tomstar(&["replan", &map, "--edits", &edits, "--costs", &bad]);
+    assert_eq!(code, 2);
+    assert!(out.is_empty());
+    assert!(
+        err.contains("bad.csv:2:1: the cost 0.5 is not a finite number >= 1"),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1);
+    let (code, _, err) = tomstar(&["replan", &map, "--edits", &edits, "--costs", "no/such.csv"]);
     assert_eq!(code, 2);
     assert!(err.contains("no/such.csv"), "{err}");
 }

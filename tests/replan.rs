@@ -6,7 +6,7 @@
 
 mod common;
 use proptest::prelude::*;
-use tomstar::map::{Cell, Map};
+use tomstar::map::{Cell, Map, Problem};
 use tomstar::planner::check::check_path;
 use tomstar::planner::dstar::DStarLite;
 use tomstar::planner::grid::{Connectivity, Corners, Grid};
@@ -250,5 +250,147 @@ proptest! {
                 prop_assert!((a - b).abs() < 1e-7 * b.max(1.0), "{} vs {}", a, b);
             }
         }
+    }
+}
+
+/// Stopovers: one D* Lite per leg. `stops` are cells (taken modulo the map)
+/// made stopovers; the robot drives cell by cell, so it passes every stop.
+#[allow(clippy::too_many_arguments)]
+fn stop_scenario(
+    rows: usize,
+    cols: usize,
+    density: f64,
+    seed: u64,
+    four: bool,
+    cut: bool,
+    stops: &[(usize, usize)],
+    steps: &[Step],
+) -> Result<(), TestCaseError> {
+    use tomstar::planner::replan::Replanner;
+    let mut map = Map::random(rows, cols, density, seed);
+    let (start, goal) = ((0, 0), (rows - 1, cols - 1));
+    for &(r, c) in stops {
+        let p = (r % rows, c % cols);
+        if p != start && p != goal {
+            map.set(p, Cell::Stopover);
+        }
+    }
+    let problem = map.problem().unwrap();
+    let (eight, conn) = if four {
+        (false, Connectivity::Four)
+    } else {
+        (true, Connectivity::Eight)
+    };
+    let corners = if cut { Corners::Cut } else { Corners::NoCut };
+    let leg_sum = |map: &Map, points: &[(usize, usize)]| -> Option<f64> {
+        points
+            .windows(2)
+            .map(|w| common::plain_dijkstra(map, w[0], w[1], eight, cut))
+            .sum()
+    };
+    let mut r = Replanner::new(&problem, conn, corners).unwrap();
+    // The leg order: start, every stop once, goal; on the first map, the
+    // shortest such order (checked against every permutation) when all
+    // points can be reached.
+    let order = r.points();
+    prop_assert_eq!(order.len(), problem.stops.len() + 2);
+    prop_assert_eq!((order[0], order[order.len() - 1]), (start, goal));
+    let mut inner = order[1..order.len() - 1].to_vec();
+    inner.sort_unstable();
+    prop_assert_eq!(&inner, &problem.stops);
+    let mut best: Option<f64> = None;
+    let mut perm = problem.stops.clone();
+    permutations(&mut perm, 0, &mut |p| {
+        let mut pts = vec![start];
+        pts.extend_from_slice(p);
+        pts.push(goal);
+        if let Some(l) = leg_sum(&map, &pts) {
+            best = Some(best.map_or(l, |b: f64| b.min(l)));
+        }
+    });
+    let mut robot = start;
+    let mut visited = 0; // inner points of `order` passed
+    for (k, step) in std::iter::once(None)
+        .chain(steps.iter().map(Some))
+        .enumerate()
+    {
+        if let Some(step) = step {
+            let edits: Vec<_> = step
+                .edits
+                .iter()
+                .map(|&(a, b, obstacle)| ((a % rows, b % cols), !obstacle))
+                .filter(|&(p, _)| p != robot && p != goal && !problem.stops.contains(&p))
+                .collect();
+            for &(p, passable) in &edits {
+                map.set(p, if passable { Cell::Free } else { Cell::Obstacle });
+            }
+            r.apply(&edits).unwrap();
+        }
+        let repair = r.plan();
+        let mut points = vec![robot];
+        points.extend_from_slice(&order[1 + visited..]);
+        prop_assert_eq!(&r.points(), &points, "step {}", k);
+        let want = leg_sum(&map, &points);
+        prop_assert_eq!(rounded(repair.length), rounded(want), "step {}", k);
+        if k == 0 {
+            prop_assert_eq!(rounded(repair.length), rounded(best));
+        }
+        let scratch = r.scratch();
+        prop_assert_eq!(rounded(scratch.length), rounded(want), "step {}", k);
+        if repair.found {
+            let stops_left = Problem {
+                map: map.clone(),
+                start: robot,
+                goal,
+                stops: order[1 + visited..order.len() - 1].to_vec(),
+            };
+            let len = check_path(&stops_left, &repair.path, conn, corners)
+                .map_err(TestCaseError::fail)?;
+            prop_assert!((len - repair.length.unwrap()).abs() < 1e-9);
+            if let Some(step) = step {
+                for &cell in repair.path.iter().skip(1).take(step.advance) {
+                    r.move_start(cell).unwrap();
+                    robot = cell;
+                    if visited + 2 < order.len() && cell == order[1 + visited] {
+                        visited += 1;
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Calls `f` with every permutation of `v[k..]` (after `v[..k]`).
+fn permutations(v: &mut Vec<(usize, usize)>, k: usize, f: &mut impl FnMut(&[(usize, usize)])) {
+    if k + 1 >= v.len() {
+        f(v);
+        return;
+    }
+    for i in k..v.len() {
+        v.swap(k, i);
+        permutations(v, k + 1, f);
+        v.swap(k, i);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// With stopovers, every repair's length is the sum of an independent
+    /// Dijkstra over each leg still to drive, and the first plan's leg order
+    /// is the shortest.
+    #[test]
+    fn stopover_repairs_match_dijkstra_per_leg(
+        rows in 3usize..13,
+        cols in 3usize..13,
+        density in 0.0f64..0.3,
+        seed in any::<u64>(),
+        four in any::<bool>(),
+        cut in any::<bool>(),
+        stops in proptest::collection::vec((0usize..64, 0usize..64), 1..4),
+        steps in proptest::collection::vec(arb_step(), 1..10),
+    ) {
+        stop_scenario(rows, cols, density, seed, four, cut, &stops, &steps)?;
     }
 }

@@ -1,6 +1,7 @@
 //! Re-planning as the map changes: a [`Replanner`] keeps one D* Lite search
-//! ([`super::dstar`]) of a problem, applies batches of cell edits, repairs the
-//! path, and can plan the same map with A* from scratch for comparison. The
+//! ([`super::dstar`]) per leg of a problem (start, stopovers, goal), applies
+//! batches of cell edits, repairs the path, and can plan the same map with A*
+//! from scratch, leg by leg, for comparison. The
 //! CLI's `replan` command, the benchmark and the editor's Live mode use it.
 //!
 //! ```
@@ -25,6 +26,7 @@
 use super::astar::{self, Step};
 use super::dstar::{DStarError, DStarLite};
 use super::grid::{Connectivity, Corners, Grid};
+use super::legs;
 use crate::io::edits::Edit;
 use crate::map::{Pos, Problem};
 use crate::table::{Column, Value};
@@ -34,11 +36,6 @@ use thiserror::Error;
 /// Why re-planning could not start or go on.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 pub enum ReplanError {
-    /// Stopovers are not re-planned.
-    #[error(
-        "the map has {0} stopover(s): replan plans start to goal only (remove the stopovers, or plan them with `tomstar plan`)"
-    )]
-    Stopovers(usize),
     /// A robot's clearance or inflation would have to be recomputed around
     /// every edited cell; re-planning keeps per-cell costs only.
     #[error(
@@ -53,38 +50,52 @@ pub enum ReplanError {
 /// What one plan or repair found and what it cost.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Repair {
-    /// Whether a path connects the start and the goal.
+    /// Whether a path connects the start, the stopovers (in the leg order)
+    /// and the goal.
     pub found: bool,
-    /// Its geometric length (cells; 1 per straight step, sqrt 2 per diagonal).
+    /// Its geometric length (cells; 1 per straight step, sqrt 2 per
+    /// diagonal), summed over the legs.
     pub length: Option<f64>,
     /// Its cost: what D* Lite minimises (a step: its length times the mean of
-    /// its two cells' costs); the length on uniform ground.
+    /// its two cells' costs), summed over the legs; the length on uniform ground.
     pub cost: Option<f64>,
-    /// The path, start first (empty when none).
+    /// The path, start first, the legs joined (empty when a leg has none).
     pub path: Vec<Pos>,
-    /// Cells D* Lite expanded for this plan or repair.
+    /// Cells D* Lite expanded for this plan or repair (every leg).
     pub expanded: u64,
-    /// Time of the repair: applying the edits, the search, reading the path (ms).
+    /// Time of the repair: applying the edits, the searches, reading the
+    /// path (ms).
     pub time_ms: f64,
 }
 
-/// A* from scratch on the same map, for comparison.
+/// A* from scratch on the same map, for comparison (leg by leg, in the same
+/// leg order).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scratch {
-    /// Its geometric length, if found.
+    /// Its geometric length, if every leg was found.
     pub length: Option<f64>,
-    /// Its cost, if found (the length on uniform ground).
+    /// Its cost, if every leg was found (the length on uniform ground).
     pub cost: Option<f64>,
-    /// Cells A* expanded.
+    /// Cells A* expanded (every leg).
     pub expanded: u64,
-    /// The search's time (ms).
+    /// The searches' time (ms).
     pub time_ms: f64,
 }
 
-/// One D* Lite search of a problem, kept up to date as cells change.
+/// One D* Lite search per leg of a problem (start, the stopovers in the leg
+/// order, goal), kept up to date as cells change.
+///
+/// The leg order is fixed when the re-planner is built: the order
+/// [`legs::visiting_points`] gives on the first map (the one `plan` uses;
+/// the stopovers as listed when one of them cannot be reached then). A leg
+/// whose end is reached by [`Replanner::move_start`] is done: planning goes
+/// on from the next one.
 #[derive(Debug, Clone)]
 pub struct Replanner {
-    planner: DStarLite,
+    /// One search per leg, in the leg order.
+    legs: Vec<DStarLite>,
+    /// The first leg not yet driven to its end.
+    current: usize,
     /// The same grid for the A* comparison, edited alongside.
     scratch_grid: Grid,
     /// Time spent applying edits since the last plan (ms).
@@ -92,38 +103,80 @@ pub struct Replanner {
 }
 
 impl Replanner {
-    /// A re-planner for a problem without stopovers, under these move rules.
+    /// A re-planner for a problem (with or without stopovers), under these
+    /// move rules.
     pub fn new(
         problem: &Problem,
         connectivity: Connectivity,
         corners: Corners,
     ) -> Result<Replanner, ReplanError> {
-        if !problem.stops.is_empty() {
-            return Err(ReplanError::Stopovers(problem.stops.len()));
-        }
         let terrain = problem.map.terrain();
         if terrain.clearance > 0.0 || terrain.inflation.is_some() {
             return Err(ReplanError::Clearance);
         }
         let grid = Grid::new(&problem.map, connectivity, corners);
+        let points = legs::visiting_points(problem, &grid).unwrap_or_else(|_| {
+            let mut p = vec![problem.start];
+            p.extend(problem.stops.iter().copied());
+            p.push(problem.goal);
+            p
+        });
+        let legs = points
+            .windows(2)
+            .map(|w| DStarLite::new(grid.clone(), w[0], w[1]))
+            .collect::<Result<Vec<_>, _>>()?;
         Ok(Replanner {
-            planner: DStarLite::new(grid.clone(), problem.start, problem.goal)?,
+            legs,
+            current: 0,
             scratch_grid: grid,
             pending_ms: 0.0,
         })
     }
 
-    /// The D* Lite search.
-    pub fn planner(&self) -> &DStarLite {
-        &self.planner
+    /// The searches of the legs not yet driven, in the leg order.
+    pub fn legs(&self) -> &[DStarLite] {
+        &self.legs[self.current..]
+    }
+
+    /// The points still to go through: the current start, then the end of
+    /// every leg not yet driven (the goal last).
+    pub fn points(&self) -> Vec<Pos> {
+        let mut points = vec![self.start()];
+        points.extend(self.legs().iter().map(DStarLite::goal));
+        points
+    }
+
+    /// The current start (a robot's cell once it moved).
+    pub fn start(&self) -> Pos {
+        self.legs[self.current].start()
     }
 
     /// Changes cells at once (`(cell, passable)`); the next [`Replanner::plan`]
-    /// repairs the path. A refused batch (a cell outside, or blocking the start
-    /// or goal) changes nothing.
+    /// repairs the path. A refused batch (a cell outside, or blocking the
+    /// start, a stopover or the goal) changes nothing.
     pub fn apply(&mut self, cells: &[(Pos, bool)]) -> Result<(), ReplanError> {
         let t0 = Instant::now();
-        self.planner.update_cells(cells)?;
+        // Checked for every leg first, so that a refused batch changes no leg.
+        let (rows, cols) = (self.scratch_grid.rows(), self.scratch_grid.cols());
+        let points = self.points();
+        for &(pos, passable) in cells {
+            if pos.0 >= rows || pos.1 >= cols {
+                return Err(DStarError::Outside { pos, rows, cols }.into());
+            }
+            if let Some(k) = points.iter().position(|&p| p == pos)
+                && !passable
+            {
+                let what = match k {
+                    0 => "start",
+                    k if k + 1 == points.len() => "goal",
+                    _ => "stopover",
+                };
+                return Err(DStarError::Endpoint { pos, what }.into());
+            }
+        }
+        for leg in &mut self.legs[self.current..] {
+            leg.update_cells(cells)?;
+        }
         for &(pos, passable) in cells {
             self.scratch_grid.set_passable(pos, passable);
         }
@@ -132,21 +185,40 @@ impl Replanner {
     }
 
     /// Moves the start (a robot drove there); the next plan starts from it.
+    /// Reaching the end of the current leg (a stopover) ends it: planning
+    /// goes on from the next leg.
     pub fn move_start(&mut self, pos: Pos) -> Result<(), ReplanError> {
-        Ok(self.planner.move_start(pos)?)
+        let leg = &mut self.legs[self.current];
+        leg.move_start(pos)?;
+        if pos == leg.goal() && self.current + 1 < self.legs.len() {
+            self.current += 1;
+        }
+        Ok(())
     }
 
-    /// Plans (the first time) or repairs the path after the edits applied since.
+    /// Plans (the first time) or repairs every leg not yet driven after the
+    /// edits applied since, and joins the legs.
     pub fn plan(&mut self) -> Repair {
         let t0 = Instant::now();
-        let expanded = self.planner.compute();
-        let path = self.planner.path();
+        let mut expanded = 0;
+        let mut path: Vec<Pos> = Vec::new();
+        let mut cost = Some(0.0);
+        for leg in &mut self.legs[self.current..] {
+            expanded += leg.compute();
+            match (leg.path(), cost) {
+                (Some((cells, c)), Some(total)) => {
+                    let skip = usize::from(!path.is_empty());
+                    path.extend(cells.into_iter().skip(skip));
+                    cost = Some(total + c);
+                }
+                _ => cost = None,
+            }
+        }
         let time_ms = self.pending_ms + t0.elapsed().as_secs_f64() * 1e3;
         self.pending_ms = 0.0;
-        let (path, cost) = match path {
-            Some((p, c)) => (p, Some(c)),
-            None => (Vec::new(), None),
-        };
+        if cost.is_none() {
+            path.clear();
+        }
         Repair {
             found: cost.is_some(),
             length: cost.map(|_| super::grid::path_length(&path)),
@@ -158,32 +230,43 @@ impl Replanner {
     }
 
     /// A* (octile, or Manhattan 4-connected) from scratch on the current map,
-    /// from the current start; only the search is timed.
+    /// leg by leg from the current start; only the searches are timed.
     pub fn scratch(&self) -> Scratch {
         let grid = &self.scratch_grid;
-        let (s, g) = (
-            grid.index(self.planner.start()),
-            grid.index(self.planner.goal()),
-        );
-        astar::with_state(|state| {
-            let t0 = Instant::now();
-            let mut search = grid.search(state, s, g, grid.heuristic());
-            let end = search.finish();
-            let found = (end == Step::Found).then(|| search.path()).flatten();
-            let time_ms = t0.elapsed().as_secs_f64() * 1e3;
-            let cost = found.as_ref().map(|f| f.1);
-            let length = found.map(|(cells, _)| {
-                let cols = grid.cols();
-                let path: Vec<Pos> = cells.iter().map(|&i| (i / cols, i % cols)).collect();
-                super::grid::path_length(&path)
+        let points = self.points();
+        let mut total = Scratch {
+            length: Some(0.0),
+            cost: Some(0.0),
+            expanded: 0,
+            time_ms: 0.0,
+        };
+        for w in points.windows(2) {
+            let (s, g) = (grid.index(w[0]), grid.index(w[1]));
+            let leg = astar::with_state(|state| {
+                let t0 = Instant::now();
+                let mut search = grid.search(state, s, g, grid.heuristic());
+                let end = search.finish();
+                let found = (end == Step::Found).then(|| search.path()).flatten();
+                let time_ms = t0.elapsed().as_secs_f64() * 1e3;
+                let cost = found.as_ref().map(|f| f.1);
+                let length = found.map(|(cells, _)| {
+                    let cols = grid.cols();
+                    let path: Vec<Pos> = cells.iter().map(|&i| (i / cols, i % cols)).collect();
+                    super::grid::path_length(&path)
+                });
+                Scratch {
+                    length,
+                    cost,
+                    expanded: search.state().expanded,
+                    time_ms,
+                }
             });
-            Scratch {
-                length,
-                cost,
-                expanded: search.state().expanded,
-                time_ms,
-            }
-        })
+            total.length = total.length.zip(leg.length).map(|(a, b)| a + b);
+            total.cost = total.cost.zip(leg.cost).map(|(a, b)| a + b);
+            total.expanded += leg.expanded;
+            total.time_ms += leg.time_ms;
+        }
+        total
     }
 }
 
