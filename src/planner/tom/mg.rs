@@ -6,7 +6,9 @@
 //! of its (up to) four children's matrices transformed by the child's fixed 4x4
 //! piece of `P`. The coarse operators therefore carry the SIMP floor, insulating
 //! (inactive) elements and the held nodes exactly, which rediscretisation would
-//! not. Every level is a 9-point stencil on a padded node grid, smoothed by one
+//! not. Every level is a 9-point stencil on a padded node grid (the finest one
+//! built on the fly from its element conductivities, which halves the memory
+//! traffic of its passes: 240x240 seed 0.89 -> 0.60 s CPU), smoothed by one
 //! forward Gauss-Seidel sweep before and one backward sweep after the coarse
 //! correction (a symmetric V-cycle, so CG may use it); the coarsest grid is
 //! solved by a dense Cholesky factor.
@@ -48,10 +50,20 @@ struct Level {
     /// Two more for the sweeps' two-node steps.
     pair_b: Vec<f64>,
     pair_m: Vec<f64>,
+    /// Element-wise sweeps: one column's coupling to the node just updated,
+    /// scaled by the inverse diagonal.
+    coupling: Vec<f64>,
     /// Nodes held at 0 (and ghosts).
     fixed: Vec<bool>,
     /// Element matrices (row-major elements, 4x4 row-major), levels >= 1.
     elem: Vec<[f64; 16]>,
+    /// The finest level of a hierarchy: each element's conductivity, stored at
+    /// its top-left node's padded index (0 for ghosts and insulating elements).
+    /// Its sweeps build the 9-point stencil from these on the fly, reading one
+    /// array where the stored stencil needs nine: the passes are bound by memory
+    /// traffic, not arithmetic. Empty on coarse levels (their Galerkin stencils
+    /// are no longer element-wise `k KE`), which use `a`/`soa`.
+    kel: Vec<f64>,
     /// Solution, right-hand side and residual of this level's correction.
     x: Vec<f64>,
     b: Vec<f64>,
@@ -59,22 +71,31 @@ struct Level {
 }
 
 impl Level {
-    fn new(er: usize, ec: usize) -> Level {
+    /// A level with a stored stencil, or (`elementwise`) one that keeps only
+    /// element conductivities (see [`Level::kel`]).
+    fn new(er: usize, ec: usize, elementwise: bool) -> Level {
         let stride = er + 1 + PAD_LO + PAD_HI;
         let len = stride * (ec + 1 + PAD_LO + PAD_HI);
+        let stored = if elementwise { 0 } else { len };
         Level {
             er,
             ec,
             stride,
-            a: vec![[0.0; 9]; len],
-            soa: std::array::from_fn(|_| vec![0.0; len]),
+            a: vec![[0.0; 9]; stored],
+            soa: std::array::from_fn(|_| vec![0.0; stored]),
+            kel: if elementwise {
+                vec![0.0; len]
+            } else {
+                Vec::new()
+            },
             inv_diag: vec![0.0; len],
-            up_scaled: vec![0.0; len],
-            down_scaled: vec![0.0; len],
+            up_scaled: vec![0.0; stored],
+            down_scaled: vec![0.0; stored],
             free: vec![0.0; len],
             tmp: vec![0.0; stride.max(er + 2)],
             pair_b: vec![0.0; stride],
             pair_m: vec![0.0; stride],
+            coupling: vec![0.0; stride],
             fixed: vec![true; len],
             elem: Vec::new(),
             x: vec![0.0; len],
@@ -158,10 +179,17 @@ impl Level {
 
     /// y = A x over the interior (held rows give x there, which is 0).
     fn apply(&self, x: &[f64], y: &mut [f64]) {
-        simd(
-            #[inline(always)]
-            || self.apply_body(x, y),
-        );
+        if self.kel.is_empty() {
+            simd(
+                #[inline(always)]
+                || self.apply_body(x, y),
+            );
+        } else {
+            simd(
+                #[inline(always)]
+                || self.apply_elementwise_body(x, y),
+            );
+        }
     }
 
     #[inline(always)]
@@ -187,16 +215,41 @@ impl Level {
         }
     }
 
+    /// `apply` from the element conductivities: y = A x, 0 at held nodes
+    /// (whose x is 0, so no coupling to them needs zeroing).
+    #[inline(always)]
+    fn apply_elementwise_body(&self, x: &[f64], y: &mut [f64]) {
+        for c in 0..=self.ec {
+            let rg = self.col_range(c);
+            let (s, n) = (rg.start, rg.len());
+            let w = Window::new(x, s, n, self.stride);
+            let e = Elements::new(&self.kel, s, n, self.stride);
+            let free = &self.free[s..s + n];
+            let y = &mut y[s..s + n];
+            for k in 0..n {
+                let (t, up, down, diag) = e.couplings(&w, k);
+                y[k] = (t + up * w.c0[k] + down * w.c2[k] + diag * w.c1[k]) * free[k];
+            }
+        }
+    }
+
     /// One Gauss-Seidel sweep on `a x = b`, forward or backward (column by
     /// column, down or up each column). Everything but the coupling to the node
     /// just updated (above going down, below going up) is summed first over the
     /// whole column and scaled by the inverse diagonal (vectorisable); the
     /// sequential part is one multiply-add per two nodes.
     fn gauss_seidel(&mut self, forward: bool) {
-        simd(
-            #[inline(always)]
-            || self.gauss_seidel_body(forward),
-        );
+        if self.kel.is_empty() {
+            simd(
+                #[inline(always)]
+                || self.gauss_seidel_body(forward),
+            );
+        } else {
+            simd(
+                #[inline(always)]
+                || self.gauss_seidel_elementwise_body(forward),
+            );
+        }
     }
 
     #[inline(always)]
@@ -226,58 +279,75 @@ impl Level {
                         * inv[k];
                 }
             }
-            // Two nodes a step: node k + 1 straight from node k - 1 (its
-            // coefficients summed in a vectorisable pass), so the dependency
-            // chain is half the column long.
-            let (pb, pm) = (&mut self.pair_b[..n], &mut self.pair_m[..n]);
-            // mid[k + 1] is node k of this column; mid[0], mid[n + 1] its ghosts (0).
-            let mid = &mut self.x[s - 1..s + n + 1];
-            if forward {
-                let up = &self.up_scaled[s..s + n];
-                for k in 0..n - 1 {
-                    pb[k] = side[k + 1] - up[k + 1] * side[k];
-                    pm[k] = up[k + 1] * up[k];
-                }
-                let mut prev = mid[0];
-                let mut k = 0;
-                while k + 1 < n {
-                    mid[k + 1] = side[k] - up[k] * prev;
-                    prev = pb[k] + pm[k] * prev;
-                    mid[k + 2] = prev;
-                    k += 2;
-                }
-                if k < n {
-                    mid[k + 1] = side[k] - up[k] * prev;
-                }
+            let coupling = if forward {
+                &self.up_scaled[s..s + n]
             } else {
-                let down = &self.down_scaled[s..s + n];
-                for k in 1..n {
-                    pb[k] = side[k - 1] - down[k - 1] * side[k];
-                    pm[k] = down[k - 1] * down[k];
-                }
-                let mut next = mid[n + 1];
-                let mut k = n;
-                while k >= 2 {
-                    let j = k - 1;
-                    mid[j + 1] = side[j] - down[j] * next;
-                    next = pb[j] + pm[j] * next;
-                    mid[j] = next;
-                    k -= 2;
-                }
-                if k == 1 {
-                    mid[1] = side[0] - down[0] * next;
-                }
-            }
+                &self.down_scaled[s..s + n]
+            };
+            sweep_column(
+                forward,
+                &side[..n],
+                coupling,
+                &mut self.pair_b[..n],
+                &mut self.pair_m[..n],
+                &mut self.x[s - 1..s + n + 1],
+            );
         }
         self.tmp = side;
     }
 
+    /// `gauss_seidel` from the element conductivities.
+    #[inline(always)]
+    fn gauss_seidel_elementwise_body(&mut self, forward: bool) {
+        let mut side = std::mem::take(&mut self.tmp);
+        let mut coupling = std::mem::take(&mut self.coupling);
+        for cc in 0..=self.ec {
+            let c = if forward { cc } else { self.ec - cc };
+            let rg = self.col_range(c);
+            let (s, n) = (rg.start, rg.len());
+            {
+                let w = Window::new(&self.x, s, n, self.stride);
+                let e = Elements::new(&self.kel, s, n, self.stride);
+                let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
+                let (side, coupling) = (&mut side[..n], &mut coupling[..n]);
+                for k in 0..n {
+                    let (t, up, down, _) = e.couplings(&w, k);
+                    // The old value of the node not yet updated in this column.
+                    let (old, new) = if forward {
+                        (down * w.c2[k], up)
+                    } else {
+                        (up * w.c0[k], down)
+                    };
+                    side[k] = (b[k] - (t + old)) * inv[k];
+                    coupling[k] = new * inv[k];
+                }
+            }
+            sweep_column(
+                forward,
+                &side[..n],
+                &coupling[..n],
+                &mut self.pair_b[..n],
+                &mut self.pair_m[..n],
+                &mut self.x[s - 1..s + n + 1],
+            );
+        }
+        self.tmp = side;
+        self.coupling = coupling;
+    }
+
     /// r = b - A x over the interior.
     fn residual(&self, r: &mut [f64]) {
-        simd(
-            #[inline(always)]
-            || self.residual_body(r),
-        );
+        if self.kel.is_empty() {
+            simd(
+                #[inline(always)]
+                || self.residual_body(r),
+            );
+        } else {
+            simd(
+                #[inline(always)]
+                || self.residual_elementwise_body(r),
+            );
+        }
     }
 
     #[inline(always)]
@@ -302,6 +372,111 @@ impl Level {
                         + a[8][k] * w.r2[k]);
             }
         }
+    }
+
+    /// `residual` from the element conductivities (0 at held nodes).
+    #[inline(always)]
+    fn residual_elementwise_body(&self, r: &mut [f64]) {
+        for c in 0..=self.ec {
+            let rg = self.col_range(c);
+            let (s, n) = (rg.start, rg.len());
+            let w = Window::new(&self.x, s, n, self.stride);
+            let e = Elements::new(&self.kel, s, n, self.stride);
+            let (b, free, r) = (&self.b[s..s + n], &self.free[s..s + n], &mut r[s..s + n]);
+            for k in 0..n {
+                let (t, up, down, diag) = e.couplings(&w, k);
+                r[k] = (b[k] - (t + up * w.c0[k] + down * w.c2[k] + diag * w.c1[k])) * free[k];
+            }
+        }
+    }
+}
+
+/// The sequential part of a Gauss-Seidel sweep down (`forward`) or up one
+/// column: `side` is everything but the coupling to the node just updated,
+/// scaled by the inverse diagonal, `coupling` that coupling so scaled; `mid`
+/// the column's solution with a ghost at either end. Two nodes a step: node
+/// k + 1 straight from node k - 1 (its coefficients summed in a vectorisable
+/// pass into `pb`, `pm`), so the dependency chain is half the column long.
+#[inline(always)]
+fn sweep_column(
+    forward: bool,
+    side: &[f64],
+    coupling: &[f64],
+    pb: &mut [f64],
+    pm: &mut [f64],
+    mid: &mut [f64],
+) {
+    let n = side.len();
+    // mid[k + 1] is node k of this column; mid[0], mid[n + 1] its ghosts (0).
+    if forward {
+        let up = coupling;
+        for k in 0..n - 1 {
+            pb[k] = side[k + 1] - up[k + 1] * side[k];
+            pm[k] = up[k + 1] * up[k];
+        }
+        let mut prev = mid[0];
+        let mut k = 0;
+        while k + 1 < n {
+            mid[k + 1] = side[k] - up[k] * prev;
+            prev = pb[k] + pm[k] * prev;
+            mid[k + 2] = prev;
+            k += 2;
+        }
+        if k < n {
+            mid[k + 1] = side[k] - up[k] * prev;
+        }
+    } else {
+        let down = coupling;
+        for k in 1..n {
+            pb[k] = side[k - 1] - down[k - 1] * side[k];
+            pm[k] = down[k - 1] * down[k];
+        }
+        let mut next = mid[n + 1];
+        let mut k = n;
+        while k >= 2 {
+            let j = k - 1;
+            mid[j + 1] = side[j] - down[j] * next;
+            next = pb[j] + pm[j] * next;
+            mid[j] = next;
+            k -= 2;
+        }
+        if k == 1 {
+            mid[1] = side[0] - down[0] * next;
+        }
+    }
+}
+
+/// The four elements around each node of a column (see [`Level::kel`]):
+/// north-west, south-west (the column to the left), north-east, south-east.
+struct Elements<'a> {
+    nw: &'a [f64],
+    sw: &'a [f64],
+    ne: &'a [f64],
+    se: &'a [f64],
+}
+
+impl<'a> Elements<'a> {
+    #[inline(always)]
+    fn new(kel: &'a [f64], s: usize, n: usize, stride: usize) -> Elements<'a> {
+        let at = |o: usize| &kel[o..o + n];
+        Elements {
+            nw: at(s - stride - 1),
+            sw: at(s - stride),
+            ne: at(s - 1),
+            se: at(s),
+        }
+    }
+
+    /// Node `k`'s stencil from its four elements' `k KE`: the sum over the
+    /// six neighbours left and right of it, times `x` (`w`), and its
+    /// couplings up, down and to itself.
+    #[inline(always)]
+    fn couplings(&self, w: &Window<'_>, k: usize) -> (f64, f64, f64, f64) {
+        let (d, h, g) = (KE[0][0], KE[0][1], KE[0][2]);
+        let (nw, sw, ne, se) = (self.nw[k], self.sw[k], self.ne[k], self.se[k]);
+        let sides = g * (nw * w.l0[k] + sw * w.l2[k] + ne * w.r0[k] + se * w.r2[k])
+            + h * ((nw + sw) * w.l1[k] + (ne + se) * w.r1[k]);
+        (sides, h * (nw + ne), h * (sw + se), d * (nw + ne + sw + se))
     }
 }
 
@@ -512,14 +687,18 @@ impl Multigrid {
     /// The hierarchy for a `rows x cols` element mesh; `held[node]` marks nodes held
     /// at 0, `active[e]` elements that conduct.
     pub fn new(rows: usize, cols: usize, held: &[bool], active: &[bool]) -> Multigrid {
-        let mut levels = vec![Level::new(rows, cols)];
+        // A grid small enough to be the coarsest keeps a stored stencil (its
+        // dense factor is built from it); otherwise the finest level works
+        // from the element conductivities.
+        let single = (rows + 1) * (cols + 1) <= COARSEST_NODES;
+        let mut levels = vec![Level::new(rows, cols, !single)];
         loop {
             let l = &levels[levels.len() - 1];
             let (er, ec) = (l.er, l.ec);
             if (er + 1) * (ec + 1) <= COARSEST_NODES || levels.len() >= 24 {
                 break;
             }
-            let mut next = Level::new(er.div_ceil(2), ec.div_ceil(2));
+            let mut next = Level::new(er.div_ceil(2), ec.div_ceil(2), false);
             next.elem = vec![[0.0; 16]; next.er * next.ec];
             levels.push(next);
         }
@@ -571,8 +750,29 @@ impl Multigrid {
     /// (row-major; inactive elements are ignored).
     pub fn update(&mut self, k: &[f64]) -> Result<(), String> {
         let (rows, cols) = (self.rows, self.cols);
-        // Fine stencil: each node gathers from its four elements.
-        {
+        if !self.levels[0].kel.is_empty() {
+            let fine = &mut self.levels[0];
+            for r in 0..rows {
+                for c in 0..cols {
+                    let e = r * cols + c;
+                    let i = fine.idx(r, c);
+                    fine.kel[i] = if self.active[e] { k[e] } else { 0.0 };
+                }
+            }
+            let d = KE[0][0];
+            for c in 0..=cols {
+                for r in 0..=rows {
+                    let i = fine.idx(r, c);
+                    let s = fine.stride;
+                    let diag =
+                        d * (fine.kel[i - s - 1] + fine.kel[i - s] + fine.kel[i - 1] + fine.kel[i]);
+                    let free = !self.held[i] && diag > 0.0;
+                    fine.free[i] = if free { 1.0 } else { 0.0 };
+                    fine.inv_diag[i] = if free { 1.0 / diag } else { 0.0 };
+                }
+            }
+        } else {
+            // Fine stencil: each node gathers from its four elements.
             let fine = &mut self.levels[0];
             let ke = |r: isize, c: isize| -> f64 {
                 if r < 0 || c < 0 || r >= rows as isize || c >= cols as isize {
