@@ -489,6 +489,60 @@ fn simd<R>(f: impl FnOnce() -> R) -> R {
     pulp::Arch::new().dispatch(f)
 }
 
+/// `a . b`, summed in eight interleaved partial sums so that it vectorises
+/// (a single running sum is one long chain of dependent additions).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    simd(
+        #[inline(always)]
+        || {
+            let mut acc = [0.0; 8];
+            let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+            let tail: f64 = ca
+                .remainder()
+                .iter()
+                .zip(cb.remainder())
+                .map(|(x, y)| x * y)
+                .sum();
+            for (x, y) in ca.zip(cb) {
+                for i in 0..8 {
+                    acc[i] += x[i] * y[i];
+                }
+            }
+            acc.iter().sum::<f64>() + tail
+        },
+    )
+}
+
+/// The CG step `u += alpha p`, `r -= alpha q`, returning the new `r . r`
+/// (one pass instead of two).
+fn step(alpha: f64, p: &[f64], q: &[f64], u: &mut [f64], r: &mut [f64]) -> f64 {
+    simd(
+        #[inline(always)]
+        || {
+            let mut acc = [0.0; 8];
+            let n = p.len().min(q.len()).min(u.len()).min(r.len());
+            let (p, q, u, r) = (&p[..n], &q[..n], &mut u[..n], &mut r[..n]);
+            let whole = n - n % 8;
+            for s in (0..whole).step_by(8) {
+                for i in 0..8 {
+                    u[s + i] += alpha * p[s + i];
+                    let v = r[s + i] - alpha * q[s + i];
+                    r[s + i] = v;
+                    acc[i] += v * v;
+                }
+            }
+            let mut tail = 0.0;
+            for k in whole..n {
+                u[k] += alpha * p[k];
+                let v = r[k] - alpha * q[k];
+                r[k] = v;
+                tail += v * v;
+            }
+            acc.iter().sum::<f64>() + tail
+        },
+    )
+}
+
 /// The restriction (`P^T`): `b_c(R, C)` = the fine residuals of the 3x3 nodes
 /// around `(2R, 2C)`, weights 1/2 and 1 each way; the three fine columns are
 /// combined first (a vectorisable pass), then the rows. Ghost residuals are 0.
@@ -962,11 +1016,12 @@ impl Multigrid {
 
     /// The preconditioner: z = M^-1 r (one V-cycle from 0).
     fn precondition(&mut self) {
-        let r = std::mem::take(&mut self.r);
-        self.levels[0].b.copy_from_slice(&r);
-        self.r = r;
+        // The fine level reads r as its right-hand side and leaves z as its
+        // solution: swapped in and out, not copied.
+        std::mem::swap(&mut self.r, &mut self.levels[0].b);
         self.vcycle(0);
-        self.z.copy_from_slice(&self.levels[0].x);
+        std::mem::swap(&mut self.r, &mut self.levels[0].b);
+        std::mem::swap(&mut self.z, &mut self.levels[0].x);
     }
 
     /// Solves `A u = f` by PCG, warm-started from `u` (node arrays, held nodes 0),
@@ -991,7 +1046,6 @@ impl Multigrid {
             }
         }
         // Every vector is 0 at ghosts and held nodes: dots run over whole arrays.
-        let dot = |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).map(|(x, y)| x * y).sum() };
         let fnorm = dot(&self.f, &self.f).sqrt().max(f64::MIN_POSITIVE);
         self.levels[0].apply(&self.u, &mut self.q);
         // Held nodes and ghosts: f = 0 and u = 0, so r = 0 there too.
@@ -1015,16 +1069,8 @@ impl Multigrid {
                     break;
                 }
                 let alpha = rz / pq;
-                for ((u, r), (p, q)) in self
-                    .u
-                    .iter_mut()
-                    .zip(self.r.iter_mut())
-                    .zip(self.p.iter().zip(&self.q))
-                {
-                    *u += alpha * p;
-                    *r -= alpha * q;
-                }
-                if dot(&self.r, &self.r).sqrt() <= rel_tol * fnorm {
+                let rr = step(alpha, &self.p, &self.q, &mut self.u, &mut self.r);
+                if rr.sqrt() <= rel_tol * fnorm {
                     converged = true;
                     break;
                 }
@@ -1032,9 +1078,14 @@ impl Multigrid {
                 let rz_new = dot(&self.r, &self.z);
                 let beta = rz_new / rz;
                 rz = rz_new;
-                for (p, z) in self.p.iter_mut().zip(&self.z) {
-                    *p = z + beta * *p;
-                }
+                simd(
+                    #[inline(always)]
+                    || {
+                        for (p, z) in self.p.iter_mut().zip(&self.z) {
+                            *p = z + beta * *p;
+                        }
+                    },
+                );
             }
         }
         let fine = &self.levels[0];

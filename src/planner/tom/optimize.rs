@@ -342,8 +342,9 @@ struct Design {
     /// Densities (row-major), and the OC update's output.
     x: Vec<f64>,
     xnew: Vec<f64>,
-    /// Element conductivities.
+    /// Element conductivities, and each density to the power `p - 1`.
     k: Vec<f64>,
+    xpm1: Vec<f64>,
     /// Sensitivities, raw and filtered, and the filter's product buffer.
     dc: Vec<f64>,
     dcf: Vec<f64>,
@@ -486,6 +487,7 @@ impl Leg {
             x: vec![1.0; ne],
             xnew: vec![0.0; ne],
             k: vec![0.0; ne],
+            xpm1: vec![0.0; ne],
             dc: vec![0.0; ne],
             dcf: vec![0.0; ne],
             xdc: vec![0.0; ne],
@@ -520,8 +522,11 @@ impl Leg {
         timing: &mut Timing,
     ) -> Result<Step, PlanError> {
         let t = Instant::now();
-        for (ke, &xe) in d.k.iter_mut().zip(&d.x) {
-            *ke = EMIN + 0.001 + 0.999 * pow(xe, penal) * (E0 - EMIN);
+        // x^p as x^(p-1) x: one `powf` per element for the conductivity and
+        // the sensitivity (which needs x^(p-1)), not two.
+        for ((ke, xq), &xe) in d.k.iter_mut().zip(d.xpm1.iter_mut()).zip(&d.x) {
+            *xq = pow(xe, penal - 1.0);
+            *ke = EMIN + 0.001 + 0.999 * (*xq * xe) * (E0 - EMIN);
         }
         if let Some(w) = &self.inv_cost {
             for (ke, &we) in d.k.iter_mut().zip(w) {
@@ -575,7 +580,7 @@ impl Leg {
                     s += row * ue[a];
                 }
                 c += d.k[e] * s;
-                d.dc[e] = -0.999 * penal * (E0 - EMIN) * pow(d.x[e], penal - 1.0) * s;
+                d.dc[e] = -0.999 * penal * (E0 - EMIN) * d.xpm1[e] * s;
             }
         }
         if let Some(w) = &self.inv_cost {
