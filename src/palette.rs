@@ -37,6 +37,13 @@ pub const JUMP_POINT_OPEN: Rgb = [30, 110, 200];
 pub const PATH: Rgb = [220, 20, 20];
 /// The path the live planner (D* Lite) keeps repaired, in the editor's Live and Drive modes.
 pub const LIVE_PATH: Rgb = [255, 140, 0];
+/// TOM's path in the editor's Live and Drive modes (re-planned on a worker
+/// beside D* Lite's [`LIVE_PATH`]): a violet that reads on the orange, on
+/// free cells and on terrain.
+pub const LIVE_TOM_PATH: Rgb = [130, 40, 210];
+/// The path before the change that blocked it, ghosted under the detours
+/// (drawn translucent).
+pub const LIVE_GHOST: Rgb = [110, 110, 110];
 /// The robot of the editor's Drive mode.
 pub const ROBOT: Rgb = [0, 90, 200];
 /// Density 0 (no material) and density 1 (full material): the field is drawn

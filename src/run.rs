@@ -359,14 +359,7 @@ fn work(
         let outcome = std::panic::catch_unwind(AssertUnwindSafe(|| {
             run_job(problem, spec, job, options, tx, control, wake)
         }))
-        .unwrap_or_else(|p| {
-            let msg = p
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| p.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
-            Err(JobError::Crashed(msg))
-        });
+        .unwrap_or_else(|p| Err(JobError::Crashed(panic_message(&*p))));
         let _ = tx.send(Event::Finished { job, outcome });
         wake();
     }
@@ -426,6 +419,127 @@ fn run_job(
         result: first,
         times_ms,
     }))
+}
+
+/// How a TOM re-plan started.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TomStart {
+    /// From the last plan's density fields ([`crate::planner::tom::plan_warm`]).
+    Warm,
+    /// From scratch, as `plan` does.
+    Cold,
+}
+
+/// A TOM re-plan for the editor's Live and Drive modes: a snapshot of the
+/// map as the live planner knows it and of the points still to visit, the
+/// fields of the last plan to start from, and whether to time a cold start
+/// on the same map afterwards, for comparison.
+#[derive(Debug, Clone)]
+pub struct TomJob {
+    /// The problem as known now (Drive: the robot's cell as the start, the
+    /// cells it has seen, the stops still ahead).
+    pub problem: Problem,
+    /// TOM's settings.
+    pub params: crate::planner::tom::TomParams,
+    /// The last plan's fields (empty: the first plan, cold).
+    pub fields: crate::planner::tom::LegFields,
+    /// After the warm re-plan, plan the same map cold too (timed the same way).
+    pub compare_cold: bool,
+}
+
+/// One finished TOM plan of a [`TomJob`].
+#[derive(Debug, Clone)]
+pub struct TomPlanned {
+    /// Warm (the re-plan) or cold (the first plan, or the comparison).
+    pub start: TomStart,
+    /// The result, checked as every plan's (a path connects start, stops and goal).
+    pub result: PlanResult,
+    /// The fields each leg ended with: what the next re-plan starts from.
+    pub fields: crate::planner::tom::LegFields,
+}
+
+/// A running [`TomJob`]. Dropping it cancels the job (a newer change
+/// supersedes it): the worker stops at its next check (every TOM iteration
+/// and phase) and sends nothing more.
+pub struct TomRun {
+    /// One event per plan (the re-plan first, then the cold comparison);
+    /// the channel closes when the job has ended.
+    pub events: Receiver<Result<TomPlanned, JobError>>,
+    /// Cancellation.
+    pub control: Arc<Control>,
+}
+
+impl Drop for TomRun {
+    fn drop(&mut self) {
+        self.control.cancel();
+    }
+}
+
+/// Starts a TOM re-plan on its own worker thread; `wake` is called after
+/// each event (the editor asks for a repaint there).
+pub fn start_tom(job: TomJob, wake: Arc<dyn Fn() + Send + Sync>) -> TomRun {
+    let (tx, rx) = sync_channel(2);
+    let control = Arc::new(Control::default());
+    let worker_control = control.clone();
+    let worker_wake = wake.clone();
+    let failed = tx.clone();
+    let spawned = std::thread::Builder::new()
+        .name("tomstar-tom-replan".into())
+        .spawn(move || {
+            let send = |e| {
+                let _ = tx.send(e);
+                worker_wake();
+            };
+            let warm = !job.fields.fields.is_empty();
+            let mut fields = job.fields.clone();
+            let start = if warm { TomStart::Warm } else { TomStart::Cold };
+            let first = tom_plan(&job, &mut fields, start, &worker_control);
+            let ok = first.is_ok();
+            send(first);
+            if ok && warm && job.compare_cold && !worker_control.is_cancelled() {
+                let mut cold = crate::planner::tom::LegFields::default();
+                send(tom_plan(&job, &mut cold, TomStart::Cold, &worker_control));
+            }
+        });
+    if let Err(e) = spawned {
+        let _ = failed.send(Err(JobError::NoThread(e.to_string())));
+        wake();
+    }
+    TomRun {
+        events: rx,
+        control,
+    }
+}
+
+/// One TOM plan of a job, a panic caught as [`JobError::Crashed`].
+fn tom_plan(
+    job: &TomJob,
+    fields: &mut crate::planner::tom::LegFields,
+    start: TomStart,
+    control: &Control,
+) -> Result<TomPlanned, JobError> {
+    let check = || control.is_cancelled();
+    let outcome = std::panic::catch_unwind(AssertUnwindSafe(|| {
+        crate::planner::tom::plan_warm(&job.problem, &job.params, fields, &mut CancelOnly(&check))
+    }));
+    match outcome {
+        Ok(Ok(result)) => Ok(TomPlanned {
+            start,
+            result,
+            fields: fields.clone(),
+        }),
+        Ok(Err(PlanError::Cancelled)) => Err(JobError::Cancelled),
+        Ok(Err(e)) => Err(JobError::Failed(e.to_string())),
+        Err(p) => Err(JobError::Crashed(panic_message(&*p))),
+    }
+}
+
+/// The message of a caught panic.
+fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
 }
 
 #[cfg(test)]
@@ -528,5 +642,64 @@ mod tests {
             }
         }
         assert_eq!(finished, 2);
+    }
+
+    fn tom_job(map: Map, fields: crate::planner::tom::LegFields) -> TomJob {
+        TomJob {
+            problem: map.problem().unwrap_or_else(|e| panic!("{e}")),
+            params: TomParams::default(),
+            fields,
+            compare_cold: true,
+        }
+    }
+
+    #[test]
+    fn a_tom_job_replans_warm_then_cold_and_checks_the_path() {
+        use crate::map::Cell;
+        use crate::planner::check::check_path;
+        use crate::planner::{Connectivity, Corners};
+        let mut map = Map::reset(16, 16);
+        let first = start_tom(tom_job(map.clone(), Default::default()), Arc::new(|| {}));
+        let cold: Vec<_> = first.events.iter().collect();
+        assert_eq!(cold.len(), 1, "the first plan is cold only");
+        let planned = cold[0].as_ref().unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(planned.start, TomStart::Cold);
+        // A wall across the diagonal, open at both ends.
+        for r in 3..13 {
+            map.set((r, 15 - r), Cell::Obstacle);
+        }
+        let run = start_tom(
+            tom_job(map.clone(), planned.fields.clone()),
+            Arc::new(|| {}),
+        );
+        let events: Vec<_> = run.events.iter().collect();
+        let starts: Vec<_> = events
+            .iter()
+            .map(|e| e.as_ref().map(|p| p.start).ok())
+            .collect();
+        assert_eq!(starts, vec![Some(TomStart::Warm), Some(TomStart::Cold)]);
+        let problem = map.problem().unwrap_or_else(|e| panic!("{e}"));
+        for e in events.iter().flatten() {
+            assert!(e.result.found, "{:?}", e.result.message);
+            let len = check_path(&problem, &e.result.path, Connectivity::Eight, Corners::Cut)
+                .unwrap_or_else(|e| panic!("{e}"));
+            assert!((len - e.result.length.unwrap_or(0.0)).abs() < 1e-9);
+            assert!(e.result.iterations.unwrap_or(0) > 0);
+        }
+    }
+
+    #[test]
+    fn dropping_a_tom_run_cancels_it() {
+        let map = Map::reset(240, 240);
+        let run = start_tom(tom_job(map, Default::default()), Arc::new(|| {}));
+        let control = run.control.clone();
+        let events = std::mem::replace(&mut { run }.events, sync_channel(1).1);
+        assert!(control.is_cancelled());
+        // The worker stops at its next check and sends at most the cancellation.
+        let got: Vec<_> = events.iter().collect();
+        assert!(
+            got.iter().all(|e| matches!(e, Err(JobError::Cancelled))),
+            "{got:?}"
+        );
     }
 }

@@ -3,13 +3,25 @@
 //! after each change, on the UI thread: a repair takes well under a frame);
 //! in **Drive** mode a robot drives along the path at a set speed, sees the
 //! cells painted ahead of it only once they come within its sensor radius,
-//! and re-plans from its own cell (D* Lite's moving start). Tests drive a
+//! and re-plans from its own cell (D* Lite's moving start). Stopovers (with
+//! *Stop Over* on) are legs: one D* Lite per leg, and the robot visits them in
+//! order.
+//!
+//! TOM re-plans too, on a worker thread ([`tomstar::run::start_tom`]): after
+//! every repair a job gets a snapshot of the map as the planner knows it and
+//! TOM's last density fields, re-plans warm, then times a cold start on the
+//! same map for comparison; a newer change drops (cancels) the running job.
+//! When a change blocks the path, the path before it is kept as a ghost, so
+//! that the canvas shows which detour each planner found. Tests drive a
 //! [`Live`] directly with a map and a clock.
 
+use std::sync::Arc;
 use std::time::{Duration, Instant};
-use tomstar::map::{Map, Pos};
+use tomstar::map::{Cell, Map, Pos, Problem};
 use tomstar::planner::grid::{Connectivity, Corners};
 use tomstar::planner::replan::{Repair, Replanner, Scratch};
+use tomstar::planner::tom::{LegFields, TomParams};
+use tomstar::run::{JobError, TomJob, TomPlanned, TomRun, TomStart};
 
 /// What the live planner does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -27,11 +39,43 @@ pub enum LiveMode {
 /// pace while it goes on).
 pub const DEBOUNCE: Duration = Duration::from_millis(40);
 
+/// Changes closer together than this are one change for the ghost: the path
+/// ghosted is the one before the first of them (a wall drawn in one stroke,
+/// or seen cell by cell as the robot drives up to it).
+pub const BURST: Duration = Duration::from_millis(1000);
+
 /// Largest map Live and Drive run on (500x500): they plan on the UI thread,
 /// and D* Lite's first plan expands up to every cell (86-110 ms for the
 /// 175 000 cells of the depot map from its far-apart pair, under load 6-7);
 /// repairs afterwards take microseconds to a millisecond.
 pub const MAX_CELLS: usize = 250_000;
+
+/// What one TOM plan of a live job found and cost.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TomStat {
+    /// Warm (a re-plan) or cold (the first plan, or the comparison).
+    pub start: TomStart,
+    /// Its length, when it found a path.
+    pub length: Option<f64>,
+    /// Iterations, summed over the legs.
+    pub iterations: u64,
+    /// Its time (ms), on the worker.
+    pub time_ms: f64,
+    /// Why there is no path, when there is none.
+    pub message: Option<String>,
+}
+
+impl TomStat {
+    fn of(p: &TomPlanned) -> TomStat {
+        TomStat {
+            start: p.start,
+            length: p.result.length,
+            iterations: p.result.iterations.unwrap_or(0),
+            time_ms: p.result.time_ms,
+            message: p.result.message.clone(),
+        }
+    }
+}
 
 /// The live planner's state.
 pub struct Live {
@@ -41,14 +85,25 @@ pub struct Live {
     pub speed: f64,
     /// How far the robot sees, in cells (Drive; a square window).
     pub sensor: usize,
+    /// TOM re-plans too (on a worker thread).
+    pub tom: bool,
+    /// TOM's settings (the editor's, set every frame).
+    pub tom_params: TomParams,
     replanner: Option<Replanner>,
     /// Passability as the planner knows it (Drive: as the robot has seen it).
     known: Vec<bool>,
-    /// The map's size, start and goal the planner was built for.
-    built_for: Option<(usize, usize, Pos, Pos)>,
-    rules: (Connectivity, Corners),
+    /// The map's size, start, goal and stops the planner was built for.
+    built_for: Option<(usize, usize, Pos, Pos, Vec<Pos>)>,
+    /// The move rules and whether stopovers are planned.
+    rules: (Connectivity, Corners, bool),
     /// The current path, from the start (Live) or the robot (Drive).
     pub path: Vec<Pos>,
+    /// The path before the last change that blocked it (empty: none).
+    pub ghost: Vec<Pos>,
+    /// The ghost's length.
+    pub ghost_length: Option<f64>,
+    /// When the ghost was taken (later blocks within [`BURST`] keep it).
+    ghost_at: Option<Instant>,
     /// The last plan or repair.
     pub last: Option<Repair>,
     /// A* from scratch on the same map, for comparison.
@@ -65,6 +120,26 @@ pub struct Live {
     pub repairs: usize,
     /// What the status line says.
     pub status: String,
+    /// Called by TOM's worker after each result (the app asks for a repaint).
+    wake: Arc<dyn Fn() + Send + Sync>,
+    /// TOM's running job, if any (dropping it cancels it).
+    tom_run: Option<TomRun>,
+    /// TOM's fields after its last plan on the current map: the next warm start.
+    tom_fields: LegFields,
+    /// The running job's first plan (the re-plan) has not arrived yet.
+    tom_awaiting: bool,
+    /// TOM's path on the map as it is now (empty while it re-plans, or none found).
+    pub tom_path: Vec<Pos>,
+    /// TOM's last re-plan (warm, or the cold first plan).
+    pub tom_last: Option<TomStat>,
+    /// The cold start timed after it on the same map (a re-plan's comparison).
+    pub tom_cold: Option<TomStat>,
+    /// TOM jobs started, and how many of them a newer change cancelled.
+    pub tom_jobs: usize,
+    /// See [`Live::tom_jobs`].
+    pub tom_superseded: usize,
+    /// What TOM's line says.
+    pub tom_status: String,
 }
 
 impl Default for Live {
@@ -73,11 +148,16 @@ impl Default for Live {
             mode: LiveMode::Off,
             speed: 8.0,
             sensor: 4,
+            tom: true,
+            tom_params: TomParams::default(),
             replanner: None,
             known: Vec::new(),
             built_for: None,
-            rules: (Connectivity::Eight, Corners::Cut),
+            rules: (Connectivity::Eight, Corners::Cut, false),
             path: Vec::new(),
+            ghost: Vec::new(),
+            ghost_length: None,
+            ghost_at: None,
             last: None,
             scratch: None,
             robot: None,
@@ -86,21 +166,37 @@ impl Default for Live {
             last_frame: None,
             repairs: 0,
             status: String::new(),
+            wake: Arc::new(|| {}),
+            tom_run: None,
+            tom_fields: LegFields::default(),
+            tom_awaiting: false,
+            tom_path: Vec::new(),
+            tom_last: None,
+            tom_cold: None,
+            tom_jobs: 0,
+            tom_superseded: 0,
+            tom_status: String::new(),
         }
     }
 }
 
 impl Live {
-    /// Switches the mode; the next [`Live::update`] plans afresh on the map.
-    pub fn set_mode(&mut self, mode: LiveMode, corners: Corners) {
-        if mode == self.mode && (Connectivity::Eight, corners) == self.rules {
+    /// Switches the mode or the rules (the corner rule, whether stopovers
+    /// are planned); the next [`Live::update`] plans afresh on the map.
+    /// Nothing happens when neither changed (the app calls it every frame).
+    pub fn set_mode(&mut self, mode: LiveMode, corners: Corners, stopovers: bool) {
+        let rules = (Connectivity::Eight, corners, stopovers);
+        if mode == self.mode && rules == self.rules {
             return;
         }
         *self = Live {
             mode,
             speed: self.speed,
             sensor: self.sensor,
-            rules: (Connectivity::Eight, corners),
+            tom: self.tom,
+            tom_params: self.tom_params.clone(),
+            wake: self.wake.clone(),
+            rules,
             pending: Some(Instant::now() - DEBOUNCE),
             ..Live::default()
         };
@@ -109,8 +205,24 @@ impl Live {
         }
     }
 
+    /// What TOM's worker calls after each result (the app: a repaint).
+    pub fn set_wake(&mut self, wake: Arc<dyn Fn() + Send + Sync>) {
+        self.wake = wake;
+    }
+
+    /// The running TOM job's cancellation flag (tests watch it).
+    #[cfg(test)]
+    pub fn tom_control(&self) -> Option<Arc<tomstar::run::Control>> {
+        self.tom_run.as_ref().map(|r| r.control.clone())
+    }
+
+    /// Whether TOM is computing a re-plan (or its cold comparison).
+    pub fn tom_running(&self) -> bool {
+        self.tom_run.is_some()
+    }
+
     /// Whether the window must keep redrawing (a robot is driving, or a change
-    /// waits for its repair).
+    /// waits for its repair). TOM's worker wakes the window itself.
     pub fn busy(&self) -> bool {
         match self.mode {
             LiveMode::Off => false,
@@ -128,10 +240,10 @@ impl Live {
         }
     }
 
-    /// One frame at `now`: plans or repairs when a change has waited
-    /// [`DEBOUNCE`]; in Drive mode moves the robot by the time since the last
-    /// frame (at most 0.1 s: a stalled window does not teleport it), senses
-    /// and re-plans.
+    /// One frame at `now`: takes TOM's results; plans or repairs when a
+    /// change has waited [`DEBOUNCE`]; in Drive mode moves the robot by the
+    /// time since the last frame (at most 0.1 s: a stalled window does not
+    /// teleport it), senses and re-plans.
     pub fn update(&mut self, map: &Map, now: Instant) {
         let dt = self
             .last_frame
@@ -141,44 +253,58 @@ impl Live {
         if self.mode == LiveMode::Off {
             return;
         }
+        self.poll_tom();
         let due = self.pending.is_some_and(|t| now >= t + DEBOUNCE);
         if self.mode == LiveMode::Live && due {
             self.pending = None;
-            self.sync(map, None);
+            self.sync(map, None, now);
         }
         if self.mode == LiveMode::Drive {
             if self.replanner.is_none() || due {
                 self.pending = None;
                 if self.replanner.is_none() {
-                    self.sync(map, None);
+                    self.sync(map, None, now);
                 } else if self.stale(map) {
-                    // A new start or goal (or size): drive again from the start.
+                    // A new start, goal, stops (or size): drive again from the start.
                     self.replanner = None;
-                    self.sync(map, None);
+                    self.sync(map, None, now);
                 }
             }
-            self.drive(map, dt);
+            self.drive(map, dt, now);
         }
     }
 
-    /// Whether the planner was built for another size, start or goal.
+    /// The problem Live plans: with the stopovers or without them.
+    fn problem(&self, map: &Map) -> Result<Problem, tomstar::map::MapError> {
+        let p = map.problem()?;
+        Ok(if self.rules.2 { p } else { p.without_stops() })
+    }
+
+    /// Whether the planner was built for another size, start, goal or stops.
     fn stale(&self, map: &Map) -> bool {
-        let Ok(problem) = map.problem() else {
+        let Ok(problem) = self.problem(map) else {
             return true;
         };
-        self.built_for != Some((map.rows(), map.cols(), problem.start, problem.goal))
+        self.built_for
+            != Some((
+                map.rows(),
+                map.cols(),
+                problem.start,
+                problem.goal,
+                problem.stops,
+            ))
     }
 
     /// Brings the planner up to date with `map`: every cell (Live), or only
     /// those within the sensor window around `seen_from` (Drive). Rebuilds it
-    /// when the size, start or goal changed.
-    fn sync(&mut self, map: &Map, seen_from: Option<Pos>) {
-        let problem = match map.problem() {
-            Ok(p) => p.without_stops(),
+    /// when the size, start, goal or stops changed.
+    fn sync(&mut self, map: &Map, seen_from: Option<Pos>, now: Instant) {
+        let problem = match self.problem(map) {
+            Ok(p) => p,
             Err(e) => {
                 self.status = format!("{e}: nothing to plan");
                 self.replanner = None;
-                self.path.clear();
+                self.clear_paths();
                 return;
             }
         };
@@ -188,15 +314,22 @@ impl Live {
                 map.rows(),
                 map.cols()
             );
-            self.path.clear();
+            self.clear_paths();
             return;
         }
-        let key = (map.rows(), map.cols(), problem.start, problem.goal);
-        if self.replanner.is_none() || self.built_for != Some(key) {
+        let key = (
+            map.rows(),
+            map.cols(),
+            problem.start,
+            problem.goal,
+            problem.stops.clone(),
+        );
+        if self.replanner.is_none() || self.built_for.as_ref() != Some(&key) {
             match Replanner::new(&problem, self.rules.0, self.rules.1) {
                 Ok(r) => self.replanner = Some(r),
                 Err(e) => {
                     self.status = e.to_string();
+                    self.clear_paths();
                     return;
                 }
             }
@@ -205,6 +338,10 @@ impl Live {
             self.robot = (self.mode == LiveMode::Drive).then_some(problem.start);
             self.travelled = 0.0;
             self.repairs = 0;
+            self.ghost.clear();
+            self.ghost_length = None;
+            // Another problem: TOM starts cold.
+            self.tom_fields = LegFields::default();
         } else {
             let cols = map.cols();
             let cells = map.cells();
@@ -240,8 +377,32 @@ impl Live {
                 self.status = e.to_string();
                 return;
             }
+            let blocks = edits
+                .iter()
+                .any(|&(p, passable)| !passable && self.path.contains(&p));
+            if blocks {
+                // The path before this change is the ghost, unless a block of
+                // the same burst took it already.
+                if self.ghost_at.is_none_or(|t| now > t + BURST) || self.ghost.is_empty() {
+                    self.ghost = self.path.clone();
+                    self.ghost_length = self.last.as_ref().and_then(|l| l.length);
+                }
+                self.ghost_at = Some(now);
+            } else if self.ghost_at.is_none_or(|t| now > t + BURST) {
+                self.ghost.clear();
+                self.ghost_length = None;
+            }
         }
         self.plan();
+        self.start_tom(map);
+    }
+
+    fn clear_paths(&mut self) {
+        self.path.clear();
+        self.ghost.clear();
+        self.ghost_length = None;
+        self.tom_run = None;
+        self.tom_path.clear();
     }
 
     /// Plans or repairs, and says what it cost.
@@ -273,15 +434,112 @@ impl Live {
         self.scratch = Some(scratch);
     }
 
+    /// Starts TOM's job on the map as the planner knows it now, from the
+    /// robot (Drive) through the stops still ahead; a running job is dropped
+    /// (cancelled).
+    fn start_tom(&mut self, map: &Map) {
+        if !self.tom {
+            return;
+        }
+        let Some(r) = self.replanner.as_ref() else {
+            return;
+        };
+        let points = r.points();
+        let (Some(&start), Some(&goal)) = (points.first(), points.last()) else {
+            return;
+        };
+        let mut known = map.clone();
+        for (i, (&k, c)) in self.known.iter().zip(map.cells()).enumerate() {
+            if k != c.passable() {
+                known.set(map.pos(i), if k { Cell::Free } else { Cell::Obstacle });
+            }
+        }
+        let job = TomJob {
+            problem: Problem {
+                map: known,
+                start,
+                goal,
+                stops: points[1..points.len() - 1].to_vec(),
+            },
+            params: self.tom_params.clone(),
+            fields: self.tom_fields.clone(),
+            compare_cold: true,
+        };
+        if self.tom_run.is_some() {
+            self.tom_superseded += 1;
+        }
+        let warm = !self.tom_fields.fields.is_empty();
+        // Replacing the running job drops it: it is cancelled.
+        self.tom_run = Some(tomstar::run::start_tom(job, self.wake.clone()));
+        self.tom_jobs += 1;
+        self.tom_awaiting = true;
+        self.tom_path.clear();
+        self.tom_status = if warm {
+            "TOM: re-planning, warm from its last field...".into()
+        } else {
+            "TOM: planning (cold)...".into()
+        };
+    }
+
+    /// Takes what TOM's worker has sent.
+    fn poll_tom(&mut self) {
+        let Some(run) = self.tom_run.as_ref() else {
+            return;
+        };
+        let mut finished = false;
+        let mut got = Vec::new();
+        loop {
+            match run.events.try_recv() {
+                Ok(e) => got.push(e),
+                Err(std::sync::mpsc::TryRecvError::Empty) => break,
+                Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                    finished = true;
+                    break;
+                }
+            }
+        }
+        let mut error = None;
+        for e in got {
+            match e {
+                Ok(p) if self.tom_awaiting => {
+                    // The re-plan itself (or the first, cold plan).
+                    self.tom_awaiting = false;
+                    self.tom_path = if p.result.found {
+                        p.result.path.clone()
+                    } else {
+                        Vec::new()
+                    };
+                    self.tom_fields = p.fields.clone();
+                    self.tom_last = Some(TomStat::of(&p));
+                    self.tom_cold = None;
+                }
+                Ok(p) => self.tom_cold = Some(TomStat::of(&p)),
+                // Only a dropped job is cancelled, and its events are not read.
+                Err(JobError::Cancelled) => {}
+                Err(e) => error = Some(e),
+            }
+        }
+        if let Some(e) = error {
+            self.tom_status = format!("TOM: {e}");
+            finished = true;
+        } else if let Some(t) = self.tom_last.as_ref().filter(|_| !self.tom_awaiting) {
+            self.tom_status = tom_line(t, self.tom_cold.as_ref(), !finished);
+        }
+        if finished {
+            self.tom_run = None;
+            self.tom_awaiting = false;
+        }
+    }
+
     /// Moves the robot along the path by `dt` seconds at its speed; at each
     /// new cell it senses and, if it saw a change, re-plans from there.
-    fn drive(&mut self, map: &Map, dt: f64) {
+    fn drive(&mut self, map: &Map, dt: f64, now: Instant) {
         let Some(mut robot) = self.robot else {
             return;
         };
         self.travelled += self.speed.max(0.0) * dt;
         // Sense before moving too: paint may have appeared since the last frame.
-        self.sync(map, Some(robot));
+        self.sync(map, Some(robot), now);
         while self.path.len() > 1 {
             let next = self.path[1];
             let step = if next.0 != robot.0 && next.1 != robot.1 {
@@ -300,7 +558,7 @@ impl Live {
             {
                 self.path.remove(0);
                 // Senses at the new cell; re-plans from it only if it saw a change.
-                self.sync(map, Some(robot));
+                self.sync(map, Some(robot), now);
             }
         }
         if self.path.len() <= 1 {
@@ -312,10 +570,39 @@ impl Live {
     }
 }
 
+/// TOM's line: the re-plan against the cold start on the same map.
+fn tom_line(t: &TomStat, cold: Option<&TomStat>, running: bool) -> String {
+    let what = |s: &TomStat| match s.length {
+        Some(l) => format!(
+            "length {l:.3}, {} iterations, {:.1} ms",
+            s.iterations, s.time_ms
+        ),
+        None => format!(
+            "no path ({}), {} iterations, {:.1} ms",
+            s.message.as_deref().unwrap_or("none found"),
+            s.iterations,
+            s.time_ms
+        ),
+    };
+    match (t.start, cold) {
+        (TomStart::Cold, _) => format!("TOM (cold, first plan): {}", what(t)),
+        (TomStart::Warm, Some(c)) => format!(
+            "TOM warm from its last field: {}; cold start on the same map (run after it on the worker): {}",
+            what(t),
+            what(c)
+        ),
+        (TomStart::Warm, None) if running => format!(
+            "TOM warm from its last field: {}; cold start on the same map: running...",
+            what(t)
+        ),
+        (TomStart::Warm, None) => format!("TOM warm from its last field: {}", what(t)),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use tomstar::map::Cell;
+    use tomstar::planner::check::check_path;
     use tomstar::planner::grid::Grid;
 
     fn optimum(map: &Map) -> Option<f64> {
@@ -328,8 +615,11 @@ mod tests {
     #[test]
     fn live_repairs_the_path_a_little_after_painting() {
         let mut map = Map::reset(10, 10);
-        let mut live = Live::default();
-        live.set_mode(LiveMode::Live, Corners::Cut);
+        let mut live = Live {
+            tom: false,
+            ..Live::default()
+        };
+        live.set_mode(LiveMode::Live, Corners::Cut, false);
         let t0 = Instant::now();
         live.update(&map, t0);
         assert_eq!(live.path.first(), Some(&(0, 0)));
@@ -369,8 +659,11 @@ mod tests {
     #[test]
     fn drive_sees_a_wall_only_within_the_sensor_and_drives_around_it() {
         let mut map = Map::reset(6, 24);
-        let mut live = Live::default();
-        live.set_mode(LiveMode::Drive, Corners::Cut);
+        let mut live = Live {
+            tom: false,
+            ..Live::default()
+        };
+        live.set_mode(LiveMode::Drive, Corners::Cut, false);
         live.speed = 10.0;
         live.sensor = 2;
         let mut t = Instant::now();
@@ -405,5 +698,199 @@ mod tests {
         assert_eq!(live.robot, Some((5, 23)), "{}", live.status);
         assert!(live.status.starts_with("arrived"), "{}", live.status);
         assert!(!live.busy());
+    }
+
+    fn case(name: &str) -> Map {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("maps")
+            .join(name);
+        tomstar::io::read_map(&path, Default::default()).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// Frames (10 ms apart, in real time: TOM computes on its worker) until
+    /// TOM's job has ended.
+    fn until_tom_settles(live: &mut Live, map: &Map, t: &mut Instant) {
+        for _ in 0..12_000 {
+            if !live.tom_running() && !live.busy() {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(10));
+            *t += Duration::from_millis(10);
+            live.update(map, *t);
+        }
+        panic!("TOM did not finish: {}", live.tom_status);
+    }
+
+    fn valid(map: &Map, path: &[Pos]) -> f64 {
+        let p = map.problem().unwrap_or_else(|e| panic!("{e}"));
+        check_path(&p, path, Connectivity::Eight, Corners::Cut)
+            .unwrap_or_else(|e| panic!("invalid path: {e}"))
+    }
+
+    #[test]
+    fn a_wall_across_the_path_shows_both_detours_and_toms_warm_and_cold_numbers() {
+        let map = case("ryu2_multipath.map");
+        let mut live = Live::default();
+        live.set_mode(LiveMode::Live, Corners::Cut, false);
+        let mut t = Instant::now();
+        live.update(&map, t);
+        until_tom_settles(&mut live, &map, &mut t);
+        let before = live.path.clone();
+        assert_eq!(
+            live.tom_last.as_ref().map(|s| s.start),
+            Some(TomStart::Cold)
+        );
+        assert!(live.ghost.is_empty());
+        valid(&map, &live.tom_path);
+        // The study's blocked arena: a wall 3 thick across the path's middle.
+        let (blocked, _) = tomstar::bench::realmap::block_path(&map, 6)
+            .unwrap_or_else(|| panic!("no wall keeps a path open"));
+        assert!(
+            before
+                .iter()
+                .any(|&p| blocked.get(p) == Some(Cell::Obstacle))
+        );
+        live.map_changed(t);
+        t += DEBOUNCE;
+        live.update(&blocked, t);
+        assert_eq!(live.ghost, before, "the blocked path is ghosted");
+        assert!(live.tom_running());
+        assert!(
+            live.tom_path.is_empty(),
+            "TOM's old path is not shown as current"
+        );
+        until_tom_settles(&mut live, &blocked, &mut t);
+        // D* Lite's detour: valid and optimal.
+        let d = valid(&blocked, &live.path);
+        assert!((d - optimum(&blocked).unwrap_or(0.0)).abs() < 1e-9);
+        assert!(d > live.ghost_length.unwrap_or(f64::INFINITY) - 1e-9);
+        // TOM's detour: valid (start to goal, free cells, legal steps), warm,
+        // with the cold start on the same map beside it.
+        let tl = valid(&blocked, &live.tom_path);
+        let warm = live
+            .tom_last
+            .clone()
+            .unwrap_or_else(|| panic!("no TOM result"));
+        assert_eq!(warm.start, TomStart::Warm);
+        assert!((warm.length.unwrap_or(0.0) - tl).abs() < 1e-9);
+        assert!(tl >= d - 1e-9, "TOM is never shorter than the optimum");
+        let cold = live
+            .tom_cold
+            .clone()
+            .unwrap_or_else(|| panic!("no cold start"));
+        assert_eq!(cold.start, TomStart::Cold);
+        assert!(warm.iterations > 0 && cold.iterations > 0);
+        assert!(warm.time_ms > 0.0 && cold.time_ms > 0.0);
+        assert!(
+            live.tom_status
+                .starts_with("TOM warm from its last field: length"),
+            "{}",
+            live.tom_status
+        );
+        assert!(
+            live.tom_status.contains("cold start on the same map"),
+            "{}",
+            live.tom_status
+        );
+        // The legend names both detours with their lengths.
+        let o = crate::app::ui::live::Overlay::of(&live).unwrap_or_else(|| panic!("no overlay"));
+        let texts: Vec<_> = o.legend.iter().map(|l| l.text.as_str()).collect();
+        assert_eq!(texts.len(), 3, "{texts:?}");
+        assert!(texts[0].starts_with("before the change: "), "{texts:?}");
+        assert!(texts[1].contains(&format!("detour: {d:.3}")), "{texts:?}");
+        assert!(
+            texts[2].contains(&format!("TOM detour: {tl:.3}")),
+            "{texts:?}"
+        );
+    }
+
+    #[test]
+    fn a_newer_change_cancels_the_running_tom_job() {
+        // 240x240: TOM's plan takes long enough to be overtaken.
+        let mut map = case("ryu2_refined_240.map");
+        let mut live = Live::default();
+        live.set_mode(LiveMode::Live, Corners::Cut, false);
+        let mut t = Instant::now();
+        live.update(&map, t);
+        let first = live.tom_control().unwrap_or_else(|| panic!("no TOM job"));
+        assert!(!first.is_cancelled());
+        // A change at once: the first job is superseded and cancelled.
+        let mid = live.path[live.path.len() / 2];
+        map.set(mid, Cell::Obstacle);
+        live.map_changed(t);
+        t += DEBOUNCE;
+        live.update(&map, t);
+        assert!(first.is_cancelled());
+        assert_eq!((live.tom_jobs, live.tom_superseded), (2, 1));
+        let second = live.tom_control().unwrap_or_else(|| panic!("no TOM job"));
+        assert!(!second.is_cancelled());
+        // Switching Live off drops the second one too.
+        live.set_mode(LiveMode::Off, Corners::Cut, false);
+        assert!(second.is_cancelled());
+        assert!(!live.tom_running());
+    }
+
+    #[test]
+    fn stopovers_are_legs_for_both_planners_and_drive_visits_them_in_order() {
+        let mut map = Map::reset(12, 12);
+        map.set((0, 11), Cell::Stopover);
+        map.set((11, 0), Cell::Stopover);
+        let problem = map.problem().unwrap_or_else(|e| panic!("{e}"));
+        // Without Stop Over the stops are ignored.
+        let mut live = Live::default();
+        live.set_mode(LiveMode::Live, Corners::Cut, false);
+        let mut t = Instant::now();
+        live.update(&map, t);
+        assert!(
+            (live.last.as_ref().and_then(|l| l.length).unwrap_or(0.0) - 11.0 * 2f64.sqrt()).abs()
+                < 1e-9
+        );
+        until_tom_settles(&mut live, &map, &mut t);
+        live.set_mode(LiveMode::Live, Corners::Cut, true);
+        live.update(&map, t);
+        until_tom_settles(&mut live, &map, &mut t);
+        let check = |path: &[Pos]| {
+            check_path(&problem, path, Connectivity::Eight, Corners::Cut)
+                .unwrap_or_else(|e| panic!("{e}"))
+        };
+        // (0, 0) -> one corner (11) -> the other (diagonally, 11 sqrt 2) -> (11, 11) (11).
+        let tour = 22.0 + 11.0 * 2f64.sqrt();
+        assert!((check(&live.path) - tour).abs() < 1e-9);
+        assert!(check(&live.tom_path) >= tour - 1e-9);
+        // Drive visits the stops in the leg order, then arrives.
+        let mut live = Live {
+            tom: false,
+            // Under a cell a frame: every cell it passes is seen below.
+            speed: 10.0,
+            ..Live::default()
+        };
+        live.set_mode(LiveMode::Drive, Corners::Cut, true);
+        live.update(&map, t);
+        let order = live.path.clone();
+        let first_stop = order.iter().position(|p| problem.stops.contains(p));
+        let mut visited = Vec::new();
+        for _ in 0..2000 {
+            t += Duration::from_millis(50);
+            live.update(&map, t);
+            if let Some(r) = live.robot
+                && problem.stops.contains(&r)
+                && !visited.contains(&r)
+            {
+                visited.push(r);
+            }
+            if live.robot == Some(problem.goal) {
+                break;
+            }
+        }
+        assert_eq!(
+            visited.len(),
+            2,
+            "{visited:?} {:?} {} {:?}",
+            live.robot,
+            live.status,
+            live.path
+        );
+        assert_eq!(first_stop.map(|k| order[k]), Some(visited[0]));
+        assert!(live.status.starts_with("arrived"), "{}", live.status);
     }
 }

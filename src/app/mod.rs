@@ -106,6 +106,8 @@ pub struct TomstarApp {
     pub live: live::Live,
     /// The map generation Live last saw (a replaced map is a change).
     live_generation: u64,
+    /// Whether Live was given the context's repaint for TOM's worker.
+    live_woken: bool,
 }
 
 impl TomstarApp {
@@ -139,6 +141,7 @@ impl TomstarApp {
             opened: None,
             live: live::Live::default(),
             live_generation: 0,
+            live_woken: false,
         }
     }
 
@@ -233,7 +236,8 @@ impl TomstarApp {
         });
         egui::Panel::top("live").show(ui, |ui| {
             if let Some(mode) = ui::live::ui(ui, &mut self.live) {
-                self.live.set_mode(mode, self.settings.corners);
+                self.live
+                    .set_mode(mode, self.settings.corners, self.settings.stopover);
             }
         });
         egui::Panel::bottom("status").show(ui, |ui| {
@@ -294,6 +298,20 @@ impl TomstarApp {
     /// canvas has not taken yet, or a replaced map), lets it repair or drive,
     /// and hands its overlay to the canvas.
     fn live_frame(&mut self, now: Instant) {
+        // The rules follow the editor's settings (a change plans afresh).
+        self.live.set_mode(
+            self.live.mode,
+            self.settings.corners,
+            self.settings.stopover,
+        );
+        self.live.tom_params = self.settings.tom.clone();
+        if let Some(ctx) = &self.repaint
+            && !self.live_woken
+        {
+            let ctx = ctx.clone();
+            self.live.set_wake(Arc::new(move || ctx.request_repaint()));
+            self.live_woken = true;
+        }
         let editor = &self.doc.editor;
         if !editor.changed.is_empty() || editor.generation != self.live_generation {
             self.live_generation = editor.generation;

@@ -629,3 +629,75 @@ fn the_terrain_brush_and_the_robot_controls_edit_the_map_and_save_keeps_them() {
     assert_eq!(h.state().doc.editor.map.terrain().clearance, 0.0);
     assert_eq!(h.state().doc.editor.map.cost((20, 5)), 1.0);
 }
+
+#[test]
+fn live_mode_shows_both_detours_around_a_wall_painted_across_the_channel() {
+    let mut h = harness(quick_app());
+    h.run();
+    h.get_by_label("Live").click();
+    let settle = |h: &mut Harness<'_, TomstarApp>| {
+        for _ in 0..3000 {
+            h.step();
+            let live = &h.state().live;
+            if !live.path.is_empty() && !live.busy() && !live.tom_running() {
+                h.step();
+                return;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        panic!("Live did not settle: {}", h.state().live.tom_status);
+    };
+    settle(&mut h);
+    let before = h.state().live.path.clone();
+    assert!(
+        before.iter().any(|&(r, c)| r == 20 && c <= 9),
+        "down the left channel: {before:?}"
+    );
+    // A wall across case 2's left channel: row 20, columns 0 to 9.
+    let a = cell_pos(&h, (20, 0));
+    let b = cell_pos(&h, (20, 9));
+    h.hover_at(a);
+    h.drag_at(a);
+    h.run();
+    h.hover_at(b);
+    h.run();
+    h.drop_at(b);
+    h.run();
+    settle(&mut h);
+    let map = h.state().doc.editor.map.clone();
+    let problem = map.problem().unwrap_or_else(|e| panic!("{e}"));
+    let live = &h.state().live;
+    assert_eq!(live.ghost, before, "the blocked path is ghosted");
+    let rules = (
+        tomstar::planner::Connectivity::Eight,
+        tomstar::planner::Corners::Cut,
+    );
+    let check = |p: &[(usize, usize)]| {
+        tomstar::planner::check::check_path(&problem, p, rules.0, rules.1)
+            .unwrap_or_else(|e| panic!("{e}"))
+    };
+    let d = check(&live.path);
+    let t = check(&live.tom_path);
+    assert!(d > 61.3 && t >= d - 1e-9, "{d} {t}");
+    let overlay = h
+        .state()
+        .canvas
+        .live
+        .clone()
+        .unwrap_or_else(|| panic!("no overlay"));
+    assert_eq!(overlay.ghost, before);
+    assert_eq!(overlay.tom_path, h.state().live.tom_path);
+    let legend: Vec<_> = overlay.legend.iter().map(|l| l.text.clone()).collect();
+    assert!(
+        legend[1].ends_with(&format!("detour: {d:.3}")),
+        "{legend:?}"
+    );
+    assert!(
+        legend[2].starts_with(&format!("TOM detour: {t:.3}")),
+        "{legend:?}"
+    );
+    // The row reports TOM's warm re-plan against the cold start.
+    let status = h.state().live.tom_status.clone();
+    h.get_by_label(&status);
+    assert!(status.contains("cold start on the same map"), "{status}");
+}

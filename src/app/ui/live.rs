@@ -1,6 +1,8 @@
-//! The Live / Drive row (mode, robot speed, sensor radius, what the last
-//! repair cost) and the overlay the canvas draws: the live path, the robot and
-//! its sensor window.
+//! The Live / Drive row (mode, TOM on or off, robot speed, sensor radius,
+//! what the last repair and TOM's last re-plan cost) and the overlay the
+//! canvas draws: the ghost of the path a change blocked, D* Lite's and TOM's
+//! paths (the detours), a small legend with their lengths, the robot and its
+//! sensor window.
 
 use super::view::View;
 use crate::app::live::{Live, LiveMode};
@@ -8,35 +10,105 @@ use egui::{Color32, Rect, Stroke};
 use tomstar::map::Pos;
 use tomstar::palette;
 
-const LIVE_PATH_COLOUR: Color32 = Color32::from_rgb(
-    palette::LIVE_PATH[0],
-    palette::LIVE_PATH[1],
-    palette::LIVE_PATH[2],
-);
-const ROBOT_COLOUR: Color32 =
-    Color32::from_rgb(palette::ROBOT[0], palette::ROBOT[1], palette::ROBOT[2]);
+const fn rgb([r, g, b]: palette::Rgb) -> Color32 {
+    Color32::from_rgb(r, g, b)
+}
+const LIVE_PATH_COLOUR: Color32 = rgb(palette::LIVE_PATH);
+const TOM_PATH_COLOUR: Color32 = rgb(palette::LIVE_TOM_PATH);
+const GHOST_COLOUR: Color32 = rgb(palette::LIVE_GHOST);
+const ROBOT_COLOUR: Color32 = rgb(palette::ROBOT);
+
+/// One line of the legend: a path's colour and what it is.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegendLine {
+    /// The path's colour.
+    pub colour: Color32,
+    /// What it is, with its length.
+    pub text: String,
+}
 
 /// What the canvas draws for the live planner.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Overlay {
-    /// The repaired path.
+    /// The path before the change that blocked it (empty: none).
+    pub ghost: Vec<Pos>,
+    /// D* Lite's path (the detour, when there is a ghost).
     pub path: Vec<Pos>,
+    /// TOM's path on the map as it is now (empty while it re-plans).
+    pub tom_path: Vec<Pos>,
     /// The robot's cell and its sensor radius (Drive).
     pub robot: Option<(Pos, usize)>,
+    /// The legend, top left of each panel.
+    pub legend: Vec<LegendLine>,
+}
+
+fn length(l: Option<f64>) -> String {
+    l.map_or("no path".into(), |l| format!("{l:.3}"))
 }
 
 impl Overlay {
     /// The overlay of a live planner (`None` when it is off).
     pub fn of(live: &Live) -> Option<Overlay> {
-        (live.mode != LiveMode::Off).then(|| Overlay {
+        if live.mode == LiveMode::Off {
+            return None;
+        }
+        let detour = !live.ghost.is_empty();
+        let mut legend = Vec::new();
+        if detour {
+            legend.push(LegendLine {
+                colour: GHOST_COLOUR,
+                text: format!("before the change: {}", length(live.ghost_length)),
+            });
+        }
+        let d_length = live.last.as_ref().and_then(|l| l.length);
+        legend.push(LegendLine {
+            colour: LIVE_PATH_COLOUR,
+            text: format!(
+                "D* Lite (= A*){}: {}",
+                if detour { " detour" } else { "" },
+                length(d_length)
+            ),
+        });
+        if live.tom {
+            let text = if live.tom_running() && live.tom_path.is_empty() {
+                "TOM: re-planning...".to_string()
+            } else {
+                let l = live.tom_last.as_ref().and_then(|t| t.length);
+                let it = live
+                    .tom_last
+                    .as_ref()
+                    .map_or(String::new(), |t| format!(" ({} it)", t.iterations));
+                format!(
+                    "TOM{}: {}{it}",
+                    if detour { " detour" } else { "" },
+                    length(l)
+                )
+            };
+            legend.push(LegendLine {
+                colour: TOM_PATH_COLOUR,
+                text,
+            });
+        }
+        // Drive: TOM planned from where the robot was; draw it from where it is.
+        let mut tom_path = live.tom_path.clone();
+        if let Some(robot) = live.robot
+            && let Some(k) = tom_path.iter().position(|&p| p == robot)
+        {
+            tom_path.drain(..k);
+        }
+        Some(Overlay {
+            ghost: live.ghost.clone(),
             path: live.path.clone(),
+            tom_path,
             robot: live.robot.map(|r| (r, live.sensor)),
+            legend,
         })
     }
 }
 
-/// The row: Off / Live / Drive, the robot's speed and sensor, the status.
-/// Returns the mode chosen (the app switches it, with the corner rule).
+/// The row: Off / Live / Drive, TOM, the robot's speed and sensor, the
+/// status of D* Lite and of TOM. Returns the mode chosen (the app switches
+/// it, with the corner rule).
 pub fn ui(ui: &mut egui::Ui, live: &mut Live) -> Option<LiveMode> {
     let mut chosen = None;
     ui.horizontal_wrapped(|ui| {
@@ -46,12 +118,12 @@ pub fn ui(ui: &mut egui::Ui, live: &mut Live) -> Option<LiveMode> {
             (
                 LiveMode::Live,
                 "Live",
-                "D* Lite repairs the path as you paint (start to goal, stopovers ignored)",
+                "D* Lite repairs the path as you paint (through the stopovers when Stop Over is on); TOM re-plans on a worker, warm from its last field",
             ),
             (
                 LiveMode::Drive,
                 "Drive",
-                "A robot drives along the path; it sees painted cells only within its sensor radius and re-plans from its cell",
+                "A robot drives along the path (visiting the stops in order); it sees painted cells only within its sensor radius and re-plans from its cell",
             ),
         ] {
             if ui
@@ -63,6 +135,9 @@ pub fn ui(ui: &mut egui::Ui, live: &mut Live) -> Option<LiveMode> {
                 chosen = Some(mode);
             }
         }
+        ui.checkbox(&mut live.tom, "TOM too").on_hover_text(
+            "TOM re-plans after every repair on a worker thread, warm-started from its last density field; a cold start on the same map is timed right after it, for comparison",
+        );
         if live.mode == LiveMode::Drive {
             ui.add(
                 egui::Slider::new(&mut live.speed, 0.5..=60.0)
@@ -77,7 +152,27 @@ pub fn ui(ui: &mut egui::Ui, live: &mut Live) -> Option<LiveMode> {
             ui.label(&live.status);
         }
     });
+    if live.mode != LiveMode::Off && live.tom && !live.tom_status.is_empty() {
+        ui.label(egui::RichText::new(&live.tom_status).color(TOM_PATH_COLOUR));
+    }
     chosen
+}
+
+fn polyline(
+    painter: &egui::Painter,
+    view: &View,
+    panel: Rect,
+    (rows, cols): (usize, usize),
+    path: &[Pos],
+    stroke: Stroke,
+) {
+    if path.len() >= 2 {
+        let points: Vec<_> = path
+            .iter()
+            .map(|&p| view.cell_center(panel, rows, cols, p))
+            .collect();
+        painter.line(points, stroke);
+    }
 }
 
 /// Draws the overlay on one panel.
@@ -90,17 +185,34 @@ pub fn draw(
     overlay: &Overlay,
     zoom: f32,
 ) {
-    if overlay.path.len() >= 2 {
-        let points: Vec<_> = overlay
-            .path
-            .iter()
-            .map(|&p| view.cell_center(panel, rows, cols, p))
-            .collect();
-        painter.line(
-            points,
-            Stroke::new((zoom * 0.3).clamp(2.0, 6.0), LIVE_PATH_COLOUR),
-        );
-    }
+    let size = (rows, cols);
+    let width = (zoom * 0.3).clamp(2.0, 6.0);
+    // The ghost widest and translucent underneath; D* Lite's path over it;
+    // TOM's thinner on top, so that both show where they run together.
+    polyline(
+        painter,
+        view,
+        panel,
+        size,
+        &overlay.ghost,
+        Stroke::new(width * 1.6, GHOST_COLOUR.gamma_multiply(0.45)),
+    );
+    polyline(
+        painter,
+        view,
+        panel,
+        size,
+        &overlay.path,
+        Stroke::new(width, LIVE_PATH_COLOUR),
+    );
+    polyline(
+        painter,
+        view,
+        panel,
+        size,
+        &overlay.tom_path,
+        Stroke::new((width * 0.5).max(1.5), TOM_PATH_COLOUR),
+    );
     if let Some(((r, c), sensor)) = overlay.robot {
         let centre = view.cell_center(panel, rows, cols, (r, c));
         let half = (sensor as f32 + 0.5) * zoom;
@@ -115,6 +227,42 @@ pub fn draw(
             (zoom * 0.7).clamp(5.0, 16.0),
             ROBOT_COLOUR,
             Stroke::new(1.5, Color32::WHITE),
+        );
+    }
+    draw_legend(painter, panel, &overlay.legend);
+}
+
+/// The legend in the panel's top-left corner, on a translucent white box.
+fn draw_legend(painter: &egui::Painter, panel: Rect, legend: &[LegendLine]) {
+    if legend.is_empty() {
+        return;
+    }
+    let font = egui::FontId::proportional(12.0);
+    let line_h = 16.0;
+    let galleys: Vec<_> = legend
+        .iter()
+        .map(|l| painter.layout_no_wrap(l.text.clone(), font.clone(), Color32::BLACK))
+        .collect();
+    let text_w = galleys.iter().map(|g| g.size().x).fold(0.0, f32::max);
+    let origin = panel.left_top() + egui::vec2(8.0, 28.0);
+    let bg = Rect::from_min_size(
+        origin,
+        egui::vec2(34.0 + text_w, 8.0 + line_h * legend.len() as f32),
+    );
+    painter.rect_filled(bg, 4.0, Color32::from_white_alpha(225));
+    for (k, (line, galley)) in legend.iter().zip(galleys).enumerate() {
+        let y = origin.y + 4.0 + line_h * k as f32 + line_h / 2.0;
+        painter.line_segment(
+            [
+                egui::pos2(origin.x + 6.0, y),
+                egui::pos2(origin.x + 26.0, y),
+            ],
+            Stroke::new(4.0, line.colour),
+        );
+        painter.galley(
+            egui::pos2(origin.x + 30.0, y - galley.size().y / 2.0),
+            galley,
+            Color32::BLACK,
         );
     }
 }

@@ -339,6 +339,9 @@ fn as_seen(map: &crate::map::Map, grid: &Grid) -> crate::map::Map {
 pub struct TomLegs<'a> {
     params: &'a TomParams,
     report: TomReport,
+    /// Re-planning: each leg starts from the field its end had last time
+    /// (if any), and leaves its own there.
+    warm: Option<&'a mut LegFields>,
 }
 
 impl<'a> TomLegs<'a> {
@@ -352,8 +355,75 @@ impl<'a> TomLegs<'a> {
                 mass_met: true,
                 ..TomReport::default()
             },
+            warm: None,
         }
     }
+}
+
+/// The density field each leg of a TOM plan ended with, by the leg's end
+/// point: what a re-plan after the map changed starts from
+/// ([`optimize::optimize_warm`]). Keyed by the end, not the start, because a
+/// robot driving along the path moves the start of its leg.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LegFields {
+    /// `(leg end, density)`, row-major, one value per cell.
+    pub fields: Vec<(Pos, Vec<f64>)>,
+}
+
+impl LegFields {
+    /// The field of the leg ending at `to`, if one is kept.
+    pub fn get(&self, to: Pos) -> Option<&[f64]> {
+        self.fields
+            .iter()
+            .find(|(p, _)| *p == to)
+            .map(|(_, d)| d.as_slice())
+    }
+
+    fn put(&mut self, to: Pos, density: Vec<f64>) {
+        match self.fields.iter_mut().find(|(p, _)| *p == to) {
+            Some(slot) => slot.1 = density,
+            None => self.fields.push((to, density)),
+        }
+    }
+}
+
+/// Re-plans `problem` with TOM under the one leg driver, each leg
+/// warm-started from `fields` where they hold a field for its end (of the
+/// map's size; a cold start otherwise), and leaves every leg's final field in
+/// `fields` for the next re-plan. The result is checked as every plan's.
+///
+/// ```
+/// use tomstar::map::Map;
+/// use tomstar::planner::NoObserver;
+/// use tomstar::planner::tom::{LegFields, TomParams, plan_warm};
+///
+/// let mut map = Map::reset(12, 12);
+/// let mut fields = LegFields::default();
+/// let cold = plan_warm(&map.problem()?, &TomParams::default(), &mut fields, &mut NoObserver)?;
+/// assert!(cold.found && fields.get((11, 11)).is_some());
+/// map.set((5, 5), tomstar::map::Cell::Obstacle);
+/// let warm = plan_warm(&map.problem()?, &TomParams::default(), &mut fields, &mut NoObserver)?;
+/// assert!(warm.found && !warm.path.contains(&(5, 5)));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn plan_warm<O: Observer + ?Sized>(
+    problem: &Problem,
+    params: &TomParams,
+    fields: &mut LegFields,
+    observer: &mut O,
+) -> Result<PlanResult, PlanError> {
+    let t0 = Instant::now();
+    // TOM's field is 8-connected with corner cutting (the study's rule).
+    let grid = Grid::new(
+        &problem.map,
+        super::grid::Connectivity::Eight,
+        super::grid::Corners::Cut,
+    );
+    let planner = TomLegs {
+        warm: Some(fields),
+        ..TomLegs::new(params)
+    };
+    super::legs::drive(problem, &grid, planner, observer, t0)
 }
 
 impl LegPlanner for TomLegs<'_> {
@@ -380,15 +450,31 @@ impl LegPlanner for TomLegs<'_> {
             &terrain_map
         };
         let report = &mut self.report;
-        let out = optimize::optimize(
-            map,
-            leg.from,
-            leg.to,
-            self.params,
-            leg.index,
-            observer,
-            &mut report.timing,
-        )?;
+        let previous = self.warm.as_deref().and_then(|w| w.get(leg.to));
+        let out = match previous {
+            Some(previous) => optimize::optimize_warm(
+                map,
+                leg.from,
+                leg.to,
+                self.params,
+                previous,
+                leg.index,
+                observer,
+                &mut report.timing,
+            )?,
+            None => optimize::optimize(
+                map,
+                leg.from,
+                leg.to,
+                self.params,
+                leg.index,
+                observer,
+                &mut report.timing,
+            )?,
+        };
+        if let Some(w) = self.warm.as_deref_mut() {
+            w.put(leg.to, out.density.clone());
+        }
         report.mmin = out.mmin;
         report.objective += out.objective;
         report.volume = out.volume;
