@@ -385,7 +385,9 @@ impl Live {
                 // the same burst took it already.
                 if self.ghost_at.is_none_or(|t| now > t + BURST) || self.ghost.is_empty() {
                     self.ghost = self.path.clone();
-                    self.ghost_length = self.last.as_ref().and_then(|l| l.length);
+                    // Drive: the path from the robot, as drawn (not as last planned).
+                    self.ghost_length = (self.ghost.len() > 1)
+                        .then(|| tomstar::planner::grid::path_length(&self.ghost));
                 }
                 self.ghost_at = Some(now);
             } else if self.ghost_at.is_none_or(|t| now > t + BURST) {

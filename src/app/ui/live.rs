@@ -89,12 +89,19 @@ impl Overlay {
                 text,
             });
         }
-        // Drive: TOM planned from where the robot was; draw it from where it is.
+        // Drive: TOM planned from where the robot was when it last saw a
+        // change; draw it from its cell nearest to where the robot is now.
         let mut tom_path = live.tom_path.clone();
-        if let Some(robot) = live.robot
-            && let Some(k) = tom_path.iter().position(|&p| p == robot)
-        {
-            tom_path.drain(..k);
+        if let Some((r, c)) = live.robot {
+            let far = |&(a, b): &Pos| a.abs_diff(r).max(b.abs_diff(c));
+            let nearest = tom_path
+                .iter()
+                .enumerate()
+                .min_by_key(|(_, p)| far(p))
+                .map(|(k, _)| k);
+            if let Some(k) = nearest {
+                tom_path.drain(..k);
+            }
         }
         Some(Overlay {
             ghost: live.ghost.clone(),
