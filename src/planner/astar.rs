@@ -1,7 +1,7 @@
 //! A* on the occupancy grid (Dijkstra is its zero-heuristic case).
 //!
 //! Search state lives in flat arrays indexed by cell (`g`, `parent`, `mark`) and
-//! a binary heap with lazy deletion; nothing is hashed and nothing is allocated
+//! an open set with lazy deletion (a bucketed queue, [`super::open`]); nothing is hashed and nothing is allocated
 //! per expansion. A [`SearchState`] can be reused between runs: only the cells a
 //! run touched are reset.
 //!
@@ -26,8 +26,7 @@
 use super::Observer;
 use super::grid::Moves;
 use super::heuristic::Heuristic;
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
+use super::open::{Entry, OpenSet};
 
 /// A cell not yet seen by the search.
 pub const UNSEEN: u8 = 0;
@@ -37,53 +36,6 @@ pub const OPEN: u8 = 1;
 pub const CLOSED: u8 = 2;
 
 const NO_PARENT: u32 = u32::MAX;
-
-/// An open-set entry packed into one integer, smallest first: the exact f (for
-/// non-negative floats the IEEE bits order like the value), then the larger g
-/// (deeper nodes finish ties sooner; `g` rounded to f32 is enough for a tie
-/// preference), then the smaller cell index, for determinism. 16 bytes, one
-/// comparison: the heap is most of A*'s time.
-#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub(crate) struct Entry(u128);
-
-impl Entry {
-    #[inline(always)]
-    pub(crate) fn new(f: f64, g: f64, cell: usize) -> Entry {
-        let tie = !(g as f32).to_bits();
-        Entry(((f.to_bits() as u128) << 64) | ((tie as u128) << 32) | cell as u128)
-    }
-    #[inline(always)]
-    pub(crate) fn f_bits(self) -> u64 {
-        (self.0 >> 64) as u64
-    }
-    #[inline(always)]
-    pub(crate) fn cell(self) -> usize {
-        (self.0 as u32) as usize
-    }
-}
-
-/// The open set: a binary min-heap with lazy deletion. (Tried and measured
-/// slower here: a 4-ary heap, and a radix heap over the packed keys.)
-#[derive(Default)]
-struct OpenHeap {
-    v: BinaryHeap<Reverse<Entry>>,
-}
-
-impl OpenHeap {
-    fn clear(&mut self) {
-        self.v.clear();
-    }
-
-    #[inline]
-    fn push(&mut self, e: Entry) {
-        self.v.push(Reverse(e));
-    }
-
-    #[inline]
-    fn pop(&mut self) -> Option<Entry> {
-        self.v.pop().map(|Reverse(e)| e)
-    }
-}
 
 /// Per-cell search memory, kept together so one cache line serves a neighbour.
 #[derive(Clone, Copy)]
@@ -104,7 +56,7 @@ const FRESH: Node = Node {
 pub struct SearchState {
     nodes: Vec<Node>,
     touched: Vec<u32>,
-    heap: OpenHeap,
+    heap: OpenSet,
     stack: Vec<u32>,
     current_f: u64,
     /// Nodes expanded (moved to the closed set) in the current run.
@@ -150,7 +102,6 @@ impl SearchState {
             }
         }
         self.touched.clear();
-        self.heap.clear();
         self.stack.clear();
         self.current_f = 0;
         self.expanded = 0;
@@ -304,6 +255,17 @@ impl<'a> Search<'a> {
         st.nodes[start].g = 0.0;
         st.nodes[start].mark = OPEN;
         st.touched.push(start as u32);
+        // Buckets 1/16 of the cheapest step wide. On uniform ground a push
+        // rises at most two diagonal steps above the last pop; over costs the
+        // dearest step is unknown here: the ring takes its largest size, and
+        // pushes beyond it wait in the open set's overflow heap.
+        let unit = s.least;
+        let span = if s.costs.is_some() {
+            f64::INFINITY
+        } else {
+            2.0 * std::f64::consts::SQRT_2 * unit
+        };
+        st.heap.reset(h, unit / 16.0, span);
         st.heap.push(Entry::new(h, 0.0, start));
         st.generated = 1;
         s
@@ -344,7 +306,12 @@ impl<'a> Search<'a> {
             let cell = match self.state.stack.pop() {
                 Some(c) => c as usize,
                 None => {
-                    let Some(e) = self.state.heap.pop() else {
+                    let nodes = &self.state.nodes;
+                    let popped = self
+                        .state
+                        .heap
+                        .pop_skipping(|e| nodes[e.cell()].mark == CLOSED);
+                    let Some(e) = popped else {
                         self.done = Some(Step::Exhausted);
                         return Step::Exhausted;
                     };

@@ -36,9 +36,10 @@
 //! assert_eq!((path[0], path[4]), (0, 8));
 //! ```
 
-use super::astar::{CLOSED, Entry, OPEN, SearchRecord, UNSEEN};
+use super::astar::{CLOSED, OPEN, SearchRecord, UNSEEN};
 use super::bitgrid::{BitGrid, EAST, NORTH, SOUTH, WEST};
 use super::grid::SQRT2;
+use super::open::Entry;
 use super::{Flow, Observer};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -68,6 +69,9 @@ const FRESH: Node = Node {
 pub struct JpsState {
     nodes: Vec<Node>,
     touched: Vec<u32>,
+    /// A plain binary heap, not A*'s bucketed [`super::open::OpenSet`]: jumps
+    /// land far beyond its ring, and it cost JPS 4-14 % more instructions
+    /// (callgrind, `scen` on den520d and maze-128).
     heap: BinaryHeap<Reverse<Entry>>,
     /// Jump points expanded (closed) in the current run.
     pub expanded: u64,

@@ -45,6 +45,7 @@ pub mod hybrid;
 pub mod jps;
 pub mod legs;
 pub mod los;
+pub mod open;
 pub mod replan;
 pub mod stopover;
 pub mod theta;

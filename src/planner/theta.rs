@@ -27,13 +27,12 @@
 //! assert!((length - 20f64.sqrt()).abs() < 1e-12);
 //! ```
 
-use super::astar::{CLOSED, Entry, OPEN, SearchRecord, UNSEEN};
+use super::astar::{CLOSED, OPEN, SearchRecord, UNSEEN};
 use super::bitgrid::BitGrid;
 use super::grid::SQRT2;
 use super::los::distance;
+use super::open::{Entry, OpenSet};
 use crate::map::Pos;
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 
 /// Per-cell search memory.
 #[derive(Clone, Copy)]
@@ -54,7 +53,7 @@ const FRESH: Node = Node {
 pub struct ThetaState {
     nodes: Vec<Node>,
     touched: Vec<u32>,
-    heap: BinaryHeap<Reverse<Entry>>,
+    heap: OpenSet,
     /// Nodes expanded in the current run.
     pub expanded: u64,
     /// Nodes pushed onto the open set (including re-pushes after a failed check).
@@ -138,7 +137,6 @@ fn search(
         }
     }
     state.touched.clear();
-    state.heap.clear();
     state.order.clear();
     state.touched_after.clear();
     state.record_limit = record_limit;
@@ -158,9 +156,12 @@ fn search(
         mark: OPEN,
     };
     state.touched.push(s as u32);
-    state.heap.push(Reverse(Entry::new(h(start), 0.0, s)));
+    state
+        .heap
+        .reset(h(start), 1.0 / 16.0, 2.0 * std::f64::consts::SQRT_2);
+    state.heap.push(Entry::new(h(start), 0.0, s));
     state.generated = 1;
-    while let Some(Reverse(e)) = state.heap.pop() {
+    while let Some(e) = state.heap.pop() {
         let cell = e.cell();
         let node = state.nodes[cell];
         let p = pos(cell);
@@ -189,9 +190,7 @@ fn search(
             }
             state.nodes[cell].g = best.0;
             state.nodes[cell].parent = best.1;
-            state
-                .heap
-                .push(Reverse(Entry::new(best.0 + h(p), best.0, cell)));
+            state.heap.push(Entry::new(best.0 + h(p), best.0, cell));
             state.generated += 1;
             continue;
         }
@@ -233,7 +232,7 @@ fn search(
                     mark: OPEN,
                 };
                 state.generated += 1;
-                state.heap.push(Reverse(Entry::new(ng + h(np), ng, n)));
+                state.heap.push(Entry::new(ng + h(np), ng, n));
             }
         });
         state.record_expansion(cell);
