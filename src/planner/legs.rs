@@ -247,13 +247,25 @@ fn run_legs<P: LegPlanner, O: Observer + ?Sized>(
         }
     };
     if !planner.complete() {
-        // Before any (costly) planning: is there a free path at all?
+        // Before any (costly) planning: is there a free path at all? (A search
+        // that honours cancel: a million cells take ~50 ms.)
+        let check = || observer.cancelled();
         for w in points.windows(2) {
-            if grid.shortest(w[0], w[1]).is_none() {
-                return Ok(Some(Failure::Unreachable {
-                    from: w[0],
-                    to: w[1],
-                }));
+            let reachable = super::astar::with_state(|state| {
+                let mut s =
+                    grid.search(state, grid.index(w[0]), grid.index(w[1]), grid.heuristic());
+                s.run(&mut super::CancelOnly(&check))
+                    .map(|_| s.path().is_some())
+            });
+            match reachable {
+                None => return Err(PlanError::Cancelled),
+                Some(false) => {
+                    return Ok(Some(Failure::Unreachable {
+                        from: w[0],
+                        to: w[1],
+                    }));
+                }
+                Some(true) => {}
             }
         }
     }

@@ -442,6 +442,99 @@ impl System {
     }
 }
 
+/// Unknowns above which [`factorize_cancellable`] and [`System::new_cancellable`]
+/// work on a worker thread: below, a factorisation takes under ~40 ms (18 ms at
+/// 240x240) and the set-up less.
+pub const WORKER_UNKNOWNS: usize = 100_000;
+
+/// How often a waiting [`cancellable`] asks whether to stop.
+const CANCEL_POLL: std::time::Duration = std::time::Duration::from_millis(10);
+
+/// Why a [`cancellable`] piece of work gave no result.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Stopped {
+    /// `cancelled` said so while the work ran.
+    Cancelled,
+    /// The work failed (the message says why).
+    Failed(String),
+}
+
+/// Runs `work` on a worker thread, asking `cancelled` every 10 ms while it
+/// runs, so a cancel is honoured within that even when the work (a sparse
+/// factorisation: 1.4 s at 1000x1000) cannot be interrupted: the call returns
+/// at once and the worker finishes on its own, dropping what it made.
+pub fn cancellable<T: Send + 'static>(
+    work: impl FnOnce() -> Result<T, String> + Send + 'static,
+    cancelled: &mut dyn FnMut() -> bool,
+) -> Result<T, Stopped> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::Builder::new()
+        .name("tom-solver-work".into())
+        .spawn(move || {
+            // After a cancel nobody receives: the result is dropped here.
+            let _ = tx.send(work());
+        })
+        .map_err(|e| Stopped::Failed(format!("could not start a worker thread: {e}")))?;
+    loop {
+        match rx.recv_timeout(CANCEL_POLL) {
+            Ok(outcome) => return outcome.map_err(Stopped::Failed),
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                if cancelled() {
+                    return Err(Stopped::Cancelled);
+                }
+            }
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                return Err(Stopped::Failed(
+                    "a worker thread stopped without a result".into(),
+                ));
+            }
+        }
+    }
+}
+
+/// Factorises `system`; a big one (over [`WORKER_UNKNOWNS`]) on a worker
+/// thread, so that `cancelled` is honoured within 10 ms while it runs.
+pub fn factorize_cancellable(
+    mut system: Box<System>,
+    cancelled: &mut dyn FnMut() -> bool,
+) -> Result<Box<System>, Stopped> {
+    if system.n < WORKER_UNKNOWNS {
+        system.factorize().map_err(Stopped::Failed)?;
+        return Ok(system);
+    }
+    cancellable(
+        move || {
+            system.factorize()?;
+            Ok(system)
+        },
+        cancelled,
+    )
+}
+
+impl System {
+    /// [`System::new`], on a worker thread where the mesh has more than
+    /// [`WORKER_UNKNOWNS`] nodes (its symbolic factorisation is a few hundred
+    /// ms at a million cells), honouring `cancelled` meanwhile.
+    pub fn new_cancellable(
+        nely: usize,
+        nelx: usize,
+        eliminated: &[bool],
+        active: &[bool],
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> Result<Box<System>, Stopped> {
+        if eliminated.len() < WORKER_UNKNOWNS {
+            return System::new(nely, nelx, eliminated, active)
+                .map(Box::new)
+                .map_err(Stopped::Failed);
+        }
+        let (eliminated, active) = (eliminated.to_vec(), active.to_vec());
+        cancellable(
+            move || System::new(nely, nelx, &eliminated, &active).map(Box::new),
+            cancelled,
+        )
+    }
+}
+
 /// A nested-dissection ordering of the free dofs of a `ny x nx` node grid
 /// (column-major node numbers, as [`System`]): recursively split the longer side
 /// at its middle line, order both halves, then the separator. Returns

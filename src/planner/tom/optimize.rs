@@ -3,7 +3,7 @@
 //! iteration is a few passes over flat per-element arrays: conductivities, one
 //! linear solve, sensitivities and filter, the optimality-criteria update.
 
-use super::fe::{KE, LinearSolver, System};
+use super::fe::{KE, LinearSolver, Stopped, System, factorize_cancellable};
 use super::mg::{CgOutcome, Multigrid};
 use super::oc::OcWork;
 use super::{MassMode, Timing, TomIteration, TomParams, seed_mmin};
@@ -119,16 +119,37 @@ fn pow(x: f64, p: f64) -> f64 {
 
 /// Geodesic (8-connected, corner-cutting) distance in elements between two
 /// cells: on terrain, the length of the cheapest path (the channel the mass
-/// must build follows it).
-fn geodesic(map: &Map, a: Pos, b: Pos) -> f64 {
+/// must build follows it). The search asks `observer` to cancel every 4096
+/// expansions (a million-cell search takes ~50 ms).
+fn geodesic<O: Observer + ?Sized>(
+    map: &Map,
+    a: Pos,
+    b: Pos,
+    observer: &O,
+) -> Result<f64, PlanError> {
     let grid = Grid::new(map, Connectivity::Eight, Corners::Cut);
-    grid.shortest(a, b).map_or(f64::INFINITY, |(cells, l)| {
+    if !grid.is_passable(a) || !grid.is_passable(b) {
+        return Ok(f64::INFINITY);
+    }
+    if observer.cancelled() {
+        return Err(PlanError::Cancelled);
+    }
+    let check = || observer.cancelled();
+    let found = crate::planner::astar::with_state(|state| {
+        let mut search = grid.search(state, grid.index(a), grid.index(b), grid.heuristic());
+        search.run(&mut CancelOnly(&check)).map(|_| search.path())
+    });
+    let Some(found) = found else {
+        return Err(PlanError::Cancelled);
+    };
+    Ok(found.map_or(f64::INFINITY, |(cells, l)| {
         if grid.uniform() {
             l
         } else {
-            crate::planner::grid::path_length(&cells)
+            let cells: Vec<Pos> = cells.into_iter().map(|i| grid.pos(i)).collect();
+            path_length(&cells)
         }
-    })
+    }))
 }
 
 /// Above this many elements, `auto` first solves the map coarsened by 2 and
@@ -177,7 +198,7 @@ fn coarse_start<O: Observer + ?Sized>(
     coarse.set(cs, Cell::Start);
     coarse.set(cg, Cell::Goal);
     // Coarsening can close a narrow passage: then the coarse map says nothing.
-    if !geodesic(&coarse, cs, cg).is_finite() {
+    if !geodesic(&coarse, cs, cg, observer)?.is_finite() {
         return Ok(None);
     }
     let check = || observer.cancelled();
@@ -203,12 +224,21 @@ const MG_MAX_CG: usize = 150;
 /// arena's insulated layout took ~150).
 const AUTO_MG_SLOW_CG: usize = 40;
 
+/// A stopped piece of solver work as the planner's error.
+fn plan_error(e: Stopped) -> PlanError {
+    match e {
+        Stopped::Cancelled => PlanError::Cancelled,
+        Stopped::Failed(m) => PlanError::Numerical(m),
+    }
+}
+
 /// The linear solver of one leg, set up once.
 enum FeSolver {
     /// Sparse Cholesky (refactorised each iteration), or CG preconditioned by
     /// the last factor (`recycled`).
     Direct {
-        system: Box<System>,
+        /// `None` only while a factorisation has it (or after one was cancelled).
+        system: Option<Box<System>>,
         recycled: bool,
         f: Vec<f64>,
         u_free: Vec<f64>,
@@ -226,8 +256,10 @@ impl FeSolver {
         active: &[bool],
         load: &[f64],
         recycled: bool,
+        cancelled: &mut dyn FnMut() -> bool,
     ) -> Result<FeSolver, PlanError> {
-        let system = System::new(rows, cols, held, active).map_err(PlanError::Numerical)?;
+        let system =
+            System::new_cancellable(rows, cols, held, active, cancelled).map_err(plan_error)?;
         let mut f = vec![0.0; system.n];
         for (n, &l) in load.iter().enumerate() {
             if let Some(i) = system.free(n) {
@@ -236,7 +268,7 @@ impl FeSolver {
         }
         Ok(FeSolver::Direct {
             u_free: vec![0.0; system.n],
-            system: Box::new(system),
+            system: Some(system),
             recycled,
             f,
         })
@@ -258,24 +290,28 @@ impl FeSolver {
                 f,
                 u_free,
             } => {
+                let mut sys = system.take().ok_or_else(|| {
+                    PlanError::Numerical("the direct solver lost its system".into())
+                })?;
                 let t = Instant::now();
-                system.assemble(k);
+                sys.assemble(k);
                 timing.assembly_ms += t.elapsed().as_secs_f64() * 1e3;
                 if observer.cancelled() {
                     return Err(PlanError::Cancelled);
                 }
-                let solved = if *recycled && system.has_factor() {
+                let solved = if *recycled && sys.has_factor() {
                     let t = Instant::now();
-                    let ok = system.solve_pcg(f, u_free, 1e-10, 25);
+                    let ok = sys.solve_pcg(f, u_free, 1e-10, 25);
                     timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
-                    timing.cg_iterations += system.last_cg_iterations;
+                    timing.cg_iterations += sys.last_cg_iterations;
                     ok
                 } else {
                     false
                 };
                 if !solved {
                     let t = Instant::now();
-                    system.factorize().map_err(PlanError::Numerical)?;
+                    sys = factorize_cancellable(sys, &mut || observer.cancelled())
+                        .map_err(plan_error)?;
                     timing.factor_ms += t.elapsed().as_secs_f64() * 1e3;
                     timing.factorisations += 1;
                     if observer.cancelled() {
@@ -283,12 +319,13 @@ impl FeSolver {
                     }
                     let t = Instant::now();
                     u_free.copy_from_slice(f);
-                    system.solve_direct(u_free);
+                    sys.solve_direct(u_free);
                     timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
                 }
                 for (n, un) in u.iter_mut().enumerate() {
-                    *un = system.free(n).map_or(0.0, |i| u_free[i]);
+                    *un = sys.free(n).map_or(0.0, |i| u_free[i]);
                 }
+                *system = Some(sys);
             }
             FeSolver::Multigrid { mg, rel_tol } => {
                 let t = Instant::now();
@@ -377,7 +414,15 @@ fn element_nodes(rows: usize, (r, c): Pos) -> [usize; 4] {
 }
 
 impl Leg {
-    fn new(map: &Map, start: Pos, goal: Pos, params: &TomParams) -> Result<Leg, PlanError> {
+    /// The set-up for `start -> goal`; `cancelled` is honoured while the
+    /// direct solver's symbolic factorisation runs.
+    fn new(
+        map: &Map,
+        start: Pos,
+        goal: Pos,
+        params: &TomParams,
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> Result<Leg, PlanError> {
         let (rows, cols) = (map.rows(), map.cols());
         let ne = rows * cols;
         let nodes = (rows + 1) * (cols + 1);
@@ -454,6 +499,7 @@ impl Leg {
                 &active,
                 &load,
                 chosen == LinearSolver::Recycled,
+                cancelled,
             )?,
             LinearSolver::Mg => FeSolver::Multigrid {
                 mg: Box::new(Multigrid::new(rows, cols, &held, &active)),
@@ -497,7 +543,11 @@ impl Leg {
     }
 
     /// Hands the rest of the leg to the direct solver (counted in `mg_fallbacks`).
-    fn fall_back_to_direct(&mut self, timing: &mut Timing) -> Result<(), PlanError> {
+    fn fall_back_to_direct(
+        &mut self,
+        timing: &mut Timing,
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> Result<(), PlanError> {
         timing.mg_fallbacks += 1;
         self.solver = FeSolver::direct(
             self.rows,
@@ -506,6 +556,7 @@ impl Leg {
             &self.active,
             &self.load,
             false,
+            cancelled,
         )?;
         Ok(())
     }
@@ -544,7 +595,7 @@ impl Leg {
             Err(PlanError::Numerical(_)) if matches!(self.solver, FeSolver::Multigrid { .. }) => {
                 // Geometric coarsening can fail on intricate insulated layouts:
                 // the rest of this leg goes to the direct solver.
-                self.fall_back_to_direct(timing)?;
+                self.fall_back_to_direct(timing, &mut || observer.cancelled())?;
                 self.solver
                     .solve(&d.k, &self.load, &mut d.u, observer, timing)?;
             }
@@ -555,7 +606,7 @@ impl Leg {
         {
             // Geometric coarsening is poor on this layout (the solve converged,
             // slowly): the rest of the leg goes to the direct solver.
-            self.fall_back_to_direct(timing)?;
+            self.fall_back_to_direct(timing, &mut || observer.cancelled())?;
         }
 
         // Objective, sensitivities, filter.
@@ -684,6 +735,17 @@ fn optimize_from<O: Observer + ?Sized>(
     observer: &mut O,
     timing: &mut Timing,
 ) -> Result<Optimized, PlanError> {
+    // The set-up below (a shortest path per level, the coarse pre-solves,
+    // the solver's set-up) is cancelled between its phases: each takes well
+    // under 100 ms at a million cells.
+    let check = |observer: &O| {
+        if observer.cancelled() {
+            Err(PlanError::Cancelled)
+        } else {
+            Ok(())
+        }
+    };
+    check(observer)?;
     let (rows, cols) = (map.rows(), map.cols());
     let ne = rows * cols;
     let insulating = params.mass == MassMode::Auto;
@@ -698,20 +760,25 @@ fn optimize_from<O: Observer + ?Sized>(
             );
             me * (dr * dr + dc * dc).sqrt()
         }
-        (None, MassMode::Auto) => params.auto_mass_factor * me * geodesic(map, start, goal),
+        (None, MassMode::Auto) => {
+            params.auto_mass_factor * me * geodesic(map, start, goal, observer)?
+        }
     };
     // auto on big maps: solve the map coarsened by 2 first (recursively). The
     // mass a connected channel needs (as a fraction) is about what the coarse
     // map needed, far more than the geodesic estimate; and its density, carried
     // to this grid, is most of the way to this grid's answer.
+    check(observer)?;
     let coarse = if warm.is_none() && insulating && params.mmin.is_none() && ne > MULTIRES_CELLS {
         coarse_start(map, start, goal, params, segment, observer, timing)?
     } else {
         None
     };
+    check(observer)?;
     let t_setup = Instant::now();
-    let mut leg = Leg::new(map, start, goal, params)?;
+    let mut leg = Leg::new(map, start, goal, params, &mut || observer.cancelled())?;
     timing.solver = Some(leg.chosen);
+    check(observer)?;
     let mut d = leg.design();
     // A carried density starts where the continuation ends: penalty 3.
     let mut first = 1;

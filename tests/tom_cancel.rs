@@ -1,0 +1,113 @@
+//! Cancel latency of TOM on big maps: a run on a worker thread is cancelled
+//! at several moments and the time until `plan` returns is measured. The
+//! ignored benchmark reports the latencies and fails above 100 ms
+//! (`cargo test --release --test tom_cancel -- --ignored --nocapture`).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+use tomstar::map::{Cell, Map};
+use tomstar::planner::tom::fe::LinearSolver;
+use tomstar::planner::tom::{MassMode, TomIteration, TomParams};
+use tomstar::planner::{Flow, Observer, PlanError, PlannerSpec, plan};
+
+/// Cancels when the flag is set, as the editor's Stop button does.
+struct Stop(Arc<AtomicBool>);
+
+impl Observer for Stop {
+    fn tom_iteration(&mut self, _: &TomIteration<'_>) -> Flow {
+        if self.cancelled() {
+            Flow::Stop
+        } else {
+            Flow::Continue
+        }
+    }
+    fn cancelled(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
+}
+
+/// A `side x side` map whose lower 60 % is walled off (so `auto` picks the
+/// direct solver), with rooms along the free band.
+fn walled_off(side: usize) -> Map {
+    let mut m = Map::new(side, side);
+    let band = side * 2 / 5;
+    for r in 0..side {
+        for c in 0..side {
+            let wall = r >= band || (c % 50 == 25 && r % 60 > 8);
+            if wall {
+                m.set((r, c), Cell::Obstacle);
+            }
+        }
+    }
+    m.set((3, 3), Cell::Start);
+    m.set((band - 4, side - 4), Cell::Goal);
+    m
+}
+
+/// The refined case 2 at `side` (multigrid in either mode).
+fn refined(side: usize) -> Map {
+    let m = tomstar::io::study::parse(include_bytes!("../maps/ryu2_multipath.map")).unwrap();
+    m.refine(side / m.rows()).unwrap()
+}
+
+/// Starts `params` on `map`, cancels after `after`, returns the latency
+/// (cancel to return) and whether the run was cancelled (not finished first).
+fn latency(map: &Map, params: &TomParams, after: Duration) -> (Duration, bool) {
+    let problem = map.problem().unwrap();
+    let flag = Arc::new(AtomicBool::new(false));
+    let spec = PlannerSpec::Tom(params.clone());
+    let worker_flag = flag.clone();
+    let worker = std::thread::spawn(move || {
+        let out = plan(&problem, &spec, &mut Stop(worker_flag));
+        (Instant::now(), matches!(out, Err(PlanError::Cancelled)))
+    });
+    std::thread::sleep(after);
+    let t = Instant::now();
+    flag.store(true, Ordering::Relaxed);
+    let (returned, cancelled) = worker.join().unwrap();
+    (returned.saturating_duration_since(t), cancelled)
+}
+
+#[test]
+#[ignore = "benchmark: run in release with --nocapture"]
+fn cancel_is_honoured_within_100_ms_on_big_maps() {
+    let auto = TomParams::default();
+    let seed = TomParams {
+        mass: MassMode::Seed,
+        ..TomParams::default()
+    };
+    let direct = TomParams {
+        solver: LinearSolver::Direct,
+        ..TomParams::default()
+    };
+    let cases: [(&str, Map, &TomParams); 4] = [
+        (
+            "walled-off 1000x1000, auto (direct)",
+            walled_off(1000),
+            &auto,
+        ),
+        ("960x960 auto (multigrid)", refined(960), &auto),
+        ("960x960 seed (multigrid)", refined(960), &seed),
+        ("960x960 auto --solver direct", refined(960), &direct),
+    ];
+    let mut worst = Duration::ZERO;
+    for (name, map, params) in &cases {
+        let mut line = Vec::new();
+        for ms in [30u64, 250, 700, 1500] {
+            let (l, cancelled) = latency(map, params, Duration::from_millis(ms));
+            if cancelled {
+                worst = worst.max(l);
+            }
+            line.push(format!(
+                "after {ms} ms: {:.1} ms{}",
+                l.as_secs_f64() * 1e3,
+                if cancelled { "" } else { " (finished first)" }
+            ));
+        }
+        println!("{name}: {}", line.join(", "));
+    }
+    println!("worst cancel latency {:.1} ms", worst.as_secs_f64() * 1e3);
+    assert!(worst <= Duration::from_millis(100), "{worst:?}");
+}
