@@ -44,6 +44,9 @@ pub const DEBOUNCE: Duration = Duration::from_millis(40);
 /// or seen cell by cell as the robot drives up to it).
 pub const BURST: Duration = Duration::from_millis(1000);
 
+/// How many of TOM's re-plans the Live row lists.
+pub const TOM_HISTORY: usize = 10;
+
 /// Largest map Live and Drive run on (500x500): they plan on the UI thread,
 /// and D* Lite's first plan expands up to every cell (86-110 ms for the
 /// 175 000 cells of the depot map from its far-apart pair, under load 6-7);
@@ -134,6 +137,11 @@ pub struct Live {
     pub tom_last: Option<TomStat>,
     /// The cold start timed after it on the same map (a re-plan's comparison).
     pub tom_cold: Option<TomStat>,
+    /// TOM's finished re-plans, oldest first (at most [`TOM_HISTORY`]):
+    /// each warm re-plan with the cold start timed after it on the same map.
+    pub tom_history: Vec<(TomStat, Option<TomStat>)>,
+    /// Whether TOM was on last frame (switching it on plans at once).
+    tom_was_on: bool,
     /// TOM jobs started, and how many of them a newer change cancelled.
     pub tom_jobs: usize,
     /// See [`Live::tom_jobs`].
@@ -173,6 +181,8 @@ impl Default for Live {
             tom_path: Vec::new(),
             tom_last: None,
             tom_cold: None,
+            tom_history: Vec::new(),
+            tom_was_on: true,
             tom_jobs: 0,
             tom_superseded: 0,
             tom_status: String::new(),
@@ -194,6 +204,7 @@ impl Live {
             speed: self.speed,
             sensor: self.sensor,
             tom: self.tom,
+            tom_was_on: self.tom,
             tom_params: self.tom_params.clone(),
             wake: self.wake.clone(),
             rules,
@@ -254,6 +265,19 @@ impl Live {
             return;
         }
         self.poll_tom();
+        if self.tom != self.tom_was_on {
+            self.tom_was_on = self.tom;
+            if self.tom {
+                // Switched on: TOM plans the map as it is now.
+                self.start_tom(map);
+            } else {
+                // Switched off: its job is dropped and its path, now stale, hidden.
+                self.tom_run = None;
+                self.tom_awaiting = false;
+                self.tom_path.clear();
+                self.tom_status.clear();
+            }
+        }
         let due = self.pending.is_some_and(|t| now >= t + DEBOUNCE);
         if self.mode == LiveMode::Live && due {
             self.pending = None;
@@ -530,6 +554,11 @@ impl Live {
         if finished {
             self.tom_run = None;
             self.tom_awaiting = false;
+            if let Some(t) = self.tom_last.clone().filter(|t| t.start == TomStart::Warm) {
+                self.tom_history.push((t, self.tom_cold.clone()));
+                let extra = self.tom_history.len().saturating_sub(TOM_HISTORY);
+                self.tom_history.drain(..extra);
+            }
         }
     }
 
@@ -794,6 +823,17 @@ mod tests {
             "{}",
             live.tom_status
         );
+        assert_eq!(live.tom_history, vec![(warm.clone(), Some(cold.clone()))]);
+        // TOM switched off: its path is hidden; on again: it plans at once (warm).
+        live.tom = false;
+        live.update(&blocked, t);
+        assert!(live.tom_path.is_empty() && !live.tom_running());
+        live.tom = true;
+        live.update(&blocked, t);
+        assert!(live.tom_running());
+        until_tom_settles(&mut live, &blocked, &mut t);
+        assert!(valid(&blocked, &live.tom_path) >= d - 1e-9);
+        assert_eq!(live.tom_history.len(), 2);
         // The legend names both detours with their lengths.
         let o = crate::app::ui::live::Overlay::of(&live).unwrap_or_else(|| panic!("no overlay"));
         let texts: Vec<_> = o.legend.iter().map(|l| l.text.as_str()).collect();

@@ -159,10 +159,52 @@ pub fn ui(ui: &mut egui::Ui, live: &mut Live) -> Option<LiveMode> {
             ui.label(&live.status);
         }
     });
-    if live.mode != LiveMode::Off && live.tom && !live.tom_status.is_empty() {
-        ui.label(egui::RichText::new(&live.tom_status).color(TOM_PATH_COLOUR));
+    // Both rows whenever TOM re-plans, filled or not: the canvas below does
+    // not jump when the first result arrives.
+    if live.mode != LiveMode::Off && live.tom {
+        let status = if live.tom_status.is_empty() {
+            "TOM: waiting for the first plan"
+        } else {
+            &live.tom_status
+        };
+        ui.label(egui::RichText::new(status).color(TOM_PATH_COLOUR));
+        egui::CollapsingHeader::new(format!(
+            "TOM's re-plans: warm against cold ({})",
+            live.tom_history.len()
+        ))
+        .id_salt("tom re-plans")
+        .show(ui, |ui| history(ui, live));
     }
     chosen
+}
+
+/// The last re-plans: warm iterations, time and length against the cold
+/// start's on the same map.
+fn history(ui: &mut egui::Ui, live: &Live) {
+    let cell = |s: Option<&crate::app::live::TomStat>| {
+        s.map_or("-".to_string(), |s| {
+            format!(
+                "{} it, {:.1} ms, {}",
+                s.iterations,
+                s.time_ms,
+                length(s.length)
+            )
+        })
+    };
+    egui::Grid::new("tom re-plans grid")
+        .striped(true)
+        .show(ui, |ui| {
+            ui.label("#");
+            ui.label("warm");
+            ui.label("cold (same map, after it)");
+            ui.end_row();
+            for (k, (warm, cold)) in live.tom_history.iter().enumerate() {
+                ui.label(format!("{}", k + 1));
+                ui.label(cell(Some(warm)));
+                ui.label(cell(cold.as_ref()));
+                ui.end_row();
+            }
+        });
 }
 
 fn polyline(
