@@ -346,10 +346,18 @@ impl<'a> Search<'a> {
                 _ => (&[], 1.0, 0.0),
             };
             let st = &mut *self.state;
+            // The legal moves first, into a buffer on the stack, then one loop
+            // over them: the body is compiled once, not once per direction.
+            let mut next = [(0usize, 0usize, 0usize, 0.0f64); 8];
+            let mut count = 0;
             moves.for_each_rc(passable, cell, |n, nr, nc, length| {
+                next[count] = (n, nr, nc, length);
+                count += 1;
+            });
+            for &(n, nr, nc, length) in &next[..count] {
                 let node = &mut st.nodes[n];
                 if node.mark == CLOSED {
-                    return;
+                    continue;
                 }
                 // A step costs its length times the mean of its cells' costs.
                 let ng = if COSTED {
@@ -375,7 +383,7 @@ impl<'a> Search<'a> {
                         st.heap.push(Entry::new(f, ng, n));
                     }
                 }
-            });
+            }
             if st.order.len() < st.record_limit {
                 st.order.push(cell as u32);
                 st.touched_after.push(st.touched.len() as u32);

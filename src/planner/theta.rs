@@ -210,16 +210,23 @@ fn search(
         // Every neighbour is offered the parent's straight line; the check
         // waits until it is expanded.
         let (pg, pp) = (state.nodes[parent].g, pos(parent));
+        // The legal steps into a buffer first, then one loop over them (as A*).
+        let mut next = [(0usize, (0usize, 0usize)); 8];
+        let mut count = 0;
         grid_steps(grid, p, |n, np, _| {
+            next[count] = (n, np);
+            count += 1;
+        });
+        for &(n, np) in &next[..count] {
             let nn = state.nodes[n];
             if nn.mark == CLOSED {
-                return;
+                continue;
             }
             // The straight line is at least the larger coordinate difference:
             // when even that does not improve the node, skip the square root.
             let cheb = pp.0.abs_diff(np.0).max(pp.1.abs_diff(np.1)) as f64;
             if pg + cheb >= nn.g {
-                return;
+                continue;
             }
             let ng = pg + distance(pp, np);
             if ng < nn.g {
@@ -234,7 +241,7 @@ fn search(
                 state.generated += 1;
                 state.heap.push(Entry::new(ng + h(np), ng, n));
             }
-        });
+        }
         state.record_expansion(cell);
     }
     None
