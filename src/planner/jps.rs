@@ -14,9 +14,11 @@
 //!   side cell just behind it is blocked (that side cell can only be reached
 //!   optimally through this one); its successors are the straight move, the side
 //!   move and the diagonal between them;
-//! - moving diagonally, a cell is a jump point when one of its two straight scans
-//!   (along the diagonal's components) finds a jump point or the goal; its
-//!   successors are those two straight moves and the diagonal.
+//! - moving diagonally, every diagonal cell scans straight along the diagonal's
+//!   two components; the jump points those scans find are successors of the
+//!   cell the diagonal jump started from (Harabor & Grastien 2014: the diagonal
+//!   cell itself is neither pushed nor expanded, so its lines are scanned once),
+//!   and the diagonal goes on until it is blocked.
 //!
 //! Corner cutting is not supported: the pruning rules above are only correct
 //! without it (the planner interface refuses `Corners::Cut` for JPS).
@@ -306,42 +308,43 @@ impl<'a> JpsSearch<'a> {
         end
     }
 
-    /// The diagonal jump from `(r, c)` by `(dr, dc)`: the first diagonal cell
-    /// that is the goal or from which a straight scan finds a jump point.
-    fn jump_diagonal(
-        &mut self,
-        r: usize,
-        c: usize,
-        dr: isize,
-        dc: isize,
-    ) -> Option<(usize, usize)> {
+    /// The diagonal jump from `(r, c)` by `(dr, dc)`, relaxing what it finds on
+    /// the way: the goal, and the jump points of the two straight scans from
+    /// every diagonal cell, as successors of `from` itself (Harabor & Grastien
+    /// 2014: the diagonal cell is not pushed, expanded later and scanned from
+    /// again; the path to a successor is the diagonal, then the straight line).
+    fn jump_diagonal(&mut self, from: usize, r: usize, c: usize, g: f64, dr: isize, dc: isize) {
         let (horizontal, vertical) = (
             if dc > 0 { EAST } else { WEST },
             if dr > 0 { SOUTH } else { NORTH },
         );
-        let (mut r, mut c) = (r as isize, c as isize);
+        let (mut dr_at, mut dc_at) = (r as isize, c as isize);
         let grid = self.grid;
         loop {
-            let (nr, nc) = (r + dr, c + dc);
-            if !(grid.open(nr, c) && grid.open(r, nc) && grid.open(nr, nc)) {
-                return None;
+            let (nr, nc) = (dr_at + dr, dc_at + dc);
+            if !(grid.open(nr, dc_at) && grid.open(dr_at, nc) && grid.open(nr, nc)) {
+                return;
             }
-            (r, c) = (nr, nc);
-            let (ur, uc) = (r as usize, c as usize);
+            (dr_at, dc_at) = (nr, nc);
+            let (ur, uc) = (dr_at as usize, dc_at as usize);
             self.state.scanned += 1;
             if self.state.trace {
                 self.state.mark_scanned(ur * grid.cols() + uc);
             }
-            if (ur, uc) == self.goal_rc
-                || self.jump_straight(ur, uc, horizontal).is_some()
-                || self.jump_straight(ur, uc, vertical).is_some()
-            {
-                return Some((ur, uc));
+            if (ur, uc) == self.goal_rc {
+                self.relax(from, r, c, g, ur, uc);
+                return;
+            }
+            if let Some((jr, jc)) = self.jump_straight(ur, uc, horizontal) {
+                self.relax(from, r, c, g, jr, jc);
+            }
+            if let Some((jr, jc)) = self.jump_straight(ur, uc, vertical) {
+                self.relax(from, r, c, g, jr, jc);
             }
         }
     }
 
-    /// Jumps from `(r, c)` by `(dr, dc)` and relaxes the jump point it finds.
+    /// Jumps from `(r, c)` by `(dr, dc)` and relaxes the jump points it finds.
     #[inline(always)]
     fn jump_and_relax(&mut self, from: usize, r: usize, c: usize, g: f64, dr: isize, dc: isize) {
         let found = if dr == 0 {
@@ -349,11 +352,17 @@ impl<'a> JpsSearch<'a> {
         } else if dc == 0 {
             self.jump_straight(r, c, if dr > 0 { SOUTH } else { NORTH })
         } else {
-            self.jump_diagonal(r, c, dr, dc)
+            return self.jump_diagonal(from, r, c, g, dr, dc);
         };
-        let Some((jr, jc)) = found else {
-            return;
-        };
+        if let Some((jr, jc)) = found {
+            self.relax(from, r, c, g, jr, jc);
+        }
+    }
+
+    /// Offers the jump point `(jr, jc)`, reached from `from` at `(r, c)` (cost
+    /// `g` so far) by the diagonal and then the straight line between them.
+    #[inline(always)]
+    fn relax(&mut self, from: usize, r: usize, c: usize, g: f64, jr: usize, jc: usize) {
         let cell = jr * self.grid.cols() + jc;
         let ng = g + octile(jr.abs_diff(r), jc.abs_diff(c));
         let h = self.h(jr, jc);
@@ -418,9 +427,10 @@ impl<'a> JpsSearch<'a> {
             self.state.record_expansion(cell);
             return JpsStep::Expanded(cell);
         }
+        // The direction of the last move: from the parent the path runs
+        // diagonally, then straight along the longer difference.
         let p = node.parent as usize;
-        let dr = (ri - (p / cols) as isize).signum();
-        let dc = (ci - (p % cols) as isize).signum();
+        let (dr, dc) = last_move(((p / cols) as isize, (p % cols) as isize), (ri, ci));
         let grid = self.grid;
         if dr != 0 && dc != 0 {
             self.jump_and_relax(cell, r, c, g, dr, 0);
@@ -496,8 +506,8 @@ impl<'a> JpsSearch<'a> {
     }
 
     /// The path as every cell (start first) and its length, once the goal has
-    /// been found. Between two jump points the path is a straight or a
-    /// diagonal line.
+    /// been found. Between two jump points the path runs diagonally, then
+    /// straight.
     pub fn path(&self) -> Option<(Vec<usize>, f64)> {
         let points = self.jump_points()?;
         let cols = self.grid.cols();
@@ -506,12 +516,30 @@ impl<'a> JpsSearch<'a> {
             let (r0, c0) = ((w[0] / cols) as isize, (w[0] % cols) as isize);
             let (r1, c1) = ((w[1] / cols) as isize, (w[1] % cols) as isize);
             let (dr, dc) = ((r1 - r0).signum(), (c1 - c0).signum());
-            let n = (r1 - r0).abs().max((c1 - c0).abs());
-            for k in 1..=n {
-                cells.push(((r0 + dr * k) * cols as isize + c0 + dc * k) as usize);
+            let diagonal = (r1 - r0).abs().min((c1 - c0).abs());
+            let (mut r, mut c) = (r0, c0);
+            for _ in 0..diagonal {
+                (r, c) = (r + dr, c + dc);
+                cells.push((r * cols as isize + c) as usize);
+            }
+            let (sr, sc) = last_move((r0, c0), (r1, c1));
+            while (r, c) != (r1, c1) {
+                (r, c) = (r + sr, c + sc);
+                cells.push((r * cols as isize + c) as usize);
             }
         }
         Some((cells, self.state.nodes[self.goal].g))
+    }
+}
+
+/// The last move of the path between two consecutive jump points (the
+/// diagonal first, then straight along the longer difference).
+fn last_move(from: (isize, isize), to: (isize, isize)) -> (isize, isize) {
+    let (dr, dc) = (to.0 - from.0, to.1 - from.1);
+    match dr.abs().cmp(&dc.abs()) {
+        std::cmp::Ordering::Greater => (dr.signum(), 0),
+        std::cmp::Ordering::Less => (0, dc.signum()),
+        std::cmp::Ordering::Equal => (dr.signum(), dc.signum()),
     }
 }
 
