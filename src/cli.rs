@@ -189,6 +189,44 @@ impl MapInput {
     }
 }
 
+/// The terrain options of the commands that plan (`plan`, `compare`,
+/// `replan`): each replaces what the map file says.
+#[derive(clap::Args, Clone)]
+struct TerrainArgs {
+    /// Cell costs: a CSV of reals >= 1, one row per map row, the map's shape
+    /// (values on obstacle cells are ignored). Replaces the map file's costs.
+    #[arg(long, value_name = "COSTS.csv")]
+    costs: Option<PathBuf>,
+    /// The robot's radius in cells (a real >= 0): cells whose centre is within
+    /// it of an obstacle cell's centre are blocked. Replaces the map file's.
+    #[arg(long, value_name = "R", value_parser = parse_clearance, allow_hyphen_values = true)]
+    clearance: Option<f64>,
+    /// Soft costs near obstacles, as Nav2's inflation layer: a cell at
+    /// distance d <= RADIUS from an obstacle costs 4 exp(-SCALE (d - R)) more.
+    #[arg(long, value_name = "RADIUS,SCALE", value_parser = parse_inflation, allow_hyphen_values = true)]
+    inflation: Option<Inflation>,
+}
+
+impl TerrainArgs {
+    /// Puts the options given into `m`'s terrain (before the endpoints are
+    /// placed, so that --far-apart places them where the robot fits).
+    fn apply(&self, m: &mut Map, path: &Path) -> anyhow::Result<()> {
+        let mut terrain = m.terrain().clone();
+        if let Some(c) = &self.costs {
+            terrain.costs = Some(io::read_costs(c, m)?);
+        }
+        if let Some(r) = self.clearance {
+            terrain.clearance = r;
+        }
+        if let Some(i) = self.inflation {
+            terrain.inflation = Some(i);
+        }
+        m.set_terrain(terrain)
+            .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        Ok(())
+    }
+}
+
 /// Options shared by the commands that plan. Options a planner does not use
 /// are refused when that planner runs alone (never silently ignored).
 #[derive(clap::Args, Clone)]
@@ -204,18 +242,8 @@ struct PlanOpts {
     repeat: usize,
     #[command(flatten)]
     input: MapInput,
-    /// Cell costs: a CSV of reals >= 1, one row per map row, the map's shape
-    /// (values on obstacle cells are ignored). Replaces the map file's costs.
-    #[arg(long, value_name = "COSTS.csv")]
-    costs: Option<PathBuf>,
-    /// The robot's radius in cells (a real >= 0): cells whose centre is within
-    /// it of an obstacle cell's centre are blocked. Replaces the map file's.
-    #[arg(long, value_name = "R", value_parser = parse_clearance, allow_hyphen_values = true)]
-    clearance: Option<f64>,
-    /// Soft costs near obstacles, as Nav2's inflation layer: a cell at
-    /// distance d <= RADIUS from an obstacle costs 4 exp(-SCALE (d - R)) more.
-    #[arg(long, value_name = "RADIUS,SCALE", value_parser = parse_inflation, allow_hyphen_values = true)]
-    inflation: Option<Inflation>,
+    #[command(flatten)]
+    terrain: TerrainArgs,
     /// TOM: minimum mass fraction Mmin, in (0, 1] (default: from the mass mode).
     #[arg(long, value_parser = parse_mmin)]
     mmin: Option<f64>,
@@ -415,10 +443,8 @@ enum Command {
         corners: Option<CornersArg>,
         #[command(flatten)]
         input: MapInput,
-        /// Cell costs: a CSV of reals >= 1, one row per map row, the map's shape
-        /// (values on obstacle cells are ignored). Replaces the map file's costs.
-        #[arg(long, value_name = "COSTS.csv")]
-        costs: Option<PathBuf>,
+        #[command(flatten)]
+        terrain: TerrainArgs,
         /// One JSON object per step, one per line: step, found, length (geometric),
         /// cost, path, expanded, time_ms, scratch_length, scratch_cost,
         /// scratch_expanded, scratch_time_ms.
@@ -658,17 +684,9 @@ fn run(cli: Cli) -> Result<u8, Failure> {
             connectivity,
             corners,
             input,
-            costs,
+            terrain,
             json,
-        }) => cmd_replan(
-            &map,
-            &edits,
-            connectivity,
-            corners,
-            &input,
-            costs.as_deref(),
-            json,
-        ),
+        }) => cmd_replan(&map, &edits, connectivity, corners, &input, &terrain, json),
     }
 }
 
@@ -679,18 +697,12 @@ fn cmd_replan(
     connectivity: Option<Connectivity>,
     corners: Option<CornersArg>,
     input: &MapInput,
-    costs: Option<&Path>,
+    terrain: &TerrainArgs,
     json: bool,
 ) -> Result<u8, Failure> {
     use tomstar::planner::replan;
     let mut m = input.read(map)?;
-    // As plan's --costs: replaces the map file's costs, before the endpoints.
-    if let Some(c) = costs {
-        let mut terrain = m.terrain().clone();
-        terrain.costs = Some(io::read_costs(c, &m)?);
-        m.set_terrain(terrain)
-            .map_err(|e| anyhow!("{}: {e}", map.display()))?;
-    }
+    terrain.apply(&mut m, map)?;
     let m = input.place(m, map)?;
     let problem = m.problem().map_err(|e| match e {
         MapError::NoStart | MapError::NoGoal => anyhow!(
@@ -745,20 +757,7 @@ fn refuse_other_pictures(out: &Path) -> anyhow::Result<()> {
 
 fn load_problem(path: &Path, opts: &PlanOpts) -> anyhow::Result<Problem> {
     let mut m = opts.input.read(path)?;
-    // --costs, --clearance and --inflation replace what the map file says;
-    // before the endpoints, so that --far-apart places them where the robot fits.
-    let mut terrain = m.terrain().clone();
-    if let Some(c) = &opts.costs {
-        terrain.costs = Some(io::read_costs(c, &m)?);
-    }
-    if let Some(r) = opts.clearance {
-        terrain.clearance = r;
-    }
-    if let Some(i) = opts.inflation {
-        terrain.inflation = Some(i);
-    }
-    m.set_terrain(terrain)
-        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    opts.terrain.apply(&mut m, path)?;
     let m = opts.input.place(m, path)?;
     m.problem().map_err(|e| match e {
         MapError::NoStart | MapError::NoGoal => anyhow!(

@@ -253,3 +253,64 @@ fn costs_replace_the_map_files_costs_as_in_plan() {
     assert_eq!(code, 2);
     assert!(err.contains("no/such.csv"), "{err}");
 }
+
+#[test]
+fn clearance_and_inflation_follow_the_edits_as_plan_sees_them() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let map = write(d, "room.map", ROOM);
+    // Step 1: an obstacle next to the start: with clearance 1 the start lies
+    // in the cleared zone (no path); step 2 takes it away again.
+    let edits = write(d, "edits.csv", "step,row,col,value\n1,2,0,1\n2,2,0,0\n");
+    let (code, out, err) = tomstar(&[
+        "replan",
+        &map,
+        "--edits",
+        &edits,
+        "--clearance",
+        "1",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let steps = json_lines(&out);
+    assert_eq!(steps.len(), 3);
+    assert_eq!(steps[0]["length"], 6.0);
+    assert_eq!(steps[1]["found"], false, "{out}");
+    assert_eq!(steps[1]["scratch_cost"], serde_json::Value::Null);
+    assert_eq!(steps[2]["length"], 6.0);
+    // Inflation: the costs replan repairs are the costs plan finds on the
+    // edited map (a wall across the middle with a gap at the top).
+    let mut wall = String::from("step,row,col,value\n");
+    for r in 1..7 {
+        wall += &format!("1,{r},3,1\n");
+    }
+    let wall = write(d, "wall.csv", &wall);
+    let (code, out, err) = tomstar(&[
+        "replan",
+        &map,
+        "--edits",
+        &wall,
+        "--inflation",
+        "2,1",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let steps = json_lines(&out);
+    let mut walled: Vec<String> = ROOM.lines().map(str::to_string).collect();
+    for row in walled.iter_mut().skip(1) {
+        row.replace_range(6..7, "1");
+    }
+    let walled = write(d, "walled.map", &(walled.join("\n") + "\n"));
+    for (k, file) in [(0, &map), (1, &walled)] {
+        let (code, planned, err) = tomstar(&["plan", file, "--inflation", "2,1", "--json"]);
+        assert_eq!(code, 0, "{err}");
+        let planned: serde_json::Value = serde_json::from_str(planned.trim()).unwrap();
+        let (a, b) = (
+            steps[k]["cost"].as_f64().unwrap(),
+            planned["cost"].as_f64().unwrap(),
+        );
+        assert!((a - b).abs() < 1e-6, "step {k}: {a} vs plan's {b}");
+        assert!((a - steps[k]["scratch_cost"].as_f64().unwrap()).abs() < 1e-6);
+    }
+    assert!(steps[1]["cost"].as_f64().unwrap() > steps[1]["length"].as_f64().unwrap());
+}

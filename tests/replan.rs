@@ -394,3 +394,75 @@ proptest! {
         stop_scenario(rows, cols, density, seed, four, cut, &stops, &steps)?;
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(120))]
+
+    /// With a robot's clearance and inflation, the cleared zone and the
+    /// inflated costs follow the edits: every repair costs what planning the
+    /// edited map from scratch costs (found exactly when a path exists, none
+    /// when the clearance blocks the start, a stop or the goal).
+    #[test]
+    fn repairs_with_clearance_and_inflation_match_planning_from_scratch(
+        rows in 3usize..14,
+        cols in 3usize..14,
+        density in 0.0f64..0.25,
+        seed in any::<u64>(),
+        clearance in prop_oneof![Just(0.0f64), Just(0.5), Just(1.0), Just(1.5)],
+        inflation in proptest::option::of((1.0f64..4.0, 0.3f64..2.0)),
+        four in any::<bool>(),
+        cut in any::<bool>(),
+        stop in proptest::option::of((0usize..64, 0usize..64)),
+        steps in proptest::collection::vec(arb_step(), 1..8),
+    ) {
+        use tomstar::planner::replan::Replanner;
+        use tomstar::terrain::{Inflation, Terrain};
+        let mut map = Map::random(rows, cols, density, seed);
+        if let Some((r, c)) = stop {
+            let p = (r % rows, c % cols);
+            if p != (0, 0) && p != (rows - 1, cols - 1) {
+                map.set(p, Cell::Stopover);
+            }
+        }
+        let terrain = Terrain {
+            clearance,
+            inflation: inflation.map(|(radius, scale)| Inflation { radius, scale }),
+            ..Default::default()
+        };
+        map.set_terrain(terrain).unwrap();
+        let problem = map.problem().unwrap();
+        let conn = if four { Connectivity::Four } else { Connectivity::Eight };
+        let corners = if cut { Corners::Cut } else { Corners::NoCut };
+        let mut r = Replanner::new(&problem, conn, corners).unwrap();
+        let order = r.points();
+        for (k, step) in std::iter::once(None).chain(steps.iter().map(Some)).enumerate() {
+            if let Some(step) = step {
+                let edits: Vec<_> = step
+                    .edits
+                    .iter()
+                    .map(|&(a, b, obstacle)| ((a % rows, b % cols), !obstacle))
+                    .filter(|&(p, _)| !order.contains(&p))
+                    .collect();
+                for &(p, passable) in &edits {
+                    map.set(p, if passable { Cell::Free } else { Cell::Obstacle });
+                }
+                r.apply(&edits).unwrap();
+            }
+            let repair = r.plan();
+            // From scratch: the edited map's own grid (its field recomputed).
+            let grid = Grid::new(&map, conn, corners);
+            let want: Option<f64> = order
+                .windows(2)
+                .map(|w| grid.shortest(w[0], w[1]).map(|(_, c)| c))
+                .sum();
+            prop_assert_eq!(repair.found, want.is_some(), "step {}", k);
+            if let (Some(a), Some(b)) = (repair.cost, want) {
+                prop_assert!((a - b).abs() < 1e-7 * b.max(1.0), "step {}: {} vs {}", k, a, b);
+                let p = Problem { map: map.clone(), ..problem.clone() };
+                check_path(&p, &repair.path, conn, corners).map_err(TestCaseError::fail)?;
+            }
+            let scratch = r.scratch();
+            prop_assert_eq!(scratch.cost.is_some(), want.is_some(), "step {}", k);
+        }
+    }
+}

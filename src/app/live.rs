@@ -401,9 +401,12 @@ impl Live {
                 self.status = e.to_string();
                 return;
             }
-            let blocks = edits
-                .iter()
-                .any(|&(p, passable)| !passable && self.path.contains(&p));
+            // Blocked as the planner sees it: painted over, or (with a
+            // clearance) too close to new paint for the robot.
+            let blocks = r
+                .legs()
+                .first()
+                .is_some_and(|leg| self.path.iter().any(|&p| !leg.grid().is_passable(p)));
             if blocks {
                 // The path before this change is the ghost, unless a block of
                 // the same burst took it already.
@@ -752,6 +755,16 @@ mod tests {
         panic!("TOM did not finish: {}", live.tom_status);
     }
 
+    /// Live mode switched on over `map`, its first plans (TOM's too) done.
+    fn settled_live(map: &Map) -> (Live, Instant) {
+        let mut live = Live::default();
+        live.set_mode(LiveMode::Live, Corners::Cut, false);
+        let mut t = Instant::now();
+        live.update(map, t);
+        until_tom_settles(&mut live, map, &mut t);
+        (live, t)
+    }
+
     fn valid(map: &Map, path: &[Pos]) -> f64 {
         let p = map.problem().unwrap_or_else(|e| panic!("{e}"));
         check_path(&p, path, Connectivity::Eight, Corners::Cut)
@@ -761,11 +774,7 @@ mod tests {
     #[test]
     fn a_wall_across_the_path_shows_both_detours_and_toms_warm_and_cold_numbers() {
         let map = case("ryu2_multipath.map");
-        let mut live = Live::default();
-        live.set_mode(LiveMode::Live, Corners::Cut, false);
-        let mut t = Instant::now();
-        live.update(&map, t);
-        until_tom_settles(&mut live, &map, &mut t);
+        let (mut live, mut t) = settled_live(&map);
         let before = live.path.clone();
         assert_eq!(
             live.tom_last.as_ref().map(|s| s.start),
@@ -934,5 +943,39 @@ mod tests {
         );
         assert_eq!(first_stop.map(|k| order[k]), Some(visited[0]));
         assert!(live.status.starts_with("arrived"), "{}", live.status);
+    }
+
+    #[test]
+    fn with_a_clearance_the_cleared_zone_follows_the_paint_for_both_planners() {
+        let mut map = Map::reset(12, 12);
+        let terrain = tomstar::terrain::Terrain {
+            clearance: 1.0,
+            ..Default::default()
+        };
+        map.set_terrain(terrain).unwrap_or_else(|e| panic!("{e}"));
+        let (mut live, mut t) = settled_live(&map);
+        let before = live.path.clone();
+        // A wall down column 6, open at the bottom: the robot keeps a cell
+        // away from it (columns 5 and 7 are cleared).
+        for r in 0..9 {
+            map.set((r, 6), Cell::Obstacle);
+        }
+        live.map_changed(t);
+        t += DEBOUNCE;
+        live.update(&map, t);
+        assert_eq!(live.ghost, before);
+        until_tom_settles(&mut live, &map, &mut t);
+        let grid = Grid::new(&map, Connectivity::Eight, Corners::Cut);
+        assert!(!grid.is_passable((4, 5)) && !grid.is_passable((4, 7)));
+        let d = valid(&map, &live.path);
+        let want = grid.shortest((0, 0), (11, 11)).map(|(_, l)| l);
+        assert!((d - want.unwrap_or(0.0)).abs() < 1e-9);
+        let tl = valid(&map, &live.tom_path);
+        assert!(tl >= d - 1e-9);
+        assert!(
+            live.status.starts_with("D* Lite: length"),
+            "{}",
+            live.status
+        );
     }
 }

@@ -57,7 +57,7 @@ use std::collections::BinaryHeap;
 use thiserror::Error;
 
 /// Why D* Lite refused a cell.
-#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[derive(Debug, Clone, PartialEq, Error)]
 pub enum DStarError {
     /// The cell is not on the grid.
     #[error("cell ({}, {}) is outside the {rows}x{cols} map", .pos.0, .pos.1)]
@@ -76,6 +76,17 @@ pub enum DStarError {
         pos: Pos,
         /// "start" or "goal".
         what: &'static str,
+    },
+    /// A cell cost below the least cost the heuristic was built for (it
+    /// would no longer be a lower bound).
+    #[error("cell ({}, {}) would cost {cost}, below the least cost {least} the search was built for", .pos.0, .pos.1)]
+    Cost {
+        /// The refused cell.
+        pos: Pos,
+        /// Its new cost.
+        cost: f32,
+        /// The least cost the search allows.
+        least: f64,
     },
     /// The start or goal given is an obstacle.
     #[error("the {what} ({}, {}) is an obstacle", .pos.0, .pos.1)]
@@ -138,6 +149,8 @@ pub struct DStarLite {
     /// The cost of each cell (`None`: every cell costs 1): a step costs its
     /// length times the mean of its two cells' costs, as in [`Grid::step_cost`].
     costs: Option<Vec<f32>>,
+    /// The least cost a cell may have (the heuristic's factor).
+    least: f64,
     start: usize,
     /// The start when `km` was last brought up to date.
     last: usize,
@@ -160,6 +173,27 @@ impl DStarLite {
     /// A planner from `start` to `goal` on `grid` (its connectivity, corner
     /// rule and step costs). Nothing is searched until [`DStarLite::compute`].
     pub fn new(grid: Grid, start: Pos, goal: Pos) -> Result<DStarLite, DStarError> {
+        // The heuristic's factor: the least cost of any cell, passable or not,
+        // so that opening a cell never makes it inadmissible (costs are >= 1).
+        let costs = grid.costs();
+        let least = costs.map_or(1.0, |c| {
+            c.iter().copied().fold(f32::INFINITY, f32::min).max(1.0) as f64
+        });
+        let most = costs.map_or(1.0, |c| c.iter().copied().fold(1.0f32, f32::max) as f64);
+        DStarLite::with_bounds(grid, start, goal, least, most)
+    }
+
+    /// A planner whose cells may later cost anything in `least..=most`
+    /// ([`DStarLite::update_costs`]): the heuristic is scaled by `least`
+    /// (at least 1), the fixed-point unit chosen for `most`. Costs the grid
+    /// has outside the range widen it.
+    pub fn with_bounds(
+        grid: Grid,
+        start: Pos,
+        goal: Pos,
+        least: f64,
+        most: f64,
+    ) -> Result<DStarLite, DStarError> {
         let n = grid.rows() * grid.cols();
         let check = |pos: Pos, what| {
             if pos.0 >= grid.rows() || pos.1 >= grid.cols() {
@@ -175,15 +209,13 @@ impl DStarLite {
             }
         };
         let (s, t) = (check(start, "start")?, check(goal, "goal")?);
-        // The heuristic's factor: the least cost of any cell, passable or not,
-        // so that opening a cell never makes it inadmissible (costs are >= 1).
         let costs = grid.costs().map(<[f32]>::to_vec);
-        let least = costs.as_ref().map_or(1.0, |c| {
-            c.iter().copied().fold(f32::INFINITY, f32::min).max(1.0) as f64
+        let (lo, hi) = costs.as_ref().map_or((1.0f32, 1.0f32), |c| {
+            c.iter()
+                .fold((f32::INFINITY, 1.0f32), |(a, b), &x| (a.min(x), b.max(x)))
         });
-        let most = costs
-            .as_ref()
-            .map_or(1.0, |c| c.iter().copied().fold(1.0f32, f32::max) as f64);
+        let least = least.min(f64::from(lo)).max(1.0);
+        let most = most.max(f64::from(hi)).max(1.0);
         let scale = fixed_scale(n, most);
         let mut planner = DStarLite {
             heuristic: grid.heuristic(),
@@ -191,6 +223,7 @@ impl DStarLite {
             diagonal: fixed(super::grid::SQRT2 * least, scale),
             scale,
             costs,
+            least,
             grid,
             start: s,
             last: s,
@@ -254,38 +287,86 @@ impl DStarLite {
             }
         }
         self.sync_start();
-        self.stamp = self.stamp.wrapping_add(1);
-        if self.stamp == 0 {
-            self.seen.fill(0);
-            self.stamp = 1;
-        }
+        self.next_stamp();
         // Every edge whose cost or existence can change touches the changed
         // cell or, under the no-cut rule, is a diagonal between two of its
         // straight neighbours: all within its 3x3 block. Their look-ahead
         // values are recomputed once the whole batch is applied.
         let mut affected = Vec::new();
         for &(pos, passable) in cells {
-            if !self.grid.set_passable(pos, passable) {
+            if self.grid.set_passable(pos, passable) {
+                self.mark_block(pos, &mut affected);
+            }
+        }
+        self.recompute(affected);
+        Ok(())
+    }
+
+    /// Changes cells' costs at once: `(cell, cost)` (a robot's inflation
+    /// around a new obstacle). A cost below the least the search was built
+    /// for ([`DStarLite::with_bounds`]) is refused and the batch changes
+    /// nothing; costs above the most it was built for are allowed (the
+    /// fixed-point unit then bounds the costliest path less widely). Call
+    /// [`DStarLite::compute`] afterwards.
+    pub fn update_costs(&mut self, cells: &[(Pos, f32)]) -> Result<(), DStarError> {
+        let (rows, cols) = (self.grid.rows(), self.grid.cols());
+        for &(pos, cost) in cells {
+            if pos.0 >= rows || pos.1 >= cols {
+                return Err(DStarError::Outside { pos, rows, cols });
+            }
+            if cost.is_nan() || f64::from(cost) < self.least {
+                let least = self.least;
+                return Err(DStarError::Cost { pos, cost, least });
+            }
+        }
+        self.sync_start();
+        self.next_stamp();
+        let n = rows * cols;
+        let mut affected = Vec::new();
+        for &(pos, cost) in cells {
+            let i = self.grid.index(pos);
+            let costs = self.costs.get_or_insert_with(|| vec![1.0; n]);
+            if costs[i] == cost {
                 continue;
             }
-            let (r, c) = pos;
-            for nr in r.saturating_sub(1)..=(r + 1).min(rows - 1) {
-                for nc in c.saturating_sub(1)..=(c + 1).min(cols - 1) {
-                    let i = nr * cols + nc;
-                    if self.seen[i] != self.stamp {
-                        self.seen[i] = self.stamp;
-                        affected.push(i);
-                    }
+            costs[i] = cost;
+            self.mark_block(pos, &mut affected);
+        }
+        self.recompute(affected);
+        Ok(())
+    }
+
+    /// A new stamp for collecting one batch's cells.
+    fn next_stamp(&mut self) {
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            self.seen.fill(0);
+            self.stamp = 1;
+        }
+    }
+
+    /// Collects the 3x3 block around `pos` (each cell once per batch).
+    fn mark_block(&mut self, (r, c): Pos, affected: &mut Vec<usize>) {
+        let (rows, cols) = (self.grid.rows(), self.grid.cols());
+        for nr in r.saturating_sub(1)..=(r + 1).min(rows - 1) {
+            for nc in c.saturating_sub(1)..=(c + 1).min(cols - 1) {
+                let i = nr * cols + nc;
+                if self.seen[i] != self.stamp {
+                    self.seen[i] = self.stamp;
+                    affected.push(i);
                 }
             }
         }
+    }
+
+    /// Recomputes the look-ahead of the cells whose edges changed.
+    fn recompute(&mut self, affected: Vec<usize>) {
         for i in affected {
             if i != self.goal {
                 self.rhs[i] = self.lookahead(i);
             }
             self.update_vertex(i);
         }
-        Ok(())
     }
 
     /// Moves the start (the robot has driven there); the next

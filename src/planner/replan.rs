@@ -34,14 +34,8 @@ use std::time::Instant;
 use thiserror::Error;
 
 /// Why re-planning could not start or go on.
-#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[derive(Debug, Clone, PartialEq, Error)]
 pub enum ReplanError {
-    /// A robot's clearance or inflation would have to be recomputed around
-    /// every edited cell; re-planning keeps per-cell costs only.
-    #[error(
-        "the map's terrain has a clearance or an inflation: replan plans on per-cell costs only (an edit would change the cells around it)"
-    )]
-    Clearance,
     /// D* Lite refused a cell.
     #[error(transparent)]
     Cell(#[from] DStarError),
@@ -94,6 +88,9 @@ pub struct Scratch {
 pub struct Replanner {
     /// One search per leg, in the leg order.
     legs: Vec<DStarLite>,
+    /// With a clearance or inflation: the map, whose terrain's field (the
+    /// cleared cells, the inflated costs) is recomputed after every batch.
+    derived: Option<Derived>,
     /// The first leg not yet driven to its end.
     current: usize,
     /// The same grid for the A* comparison, edited alongside.
@@ -111,26 +108,46 @@ impl Replanner {
         corners: Corners,
     ) -> Result<Replanner, ReplanError> {
         let terrain = problem.map.terrain();
-        if terrain.clearance > 0.0 || terrain.inflation.is_some() {
-            return Err(ReplanError::Clearance);
-        }
-        let grid = Grid::new(&problem.map, connectivity, corners);
-        let points = legs::visiting_points(problem, &grid).unwrap_or_else(|_| {
-            let mut p = vec![problem.start];
-            p.extend(problem.stops.iter().copied());
-            p.push(problem.goal);
-            p
-        });
+        let mut all = vec![problem.start];
+        all.extend(problem.stops.iter().copied());
+        all.push(problem.goal);
+        let (grid, derived, bounds) = if terrain.clearance > 0.0 || terrain.inflation.is_some() {
+            let d = Derived::new(problem.map.clone(), &all);
+            let grid = d.grid(connectivity, corners);
+            // Costs only grow above the ground's (inflation adds, >= 0), up to
+            // the ground's dearest plus the inflation's peak.
+            let n = problem.rows() * problem.cols();
+            let ground = (0..n).map(|i| terrain.cost(i));
+            let (lo, hi) = ground.fold((f64::INFINITY, 1.0f64), |(a, b), c| (a.min(c), b.max(c)));
+            let peak = terrain
+                .inflation
+                .map_or(0.0, |_| crate::terrain::INFLATION_PEAK);
+            (grid, Some(d), Some((lo.max(1.0), hi + peak)))
+        } else {
+            (Grid::new(&problem.map, connectivity, corners), None, None)
+        };
+        let points = legs::visiting_points(problem, &grid).unwrap_or(all);
         let legs = points
             .windows(2)
-            .map(|w| DStarLite::new(grid.clone(), w[0], w[1]))
+            .map(|w| match bounds {
+                Some((lo, hi)) => DStarLite::with_bounds(grid.clone(), w[0], w[1], lo, hi),
+                None => DStarLite::new(grid.clone(), w[0], w[1]),
+            })
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Replanner {
             legs,
+            derived,
             current: 0,
             scratch_grid: grid,
             pending_ms: 0.0,
         })
+    }
+
+    /// A point still to visit that the robot's clearance blocks (then no
+    /// path exists, as `plan` says).
+    pub fn cleared_point(&self) -> Option<Pos> {
+        let d = self.derived.as_ref()?;
+        self.points().into_iter().find(|&p| d.blocked(p))
     }
 
     /// The searches of the legs not yet driven, in the leg order.
@@ -174,13 +191,32 @@ impl Replanner {
                 return Err(DStarError::Endpoint { pos, what }.into());
             }
         }
+        let Some(d) = self.derived.as_mut() else {
+            for leg in &mut self.legs[self.current..] {
+                leg.update_cells(cells)?;
+            }
+            for &(pos, passable) in cells {
+                self.scratch_grid.set_passable(pos, passable);
+            }
+            self.pending_ms += t0.elapsed().as_secs_f64() * 1e3;
+            return Ok(());
+        };
+        // The cells edited change the cleared zone and the inflation around
+        // them: the field is recomputed (part of the repair's time, as a
+        // robot's costmap update is) and its changes handed to every leg.
+        let (passable, costs) = d.edit(cells, &points);
         for leg in &mut self.legs[self.current..] {
-            leg.update_cells(cells)?;
-        }
-        for &(pos, passable) in cells {
-            self.scratch_grid.set_passable(pos, passable);
+            leg.update_costs(&costs)?;
+            leg.update_cells(&passable)?;
         }
         self.pending_ms += t0.elapsed().as_secs_f64() * 1e3;
+        if let Some(d) = self.derived.as_ref() {
+            let rules = (
+                self.scratch_grid.connectivity(),
+                self.scratch_grid.corners(),
+            );
+            self.scratch_grid = d.grid(rules.0, rules.1);
+        }
         Ok(())
     }
 
@@ -214,6 +250,9 @@ impl Replanner {
                 _ => cost = None,
             }
         }
+        if self.cleared_point().is_some() {
+            cost = None;
+        }
         let time_ms = self.pending_ms + t0.elapsed().as_secs_f64() * 1e3;
         self.pending_ms = 0.0;
         if cost.is_none() {
@@ -234,12 +273,16 @@ impl Replanner {
     pub fn scratch(&self) -> Scratch {
         let grid = &self.scratch_grid;
         let points = self.points();
+        let cleared = self.cleared_point().is_some();
         let mut total = Scratch {
-            length: Some(0.0),
-            cost: Some(0.0),
+            length: (!cleared).then_some(0.0),
+            cost: (!cleared).then_some(0.0),
             expanded: 0,
             time_ms: 0.0,
         };
+        if cleared {
+            return total;
+        }
         for w in points.windows(2) {
             let (s, g) = (grid.index(w[0]), grid.index(w[1]));
             let leg = astar::with_state(|state| {
@@ -267,6 +310,89 @@ impl Replanner {
             total.time_ms += leg.time_ms;
         }
         total
+    }
+}
+
+/// The map behind a re-planner on terrain with a clearance or inflation:
+/// the cells the clearance blocks and every cell's cost, inflation included,
+/// follow the map's obstacles ([`crate::terrain::Terrain::field`]).
+#[derive(Debug, Clone)]
+struct Derived {
+    map: crate::map::Map,
+    /// The cells the field blocks (obstacles and the cleared zone).
+    blocked: Vec<bool>,
+    /// Every cell's cost (1 where the field has none).
+    costs: Vec<f32>,
+    /// The problem's points: kept passable for the searches (D* Lite cannot
+    /// block its ends); one of them cleared means no path.
+    points: Vec<Pos>,
+}
+
+impl Derived {
+    fn new(map: crate::map::Map, points: &[Pos]) -> Derived {
+        let field = map.terrain().field(&map);
+        let n = map.rows() * map.cols();
+        Derived {
+            costs: field.costs.unwrap_or_else(|| vec![1.0; n]),
+            blocked: field.blocked,
+            map,
+            points: points.to_vec(),
+        }
+    }
+
+    fn blocked(&self, p: Pos) -> bool {
+        self.blocked[self.map.index(p)]
+    }
+
+    /// The searches' grid: the field, the points passable.
+    fn grid(&self, connectivity: Connectivity, corners: Corners) -> Grid {
+        let mut passable: Vec<bool> = self.blocked.iter().map(|&b| !b).collect();
+        for &p in &self.points {
+            passable[self.map.index(p)] = true;
+        }
+        Grid::from_mask_costs(
+            self.map.rows(),
+            self.map.cols(),
+            passable,
+            Some(self.costs.clone()),
+            connectivity,
+            corners,
+        )
+    }
+
+    /// Applies the edits to the map and returns what changed in the field:
+    /// passability (the points still to visit stay passable) and costs.
+    #[allow(clippy::type_complexity)]
+    fn edit(
+        &mut self,
+        cells: &[(Pos, bool)],
+        points: &[Pos],
+    ) -> (Vec<(Pos, bool)>, Vec<(Pos, f32)>) {
+        use crate::map::Cell;
+        for &(pos, passable) in cells {
+            self.map
+                .set(pos, if passable { Cell::Free } else { Cell::Obstacle });
+        }
+        let field = self.map.terrain().field(&self.map);
+        let n = self.blocked.len();
+        let mut pass = Vec::new();
+        let mut cost = Vec::new();
+        let old_points = std::mem::replace(&mut self.points, points.to_vec());
+        for i in 0..n {
+            let pos = self.map.pos(i);
+            let before = !self.blocked[i] || old_points.contains(&pos);
+            let after = !field.blocked[i] || points.contains(&pos);
+            if before != after {
+                pass.push((pos, after));
+            }
+            let c = field.costs.as_ref().map_or(1.0, |c| c[i]);
+            if c != self.costs[i] {
+                cost.push((pos, c));
+                self.costs[i] = c;
+            }
+        }
+        self.blocked = field.blocked;
+        (pass, cost)
     }
 }
 
