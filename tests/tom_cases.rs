@@ -109,3 +109,45 @@ fn maze_gives_a_valid_path_or_none() {
     let (_, r) = tom("maze.map", MassMode::Auto);
     assert!(r.found, "auto mode completes the maze: {:?}", r.message);
 }
+
+/// Counts the fine grid's iterations (the coarse pre-solves report none).
+struct FineIterations(usize);
+
+impl tomstar::planner::Observer for FineIterations {
+    fn tom_iteration(
+        &mut self,
+        _: &tomstar::planner::tom::TomIteration<'_>,
+    ) -> tomstar::planner::Flow {
+        self.0 += 1;
+        tomstar::planner::Flow::Continue
+    }
+}
+
+/// A start in a room whose one-cell door coarsening by 2 closes (as on a real
+/// map's far-apart ends): the pre-solve runs from the door's far side, the
+/// fine grid starts from its channel with the room's stretch of the shortest
+/// path painted in, and finishes in a few iterations with a valid path.
+#[test]
+fn a_start_in_a_pocket_still_gets_the_coarse_pre_solve() {
+    use tomstar::map::{Cell, Map};
+    let mut m = Map::new(120, 120);
+    for i in 0..=10 {
+        m.set((10, i), Cell::Obstacle);
+        m.set((i, 10), Cell::Obstacle);
+    }
+    // The door: its 2x2 block also holds a wall cell, so the coarse room is shut.
+    m.set((10, 5), Cell::Free);
+    m.set((2, 2), Cell::Start);
+    m.set((110, 110), Cell::Goal);
+    let coarse = m.coarsen(2).unwrap();
+    assert_eq!(coarse.get((5, 2)), Some(Cell::Obstacle), "the door closes");
+    let p = m.problem().unwrap();
+    let mut fine = FineIterations(0);
+    let r = plan(&p, &PlannerSpec::Tom(TomParams::default()), &mut fine).unwrap();
+    assert_valid(&p, &r, "pocket");
+    assert!(r.found, "{:?}", r.message);
+    let astar = plan(&p, &PlannerSpec::AStar(Default::default()), &mut NoObserver).unwrap();
+    assert!(r.length.unwrap() <= 1.05 * astar.length.unwrap());
+    // A cold fine grid needs 30 iterations for the penalty continuation alone.
+    assert!(fine.0 < 20, "{} fine iterations: no carried start", fine.0);
+}

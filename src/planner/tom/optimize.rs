@@ -117,19 +117,19 @@ fn pow(x: f64, p: f64) -> f64 {
     }
 }
 
-/// Geodesic (8-connected, corner-cutting) distance in elements between two
-/// cells: on terrain, the length of the cheapest path (the channel the mass
-/// must build follows it). The search asks `observer` to cancel every 4096
-/// expansions (a million-cell search takes ~50 ms).
-fn geodesic<O: Observer + ?Sized>(
+/// The shortest (on terrain: cheapest) 8-connected, corner-cutting path
+/// between two cells and its length in elements, or `None`. The search asks
+/// `observer` to cancel every 4096 expansions (a million-cell search takes
+/// ~50 ms).
+fn shortest_path<O: Observer + ?Sized>(
     map: &Map,
     a: Pos,
     b: Pos,
     observer: &O,
-) -> Result<f64, PlanError> {
+) -> Result<Option<(Vec<Pos>, f64)>, PlanError> {
     let grid = Grid::new(map, Connectivity::Eight, Corners::Cut);
     if !grid.is_passable(a) || !grid.is_passable(b) {
-        return Ok(f64::INFINITY);
+        return Ok(None);
     }
     if observer.cancelled() {
         return Err(PlanError::Cancelled);
@@ -142,14 +142,26 @@ fn geodesic<O: Observer + ?Sized>(
     let Some(found) = found else {
         return Err(PlanError::Cancelled);
     };
-    Ok(found.map_or(f64::INFINITY, |(cells, l)| {
-        if grid.uniform() {
+    Ok(found.map(|(cells, l)| {
+        let cells: Vec<Pos> = cells.into_iter().map(|i| grid.pos(i)).collect();
+        let l = if grid.uniform() {
             l
         } else {
-            let cells: Vec<Pos> = cells.into_iter().map(|i| grid.pos(i)).collect();
             path_length(&cells)
-        }
+        };
+        (cells, l)
     }))
+}
+
+/// Geodesic distance in elements between two cells (infinite where no path
+/// leads): the length of [`shortest_path`], the channel the mass must build.
+fn geodesic<O: Observer + ?Sized>(
+    map: &Map,
+    a: Pos,
+    b: Pos,
+    observer: &O,
+) -> Result<f64, PlanError> {
+    Ok(shortest_path(map, a, b, observer)?.map_or(f64::INFINITY, |(_, l)| l))
 }
 
 /// Above this many elements, `auto` first solves the map coarsened by 2 and
@@ -173,10 +185,18 @@ struct CoarseStart {
     /// The coarse final density, row-major on the coarse grid.
     density: Vec<f64>,
     cols: usize,
+    /// Fine cells the coarse map could not reach (the ends of the fine
+    /// shortest path inside a pocket that coarsening closed): they start as
+    /// full material, joining the leg's ends to the carried channel.
+    paint: Vec<Pos>,
 }
 
 /// An `auto` run on the map coarsened by 2, if it connects its (coarsened)
-/// start and goal: its final mass, iterations and density.
+/// start and goal: its final mass, iterations and density. Where coarsening
+/// closes a narrow passage at an end (a real map's start in a pocket), the
+/// coarse leg runs between the first and the last coarse cells of the fine
+/// shortest path that the coarse map joins, and the fine path's cells beyond
+/// them are handed over to be painted in.
 fn coarse_start<O: Observer + ?Sized>(
     map: &Map,
     start: Pos,
@@ -191,15 +211,67 @@ fn coarse_start<O: Observer + ?Sized>(
     };
     // Only this leg's ends matter: other special cells become free.
     coarse.clear_special();
-    let (cs, cg) = ((start.0 / 2, start.1 / 2), (goal.0 / 2, goal.1 / 2));
+    let half = |p: Pos| (p.0 / 2, p.1 / 2);
+    let (mut cs, mut cg) = (half(start), half(goal));
+    let mut paint = Vec::new();
     if cs == cg {
         return Ok(None);
     }
+    // The coarse ends are free cells even where their blocks hold an obstacle.
+    let (was_s, was_g) = (coarse.get(cs), coarse.get(cg));
     coarse.set(cs, Cell::Start);
     coarse.set(cg, Cell::Goal);
-    // Coarsening can close a narrow passage: then the coarse map says nothing.
     if !geodesic(&coarse, cs, cg, observer)?.is_finite() {
-        return Ok(None);
+        for (p, was) in [(cs, was_s), (cg, was_g)] {
+            if let Some(c) = was {
+                coarse.set(p, c);
+            }
+        }
+        // The coarse cells of the fine shortest path that the coarse map
+        // joins to the path's middle: the coarse leg runs between the first
+        // and the last of them.
+        let Some((path, _)) = shortest_path(map, start, goal, observer)? else {
+            return Ok(None);
+        };
+        let grid = Grid::new(&coarse, Connectivity::Eight, Corners::Cut);
+        let mid = path.len() / 2;
+        let Some(anchor) = (0..path.len())
+            .map(|k| {
+                if k % 2 == 0 {
+                    mid + k / 2
+                } else {
+                    mid.wrapping_sub(k / 2 + 1)
+                }
+            })
+            .filter(|&i| i < path.len())
+            .map(|i| half(path[i]))
+            .find(|&p| grid.is_passable(p))
+        else {
+            return Ok(None);
+        };
+        if observer.cancelled() {
+            return Err(PlanError::Cancelled);
+        }
+        let reach = grid.distances_from(anchor);
+        let joins = |p: Pos| reach[grid.index(half(p))].is_finite();
+        let (Some(first), Some(last)) = (
+            path.iter().position(|&p| joins(p)),
+            path.iter().rposition(|&p| joins(p)),
+        ) else {
+            return Ok(None);
+        };
+        (cs, cg) = (half(path[first]), half(path[last]));
+        paint.extend_from_slice(&path[..first]);
+        paint.extend_from_slice(&path[last + 1..]);
+        if cs == cg {
+            return Ok(None);
+        }
+        coarse.set(cs, Cell::Start);
+        coarse.set(cg, Cell::Goal);
+        // Coarsening closed a passage in the middle too: the coarse map says nothing.
+        if !geodesic(&coarse, cs, cg, observer)?.is_finite() {
+            return Ok(None);
+        }
     }
     let check = || observer.cancelled();
     let mut quiet = CancelOnly(&check);
@@ -212,6 +284,7 @@ fn coarse_start<O: Observer + ?Sized>(
         iterations: out.iterations,
         density: out.density,
         cols: coarse.cols(),
+        paint,
     }))
 }
 
@@ -630,6 +703,12 @@ impl Leg {
                     }
                     s += row * ue[a];
                 }
+                // u' KE u >= 0 (KE is semidefinite); a negative value is rounding
+                // on an element without flow (a pocket whose nodes carry no load)
+                // and would make the OC's sqrt(-dc) NaN, which its min() turns into
+                // a full +move step: which solver's rounding it was then decided
+                // the field (direct 0.6, multigrid 1.0 on such a cell).
+                let s = s.max(0.0);
                 c += d.k[e] * s;
                 d.dc[e] = -0.999 * penal * (E0 - EMIN) * d.xpm1[e] * s;
             }
@@ -796,6 +875,9 @@ fn optimize_from<O: Observer + ?Sized>(
                         c.density[(r / 2) * c.cols + col / 2]
                     };
                 }
+            }
+            for &(r, col) in &c.paint {
+                d.x[r * cols + col] = 1.0;
             }
             first = params.nc + 21;
         }
