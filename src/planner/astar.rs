@@ -27,6 +27,8 @@ use super::Observer;
 use super::grid::Moves;
 use super::heuristic::Heuristic;
 use super::open::{Entry, OpenSet};
+use super::record::ExpansionLog;
+pub use super::record::SearchRecord;
 
 /// A cell not yet seen by the search.
 pub const UNSEEN: u8 = 0;
@@ -63,33 +65,9 @@ pub struct SearchState {
     pub expanded: u64,
     /// Nodes generated (pushed onto the open set) in the current run.
     pub generated: u64,
-    /// Record at most this many expansions of the current run (0: record nothing).
-    record_limit: usize,
-    /// The expanded cells in expansion order (while recording).
-    order: Vec<u32>,
-    /// After each recorded expansion, how many cells had been generated
-    /// (a prefix of `touched`, which lists cells in first-generation order).
-    touched_after: Vec<u32>,
-}
-
-/// What a recorded search did, in order: enough to replay its open and closed
-/// sets at any expansion (closed cells are never reopened, and `touched` lists
-/// every cell in the order it was first generated).
-#[derive(Debug, Clone, Copy)]
-pub struct SearchRecord<'a> {
-    /// Expanded cells, in expansion order.
-    pub expanded: &'a [u32],
-    /// Generated cells, in the order they were first generated.
-    pub generated: &'a [u32],
-    /// For each recorded expansion, how many of `generated` existed after it.
-    pub generated_after: &'a [u32],
-    /// Cells passed over without being generated, in the order first seen
-    /// (Jump Point Search's scanned cells; empty for A*).
-    pub scanned: &'a [u32],
-    /// For each recorded expansion, how many of `scanned` existed after it.
-    pub scanned_after: &'a [u32],
-    /// The search expanded more than was recorded (a memory limit).
-    pub truncated: bool,
+    /// The expansions recorded for replay (`touched` lists the cells in the
+    /// order they were first generated).
+    log: ExpansionLog,
 }
 
 impl SearchState {
@@ -106,23 +84,13 @@ impl SearchState {
         self.current_f = 0;
         self.expanded = 0;
         self.generated = 0;
-        self.order.clear();
-        self.touched_after.clear();
         // Recording is asked for per search, by the observer of `Search::run`.
-        self.record_limit = 0;
+        self.log.start(0, false);
     }
 
     /// The record of the current search (empty unless recording was on).
     pub fn record(&self) -> SearchRecord<'_> {
-        let n = self.touched_after.last().map_or(0, |&t| t as usize);
-        SearchRecord {
-            expanded: &self.order,
-            generated: &self.touched[..n.min(self.touched.len())],
-            generated_after: &self.touched_after,
-            scanned: &[],
-            scanned_after: &[],
-            truncated: (self.order.len() as u64) < self.expanded,
-        }
+        self.log.record(&self.touched, &[], self.expanded)
     }
 
     /// The mark of one cell: [`UNSEEN`], [`OPEN`] or [`CLOSED`].
@@ -331,10 +299,7 @@ impl<'a> Search<'a> {
             self.state.expanded += 1;
             if cell == self.goal {
                 let st = &mut *self.state;
-                if st.order.len() < st.record_limit {
-                    st.order.push(cell as u32);
-                    st.touched_after.push(st.touched.len() as u32);
-                }
+                st.log.expansion(cell, st.touched.len(), 0);
                 self.done = Some(Step::Found);
                 return Step::Found;
             }
@@ -384,10 +349,7 @@ impl<'a> Search<'a> {
                     }
                 }
             }
-            if st.order.len() < st.record_limit {
-                st.order.push(cell as u32);
-                st.touched_after.push(st.touched.len() as u32);
-            }
+            st.log.expansion(cell, st.touched.len(), 0);
             return Step::Expanded(cell);
         }
     }
@@ -414,7 +376,7 @@ impl<'a> Search<'a> {
     /// Runs to the end, giving the observer a snapshot every `observer.astar_every()`
     /// expansions. Returns `None` if the observer cancelled.
     pub fn run<O: Observer + ?Sized>(&mut self, observer: &mut O) -> Option<Step> {
-        self.state.record_limit = observer.astar_record_limit();
+        self.state.log.set_limit(observer.astar_record_limit());
         match observer.astar_every() {
             None => Some(self.finish()),
             Some(every) => {

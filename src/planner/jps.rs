@@ -38,10 +38,11 @@
 //! assert_eq!((path[0], path[4]), (0, 8));
 //! ```
 
-use super::astar::{CLOSED, OPEN, SearchRecord, UNSEEN};
+use super::astar::{CLOSED, OPEN, UNSEEN};
 use super::bitgrid::{BitGrid, EAST, NORTH, SOUTH, WEST};
 use super::grid::SQRT2;
 use super::open::Entry;
+use super::record::{ExpansionLog, SearchRecord};
 use super::{Flow, Observer};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -82,18 +83,12 @@ pub struct JpsState {
     /// Cells the jumps stepped over in the current run (each time it was scanned).
     pub scanned: u64,
     trace: bool,
-    /// Record at most this many expansions of a traced run (0: record nothing).
-    record_limit: usize,
-    /// Expanded jump points in expansion order (while recording).
-    order: Vec<u32>,
+    /// The expansions recorded for replay (traced runs).
+    log: ExpansionLog,
     /// Jump points in the order they were first put on the open set (traced runs).
     generated_order: Vec<u32>,
-    /// After each recorded expansion, how many of `generated_order` existed.
-    generated_after: Vec<u32>,
     /// Cells in the order a jump first scanned them (traced runs).
     scanned_order: Vec<u32>,
-    /// After each recorded expansion, how many of `scanned_order` existed.
-    scanned_after: Vec<u32>,
 }
 
 impl JpsState {
@@ -111,37 +106,25 @@ impl JpsState {
         self.generated = 0;
         self.scanned = 0;
         self.trace = trace;
-        self.record_limit = 0;
-        self.order.clear();
+        self.log.start(0, true);
         self.generated_order.clear();
-        self.generated_after.clear();
         self.scanned_order.clear();
-        self.scanned_after.clear();
     }
 
     /// What a recorded run did, in order (empty unless it was traced and
     /// recorded): the jump points as A*'s record has its cells, and the cells
     /// the jumps scanned, in the order they were first scanned.
     pub fn record(&self) -> SearchRecord<'_> {
-        let g = self.generated_after.last().map_or(0, |&n| n as usize);
-        let s = self.scanned_after.last().map_or(0, |&n| n as usize);
-        SearchRecord {
-            expanded: &self.order,
-            generated: &self.generated_order[..g.min(self.generated_order.len())],
-            generated_after: &self.generated_after,
-            scanned: &self.scanned_order[..s.min(self.scanned_order.len())],
-            scanned_after: &self.scanned_after,
-            truncated: (self.order.len() as u64) < self.expanded,
-        }
+        self.log
+            .record(&self.generated_order, &self.scanned_order, self.expanded)
     }
 
     /// Notes an expansion in the record (traced runs, up to the limit).
     #[inline(always)]
     fn record_expansion(&mut self, cell: usize) {
-        if self.trace && self.order.len() < self.record_limit {
-            self.order.push(cell as u32);
-            self.generated_after.push(self.generated_order.len() as u32);
-            self.scanned_after.push(self.scanned_order.len() as u32);
+        if self.trace {
+            let (g, s) = (self.generated_order.len(), self.scanned_order.len());
+            self.log.expansion(cell, g, s);
         }
     }
 
@@ -463,7 +446,7 @@ impl<'a> JpsSearch<'a> {
     /// Runs to the end, giving the observer a snapshot every
     /// `observer.astar_every()` expansions. `None` if the observer cancelled.
     pub fn run<O: Observer + ?Sized>(&mut self, observer: &mut O) -> Option<JpsStep> {
-        self.state.record_limit = observer.astar_record_limit();
+        self.state.log.set_limit(observer.astar_record_limit());
         let Some(every) = observer.astar_every() else {
             return Some(self.finish());
         };

@@ -46,6 +46,7 @@ pub mod jps;
 pub mod legs;
 pub mod los;
 pub mod open;
+pub mod record;
 pub mod replan;
 pub mod stopover;
 pub mod theta;

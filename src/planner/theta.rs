@@ -27,11 +27,12 @@
 //! assert!((length - 20f64.sqrt()).abs() < 1e-12);
 //! ```
 
-use super::astar::{CLOSED, OPEN, SearchRecord, UNSEEN};
+use super::astar::{CLOSED, OPEN, UNSEEN};
 use super::bitgrid::BitGrid;
 use super::grid::SQRT2;
 use super::los::distance;
 use super::open::{Entry, OpenSet};
+use super::record::{ExpansionLog, SearchRecord};
 use crate::map::Pos;
 
 /// Per-cell search memory.
@@ -60,13 +61,9 @@ pub struct ThetaState {
     pub generated: u64,
     /// Line-of-sight checks made.
     pub los_checks: u64,
-    /// Record at most this many expansions of the current run (0: none).
-    record_limit: usize,
-    /// Expanded cells in expansion order (while recording).
-    order: Vec<u32>,
-    /// After each recorded expansion, how many cells had been generated (a
-    /// prefix of `touched`, the cells in first-generation order).
-    touched_after: Vec<u32>,
+    /// The expansions recorded for replay (`touched` lists the cells in the
+    /// order they were first generated).
+    log: ExpansionLog,
 }
 
 impl ThetaState {
@@ -84,23 +81,12 @@ impl ThetaState {
     /// What a recorded run did, in order (as A*'s record: expansions, and
     /// the cells in the order they were first generated).
     pub fn record(&self) -> SearchRecord<'_> {
-        let n = self.touched_after.last().map_or(0, |&t| t as usize);
-        SearchRecord {
-            expanded: &self.order,
-            generated: &self.touched[..n.min(self.touched.len())],
-            generated_after: &self.touched_after,
-            scanned: &[],
-            scanned_after: &[],
-            truncated: (self.order.len() as u64) < self.expanded,
-        }
+        self.log.record(&self.touched, &[], self.expanded)
     }
 
     #[inline(always)]
     fn record_expansion(&mut self, cell: usize) {
-        if self.order.len() < self.record_limit {
-            self.order.push(cell as u32);
-            self.touched_after.push(self.touched.len() as u32);
-        }
+        self.log.expansion(cell, self.touched.len(), 0);
     }
 }
 
@@ -137,9 +123,7 @@ fn search(
         }
     }
     state.touched.clear();
-    state.order.clear();
-    state.touched_after.clear();
-    state.record_limit = record_limit;
+    state.log.start(record_limit, false);
     state.expanded = 0;
     state.generated = 0;
     state.los_checks = 0;
