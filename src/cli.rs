@@ -316,9 +316,40 @@ struct BenchArgs {
     /// Leave out Tables 4.8-4.9 (the real maps).
     #[arg(long)]
     no_realmaps: bool,
-    /// Run only the hybrid TOM -> A* comparison (study cases, sizes, real maps).
-    #[arg(long)]
+    /// Run only these sections of the report (comma-separated; default: all).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    only: Vec<BenchSectionArg>,
+    /// The same as `--only hybrid` (kept for older scripts).
+    #[arg(long, hide = true)]
     only_hybrid: bool,
+}
+
+/// A section of `tomstar bench`'s report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum BenchSectionArg {
+    /// The study's Tables 4.1-4.9: its cases, the refinement series, the real maps.
+    Study,
+    /// JPS and Theta* against A* ("More planners").
+    Planners,
+    /// D* Lite repairs against A* from scratch.
+    Replan,
+    /// Terrain costs and clearance.
+    Terrain,
+    /// The hybrid TOM -> A* against A*.
+    Hybrid,
+}
+
+impl From<BenchSectionArg> for tomstar::bench::BenchSection {
+    fn from(s: BenchSectionArg) -> Self {
+        use tomstar::bench::BenchSection as S;
+        match s {
+            BenchSectionArg::Study => S::Study,
+            BenchSectionArg::Planners => S::Planners,
+            BenchSectionArg::Replan => S::Replan,
+            BenchSectionArg::Terrain => S::Terrain,
+            BenchSectionArg::Hybrid => S::Hybrid,
+        }
+    }
 }
 
 impl BenchArgs {
@@ -335,7 +366,15 @@ impl BenchArgs {
             out: self.out.clone(),
             realmaps: self.realmaps.clone(),
             skip_realmaps: self.no_realmaps,
-            only_hybrid: self.only_hybrid,
+            only: self
+                .only
+                .iter()
+                .map(|&s| s.into())
+                .chain(
+                    self.only_hybrid
+                        .then_some(tomstar::bench::BenchSection::Hybrid),
+                )
+                .collect(),
         }
     }
 }

@@ -830,3 +830,34 @@ fn ros_grey_levels_become_costs_with_grey_costs() {
     let (code, _, err) = tomstar(&["plan", p, "--grey-costs", "0.5"]);
     assert_eq!(code, 2, "{err}");
 }
+
+#[test]
+fn bench_only_runs_the_sections_asked_for() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("b");
+    let (code, _, err) = tomstar(&[
+        "bench",
+        "--only",
+        "planners,replan",
+        "--repeat",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("## More planners"), "{report}");
+    assert!(report.contains("Re-planning: D* Lite repairs"), "{report}");
+    assert!(!report.contains("Table 4.1"), "{report}");
+    assert!(!report.contains("## Hybrid TOM -> A*"), "{report}");
+    // An unknown section is a usage error naming the choices.
+    let (code, _, err) = tomstar(&[
+        "bench",
+        "--only",
+        "everything",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("planners"), "{err}");
+}

@@ -57,11 +57,31 @@ pub struct BenchConfig {
     pub realmaps: Option<PathBuf>,
     /// Leave out Tables 4.8-4.9 (the real maps).
     pub skip_realmaps: bool,
-    /// Run only the hybrid TOM -> A* section (on the same maps).
-    pub only_hybrid: bool,
+    /// Run only these sections (empty: all of them).
+    pub only: Vec<BenchSection>,
+}
+
+/// A section of the benchmark report, to run alone with `--only`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BenchSection {
+    /// The study's Tables 4.1-4.9: its cases, the refinement series, the real maps.
+    Study,
+    /// JPS and Theta* against A* ("More planners").
+    Planners,
+    /// Live re-planning: D* Lite repairs against A* from scratch.
+    Replan,
+    /// Terrain costs and clearance.
+    Terrain,
+    /// The hybrid TOM -> A* against A*.
+    Hybrid,
 }
 
 impl BenchConfig {
+    /// Whether a section is to run.
+    pub fn runs(&self, section: BenchSection) -> bool {
+        self.only.is_empty() || self.only.contains(&section)
+    }
+
     /// The full run: 10 repeats, sides 40..240, 480 and 960.
     pub fn full() -> BenchConfig {
         BenchConfig {
@@ -71,7 +91,7 @@ impl BenchConfig {
             out: PathBuf::from("bench-out"),
             realmaps: None,
             skip_realmaps: false,
-            only_hybrid: false,
+            only: Vec::new(),
         }
     }
 
@@ -233,15 +253,15 @@ pub fn run_bench(
         source,
     })?;
     let more = more_planner_maps(config, &real)?;
-    let study_total = cases::MEASUREMENTS * study::CASES.len() as u64
-        + refinement::MEASUREMENTS * config.sizes.len() as u64
-        + realmaps::MEASUREMENTS * real.len() as u64
-        + planners::MEASUREMENTS * more.len() as u64
-        + 1
-        + real.len().min(1) as u64
-        + terrain::MEASUREMENTS;
-    let total =
-        hybrid::measurements(config, real.len()) + if config.only_hybrid { 0 } else { study_total };
+    let runs = |section| u64::from(config.runs(section));
+    let total = runs(BenchSection::Study)
+        * (cases::MEASUREMENTS * study::CASES.len() as u64
+            + refinement::MEASUREMENTS * config.sizes.len() as u64
+            + realmaps::MEASUREMENTS * real.len() as u64)
+        + runs(BenchSection::Planners) * planners::MEASUREMENTS * more.len() as u64
+        + runs(BenchSection::Replan) * (1 + real.len().min(1) as u64)
+        + runs(BenchSection::Terrain) * terrain::MEASUREMENTS
+        + runs(BenchSection::Hybrid) * hybrid::measurements(config, real.len());
     let mut b = Bench {
         out: config.out.clone(),
         report: String::new(),
@@ -257,7 +277,7 @@ pub fn run_bench(
          `optimal` is Dijkstra's length with the same corner rule; `gap` is the excess over it.\n\n"
     );
     let mut summary = report::Summary::default();
-    if !config.only_hybrid {
+    if config.runs(BenchSection::Study) {
         for case in &study::CASES {
             cases::study_case(&mut b, config, case, &mut summary)?;
         }
@@ -266,16 +286,24 @@ pub fn run_bench(
         for (name, map) in &real {
             realmaps::bench(&mut b, name, map, &mut summary)?;
         }
+    }
+    if config.runs(BenchSection::Planners) {
         planners::section(&mut b, &more)?;
+    }
+    if config.runs(BenchSection::Replan) {
         let replan_maps = replan_maps(config, &real)?;
         replan::section(&mut b, &replan_maps)?;
+    }
+    if config.runs(BenchSection::Terrain) {
         terrain::section(&mut b, config, &real)?;
     }
-    hybrid::section(&mut b, config, &real)?;
+    if config.runs(BenchSection::Hybrid) {
+        hybrid::section(&mut b, config, &real)?;
+    }
     for s in &skipped {
         b.report += &format!("Skipped: {s}\n\n");
     }
-    if !config.only_hybrid {
+    if config.runs(BenchSection::Study) {
         b.report += &report::closing(&summary);
     }
     let text = std::mem::take(&mut b.report);
