@@ -85,8 +85,6 @@ pub struct System {
     pub nelx: usize,
     /// Elements in y (rows).
     pub nely: usize,
-    /// The 4 global node numbers of every element (TL, TR, BR, BL).
-    pub edof: Vec<[u32; 4]>,
     /// Free-dof number of every node, or `u32::MAX` for eliminated nodes.
     free_of_node: Vec<u32>,
     /// Assembly as a gather: the contributions to `values[j]` are
@@ -139,22 +137,24 @@ impl System {
             }
         }
         let n = n as usize;
-        let mut edof = Vec::with_capacity(nely * nelx);
-        for r in 0..nely {
-            for c in 0..nelx {
+        // The four nodes (TL, TR, BR, BL) of each conducting element, made on
+        // the fly: nothing here is sized by the whole map but the node
+        // numbering (on a walled-off map most elements do not conduct, and
+        // these set-up arrays were the run's peak memory).
+        let e1 = (nely + 1) as u32;
+        let conducting = || {
+            (0..nely * nelx).filter(|&e| active[e]).map(move |e| {
+                let (r, c) = (e / nelx, e % nelx);
                 let tl = (c * (nely + 1) + r) as u32;
-                let e1 = (nely + 1) as u32;
-                edof.push([tl, tl + e1, tl + e1 + 1, tl + 1]);
-            }
-        }
+                (e, [tl, tl + e1, tl + e1 + 1, tl + 1])
+            })
+        };
+        let count = active.iter().filter(|&&a| a).count();
         // Upper-triangle pattern: per column, its rows.
-        let mut entries: Vec<(u32, u32)> = Vec::with_capacity(edof.len() * 10);
-        for (e, nodes_e) in edof.iter().enumerate() {
-            if !active[e] {
-                continue;
-            }
-            for &a in nodes_e {
-                for &b in nodes_e {
+        let mut entries: Vec<(u32, u32)> = Vec::with_capacity(count * 10 + n);
+        for (_, nodes_e) in conducting() {
+            for &a in &nodes_e {
+                for &b in &nodes_e {
                     let (fa, fb) = (free_of_node[a as usize], free_of_node[b as usize]);
                     if fa != FIXED && fb != FIXED && fa <= fb {
                         entries.push((fb, fa)); // (col, row)
@@ -172,6 +172,7 @@ impl System {
             col_ptr[col as usize + 1] += 1;
             row_idx.push(row);
         }
+        drop(entries);
         for j in 0..n {
             col_ptr[j + 1] += col_ptr[j];
         }
@@ -185,43 +186,42 @@ impl System {
                 Err(_) => FIXED,
             }
         };
-        let mut slots = vec![[FIXED; 16]; edof.len()];
-        for (e, nodes_e) in edof.iter().enumerate() {
-            if !active[e] {
-                continue;
-            }
-            for a in 0..4 {
-                for b in 0..4 {
-                    let (fa, fb) = (
-                        free_of_node[nodes_e[a] as usize],
-                        free_of_node[nodes_e[b] as usize],
-                    );
-                    if fa != FIXED && fb != FIXED && fa <= fb {
-                        slots[e][a * 4 + b] = find(fa, fb);
+        // Each conducting element's slots in `values` (local index a*4 + b),
+        // visited twice: once to count per slot, once to fill.
+        let slots = |mut visit: Box<dyn FnMut(usize, usize, u32) + '_>| {
+            for (e, nodes_e) in conducting() {
+                for a in 0..4 {
+                    for b in 0..4 {
+                        let (fa, fb) = (
+                            free_of_node[nodes_e[a] as usize],
+                            free_of_node[nodes_e[b] as usize],
+                        );
+                        if fa != FIXED && fb != FIXED && fa <= fb {
+                            let s = find(fa, fb);
+                            if s != FIXED {
+                                visit(e, a * 4 + b, s);
+                            }
+                        }
                     }
                 }
             }
-        }
+        };
         let nnz = row_idx.len();
         let mut contrib_ptr = vec![0u32; nnz + 1];
-        for s in slots.iter().flatten().filter(|&&s| s != FIXED) {
-            contrib_ptr[*s as usize + 1] += 1;
-        }
+        slots(Box::new(|_, _, s| contrib_ptr[s as usize + 1] += 1));
         for j in 0..nnz {
             contrib_ptr[j + 1] += contrib_ptr[j];
         }
         let total = contrib_ptr[nnz] as usize;
         let (mut contrib_elem, mut contrib_ke) = (vec![0u32; total], vec![0u8; total]);
         let mut next: Vec<u32> = contrib_ptr[..nnz].to_vec();
-        for (e, s_e) in slots.iter().enumerate() {
-            for (local, &s) in s_e.iter().enumerate().filter(|(_, s)| **s != FIXED) {
-                let at = next[s as usize] as usize;
-                contrib_elem[at] = e as u32;
-                contrib_ke[at] = local as u8;
-                next[s as usize] += 1;
-            }
-        }
-        drop(slots);
+        slots(Box::new(|e, local, s| {
+            let at = next[s as usize] as usize;
+            contrib_elem[at] = e as u32;
+            contrib_ke[at] = local as u8;
+            next[s as usize] += 1;
+        }));
+        drop(next);
         let sym = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
         // Nested dissection of the structured node grid: on 240x240 its numeric
         // factorisation takes 28 ms against AMD's 65 ms (measured here).
@@ -249,7 +249,6 @@ impl System {
         Ok(System {
             nelx,
             nely,
-            edof,
             free_of_node,
             contrib_ptr,
             contrib_elem,

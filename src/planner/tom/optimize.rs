@@ -41,11 +41,10 @@ pub struct Optimized {
 /// The sensitivity filter as a stencil: offsets with weight `max(0, rmin - dist)`.
 struct Filter {
     stencil: Vec<(isize, isize, f64)>,
-    hs: Vec<f64>,
 }
 
 impl Filter {
-    fn new(rows: usize, cols: usize, rmin: f64) -> Filter {
+    fn new(rmin: f64) -> Filter {
         let reach = (rmin.ceil() as isize - 1).max(0);
         let mut stencil = Vec::new();
         for dr in -reach..=reach {
@@ -56,46 +55,26 @@ impl Filter {
                 }
             }
         }
-        let mut hs = vec![0.0; rows * cols];
-        for r in 0..rows as isize {
-            for c in 0..cols as isize {
-                let mut s = 0.0;
-                for &(dr, dc, w) in &stencil {
-                    let (nr, nc) = (r + dr, c + dc);
-                    if nr >= 0 && nc >= 0 && nr < rows as isize && nc < cols as isize {
-                        s += w;
-                    }
-                }
-                hs[r as usize * cols + c as usize] = s;
-            }
-        }
-        Filter { stencil, hs }
+        Filter { stencil }
     }
 
-    /// `out_e = sum_f H_ef x_f dc_f / (Hs_e max(1e-3, x_e))`.
-    fn apply(
-        &self,
-        rows: usize,
-        cols: usize,
-        x: &[f64],
-        dc: &[f64],
-        xdc: &mut [f64],
-        out: &mut [f64],
-    ) {
-        for ((p, &xi), &di) in xdc.iter_mut().zip(x).zip(dc) {
-            *p = xi * di;
-        }
+    /// `out_e = sum_f H_ef x_f dc_f / (Hs_e max(1e-3, x_e))`, `Hs_e` the sum
+    /// of the weights inside the map (summed here, in the same pass: no
+    /// per-element arrays beyond the output).
+    fn apply(&self, rows: usize, cols: usize, x: &[f64], dc: &[f64], out: &mut [f64]) {
         for r in 0..rows as isize {
             for c in 0..cols as isize {
-                let mut s = 0.0;
+                let (mut s, mut hs) = (0.0, 0.0);
                 for &(dr, dc_, w) in &self.stencil {
                     let (nr, nc) = (r + dr, c + dc_);
                     if nr >= 0 && nc >= 0 && nr < rows as isize && nc < cols as isize {
-                        s += w * xdc[nr as usize * cols + nc as usize];
+                        let f = nr as usize * cols + nc as usize;
+                        s += w * (x[f] * dc[f]);
+                        hs += w;
                     }
                 }
                 let e = r as usize * cols + c as usize;
-                out[e] = s / self.hs[e] / x[e].max(1e-3);
+                out[e] = s / hs / x[e].max(1e-3);
             }
         }
     }
@@ -452,13 +431,13 @@ struct Design {
     /// Densities (row-major), and the OC update's output.
     x: Vec<f64>,
     xnew: Vec<f64>,
-    /// Element conductivities, and each density to the power `p - 1`.
+    /// Element conductivities.
     k: Vec<f64>,
-    xpm1: Vec<f64>,
-    /// Sensitivities, raw and filtered, and the filter's product buffer.
+    /// Sensitivities, raw and filtered; until the filter runs, `dcf` holds
+    /// each density to the power `p - 1` (for `k` and `dc`: one array less
+    /// on a million cells).
     dc: Vec<f64>,
     dcf: Vec<f64>,
-    xdc: Vec<f64>,
     /// Node temperatures (column-major nodes).
     u: Vec<f64>,
     oc: OcWork,
@@ -591,7 +570,7 @@ impl Leg {
             inv_cost,
             chosen,
             switch_when_slow: params.solver == LinearSolver::Auto,
-            filter: Filter::new(rows, cols, params.rmin),
+            filter: Filter::new(params.rmin),
             obstacle,
             active,
             held,
@@ -606,10 +585,8 @@ impl Leg {
             x: vec![1.0; ne],
             xnew: vec![0.0; ne],
             k: vec![0.0; ne],
-            xpm1: vec![0.0; ne],
             dc: vec![0.0; ne],
             dcf: vec![0.0; ne],
-            xdc: vec![0.0; ne],
             u: vec![0.0; (self.rows + 1) * (self.cols + 1)],
             oc: OcWork::default(),
         }
@@ -648,7 +625,7 @@ impl Leg {
         let t = Instant::now();
         // x^p as x^(p-1) x: one `powf` per element for the conductivity and
         // the sensitivity (which needs x^(p-1)), not two.
-        for ((ke, xq), &xe) in d.k.iter_mut().zip(d.xpm1.iter_mut()).zip(&d.x) {
+        for ((ke, xq), &xe) in d.k.iter_mut().zip(d.dcf.iter_mut()).zip(&d.x) {
             *xq = pow(xe, penal - 1.0);
             *ke = EMIN + 0.001 + 0.999 * (*xq * xe) * (E0 - EMIN);
         }
@@ -710,7 +687,7 @@ impl Leg {
                 // the field (direct 0.6, multigrid 1.0 on such a cell).
                 let s = s.max(0.0);
                 c += d.k[e] * s;
-                d.dc[e] = -0.999 * penal * (E0 - EMIN) * d.xpm1[e] * s;
+                d.dc[e] = -0.999 * penal * (E0 - EMIN) * d.dcf[e] * s;
             }
         }
         if let Some(w) = &self.inv_cost {
@@ -722,8 +699,7 @@ impl Leg {
         if !c.is_finite() {
             return Err(PlanError::Numerical(format!("the objective became {c}")));
         }
-        self.filter
-            .apply(rows, cols, &d.x, &d.dc, &mut d.xdc, &mut d.dcf);
+        self.filter.apply(rows, cols, &d.x, &d.dc, &mut d.dcf);
         timing.filter_ms += t.elapsed().as_secs_f64() * 1e3;
 
         // Optimality criteria: the study's bisection on the multiplier, replayed.
