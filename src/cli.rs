@@ -151,10 +151,11 @@ impl MapInput {
     }
 
     /// Places `--start` / `--goal` (a flag given alone keeps the map's other
-    /// endpoint) or `--far-apart`.
-    fn place(&self, m: Map, path: &Path) -> anyhow::Result<Map> {
+    /// endpoint) or `--far-apart`, the latter under the planners' strictest
+    /// move rule (`rules`), so that every planner of the run can connect them.
+    fn place(&self, m: Map, path: &Path, rules: (Connectivity, Corners)) -> anyhow::Result<Map> {
         if self.far_apart {
-            return tomstar::bench::realmap::place_far_apart(&m).ok_or_else(|| {
+            return tomstar::bench::realmap::place_far_apart_under(&m, rules).ok_or_else(|| {
                 anyhow!(
                     "{}: no free region to place start and goal in",
                     path.display()
@@ -664,7 +665,8 @@ fn run(cli: Cli) -> Result<u8, Failure> {
                     .coarsen(k)
                     .map_err(|e| anyhow!("{}: {e}", input.display()))?;
             }
-            m = map_input.place(m, &input)?;
+            // No planner runs: the study's rule.
+            m = map_input.place(m, &input, (Connectivity::Eight, Corners::Cut))?;
             io::save_map(&output, &m)?;
             outln!("wrote {} ({}x{})", output.display(), m.rows(), m.cols());
             Ok(0)
@@ -742,7 +744,12 @@ fn cmd_replan(
     use tomstar::planner::replan;
     let mut m = input.read(map)?;
     terrain.apply(&mut m, map)?;
-    let m = input.place(m, map)?;
+    let corners = match corners {
+        None | Some(CornersArg::Cut) => Corners::Cut,
+        Some(CornersArg::NoCut) => Corners::NoCut,
+    };
+    let connectivity = connectivity.unwrap_or_default();
+    let m = input.place(m, map, (connectivity, corners))?;
     let problem = m.problem().map_err(|e| match e {
         MapError::NoStart | MapError::NoGoal => anyhow!(
             "{}: {e}: give --start R,C and --goal R,C (row, column from 0), or --far-apart",
@@ -751,24 +758,14 @@ fn cmd_replan(
         e => anyhow!("{}: {e}", map.display()),
     })?;
     let edits = io::edits::read(edits, &problem)?;
-    let corners = match corners {
-        None | Some(CornersArg::Cut) => Corners::Cut,
-        Some(CornersArg::NoCut) => Corners::NoCut,
-    };
     let mut rows = Vec::new();
-    replan::run(
-        &problem,
-        &edits,
-        connectivity.unwrap_or_default(),
-        corners,
-        |step| {
-            if json {
-                outln!("{}", replan::step_json(step));
-            } else {
-                rows.push(step.clone());
-            }
-        },
-    )
+    replan::run(&problem, &edits, connectivity, corners, |step| {
+        if json {
+            outln!("{}", replan::step_json(step));
+        } else {
+            rows.push(step.clone());
+        }
+    })
     .map_err(|e| anyhow!("{}: {e}", map.display()))?;
     if !json {
         out!(
@@ -794,10 +791,13 @@ fn refuse_other_pictures(out: &Path) -> anyhow::Result<()> {
     }
 }
 
-fn load_problem(path: &Path, opts: &PlanOpts) -> anyhow::Result<Problem> {
+/// Reads, prices and places the problem for `specs` (their strictest move
+/// rule places `--far-apart`).
+fn load_problem(path: &Path, opts: &PlanOpts, specs: &[PlannerSpec]) -> anyhow::Result<Problem> {
     let mut m = opts.input.read(path)?;
     opts.terrain.apply(&mut m, path)?;
-    let m = opts.input.place(m, path)?;
+    let rules = tomstar::bench::realmap::strictest_rules(specs.iter().map(PlannerSpec::rules));
+    let m = opts.input.place(m, path, rules)?;
     m.problem().map_err(|e| match e {
         MapError::NoStart | MapError::NoGoal => anyhow!(
             "{}: {e}: give --start R,C and --goal R,C (row, column from 0), or --far-apart",
@@ -1035,7 +1035,7 @@ fn cmd_plan(
             })
         }
     };
-    let problem = load_problem(path, opts)?;
+    let problem = load_problem(path, opts, std::slice::from_ref(&spec))?;
     let (result, times) = compare::run_repeated(&problem, &spec, opts.repeat)
         .map_err(|e| anyhow!("{}: {e}", path.display()))?;
     if let Some(png_path) = png {
@@ -1189,7 +1189,7 @@ fn cmd_compare(
             "tomstar: note: {first} applies to the A* planners; TOM plans 8-connected with corner cutting (see the connectivity and corners columns)"
         );
     }
-    let problem = load_problem(path, opts)?;
+    let problem = load_problem(path, opts, &specs)?;
     let rows = compare::compare(&problem, &specs, opts.repeat)
         .map_err(|e| anyhow!("{}: {e}", path.display()))?;
     let f = match format {

@@ -861,3 +861,52 @@ fn bench_only_runs_the_sections_asked_for() {
     assert_eq!(code, 2);
     assert!(err.contains("planners"), "{err}");
 }
+
+/// `--far-apart` places the ends under the strictest move rule of the
+/// planners run: a corner-cutting placement would put an end on a diagonal
+/// tail (cells meeting only at corners) that JPS, Theta* and no-cut A* cannot
+/// leave.
+#[test]
+fn far_apart_follows_the_planners_move_rule() {
+    let tmp = tempfile::tempdir().unwrap();
+    let map = tmp.path().join("tail.map");
+    std::fs::write(
+        &map,
+        "0,0,0,1,1,1\n0,0,0,1,1,1\n0,0,0,1,1,1\n1,1,1,0,1,1\n1,1,1,1,0,1\n1,1,1,1,1,0\n",
+    )
+    .unwrap();
+    let m = map.to_str().unwrap();
+    // Corner cutting: the tail's end is one end (5, 5) to (0, 0), 5 diagonals.
+    let (code, out, err) = tomstar(&["plan", m, "--far-apart", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["found"], true);
+    assert!((v["length"].as_f64().unwrap() - 5.0 * 2f64.sqrt()).abs() < 1e-9);
+    // JPS and no-cut planners: both ends inside the 3x3 block.
+    for args in [
+        &["plan", m, "--far-apart", "--planner", "jps", "--json"][..],
+        &["plan", m, "--far-apart", "--planner", "theta", "--json"][..],
+        &["plan", m, "--far-apart", "--corners", "no-cut", "--json"][..],
+    ] {
+        let (code, out, err) = tomstar(args);
+        assert_eq!(code, 0, "{args:?}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(v["found"], true, "{args:?}: {out}");
+    }
+    // compare: the strictest of its planners (JPS), so every row finds it.
+    let (code, out, err) = tomstar(&[
+        "compare",
+        m,
+        "--far-apart",
+        "--planners",
+        "octile,jps",
+        "--format",
+        "csv",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        out.lines().filter(|l| l.contains(",yes,")).count(),
+        2,
+        "{out}"
+    );
+}

@@ -227,7 +227,16 @@ impl TomstarApp {
                 self.session.clear();
             }
             Action::PlaceFarApart => {
-                match tomstar::bench::realmap::place_far_apart(&self.doc.editor.map) {
+                // Under the strictest rule of the planners ticked, so that a
+                // no-cut or 4-connected planner is not left at an end it
+                // cannot leave (cells meeting only at a corner).
+                let rules = tomstar::bench::realmap::strictest_rules(
+                    self.settings
+                        .planners()
+                        .iter()
+                        .map(tomstar::planner::PlannerSpec::rules),
+                );
+                match tomstar::bench::realmap::place_far_apart_under(&self.doc.editor.map, rules) {
                     Some(m) => {
                         self.doc.editor.replace(m, false);
                         self.session.mark_stale();

@@ -5,15 +5,41 @@ use crate::map::{Cell, Map, Pos};
 use crate::planner::grid::{Connectivity, Corners, Grid};
 use crate::planner::{AStarParams, NoObserver, PlannerSpec, plan};
 
-/// The rule: in the largest 8-connected free region, the start is the cell
-/// farthest (by shortest path) from the region's first cell in row-major order,
-/// and the goal is the cell farthest from the start: a pair about as far apart
-/// as the map allows (a double sweep for the region's diameter), deterministic.
-/// Existing start, goal and stopover cells are cleared first.
+/// The rule: in the largest 8-connected free region (corner cutting, the
+/// study's rule), the start is the cell farthest (by shortest path) from the
+/// region's first cell in row-major order, and the goal is the cell farthest
+/// from the start: a pair about as far apart as the map allows (a double sweep
+/// for the region's diameter), deterministic. Existing start, goal and
+/// stopover cells are cleared first. The benchmark's real-map rows use this.
 pub fn place_far_apart(map: &Map) -> Option<Map> {
+    place_far_apart_under(map, (Connectivity::Eight, Corners::Cut))
+}
+
+/// The strictest of several planners' move rules: a pair of cells connected
+/// under it is connected under every one of them (a 4-connected path is a
+/// no-cut 8-connected path, which is a corner-cutting one).
+pub fn strictest_rules(
+    rules: impl IntoIterator<Item = (Connectivity, Corners)>,
+) -> (Connectivity, Corners) {
+    let rank = |r: &(Connectivity, Corners)| match r {
+        (Connectivity::Four, _) => 0,
+        (Connectivity::Eight, Corners::NoCut) => 1,
+        (Connectivity::Eight, Corners::Cut) => 2,
+    };
+    rules
+        .into_iter()
+        .min_by_key(rank)
+        .unwrap_or((Connectivity::Eight, Corners::Cut))
+}
+
+/// [`place_far_apart`] with regions and distances under `rules` (the
+/// planners' strictest, [`strictest_rules`]): where cells meet only at a
+/// corner, a corner-cutting placement can put an end where a no-cut or
+/// 4-connected planner cannot leave it.
+pub fn place_far_apart_under(map: &Map, rules: (Connectivity, Corners)) -> Option<Map> {
     let mut m = map.clone();
     m.clear_special();
-    let grid = Grid::new(&m, Connectivity::Eight, Corners::Cut);
+    let grid = Grid::new(&m, rules.0, rules.1);
     let passable = grid.passable();
     // Largest region: label regions by repeated searches.
     let mut region = vec![u32::MAX; passable.len()];
