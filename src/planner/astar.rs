@@ -37,21 +37,7 @@ pub const OPEN: u8 = 1;
 /// A cell on the closed set (expanded).
 pub const CLOSED: u8 = 2;
 
-const NO_PARENT: u32 = u32::MAX;
-
-/// Per-cell search memory, kept together so one cache line serves a neighbour.
-#[derive(Clone, Copy)]
-struct Node {
-    g: f64,
-    parent: u32,
-    mark: u8,
-}
-
-const FRESH: Node = Node {
-    g: f64::INFINITY,
-    parent: NO_PARENT,
-    mark: UNSEEN,
-};
+use super::memory::{self, NO_PARENT, Node};
 
 /// Reusable search memory for one grid size.
 #[derive(Default)]
@@ -72,14 +58,7 @@ pub struct SearchState {
 
 impl SearchState {
     fn prepare(&mut self, cells: usize) {
-        if self.nodes.len() != cells {
-            self.nodes = vec![FRESH; cells];
-        } else {
-            for &i in &self.touched {
-                self.nodes[i as usize] = FRESH;
-            }
-        }
-        self.touched.clear();
+        memory::reset(&mut self.nodes, &mut self.touched, cells);
         self.stack.clear();
         self.current_f = 0;
         self.expanded = 0;

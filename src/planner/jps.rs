@@ -50,21 +50,7 @@ use std::collections::BinaryHeap;
 /// A cell a jump scanned over without stopping (recorded only when traced).
 pub const SCANNED: u8 = 3;
 
-const NO_PARENT: u32 = u32::MAX;
-
-/// Per-cell search memory.
-#[derive(Clone, Copy)]
-struct Node {
-    g: f64,
-    parent: u32,
-    mark: u8,
-}
-
-const FRESH: Node = Node {
-    g: f64::INFINITY,
-    parent: NO_PARENT,
-    mark: UNSEEN,
-};
+use super::memory::{self, NO_PARENT, Node};
 
 /// Reusable search memory for one grid size: only the cells a run touched are
 /// reset by the next run.
@@ -93,14 +79,7 @@ pub struct JpsState {
 
 impl JpsState {
     fn prepare(&mut self, cells: usize, trace: bool) {
-        if self.nodes.len() != cells {
-            self.nodes = vec![FRESH; cells];
-        } else {
-            for &i in &self.touched {
-                self.nodes[i as usize] = FRESH;
-            }
-        }
-        self.touched.clear();
+        memory::reset(&mut self.nodes, &mut self.touched, cells);
         self.heap.clear();
         self.expanded = 0;
         self.generated = 0;

@@ -45,6 +45,7 @@ pub mod hybrid;
 pub mod jps;
 pub mod legs;
 pub mod los;
+mod memory;
 pub mod open;
 pub mod record;
 pub mod replan;

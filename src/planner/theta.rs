@@ -35,19 +35,7 @@ use super::open::{Entry, OpenSet};
 use super::record::{ExpansionLog, SearchRecord};
 use crate::map::Pos;
 
-/// Per-cell search memory.
-#[derive(Clone, Copy)]
-struct Node {
-    g: f64,
-    parent: u32,
-    mark: u8,
-}
-
-const FRESH: Node = Node {
-    g: f64::INFINITY,
-    parent: u32::MAX,
-    mark: UNSEEN,
-};
+use super::memory::{self, Node};
 
 /// Reusable search memory: only the cells a run touched are reset by the next.
 #[derive(Default)]
@@ -115,14 +103,7 @@ fn search(
     if start.0 >= rows || start.1 >= cols || goal.0 >= rows || goal.1 >= cols {
         return None;
     }
-    if state.nodes.len() != cells {
-        state.nodes = vec![FRESH; cells];
-    } else {
-        for &i in &state.touched {
-            state.nodes[i as usize] = FRESH;
-        }
-    }
-    state.touched.clear();
+    memory::reset(&mut state.nodes, &mut state.touched, cells);
     state.log.start(record_limit, false);
     state.expanded = 0;
     state.generated = 0;

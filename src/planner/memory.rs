@@ -1,0 +1,42 @@
+//! Per-cell search memory of the A* family (A*, JPS, Theta*): one definition
+//! of the node each of them keeps per cell, and of the reset between runs
+//! that visits only the cells the last run touched (a 1000x1000 map is not
+//! swept for a search that saw a hundred cells).
+
+use super::astar::UNSEEN;
+
+/// No parent: the start, or a cell not reached.
+pub(crate) const NO_PARENT: u32 = u32::MAX;
+
+/// Cost so far, parent and open/closed mark of one cell, kept together so that
+/// one cache line serves a neighbour's whole update.
+#[derive(Clone, Copy)]
+pub(crate) struct Node {
+    /// Cost from the start (infinite: not reached).
+    pub g: f64,
+    /// The cell it was reached from ([`NO_PARENT`]: none).
+    pub parent: u32,
+    /// [`super::astar::UNSEEN`], `OPEN`, `CLOSED` (JPS adds `SCANNED`).
+    pub mark: u8,
+}
+
+/// A cell no run has reached.
+pub(crate) const FRESH: Node = Node {
+    g: f64::INFINITY,
+    parent: NO_PARENT,
+    mark: UNSEEN,
+};
+
+/// Readies `nodes` for a run on a grid of `cells` cells: reallocated when the
+/// size changed, otherwise only the `touched` cells are reset; `touched` is
+/// emptied for the run to refill.
+pub(crate) fn reset(nodes: &mut Vec<Node>, touched: &mut Vec<u32>, cells: usize) {
+    if nodes.len() != cells {
+        *nodes = vec![FRESH; cells];
+    } else {
+        for &i in touched.iter() {
+            nodes[i as usize] = FRESH;
+        }
+    }
+    touched.clear();
+}
