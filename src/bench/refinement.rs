@@ -272,7 +272,7 @@ pub(super) fn series(
     b.write("refinement_loglog.png", &png)?;
     b.report += &format!(
         "## Table 4.7: mesh refinement of case 2, extended\n\nCase 2 refined by side/40 (the study's editor rule). Times in ms here, in s for the study. \
-         TOM with each linear solver: the default (`auto`: direct in auto mode, multigrid in seed mode) and the other. \
+         TOM with each linear solver: the default (`auto`: multigrid CG where at least half the map conducts, as on all of these maps; the direct Cholesky where most of it is walled off) and `direct`. \
          TOM runs once per size above {TOM_REPEAT_LIMIT}. ![time against cells](refinement_loglog.png)\n\n{}\nFitted exponents (least squares of log time on log cells):\n\n{exps}\n",
         table::render(&COLUMNS, &rows, Format::Markdown)
     );

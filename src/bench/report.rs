@@ -109,7 +109,7 @@ pub fn closing(s: &Summary) -> String {
         let _ = writeln!(
             text,
             "4. **Computational cost.** At {side}x{side}, A* took {a_ms:.1} ms and TOM {t_ms:.0} ms ({:.0}x slower). Time grows as cells^{} for our A*, cells^{} for our TOM, \
-             and cells^{} for the study's A*. The study's \"TOM is faster on large maps\" came from its A*'s linear-scan open list: with a binary heap, A* is faster at every size measured here.",
+             and cells^{} for the study's A*. The study's \"TOM is faster on large maps\" came from its A*'s linear-scan open list: with a priority queue (ours is a bucket queue over f), A* is faster at every size measured here.",
             t_ms / a_ms.max(1e-9),
             opt(ea, 2),
             opt(et, 2),
