@@ -701,3 +701,43 @@ fn live_mode_shows_both_detours_around_a_wall_painted_across_the_channel() {
     h.get_by_label(&status);
     assert!(status.contains("cold start on the same map"), "{status}");
 }
+
+/// Map > Place start and goal far apart, with JPS ticked, keeps both ends
+/// where JPS can leave them: not on a diagonal tail of cells that meet only
+/// at corners (which the corner-cutting placement picks without it).
+#[test]
+fn far_apart_in_the_menu_follows_the_planners_ticked() {
+    let tail = |r: usize, c: usize| {
+        if r < 3 && c < 3 || r >= 3 && r == c {
+            Cell::Free
+        } else {
+            Cell::Obstacle
+        }
+    };
+    let cells = (0..36).map(|i| tail(i / 6, i % 6)).collect();
+    let map = Map::from_cells(6, 6, cells).unwrap();
+    let ends = |h: &Harness<'_, TomstarApp>| {
+        let m = &h.state().doc.editor.map;
+        [m.find(Cell::Start)[0], m.find(Cell::Goal)[0]]
+    };
+    let mut app = quick_app();
+    app.settings.topopt = false;
+    app.doc.editor.replace(map, true);
+    let mut h = harness(app);
+    h.run();
+    h.get_by_role_and_label(Role::Button, "Map").click();
+    h.run();
+    h.get_by_label("Place start and goal far apart").click();
+    h.run();
+    // A* with corner cutting only: the tail's end is one of the two.
+    assert!(ends(&h).contains(&(5, 5)), "{:?}", ends(&h));
+    h.get_by_label("JPS").click();
+    h.run();
+    h.get_by_role_and_label(Role::Button, "Map").click();
+    h.run();
+    h.get_by_label("Place start and goal far apart").click();
+    h.run();
+    for (r, c) in ends(&h) {
+        assert!(r < 3 && c < 3, "{:?}", ends(&h));
+    }
+}
