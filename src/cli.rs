@@ -22,6 +22,14 @@ macro_rules! outln {
         let _ = writeln!(std::io::stdout(), $($t)*);
     }};
 }
+/// Status lines (what was written where) go to stderr, so that a map written
+/// to `/dev/stdout` stays clean for the next program in a pipe.
+macro_rules! statusln {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($t)*);
+    }};
+}
 macro_rules! out {
     ($($t:tt)*) => {{
         use std::io::Write as _;
@@ -668,7 +676,7 @@ fn run(cli: Cli) -> Result<u8, Failure> {
             // No planner runs: the study's rule.
             m = map_input.place(m, &input, (Connectivity::Eight, Corners::Cut))?;
             io::save_map(&output, &m)?;
-            outln!("wrote {} ({}x{})", output.display(), m.rows(), m.cols());
+            statusln!("wrote {} ({}x{})", output.display(), m.rows(), m.cols());
             Ok(0)
         }
         Some(Command::Refine {
@@ -685,7 +693,7 @@ fn run(cli: Cli) -> Result<u8, Failure> {
             }
             .map_err(|e| anyhow!("{}: {e}", input.display()))?;
             io::save_map(&output, &out)?;
-            outln!("wrote {} ({}x{})", output.display(), out.rows(), out.cols());
+            statusln!("wrote {} ({}x{})", output.display(), out.rows(), out.cols());
             Ok(0)
         }
         Some(Command::Scen {
@@ -1183,10 +1191,34 @@ fn cmd_compare(
         .iter()
         .any(|s| matches!(s.kind(), PlannerKind::AStar | PlannerKind::Hybrid));
     let any_tom = specs.iter().any(|s| s.kind() == PlannerKind::Tom);
-    refuse_unused(opts, any_astar, any_tom, false)?;
-    if any_tom && let Some(first) = opts.astar_only().first() {
+    let no_cut_only = specs
+        .iter()
+        .any(|s| matches!(s.kind(), PlannerKind::Jps | PlannerKind::Theta));
+    if no_cut_only && !any_astar {
+        // Nothing else takes the move options: a rule JPS and Theta* cannot
+        // follow is an error, as in `plan`; their own rule is accepted.
+        let name = "JPS and Theta*";
+        let rule = "they plan 8-connected without corner cutting (MovingAI's rule)";
+        if matches!(opts.corners, Some(CornersArg::Cut)) {
+            return Err(anyhow!("--corners cut is not supported by {name}: {rule}").into());
+        }
+        if opts.connectivity == Some(Connectivity::Four) {
+            return Err(anyhow!("--connectivity 4 is not supported by {name}: {rule}").into());
+        }
+    }
+    refuse_unused(opts, any_astar || no_cut_only, any_tom, false)?;
+    // Rows under different move rules are compared as they are, but said.
+    if specs.iter().any(|s| s.rules() != specs[0].rules()) {
+        let rules: Vec<String> = specs
+            .iter()
+            .map(|s| match s.rules() {
+                (Connectivity::Four, _) => format!("{}: 4-connected", s.label()),
+                (Connectivity::Eight, k) => format!("{}: 8-connected {}", s.label(), k.name()),
+            })
+            .collect();
         eprintln!(
-            "tomstar: note: {first} applies to the A* planners; TOM plans 8-connected with corner cutting (see the connectivity and corners columns)"
+            "tomstar: note: the planners move under different rules ({}); see the connectivity and corners columns",
+            rules.join(", ")
         );
     }
     let problem = load_problem(path, opts, &specs)?;

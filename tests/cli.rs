@@ -192,7 +192,7 @@ fn compare_optimum_follows_each_planners_rules() {
         if rules.first() == Some(&"--connectivity") {
             assert_eq!(rows[0]["connectivity"], 4);
             assert!((rows[0]["length"].as_f64().unwrap() - 70.0).abs() < 1e-9);
-            assert!(err.contains("applies to the A* planners"), "{err}");
+            assert!(err.contains("move under different rules"), "{err}");
         }
     }
 }
@@ -424,8 +424,9 @@ fn bench_runs_outside_the_repository() {
     let report = std::fs::read_to_string(tmp.path().join("b/report.md")).unwrap();
     assert!(report.contains("Table 4.1"));
     assert!(report.contains("Re-planning: D* Lite repairs"), "{report}");
-    // Without maps/ here the shipped real maps are named as skipped.
-    assert!(err.contains("skipped"), "{err}");
+    // The shipped real maps are compiled in too: no maps/ is needed here.
+    assert!(!err.contains("skipped"), "{err}");
+    assert!(report.contains("nav2_depot.map (shipped)"), "{report}");
     // The hybrid's section: one row per study case and size, A* beside it.
     assert!(report.contains("## Hybrid TOM -> A*"));
     let csv = std::fs::read_to_string(tmp.path().join("b/hybrid.csv")).unwrap();
@@ -442,7 +443,13 @@ fn bench_runs_outside_the_repository() {
     }
     let gap = header.iter().position(|k| *k == "gap_pct").unwrap();
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 7, "six cases and the size 40: {csv}");
+    // Six cases, the size 40, and the two shipped real maps as scanned and
+    // blocked.
+    assert_eq!(
+        rows.len(),
+        11,
+        "six cases, the size 40, four real-map rows: {csv}"
+    );
     // Every study case has a path: the hybrid finds one (a gap) on each.
     assert!(rows.iter().all(|r| !r[gap].is_empty()), "{csv}");
 }
@@ -847,6 +854,9 @@ fn bench_only_runs_the_sections_asked_for() {
     assert_eq!(code, 0, "{err}");
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("## More planners"), "{report}");
+    // The shipped real maps are compiled in: their rows do not depend on
+    // the folder the bench runs from (this one runs from the clone).
+    assert!(report.contains("nav2_depot.map (shipped)"), "{report}");
     assert!(report.contains("Re-planning: D* Lite repairs"), "{report}");
     assert!(!report.contains("Table 4.1"), "{report}");
     assert!(!report.contains("## Hybrid TOM -> A*"), "{report}");

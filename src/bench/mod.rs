@@ -272,7 +272,7 @@ pub fn run_bench(
         files: Vec::new(),
     };
     b.report += &format!(
-        "# tomstar bench: the study's tables, regenerated\n\nRepeats per measurement: {repeat} (times are means, in ms unless marked). \
+        "# tomstar bench: the study's tables, regenerated\n\nRepeats per measurement: {repeat} (times are means, in ms, unless a section or column says otherwise). \
          Our maps are recreations of the study's, so compare trends and ratios, not digits. \
          `optimal` is Dijkstra's length with the same corner rule; `gap` is the excess over it.\n\n"
     );

@@ -94,13 +94,14 @@ pub(super) fn section(b: &mut Bench, maps: &[(String, Problem)]) -> Result<(), B
     );
     let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { f64::NAN };
     for l in &lines {
+        // No path: no gain to speak of ("-", empty in the CSV), not 0 %.
         let gain = match (l.astar_length, l.theta_length) {
-            (Some(a), Some(t)) if a > 0.0 => (a - t) / a * 100.0,
-            _ => 0.0,
+            (Some(a), Some(t)) if a > 0.0 => Some((a - t) / a * 100.0),
+            _ => None,
         };
         debug_assert_eq!(l.jps_length.is_some(), l.astar_length.is_some());
         md += &format!(
-            "| {} | {} | {:.3} | {} | {:.3} | {} | {:.2}x | {} | {:.2} % | {:.3} | {:.2}x |\n",
+            "| {} | {} | {:.3} | {} | {:.3} | {} | {:.2}x | {} | {} | {:.3} | {:.2}x |\n",
             l.name,
             fmt_len(l.astar_length),
             l.astar_ms,
@@ -109,7 +110,7 @@ pub(super) fn section(b: &mut Bench, maps: &[(String, Problem)]) -> Result<(), B
             l.jps_expanded,
             ratio(l.astar_ms, l.jps_ms),
             fmt_len(l.theta_length),
-            gain,
+            gain.map_or("-".to_string(), |g| format!("{g:.2} %")),
             l.theta_ms,
             ratio(l.theta_ms, l.astar_ms),
         );
@@ -123,7 +124,7 @@ pub(super) fn section(b: &mut Bench, maps: &[(String, Problem)]) -> Result<(), B
             l.jps_expanded,
             ratio(l.astar_ms, l.jps_ms),
             l.theta_length.unwrap_or(f64::NAN),
-            gain,
+            gain.map_or(String::new(), |g| g.to_string()),
             l.theta_ms,
             ratio(l.theta_ms, l.astar_ms),
         );

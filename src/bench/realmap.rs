@@ -41,26 +41,31 @@ pub fn place_far_apart_under(map: &Map, rules: (Connectivity, Corners)) -> Optio
     m.clear_special();
     let grid = Grid::new(&m, rules.0, rules.1);
     let passable = grid.passable();
-    // Largest region: label regions by repeated searches.
-    let mut region = vec![u32::MAX; passable.len()];
+    // Largest region: one flood fill per region, every cell visited once (a
+    // search per region would allocate a map-sized array for each speck of
+    // free space: seconds on a 1.3 M-cell scan with many of them).
+    let mut seen = vec![false; passable.len()];
+    let mut stack = Vec::new();
     let mut best: Option<(usize, usize)> = None; // (size, first cell)
-    let mut label = 0u32;
     for i in 0..passable.len() {
-        if !passable[i] || region[i] != u32::MAX {
+        if !passable[i] || seen[i] {
             continue;
         }
-        let d = grid.distances_from(grid.pos(i));
+        seen[i] = true;
+        stack.push(i);
         let mut size = 0;
-        for (j, dj) in d.iter().enumerate() {
-            if dj.is_finite() {
-                region[j] = label;
-                size += 1;
-            }
+        while let Some(j) = stack.pop() {
+            size += 1;
+            grid.moves().for_each(passable, j, |k, _| {
+                if !seen[k] {
+                    seen[k] = true;
+                    stack.push(k);
+                }
+            });
         }
         if best.is_none_or(|(s, _)| size > s) {
             best = Some((size, i));
         }
-        label += 1;
     }
     let (size, first) = best?;
     if size < 2 {

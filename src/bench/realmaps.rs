@@ -16,8 +16,20 @@ use std::path::{Path, PathBuf};
 /// Measurements per map: A*, Dijkstra and TOM, as scanned and blocked.
 pub const MEASUREMENTS: u64 = 6;
 
-/// The shipped Nav2 conversions (file under `maps/`, metres per cell).
-pub const SHIPPED: [(&str, f64); 2] = [("nav2_tb3_sandbox.map", 0.05), ("nav2_depot.map", 0.05)];
+/// The shipped Nav2 conversions (file under `maps/`, metres per cell, and the
+/// file compiled in, so that `tomstar bench` has them from any folder).
+pub const SHIPPED: [(&str, f64, &str); 2] = [
+    (
+        "nav2_tb3_sandbox.map",
+        0.05,
+        include_str!("../../maps/nav2_tb3_sandbox.map"),
+    ),
+    (
+        "nav2_depot.map",
+        0.05,
+        include_str!("../../maps/nav2_depot.map"),
+    ),
+];
 
 /// Named real maps to run, and the files that could not be used (with why).
 pub type Sources = (Vec<(String, Map)>, Vec<String>);
@@ -25,7 +37,8 @@ pub type Sources = (Vec<(String, Map)>, Vec<String>);
 /// The maps to run, named, with the folders or files that could not be used.
 /// With `--realmaps`, a folder that does not exist or holds no readable ROS
 /// map is an error, not a silent omission; without it, the shipped
-/// conversions are used when `maps/` (or `--maps`) has them.
+/// conversions are used: from `--maps` when it has them, else the compiled-in
+/// copies.
 pub fn sources(config: &BenchConfig) -> Result<Sources, BenchError> {
     let mut out = Vec::new();
     let mut skipped = Vec::new();
@@ -33,11 +46,17 @@ pub fn sources(config: &BenchConfig) -> Result<Sources, BenchError> {
         return Ok((out, skipped));
     }
     let Some(dir) = &config.realmaps else {
-        let maps = config.maps.clone().unwrap_or_else(|| PathBuf::from("maps"));
-        for (name, res) in SHIPPED {
-            match io::read_map(&maps.join(name), ReadOptions::default()) {
+        for (name, res, text) in SHIPPED {
+            let read = match &config.maps {
+                Some(maps) if maps.join(name).exists() => {
+                    io::read_map(&maps.join(name), ReadOptions::default())
+                }
+                _ => io::study::parse(text.as_bytes())
+                    .map_err(|e| FileError::parse(Path::new(name), e)),
+            };
+            match read {
                 Ok(m) => out.push((format!("{name} (shipped)"), coarsen_for(&m, res))),
-                Err(e) => skipped.push(format!("{e} (Tables 4.8-4.9 on it left out)")),
+                Err(e) => skipped.push(format!("{e} (its real-map rows left out)")),
             }
         }
         return Ok((out, skipped));

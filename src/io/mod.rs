@@ -83,7 +83,7 @@ pub enum FileError {
 }
 
 impl FileError {
-    fn parse(path: &Path, error: ParseError) -> FileError {
+    pub(crate) fn parse(path: &Path, error: ParseError) -> FileError {
         FileError::Parse {
             path: path.to_path_buf(),
             error,
@@ -198,10 +198,33 @@ pub fn read_map(path: &Path, opts: ReadOptions) -> Result<Map, FileError> {
 
 /// Writes `bytes` to `path` atomically: a temporary file in the same folder,
 /// fsync, then rename over the target. A failure never damages an old file.
+///
+/// A symbolic link is followed: the file it points to is replaced and the link
+/// stays. A target that is not a regular file (a pipe, `/dev/stdout`, a
+/// terminal) is written straight into, as a stream: renaming over it would
+/// put a file where the device or pipe was.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
     let err = |source| FileError::Io {
         path: path.to_path_buf(),
         source,
+    };
+    let resolved;
+    let path = match std::fs::metadata(path) {
+        Ok(meta) if !meta.is_file() && !meta.is_dir() => {
+            let write = || -> std::io::Result<()> {
+                let mut f = std::fs::OpenOptions::new().write(true).open(path)?;
+                f.write_all(bytes)?;
+                f.flush()
+            };
+            return write().map_err(err);
+        }
+        Ok(meta) if meta.is_file() => {
+            // Through any chain of links to the real file (and its folder,
+            // where the temporary file must live for the rename to be atomic).
+            resolved = std::fs::canonicalize(path).map_err(err)?;
+            resolved.as_path()
+        }
+        _ => path,
     };
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
@@ -297,5 +320,30 @@ mod tests {
             .collect();
         assert!(leftovers.is_empty());
         assert_eq!(read_map(&p, ReadOptions::default()).unwrap(), m);
+    }
+
+    /// A link is followed (the file it names is replaced, the link stays), and
+    /// a device is written into, not replaced by a file.
+    #[cfg(unix)]
+    #[test]
+    fn saving_through_a_link_or_into_a_device_keeps_them() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path();
+        let real = dir.join("real.map");
+        std::fs::write(&real, "old\n").unwrap();
+        let link = dir.join("link.map");
+        std::os::unix::fs::symlink("real.map", &link).unwrap();
+        let m = Map::reset(3, 4);
+        save_map(&link, &m).unwrap();
+        assert!(
+            std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert_eq!(read_map(&real, ReadOptions::default()).unwrap(), m);
+        save_map(Path::new("/dev/null"), &m).unwrap();
+        let null = std::fs::metadata("/dev/null").unwrap();
+        assert!(!null.is_file(), "/dev/null was replaced by a file");
     }
 }

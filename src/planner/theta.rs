@@ -316,7 +316,6 @@ impl super::LegPlanner for ThetaLegs {
     fn finish(self, result: &mut super::PlanResult) {
         result.expanded = Some(self.expanded);
         result.generated = Some(self.generated);
-        result.iterations = Some(self.expanded);
     }
 }
 
