@@ -147,15 +147,30 @@ struct MapInput {
 }
 
 impl MapInput {
-    fn read(&self, path: &Path) -> Result<Map, io::FileError> {
-        io::read_map(
+    fn read(&self, path: &Path) -> anyhow::Result<Map> {
+        // The occupancy options mean something only for ROS maps and PGMs:
+        // on another format they are refused rather than ignored.
+        let ros_only = [
+            (self.unknown_free, "--unknown-free"),
+            (self.grey_costs.is_some(), "--grey-costs"),
+        ];
+        if let Some((_, name)) = ros_only.iter().find(|(given, _)| *given)
+            && let Ok(bytes) = std::fs::read(path)
+            && !matches!(io::detect(&bytes), io::Format::RosYaml | io::Format::Pgm)
+        {
+            return Err(anyhow!(
+                "{}: {name} applies to ROS maps (YAML + PGM) and PGM images only",
+                path.display()
+            ));
+        }
+        Ok(io::read_map(
             path,
             ReadOptions {
                 unknown_free: self.unknown_free,
                 grey_costs: self.grey_costs,
                 ..Default::default()
             },
-        )
+        )?)
     }
 
     /// Places `--start` / `--goal` (a flag given alone keeps the map's other
@@ -436,16 +451,18 @@ enum Command {
         coarsen: Option<usize>,
     },
     /// Mesh refinement by an integer factor (as the study's editor), or coarsening.
+    #[command(group = clap::ArgGroup::new("how").required(true).multiple(false))]
     Refine {
         /// Input map.
         input: PathBuf,
         /// Output map.
         output: PathBuf,
         /// Refinement factor k: obstacles become k x k blocks.
-        #[arg(long, conflicts_with = "coarsen", required_unless_present = "coarsen")]
+        #[arg(long, group = "how")]
         factor: Option<usize>,
-        /// Coarsening factor k: a block is an obstacle if any cell is.
-        #[arg(long)]
+        /// Coarsening factor k: a block is an obstacle if any cell is (a
+        /// side that k does not divide loses its last partial block).
+        #[arg(long, group = "how")]
         coarsen: Option<usize>,
     },
     /// Run a MovingAI scenario file and check every optimal length.

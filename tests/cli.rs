@@ -920,3 +920,43 @@ fn far_apart_follows_the_planners_move_rule() {
         "{out}"
     );
 }
+
+/// Input the readers used to accept or misname: each is exit 2 with a line
+/// naming the file and what is wrong.
+#[test]
+fn inputs_refused_with_what_is_wrong() {
+    let tmp = tempfile::tempdir().unwrap();
+    let at = |name: &str, bytes: &[u8]| {
+        let p = tmp.path().join(name);
+        std::fs::write(&p, bytes).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let over = at("over.pgm", b"P2\n2 2\n255\n0 255\n300 7\n");
+    let p7 = at("p7.pgm", b"P7\nWIDTH 2\nHEIGHT 2\n");
+    let empty = at("empty.scen", b"");
+    for (args, says) in [
+        (
+            vec!["plan", &over, "--start", "0,0", "--goal", "0,1"],
+            "above its maxval 255",
+        ),
+        (
+            vec!["plan", &p7, "--start", "0,0", "--goal", "0,1"],
+            "only greyscale PGM",
+        ),
+        (
+            vec!["plan", "maps/maze.map", "--unknown-free"],
+            "--unknown-free applies to ROS maps",
+        ),
+        (
+            vec!["plan", "maps/maze.map", "--grey-costs", "3"],
+            "--grey-costs applies to ROS maps",
+        ),
+        (vec!["scen", &empty], "empty"),
+        (vec!["refine", "maps/maze.map", "x.map"], "--factor"),
+    ] {
+        let (code, out, err) = tomstar(&args);
+        assert_eq!(code, 2, "{args:?}: {out}{err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+        assert!(out.is_empty(), "{args:?}: {out}");
+    }
+}

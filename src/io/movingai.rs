@@ -192,6 +192,14 @@ pub fn parse_scen(bytes: &[u8]) -> Result<Vec<ScenProblem>, ParseError> {
             optimal,
         });
     }
+    if text.trim().is_empty() {
+        return Err(ParseError::whole(
+            "empty: a MovingAI scenario starts with a 'version' line, then one problem per line",
+        ));
+    }
+    if out.is_empty() {
+        return Err(ParseError::whole("no problems after the 'version' line"));
+    }
     Ok(out)
 }
 

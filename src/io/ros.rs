@@ -99,6 +99,7 @@ pub fn parse_yaml(bytes: &[u8]) -> Result<RosMeta, ParseError> {
 }
 
 /// A decoded grey image.
+#[derive(Debug)]
 pub struct Gray {
     /// Width in pixels.
     pub width: usize,
@@ -110,7 +111,10 @@ pub struct Gray {
 
 /// Whether bytes look like a PGM.
 pub fn looks_like_pgm(bytes: &[u8]) -> bool {
-    bytes.starts_with(b"P5") || bytes.starts_with(b"P2")
+    // Any Netpbm magic (P1..P7 and whitespace): the PGM reader then says that
+    // only P5 and P2 are read, instead of the study's reader calling "P7" a
+    // bad cell value.
+    matches!(bytes, [b'P', b'1'..=b'7', w, ..] if w.is_ascii_whitespace())
 }
 
 /// Decodes a PGM (P5 binary or P2 ASCII, maxval up to 65535).
@@ -118,6 +122,12 @@ pub fn parse_pgm(bytes: &[u8]) -> Result<Gray, ParseError> {
     let binary = match bytes.get(..2) {
         Some(b"P5") => true,
         Some(b"P2") => false,
+        Some([b'P', d]) if d.is_ascii_digit() => {
+            return Err(ParseError::whole(format!(
+                "a P{} image (PBM, PPM or PAM): only greyscale PGM (P5 or P2) is read",
+                *d as char
+            )));
+        }
         _ => return Err(ParseError::whole("not a PGM (expected P5 or P2)")),
     };
     let mut pos = 2;
@@ -152,24 +162,36 @@ pub fn parse_pgm(bytes: &[u8]) -> Result<Gray, ParseError> {
     }
     Map::validate_size(height, width).map_err(|e| ParseError::whole(e.to_string()))?;
     let n = width * height;
-    let scale = |v: usize| ((v.min(maxval) * 255 + maxval / 2) / maxval) as u8;
+    let scale = |v: usize| ((v * 255 + maxval / 2) / maxval) as u8;
+    let size = format!("{width} wide by {height} high");
+    // A value above maxval is a broken file, not a brighter pixel.
+    let over = |v: usize, k: usize| {
+        ParseError::whole(format!(
+            "PGM value {v} (pixel {k}, row {}, column {}) is above its maxval {maxval}",
+            k / width.max(1),
+            k % width.max(1)
+        ))
+    };
     let mut pixels = Vec::with_capacity(n);
     if binary {
         pos += 1; // the single whitespace after maxval
         let wide = maxval > 255;
         let need = n * if wide { 2 } else { 1 };
         let data = bytes.get(pos..pos + need).ok_or_else(|| {
-            ParseError::whole(format!(
-                "PGM data is truncated: {width}x{height} needs {need} bytes"
-            ))
+            ParseError::whole(format!("PGM data is truncated: {size} needs {need} bytes"))
         })?;
-        if wide {
-            pixels.extend(
-                data.chunks_exact(2)
-                    .map(|p| scale(((p[0] as usize) << 8) | p[1] as usize)),
-            );
+        let values: Vec<usize> = if wide {
+            data.chunks_exact(2)
+                .map(|p| ((p[0] as usize) << 8) | p[1] as usize)
+                .collect()
         } else {
-            pixels.extend(data.iter().map(|&v| scale(v as usize)));
+            data.iter().map(|&v| v as usize).collect()
+        };
+        for (k, v) in values.into_iter().enumerate() {
+            if v > maxval {
+                return Err(over(v, k));
+            }
+            pixels.push(scale(v));
         }
     } else {
         let text = std::str::from_utf8(&bytes[pos..])
@@ -178,11 +200,14 @@ pub fn parse_pgm(bytes: &[u8]) -> Result<Gray, ParseError> {
             let v: usize = tok
                 .parse()
                 .map_err(|_| ParseError::whole(format!("P2 value '{tok}' is not a number")))?;
+            if v > maxval {
+                return Err(over(v, pixels.len()));
+            }
             pixels.push(scale(v));
         }
         if pixels.len() != n {
             return Err(ParseError::whole(format!(
-                "P2 data has {} values, {width}x{height} needs {n}",
+                "P2 data has {} values, {size} needs {n}",
                 pixels.len()
             )));
         }
@@ -302,5 +327,22 @@ mod tests {
         assert!((m.cost((0, 2)) - want).abs() < 1e-5);
         // Without the option, grey is unknown: an obstacle.
         assert_eq!(to_map(&img, &meta, false).get((0, 2)), Some(Cell::Obstacle));
+    }
+
+    #[test]
+    fn other_netpbm_types_and_values_above_maxval_are_refused() {
+        let e = parse_pgm(b"P7\nWIDTH 2\n").unwrap_err().to_string();
+        assert!(e.contains("only greyscale PGM"), "{e}");
+        assert!(looks_like_pgm(b"P6\n2 2\n255\n"));
+        let e = parse_pgm(b"P2\n2 2\n255\n0 255\n300 7\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("300") && e.contains("row 1, column 0"), "{e}");
+        let e = parse_pgm(b"P5\n2 1\n100\n\x05\xff")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("255") && e.contains("maxval 100"), "{e}");
+        let e = parse_pgm(b"P2\n3 2\n255\n1 2\n").unwrap_err().to_string();
+        assert!(e.contains("3 wide by 2 high"), "{e}");
     }
 }
