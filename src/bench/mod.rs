@@ -206,7 +206,9 @@ impl Bench<'_> {
 }
 
 /// The maps JPS and Theta* are compared on: the study's cases, case 2 refined
-/// to 240x240, and the real maps with start and goal placed as Table 4.8 has them.
+/// to 240x240, and the real maps with start and goal placed by Table 4.8's
+/// rule, under these planners' move rule (8-connected, no corner cutting), so
+/// that an end is never one they cannot leave.
 fn more_planner_maps(
     config: &BenchConfig,
     real: &[(String, crate::map::Map)],
@@ -228,7 +230,11 @@ fn more_planner_maps(
         problem("refined 240", &refined)?,
     ));
     for (name, m) in real {
-        if let Some(placed) = realmap::place_far_apart(m) {
+        let no_cut = (
+            crate::planner::grid::Connectivity::Eight,
+            crate::planner::grid::Corners::NoCut,
+        );
+        if let Some(placed) = realmap::place_far_apart_under(m, no_cut) {
             out.push((name.clone(), problem(name, &placed)?));
         }
     }

@@ -55,7 +55,14 @@ pub fn sources(config: &BenchConfig) -> Result<Sources, BenchError> {
                     .map_err(|e| FileError::parse(Path::new(name), e)),
             };
             match read {
-                Ok(m) => out.push((format!("{name} (shipped)"), coarsen_for(&m, res))),
+                Ok(mut m) => {
+                    // The conversions carry the start and goal they were made
+                    // with; coarsening ranks those above obstacles, which
+                    // would free the blocks they share with a wall. Free
+                    // cells they were, so the grid is the YAML's.
+                    m.clear_special();
+                    out.push((format!("{name} (shipped)"), coarsen_for(&m, res)));
+                }
                 Err(e) => skipped.push(format!("{e} (its real-map rows left out)")),
             }
         }
