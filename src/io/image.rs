@@ -106,6 +106,36 @@ pub fn render(map: &Map, overlay: &Overlay, scale: usize) -> (usize, usize, Vec<
             }
         }
     }
+    // Start, goal and stopovers as discs at least 9 pixels across, so that on
+    // a scan drawn at a pixel or two per cell they are still seen.
+    let radius = (scale as f64 * 0.6).max(4.5);
+    for (i, &cell) in map.cells().iter().enumerate() {
+        if matches!(cell, Cell::Free | Cell::Obstacle) {
+            continue;
+        }
+        let (r, c) = map.pos(i);
+        let (cx, cy) = (
+            (c as f64 + 0.5) * scale as f64,
+            (r as f64 + 0.5) * scale as f64,
+        );
+        let (xa, xb) = (
+            (cx - radius).floor().max(0.0) as usize,
+            (cx + radius).ceil() as usize,
+        );
+        let (ya, yb) = (
+            (cy - radius).floor().max(0.0) as usize,
+            (cy + radius).ceil() as usize,
+        );
+        for py in ya..yb.min(h) {
+            for pxl in xa..xb.min(w) {
+                let (dx, dy) = (pxl as f64 + 0.5 - cx, py as f64 + 0.5 - cy);
+                if dx * dx + dy * dy <= radius * radius {
+                    px[(py * w + pxl) * 3..(py * w + pxl) * 3 + 3]
+                        .copy_from_slice(&palette::cell_rgb(cell));
+                }
+            }
+        }
+    }
     (w, h, px)
 }
 
@@ -168,5 +198,18 @@ mod tests {
             back.coarsen(s).unwrap().find(Cell::Obstacle),
             vec![(2, 3), (4, 6)]
         );
+    }
+
+    #[test]
+    fn ends_are_seen_on_a_map_drawn_a_pixel_a_cell() {
+        let mut m = Map::new(600, 600);
+        m.set((100, 200), Cell::Start);
+        let (w, _, px) = render(&m, &Overlay::default(), png_scale(&m));
+        assert_eq!(png_scale(&m), 1);
+        let at = |x: usize, y: usize| &px[(y * w + x) * 3..(y * w + x) * 3 + 3];
+        // Four pixels (cells) away, still the start's disc.
+        assert_eq!(at(204, 100), &palette::START);
+        assert_eq!(at(200, 96), &palette::START);
+        assert_eq!(at(210, 100), &palette::FREE);
     }
 }
