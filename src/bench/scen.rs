@@ -136,7 +136,7 @@ impl ScenSummary {
     /// The printed report.
     pub fn report(&self) -> String {
         let mut s = format!(
-            "{} ({}): {} problems, {} match, {} mismatch\nsearch time: total {:.3} s, mean {:.3} ms per problem, {:.1} M expansions/s ({} expanded, {:.1} ns per expansion)\nwall time {:.3} s on {} thread{} (speed-up {:.2}x {}); set-up {:.3} ms\n",
+            "{} ({}): {} problems, {} match, {} mismatch\nsearch time: total {:.3} s, mean {:.3} ms per problem, {:.1} M expansions/s ({} expanded, {:.1} ns per expansion)\nwall time {:.3} s on {} thread{}{}; set-up {:.3} ms\n",
             self.file.display(),
             self.planner.name(),
             self.problems,
@@ -150,8 +150,16 @@ impl ScenSummary {
             self.wall_s,
             self.jobs,
             if self.jobs == 1 { "" } else { "s" },
-            self.speedup(),
-            self.speedup_basis(),
+            // One thread has no speed-up to speak of.
+            if self.jobs == 1 {
+                String::new()
+            } else {
+                format!(
+                    " (speed-up {:.2}x {})",
+                    self.speedup(),
+                    self.speedup_basis()
+                )
+            },
             1e3 * self.precompute_s,
         );
         for m in self.mismatches.iter().take(5) {
