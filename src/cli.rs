@@ -479,7 +479,7 @@ enum Command {
         #[arg(long, value_enum, default_value = "astar")]
         planner: ScenPlannerArg,
         /// Worker threads (default: every core); 1 for timing runs.
-        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
         jobs: Option<u32>,
         /// Solve on one thread first and report the speed-up as the wall time
         /// on one thread over the wall time on --jobs threads.
