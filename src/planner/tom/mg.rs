@@ -11,7 +11,12 @@
 //! traffic of its passes: 240x240 seed 0.89 -> 0.60 s CPU), smoothed by one
 //! forward Gauss-Seidel sweep before and one backward sweep after the coarse
 //! correction (a symmetric V-cycle, so CG may use it); the coarsest grid is
-//! solved by a dense Cholesky factor.
+//! solved by a dense Cholesky factor. A V-cycle starts each level from 0, so
+//! its forward sweep reads only what it has already updated and the residual
+//! after it is `-U x` (the couplings to later nodes): 4 of the 9 stencil terms.
+//! Only conductivities change between TOM iterations, so level 1's element
+//! matrices are sums of per-child `P^T KE P` made once per leg, scaled by the
+//! children's conductivities.
 //!
 //! Node numbering as [`super::fe::System`]: column-major, `node(r, c) = c*(rows+1) + r`;
 //! elements row-major. Held nodes are 0 on input and output.
@@ -33,10 +38,9 @@ struct Level {
     ec: usize,
     /// Padded node-grid stride (rows of nodes plus ghosts).
     stride: usize,
-    /// 9-point stencil per padded node, `(dc+1)*3 + (dr+1)`.
-    a: Vec<[f64; 9]>,
-    /// The same, one array per stencil entry (for the sweeps), and the inverse
-    /// diagonal (0 at held nodes, which so stay 0).
+    /// The 9-point stencil, one array per entry `(dc+1)*3 + (dr+1)` over the
+    /// padded nodes (for the sweeps), and the inverse diagonal (0 at held
+    /// nodes, which so stay 0).
     soa: [Vec<f64>; 9],
     inv_diag: Vec<f64>,
     /// The couplings along a column scaled by the inverse diagonal (up: entry 3,
@@ -81,7 +85,6 @@ impl Level {
             er,
             ec,
             stride,
-            a: vec![[0.0; 9]; stored],
             soa: std::array::from_fn(|_| vec![0.0; stored]),
             kel: if elementwise {
                 vec![0.0; len]
@@ -124,48 +127,62 @@ impl Level {
         })
     }
 
-    /// The stencil from the element matrices (levels >= 1); nodes no element
-    /// couples become held nodes with an identity row.
+    /// The stencil from the element matrices (levels >= 1), gathered node by
+    /// node from the (up to) four elements around it straight into the
+    /// per-entry arrays; nodes no element couples become held nodes with an
+    /// identity row.
     fn stencil_from_elements(&mut self) {
-        for a in self.a.iter_mut() {
-            *a = [0.0; 9];
-        }
-        for r in 0..self.er {
-            for c in 0..self.ec {
-                let m = &self.elem[r * self.ec + c];
-                for (i, &(ri, ci)) in LOCAL.iter().enumerate() {
-                    let node = self.idx(r + ri, c + ci);
-                    for (j, &(rj, cj)) in LOCAL.iter().enumerate() {
-                        let off = (cj + 1 - ci) * 3 + (rj + 1 - ri);
-                        self.a[node][off] += m[i * 4 + j];
-                    }
-                }
-            }
-        }
-        self.fixed.fill(true);
-        for c in 0..=self.ec {
-            for r in 0..=self.er {
-                let i = self.idx(r, c);
-                if self.a[i][4] > 0.0 {
-                    self.fixed[i] = false;
-                } else {
-                    self.a[i] = [0.0; 9];
-                    self.a[i][4] = 1.0;
-                }
-            }
-        }
+        simd(
+            #[inline(always)]
+            || self.stencil_from_elements_body(),
+        );
         self.finish();
     }
 
-    /// Copies the stencil into the per-entry arrays the sweeps use.
-    fn finish(&mut self) {
-        for (i, a) in self.a.iter().enumerate() {
-            for (soa, &v) in self.soa.iter_mut().zip(a) {
-                soa[i] = v;
+    #[inline(always)]
+    fn stencil_from_elements_body(&mut self) {
+        // The elements around a node: (element row, column offset, the node's
+        // local index in it).
+        const AROUND: [(usize, usize, usize); 4] = [(0, 0, 2), (0, 1, 3), (1, 0, 1), (1, 1, 0)];
+        for c in 0..=self.ec {
+            for r in 0..=self.er {
+                let mut st = [0.0; 9];
+                for &(pr, pc, i) in &AROUND {
+                    // Element (r - 1 + pr, c - 1 + pc), if inside the grid.
+                    let (er, ec) = ((r + pr).wrapping_sub(1), (c + pc).wrapping_sub(1));
+                    if er >= self.er || ec >= self.ec {
+                        continue;
+                    }
+                    let m = &self.elem[er * self.ec + ec];
+                    for (j, &(rj, cj)) in LOCAL.iter().enumerate() {
+                        // Offset of local node j from this node: (pr - 1 + rj, pc - 1 + cj).
+                        st[(pc + cj) * 3 + (pr + rj)] += m[i * 4 + j];
+                    }
+                }
+                let node = self.idx(r, c);
+                let free = st[4] > 0.0;
+                if !free {
+                    st = [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+                }
+                self.fixed[node] = !free;
+                for (soa, &v) in self.soa.iter_mut().zip(&st) {
+                    soa[node] = v;
+                }
             }
-            self.inv_diag[i] = if self.fixed[i] { 0.0 } else { 1.0 / a[4] };
-            self.up_scaled[i] = a[3] * self.inv_diag[i];
-            self.down_scaled[i] = a[5] * self.inv_diag[i];
+        }
+    }
+
+    /// The inverse diagonal, the scaled column couplings and the free mask
+    /// from the stencil.
+    fn finish(&mut self) {
+        for i in 0..self.inv_diag.len() {
+            self.inv_diag[i] = if self.fixed[i] {
+                0.0
+            } else {
+                1.0 / self.soa[4][i]
+            };
+            self.up_scaled[i] = self.soa[3][i] * self.inv_diag[i];
+            self.down_scaled[i] = self.soa[5][i] * self.inv_diag[i];
             self.free[i] = if self.fixed[i] { 0.0 } else { 1.0 };
         }
     }
@@ -335,57 +352,163 @@ impl Level {
         self.coupling = coupling;
     }
 
-    /// r = b - A x over the interior.
-    fn residual(&self, r: &mut [f64]) {
+    /// The first (forward) Gauss-Seidel sweep of a V-cycle, from `x = 0`:
+    /// the nodes after the one being updated (below it, and the column to
+    /// the right) are still 0, so only the column to the left and the node
+    /// just above are read, and `x` needs no clearing first (every interior
+    /// node is written; ghosts stay 0).
+    fn gauss_seidel_from_zero(&mut self) {
         if self.kel.is_empty() {
             simd(
                 #[inline(always)]
-                || self.residual_body(r),
+                || self.gauss_seidel_from_zero_body(),
             );
         } else {
             simd(
                 #[inline(always)]
-                || self.residual_elementwise_body(r),
+                || self.gauss_seidel_from_zero_elementwise_body(),
             );
         }
     }
 
     #[inline(always)]
-    fn residual_body(&self, r: &mut [f64]) {
+    fn gauss_seidel_from_zero_body(&mut self) {
         let a = &self.soa;
+        let mut side = std::mem::take(&mut self.tmp);
         for c in 0..=self.ec {
             let rg = self.col_range(c);
             let (s, n) = (rg.start, rg.len());
-            let w = Window::new(&self.x, s, n, self.stride);
-            let a: [&[f64]; 9] = std::array::from_fn(|j| &a[j][s..s + n]);
-            let (b, r) = (&self.b[s..s + n], &mut r[s..s + n]);
+            {
+                let x = &self.x;
+                let (l0, l1, l2) = (
+                    &x[s - self.stride - 1..s - self.stride - 1 + n],
+                    &x[s - self.stride..s - self.stride + n],
+                    &x[s - self.stride + 1..s - self.stride + 1 + n],
+                );
+                let (a0, a1, a2) = (&a[0][s..s + n], &a[1][s..s + n], &a[2][s..s + n]);
+                let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
+                let side = &mut side[..n];
+                for k in 0..n {
+                    side[k] = (b[k] - (a0[k] * l0[k] + a1[k] * l1[k] + a2[k] * l2[k])) * inv[k];
+                }
+            }
+            sweep_column(
+                true,
+                &side[..n],
+                &self.up_scaled[s..s + n],
+                &mut self.pair_b[..n],
+                &mut self.pair_m[..n],
+                &mut self.x[s - 1..s + n + 1],
+            );
+        }
+        self.tmp = side;
+    }
+
+    #[inline(always)]
+    fn gauss_seidel_from_zero_elementwise_body(&mut self) {
+        let (d, h, g) = (KE[0][0], KE[0][1], KE[0][2]);
+        let _ = d;
+        let mut side = std::mem::take(&mut self.tmp);
+        let mut coupling = std::mem::take(&mut self.coupling);
+        for c in 0..=self.ec {
+            let rg = self.col_range(c);
+            let (s, n) = (rg.start, rg.len());
+            {
+                let x = &self.x;
+                let st = self.stride;
+                let (l0, l1, l2) = (
+                    &x[s - st - 1..s - st - 1 + n],
+                    &x[s - st..s - st + n],
+                    &x[s - st + 1..s - st + 1 + n],
+                );
+                let e = Elements::new(&self.kel, s, n, st);
+                let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
+                let (side, coupling) = (&mut side[..n], &mut coupling[..n]);
+                for k in 0..n {
+                    let (nw, sw, ne) = (e.nw[k], e.sw[k], e.ne[k]);
+                    let left = g * (nw * l0[k] + sw * l2[k]) + h * (nw + sw) * l1[k];
+                    side[k] = (b[k] - left) * inv[k];
+                    coupling[k] = h * (nw + ne) * inv[k];
+                }
+            }
+            sweep_column(
+                true,
+                &side[..n],
+                &coupling[..n],
+                &mut self.pair_b[..n],
+                &mut self.pair_m[..n],
+                &mut self.x[s - 1..s + n + 1],
+            );
+        }
+        self.tmp = side;
+        self.coupling = coupling;
+    }
+
+    /// `r = b - A x` right after [`Level::gauss_seidel_from_zero`]: that sweep
+    /// left `(D + L) x = b` (L: the couplings to the nodes updated before), so
+    /// `r = -U x`, the couplings to the node below and the column to the
+    /// right only (0 at held nodes).
+    fn residual_after_forward(&self, r: &mut [f64]) {
+        if self.kel.is_empty() {
+            simd(
+                #[inline(always)]
+                || self.residual_after_forward_body(r),
+            );
+        } else {
+            simd(
+                #[inline(always)]
+                || self.residual_after_forward_elementwise_body(r),
+            );
+        }
+    }
+
+    #[inline(always)]
+    fn residual_after_forward_body(&self, r: &mut [f64]) {
+        let a = &self.soa;
+        let st = self.stride;
+        for c in 0..=self.ec {
+            let rg = self.col_range(c);
+            let (s, n) = (rg.start, rg.len());
+            let x = &self.x;
+            let (c2, r0, r1, r2) = (
+                &x[s + 1..s + 1 + n],
+                &x[s + st - 1..s + st - 1 + n],
+                &x[s + st..s + st + n],
+                &x[s + st + 1..s + st + 1 + n],
+            );
+            let (a5, a6, a7, a8) = (
+                &a[5][s..s + n],
+                &a[6][s..s + n],
+                &a[7][s..s + n],
+                &a[8][s..s + n],
+            );
+            let r = &mut r[s..s + n];
             for k in 0..n {
-                r[k] = b[k]
-                    - (a[0][k] * w.l0[k]
-                        + a[1][k] * w.l1[k]
-                        + a[2][k] * w.l2[k]
-                        + a[3][k] * w.c0[k]
-                        + a[4][k] * w.c1[k]
-                        + a[5][k] * w.c2[k]
-                        + a[6][k] * w.r0[k]
-                        + a[7][k] * w.r1[k]
-                        + a[8][k] * w.r2[k]);
+                r[k] = -(a5[k] * c2[k] + a6[k] * r0[k] + a7[k] * r1[k] + a8[k] * r2[k]);
             }
         }
     }
 
-    /// `residual` from the element conductivities (0 at held nodes).
     #[inline(always)]
-    fn residual_elementwise_body(&self, r: &mut [f64]) {
+    fn residual_after_forward_elementwise_body(&self, r: &mut [f64]) {
+        let (h, g) = (KE[0][1], KE[0][2]);
+        let st = self.stride;
         for c in 0..=self.ec {
             let rg = self.col_range(c);
             let (s, n) = (rg.start, rg.len());
-            let w = Window::new(&self.x, s, n, self.stride);
-            let e = Elements::new(&self.kel, s, n, self.stride);
-            let (b, free, r) = (&self.b[s..s + n], &self.free[s..s + n], &mut r[s..s + n]);
+            let x = &self.x;
+            let (c2, r0, r1, r2) = (
+                &x[s + 1..s + 1 + n],
+                &x[s + st - 1..s + st - 1 + n],
+                &x[s + st..s + st + n],
+                &x[s + st + 1..s + st + 1 + n],
+            );
+            let e = Elements::new(&self.kel, s, n, st);
+            let (free, r) = (&self.free[s..s + n], &mut r[s..s + n]);
             for k in 0..n {
-                let (t, up, down, diag) = e.couplings(&w, k);
-                r[k] = (b[k] - (t + up * w.c0[k] + down * w.c2[k] + diag * w.c1[k])) * free[k];
+                let (sw, ne, se) = (e.sw[k], e.ne[k], e.se[k]);
+                let u = g * (ne * r0[k] + se * r2[k]) + h * ((ne + se) * r1[k] + (sw + se) * c2[k]);
+                r[k] = -u * free[k];
             }
         }
     }
@@ -659,16 +782,48 @@ impl<'a> Window<'a> {
     }
 }
 
-/// The child (sub-position `sr, sc` in its coarse element) piece of `P`:
-/// `p[a][I]` = weight of coarse-element node `I` in child node `a`.
-fn child_prolongation(sr: usize, sc: usize) -> [[f64; 4]; 4] {
-    std::array::from_fn(|a| {
-        let (y, x) = (
-            (sr + LOCAL[a].0) as f64 / 2.0,
-            (sc + LOCAL[a].1) as f64 / 2.0,
-        );
-        [(1.0 - y) * (1.0 - x), (1.0 - y) * x, y * x, y * (1.0 - x)]
-    })
+/// The pieces of `P` for the four child positions `t = 2 sr + sc` (sub-row
+/// and sub-column in the coarse element): `CHILD_P[t][a][I]` = weight of
+/// coarse-element node `I` in child node `a`. Constants, so that
+/// [`add_galerkin_child`] multiplies by known 0, 1/4, 1/2 and 1.
+const CHILD_P: [[[f64; 4]; 4]; 4] = {
+    let mut p = [[[0.0; 4]; 4]; 4];
+    let mut t = 0;
+    while t < 4 {
+        let mut a = 0;
+        while a < 4 {
+            let y = (t / 2 + LOCAL[a].0) as f64 / 2.0;
+            let x = (t % 2 + LOCAL[a].1) as f64 / 2.0;
+            p[t][a] = [(1.0 - y) * (1.0 - x), (1.0 - y) * x, y * x, y * (1.0 - x)];
+            a += 1;
+        }
+        t += 1;
+    }
+    p
+};
+
+/// `out += P^T m P` for child position `T` (see [`CHILD_P`]): the same sum
+/// as [`add_galerkin`], with the prolongation known at compile time.
+#[inline(always)]
+fn add_galerkin_child<const T: usize>(out: &mut [f64; 16], m: &[f64; 16]) {
+    let p = &CHILD_P[T];
+    let mut mp = [[0.0; 4]; 4];
+    for a in 0..4 {
+        for jj in 0..4 {
+            mp[a][jj] = m[a * 4] * p[0][jj]
+                + m[a * 4 + 1] * p[1][jj]
+                + m[a * 4 + 2] * p[2][jj]
+                + m[a * 4 + 3] * p[3][jj];
+        }
+    }
+    for ii in 0..4 {
+        for jj in 0..4 {
+            out[ii * 4 + jj] += p[0][ii] * mp[0][jj]
+                + p[1][ii] * mp[1][jj]
+                + p[2][ii] * mp[2][jj]
+                + p[3][ii] * mp[3][jj];
+        }
+    }
 }
 
 /// `out += P^T m P` for 4x4 `m`, `P` a child piece.
@@ -713,9 +868,12 @@ pub struct Multigrid {
     rows: usize,
     cols: usize,
     levels: Vec<Level>,
-    /// `P^T KE P` for the four child positions.
-    child_ke: [[f64; 16]; 4],
-    child_p: [[[f64; 4]; 4]; 4],
+    /// Level 1's element matrices as sums over their children: per coarse
+    /// element, each child's fine element (`u32::MAX`: none, or insulating)
+    /// and its `P^T KE P` in `first_mats` (the child position's, or one with
+    /// the child's held nodes masked), to be scaled by its conductivity.
+    first_terms: Vec<[(u32, u32); 4]>,
+    first_mats: Vec<[f64; 16]>,
     /// Fine-level held nodes, padded.
     held: Vec<bool>,
     /// Conducting elements (row-major).
@@ -756,13 +914,14 @@ impl Multigrid {
             next.elem = vec![[0.0; 16]; next.er * next.ec];
             levels.push(next);
         }
-        let child_p: [[[f64; 4]; 4]; 4] = std::array::from_fn(|t| child_prolongation(t / 2, t % 2));
         let ke: [f64; 16] = std::array::from_fn(|s| KE[s / 4][s % 4]);
-        let child_ke = std::array::from_fn(|t| {
-            let mut m = [0.0; 16];
-            add_galerkin(&mut m, &ke, &child_p[t]);
-            m
-        });
+        let mut first_mats: Vec<[f64; 16]> = (0..4)
+            .map(|t| {
+                let mut m = [0.0; 16];
+                add_galerkin(&mut m, &ke, &CHILD_P[t]);
+                m
+            })
+            .collect();
         let fine = &mut levels[0];
         let mut held_p = vec![true; fine.x.len()];
         for c in 0..=cols {
@@ -771,7 +930,41 @@ impl Multigrid {
             }
         }
         fine.fixed.clone_from(&held_p);
-        let n = fine.x.len();
+        let mut first_terms = Vec::new();
+        if levels.len() > 1 {
+            let (fine, coarse) = (&levels[0], &levels[1]);
+            for cr in 0..coarse.er {
+                for cc in 0..coarse.ec {
+                    let terms = std::array::from_fn(|t| {
+                        let (fr, fc) = (2 * cr + t / 2, 2 * cc + t % 2);
+                        if fr >= rows || fc >= cols || !active[fr * cols + fc] {
+                            return (u32::MAX, 0);
+                        }
+                        let e = (fr * cols + fc) as u32;
+                        let held = LOCAL.map(|(dr, dc)| fine.fixed[fine.idx(fr + dr, fc + dc)]);
+                        if !held.contains(&true) {
+                            return (e, t as u32);
+                        }
+                        // KE without the held nodes' rows and columns.
+                        let mut child = ke;
+                        for (a, &ha) in held.iter().enumerate() {
+                            if ha {
+                                for b in 0..4 {
+                                    child[a * 4 + b] = 0.0;
+                                    child[b * 4 + a] = 0.0;
+                                }
+                            }
+                        }
+                        let mut m = [0.0; 16];
+                        add_galerkin(&mut m, &child, &CHILD_P[t]);
+                        first_mats.push(m);
+                        (e, (first_mats.len() - 1) as u32)
+                    });
+                    first_terms.push(terms);
+                }
+            }
+        }
+        let n = levels[0].x.len();
         let coarse = &levels[levels.len() - 1];
         let coarse_nodes: Vec<usize> = coarse.columns().flatten().collect();
         let cn = coarse_nodes.len();
@@ -779,8 +972,8 @@ impl Multigrid {
             rows,
             cols,
             levels,
-            child_ke,
-            child_p,
+            first_terms,
+            first_mats,
             held: held_p,
             active: active.to_vec(),
             coarse_nodes,
@@ -840,7 +1033,9 @@ impl Multigrid {
                 for r in 0..=rows {
                     let i = fine.idx(r, c);
                     if self.held[i] {
-                        fine.a[i] = [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+                        for (j, soa) in fine.soa.iter_mut().enumerate() {
+                            soa[i] = if j == 4 { 1.0 } else { 0.0 };
+                        }
                         continue;
                     }
                     let (ri, ci) = (r as isize, c as isize);
@@ -871,7 +1066,9 @@ impl Multigrid {
                     if s[4] <= 0.0 {
                         s = [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
                     }
-                    fine.a[i] = s;
+                    for (soa, &v) in fine.soa.iter_mut().zip(&s) {
+                        soa[i] = v;
+                    }
                 }
             }
             fine.finish();
@@ -880,42 +1077,46 @@ impl Multigrid {
         for l in 1..self.levels.len() {
             let (fine_levels, coarse_levels) = self.levels.split_at_mut(l);
             let (fine, coarse) = (&fine_levels[l - 1], &mut coarse_levels[0]);
-            for cr in 0..coarse.er {
-                for cc in 0..coarse.ec {
-                    let mut m = [0.0; 16];
-                    for t in 0..4 {
-                        let (fr, fc) = (2 * cr + t / 2, 2 * cc + t % 2);
-                        if fr >= fine.er || fc >= fine.ec {
-                            continue;
-                        }
-                        if l == 1 {
-                            let e = fr * cols + fc;
-                            if !self.active[e] {
-                                continue;
-                            }
-                            let held = LOCAL.map(|(dr, dc)| fine.fixed[fine.idx(fr + dr, fc + dc)]);
-                            if !held.contains(&true) {
-                                for (o, v) in m.iter_mut().zip(&self.child_ke[t]) {
-                                    *o += k[e] * v;
-                                }
-                            } else {
-                                let mut child: [f64; 16] =
-                                    std::array::from_fn(|s| k[e] * KE[s / 4][s % 4]);
-                                for (a, &ha) in held.iter().enumerate() {
-                                    if ha {
-                                        for b in 0..4 {
-                                            child[a * 4 + b] = 0.0;
-                                            child[b * 4 + a] = 0.0;
-                                        }
+            if l == 1 {
+                // Each child's P^T KE P (held nodes masked) was made once:
+                // only its conductivity changes between iterations.
+                let (terms, mats) = (&self.first_terms, &self.first_mats);
+                simd(
+                    #[inline(always)]
+                    || {
+                        for (m, terms) in coarse.elem.iter_mut().zip(terms) {
+                            let mut acc = [0.0; 16];
+                            for &(e, id) in terms {
+                                if e != u32::MAX {
+                                    let (ke, mat) = (k[e as usize], &mats[id as usize]);
+                                    for (o, v) in acc.iter_mut().zip(mat) {
+                                        *o += ke * v;
                                     }
                                 }
-                                add_galerkin(&mut m, &child, &self.child_p[t]);
                             }
-                        } else {
-                            add_galerkin(&mut m, &fine.elem[fr * fine.ec + fc], &self.child_p[t]);
+                            *m = acc;
                         }
+                    },
+                );
+            } else {
+                for cr in 0..coarse.er {
+                    for cc in 0..coarse.ec {
+                        let mut m = [0.0; 16];
+                        let (fr, fc) = (2 * cr, 2 * cc);
+                        let (down, right) = (fr + 1 < fine.er, fc + 1 < fine.ec);
+                        let at = |r: usize, c: usize| &fine.elem[r * fine.ec + c];
+                        add_galerkin_child::<0>(&mut m, at(fr, fc));
+                        if right {
+                            add_galerkin_child::<1>(&mut m, at(fr, fc + 1));
+                        }
+                        if down {
+                            add_galerkin_child::<2>(&mut m, at(fr + 1, fc));
+                            if right {
+                                add_galerkin_child::<3>(&mut m, at(fr + 1, fc + 1));
+                            }
+                        }
+                        coarse.elem[cr * coarse.ec + cc] = m;
                     }
-                    coarse.elem[cr * coarse.ec + cc] = m;
                 }
             }
             coarse.stencil_from_elements();
@@ -938,7 +1139,7 @@ impl Multigrid {
             for (j, &o) in off.iter().enumerate() {
                 let nb = (i as isize + o) as usize;
                 if pos[nb] != usize::MAX {
-                    l[row * n + pos[nb]] += lv.a[i][j];
+                    l[row * n + pos[nb]] += lv.soa[j][i];
                 }
             }
         }
@@ -996,10 +1197,9 @@ impl Multigrid {
         }
         {
             let lv = &mut self.levels[l];
-            lv.x.fill(0.0);
-            lv.gauss_seidel(true);
+            lv.gauss_seidel_from_zero();
             let mut r = std::mem::take(&mut lv.r);
-            lv.residual(&mut r);
+            lv.residual_after_forward(&mut r);
             lv.r = r;
         }
         {

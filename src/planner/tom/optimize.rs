@@ -62,21 +62,61 @@ impl Filter {
     /// of the weights inside the map (summed here, in the same pass: no
     /// per-element arrays beyond the output).
     fn apply(&self, rows: usize, cols: usize, x: &[f64], dc: &[f64], out: &mut [f64]) {
-        for r in 0..rows as isize {
-            for c in 0..cols as isize {
-                let (mut s, mut hs) = (0.0, 0.0);
-                for &(dr, dc_, w) in &self.stencil {
-                    let (nr, nc) = (r + dr, c + dc_);
-                    if nr >= 0 && nc >= 0 && nr < rows as isize && nc < cols as isize {
-                        let f = nr as usize * cols + nc as usize;
+        let reach = self
+            .stencil
+            .iter()
+            .map(|&(dr, dc, _)| dr.unsigned_abs().max(dc.unsigned_abs()))
+            .max()
+            .unwrap_or(0);
+        // Away from the border every offset is inside the map: the same sums
+        // in the same order without the bounds tests (the weight sum there is
+        // the same for every element, summed once in the stencil's order).
+        let hs_inner = self.stencil.iter().fold(0.0, |hs, &(_, _, w)| hs + w);
+        let offsets: Vec<(isize, f64)> = self
+            .stencil
+            .iter()
+            .map(|&(dr, dc, w)| (dr * cols as isize + dc, w))
+            .collect();
+        for r in 0..rows {
+            for c in 0..cols {
+                let e = r * cols + c;
+                let inner = r >= reach && c >= reach && r + reach < rows && c + reach < cols;
+                let (s, hs) = if inner {
+                    let mut s = 0.0;
+                    for &(o, w) in &offsets {
+                        let f = (e as isize + o) as usize;
                         s += w * (x[f] * dc[f]);
-                        hs += w;
                     }
-                }
-                let e = r as usize * cols + c as usize;
+                    (s, hs_inner)
+                } else {
+                    self.border_sums(rows, cols, r as isize, c as isize, x, dc)
+                };
                 out[e] = s / hs / x[e].max(1e-3);
             }
         }
+    }
+
+    /// The filter's sums at an element near the border: only the offsets
+    /// inside the map count, in its weight sum too.
+    fn border_sums(
+        &self,
+        rows: usize,
+        cols: usize,
+        r: isize,
+        c: isize,
+        x: &[f64],
+        dc: &[f64],
+    ) -> (f64, f64) {
+        let (mut s, mut hs) = (0.0, 0.0);
+        for &(dr, dc_, w) in &self.stencil {
+            let (nr, nc) = (r + dr, c + dc_);
+            if nr >= 0 && nc >= 0 && nr < rows as isize && nc < cols as isize {
+                let f = nr as usize * cols + nc as usize;
+                s += w * (x[f] * dc[f]);
+                hs += w;
+            }
+        }
+        (s, hs)
     }
 }
 
@@ -267,6 +307,16 @@ fn coarse_start<O: Observer + ?Sized>(
     }))
 }
 
+/// Multigrid CG stops at `|r| <= MG_REL_TOL |f|`, in every mode and at every
+/// size. Seed mode's fields must match the study's to 1e-6; measured against
+/// the direct solver (ryu2_refined 120 and 240, every iteration), the largest
+/// density difference follows the tolerance: 1e-10 -> 1.2e-9, 1e-8 -> 1.0e-8,
+/// 1e-7 -> 1.5e-7, 1e-6 -> 1.4e-6. 1e-8 keeps a hundredfold margin and takes
+/// 16 % fewer CG iterations than 1e-10 (240x240 seed: 369 instead of 440).
+/// A rule on the energy of the last CG step (the change in the solution)
+/// gave the same accuracy for the same work (1e-8: 347 iterations, 2.1e-8).
+const MG_REL_TOL: f64 = 1e-8;
+
 /// CG iterations after which multigrid gives up on a solve (and the leg falls
 /// back to the direct solver); a good solve takes 5-20.
 const MG_MAX_CG: usize = 150;
@@ -296,7 +346,7 @@ enum FeSolver {
         u_free: Vec<f64>,
     },
     /// Multigrid-preconditioned CG on the node grid, warm-started.
-    Multigrid { mg: Box<Multigrid>, rel_tol: f64 },
+    Multigrid { mg: Box<Multigrid> },
 }
 
 impl FeSolver {
@@ -379,13 +429,14 @@ impl FeSolver {
                 }
                 *system = Some(sys);
             }
-            FeSolver::Multigrid { mg, rel_tol } => {
+            FeSolver::Multigrid { mg } => {
                 let t = Instant::now();
                 mg.update(k).map_err(PlanError::Numerical)?;
                 timing.hierarchy_ms += t.elapsed().as_secs_f64() * 1e3;
                 timing.mg_levels = timing.mg_levels.max(mg.level_count());
                 let t = Instant::now();
-                let outcome = mg.solve(load, u, *rel_tol, MG_MAX_CG, &mut || observer.cancelled());
+                let outcome =
+                    mg.solve(load, u, MG_REL_TOL, MG_MAX_CG, &mut || observer.cancelled());
                 timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
                 timing.cg_iterations += mg.last_cg_iterations;
                 if outcome == CgOutcome::Cancelled {
@@ -393,7 +444,7 @@ impl FeSolver {
                 }
                 if outcome == CgOutcome::NotConverged {
                     return Err(PlanError::Numerical(format!(
-                        "multigrid CG did not reach {rel_tol:e} in {} iterations",
+                        "multigrid CG did not reach {MG_REL_TOL:e} in {} iterations",
                         mg.last_cg_iterations
                     )));
                 }
@@ -555,8 +606,6 @@ impl Leg {
             )?,
             LinearSolver::Mg => FeSolver::Multigrid {
                 mg: Box::new(Multigrid::new(rows, cols, &held, &active)),
-                // seed mode must give the study's fields to 1e-6: solve tightly.
-                rel_tol: if insulating { 1e-8 } else { 1e-10 },
             },
         };
         let inv_cost = map
