@@ -1,8 +1,8 @@
 //! The finite-element heat-conduction problem of TOM: bilinear square elements,
 //! the sparsity pattern built once, per-iteration value rewrites, and the solvers.
 //!
-//! Nodes are numbered column-major as in the study (`node(r, c) = c*(nely+1) + r`);
-//! elements row-major (`e = r*nelx + c`), matching the map.
+//! Nodes are numbered column-major as in the study (`node(r, c) = c*(rows+1) + r`);
+//! elements row-major (`e = r*cols + c`), matching the map.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
@@ -81,10 +81,10 @@ impl LinearSolver {
 
 /// The assembled system for one mesh: pattern, numbering, factor storage.
 pub struct System {
-    /// Elements in x (columns).
-    pub nelx: usize,
-    /// Elements in y (rows).
-    pub nely: usize,
+    /// Elements across: columns (the study's `nelx`).
+    pub cols: usize,
+    /// Elements down: rows (the study's `nely`).
+    pub rows: usize,
     /// Free-dof number of every node, or `u32::MAX` for eliminated nodes.
     free_of_node: Vec<u32>,
     /// Assembly as a gather: the contributions to `values[j]` are
@@ -118,16 +118,16 @@ pub struct System {
 }
 
 impl System {
-    /// Builds the pattern for a `nely x nelx` mesh. `eliminated[node]` marks nodes held
+    /// Builds the pattern for a `rows x cols` mesh. `eliminated[node]` marks nodes held
     /// at 0 (the start element's nodes, and in `auto` mode nodes not reachable through
     /// conducting elements); `active[e]` marks elements that conduct at all.
     pub fn new(
-        nely: usize,
-        nelx: usize,
+        rows: usize,
+        cols: usize,
         eliminated: &[bool],
         active: &[bool],
     ) -> Result<System, String> {
-        let nodes = (nely + 1) * (nelx + 1);
+        let nodes = (rows + 1) * (cols + 1);
         let mut free_of_node = vec![FIXED; nodes];
         let mut n = 0u32;
         for (node, f) in free_of_node.iter_mut().enumerate() {
@@ -141,11 +141,11 @@ impl System {
         // the fly: nothing here is sized by the whole map but the node
         // numbering (on a walled-off map most elements do not conduct, and
         // these set-up arrays were the run's peak memory).
-        let e1 = (nely + 1) as u32;
+        let e1 = (rows + 1) as u32;
         let conducting = || {
-            (0..nely * nelx).filter(|&e| active[e]).map(move |e| {
-                let (r, c) = (e / nelx, e % nelx);
-                let tl = (c * (nely + 1) + r) as u32;
+            (0..rows * cols).filter(|&e| active[e]).map(move |e| {
+                let (r, c) = (e / cols, e % cols);
+                let tl = (c * (rows + 1) + r) as u32;
                 (e, [tl, tl + e1, tl + e1 + 1, tl + 1])
             })
         };
@@ -225,7 +225,7 @@ impl System {
         let sym = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
         // Nested dissection of the structured node grid: on 240x240 its numeric
         // factorisation takes 28 ms against AMD's 65 ms (measured here).
-        let (fwd, inv) = nested_dissection(nely + 1, nelx + 1, &free_of_node, n);
+        let (fwd, inv) = nested_dissection(rows + 1, cols + 1, &free_of_node, n);
         let perm = faer::perm::PermRef::new_checked(&fwd, &inv, n);
         let symbolic = factorize_symbolic_cholesky(
             sym,
@@ -247,8 +247,8 @@ impl System {
         let solve_stack = MemBuffer::try_new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq))
             .map_err(|_| "out of memory for the solve workspace".to_string())?;
         Ok(System {
-            nelx,
-            nely,
+            cols,
+            rows,
             free_of_node,
             contrib_ptr,
             contrib_elem,
@@ -515,20 +515,20 @@ impl System {
     /// [`WORKER_UNKNOWNS`] nodes (its symbolic factorisation is a few hundred
     /// ms at a million cells), honouring `cancelled` meanwhile.
     pub fn new_cancellable(
-        nely: usize,
-        nelx: usize,
+        rows: usize,
+        cols: usize,
         eliminated: &[bool],
         active: &[bool],
         cancelled: &mut dyn FnMut() -> bool,
     ) -> Result<Box<System>, Stopped> {
         if eliminated.len() < WORKER_UNKNOWNS {
-            return System::new(nely, nelx, eliminated, active)
+            return System::new(rows, cols, eliminated, active)
                 .map(Box::new)
                 .map_err(Stopped::Failed);
         }
         let (eliminated, active) = (eliminated.to_vec(), active.to_vec());
         cancellable(
-            move || System::new(nely, nelx, &eliminated, &active).map(Box::new),
+            move || System::new(rows, cols, &eliminated, &active).map(Box::new),
             cancelled,
         )
     }

@@ -828,6 +828,84 @@ pub fn optimize_warm<O: Observer + ?Sized>(
     optimize_from(map, start, goal, params, warm, segment, observer, timing)
 }
 
+/// The mass bound a leg starts with, before any coarse pre-solve raises it:
+/// the given Mmin, the study's seed formula, the straight line's share, or
+/// (auto) a multiple of the geodesic distance, the channel the mass must build.
+fn first_mass_bound<O: Observer + ?Sized>(
+    map: &Map,
+    start: Pos,
+    goal: Pos,
+    params: &TomParams,
+    observer: &O,
+) -> Result<f64, PlanError> {
+    let (rows, cols) = (map.rows(), map.cols());
+    let me = 1.0 / (rows * cols) as f64;
+    Ok(match (params.mmin, params.mass) {
+        (Some(m), _) => m,
+        (None, MassMode::Seed) => seed_mmin(rows, cols, start, goal),
+        (None, MassMode::Euclidean) => {
+            let (dr, dc) = (
+                goal.0 as f64 - start.0 as f64,
+                goal.1 as f64 - start.1 as f64,
+            );
+            me * (dr * dr + dc * dc).sqrt()
+        }
+        (None, MassMode::Auto) => {
+            params.auto_mass_factor * me * geodesic(map, start, goal, observer)?
+        }
+    })
+}
+
+/// Fills the starting density: the coarse pre-solve's carried up (its
+/// unreachable fine ends painted in as material) or a warm start's last field,
+/// zero on obstacles; otherwise the design's own start (full material).
+/// Returns the continuation step to begin at: a carried field starts where
+/// the continuation ends (penalty 3), a fresh one at the first step.
+fn start_field(
+    leg: &Leg,
+    d: &mut Design,
+    (rows, cols): (usize, usize),
+    coarse: Option<&CoarseStart>,
+    warm: Option<&[f64]>,
+    params: &TomParams,
+) -> usize {
+    let mut first = 1;
+    if let Some(c) = coarse
+        && params.carry_coarse
+    {
+        for r in 0..rows {
+            for col in 0..cols {
+                let e = r * cols + col;
+                d.x[e] = if leg.obstacle[e] {
+                    0.0
+                } else {
+                    c.density[(r / 2) * c.cols + col / 2]
+                };
+            }
+        }
+        for &(r, col) in &c.paint {
+            d.x[r * cols + col] = 1.0;
+        }
+        first = params.nc + 21;
+    }
+    if let Some(w) = warm {
+        for (e, x) in d.x.iter_mut().enumerate() {
+            *x = if leg.obstacle[e] {
+                0.0
+            } else {
+                w[e].clamp(0.0, 1.0)
+            };
+        }
+        first = params.nc + 21;
+    }
+    first
+}
+
+/// One leg, in its phases: the first mass bound, the coarse pre-solve on big
+/// maps (auto), the solver's set-up made once ([`Leg::new`]), the start field,
+/// then [`Leg::iterate`] until the field converges (a carried start: until its
+/// path length repeats), with a raised mass and a fresh start where an auto
+/// field does not connect the leg.
 #[allow(clippy::too_many_arguments)]
 fn optimize_from<O: Observer + ?Sized>(
     map: &Map,
@@ -853,21 +931,7 @@ fn optimize_from<O: Observer + ?Sized>(
     let (rows, cols) = (map.rows(), map.cols());
     let ne = rows * cols;
     let insulating = params.mass == MassMode::Auto;
-    let me = 1.0 / ne as f64;
-    let mut mmin = match (params.mmin, params.mass) {
-        (Some(m), _) => m,
-        (None, MassMode::Seed) => seed_mmin(rows, cols, start, goal),
-        (None, MassMode::Euclidean) => {
-            let (dr, dc) = (
-                goal.0 as f64 - start.0 as f64,
-                goal.1 as f64 - start.1 as f64,
-            );
-            me * (dr * dr + dc * dc).sqrt()
-        }
-        (None, MassMode::Auto) => {
-            params.auto_mass_factor * me * geodesic(map, start, goal, observer)?
-        }
-    };
+    let mut mmin = first_mass_bound(map, start, goal, params, observer)?;
     // auto on big maps: solve the map coarsened by 2 first (recursively). The
     // mass a connected channel needs (as a fraction) is about what the coarse
     // map needed, far more than the geodesic estimate; and its density, carried
@@ -884,39 +948,12 @@ fn optimize_from<O: Observer + ?Sized>(
     timing.solver = Some(leg.chosen);
     check(observer)?;
     let mut d = leg.design();
-    // A carried density starts where the continuation ends: penalty 3.
-    let mut first = 1;
     let coarse_iterations = coarse.as_ref().map_or(0, |c| c.iterations);
     if let Some(c) = &coarse {
         let carried = if ne > MASS_CARRY_CELLS { 1.0 } else { 0.5 };
         mmin = mmin.max(c.mmin * carried);
-        if params.carry_coarse {
-            for r in 0..rows {
-                for col in 0..cols {
-                    let e = r * cols + col;
-                    d.x[e] = if leg.obstacle[e] {
-                        0.0
-                    } else {
-                        c.density[(r / 2) * c.cols + col / 2]
-                    };
-                }
-            }
-            for &(r, col) in &c.paint {
-                d.x[r * cols + col] = 1.0;
-            }
-            first = params.nc + 21;
-        }
     }
-    if let Some(w) = warm {
-        for (e, x) in d.x.iter_mut().enumerate() {
-            *x = if leg.obstacle[e] {
-                0.0
-            } else {
-                w[e].clamp(0.0, 1.0)
-            };
-        }
-        first = params.nc + 21;
-    }
+    let mut first = start_field(&leg, &mut d, (rows, cols), coarse.as_ref(), warm, params);
     timing.assembly_ms += t_setup.elapsed().as_secs_f64() * 1e3;
 
     let mut cold = 0.0;
