@@ -891,20 +891,28 @@ fn refuse_unused(
 }
 
 /// JPS and Theta* plan 8-connected without corner cutting (MovingAI's rule):
-/// `--corners cut`, `--connectivity 4`, `--heuristic` and TOM's options are
-/// refused rather than ignored.
-fn refuse_for_no_cut(opts: &PlanOpts, name: &str, heuristic_given: bool) -> anyhow::Result<()> {
-    let rule = "plans 8-connected without corner cutting (MovingAI's rule; --corners no-cut is its default)";
+/// `--corners cut` and `--connectivity 4` are refused rather than ignored.
+/// `who` is the sentence's subject and verb ("it plans", "they plan").
+fn refuse_other_moves(opts: &PlanOpts, name: &str, who: &str) -> anyhow::Result<()> {
+    let rule =
+        "8-connected without corner cutting (MovingAI's rule; --corners no-cut is its default)";
     if matches!(opts.corners, Some(CornersArg::Cut)) {
         return Err(anyhow!(
-            "--corners cut is not supported by {name}: it {rule}; its pruning (JPS) and line-of-sight rule (Theta*) are only correct without corner cutting"
+            "--corners cut is not supported by {name}: {who} {rule}; its pruning (JPS) and line-of-sight rule (Theta*) are only correct without corner cutting"
         ));
     }
     if opts.connectivity == Some(Connectivity::Four) {
         return Err(anyhow!(
-            "--connectivity 4 is not supported by {name}: it {rule}"
+            "--connectivity 4 is not supported by {name}: {who} {rule}"
         ));
     }
+    Ok(())
+}
+
+/// [`refuse_other_moves`] for `plan --planner jps|theta`, and `--heuristic`
+/// and TOM's options, which they do not take either.
+fn refuse_for_no_cut(opts: &PlanOpts, name: &str, heuristic_given: bool) -> anyhow::Result<()> {
+    refuse_other_moves(opts, name, "it plans")?;
     if heuristic_given {
         return Err(anyhow!(
             "--heuristic applies to A* only: {name} uses its own (octile for jps, Euclidean for theta)"
@@ -1208,22 +1216,15 @@ fn cmd_compare(
         .iter()
         .any(|s| matches!(s.kind(), PlannerKind::AStar | PlannerKind::Hybrid));
     let any_tom = specs.iter().any(|s| s.kind() == PlannerKind::Tom);
-    let no_cut_only = specs
+    let any_no_cut = specs
         .iter()
         .any(|s| matches!(s.kind(), PlannerKind::Jps | PlannerKind::Theta));
-    if no_cut_only && !any_astar {
+    if any_no_cut && !any_astar {
         // Nothing else takes the move options: a rule JPS and Theta* cannot
         // follow is an error, as in `plan`; their own rule is accepted.
-        let name = "JPS and Theta*";
-        let rule = "they plan 8-connected without corner cutting (MovingAI's rule)";
-        if matches!(opts.corners, Some(CornersArg::Cut)) {
-            return Err(anyhow!("--corners cut is not supported by {name}: {rule}").into());
-        }
-        if opts.connectivity == Some(Connectivity::Four) {
-            return Err(anyhow!("--connectivity 4 is not supported by {name}: {rule}").into());
-        }
+        refuse_other_moves(opts, "JPS and Theta*", "they plan")?;
     }
-    refuse_unused(opts, any_astar || no_cut_only, any_tom, false)?;
+    refuse_unused(opts, any_astar || any_no_cut, any_tom, false)?;
     // Rows under different move rules are compared as they are, but said.
     if specs.iter().any(|s| s.rules() != specs[0].rules()) {
         let rules: Vec<String> = specs
