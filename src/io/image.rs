@@ -72,6 +72,12 @@ pub fn render(map: &Map, overlay: &Overlay, scale: usize) -> (usize, usize, Vec<
             px[(y * w + x) * 3..(y * w + x) * 3 + 3].copy_from_slice(&c);
         }
     }
+    let centre = |p: Pos| {
+        (
+            (p.1 as f64 + 0.5) * scale as f64,
+            (p.0 as f64 + 0.5) * scale as f64,
+        )
+    };
     // Any-angle paths (Theta*'s waypoints) jump over cells: their straight
     // segments are drawn between the cell centres, as the editor draws them.
     let half = (scale as f64 / 4.0).max(0.5);
@@ -80,63 +86,67 @@ pub fn render(map: &Map, overlay: &Overlay, scale: usize) -> (usize, usize, Vec<
         if a.0.abs_diff(b.0) <= 1 && a.1.abs_diff(b.1) <= 1 {
             continue;
         }
-        let centre = |p: Pos| {
-            (
-                (p.1 as f64 + 0.5) * scale as f64,
-                (p.0 as f64 + 0.5) * scale as f64,
-            )
-        };
         let ((x0, y0), (x1, y1)) = (centre(a), centre(b));
         let steps = ((x1 - x0).abs().max((y1 - y0).abs()) * 2.0).ceil() as usize;
         for k in 0..=steps {
             let t = k as f64 / steps.max(1) as f64;
-            let (x, y) = (x0 + (x1 - x0) * t, y0 + (y1 - y0) * t);
-            let (xa, xb) = (
-                (x - half).floor().max(0.0) as usize,
-                (x + half).ceil() as usize,
-            );
-            let (ya, yb) = (
-                (y - half).floor().max(0.0) as usize,
-                (y + half).ceil() as usize,
-            );
-            for py in ya..yb.min(h) {
-                for pxl in xa..xb.min(w) {
-                    px[(py * w + pxl) * 3..(py * w + pxl) * 3 + 3].copy_from_slice(&palette::PATH);
-                }
-            }
+            let at = (x0 + (x1 - x0) * t, y0 + (y1 - y0) * t);
+            paint_around(&mut px, (w, h), at, half, Shape::Square, palette::PATH);
         }
     }
     // Start, goal and stopovers as discs at least 9 pixels across, so that on
     // a scan drawn at a pixel or two per cell they are still seen.
     let radius = (scale as f64 * 0.6).max(4.5);
     for (i, &cell) in map.cells().iter().enumerate() {
-        if matches!(cell, Cell::Free | Cell::Obstacle) {
-            continue;
-        }
-        let (r, c) = map.pos(i);
-        let (cx, cy) = (
-            (c as f64 + 0.5) * scale as f64,
-            (r as f64 + 0.5) * scale as f64,
-        );
-        let (xa, xb) = (
-            (cx - radius).floor().max(0.0) as usize,
-            (cx + radius).ceil() as usize,
-        );
-        let (ya, yb) = (
-            (cy - radius).floor().max(0.0) as usize,
-            (cy + radius).ceil() as usize,
-        );
-        for py in ya..yb.min(h) {
-            for pxl in xa..xb.min(w) {
-                let (dx, dy) = (pxl as f64 + 0.5 - cx, py as f64 + 0.5 - cy);
-                if dx * dx + dy * dy <= radius * radius {
-                    px[(py * w + pxl) * 3..(py * w + pxl) * 3 + 3]
-                        .copy_from_slice(&palette::cell_rgb(cell));
-                }
-            }
+        if !matches!(cell, Cell::Free | Cell::Obstacle) {
+            let at = centre(map.pos(i));
+            paint_around(
+                &mut px,
+                (w, h),
+                at,
+                radius,
+                Shape::Disc,
+                palette::cell_rgb(cell),
+            );
         }
     }
     (w, h, px)
+}
+
+/// What [`paint_around`] fills of the pixels within `reach` of a point.
+#[derive(Clone, Copy, PartialEq)]
+enum Shape {
+    /// Every pixel of the box.
+    Square,
+    /// Those whose centres are within `reach`.
+    Disc,
+}
+
+/// Paints the pixels of the box `x - reach .. x + reach` by `y - reach .. y +
+/// reach` (clipped to the `w x h` picture), or of the disc inside it.
+fn paint_around(
+    px: &mut [u8],
+    (w, h): (usize, usize),
+    (x, y): (f64, f64),
+    reach: f64,
+    shape: Shape,
+    colour: palette::Rgb,
+) {
+    let span = |v: f64| {
+        (
+            (v - reach).floor().max(0.0) as usize,
+            (v + reach).ceil() as usize,
+        )
+    };
+    let ((xa, xb), (ya, yb)) = (span(x), span(y));
+    for py in ya..yb.min(h) {
+        for pxl in xa..xb.min(w) {
+            let (dx, dy) = (pxl as f64 + 0.5 - x, py as f64 + 0.5 - y);
+            if shape == Shape::Square || dx * dx + dy * dy <= reach * reach {
+                px[(py * w + pxl) * 3..(py * w + pxl) * 3 + 3].copy_from_slice(&colour);
+            }
+        }
+    }
 }
 
 /// Encodes a map with an overlay as PNG; small maps are scaled up to about 480 px.
