@@ -154,8 +154,8 @@ impl MapInput {
             (self.unknown_free, "--unknown-free"),
             (self.grey_costs.is_some(), "--grey-costs"),
         ];
+        let bytes = io::read_bytes(path)?;
         if let Some((_, name)) = ros_only.iter().find(|(given, _)| *given)
-            && let Ok(bytes) = std::fs::read(path)
             && !matches!(io::detect(&bytes), io::Format::RosYaml | io::Format::Pgm)
         {
             return Err(anyhow!(
@@ -163,8 +163,9 @@ impl MapInput {
                 path.display()
             ));
         }
-        Ok(io::read_map(
+        Ok(io::parse_map(
             path,
+            &bytes,
             ReadOptions {
                 unknown_free: self.unknown_free,
                 grey_costs: self.grey_costs,

@@ -150,19 +150,31 @@ pub fn detect(bytes: &[u8]) -> Format {
 
 /// Reads a map file of any supported format.
 pub fn read_map(path: &Path, opts: ReadOptions) -> Result<Map, FileError> {
-    let bytes = std::fs::read(path).map_err(|source| FileError::Io {
+    parse_map(path, &read_bytes(path)?, opts)
+}
+
+/// A file's bytes; the error names the file.
+pub fn read_bytes(path: &Path) -> Result<Vec<u8>, FileError> {
+    std::fs::read(path).map_err(|source| FileError::Io {
         path: path.to_path_buf(),
         source,
-    })?;
-    match detect(&bytes) {
-        Format::Study => study::parse(&bytes).map_err(|e| FileError::parse(path, e)),
-        Format::Terrain => terrain::parse(&bytes).map_err(|e| FileError::parse(path, e)),
-        Format::MovingAi => movingai::parse_map(&bytes).map_err(|e| FileError::parse(path, e)),
+    })
+}
+
+/// Parses the bytes of the map file `path` (any supported format, by
+/// [`detect`]); a ROS YAML's image is read beside `path`. For callers that
+/// look at the bytes first, as the CLI does to refuse options a format
+/// does not take.
+pub fn parse_map(path: &Path, bytes: &[u8], opts: ReadOptions) -> Result<Map, FileError> {
+    match detect(bytes) {
+        Format::Study => study::parse(bytes).map_err(|e| FileError::parse(path, e)),
+        Format::Terrain => terrain::parse(bytes).map_err(|e| FileError::parse(path, e)),
+        Format::MovingAi => movingai::parse_map(bytes).map_err(|e| FileError::parse(path, e)),
         Format::Png => {
-            image::parse_png(&bytes, opts.png_threshold).map_err(|e| FileError::parse(path, e))
+            image::parse_png(bytes, opts.png_threshold).map_err(|e| FileError::parse(path, e))
         }
         Format::Pgm => {
-            let img = ros::parse_pgm(&bytes).map_err(|e| FileError::parse(path, e))?;
+            let img = ros::parse_pgm(bytes).map_err(|e| FileError::parse(path, e))?;
             let meta = ros::RosMeta {
                 image: String::new(),
                 resolution: 0.05,
@@ -179,7 +191,7 @@ pub fn read_map(path: &Path, opts: ReadOptions) -> Result<Map, FileError> {
             ))
         }
         Format::RosYaml => {
-            let meta = ros::parse_yaml(&bytes).map_err(|e| FileError::parse(path, e))?;
+            let meta = ros::parse_yaml(bytes).map_err(|e| FileError::parse(path, e))?;
             let image = path.parent().unwrap_or(Path::new(".")).join(&meta.image);
             let img_bytes = std::fs::read(&image).map_err(|source| FileError::Io {
                 path: image.clone(),
