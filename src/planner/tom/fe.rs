@@ -30,9 +30,10 @@ pub enum LinearSolver {
     /// The measured fastest: `Mg` where every element conducts (seed and
     /// euclidean modes: 40 % faster than `Direct` at 240x240) and in auto mode
     /// where at least half the map conducts (240x240 0.25 against 0.37 s CPU,
-    /// 960x960 2.45 against 3.9 s and 418 against 680 MB); `Direct` where most
-    /// of the map is walled off, or when a multigrid solve needs more than 40 CG
-    /// iterations (insulating layouts can leave geometric coarsening poor).
+    /// 960x960 2.45 against 3.9 s and 418 against 680 MB), with
+    /// operator-dependent interpolation where walls are one element thick
+    /// (the depot) or after a bilinear solve needed more than 40 CG
+    /// iterations; `Direct` where most of the map is walled off.
     #[default]
     Auto,
     /// A fresh sparse Cholesky factorisation every iteration (the reference).
@@ -66,10 +67,13 @@ impl LinearSolver {
 
     /// The solver `Auto` stands for, given whether obstacles insulate and the
     /// share of the map's elements that conduct: multigrid, which works on the
-    /// whole node grid, where every element conducts or at least half do; the
-    /// direct solver, which sees only the conducting part, where most of the map
-    /// is walled off (a real map's unknown surroundings: the Nav2 sandbox, 5 %
-    /// conducting, 0.16 s direct against 0.64 s multigrid).
+    /// box of nodes that conduct, where every element conducts or at least
+    /// half do (with operator-dependent interpolation where walls are one
+    /// element thick, [`super::mg::Interpolation::for_leg`]); the direct
+    /// solver, which sees only the conducting part, where most of the map is
+    /// walled off (a real map's unknown surroundings: the arena, 1.9 s direct;
+    /// its multigrid solves, even with operator-dependent weights, do not yet
+    /// converge reliably there).
     pub fn choose(self, insulating: bool, conducting_share: f64) -> LinearSolver {
         match self {
             LinearSolver::Auto if insulating && conducting_share < 0.5 => LinearSolver::Direct,

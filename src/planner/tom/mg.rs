@@ -68,6 +68,12 @@ struct Level {
     /// traffic, not arithmetic. Empty on coarse levels (their Galerkin stencils
     /// are no longer element-wise `k KE`), which use `a`/`soa`.
     kel: Vec<f64>,
+    /// Operator-dependent interpolation only: each node's weights towards
+    /// the (up to) four coarse nodes around it, `(R, C)`, `(R, C + 1)`,
+    /// `(R + 1, C)`, `(R + 1, C + 1)` with `R = r / 2`, `C = c / 2`; 0 at
+    /// held nodes and ghosts. Empty on the coarsest level and with bilinear
+    /// interpolation.
+    pw: [Vec<f64>; 4],
     /// Solution, right-hand side and residual of this level's correction.
     x: Vec<f64>,
     b: Vec<f64>,
@@ -101,6 +107,7 @@ impl Level {
             coupling: vec![0.0; stride],
             fixed: vec![true; len],
             elem: Vec::new(),
+            pw: std::array::from_fn(|_| Vec::new()),
             x: vec![0.0; len],
             b: vec![0.0; len],
             r: vec![0.0; len],
@@ -514,6 +521,207 @@ impl Level {
     }
 }
 
+/// Operator-dependent interpolation (Dendy's "black box multigrid"): the
+/// weights follow the fine operator, so a correction reaches a fine node only
+/// through the elements that conduct to it. Bilinear weights pass a coarse
+/// correction straight through a wall of insulating elements (its two sides
+/// are one coarse node apart), which is why geometric multigrid stalls on
+/// walled-off maps; these weights are 0 across such a wall and reduce to the
+/// bilinear ones where the conductivity is uniform.
+impl Level {
+    /// Node `i`'s 9-point stencil (order `(dc+1)*3 + (dr+1)`), with the
+    /// couplings to held nodes left out (they are 0 in every correction).
+    #[inline(always)]
+    fn stencil_at(&self, i: usize) -> [f64; 9] {
+        if self.kel.is_empty() {
+            return std::array::from_fn(|j| self.soa[j][i]);
+        }
+        let (d, h, g) = (KE[0][0], KE[0][1], KE[0][2]);
+        let s = self.stride;
+        let (nw, sw, ne, se) = (
+            self.kel[i - s - 1],
+            self.kel[i - s],
+            self.kel[i - 1],
+            self.kel[i],
+        );
+        let mut st = [
+            g * nw,
+            h * (nw + sw),
+            g * sw,
+            h * (nw + ne),
+            d * (nw + ne + sw + se),
+            h * (sw + se),
+            g * ne,
+            h * (ne + se),
+            g * se,
+        ];
+        for (j, o) in self.offsets().into_iter().enumerate() {
+            if j != 4 && self.fixed[(i as isize + o) as usize] {
+                st[j] = 0.0;
+            }
+        }
+        st
+    }
+
+    /// The interpolation weights [`Level::pw`] from this level's operator.
+    /// A node on a coarse node takes its value; a node between two coarse
+    /// nodes takes the 1-D weights of its stencil collapsed across the line
+    /// joining them; a node between four solves its own stencil's equation
+    /// with its neighbours' interpolated values.
+    fn operator_weights(&mut self) {
+        let mut pw = std::mem::take(&mut self.pw);
+        for w in pw.iter_mut() {
+            w.fill(0.0);
+        }
+        let free = |lv: &Level, i: usize| !lv.fixed[i] && lv.free[i] > 0.0;
+        for c in 0..=self.ec {
+            for r in 0..=self.er {
+                let i = self.idx(r, c);
+                if !free(self, i) {
+                    continue;
+                }
+                match (r % 2, c % 2) {
+                    (0, 0) => pw[0][i] = 1.0,
+                    (0, _) => {
+                        // Between (R, C) and (R, C + 1): collapse the columns.
+                        let st = self.stencil_at(i);
+                        let mid = st[3] + st[4] + st[5];
+                        if mid > 0.0 {
+                            pw[0][i] = -(st[0] + st[1] + st[2]) / mid;
+                            pw[1][i] = -(st[6] + st[7] + st[8]) / mid;
+                        }
+                    }
+                    (_, 0) => {
+                        // Between (R, C) and (R + 1, C): collapse the rows.
+                        let st = self.stencil_at(i);
+                        let mid = st[1] + st[4] + st[7];
+                        if mid > 0.0 {
+                            pw[0][i] = -(st[0] + st[3] + st[6]) / mid;
+                            pw[2][i] = -(st[2] + st[5] + st[8]) / mid;
+                        }
+                    }
+                    _ => {}
+                }
+            }
+        }
+        let s = self.stride;
+        for c in (1..=self.ec).step_by(2) {
+            for r in (1..=self.er).step_by(2) {
+                let i = self.idx(r, c);
+                if !free(self, i) {
+                    continue;
+                }
+                let st = self.stencil_at(i);
+                if st[4] <= 0.0 {
+                    continue;
+                }
+                // Neighbours above, below (edge nodes between two coarse
+                // nodes of a row), left and right (of a column).
+                let (n, so, w, e) = (i - 1, i + 1, i - s, i + s);
+                let inv = -1.0 / st[4];
+                pw[0][i] = inv * (st[0] + st[3] * pw[0][n] + st[1] * pw[0][w]);
+                pw[1][i] = inv * (st[6] + st[3] * pw[1][n] + st[7] * pw[0][e]);
+                pw[2][i] = inv * (st[2] + st[5] * pw[0][so] + st[1] * pw[2][w]);
+                pw[3][i] = inv * (st[8] + st[5] * pw[1][so] + st[7] * pw[2][e]);
+            }
+        }
+        self.pw = pw;
+    }
+
+    /// The piece of `P` for fine element `(fr, fc)` inside coarse element
+    /// `(cr, cc)`: `p[a][I]`, the weight of coarse-element node `I` in the
+    /// fine element's node `a` (both in [`LOCAL`] order).
+    #[inline(always)]
+    fn child_p(&self, (fr, fc): (usize, usize), (cr, cc): (usize, usize)) -> [[f64; 4]; 4] {
+        // LOCAL index of (row, column) in {0, 1}^2.
+        const AT: [[usize; 2]; 2] = [[0, 1], [3, 2]];
+        let mut p = [[0.0; 4]; 4];
+        for (a, &(dr, dc)) in LOCAL.iter().enumerate() {
+            let (nr, nc) = (fr + dr, fc + dc);
+            let i = self.idx(nr, nc);
+            let (br, bc) = (nr / 2 - cr, nc / 2 - cc);
+            for (q, w) in self.pw.iter().enumerate() {
+                let (lr, lc) = (br + q / 2, bc + q % 2);
+                if w[i] != 0.0 && lr < 2 && lc < 2 {
+                    p[a][AT[lr][lc]] = w[i];
+                }
+            }
+        }
+        p
+    }
+}
+
+/// The coarse element matrices `P^T A P` for operator-dependent `P`: each
+/// coarse element sums its (up to) four children's matrices (on the finest
+/// level `k KE`, above it the Galerkin ones) transformed by their pieces of
+/// `P`, as with bilinear weights, but with each child's own weights.
+fn galerkin_operator(fine: &Level, coarse: &mut Level) {
+    let ke: [f64; 16] = std::array::from_fn(|s| KE[s / 4][s % 4]);
+    for cr in 0..coarse.er {
+        for cc in 0..coarse.ec {
+            let mut m = [0.0; 16];
+            for t in 0..4 {
+                let (fr, fc) = (2 * cr + t / 2, 2 * cc + t % 2);
+                if fr >= fine.er || fc >= fine.ec {
+                    continue;
+                }
+                let child = if fine.kel.is_empty() {
+                    fine.elem[fr * fine.ec + fc]
+                } else {
+                    let k = fine.kel[fine.idx(fr, fc)];
+                    if k == 0.0 {
+                        continue;
+                    }
+                    ke.map(|v| k * v)
+                };
+                add_galerkin(&mut m, &child, &fine.child_p((fr, fc), (cr, cc)));
+            }
+            coarse.elem[cr * coarse.ec + cc] = m;
+        }
+    }
+}
+
+/// `P^T` with operator-dependent weights: `b_c(R, C)` sums the fine residuals
+/// of the 3x3 nodes around `(2R, 2C)`, each by its weight towards `(R, C)`.
+fn restrict_operator(fine: &Level, coarse: &mut Level) {
+    let fs = fine.stride;
+    for cc in 0..=coarse.ec {
+        let cs = coarse.idx(0, cc);
+        for cr in 0..=coarse.er {
+            let mut b = 0.0;
+            for dc in 0..3 {
+                // Fine column 2cc - 1 + dc is padded column 2cc + dc; the
+                // left one sees (R, C) as its right-hand parent.
+                let colbit = usize::from(dc == 0);
+                let base = (2 * cc + dc) * fs + 2 * cr;
+                for dr in 0..3 {
+                    let rowbit = usize::from(dr == 0);
+                    let i = base + dr;
+                    b += fine.pw[2 * rowbit + colbit][i] * fine.r[i];
+                }
+            }
+            coarse.b[cs + cr] = b * coarse.free[cs + cr];
+        }
+    }
+}
+
+/// `P` with operator-dependent weights, added to the fine solution.
+fn prolong_operator(coarse: &Level, fine: &mut Level) {
+    let [w0, w1, w2, w3] = &fine.pw;
+    for c in 0..=fine.ec {
+        let (c0, c1) = (coarse.idx(0, c / 2), coarse.idx(0, c / 2 + 1));
+        let s = fine.idx(0, c);
+        for r in 0..=fine.er {
+            let (i, rr) = (s + r, r / 2);
+            let e = w0[i] * coarse.x[c0 + rr]
+                + w1[i] * coarse.x[c1 + rr]
+                + w2[i] * coarse.x[c0 + rr + 1]
+                + w3[i] * coarse.x[c1 + rr + 1];
+            fine.x[i] += e;
+        }
+    }
+}
+
 /// The sequential part of a Gauss-Seidel sweep down (`forward`) or up one
 /// column: `side` is everything but the coupling to the node just updated,
 /// scaled by the inverse diagonal, `coupling` that coupling so scaled; `mid`
@@ -863,10 +1071,75 @@ pub enum CgOutcome {
     Cancelled,
 }
 
-/// Multigrid-preconditioned CG for one mesh and one set of held nodes.
-pub struct Multigrid {
+/// How a coarse grid's correction is carried to the finer grid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Interpolation {
+    /// Bilinear weights (geometric multigrid): constant, so the first coarse
+    /// level's element products are made once per leg. The fastest where
+    /// most of the map conducts.
+    #[default]
+    Bilinear,
+    /// Weights from the operator (black box multigrid): robust where
+    /// insulating walls cross the grid, at the price of products rebuilt
+    /// every iteration.
+    Operator,
+}
+
+impl Interpolation {
+    /// The interpolation for one leg: operator-dependent on big maps whose
+    /// walls are one cell thick somewhere (laser scans, game maps: bilinear
+    /// weights pass corrections straight through such a wall) and where most
+    /// of the map is walled off; bilinear elsewhere (the study's cases and
+    /// their refinements, whose walls are as thick as the refinement factor,
+    /// keep the cheaper products made once per leg). Without insulation
+    /// (seed, euclidean) every element conducts: bilinear.
+    pub fn for_leg(map: &crate::map::Map, active: &[bool], insulating: bool) -> Interpolation {
+        let (rows, cols) = (map.rows(), map.cols());
+        if !insulating || rows * cols <= super::optimize::MULTIRES_CELLS {
+            return Interpolation::Bilinear;
+        }
+        let conducting = active.iter().filter(|&&a| a).count();
+        if 2 * conducting < rows * cols {
+            return Interpolation::Operator;
+        }
+        // An obstacle element with conducting elements on opposite sides.
+        let at = |r: usize, c: usize| active[r * cols + c];
+        let thin = (1..rows.saturating_sub(1)).any(|r| {
+            (1..cols.saturating_sub(1)).any(|c| {
+                !at(r, c) && ((at(r, c - 1) && at(r, c + 1)) || (at(r - 1, c) && at(r + 1, c)))
+            })
+        });
+        if thin {
+            Interpolation::Operator
+        } else {
+            Interpolation::Bilinear
+        }
+    }
+}
+
+/// Where a hierarchy's mesh lies in the leg's mesh when it covers only part
+/// of it, and the values copied in and out.
+struct Crop {
+    /// The leg's element rows and columns.
     rows: usize,
     cols: usize,
+    /// The first element row and column covered.
+    r0: usize,
+    c0: usize,
+    /// Conductivities, loads and temperatures on the covered part.
+    k: Vec<f64>,
+    f: Vec<f64>,
+    u: Vec<f64>,
+}
+
+/// Multigrid-preconditioned CG for one mesh and one set of held nodes.
+pub struct Multigrid {
+    /// The mesh the hierarchy covers.
+    rows: usize,
+    cols: usize,
+    /// Set when that mesh is part of the leg's.
+    crop: Option<Crop>,
+    interpolation: Interpolation,
     levels: Vec<Level>,
     /// Level 1's element matrices as sums over their children: per coarse
     /// element, each child's fine element (`u32::MAX`: none, or insulating)
@@ -897,8 +1170,64 @@ const COARSEST_NODES: usize = 100;
 
 impl Multigrid {
     /// The hierarchy for a `rows x cols` element mesh; `held[node]` marks nodes held
-    /// at 0, `active[e]` elements that conduct.
-    pub fn new(rows: usize, cols: usize, held: &[bool], active: &[bool]) -> Multigrid {
+    /// at 0, `active[e]` elements that conduct. It covers only the box of
+    /// nodes that are not held (and one more node each way, for the elements
+    /// around them): on a map that is mostly walled off (the Nav2 sandbox: 5 %
+    /// conducts) every pass then runs over the part that conducts.
+    pub fn new(
+        rows: usize,
+        cols: usize,
+        held: &[bool],
+        active: &[bool],
+        interpolation: Interpolation,
+    ) -> Multigrid {
+        let (mut r0, mut r1, mut c0, mut c1) = (usize::MAX, 0, usize::MAX, 0);
+        for c in 0..=cols {
+            for r in 0..=rows {
+                if !held[c * (rows + 1) + r] {
+                    (r0, r1, c0, c1) = (r0.min(r), r1.max(r), c0.min(c), c1.max(c));
+                }
+            }
+        }
+        if r0 == usize::MAX {
+            return Multigrid::new_on(rows, cols, held, active, interpolation);
+        }
+        let (r0, c0) = (r0.saturating_sub(1), c0.saturating_sub(1));
+        let (r1, c1) = ((r1 + 1).min(rows), (c1 + 1).min(cols));
+        if (r0, c0, r1, c1) == (0, 0, rows, cols) {
+            return Multigrid::new_on(rows, cols, held, active, interpolation);
+        }
+        // Element rows r0..r1 and columns c0..c1, nodes r0..=r1, c0..=c1.
+        let (sr, sc) = (r1 - r0, c1 - c0);
+        let sub_held: Vec<bool> = (0..=sc)
+            .flat_map(|c| (0..=sr).map(move |r| (r, c)))
+            .map(|(r, c)| held[(c + c0) * (rows + 1) + r + r0])
+            .collect();
+        let sub_active: Vec<bool> = (0..sr)
+            .flat_map(|r| (0..sc).map(move |c| (r, c)))
+            .map(|(r, c)| active[(r + r0) * cols + c + c0])
+            .collect();
+        let mut mg = Multigrid::new_on(sr, sc, &sub_held, &sub_active, interpolation);
+        mg.crop = Some(Crop {
+            rows,
+            cols,
+            r0,
+            c0,
+            k: vec![0.0; sr * sc],
+            f: vec![0.0; (sr + 1) * (sc + 1)],
+            u: vec![0.0; (sr + 1) * (sc + 1)],
+        });
+        mg
+    }
+
+    /// The hierarchy on exactly this mesh.
+    fn new_on(
+        rows: usize,
+        cols: usize,
+        held: &[bool],
+        active: &[bool],
+        interpolation: Interpolation,
+    ) -> Multigrid {
         // A grid small enough to be the coarsest keeps a stored stencil (its
         // dense factor is built from it); otherwise the finest level works
         // from the element conductivities.
@@ -931,7 +1260,13 @@ impl Multigrid {
         }
         fine.fixed.clone_from(&held_p);
         let mut first_terms = Vec::new();
-        if levels.len() > 1 {
+        if interpolation == Interpolation::Operator {
+            let last = levels.len() - 1;
+            for lv in &mut levels[..last] {
+                let len = lv.x.len();
+                lv.pw = std::array::from_fn(|_| vec![0.0; len]);
+            }
+        } else if levels.len() > 1 {
             let (fine, coarse) = (&levels[0], &levels[1]);
             for cr in 0..coarse.er {
                 for cc in 0..coarse.ec {
@@ -971,6 +1306,8 @@ impl Multigrid {
         Multigrid {
             rows,
             cols,
+            crop: None,
+            interpolation,
             levels,
             first_terms,
             first_mats,
@@ -988,14 +1325,33 @@ impl Multigrid {
         }
     }
 
+    /// The interpolation between its grids.
+    pub fn interpolation(&self) -> Interpolation {
+        self.interpolation
+    }
+
     /// Grids in the hierarchy.
     pub fn level_count(&self) -> usize {
         self.levels.len()
     }
 
     /// Rebuilds every level's operator for element conductivities `k`
-    /// (row-major; inactive elements are ignored).
+    /// (row-major over the leg's mesh; inactive elements are ignored).
     pub fn update(&mut self, k: &[f64]) -> Result<(), String> {
+        let Some(mut crop) = self.crop.take() else {
+            return self.update_on(k);
+        };
+        let (sr, sc) = (self.rows, self.cols);
+        for r in 0..sr {
+            let s = (r + crop.r0) * crop.cols + crop.c0;
+            crop.k[r * sc..(r + 1) * sc].copy_from_slice(&k[s..s + sc]);
+        }
+        let out = self.update_on(&crop.k);
+        self.crop = Some(crop);
+        out
+    }
+
+    fn update_on(&mut self, k: &[f64]) -> Result<(), String> {
         let (rows, cols) = (self.rows, self.cols);
         if !self.levels[0].kel.is_empty() {
             let fine = &mut self.levels[0];
@@ -1072,6 +1428,16 @@ impl Multigrid {
                 }
             }
             fine.finish();
+        }
+        if self.interpolation == Interpolation::Operator {
+            for l in 1..self.levels.len() {
+                let (fine_levels, coarse_levels) = self.levels.split_at_mut(l);
+                let (fine, coarse) = (&mut fine_levels[l - 1], &mut coarse_levels[0]);
+                fine.operator_weights();
+                galerkin_operator(fine, coarse);
+                coarse.stencil_from_elements();
+            }
+            return self.factor_coarsest();
         }
         // Level 1 from the fine elements, then each level from the one above.
         for l in 1..self.levels.len() {
@@ -1202,14 +1568,23 @@ impl Multigrid {
             lv.residual_after_forward(&mut r);
             lv.r = r;
         }
+        let operator = self.interpolation == Interpolation::Operator;
         {
             let (fl, cl) = self.levels.split_at_mut(l + 1);
-            restrict(&fl[l], &mut cl[0]);
+            if operator {
+                restrict_operator(&fl[l], &mut cl[0]);
+            } else {
+                restrict(&fl[l], &mut cl[0]);
+            }
         }
         self.vcycle(l + 1);
         let (fl, cl) = self.levels.split_at_mut(l + 1);
         let fine = &mut fl[l];
-        prolong_add(&cl[0], fine);
+        if operator {
+            prolong_operator(&cl[0], fine);
+        } else {
+            prolong_add(&cl[0], fine);
+        }
         // Then smooth backwards.
         fine.gauss_seidel(false);
     }
@@ -1224,10 +1599,39 @@ impl Multigrid {
         std::mem::swap(&mut self.z, &mut self.levels[0].x);
     }
 
-    /// Solves `A u = f` by PCG, warm-started from `u` (node arrays, held nodes 0),
-    /// until `|r| <= rel_tol |f|` or `max_iter`. `cancelled` is asked between
-    /// iterations.
+    /// Solves `A u = f` by PCG, warm-started from `u` (node arrays over the
+    /// leg's mesh, held nodes 0), until `|r| <= rel_tol |f|` or `max_iter`.
+    /// `cancelled` is asked between iterations.
     pub fn solve(
+        &mut self,
+        f: &[f64],
+        u: &mut [f64],
+        rel_tol: f64,
+        max_iter: usize,
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> CgOutcome {
+        let Some(mut crop) = self.crop.take() else {
+            return self.solve_on(f, u, rel_tol, max_iter, cancelled);
+        };
+        let (sr, sc) = (self.rows, self.cols);
+        let full = crop.rows + 1;
+        for c in 0..=sc {
+            let s = (c + crop.c0) * full + crop.r0;
+            crop.f[c * (sr + 1)..(c + 1) * (sr + 1)].copy_from_slice(&f[s..s + sr + 1]);
+            crop.u[c * (sr + 1)..(c + 1) * (sr + 1)].copy_from_slice(&u[s..s + sr + 1]);
+        }
+        let out = self.solve_on(&crop.f, &mut crop.u, rel_tol, max_iter, cancelled);
+        // Outside the box every node is held: 0.
+        u.fill(0.0);
+        for c in 0..=sc {
+            let s = (c + crop.c0) * full + crop.r0;
+            u[s..s + sr + 1].copy_from_slice(&crop.u[c * (sr + 1)..(c + 1) * (sr + 1)]);
+        }
+        self.crop = Some(crop);
+        out
+    }
+
+    fn solve_on(
         &mut self,
         f: &[f64],
         u: &mut [f64],
@@ -1321,10 +1725,22 @@ mod tests {
     #[test]
     fn matches_the_direct_solve() {
         let mut st = 3u64;
-        for &(rows, cols) in &[(7, 5), (40, 40), (33, 61), (64, 17)] {
+        // The last two conduct only inside a box (the hierarchy covers it alone).
+        for &(rows, cols, boxed) in &[
+            (7, 5, false),
+            (40, 40, false),
+            (33, 61, false),
+            (64, 17, false),
+            (40, 40, true),
+            (37, 52, true),
+        ] {
             let ne = rows * cols;
             let nodes = (rows + 1) * (cols + 1);
-            let active: Vec<bool> = (0..ne).map(|_| lcg(&mut st) > 0.1).collect();
+            let inside = |e: usize| {
+                let (r, c) = (e / cols, e % cols);
+                !boxed || (5..rows - 7).contains(&r) && (9..cols - 4).contains(&c)
+            };
+            let active: Vec<bool> = (0..ne).map(|e| lcg(&mut st) > 0.1 && inside(e)).collect();
             let mut held = vec![false; nodes];
             // Nodes no active element touches are held, as in auto mode.
             let mut touched = vec![false; nodes];
@@ -1335,7 +1751,7 @@ mod tests {
                 }
             }
             for n in 0..nodes {
-                held[n] = !touched[n] || n == 0 || n == rows + 2;
+                held[n] = !touched[n] || n == 0 || n == rows + 2 || n == 14 * (rows + 1) + 10;
             }
             let k: Vec<f64> = (0..ne)
                 .map(|_| 1e-3 + 0.999 * lcg(&mut st).powi(3))
@@ -1353,19 +1769,72 @@ mod tests {
                 }
             }
             sys.solve_direct(&mut uf);
-            let mut mg = Multigrid::new(rows, cols, &held, &active);
-            mg.update(&k).unwrap();
-            let mut u = vec![0.0; nodes];
-            let out = mg.solve(&f, &mut u, 1e-12, 200, &mut || false);
-            assert_eq!(out, CgOutcome::Converged, "{rows}x{cols}");
-            let scale = uf.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            for (n, &un) in u.iter().enumerate() {
-                let want = sys.free(n).map_or(0.0, |i| uf[i]);
-                assert!(
-                    (un - want).abs() <= 1e-8 * scale,
-                    "{rows}x{cols} node {n}: {un} vs {want}"
-                );
+            for interpolation in [Interpolation::Bilinear, Interpolation::Operator] {
+                let mut mg = Multigrid::new(rows, cols, &held, &active, interpolation);
+                mg.update(&k).unwrap();
+                let mut u = vec![0.0; nodes];
+                let out = mg.solve(&f, &mut u, 1e-12, 200, &mut || false);
+                assert_eq!(out, CgOutcome::Converged, "{rows}x{cols} {interpolation:?}");
+                let scale = uf.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                for (n, &un) in u.iter().enumerate() {
+                    let want = sys.free(n).map_or(0.0, |i| uf[i]);
+                    assert!(
+                        (un - want).abs() <= 1e-8 * scale,
+                        "{rows}x{cols} {interpolation:?} node {n}: {un} vs {want}"
+                    );
+                }
             }
         }
+    }
+
+    /// Shelves one element thick with a one-element gap at alternate ends (a
+    /// serpentine, as walls in a laser scan): bilinear weights carry a
+    /// correction straight through each shelf, operator-dependent ones do
+    /// not, and CG needs a fraction of the iterations with them.
+    #[test]
+    fn operator_interpolation_follows_thin_walls() {
+        let (rows, cols) = (95, 128);
+        let ne = rows * cols;
+        let nodes = (rows + 1) * (cols + 1);
+        let wall = |r: usize, c: usize| {
+            r % 4 == 3
+                && if (r / 4) % 2 == 0 {
+                    c + 1 < cols
+                } else {
+                    c > 0
+                }
+        };
+        let active: Vec<bool> = (0..ne).map(|e| !wall(e / cols, e % cols)).collect();
+        let mut touched = vec![false; nodes];
+        for e in (0..ne).filter(|&e| active[e]) {
+            let (r, c) = (e / cols, e % cols);
+            for (dr, dc) in LOCAL {
+                touched[(c + dc) * (rows + 1) + r + dr] = true;
+            }
+        }
+        // Held: untouched nodes and the start element's (top left).
+        let held: Vec<bool> = (0..nodes)
+            .map(|n| !touched[n] || [0, 1, rows + 1, rows + 2].contains(&n))
+            .collect();
+        let k = vec![1.0; ne];
+        let f: Vec<f64> = (0..nodes)
+            .map(|n| if held[n] { 0.0 } else { 0.01 })
+            .collect();
+        let iterations = |interpolation| {
+            let mut mg = Multigrid::new(rows, cols, &held, &active, interpolation);
+            mg.update(&k).unwrap();
+            let mut u = vec![0.0; nodes];
+            let out = mg.solve(&f, &mut u, 1e-8, 1000, &mut || false);
+            assert_eq!(out, CgOutcome::Converged, "{interpolation:?}");
+            mg.last_cg_iterations
+        };
+        let (bilinear, operator) = (
+            iterations(Interpolation::Bilinear),
+            iterations(Interpolation::Operator),
+        );
+        assert!(
+            3 * operator <= bilinear && operator <= 30,
+            "bilinear {bilinear}, operator {operator} CG iterations"
+        );
     }
 }

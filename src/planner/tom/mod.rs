@@ -278,8 +278,10 @@ pub struct Timing {
     /// Multigrid: grids in the hierarchy (the largest over the run's legs).
     #[serde(default)]
     pub mg_levels: usize,
-    /// Multigrid: legs that fell back to the direct solver because CG did not
-    /// converge (then `factorisations` counts the direct solves).
+    /// Multigrid: legs that changed solver: to operator-dependent
+    /// interpolation after a slow bilinear solve, or to the direct solver
+    /// after a solve that did not converge (then `factorisations` counts the
+    /// direct solves).
     #[serde(default)]
     pub mg_fallbacks: usize,
 }

@@ -4,7 +4,7 @@
 //! linear solve, sensitivities and filter, the optimality-criteria update.
 
 use super::fe::{KE, LinearSolver, Stopped, System, factorize_cancellable};
-use super::mg::{CgOutcome, Multigrid};
+use super::mg::{CgOutcome, Interpolation, Multigrid};
 use super::oc::OcWork;
 use super::{MassMode, Timing, TomIteration, TomParams, seed_mmin};
 use crate::map::{Cell, Map, Pos};
@@ -322,8 +322,8 @@ const MG_REL_TOL: f64 = 1e-8;
 const MG_MAX_CG: usize = 150;
 
 /// CG iterations of one solve above which `auto` gives the rest of the leg to
-/// the direct solver (a good multigrid solve takes 5-20; the full-resolution
-/// arena's insulated layout took ~150).
+/// operator-dependent interpolation (a good multigrid solve takes 5-20; the
+/// full-resolution arena's insulated layout took ~150 with bilinear weights).
 const AUTO_MG_SLOW_CG: usize = 40;
 
 /// A stopped piece of solver work as the planner's error.
@@ -605,7 +605,13 @@ impl Leg {
                 cancelled,
             )?,
             LinearSolver::Mg => FeSolver::Multigrid {
-                mg: Box::new(Multigrid::new(rows, cols, &held, &active)),
+                mg: Box::new(Multigrid::new(
+                    rows,
+                    cols,
+                    &held,
+                    &active,
+                    Interpolation::for_leg(map, &active, insulating),
+                )),
             },
         };
         let inv_cost = map
@@ -701,11 +707,22 @@ impl Leg {
             other => other?,
         }
         if self.switch_when_slow
-            && matches!(&self.solver, FeSolver::Multigrid { mg, .. } if mg.last_cg_iterations > AUTO_MG_SLOW_CG)
+            && matches!(&self.solver, FeSolver::Multigrid { mg, .. }
+                if mg.last_cg_iterations > AUTO_MG_SLOW_CG
+                    && mg.interpolation() == Interpolation::Bilinear)
         {
-            // Geometric coarsening is poor on this layout (the solve converged,
-            // slowly): the rest of the leg goes to the direct solver.
-            self.fall_back_to_direct(timing, &mut || observer.cancelled())?;
+            // Bilinear interpolation is poor on this layout (the solve
+            // converged, slowly): the rest of the leg interpolates by the operator.
+            timing.mg_fallbacks += 1;
+            self.solver = FeSolver::Multigrid {
+                mg: Box::new(Multigrid::new(
+                    self.rows,
+                    self.cols,
+                    &self.held,
+                    &self.active,
+                    Interpolation::Operator,
+                )),
+            };
         }
 
         // Objective, sensitivities, filter.
