@@ -336,5 +336,22 @@ pub const COLUMNS: [Column<Row>; 25] = [
 
 /// Formats the table.
 pub fn format_table(rows: &[Row], format: TableFormat) -> String {
-    table::render(&COLUMNS, rows, format)
+    let mut out = table::render(&COLUMNS, rows, format);
+    if format == TableFormat::Table && rows.iter().any(Row::any_angle) {
+        out.push_str(ANY_ANGLE_GAP);
+        out.push('\n');
+    }
+    out
+}
+
+/// What an any-angle row's gap is against, said under the text table and in
+/// the editor's results (CSV and JSON keep the number alone).
+pub const ANY_ANGLE_GAP: &str = "gap_pct of an any-angle planner (Theta*) is against the 8-connected optimum without corner cutting: its straight segments may be shorter, a negative gap";
+
+impl Row {
+    /// Whether the row's planner moves at any angle (Theta*): its gap is
+    /// against the 8-connected optimum, which it may beat.
+    pub fn any_angle(&self) -> bool {
+        self.result.planner == crate::planner::PlannerKind::Theta
+    }
 }

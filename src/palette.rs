@@ -113,6 +113,14 @@ pub fn density_rgb(x: f64) -> Rgb {
     std::array::from_fn(|k| (lo[k] as f64 + (hi[k] as f64 - lo[k] as f64) * x).round() as u8)
 }
 
+/// A density `x` drawn over a free cell's ground (its terrain shade or the
+/// cleared colour) by multiplying: on plain ground (white) it is exactly
+/// [`density_rgb`], on terrain or a cleared cell the ground shows through.
+pub fn density_over(ground: Rgb, x: f64) -> Rgb {
+    let d = density_rgb(x);
+    std::array::from_fn(|k| ((d[k] as u32 * ground[k] as u32 + 127) / 255) as u8)
+}
+
 /// What is drawn over the map's cells (the path is drawn on top by [`colours`]).
 #[derive(Debug, Default, Clone, Copy)]
 pub struct Layers<'a> {

@@ -176,7 +176,9 @@ impl Control {
     }
 }
 
-/// A live run.
+/// A live run. Dropping it cancels it, as dropping a [`TomRun`] does (a new
+/// run or a new map supersedes it): the worker stops at its next check and
+/// its events go nowhere.
 pub struct Run {
     /// Progress events.
     pub events: Receiver<Event>,
@@ -184,6 +186,12 @@ pub struct Run {
     pub control: Arc<Control>,
     /// How many jobs were started.
     pub jobs: usize,
+}
+
+impl Drop for Run {
+    fn drop(&mut self) {
+        self.control.cancel();
+    }
 }
 
 /// The observer of a recorded run: copies what the planner did into events and
@@ -642,6 +650,23 @@ mod tests {
             }
         }
         assert_eq!(finished, 2);
+    }
+
+    #[test]
+    fn dropping_a_run_cancels_it() {
+        let problem = Map::reset(300, 300)
+            .problem()
+            .unwrap_or_else(|e| panic!("{e}"));
+        let specs = vec![PlannerSpec::Tom(TomParams::default())];
+        let options = RunOptions {
+            repeat: 1,
+            record: true,
+            optimum: false,
+        };
+        let run = start(problem, specs, options, Arc::new(|| {}));
+        let control = run.control.clone();
+        drop(run);
+        assert!(control.is_cancelled());
     }
 
     fn tom_job(map: Map, fields: crate::planner::tom::LegFields) -> TomJob {

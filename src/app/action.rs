@@ -3,9 +3,63 @@
 
 use super::TomstarApp;
 use super::session::Message;
-use super::ui::dialogs::Dialog;
 use std::path::PathBuf;
 use tomstar::map::{Cell, Map, Pos};
+
+/// A dialog and the values typed into it.
+#[derive(Debug, Clone)]
+pub enum Dialog {
+    /// New empty map of a size.
+    NewMap {
+        /// Rows.
+        rows: usize,
+        /// Columns.
+        cols: usize,
+    },
+    /// Load Mesh: a file (dialog or typed path) or the current map, refined.
+    Refine {
+        /// The refinement factor.
+        factor: usize,
+        /// A typed path.
+        path: String,
+    },
+    /// A random obstacle map.
+    Random {
+        /// Rows.
+        rows: usize,
+        /// Columns.
+        cols: usize,
+        /// Obstacle share, 0..0.6.
+        density: f64,
+        /// Generator seed.
+        seed: u64,
+    },
+    /// A maze.
+    Maze {
+        /// Rows.
+        rows: usize,
+        /// Columns.
+        cols: usize,
+        /// Generator seed.
+        seed: u64,
+    },
+    /// The map has unsaved changes; this action would discard them.
+    Unsaved {
+        /// What waits.
+        pending: Box<Action>,
+        /// The document has a file to save to.
+        titled: bool,
+    },
+    /// Saving would replace a file that is not the document's own.
+    Overwrite(PathBuf),
+    /// File > Export figure: where, and the PNG scale.
+    Figure {
+        /// A typed path.
+        path: String,
+        /// PNG pixels per screen point.
+        scale: u32,
+    },
+}
 
 /// One thing to do.
 #[derive(Debug, Clone)]
@@ -108,6 +162,15 @@ pub enum Action {
     ToEnd,
     /// Fit the map to the panels.
     Fit,
+    /// Switch re-planning: Off, Live or Drive.
+    SetLiveMode(super::live::LiveMode),
+    /// Write the canvas as shown to a file: SVG for `.svg`, else PNG.
+    ExportFigure {
+        /// The file.
+        path: PathBuf,
+        /// PNG pixels per screen point, 1 to 4.
+        scale: u32,
+    },
     /// Zoom about the panel's centre.
     Zoom(f32),
 }
@@ -123,6 +186,15 @@ impl Action {
 }
 
 impl TomstarApp {
+    /// Writes the canvas as the last frame showed it (see [`super::figure`]).
+    pub fn export_figure(&self, path: &std::path::Path, scale: u32) -> Result<(), String> {
+        let figure = self
+            .canvas
+            .figure(&self.doc.editor.map, &self.session)
+            .ok_or("nothing is drawn yet")?;
+        super::figure::write(&figure, path, scale)
+    }
+
     /// Carries out one action.
     pub fn handle(&mut self, action: Action) {
         if action.discards_map() && self.doc.editor.dirty() && !self.allow_close {
@@ -223,6 +295,8 @@ impl TomstarApp {
                     .map_or(String::new(), |p| p.display().to_string());
                 self.doc.path = path;
                 self.doc.editor.replace(map, saved);
+                // What the bar said was about the map just replaced.
+                self.message = None;
                 self.canvas.view = Default::default();
                 self.session.clear();
             }
@@ -236,13 +310,35 @@ impl TomstarApp {
                         .iter()
                         .map(tomstar::planner::PlannerSpec::rules),
                 );
+                let stops = self.doc.editor.map.find(Cell::Stopover);
                 match tomstar::bench::realmap::place_far_apart_under(&self.doc.editor.map, rules) {
-                    Some(m) => {
+                    Some(mut m) => {
+                        // The placement clears every special cell; the stops
+                        // go back where they were, unless start or goal now
+                        // stands there.
+                        let lost = stops
+                            .iter()
+                            .filter(|&&p| {
+                                let free = m.get(p) == Some(Cell::Free);
+                                if free {
+                                    m.set(p, Cell::Stopover);
+                                }
+                                !free
+                            })
+                            .count();
                         self.doc.editor.replace(m, false);
                         self.session.mark_stale();
-                        self.message = Some(Message::info(
-                            "start and goal placed at the ends of the longest free route",
-                        ));
+                        let kept = stops.len() - lost;
+                        let text = match (kept, lost) {
+                            (0, 0) => String::new(),
+                            (k, 0) => format!("; the {k} stop(s) kept"),
+                            (k, l) => format!(
+                                "; {k} stop(s) kept, {l} removed: the start or the goal took its cell"
+                            ),
+                        };
+                        self.message = Some(Message::info(format!(
+                            "start and goal placed at the ends of the longest free route{text}"
+                        )));
                     }
                     None => {
                         self.message = Some(Message::error(
@@ -274,6 +370,16 @@ impl TomstarApp {
                 self.session.skip_to_end();
             }
             Action::Fit => self.canvas.view = Default::default(),
+            Action::SetLiveMode(mode) => {
+                self.live
+                    .set_mode(mode, self.settings.corners, self.settings.stopover)
+            }
+            Action::ExportFigure { path, scale } => {
+                self.message = Some(match self.export_figure(&path, scale) {
+                    Ok(()) => Message::info(format!("figure written to {}", path.display())),
+                    Err(e) => Message::error(format!("no figure written: {e}")),
+                });
+            }
             Action::Zoom(f) => self.canvas.zoom_centre(&self.doc.editor.map, f),
         }
     }

@@ -230,6 +230,12 @@ impl Editor {
         for r in r0..(r0 + s.size).min(self.map.rows()) {
             for c in c0..(c0 + s.size).min(self.map.cols()) {
                 if let Some(cost) = s.cost {
+                    // Cost 1 on a map without costs changes nothing; painting
+                    // it would add a cost layer (a different map, saved in
+                    // another format) with no version: no `*` for a change.
+                    if cost == 1.0 && self.map.terrain().costs.is_none() {
+                        continue;
+                    }
                     if self.map.set_cost((r, c), f64::from(cost)) {
                         any = true;
                         self.changed.push(self.map.index((r, c)));
@@ -331,6 +337,11 @@ impl Editor {
             }
             None => false,
         }
+    }
+
+    /// Undo and redo steps kept (each a copy of the map), at most 100 each way.
+    pub fn history_len(&self) -> usize {
+        self.undo.len().max(self.redo.len())
     }
 
     /// Whether there is something to undo.

@@ -11,10 +11,14 @@
 //! worker of `tomstar::run`) -> events -> session -> drawn frame.
 
 pub mod action;
+pub mod command;
 pub mod editor;
 pub mod examples;
+pub mod figure;
 pub mod files;
 pub mod live;
+#[cfg(test)]
+mod reliability;
 pub mod replay;
 pub mod screenshot;
 pub mod session;
@@ -63,9 +67,15 @@ pub struct GuiArgs {
     /// Show results at once (no replay).
     #[arg(long)]
     pub quick: bool,
-    /// Save a screenshot here when the run and its replay have ended, then exit.
+    /// Save a screenshot of the results here once the run has ended (the replay is not watched: it is skipped to its end), then exit.
     #[arg(long)]
     pub screenshot: Option<PathBuf>,
+    /// Write a figure of the results here once the run has ended (as File > Export figure: SVG for .svg, else PNG), then exit.
+    #[arg(long)]
+    pub figure: Option<PathBuf>,
+    /// Pixels per screen point of a PNG --figure (1 to 4).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(1..=4))]
+    pub figure_scale: u32,
     /// Write the results table here (CSV, as `tomstar compare --format csv`) when the run has ended, then exit.
     #[arg(long)]
     pub results: Option<PathBuf>,
@@ -108,6 +118,10 @@ pub struct TomstarApp {
     live_generation: u64,
     /// Whether Live was given the context's repaint for TOM's worker.
     live_woken: bool,
+    /// The settings as storage held them and as the command line changed
+    /// them (`tomstar gui --quick ...`): what [`Settings::persisted`] needs so
+    /// that command-line options are never saved.
+    launched_from: Option<(Settings, Settings)>,
 }
 
 impl TomstarApp {
@@ -142,6 +156,7 @@ impl TomstarApp {
             live: live::Live::default(),
             live_generation: 0,
             live_woken: false,
+            launched_from: None,
         }
     }
 
@@ -204,6 +219,11 @@ impl TomstarApp {
         let t0 = Instant::now();
         let ctx = ui.ctx().clone();
         self.repaint = Some(ctx.clone());
+        // Panel edges grab from a few points away (egui's default is a thin
+        // line a drag easily misses, and then it lands on the map).
+        if self.opened.is_none() {
+            ctx.all_styles_mut(|s| s.interaction.resize_grab_radius_side = 6.0);
+        }
         if let Some(m) = self.session.poll() {
             self.message = Some(m);
             self.finish_shot();
@@ -234,12 +254,16 @@ impl TomstarApp {
         egui::Panel::top("toolbar").show(ui, |ui| {
             ui::toolbar::ui(ui, &self.session, &mut self.settings, &mut actions);
         });
-        egui::Panel::top("live").show(ui, |ui| {
-            if let Some(mode) = ui::live::ui(ui, &mut self.live) {
-                self.live
-                    .set_mode(mode, self.settings.corners, self.settings.stopover);
-            }
-        });
+        // Two rows whatever the mode: switching Live or Drive on never
+        // pushes the map down.
+        let row = ui.spacing().interact_size.y + ui.spacing().item_spacing.y;
+        egui::Panel::top("live")
+            .exact_size(2.0 * row + 8.0)
+            .show(ui, |ui| {
+                if let Some(mode) = ui::live::ui(ui, &mut self.live) {
+                    actions.push(Action::SetLiveMode(mode));
+                }
+            });
         egui::Panel::bottom("status").show(ui, |ui| {
             ui::status::ui(
                 ui,
@@ -267,7 +291,9 @@ impl TomstarApp {
             .resizable(true)
             .default_size(240.0)
             .min_size(80.0)
-            .show(ui, |ui| ui::results::ui(ui, &self.session, &mut self.tab));
+            .show(ui, |ui| {
+                ui::results::ui(ui, &self.session, &self.live, &mut self.tab)
+            });
         egui::CentralPanel::default().show(ui, |ui| {
             self.canvas.ui(
                 ui,
@@ -278,6 +304,12 @@ impl TomstarApp {
             );
         });
         actions.extend(self.dialogs.ui(&ctx));
+        if !actions.is_empty() {
+            // This frame was drawn before the actions ran (an undo, a redo, a
+            // stroke, a new map): the next one shows what they did, also when
+            // no pointer moves.
+            ctx.request_repaint();
+        }
         for a in actions {
             self.handle(a);
         }
@@ -339,7 +371,8 @@ impl TomstarApp {
     /// edits unless a text field has the focus (it gets them: Enter ends the
     /// edit, Ctrl+Z undoes typing); Esc, Ctrl+O and Ctrl+S work everywhere.
     fn shortcuts(&mut self, ctx: &egui::Context) -> Vec<Action> {
-        use egui::{Key, KeyboardShortcut, Modifiers};
+        use command::{Command, Scope};
+        use egui::Key;
         // Asked before `input_mut`: calling the context inside its closure
         // would take egui's lock twice and freeze the window.
         let typing = ctx.text_edit_focused();
@@ -352,107 +385,32 @@ impl TomstarApp {
                 }
             });
         }
-        let dialog = self.dialogs.is_open();
-        let (redo, undo, redo_y, open, save, enter, esc) = ctx.input_mut(|i| {
-            let mut take = |m, k| !typing && i.consume_shortcut(&KeyboardShortcut::new(m, k));
-            (
-                // Shift first: Ctrl+Z also matches Ctrl+Shift+Z logically.
-                take(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z),
-                take(Modifiers::COMMAND, Key::Z),
-                take(Modifiers::COMMAND, Key::Y),
-                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::O)),
-                i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::S)),
-                !typing && i.key_pressed(Key::Enter),
-                i.key_pressed(Key::Escape),
-            )
+        let fired: Vec<Command> = ctx.input_mut(|i| {
+            Command::ALL
+                .into_iter()
+                .filter(|c| !(typing && c.scope() == Scope::NotTyping))
+                .filter(|c| {
+                    c.shortcuts().iter().any(|s| match s.logical_key {
+                        // Looked at, not taken: a dialog's Esc closes it, and
+                        // Enter also ends a text edit.
+                        Key::Enter | Key::Escape => i.key_pressed(s.logical_key),
+                        _ => i.consume_shortcut(s),
+                    })
+                })
+                .collect()
         });
-        let mut actions = Vec::new();
-        if dialog {
+        if self.dialogs.is_open() {
             // A modal dialog owns the keys (Esc closes it).
-            return actions;
+            return Vec::new();
         }
-        if redo || redo_y {
-            actions.push(Action::Redo);
-        } else if undo {
-            actions.push(Action::Undo);
-        }
-        if open {
-            actions.push(Action::OpenDialog { factor: 1 });
-        }
-        if save {
-            actions.push(Action::Save);
-        }
-        if enter {
-            actions.push(Action::Go);
-        }
-        if esc && self.running() {
-            actions.push(Action::Cancel);
-        }
-        actions
-    }
-
-    /// After a run (with `--results` / `--screenshot`): writes the table now.
-    fn finish_shot(&mut self) {
-        let Some(shot) = &mut self.shot else { return };
-        if let Some(path) = shot.results.take() {
-            let rows = self.session.rows();
-            let csv = tomstar::compare::format_table(&rows, tomstar::compare::TableFormat::Csv);
-            match tomstar::io::write_atomic(&path, csv.as_bytes()) {
-                Ok(()) => {}
-                Err(e) => eprintln!("tomstar: {e}"),
-            }
-        }
-    }
-
-    /// With `--screenshot`/`--results`: once the run and replay have ended, a
-    /// few frames later, the picture; then close.
-    fn shot_step(&mut self, ctx: &egui::Context) {
-        if self.shot.is_none() {
-            return;
-        }
-        let ended = !self.running() && !self.session.jobs.is_empty();
-        if ended && !self.session.jobs.iter().all(|j| j.at_end()) {
-            // The picture shows the results, not a replay frame.
-            self.handle(Action::ToEnd);
-        }
-        let done = ended && !self.busy();
-        let running = self.running();
-        let Some(shot) = &mut self.shot else { return };
-        if !done {
-            if running {
-                ctx.request_repaint_after(COMPUTING_FRAME);
-            } else {
-                ctx.request_repaint();
-            }
-            return;
-        }
-        shot.frames_after += 1;
-        ctx.request_repaint();
-        if shot.frames_after == 5 {
-            let stats = self.frames.summary();
-            match shot.image.clone() {
-                Some(path) => {
-                    let ctx2 = ctx.clone();
-                    ctx.request_screenshot(move |image| {
-                        match screenshot::png_bytes(&image) {
-                            Some(bytes) => {
-                                if let Err(e) = tomstar::io::write_atomic(&path, &bytes) {
-                                    eprintln!("tomstar: {e}");
-                                }
-                            }
-                            None => eprintln!("tomstar: could not encode the screenshot"),
-                        }
-                        eprintln!("{stats}");
-                        ctx2.send_viewport_cmd(egui::ViewportCommand::Close);
-                    });
-                }
-                None => {
-                    eprintln!("{stats}");
-                    self.allow_close = true;
-                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
-                }
-            }
-        }
+        // Ctrl+Shift+Z is Redo only (it would match Ctrl+Z too).
+        let redo = fired.contains(&Command::Redo);
+        fired
+            .into_iter()
+            .filter(|c| !(*c == Command::Undo && redo))
+            .filter(|c| *c != Command::Cancel || self.running())
+            .map(Command::action)
+            .collect()
     }
 }
 
@@ -483,7 +441,11 @@ impl eframe::App for TomstarApp {
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
-        eframe::set_value(storage, eframe::APP_KEY, &self.settings);
+        let settings = match &self.launched_from {
+            Some((stored, launched)) => self.settings.persisted(stored, launched),
+            None => self.settings.clone(),
+        };
+        eframe::set_value(storage, eframe::APP_KEY, &settings);
     }
 }
 
@@ -516,6 +478,7 @@ pub fn run(args: GuiArgs) -> anyhow::Result<u8> {
                 .storage
                 .and_then(|s| eframe::get_value(s, eframe::APP_KEY))
                 .unwrap_or_default();
+            let stored = settings.clone();
             if args.subplot {
                 settings.subplot = true;
             }
@@ -531,15 +494,18 @@ pub fn run(args: GuiArgs) -> anyhow::Result<u8> {
                 settings.heuristics = [false, false, false, true];
                 settings.topopt = true;
             }
+            let launched = settings.clone();
             let mut app = TomstarApp::new(settings);
+            app.launched_from = Some((stored, launched));
             if let Some(p) = &args.map {
                 app.open_at_start(p.clone());
             }
             app.go_at_start = args.go;
-            if args.screenshot.is_some() || args.results.is_some() {
+            if args.screenshot.is_some() || args.results.is_some() || args.figure.is_some() {
                 app.shot = Some(Shot {
                     image: args.screenshot.clone(),
                     results: args.results.clone(),
+                    figure: args.figure.clone().map(|f| (f, args.figure_scale)),
                     frames_after: 0,
                 });
             }

@@ -1,7 +1,9 @@
 //! `tomstar gui --go --screenshot OUT.png [--results OUT.csv]`: wait for the
-//! run and its replay to end, write the results table and a screenshot, print
+//! run to end, skip its replay to the end, write the results table and a screenshot, print
 //! the frame statistics, close. Also the frame statistics themselves.
 
+use super::TomstarApp;
+use super::action::Action;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -11,6 +13,8 @@ pub struct Shot {
     pub image: Option<PathBuf>,
     /// The results table (CSV, as `tomstar compare --format csv`).
     pub results: Option<PathBuf>,
+    /// A figure (File > Export figure) and its PNG scale.
+    pub figure: Option<(PathBuf, u32)>,
     /// Frames drawn since the run ended (a few, so the last one is complete).
     pub frames_after: u32,
 }
@@ -69,6 +73,79 @@ impl FrameStats {
             pct(interval.clone(), 0.5),
             pct(interval, 0.95),
         )
+    }
+}
+
+impl TomstarApp {
+    /// After a run (with `--results` / `--screenshot`): writes the table now.
+    pub(super) fn finish_shot(&mut self) {
+        let Some(shot) = &mut self.shot else { return };
+        if let Some(path) = shot.results.take() {
+            let rows = self.session.rows();
+            let csv = tomstar::compare::format_table(&rows, tomstar::compare::TableFormat::Csv);
+            match tomstar::io::write_atomic(&path, csv.as_bytes()) {
+                Ok(()) => {}
+                Err(e) => eprintln!("tomstar: {e}"),
+            }
+        }
+    }
+
+    /// With `--screenshot`/`--results`: once the run has ended, the replay
+    /// skipped to its end and a few frames drawn, the picture; then close
+    /// (as `--help` says: the replay is not waited for).
+    pub(super) fn shot_step(&mut self, ctx: &egui::Context) {
+        if self.shot.is_none() {
+            return;
+        }
+        let ended = !self.running() && !self.session.jobs.is_empty();
+        if ended && !self.session.jobs.iter().all(|j| j.at_end()) {
+            // The picture shows the results, not a replay frame.
+            self.handle(Action::ToEnd);
+        }
+        let done = ended && !self.busy();
+        let running = self.running();
+        let Some(shot) = &mut self.shot else { return };
+        if !done {
+            if running {
+                ctx.request_repaint_after(super::COMPUTING_FRAME);
+            } else {
+                ctx.request_repaint();
+            }
+            return;
+        }
+        shot.frames_after += 1;
+        ctx.request_repaint();
+        if shot.frames_after == 5 {
+            if let Some((path, scale)) = shot.figure.take()
+                && let Err(e) = self.export_figure(&path, scale)
+            {
+                eprintln!("tomstar: no figure written to {}: {e}", path.display());
+            }
+            let Some(shot) = &mut self.shot else { return };
+            let stats = self.frames.summary();
+            match shot.image.clone() {
+                Some(path) => {
+                    let ctx2 = ctx.clone();
+                    ctx.request_screenshot(move |image| {
+                        match png_bytes(&image) {
+                            Some(bytes) => {
+                                if let Err(e) = tomstar::io::write_atomic(&path, &bytes) {
+                                    eprintln!("tomstar: {e}");
+                                }
+                            }
+                            None => eprintln!("tomstar: could not encode the screenshot"),
+                        }
+                        eprintln!("{stats}");
+                        ctx2.send_viewport_cmd(egui::ViewportCommand::Close);
+                    });
+                }
+                None => {
+                    eprintln!("{stats}");
+                    self.allow_close = true;
+                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                }
+            }
+        }
     }
 }
 

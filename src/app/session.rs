@@ -170,6 +170,10 @@ pub struct Session {
     pub playback: Playback,
     /// Show results at once, no replay.
     pub quick: bool,
+    /// Bumped when a run starts or is forgotten: what the canvas drew for an
+    /// older run is thrown away, even when the new run looks the same (as
+    /// many jobs, records of the same length).
+    pub run_id: u64,
     run: Option<Run>,
     started: Option<Instant>,
 }
@@ -183,6 +187,7 @@ impl Session {
             optimum: None,
             playback,
             quick: false,
+            run_id: 0,
             run: None,
             started: None,
         }
@@ -198,6 +203,7 @@ impl Session {
         wake: Arc<dyn Fn() + Send + Sync>,
     ) {
         self.cancel();
+        self.run_id += 1;
         let options = RunOptions {
             repeat: repeat.max(1),
             record: !quick,
@@ -400,6 +406,7 @@ impl Session {
     /// Forgets the run (a new map was loaded).
     pub fn clear(&mut self) {
         self.cancel();
+        self.run_id += 1;
         self.run = None;
         self.jobs.clear();
         self.problem = None;

@@ -126,6 +126,32 @@ impl Settings {
         }
     }
 
+    /// What to store at the end of a session started with command-line
+    /// options: `self` (the settings now), except that a setting the command
+    /// line chose (`launched` differs from `stored`, what storage held) and the
+    /// user left as launched keeps its stored value. Command-line options
+    /// never change the saved settings; the user's own changes do.
+    pub fn persisted(&self, stored: &Settings, launched: &Settings) -> Settings {
+        let mut out = self.clone();
+        macro_rules! keep {
+            ($($f:ident).+) => {
+                if launched.$($f).+ != stored.$($f).+ && self.$($f).+ == launched.$($f).+ {
+                    out.$($f).+ = stored.$($f).+.clone();
+                }
+            };
+        }
+        keep!(subplot);
+        keep!(quick);
+        keep!(astar);
+        keep!(heuristics);
+        keep!(jps);
+        keep!(theta);
+        keep!(hybrid);
+        keep!(topopt);
+        keep!(tom.mass);
+        out
+    }
+
     /// Selects exactly the planners of a `--planners` list (as `compare` parses it).
     pub fn select_planners(&mut self, list: &str) -> Result<(), String> {
         let specs = tomstar::compare::parse_planners(list, AStarParams::default(), &self.tom)
@@ -154,5 +180,38 @@ impl Settings {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn command_line_options_never_reach_the_saved_settings() {
+        let stored = Settings::default();
+        // `gui --go --quick --planners jps,tom-seed`:
+        let mut launched = stored.clone();
+        launched.quick = true;
+        launched
+            .select_planners("jps,tom-seed")
+            .unwrap_or_else(|e| panic!("{e}"));
+        let saved = launched.persisted(&stored, &launched);
+        assert!(!saved.quick);
+        assert!(saved.astar && !saved.jps && saved.topopt);
+        assert_eq!(saved.heuristics, stored.heuristics);
+        assert_eq!(saved.tom.mass, stored.tom.mass);
+        // What the user changed during the session is kept, also a setting
+        // the command line had chosen.
+        let mut now = launched.clone();
+        now.subplot = false;
+        now.quick = false;
+        now.theta = true;
+        now.jps = false;
+        let saved = now.persisted(&stored, &launched);
+        assert!(!saved.subplot && !saved.quick && saved.theta && !saved.jps);
+        // Without command-line options, everything is the user's.
+        let saved = now.persisted(&now, &now);
+        assert_eq!(saved.theta, now.theta);
     }
 }

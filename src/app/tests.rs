@@ -741,3 +741,393 @@ fn far_apart_in_the_menu_follows_the_planners_ticked() {
         assert!(r < 3 && c < 3, "{:?}", ends(&h));
     }
 }
+
+/// Quick mode: every panel shows the run that just happened. A second run on
+/// a changed map (clearance 1) draws its own density field, not the first
+/// run's, and the convergence tab says that a Quick run keeps no curves.
+#[test]
+fn quick_runs_show_their_own_tom_field_and_say_they_kept_no_curves() {
+    use super::replay::Layer;
+    let mut app = quick_app();
+    app.settings.astar = false;
+    let mut h = harness(app);
+    h.run();
+    h.get_by_label("Go").click();
+    h.step();
+    wait_done(&mut h);
+    h.run();
+    let field = |h: &Harness<'_, TomstarApp>| {
+        let r = h.state().session.jobs[0].result().cloned();
+        let tom = r.and_then(|r| r.result.tom).unwrap_or_default();
+        tom.density
+            .iter()
+            .map(|&x| tomstar::run::quantise(x))
+            .collect::<Vec<u8>>()
+    };
+    let first = field(&h);
+    assert_eq!(
+        h.state().canvas.job_layer(0),
+        Some(&Layer::Density(first.clone()))
+    );
+    h.state_mut().handle(super::action::Action::SetRobot {
+        clearance: 1.0,
+        inflation: None,
+    });
+    h.run();
+    h.get_by_label("Go").click();
+    h.step();
+    wait_done(&mut h);
+    h.run();
+    let second = field(&h);
+    assert_ne!(first, second, "clearance 1 changes TOM's field");
+    assert_eq!(h.state().canvas.job_layer(0), Some(&Layer::Density(second)));
+    h.get_by_label("TOM convergence").click();
+    h.run();
+    assert!(h.query_by_label_contains("This run was Quick").is_some());
+    assert!(h.query_by_label_contains("No TOM run yet").is_none());
+}
+
+/// Map > Place start and goal far apart keeps the stopovers.
+#[test]
+fn far_apart_keeps_the_stopovers() {
+    let mut app = quick_app();
+    app.settings.stopover = true;
+    let mut map = Map::reset(20, 20);
+    map.set((5, 10), Cell::Stopover);
+    map.set((12, 3), Cell::Stopover);
+    app.doc.editor.replace(map, true);
+    let mut h = harness(app);
+    h.run();
+    h.get_by_role_and_label(Role::Button, "Map").click();
+    h.run();
+    h.get_by_label("Place start and goal far apart").click();
+    h.run();
+    let m = &h.state().doc.editor.map;
+    assert_eq!(m.find(Cell::Stopover), vec![(5, 10), (12, 3)]);
+    assert_eq!(m.find(Cell::Start).len(), 1);
+    assert!(h.query_by_label_contains("2 stop(s) kept").is_some());
+}
+
+/// Theta*'s gap says what it is against (it may be negative).
+#[test]
+fn theta_stars_gap_is_labelled_by_what_it_is_against() {
+    let mut app = quick_app();
+    app.settings.topopt = false;
+    app.settings.theta = true;
+    let mut h = harness(app);
+    h.run();
+    h.get_by_label("Go").click();
+    h.step();
+    wait_done(&mut h);
+    h.run();
+    let rows = h.state().session.rows();
+    let theta = rows.iter().find(|r| r.any_angle()).map(|r| r.gap());
+    assert!(theta.flatten().is_some_and(|g| g < 0.0), "{theta:?}");
+    assert_eq!(h.query_all_by_label_contains("vs 8-conn.").count(), 1);
+    let text = tomstar::compare::format_table(&rows, tomstar::compare::TableFormat::Table);
+    assert!(text.contains(tomstar::compare::ANY_ANGLE_GAP));
+    let csv = tomstar::compare::format_table(&rows, tomstar::compare::TableFormat::Csv);
+    assert!(!csv.contains("any-angle"));
+}
+
+/// The status bar forgets a message about a map that was replaced.
+#[test]
+fn the_status_bar_drops_messages_about_a_replaced_map() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let file = dir.path().join("depot_edited.map");
+    let mut app = quick_app();
+    app.path_field = file.display().to_string();
+    let mut h = harness(app);
+    h.run();
+    h.get_by_label("Save as").click();
+    h.run();
+    assert!(h.query_by_label_contains("saved ").is_some());
+    h.get_by_label("Examples").click();
+    h.run();
+    h.get_by_label("maze").click();
+    h.run();
+    assert!(h.state().doc.path.is_none());
+    assert!(h.query_by_label_contains("depot_edited").is_none());
+}
+
+/// The frame that carries out an undo or a redo asks for the next one, which
+/// draws the map as it now is (no pointer move needed).
+#[test]
+fn undo_and_redo_repaint_without_a_pointer_move() {
+    let mut h = harness(quick_app());
+    h.run();
+    paint_cell(&mut h, (10, 10));
+    for (m, k) in [
+        (Modifiers::COMMAND, Key::Z),
+        (Modifiers::COMMAND, Key::Y),
+        (Modifiers::COMMAND, Key::Z),
+        (Modifiers::COMMAND | Modifiers::SHIFT, Key::Z),
+    ] {
+        h.key_press_modifiers(m, k);
+        // `run` stops at the first frame that asks for no other.
+        h.run();
+        let app = h.state();
+        assert!(app.doc.editor.changed.is_empty(), "{k:?}: cells not drawn");
+        assert_eq!(
+            app.canvas.drawn_generation(),
+            Some(app.doc.editor.generation),
+            "{k:?}: the canvas shows an older map"
+        );
+    }
+    assert_eq!(h.state().doc.editor.map.get((10, 10)), Some(Cell::Obstacle));
+}
+
+/// A slow frame carries several pointer moves: the stroke follows each of
+/// them in order (an L painted as an L, not as its diagonal).
+#[test]
+fn a_stroke_follows_every_pointer_event_of_a_slow_frame() {
+    let mut h = harness(quick_app());
+    h.run();
+    let before = h.state().doc.editor.map.clone();
+    let (a, b, c) = ((20, 2), (20, 8), (26, 8));
+    h.hover_at(cell_pos(&h, a));
+    h.run();
+    // Press, two moves and the release, all in one frame.
+    h.drag_at(cell_pos(&h, a));
+    h.hover_at(cell_pos(&h, b));
+    h.hover_at(cell_pos(&h, c));
+    h.drop_at(cell_pos(&h, c));
+    h.run();
+    let map = &h.state().doc.editor.map;
+    let cells = (2..=8).map(|c| (20, c)).chain((20..=26).map(|r| (r, 8)));
+    for p in cells {
+        if before.get(p) == Some(Cell::Free) {
+            assert_eq!(map.get(p), Some(Cell::Obstacle), "{p:?} lost");
+        }
+    }
+    // Moves before the release, press in an earlier frame: the same.
+    let mut h = harness(quick_app());
+    h.run();
+    h.hover_at(cell_pos(&h, a));
+    h.drag_at(cell_pos(&h, a));
+    h.run();
+    h.hover_at(cell_pos(&h, b));
+    h.hover_at(cell_pos(&h, c));
+    h.run();
+    h.drop_at(cell_pos(&h, c));
+    h.run();
+    let map = &h.state().doc.editor.map;
+    assert_eq!(map.get((20, 5)), Some(Cell::Obstacle));
+    assert_eq!(map.get((23, 8)), Some(Cell::Obstacle));
+}
+
+/// Where the map is drawn, panel by panel (the first panel's map square and
+/// the last panel).
+fn map_place(h: &Harness<'_, TomstarApp>) -> (Option<egui::Rect>, Option<egui::Rect>) {
+    (
+        h.state().canvas.last_map_rect,
+        h.state().canvas.last_panel(),
+    )
+}
+
+/// The map moves only when the user resizes or zooms: not on Go, not when a
+/// results tab is chosen, not when Live or Drive is switched on.
+#[test]
+fn the_map_stays_put_on_go_tabs_and_live_modes() {
+    let mut app = quick_app();
+    app.settings.subplot = true;
+    let mut h = harness(app);
+    h.run();
+    let at_start = map_place(&h);
+    assert!(at_start.0.is_some());
+    h.get_by_label("Go").click();
+    h.step();
+    wait_done(&mut h);
+    h.run();
+    assert_eq!(map_place(&h), at_start, "Go moved the map");
+    for tab in ["Time plot", "TOM convergence", "TOM re-plans", "Results"] {
+        h.get_by_label(tab).click();
+        h.run();
+        assert_eq!(map_place(&h), at_start, "the {tab} tab moved the map");
+    }
+    for mode in ["Live", "Drive", "Off"] {
+        h.get_by_label(mode).click();
+        for _ in 0..3 {
+            h.step();
+        }
+        assert_eq!(map_place(&h), at_start, "{mode} moved the map");
+    }
+    // One panel and a selector: the selector row is there before a run too.
+    let mut app = quick_app();
+    app.settings.subplot = false;
+    let mut h = harness(app);
+    h.run();
+    let at_start = map_place(&h);
+    h.get_by_label("Go").click();
+    h.step();
+    wait_done(&mut h);
+    h.run();
+    assert_eq!(map_place(&h), at_start, "Go moved the single panel");
+}
+
+/// A press beside the map, on a tile's title or on the results panel's
+/// edge never paints, however the drag goes on over the map.
+#[test]
+fn a_press_that_starts_off_the_map_never_paints() {
+    let mut h = harness(quick_app());
+    h.run();
+    let before = h.state().doc.editor.map.clone();
+    let map = h
+        .state()
+        .canvas
+        .last_map_rect
+        .unwrap_or(egui::Rect::NOTHING);
+    let inside = cell_pos(&h, (20, 5));
+    let drag = |h: &mut Harness<'_, TomstarApp>, from: Pos2| {
+        h.hover_at(from);
+        h.drag_at(from);
+        h.run();
+        h.hover_at(inside);
+        h.run();
+        h.hover_at(inside + Vec2::new(30.0, 0.0));
+        h.run();
+        h.drop_at(inside + Vec2::new(30.0, 0.0));
+        h.run();
+    };
+    // Beside the map (left of the square), above it (a tile's title), and
+    // on the results panel's top edge, just under the map.
+    drag(&mut h, Pos2::new(map.min.x - 5.0, map.center().y));
+    drag(&mut h, Pos2::new(map.center().x, map.min.y - 9.0));
+    drag(&mut h, Pos2::new(map.center().x, map.max.y + 7.0));
+    assert_eq!(h.state().doc.editor.map, before);
+    assert!(!h.state().doc.editor.dirty());
+}
+
+/// Typing a number into a dialog's field gives that number.
+#[test]
+fn dialog_number_fields_take_typed_numbers() {
+    let mut h = harness(quick_app());
+    h.run();
+    h.get_by_label("New").click();
+    h.run();
+    for (field, text) in [("rows", "1000"), ("cols", "30")] {
+        let f = h.get_by_role_and_label(Role::TextInput, field);
+        f.click();
+        h.run();
+        h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+        h.get_by_role_and_label(Role::TextInput, field)
+            .type_text(text);
+        h.run();
+    }
+    h.get_by_label("Create").click();
+    h.run();
+    let m = &h.state().doc.editor.map;
+    assert_eq!((m.rows(), m.cols()), (1000, 30));
+    // Not a number: Create waits and the field says why.
+    h.get_by_label("New").click();
+    h.run();
+    h.get_by_role_and_label(Role::TextInput, "rows").click();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+    h.get_by_role_and_label(Role::TextInput, "rows")
+        .type_text("12x");
+    h.run();
+    assert!(
+        h.query_by_label_contains("a number from 2 to 4096")
+            .is_some()
+    );
+    h.get_by_label("Create").click();
+    h.run();
+    assert_eq!(h.state().doc.editor.map.rows(), 1000);
+}
+
+/// File > Export figure: the canvas as shown, as an SVG a parser reads
+/// (an image per panel, the paths as polylines, the markers as circles, the
+/// titles and the legend as text) and as PNG at 2x.
+#[test]
+fn export_figure_writes_an_svg_and_a_png_of_the_panels() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let svg = dir.path().join("fig.svg");
+    let png = dir.path().join("fig.png");
+    let mut h = harness(quick_app());
+    h.run();
+    h.get_by_label("Go").click();
+    h.step();
+    wait_done(&mut h);
+    h.run();
+    for (file, scale) in [(&svg, "1"), (&png, "2")] {
+        h.get_by_label("File").click();
+        h.run();
+        h.get_by_label("Export figure...").click();
+        h.run();
+        let field = h.get_by_role_and_label(Role::TextInput, "file");
+        field.click();
+        h.run();
+        h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+        h.get_by_role_and_label(Role::TextInput, "file")
+            .type_text(&file.display().to_string());
+        h.get_by_role_and_label(Role::TextInput, "PNG scale")
+            .click();
+        h.run();
+        h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+        h.get_by_role_and_label(Role::TextInput, "PNG scale")
+            .type_text(scale);
+        h.run();
+        h.get_by_label("Export").click();
+        h.run();
+        assert!(
+            h.query_by_label_contains("figure written to").is_some(),
+            "{:?}",
+            h.state().message
+        );
+    }
+    let text = std::fs::read_to_string(&svg).unwrap_or_else(|e| panic!("{e}"));
+    let mut count = std::collections::HashMap::<String, usize>::new();
+    let mut words = String::new();
+    for e in xml::reader::EventReader::new(text.as_bytes()) {
+        match e.unwrap_or_else(|e| panic!("not XML: {e}")) {
+            xml::reader::XmlEvent::StartElement { name, .. } => {
+                *count.entry(name.local_name).or_default() += 1;
+            }
+            xml::reader::XmlEvent::Characters(t) => words.push_str(&t),
+            _ => {}
+        }
+    }
+    assert_eq!(count.get("svg"), Some(&1));
+    assert_eq!(count.get("image"), Some(&2), "{count:?}");
+    assert_eq!(count.get("polyline"), Some(&2), "{count:?}");
+    assert_eq!(count.get("circle"), Some(&4), "start and goal twice");
+    assert!(words.contains("A* Diagonal: length 61.21"), "{words}");
+    assert!(words.contains("TOM"), "{words}");
+    for name in ["obstacle", "start", "goal", "path", "TOM density 1"] {
+        assert!(words.contains(name), "legend lacks {name}: {words}");
+    }
+    let bytes = std::fs::read(&png).unwrap_or_else(|e| panic!("{e}"));
+    assert!(tomstar::io::image::looks_like_png(&bytes));
+    let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    let reader = decoder.read_info().unwrap_or_else(|e| panic!("{e}"));
+    let (w, _) = reader.info().size();
+    let figure = h
+        .state()
+        .canvas
+        .figure(&h.state().doc.editor.map, &h.state().session)
+        .unwrap_or_else(|| panic!("no figure"));
+    assert_eq!(w, (figure.width * 2.0).ceil() as u32);
+}
+
+/// `--screenshot` says what it does: the replay is skipped to its end, not
+/// waited for (the run's ending is what it waits for).
+#[test]
+fn the_screenshot_option_says_the_replay_is_skipped() {
+    use clap::Args;
+    let cmd = super::GuiArgs::augment_args(clap::Command::new("gui"));
+    let help = |name: &str| {
+        cmd.get_arguments()
+            .find(|a| a.get_id() == name)
+            .and_then(|a| a.get_help())
+            .map(|h| h.to_string())
+            .unwrap_or_default()
+    };
+    assert!(
+        help("screenshot").contains("skipped to its end"),
+        "{}",
+        help("screenshot")
+    );
+    assert!(!help("screenshot").contains("replay have ended"));
+    assert!(help("figure").contains("SVG"));
+}

@@ -32,7 +32,8 @@ pub const SIZE: (u32, u32) = (800, 560);
 /// The font family name the embedded font is registered under.
 const FAMILY: &str = "sans-serif";
 
-fn register() -> Result<(), String> {
+/// Registers the embedded font (once) under the family "sans-serif".
+pub fn register() -> Result<(), String> {
     static REGISTERED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| {
         register_font(

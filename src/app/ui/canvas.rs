@@ -10,6 +10,7 @@ use super::texture::{
 use super::view::View;
 use crate::app::action::Action;
 use crate::app::editor::{Brush, Editor};
+use crate::app::figure::{Figure, FigurePanel, LEGEND_HEIGHT};
 use crate::app::replay::{Change, Cursor, Layer};
 use crate::app::session::{JobState, Phase, Session};
 use crate::app::settings::Settings;
@@ -25,6 +26,8 @@ pub struct Canvas {
     pub view: View,
     map_texture: MapTexture,
     jobs: Vec<(MapTexture, Cursor)>,
+    /// The run the job textures and cursors belong to.
+    run_id: Option<u64>,
     generation: Option<u64>,
     /// The job shown when not tiling.
     pub selected: usize,
@@ -44,6 +47,9 @@ pub struct Canvas {
     pub live: Option<super::live::Overlay>,
     /// The cells the map's clearance blocks, drawn under every layer.
     cleared: Option<Vec<bool>>,
+    /// What the last frame showed: the canvas's area and each panel with
+    /// its title (File > Export figure draws the same).
+    shown: Option<(Rect, Vec<(Panel, String)>)>,
 }
 
 /// What one panel shows.
@@ -58,7 +64,8 @@ impl Canvas {
     fn sync(&mut self, ctx: &egui::Context, editor: &mut Editor, session: &Session) {
         let map = &editor.map;
         let cells = map.cells().len();
-        if self.jobs.len() != session.jobs.len() {
+        if self.jobs.len() != session.jobs.len() || self.run_id != Some(session.run_id) {
+            self.run_id = Some(session.run_id);
             self.jobs = (0..session.jobs.len())
                 .map(|_| Default::default())
                 .collect();
@@ -124,6 +131,24 @@ impl Canvas {
         self.generation = Some(editor.generation);
     }
 
+    /// The last panel's rectangle (tests check the layout stays put).
+    #[cfg(test)]
+    pub fn last_panel(&self) -> Option<Rect> {
+        self.last_panel
+    }
+
+    /// The map generation the textures show (tests check a change was drawn).
+    #[cfg(test)]
+    pub fn drawn_generation(&self) -> Option<u64> {
+        self.generation
+    }
+
+    /// The picture drawn for job `k` (tests compare it with the run's result).
+    #[cfg(test)]
+    pub fn job_layer(&self, k: usize) -> Option<&Layer> {
+        self.jobs.get(k).map(|(_, c)| &c.layer)
+    }
+
     /// The cells the clearance blocks, as last drawn (`None` without clearance).
     #[cfg(test)]
     pub fn cleared(&self) -> Option<&[bool]> {
@@ -151,25 +176,50 @@ impl Canvas {
         self.sync(ui.ctx(), editor, session);
         let map = &editor.map;
         let (rows, cols) = (map.rows(), map.cols());
-        let panels: Vec<Panel> = if session.jobs.is_empty() {
-            vec![Panel::Map]
-        } else if tile {
-            (0..session.jobs.len()).map(Panel::Job).collect()
+        // The layout stays put from before a run to after it: tiled, the
+        // map shows in one tile per planner ticked until Go fills them; one
+        // panel, the selector row is there before a run too.
+        let planned = settings.planners();
+        let (panels, waiting): (Vec<Panel>, Vec<String>) = if !session.jobs.is_empty() && tile {
+            (
+                (0..session.jobs.len()).map(Panel::Job).collect(),
+                Vec::new(),
+            )
+        } else if tile && planned.len() > 1 {
+            let titles = planned
+                .iter()
+                .map(|s| format!("{}: press Go", s.label()))
+                .collect();
+            (vec![Panel::Map; planned.len()], titles)
         } else {
-            ui.horizontal_wrapped(|ui| {
+            ui.horizontal(|ui| {
                 ui.label("show:");
+                if session.jobs.is_empty() {
+                    ui.label("the map (Go runs the planners ticked)");
+                }
                 for (i, j) in session.jobs.iter().enumerate() {
                     ui.selectable_value(&mut self.selected, i, j.spec.label());
                 }
             });
-            self.selected = self.selected.min(session.jobs.len() - 1);
-            vec![Panel::Job(self.selected)]
+            if session.jobs.is_empty() {
+                (vec![Panel::Map], Vec::new())
+            } else {
+                self.selected = self.selected.min(session.jobs.len() - 1);
+                (vec![Panel::Job(self.selected)], Vec::new())
+            }
         };
-        let area = ui.available_rect_before_wrap();
+        // A margin keeps the map off the panels' resize handles: a press
+        // meant for a handle never lands on a cell.
+        let area = ui.available_rect_before_wrap().shrink(6.0);
         // Not focusable: a focused canvas would turn Enter into a click (a stray
         // paint stroke) and keep the shortcuts' text-field test busy.
         let response = ui.allocate_rect(area, Sense::CLICK | Sense::DRAG);
         let rects = layout(area, panels.len(), rows, cols);
+        let titles = panels.iter().enumerate().map(|(k, p)| match p {
+            Panel::Job(i) => session.jobs.get(*i).map_or(String::new(), title_text),
+            Panel::Map => waiting.get(k).cloned().unwrap_or_default(),
+        });
+        self.shown = Some((area, panels.iter().copied().zip(titles).collect()));
         let painter = ui.painter_at(area);
         let mut hovered: Option<(Rect, Pos)> = None;
         let pointer = response.hover_pos();
@@ -206,6 +256,12 @@ impl Canvas {
                     egui::Label::new(egui::RichText::new(text).size(13.0)).truncate(),
                 );
             }
+            if let Some(text) = waiting.get(k) {
+                ui.put(
+                    title,
+                    egui::Label::new(egui::RichText::new(text).size(13.0)).truncate(),
+                );
+            }
             draw_markers(&clip, &self.view, prect, rows, cols, &self.markers, z);
             if let Some(o) = &self.live {
                 super::live::draw(&clip, &self.view, prect, rows, cols, o, z);
@@ -237,54 +293,208 @@ impl Canvas {
             self.view = View::FIT;
         }
         // Strokes: left paints with the brush, right erases to free. A stroke
-        // lasts while a button pressed on the canvas is held.
-        let (primary, secondary) =
-            ui.input(|i| (i.pointer.primary_down(), i.pointer.secondary_down()));
-        let down = response.is_pointer_button_down_on() && (primary || secondary);
-        let clicked = response.clicked_by(egui::PointerButton::Primary)
-            || response.clicked_by(egui::PointerButton::Secondary);
-        let at = response.interact_pointer_pos().or(pointer).and_then(|p| {
+        // begins with a press on the map (not beside it, on a title or a
+        // handle) that the canvas owns (no dialog, menu or panel edge took it),
+        // and follows every pointer event of the frame in order: a slow frame
+        // (planners computing, software GL) merges several moves, and painting
+        // from the frame's last position alone would cut the corners off.
+        let owns = response.is_pointer_button_down_on()
+            || response.clicked_by(egui::PointerButton::Primary)
+            || response.clicked_by(egui::PointerButton::Secondary)
+            || response.drag_stopped();
+        let cell_under = |p: Pos2| {
             rects
                 .iter()
                 .find(|(_, prect)| prect.contains(p))
                 .and_then(|(_, prect)| self.view.cell_at(*prect, rows, cols, p))
-        });
-        let erase = secondary || response.clicked_by(egui::PointerButton::Secondary);
-        let cell = if erase { Cell::Free } else { brush.cell() };
-        let terrain_cost = if erase { 1.0 } else { settings.terrain_cost };
-        let begin = |at| {
+        };
+        let begin = |at, erase: bool| {
             if brush == Brush::Terrain {
                 Action::TerrainStrokeBegin {
                     at,
-                    cost: terrain_cost,
+                    cost: if erase { 1.0 } else { settings.terrain_cost },
                     size: brush_size,
                 }
             } else {
                 Action::StrokeBegin {
                     at,
-                    cell,
+                    cell: if erase { Cell::Free } else { brush.cell() },
                     size: brush_size,
                 }
             }
         };
-        match (editor.in_stroke(), down, at) {
-            (false, true, Some(at)) => actions.push(begin(at)),
-            (true, true, Some(at)) => actions.push(Action::StrokeTo(at)),
-            (true, false, _) => actions.push(Action::StrokeEnd),
-            // Press and release within one frame.
-            (false, false, Some(at)) if clicked => {
-                actions.push(begin(at));
-                actions.push(Action::StrokeEnd);
+        let events = ui.input(|i| i.events.clone());
+        let mut stroking = editor.in_stroke();
+        for e in &events {
+            match *e {
+                egui::Event::PointerButton {
+                    pos,
+                    button: button @ (egui::PointerButton::Primary | egui::PointerButton::Secondary),
+                    pressed: true,
+                    ..
+                } if !stroking && owns => {
+                    if let Some(at) = cell_under(pos) {
+                        actions.push(begin(at, button == egui::PointerButton::Secondary));
+                        stroking = true;
+                    }
+                }
+                egui::Event::PointerMoved(pos) if stroking => {
+                    if let Some(at) = cell_under(pos) {
+                        actions.push(Action::StrokeTo(at));
+                    }
+                }
+                egui::Event::PointerButton {
+                    pos,
+                    button: egui::PointerButton::Primary | egui::PointerButton::Secondary,
+                    pressed: false,
+                    ..
+                } if stroking => {
+                    if let Some(at) = cell_under(pos) {
+                        actions.push(Action::StrokeTo(at));
+                    }
+                    actions.push(Action::StrokeEnd);
+                    stroking = false;
+                }
+                _ => {}
             }
-            _ => {}
         }
+        // Released where no event told (the pointer left the window).
+        let (primary, secondary) =
+            ui.input(|i| (i.pointer.primary_down(), i.pointer.secondary_down()));
+        if stroking && !primary && !secondary {
+            actions.push(Action::StrokeEnd);
+        }
+    }
+}
+
+impl Canvas {
+    /// The figure of what the last frame showed (File > Export figure): the
+    /// same panels and titles, each map whole (as Fit shows it), with its
+    /// picture, paths, markers and the live planner's paths, and a legend of
+    /// the colours used. `None` before the first frame.
+    pub fn figure(&self, map: &Map, session: &Session) -> Option<Figure> {
+        use tomstar::palette;
+        let (area, shown) = self.shown.as_ref()?;
+        let (rows, cols) = (map.rows(), map.cols());
+        let rects = layout(*area, shown.len(), rows, cols);
+        let cleared = self.cleared.as_deref();
+        let mut panels = Vec::new();
+        let (mut marks, mut density, mut path) = (Vec::new(), false, false);
+        for ((panel, title), (trect, prect)) in shown.iter().zip(&rects) {
+            let view = View::FIT;
+            let mrect = view.map_rect(*prect, rows, cols);
+            let z = view.scale(*prect, rows, cols);
+            let layer = match panel {
+                Panel::Map => &Layer::None,
+                Panel::Job(i) => self.jobs.get(*i).map_or(&Layer::None, |(_, c)| &c.layer),
+            };
+            match layer {
+                Layer::Marks(m) => marks.extend_from_slice(m),
+                Layer::Density(_) => density = true,
+                Layer::None => {}
+            }
+            let cells = (0..map.cells().len())
+                .map(|i| super::texture::cell_rgb(map, layer, cleared, i))
+                .collect();
+            let width = f64::from((z * 0.4).clamp(2.5, 8.0));
+            let mut paths = Vec::new();
+            if let Panel::Job(i) = panel
+                && let Some(job) = session.jobs.get(*i)
+                && job.shown_path().len() > 1
+            {
+                paths.push((palette::PATH, width, job.shown_path().to_vec()));
+                path = true;
+            }
+            if let Some(o) = &self.live {
+                for (c, p) in [
+                    (palette::LIVE_GHOST, &o.ghost),
+                    (palette::LIVE_PATH, &o.path),
+                    (palette::LIVE_TOM_PATH, &o.tom_path),
+                ] {
+                    if p.len() > 1 {
+                        paths.push((c, width, p.clone()));
+                    }
+                }
+            }
+            let radius = f64::from((z * 0.6).clamp(5.0, 14.0));
+            let markers = self
+                .markers
+                .iter()
+                .map(|&(p, k)| (p, radius, palette::cell_rgb(k)))
+                .collect();
+            let rel = |p: Pos2| (f64::from(p.x - area.min.x), f64::from(p.y - area.min.y));
+            panels.push(FigurePanel {
+                title: title.clone(),
+                title_at: rel(Pos2::new(trect.min.x, trect.max.y - 4.0)),
+                origin: rel(mrect.min),
+                cell: f64::from(z),
+                size: (rows, cols),
+                cells,
+                paths,
+                markers,
+            });
+        }
+        let mut legend = vec![(palette::OBSTACLE, "obstacle".to_string())];
+        let kinds = |k: Cell| self.markers.iter().any(|m| m.1 == k);
+        for (k, name) in [
+            (Cell::Start, "start"),
+            (Cell::Goal, "goal"),
+            (Cell::Stopover, "stopover"),
+        ] {
+            if kinds(k) {
+                legend.push((palette::cell_rgb(k), name.into()));
+            }
+        }
+        if path {
+            legend.push((palette::PATH, "path".into()));
+        }
+        use tomstar::planner::{astar::OPEN, hybrid::CORRIDOR, jps::SCANNED};
+        for (m, colour, name) in [
+            (OPEN, palette::OPEN_SET, "A* open set"),
+            (CLOSED, palette::CLOSED_SET, "A* closed set"),
+            (SCANNED, palette::SCANNED_CELL, "JPS scanned"),
+            (CORRIDOR, palette::CORRIDOR_CELL, "hybrid corridor"),
+        ] {
+            if marks.contains(&m) {
+                legend.push((colour, name.into()));
+            }
+        }
+        if density {
+            legend.push((palette::DENSITY[1], "TOM density 1".into()));
+        }
+        if map.terrain().costs.is_some() {
+            legend.push((
+                palette::terrain_rgb(palette::TERRAIN_SHADE_COST),
+                format!("terrain cost {}+", palette::TERRAIN_SHADE_COST),
+            ));
+        }
+        if cleared.is_some() {
+            legend.push((palette::CLEARED, "cleared (clearance)".into()));
+        }
+        if let Some(o) = &self.live {
+            for (colour, name, p) in [
+                (palette::LIVE_GHOST, "before the change", &o.ghost),
+                (palette::LIVE_PATH, "D* Lite", &o.path),
+                (palette::LIVE_TOM_PATH, "TOM (live)", &o.tom_path),
+            ] {
+                if p.len() > 1 {
+                    legend.push((colour, name.into()));
+                }
+            }
+        }
+        Some(Figure {
+            width: f64::from(area.width()),
+            height: f64::from(area.height()) + LEGEND_HEIGHT,
+            panels,
+            legend,
+        })
     }
 }
 
 /// The panels' (title, map area) rectangles: a grid with as many columns as
 /// makes each map largest.
 fn layout(area: Rect, n: usize, rows: usize, cols: usize) -> Vec<(Rect, Rect)> {
-    let title_h = if n == 1 && rows == 0 { 0.0 } else { 18.0 };
+    let title_h = 18.0;
     let best = (1..=n.max(1))
         .map(|gc| {
             let gr = n.max(1).div_ceil(gc);

@@ -118,7 +118,8 @@ impl Overlay {
 /// it, with the corner rule).
 pub fn ui(ui: &mut egui::Ui, live: &mut Live) -> Option<LiveMode> {
     let mut chosen = None;
-    ui.horizontal_wrapped(|ui| {
+    // One row that never wraps (a wrap would push the canvas down).
+    ui.horizontal(|ui| {
         ui.label("Re-plan:");
         for (mode, label, tip) in [
             (LiveMode::Off, "Off", "Paths come from Go only"),
@@ -159,28 +160,27 @@ pub fn ui(ui: &mut egui::Ui, live: &mut Live) -> Option<LiveMode> {
             ui.label(&live.status);
         }
     });
-    // Both rows whenever TOM re-plans, filled or not: the canvas below does
-    // not jump when the first result arrives.
-    if live.mode != LiveMode::Off && live.tom {
-        let status = if live.tom_status.is_empty() {
-            "TOM: waiting for the first plan"
-        } else {
-            &live.tom_status
-        };
+    // The second row is always there (the canvas below never moves when a
+    // mode is switched or a first result arrives); the re-plans' history is
+    // a tab of the results panel.
+    let status = if live.mode == LiveMode::Off {
+        String::new()
+    } else if !live.tom {
+        "TOM too is off: D* Lite alone re-plans".to_string()
+    } else if live.tom_status.is_empty() {
+        "TOM: waiting for the first plan".to_string()
+    } else {
+        live.tom_status.clone()
+    };
+    ui.horizontal(|ui| {
         ui.label(egui::RichText::new(status).color(TOM_PATH_COLOUR));
-        egui::CollapsingHeader::new(format!(
-            "TOM's re-plans: warm against cold ({})",
-            live.tom_history.len()
-        ))
-        .id_salt("tom re-plans")
-        .show(ui, |ui| history(ui, live));
-    }
+    });
     chosen
 }
 
 /// The last re-plans: warm iterations, time and length against the cold
 /// start's on the same map.
-fn history(ui: &mut egui::Ui, live: &Live) {
+pub fn history(ui: &mut egui::Ui, live: &Live) {
     let cell = |s: Option<&crate::app::live::TomStat>| {
         s.map_or("-".to_string(), |s| {
             format!(

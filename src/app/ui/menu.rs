@@ -2,6 +2,7 @@
 //! desktops where no file dialog can open).
 
 use crate::app::action::Action;
+use crate::app::command::Command;
 use crate::app::editor::Editor;
 use crate::app::examples::EXAMPLES;
 use crate::app::settings::Settings;
@@ -23,17 +24,27 @@ pub fn ui(
             if ui.button("New...").clicked() {
                 actions.push(Action::Show(Dialog::NewMap { rows, cols }));
             }
-            if ui.button("Open...  (Ctrl+O)").clicked() {
-                actions.push(Action::OpenDialog { factor: 1 });
+            if ui.button(Command::Open.menu_text()).clicked() {
+                actions.push(Command::Open.action());
             }
             if ui.button("Open with mesh refinement...").clicked() {
                 actions.push(Action::Show(refine_dialog(settings, path_field)));
             }
-            if ui.button("Save  (Ctrl+S)").clicked() {
+            if ui.button(Command::Save.menu_text()).clicked() {
                 actions.push(Action::Save);
             }
             if ui.button("Save As...").clicked() {
                 actions.push(Action::SaveAs);
+            }
+            if ui
+                .button("Export figure...")
+                .on_hover_text("The canvas as shown, with titles and a legend, as SVG or PNG")
+                .clicked()
+            {
+                actions.push(Action::Show(Dialog::Figure {
+                    path: "figure.svg".into(),
+                    scale: 2,
+                }));
             }
             ui.separator();
             if ui.button("Quit").clicked() {
@@ -42,7 +53,10 @@ pub fn ui(
         });
         ui.menu_button("Edit", |ui| {
             if ui
-                .add_enabled(editor.can_undo(), egui::Button::new("Undo  (Ctrl+Z)"))
+                .add_enabled(
+                    editor.can_undo(),
+                    egui::Button::new(Command::Undo.menu_text()),
+                )
                 .clicked()
             {
                 actions.push(Action::Undo);
@@ -50,7 +64,7 @@ pub fn ui(
             if ui
                 .add_enabled(
                     editor.can_redo(),
-                    egui::Button::new("Redo  (Ctrl+Shift+Z, Ctrl+Y)"),
+                    egui::Button::new(Command::Redo.menu_text()),
                 )
                 .clicked()
             {

@@ -3,7 +3,8 @@
 
 use crate::app::session::Session;
 use egui::Color32;
-use egui_plot::{Bar, BarChart, GridMark, Line, Plot, PlotPoints, VLine};
+use egui::{Pos2, Rect};
+use egui_plot::{Line, Plot, PlotPoints, VLine};
 use tomstar::compare::Row;
 
 /// Line colours per TOM job.
@@ -14,65 +15,151 @@ const COLOURS: [Color32; 4] = [
     Color32::from_rgb(150, 60, 180),
 ];
 
-/// Mean compute time per planner: one named horizontal bar each, log scale.
+/// Mean compute time per planner: one named horizontal bar each on a log
+/// axis with a tick per decade (at least three), the value at the bar's end.
+/// Painted directly, so that bars keep their names and a readable height at
+/// any panel size.
 pub fn times(ui: &mut egui::Ui, rows: &[Row]) {
     if rows.is_empty() {
         ui.label("No results yet: press Go.");
         return;
     }
-    let names: Vec<String> = rows.iter().map(|r| r.method.clone()).collect();
-    // Bars start at 1 us (1e-3 ms) so that every time is a positive length.
-    let floor = -3.0;
-    let bars: Vec<Bar> = rows
+    let font = egui::FontId::proportional(13.0);
+    let text = ui.visuals().text_color();
+    let rect = ui.available_rect_before_wrap();
+    ui.allocate_rect(rect, egui::Sense::hover());
+    let painter = ui.painter_at(rect);
+    let ms: Vec<f64> = rows.iter().map(|r| r.mean_ms().max(1e-3)).collect();
+    let (lo, hi) = decades(&ms);
+    let name_w = rows
         .iter()
-        .enumerate()
-        .map(|(i, r)| {
-            let v = r.mean_ms().max(1e-3).log10();
-            Bar::new(i as f64, v - floor)
-                .base_offset(floor)
-                .name(format!("{}: {:.3} ms", r.method, r.mean_ms()))
-                .width(0.6)
+        .map(|r| {
+            painter
+                .layout_no_wrap(r.method.clone(), font.clone(), text)
+                .size()
+                .x
         })
-        .collect();
-    let n = names.len();
-    let names_for_axis = names;
-    Plot::new("times")
-        .x_axis_label("mean compute time [ms], log scale")
-        .x_axis_formatter(|m, _| format_ms(10f64.powf(m.value)))
-        .y_axis_formatter(move |m, _| {
-            let i = m.value.round();
-            if (m.value - i).abs() < 1e-6 && i >= 0.0 {
-                names_for_axis.get(i as usize).cloned().unwrap_or_default()
-            } else {
-                String::new()
-            }
-        })
-        .y_axis_min_width(110.0)
-        // One mark per bar, so every bar has its name.
-        .y_grid_spacer(move |_| {
-            (0..n)
-                .map(|i| GridMark {
-                    value: i as f64,
-                    step_size: 1.0,
-                })
-                .collect()
-        })
-        .allow_drag(false)
-        .allow_zoom(false)
-        .allow_scroll(false)
-        .show_grid([true, false])
-        .include_x(floor)
-        .show(ui, |p| {
-            p.bar_chart(BarChart::new("mean time", bars).horizontal());
-        });
+        .fold(60.0f32, f32::max)
+        + 12.0;
+    let axis_h = 34.0;
+    let plot = Rect::from_min_max(
+        rect.min + egui::vec2(name_w, 4.0),
+        rect.max - egui::vec2(70.0, axis_h),
+    );
+    if plot.width() < 40.0 || plot.height() < 10.0 {
+        return;
+    }
+    let x_of = |v: f64| {
+        let t = ((v.log10() - lo) / (hi - lo)) as f32;
+        plot.min.x + t.clamp(0.0, 1.0) * plot.width()
+    };
+    // Decade ticks and grid lines.
+    let grid = ui.visuals().widgets.noninteractive.bg_stroke;
+    for d in (lo as i32)..=(hi as i32) {
+        let x = x_of(10f64.powi(d));
+        painter.line_segment([Pos2::new(x, plot.min.y), Pos2::new(x, plot.max.y)], grid);
+        painter.text(
+            Pos2::new(x, plot.max.y + 3.0),
+            egui::Align2::CENTER_TOP,
+            format_ms(10f64.powi(d)),
+            font.clone(),
+            text,
+        );
+    }
+    painter.text(
+        Pos2::new(plot.center().x, plot.max.y + 18.0),
+        egui::Align2::CENTER_TOP,
+        "mean compute time [ms], log scale",
+        font.clone(),
+        text,
+    );
+    let n = rows.len() as f32;
+    let slot = plot.height() / n;
+    let bar_h = (slot * 0.7).clamp(4.0, 28.0);
+    for (i, (r, &v)) in rows.iter().zip(&ms).enumerate() {
+        let y = plot.min.y + (i as f32 + 0.5) * slot;
+        painter.text(
+            Pos2::new(plot.min.x - 6.0, y),
+            egui::Align2::RIGHT_CENTER,
+            &r.method,
+            font.clone(),
+            text,
+        );
+        let bar = Rect::from_min_max(
+            Pos2::new(plot.min.x, y - bar_h / 2.0),
+            Pos2::new(x_of(v).max(plot.min.x + 2.0), y + bar_h / 2.0),
+        );
+        painter.rect_filled(bar, 2.0, COLOURS[i % COLOURS.len()]);
+        painter.text(
+            Pos2::new(bar.max.x + 4.0, y),
+            egui::Align2::LEFT_CENTER,
+            format!("{} ms", format_ms(r.mean_ms())),
+            font.clone(),
+            text,
+        );
+    }
+}
+
+/// The axis's decades: from the one at or below the least time to the one
+/// at or above the greatest, at least two apart (three ticks).
+fn decades(ms: &[f64]) -> (f64, f64) {
+    let lo = ms.iter().copied().fold(f64::MAX, f64::min).log10().floor();
+    let hi = ms.iter().copied().fold(f64::MIN, f64::max).log10().ceil();
+    let hi = hi.max(lo + 2.0);
+    (lo, hi)
 }
 
 fn format_ms(ms: f64) -> String {
-    if ms >= 1.0 {
+    if ms >= 10.0 {
         format!("{ms:.0}")
-    } else {
+    } else if ms >= 1.0 {
+        format!("{ms:.1}")
+    } else if ms >= 0.01 {
         format!("{ms:.3}")
+    } else {
+        format!("{ms:.4}")
     }
+}
+
+/// Why the convergence tab has no curve for the current run.
+pub fn no_curves(session: &Session) -> String {
+    use tomstar::planner::PlannerSpec;
+    let toms: Vec<_> = session
+        .jobs
+        .iter()
+        .filter(|j| matches!(j.spec, PlannerSpec::Tom(_)))
+        .collect();
+    if session.jobs.is_empty() {
+        return "No run yet: tick TopOpt and press Go.".into();
+    }
+    if toms.is_empty() {
+        return "This run had no TOM: tick TopOpt and press Go.".into();
+    }
+    if session.quick {
+        let finals: Vec<String> = toms
+            .iter()
+            .filter_map(|j| {
+                let r = j.result()?;
+                let t = r.result.tom.as_ref()?;
+                Some(format!(
+                    "{}: {} iterations, final compliance {:.4e}, volume {:.4}",
+                    j.spec.label(),
+                    r.result.iterations.unwrap_or(0),
+                    t.objective,
+                    t.volume
+                ))
+            })
+            .collect();
+        let finals = if finals.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", finals.join("; "))
+        };
+        return format!(
+            "This run was Quick: it kept no per-iteration TOM curves{finals}. Untick Quick and press Go to record them."
+        );
+    }
+    "TOM has not reported an iteration yet.".into()
 }
 
 /// TOM's compliance and volume fraction per iteration, up to the replay position.
@@ -83,7 +170,7 @@ pub fn convergence(ui: &mut egui::Ui, session: &Session) {
         .filter(|j| !j.history.is_empty())
         .collect();
     if toms.is_empty() {
-        ui.label("No TOM run yet: tick TopOpt and press Go.");
+        ui.label(no_curves(session));
         return;
     }
     ui.horizontal_wrapped(|ui| {

@@ -3,6 +3,7 @@
 //! the plots.
 
 use super::plots;
+use crate::app::live::Live;
 use crate::app::session::{Phase, Session};
 use egui::Color32;
 use tomstar::compare::{TableFormat, format_table};
@@ -17,15 +18,23 @@ pub enum Tab {
     Times,
     /// TOM's objective and volume per iteration.
     Convergence,
+    /// Live mode's TOM re-plans, warm against cold.
+    Replans,
 }
 
-/// Draws the bottom panel.
-pub fn ui(ui: &mut egui::Ui, session: &Session, tab: &mut Tab) {
+/// Draws the bottom panel. Every tab fills the same area, whatever it
+/// holds: switching tabs never changes the panel's height (the map above
+/// would move under the pointer).
+pub fn ui(ui: &mut egui::Ui, session: &Session, live: &Live, tab: &mut Tab) {
     let rows = session.rows();
     ui.horizontal(|ui| {
         ui.selectable_value(tab, Tab::Table, "Results");
         ui.selectable_value(tab, Tab::Times, "Time plot");
         ui.selectable_value(tab, Tab::Convergence, "TOM convergence");
+        ui.selectable_value(tab, Tab::Replans, "TOM re-plans")
+            .on_hover_text(
+                "Live and Drive: TOM's warm re-plans against a cold start on the same map",
+            );
         ui.separator();
         if ui
             .add_enabled(!rows.is_empty(), egui::Button::new("Copy CSV"))
@@ -42,12 +51,30 @@ pub fn ui(ui: &mut egui::Ui, session: &Session, tab: &mut Tab) {
                 .copy_text(format_table(&rows, TableFormat::Markdown));
         }
     });
+    let area = ui.available_rect_before_wrap();
+    ui.allocate_rect(area, egui::Sense::hover());
+    let mut inner = ui.new_child(egui::UiBuilder::new().max_rect(area));
+    inner.set_clip_rect(area.intersect(ui.clip_rect()));
+    let ui = &mut inner;
     match tab {
         Tab::Table => {
-            egui::ScrollArea::both().show(ui, |ui| table(ui, session));
+            egui::ScrollArea::both()
+                .auto_shrink([false, false])
+                .show(ui, |ui| table(ui, session));
         }
         Tab::Times => plots::times(ui, &rows),
         Tab::Convergence => plots::convergence(ui, session),
+        Tab::Replans => {
+            if live.tom_history.is_empty() {
+                ui.label(
+                    "No TOM re-plan yet: switch Live or Drive on with TOM too ticked, and paint.",
+                );
+            } else {
+                egui::ScrollArea::both()
+                    .auto_shrink([false, false])
+                    .show(ui, |ui| crate::app::ui::live::history(ui, live));
+            }
+        }
     }
 }
 
@@ -80,6 +107,12 @@ fn table(ui: &mut egui::Ui, session: &Session) {
                         .into_iter()
                         .enumerate()
                     {
+                        let gap = headers.get(k) == Some(&"gap_pct");
+                        if gap && row.any_angle() {
+                            ui.label(format!("{cell} vs 8-conn."))
+                                .on_hover_text(tomstar::compare::ANY_ANGLE_GAP);
+                            continue;
+                        }
                         let label = ui.label(cell);
                         if headers.get(k) == Some(&"found") {
                             label.on_hover_text(r.result.message.clone().unwrap_or_default());

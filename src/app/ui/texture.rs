@@ -58,10 +58,21 @@ fn colour(map: &Map, layer: &Layer, cleared: Option<&[bool]>, i: usize) -> Color
             _ => rgb(palette::ground_rgb(map, cleared, i)),
         },
         (Cell::Free, Layer::None) => rgb(palette::ground_rgb(map, cleared, i)),
-        (Cell::Free, Layer::Density(d)) => density_colour(d.get(i).copied().unwrap_or(0)),
+        // The map TOM ran on shows under its field: terrain and the cleared zone.
+        (Cell::Free, Layer::Density(d)) => rgb(palette::density_over(
+            palette::ground_rgb(map, cleared, i),
+            d.get(i).copied().unwrap_or(0) as f64 / 255.0,
+        )),
         (Cell::Obstacle, Layer::Density(_)) => rgb(palette::OBSTACLE_UNDER_FIELD),
         (other, _) => cell_colour(other),
     }
+}
+
+/// The colour of cell `i` with a layer over it, as the canvas draws it (the
+/// exported figure's picture).
+pub fn cell_rgb(map: &Map, layer: &Layer, cleared: Option<&[bool]>, i: usize) -> palette::Rgb {
+    let c = colour(map, layer, cleared, i);
+    [c.r(), c.g(), c.b()]
 }
 
 /// Magnified cells stay sharp; between pooling levels mipmaps smooth.
@@ -254,6 +265,28 @@ mod tests {
         marks[9] = CLOSED;
         let layer = Layer::Marks(marks);
         assert_eq!(block_colour(&map, &layer, None, (0, 0), 4), CLOSED_COLOUR);
+    }
+
+    #[test]
+    fn the_density_field_shows_the_terrain_and_clearance_it_ran_on() {
+        let mut map = Map::new(1, 3);
+        map.set_cost((0, 1), 20.0);
+        let cleared = [false, false, true];
+        let layer = Layer::Density(vec![0, 0, 0]);
+        // Plain ground: the field's own colour; terrain and the cleared zone
+        // show through an empty field as they do in the map panel.
+        assert_eq!(colour(&map, &layer, Some(&cleared), 0), density_colour(0));
+        let bare = |i| colour(&map, &Layer::None, Some(&cleared), i);
+        let close = |a: Color32, b: Color32| {
+            (0..3).all(|k| (a.to_array()[k] as i32 - b.to_array()[k] as i32).abs() <= 6)
+        };
+        assert!(close(colour(&map, &layer, Some(&cleared), 1), bare(1)));
+        assert!(close(colour(&map, &layer, Some(&cleared), 2), bare(2)));
+        assert_ne!(colour(&map, &layer, Some(&cleared), 1), density_colour(0));
+        assert_ne!(colour(&map, &layer, Some(&cleared), 2), density_colour(0));
+        // Full material is dark on any ground.
+        let full = Layer::Density(vec![255, 255, 255]);
+        assert_eq!(colour(&map, &full, Some(&cleared), 0), density_colour(255));
     }
 
     #[test]

@@ -3,6 +3,7 @@
 //! a narrow window, so the run controls stay visible at every size.
 
 use crate::app::action::Action;
+use crate::app::command::Command;
 use crate::app::session::Session;
 use crate::app::settings::Settings;
 
@@ -18,19 +19,19 @@ pub fn ui(
         if ui
             .add_enabled(
                 !running,
-                egui::Button::new(egui::RichText::new("Go").strong()),
+                egui::Button::new(egui::RichText::new(Command::Go.text()).strong()),
             )
-            .on_hover_text("Run the selected planners on a snapshot of the map (Enter)")
+            .on_hover_text(Command::Go.hover_text())
             .clicked()
         {
-            actions.push(Action::Go);
+            actions.push(Command::Go.action());
         }
         if ui
-            .add_enabled(running, egui::Button::new("Cancel"))
-            .on_hover_text("Stop the run (Esc)")
+            .add_enabled(running, egui::Button::new(Command::Cancel.text()))
+            .on_hover_text(Command::Cancel.hover_text())
             .clicked()
         {
-            actions.push(Action::Cancel);
+            actions.push(Command::Cancel.action());
         }
         ui.separator();
         let has_replay = session.jobs.iter().any(|j| j.record.len() > 0);
