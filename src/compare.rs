@@ -4,8 +4,9 @@ use crate::map::Problem;
 use crate::planner::grid::{Connectivity, Corners};
 use crate::planner::heuristic::Heuristic;
 use crate::planner::hybrid::HybridParams;
+use crate::planner::options::{Chosen, PlanOption};
 use crate::planner::tom::{MassMode, TomParams};
-use crate::planner::{AStarParams, NoObserver, PlanError, PlanResult, PlannerSpec, plan};
+use crate::planner::{AStarParams, NoObserver, Outcome, PlanError, PlanResult, PlannerSpec, plan};
 use crate::table::{self, Column, Value};
 use serde::Serialize;
 
@@ -16,40 +17,52 @@ use serde::Serialize;
 /// A* names and `hybrid` take the given connectivity and corner rule; TOM names
 /// take `tom`'s other settings.
 pub fn parse_planner(name: &str, astar: AStarParams, tom: &TomParams) -> Option<PlannerSpec> {
+    parse_chosen(name, astar, tom).map(|c| c.spec)
+}
+
+/// [`parse_planner`], with the options the name fixes (an A* name its
+/// heuristic, `tom-seed` and `tom-euclidean` their mass), for
+/// [`crate::planner::options::refuse_unread`].
+pub fn parse_chosen(name: &str, astar: AStarParams, tom: &TomParams) -> Option<Chosen> {
     let n = name.trim().to_ascii_lowercase();
     let n = n.strip_prefix("astar-").unwrap_or(&n);
-    if n == "astar" {
-        return Some(PlannerSpec::AStar(AStarParams {
-            heuristic: Heuristic::Octile,
-            ..astar
-        }));
-    }
-    if let Some(h) = Heuristic::parse(n) {
-        return Some(PlannerSpec::AStar(AStarParams {
-            heuristic: h,
-            ..astar
-        }));
+    let heuristic = if n == "astar" {
+        Some(Heuristic::Octile)
+    } else {
+        Heuristic::parse(n)
+    };
+    if let Some(heuristic) = heuristic {
+        return Some(Chosen {
+            spec: PlannerSpec::AStar(AStarParams { heuristic, ..astar }),
+            named: &[PlanOption::Heuristic],
+        });
     }
     match n {
-        "jps" => return Some(PlannerSpec::Jps),
-        "theta" | "theta*" => return Some(PlannerSpec::Theta),
+        "jps" => return Some(Chosen::new(PlannerSpec::Jps)),
+        "theta" | "theta*" => return Some(Chosen::new(PlannerSpec::Theta)),
         "hybrid" => {
-            return Some(PlannerSpec::Hybrid(HybridParams {
+            return Some(Chosen::new(PlannerSpec::Hybrid(HybridParams {
                 connectivity: astar.connectivity,
                 corners: astar.corners,
                 ..HybridParams::default()
-            }));
+            })));
         }
         _ => {}
     }
-    let mass = match n {
-        "tom" | "topopt" => tom.mass,
-        _ => MassMode::parse(n.strip_prefix("tom-")?)?,
+    let (mass, named): (MassMode, &'static [PlanOption]) = match n {
+        "tom" | "topopt" => (tom.mass, &[]),
+        _ => (
+            MassMode::parse(n.strip_prefix("tom-")?)?,
+            &[PlanOption::Mass],
+        ),
     };
-    Some(PlannerSpec::Tom(TomParams {
-        mass,
-        ..tom.clone()
-    }))
+    Some(Chosen {
+        spec: PlannerSpec::Tom(TomParams {
+            mass,
+            ..tom.clone()
+        }),
+        named,
+    })
 }
 
 /// Parses a comma-separated planner list.
@@ -58,17 +71,38 @@ pub fn parse_planners(
     astar: AStarParams,
     tom: &TomParams,
 ) -> Result<Vec<PlannerSpec>, String> {
-    list.split(',')
-        .filter(|s| !s.trim().is_empty())
-        .map(|s| {
-            parse_planner(s, astar, tom).ok_or_else(|| {
-                format!(
-                    "unknown planner '{}' (expected dijkstra, euclidean, manhattan, octile, astar, tom, tom-seed, tom-euclidean, jps, theta, hybrid)",
-                    s.trim()
-                )
-            })
-        })
-        .collect()
+    Ok(parse_chosen_list(list, astar, tom)?
+        .into_iter()
+        .map(|c| c.spec)
+        .collect())
+}
+
+/// Parses a comma-separated planner list, keeping what each name fixes.
+/// Two names that plan the same (`tom,tom-seed` under `--mass seed`) are
+/// refused: their rows would be one planner twice.
+pub fn parse_chosen_list(
+    list: &str,
+    astar: AStarParams,
+    tom: &TomParams,
+) -> Result<Vec<Chosen>, String> {
+    let mut chosen: Vec<(String, Chosen)> = Vec::new();
+    for s in list.split(',').filter(|s| !s.trim().is_empty()) {
+        let c = parse_chosen(s, astar, tom).ok_or_else(|| {
+            format!(
+                "unknown planner '{}' (expected dijkstra, euclidean, manhattan, octile, astar, tom, tom-seed, tom-euclidean, jps, theta, hybrid)",
+                s.trim()
+            )
+        })?;
+        if let Some((first, _)) = chosen.iter().find(|(_, o)| o.spec == c.spec) {
+            return Err(format!(
+                "'{first}' and '{}' are the same planner here ({}): give it once",
+                s.trim(),
+                c.spec.label()
+            ));
+        }
+        chosen.push((s.trim().to_string(), c));
+    }
+    Ok(chosen.into_iter().map(|(_, c)| c).collect())
 }
 
 /// The study's comparison set: every A* heuristic and TOM.
@@ -167,7 +201,50 @@ pub fn median(v: &[f64]) -> f64 {
     }
 }
 
-/// Runs `spec` `repeat` times and keeps the last result and every time.
+/// The result of a planner whose numerics failed: no path, outcome
+/// `planner_failed` (a free path may exist; the planner could not tell),
+/// the reason as its message.
+pub fn failed_result(spec: &PlannerSpec, message: String, time_ms: f64) -> PlanResult {
+    PlanResult {
+        planner: spec.kind(),
+        heuristic: match spec {
+            PlannerSpec::AStar(p) => Some(p.heuristic),
+            _ => None,
+        },
+        found: false,
+        outcome: Outcome::PlannerFailed,
+        length: None,
+        cost: None,
+        path: Vec::new(),
+        segments: Vec::new(),
+        expanded: None,
+        generated: None,
+        iterations: None,
+        time_ms,
+        admissible: false,
+        message: Some(message),
+        tom: None,
+        hybrid: None,
+    }
+}
+
+/// [`plan`] with no observer, a numerical failure returned as the
+/// planner's failure ([`failed_result`]) rather than an error, so that the
+/// rows of other planners stand.
+pub fn plan_or_fail(problem: &Problem, spec: &PlannerSpec) -> Result<PlanResult, PlanError> {
+    let t0 = std::time::Instant::now();
+    match plan(problem, spec, &mut NoObserver) {
+        Err(PlanError::Numerical(m)) => Ok(failed_result(
+            spec,
+            format!("the planner failed: numerical failure: {m}"),
+            t0.elapsed().as_secs_f64() * 1e3,
+        )),
+        r => r,
+    }
+}
+
+/// Runs `spec` `repeat` times and keeps the last result and every time (a
+/// numerical failure is the planner's failure, see [`plan_or_fail`]).
 pub fn run_repeated(
     problem: &Problem,
     spec: &PlannerSpec,
@@ -176,7 +253,7 @@ pub fn run_repeated(
     let mut times = Vec::with_capacity(repeat.max(1));
     let mut last = None;
     for _ in 0..repeat.max(1) {
-        let r = plan(problem, spec, &mut NoObserver)?;
+        let r = plan_or_fail(problem, spec)?;
         times.push(r.time_ms);
         last = Some(r);
     }
@@ -312,8 +389,9 @@ pub const COLUMNS: [Column<Row>; 25] = [
     Column::new("connectivity", "", 0, |r| {
         Value::Count(Some(u64::from(r.connectivity.neighbours())))
     }),
+    // 4-connected moves have no diagonals, so no corner rule.
     Column::new("corners", "", 0, |r| {
-        Value::Text(Some(r.corners.name().into()))
+        Value::Text((r.connectivity == Connectivity::Eight).then(|| r.corners.name().into()))
     }),
     Column::json("message", "", |r| Value::Text(r.result.message.clone())),
     Column::json("tom_ms", "ms", |r| {

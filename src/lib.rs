@@ -20,5 +20,7 @@ pub mod map;
 pub mod palette;
 pub mod planner;
 pub mod run;
+pub mod schema;
 pub mod table;
 pub mod terrain;
+pub mod world;

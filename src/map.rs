@@ -125,6 +125,25 @@ pub enum MapError {
     /// A refinement or coarsening factor of 0.
     #[error("the factor must be at least 1")]
     BadFactor,
+    /// Coarsening would put two of the start, the goal and the stops into
+    /// one block, losing one of them.
+    #[error(
+        "coarsening by {k} would lose the {lost} {lost_at:?}: it falls into the block of the {kept} {kept_at:?} (block {block:?}); use a smaller factor or move one of them"
+    )]
+    CoarsenLoses {
+        /// The factor.
+        k: usize,
+        /// What would be lost ("goal", "stopover", "start").
+        lost: &'static str,
+        /// Where it is.
+        lost_at: Pos,
+        /// What the block keeps.
+        kept: &'static str,
+        /// Where that is.
+        kept_at: Pos,
+        /// The block, on the coarse map.
+        block: Pos,
+    },
 }
 
 /// A rectangular occupancy grid and its terrain (costs, clearance, inflation;
@@ -191,12 +210,12 @@ impl Map {
     }
 
     /// Sets the cost of one cell (the editor's Terrain brush); a cost that is
-    /// not a finite number >= 1, or a position outside, changes nothing.
+    /// not a number from 1 to [`crate::terrain::MAX_COST`], or a position outside, changes nothing.
     /// Returns whether it changed. Setting every cost back to 1 keeps the
     /// cost layer (the planners see it as uniform all the same).
     pub fn set_cost(&mut self, p: Pos, cost: f64) -> bool {
         let c = cost as f32;
-        if !(self.contains(p) && c.is_finite() && c >= 1.0) {
+        if !(self.contains(p) && crate::terrain::valid_cost(c)) {
             return false;
         }
         let i = self.index(p);
@@ -401,7 +420,10 @@ impl Map {
 
     /// Coarsening by `k` (for large real maps): a block is an obstacle if any of its
     /// cells is; a block holding a start, goal or stopover keeps it (those win over
-    /// obstacles). Partial blocks at the right and bottom edges count as blocks.
+    /// obstacles). Partial blocks at the right and bottom edges count as blocks
+    /// (40 by 3 gives 14). Two of the start, goal and stops in one block keep
+    /// one of them (the planners' coarse copies clear them anyway); where a
+    /// user's map is coarsened, [`Map::coarsen_checked`] refuses instead.
     /// A block costs the mean of its passable cells' costs; the clearance and
     /// the inflation radius, in cells, shrink by `k`.
     pub fn coarsen(&self, k: usize) -> Result<Map, MapError> {
@@ -450,6 +472,40 @@ impl Map {
             }
         }
         Ok(out)
+    }
+
+    /// [`Map::coarsen`], refusing ([`MapError::CoarsenLoses`]) when two of the
+    /// start, the goal and the stops would share a block and one be lost.
+    pub fn coarsen_checked(&self, k: usize) -> Result<Map, MapError> {
+        if k == 0 {
+            return Err(MapError::BadFactor);
+        }
+        let name = |x: Cell| match x {
+            Cell::Start => "start",
+            Cell::Goal => "goal",
+            _ => "stopover",
+        };
+        let cols = self.cols.div_ceil(k);
+        let mut seen: std::collections::HashMap<usize, Pos> = std::collections::HashMap::new();
+        for (i, &cell) in self.cells.iter().enumerate() {
+            if matches!(cell, Cell::Free | Cell::Obstacle) {
+                continue;
+            }
+            let (r, c) = self.pos(i);
+            let block = (r / k, c / k);
+            if let Some(&kept_at) = seen.get(&(block.0 * cols + block.1)) {
+                return Err(MapError::CoarsenLoses {
+                    k,
+                    lost: name(cell),
+                    lost_at: (r, c),
+                    kept: name(self.cells[kept_at.0 * self.cols + kept_at.1]),
+                    kept_at,
+                    block,
+                });
+            }
+            seen.insert(block.0 * cols + block.1, (r, c));
+        }
+        self.coarsen(k)
     }
 
     /// A map of random obstacles with the given density (0..1), start top-left and

@@ -39,6 +39,17 @@ use thiserror::Error;
 /// The extra cost of inflation at the edge of the cleared zone (see the module docs).
 pub const INFLATION_PEAK: f64 = 4.0;
 
+/// The largest cell cost: a million times plain floor. Dearer cells are as
+/// good as walls for every planner, and TOM's conductivities (their
+/// inverses) would span more orders of magnitude than its factorisation
+/// holds (`1,3e38` made the Cholesky fail).
+pub const MAX_COST: f32 = 1e6;
+
+/// Whether `c` is a cell cost: finite, from 1 to [`MAX_COST`].
+pub fn valid_cost(c: f32) -> bool {
+    c.is_finite() && (1.0..=MAX_COST).contains(&c)
+}
+
 /// Nav2-style inflation: cells within `radius` of an obstacle cost more,
 /// falling off as `exp(-scale * (d - clearance))`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -74,8 +85,8 @@ pub enum TerrainError {
         /// Map columns.
         cols: usize,
     },
-    /// A cost below 1, NaN or infinite.
-    #[error("the cost {value} at {pos:?} is not a finite number >= 1")]
+    /// A cost below 1, above [`MAX_COST`], NaN or infinite.
+    #[error("the cost {value} at {pos:?} is not a number from 1 to {MAX_COST}")]
     BadCost {
         /// The value.
         value: f64,
@@ -166,7 +177,7 @@ impl Terrain {
                     cols,
                 });
             }
-            if let Some(i) = c.iter().position(|&x| !(x.is_finite() && x >= 1.0)) {
+            if let Some(i) = c.iter().position(|&x| !valid_cost(x)) {
                 return Err(TerrainError::BadCost {
                     value: f64::from(c[i]),
                     pos: (i / cols.max(1), i % cols.max(1)),

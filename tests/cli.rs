@@ -273,7 +273,10 @@ fn options_a_planner_does_not_use_are_refused() {
         "--connectivity",
         "4",
     ]);
-    assert!(err.contains("applies to A* only"), "{err}");
+    assert!(
+        err.contains("--connectivity 4 is read by none of the planners that run (TOM (auto))"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -296,7 +299,10 @@ fn tom_stopped_early_is_not_a_path() {
     assert!(v["rounds"].is_u64());
     assert!(v["path"].as_array().unwrap().is_empty());
     assert!(
-        v["message"].as_str().unwrap().contains("stopped early"),
+        v["message"]
+            .as_str()
+            .unwrap()
+            .contains("stopped at its iteration cap after 1 iterations"),
         "{v}"
     );
     let (code, out, _) = tomstar(&[
@@ -309,7 +315,7 @@ fn tom_stopped_early_is_not_a_path() {
     ]);
     assert_eq!(code, 3);
     assert!(
-        out.contains("failed") && out.contains("stopped early"),
+        out.contains("failed") && out.contains("stopped at its iteration cap"),
         "{out}"
     );
 }
@@ -575,7 +581,11 @@ fn jps_and_theta_plan_without_corner_cutting_and_refuse_it() {
             "cut",
         ]);
         assert_eq!(code, 2, "{planner}");
-        assert!(err.contains("--corners cut is not supported"), "{err}");
+        assert!(
+            err.contains("--corners cut is read by none")
+                && err.contains("always plans with --corners no-cut"),
+            "{err}"
+        );
         let (code, _, err) = tomstar(&[
             "plan",
             "maps/ryu1_stopover.map",
@@ -747,7 +757,7 @@ fn bad_costs_files_exit_2_with_file_line_and_column() {
         ("1,1,1\n", "c.csv:1:1: 1 rows of costs, the map has 2 rows"),
         (
             "1,0.5,1\n1,1,1\n",
-            "c.csv:1:3: the cost 0.5 is not a finite number >= 1",
+            "c.csv:1:3: the cost 0.5 is not a number from 1 to 1000000",
         ),
         ("1,1,NaN\n1,1,1\n", "c.csv:1:5: the cost NaN"),
         ("1,1,1\ninf,1,1\n", "c.csv:2:1: the cost inf"),

@@ -245,7 +245,7 @@ fn costs_replace_the_map_files_costs_as_in_plan() {
     assert_eq!(code, 2);
     assert!(out.is_empty());
     assert!(
-        err.contains("bad.csv:2:1: the cost 0.5 is not a finite number >= 1"),
+        err.contains("bad.csv:2:1: the cost 0.5 is not a number from 1 to 1000000"),
         "{err}"
     );
     assert_eq!(err.trim().lines().count(), 1);

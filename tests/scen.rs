@@ -93,9 +93,10 @@ fn jps_on_every_core_matches_the_fixture_as_a_star_does() {
             assert!((a.got.unwrap() - j.got.unwrap()).abs() < 1e-9);
         }
         // With a one-thread baseline, the speed-up is the ratio of wall times.
-        if jobs == Some(2) {
+        // (--jobs is capped at the cores: a one-core machine runs no baseline.)
+        if jobs == Some(2) && s.jobs > 1 {
             let one = s.wall_one_s.expect("a baseline was asked for");
-            assert!((s.speedup() - one / s.wall_s).abs() < 1e-9);
+            assert!((s.speedup().unwrap() - one / s.wall_s).abs() < 1e-9);
         } else {
             assert!(s.wall_one_s.is_none());
         }

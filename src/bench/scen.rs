@@ -30,6 +30,9 @@ pub struct ScenLine {
 }
 
 impl ScenLine {
+    /// The header of the [`ScenLine::tsv`] lines.
+    pub const TSV_HEADER: &str = "line\tstart\tgoal\texpected\tgot";
+
     /// The tab-separated line `tomstar scen --verbose` prints: line, start,
     /// goal, expected length, ours (or "none").
     pub fn tsv(&self) -> String {
@@ -69,8 +72,9 @@ impl ScenPlanner {
 pub struct ScenOptions {
     /// The planner.
     pub planner: ScenPlanner,
-    /// Worker threads (`None`: one per core). Each problem is solved and timed
-    /// on one thread; use 1 for timing runs on a shared machine.
+    /// Worker threads (`None`: one per core; more than the cores or the
+    /// problems are capped at them). Each problem is solved and timed on one
+    /// thread; use 1 for timing runs on a shared machine.
     pub jobs: Option<usize>,
     /// Solve everything on one thread first, so that the speed-up is the
     /// wall time on one thread over the wall time on `jobs` threads (without
@@ -118,25 +122,29 @@ pub struct ScenSummary {
 }
 
 impl ScenSummary {
-    /// The speed-up from the threads: the one-thread wall time over this
-    /// run's when it was measured, else the summed search time over the wall
-    /// time (which counts each search's own time, inflated when the threads
-    /// compete for cores or memory).
-    pub fn speedup(&self) -> f64 {
-        self.wall_one_s.unwrap_or(self.total_s) / self.wall_s.max(1e-12)
+    /// The speed-up from the threads, when measured ([`ScenOptions::baseline`]):
+    /// the one-thread wall time over this run's.
+    pub fn speedup(&self) -> Option<f64> {
+        self.wall_one_s.map(|w| w / self.wall_s.max(1e-12))
     }
 
-    fn speedup_basis(&self) -> String {
-        match self.wall_one_s {
-            Some(w) => format!("against {w:.3} s on one thread"),
-            None => "over the summed search time; --baseline measures one thread".into(),
+    /// What the threads did, in words: the measured speed-up, or else the
+    /// summed search time over the wall time (which counts each search's own
+    /// time, inflated when the threads compete for cores or memory).
+    fn threads_text(&self) -> String {
+        match (self.speedup(), self.wall_one_s) {
+            (Some(x), Some(w)) => format!("speed-up {x:.2}x against {w:.3} s on one thread"),
+            _ => format!(
+                "summed search time / wall time {:.2}x; --baseline measures the speed-up over one thread",
+                self.total_s / self.wall_s.max(1e-12)
+            ),
         }
     }
 
     /// The printed report.
     pub fn report(&self) -> String {
         let mut s = format!(
-            "{} ({}): {} problems, {} match, {} mismatch\nsearch time: total {:.3} s, mean {:.3} ms per problem, {:.1} M expansions/s ({} expanded, {:.1} ns per expansion)\nwall time {:.3} s on {} thread{}{}; set-up {:.3} ms\n",
+            "{} ({}): {} problems, {} matched, {} mismatched\nsearch time: total {:.3} s, mean {:.3} ms per problem, {:.1} M expansions/s ({} expanded, {:.1} ns per expansion)\nwall time {:.3} s on {} thread{}{}; set-up {:.3} ms\n",
             self.file.display(),
             self.planner.name(),
             self.problems,
@@ -154,11 +162,7 @@ impl ScenSummary {
             if self.jobs == 1 {
                 String::new()
             } else {
-                format!(
-                    " (speed-up {:.2}x {})",
-                    self.speedup(),
-                    self.speedup_basis()
-                )
+                format!(" ({})", self.threads_text())
             },
             1e3 * self.precompute_s,
         );
@@ -175,23 +179,23 @@ impl ScenSummary {
         s
     }
 
-    /// One JSON object: `planner, problems, matched, mismatched, search_ms`
-    /// (summed), `wall_ms, jobs, speedup, precompute_ms, expanded`.
-    pub fn json(&self) -> serde_json::Value {
-        serde_json::json!({
-            "file": self.file.display().to_string(),
-            "planner": self.planner.name(),
-            "problems": self.problems,
-            "matched": self.matches,
-            "mismatched": self.mismatches.len(),
-            "search_ms": 1e3 * self.total_s,
-            "wall_ms": 1e3 * self.wall_s,
-            "jobs": self.jobs,
-            "speedup": self.speedup(),
-            "wall_one_ms": self.wall_one_s.map(|w| 1e3 * w),
-            "precompute_ms": 1e3 * self.precompute_s,
-            "expanded": self.expanded,
-        })
+    /// The `scen --json` record ([`crate::schema::ScenRecord`]).
+    pub fn record(&self) -> crate::schema::ScenRecord {
+        crate::schema::ScenRecord {
+            file: self.file.display().to_string(),
+            planner: self.planner.name().to_string(),
+            problems: self.problems,
+            matched: self.matches,
+            mismatched: self.mismatches.len(),
+            search_ms: 1e3 * self.total_s,
+            wall_ms: 1e3 * self.wall_s,
+            jobs: self.jobs,
+            speedup: self.wall_one_s.map(|w| w / self.wall_s.max(1e-12)),
+            search_over_wall: self.total_s / self.wall_s.max(1e-12),
+            wall_one_ms: self.wall_one_s.map(|w| 1e3 * w),
+            precompute_ms: 1e3 * self.precompute_s,
+            expanded: self.expanded,
+        }
     }
 }
 
@@ -269,25 +273,37 @@ pub fn run_scen(
             }
         };
         let (rows, cols) = (maps[k].grid.rows(), maps[k].grid.cols());
+        let bad_line = |message: String| FileError::Parse {
+            path: scen.to_path_buf(),
+            error: ParseError::at(p.line, 1, message),
+        };
+        if (p.width, p.height) != (cols, rows) {
+            return Err(bad_line(format!(
+                "the line says {} is {}x{} (width x height), but it is {cols}x{rows}",
+                p.map, p.width, p.height
+            )));
+        }
         let bad = |q: (usize, usize)| q.0 >= rows || q.1 >= cols;
         if bad(p.start) || bad(p.goal) {
-            return Err(FileError::Parse {
-                path: scen.to_path_buf(),
-                error: ParseError::at(
-                    p.line,
-                    1,
-                    format!("start or goal outside the {rows}x{cols} map"),
-                ),
-            });
+            return Err(bad_line(format!(
+                "start or goal outside the {rows}x{cols} map"
+            )));
+        }
+        for (what, q) in [("start", p.start), ("goal", p.goal)] {
+            if !maps[k].grid.is_passable(q) {
+                return Err(bad_line(format!(
+                    "the {what} (row {}, column {}; x {}, y {}) is on a blocked cell of {}",
+                    q.0, q.1, q.1, q.0, p.map
+                )));
+            }
         }
         which.push(k);
     }
     let solve = |memory: &mut Memory, (p, &k): (&movingai::ScenProblem, &usize)| {
         let m = &maps[k];
         let t = Instant::now();
-        let (got, expanded) = if !(m.grid.is_passable(p.start) && m.grid.is_passable(p.goal)) {
-            (None, 0)
-        } else {
+        // Both ends were checked passable above.
+        let (got, expanded) = {
             let (s, g) = (m.grid.index(p.start), m.grid.index(p.goal));
             if let Some(bits) = &m.bits {
                 let mut search = JpsSearch::new(bits, &mut memory.jps, s, g, false);
@@ -311,9 +327,13 @@ pub fn run_scen(
             expanded,
         }
     };
+    // More threads than cores (or problems) only compete: capped at both.
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let jobs = options
         .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .unwrap_or(cores)
+        .min(cores)
+        .min(problems.len())
         .max(1);
     let one_thread = || {
         let mut memory = Memory::default();

@@ -1,4 +1,5 @@
-//! PNG import (dark pixels are obstacles) and export of a map with a result overlay.
+//! PNG import (dark pixels are obstacles), maps saved as PNG (one pixel a
+//! cell, read back as the same map), and pictures of a map with a result overlay.
 
 use super::ParseError;
 use crate::map::{Cell, Map, Pos};
@@ -9,13 +10,24 @@ pub fn looks_like_png(bytes: &[u8]) -> bool {
     bytes.starts_with(b"\x89PNG\r\n\x1a\n")
 }
 
-/// Imports a PNG: pixels whose luminance (0..255) is below `threshold` are obstacles.
+/// The PNG text keyword that marks a map saved by [`write_map_png`]: its
+/// start, goal and stopover colours are read back as those cells.
+pub const MAP_KEYWORD: &str = "tomstar-map";
+
+/// Imports a PNG: pixels whose luminance (0..255) is below `threshold` are
+/// obstacles. A map saved by [`write_map_png`] (marked by [`MAP_KEYWORD`])
+/// reads back as the map it was: its start, goal and stopover pixels too.
 pub fn parse_png(bytes: &[u8], threshold: u8) -> Result<Map, ParseError> {
     let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
     decoder.set_transformations(png::Transformations::normalize_to_color8());
     let mut reader = decoder
         .read_info()
         .map_err(|e| ParseError::whole(format!("bad PNG: {e}")))?;
+    let ours = reader
+        .info()
+        .uncompressed_latin1_text
+        .iter()
+        .any(|t| t.keyword == MAP_KEYWORD);
     let (w, h) = (reader.info().width as usize, reader.info().height as usize);
     Map::validate_size(h, w).map_err(|e| ParseError::whole(e.to_string()))?;
     let mut buf = vec![0; reader.output_buffer_size()];
@@ -29,6 +41,16 @@ pub fn parse_png(bytes: &[u8], threshold: u8) -> Result<Map, ParseError> {
         let row = &data[y * frame.line_size..];
         for x in 0..w {
             let p = &row[x * channels..x * channels + channels];
+            if ours && channels >= 3 {
+                let rgb = [p[0], p[1], p[2]];
+                if let Some(&special) = [Cell::Start, Cell::Goal, Cell::Stopover]
+                    .iter()
+                    .find(|&&c| palette::cell_rgb(c) == rgb)
+                {
+                    cells.push(special);
+                    continue;
+                }
+            }
             let lum = match channels {
                 1 | 2 => p[0] as f64,
                 _ => 0.299 * p[0] as f64 + 0.587 * p[1] as f64 + 0.114 * p[2] as f64,
@@ -149,6 +171,73 @@ fn paint_around(
     }
 }
 
+/// Saves a map as PNG, one pixel a cell in the editor's colours (obstacles
+/// black, free white, start, goal and stopovers in theirs), marked with
+/// [`MAP_KEYWORD`] so that [`parse_png`] reads back the same map. Costs,
+/// clearance and inflation have no place in it: a map with terrain is refused.
+pub fn write_map_png(map: &Map) -> Result<Vec<u8>, String> {
+    if !map.terrain().is_plain() {
+        return Err(
+            "a PNG holds the cells only, and this map has costs, clearance or inflation: save it as .tmap"
+                .into(),
+        );
+    }
+    let px: Vec<u8> = map
+        .cells()
+        .iter()
+        .flat_map(|&c| match c {
+            Cell::Free => [255, 255, 255],
+            Cell::Obstacle => [0, 0, 0],
+            special => palette::cell_rgb(special),
+        })
+        .collect();
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, map.cols() as u32, map.rows() as u32);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.add_text_chunk(
+            MAP_KEYWORD.into(),
+            "one pixel a cell: black obstacle, white free; start, goal and stopovers in tomstar's colours".into(),
+        )
+        .map_err(|e| e.to_string())?;
+        let mut writer = enc.write_header().map_err(|e| e.to_string())?;
+        writer.write_image_data(&px).map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}
+
+/// Pictures of one map with several results side by side (`compare
+/// --png`): one tile per `(path, TOM density)`, left to right, 4 grey
+/// pixels apart, each scaled as [`write_png`] scales one.
+pub fn write_tiles(map: &Map, tiles: &[(Vec<Pos>, Option<Vec<f64>>)]) -> Result<Vec<u8>, String> {
+    const GAP: usize = 4;
+    let scale = png_scale(map);
+    let rendered: Vec<(usize, usize, Vec<u8>)> = tiles
+        .iter()
+        .map(|(path, density)| {
+            let overlay = Overlay {
+                path,
+                density: density.as_deref(),
+                marks: None,
+            };
+            render(map, &overlay, scale)
+        })
+        .collect();
+    let (tw, th) = (map.cols() * scale, map.rows() * scale);
+    let n = rendered.len().max(1);
+    let w = n * tw + (n - 1) * GAP;
+    let mut px = vec![128u8; w * th * 3];
+    for (k, (_, _, tile)) in rendered.iter().enumerate() {
+        let x0 = k * (tw + GAP);
+        for y in 0..th {
+            let src = &tile[y * tw * 3..(y + 1) * tw * 3];
+            px[(y * w + x0) * 3..(y * w + x0 + tw) * 3].copy_from_slice(src);
+        }
+    }
+    encode_rgb(w, th, &px)
+}
+
 /// Encodes a map with an overlay as PNG; small maps are scaled up to about 480 px.
 pub fn write_png(map: &Map, overlay: &Overlay) -> Result<Vec<u8>, String> {
     let (w, h, px) = render(map, overlay, png_scale(map));
@@ -207,6 +296,23 @@ mod tests {
         assert_eq!(
             back.coarsen(s).unwrap().find(Cell::Obstacle),
             vec![(2, 3), (4, 6)]
+        );
+    }
+
+    #[test]
+    fn a_map_saved_as_png_reads_back_the_same() {
+        let mut m = Map::new(6, 9);
+        m.set((0, 0), Cell::Start);
+        m.set((5, 8), Cell::Goal);
+        m.set((2, 4), Cell::Stopover);
+        m.set((3, 3), Cell::Obstacle);
+        let bytes = write_map_png(&m).unwrap();
+        assert_eq!(parse_png(&bytes, 128).unwrap(), m);
+        // A picture without the mark is read by luminance only.
+        let picture = encode_rgb(9, 6, &vec![0u8; 9 * 6 * 3]).unwrap();
+        assert_eq!(
+            parse_png(&picture, 128).unwrap().find(Cell::Obstacle).len(),
+            54
         );
     }
 

@@ -166,6 +166,9 @@ pub fn read_bytes(path: &Path) -> Result<Vec<u8>, FileError> {
 /// look at the bytes first, as the CLI does to refuse options a format
 /// does not take.
 pub fn parse_map(path: &Path, bytes: &[u8], opts: ReadOptions) -> Result<Map, FileError> {
+    // A UTF-8 byte order mark (as some Windows editors write) starts a text
+    // file, not its first line.
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     match detect(bytes) {
         Format::Study => study::parse(bytes).map_err(|e| FileError::parse(path, e)),
         Format::Terrain => terrain::parse(bytes).map_err(|e| FileError::parse(path, e)),
@@ -193,9 +196,13 @@ pub fn parse_map(path: &Path, bytes: &[u8], opts: ReadOptions) -> Result<Map, Fi
         Format::RosYaml => {
             let meta = ros::parse_yaml(bytes).map_err(|e| FileError::parse(path, e))?;
             let image = path.parent().unwrap_or(Path::new(".")).join(&meta.image);
-            let img_bytes = std::fs::read(&image).map_err(|source| FileError::Io {
-                path: image.clone(),
-                source,
+            // The error names the YAML that names the image.
+            let img_bytes = std::fs::read(&image).map_err(|e| FileError::Io {
+                path: path.to_path_buf(),
+                source: std::io::Error::new(
+                    e.kind(),
+                    format!("its image '{}' ({}): {e}", meta.image, image.display()),
+                ),
             })?;
             let img = ros::parse_pgm(&img_bytes).map_err(|e| FileError::parse(&image, e))?;
             Ok(ros::to_map_with(
@@ -205,6 +212,19 @@ pub fn parse_map(path: &Path, bytes: &[u8], opts: ReadOptions) -> Result<Map, Fi
                 opts.grey_costs,
             ))
         }
+    }
+}
+
+/// The world frame of a map file's bytes, where the format has one: a ROS
+/// YAML's resolution and origin (map_server's convention, see
+/// [`crate::world`]). `rows` is the map's.
+pub fn world_frame(bytes: &[u8], rows: usize) -> Option<crate::world::WorldFrame> {
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    match detect(bytes) {
+        Format::RosYaml => ros::parse_yaml(bytes)
+            .ok()
+            .map(|m| crate::world::WorldFrame::new(m.resolution, m.origin, rows)),
+        _ => None,
     }
 }
 
@@ -281,7 +301,7 @@ pub fn save_map(path: &Path, map: &Map) -> Result<(), FileError> {
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("png"));
     let bytes = if is_png {
-        image::write_png(map, &image::Overlay::default()).map_err(|e| FileError::Io {
+        image::write_map_png(map).map_err(|e| FileError::Io {
             path: path.to_path_buf(),
             source: std::io::Error::other(e),
         })?

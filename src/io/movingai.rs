@@ -12,6 +12,42 @@ use crate::map::{Cell, Map, Pos};
 /// The cost of a swamp cell `S` (plain floor costs 1; see [`crate::terrain`]).
 pub const SWAMP_COST: f32 = 3.0;
 
+/// Writes a map in MovingAI's format (`type octile`, `.` passable, `@`
+/// blocked, `S` a cell costing [`SWAMP_COST`]), so that converted maps feed
+/// `scen` and other tools. MovingAI maps hold no start, goal or stops (a
+/// scenario names them): those cells are written passable. A cost other than
+/// 1 and [`SWAMP_COST`], a clearance or an inflation has no letter, and is an
+/// error rather than dropped.
+pub fn write(map: &Map) -> Result<Vec<u8>, String> {
+    let t = map.terrain();
+    if t.clearance != 0.0 || t.inflation.is_some() {
+        return Err("a MovingAI map holds no clearance or inflation: save it as .tmap".into());
+    }
+    let mut s = format!(
+        "type octile\nheight {}\nwidth {}\nmap\n",
+        map.rows(),
+        map.cols()
+    );
+    for r in 0..map.rows() {
+        for c in 0..map.cols() {
+            let i = r * map.cols() + c;
+            let cost = t.costs.as_ref().map_or(1.0, |v| v[i]);
+            s.push(match map.cells()[i] {
+                Cell::Obstacle => '@',
+                _ if cost == 1.0 => '.',
+                _ if cost == SWAMP_COST => 'S',
+                _ => {
+                    return Err(format!(
+                        "the cost {cost} of cell ({r}, {c}) has no MovingAI letter (only 1 '.', and {SWAMP_COST} 'S'): save it as .tmap"
+                    ));
+                }
+            });
+        }
+        s.push('\n');
+    }
+    Ok(s.into_bytes())
+}
+
 /// One problem of a scenario file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ScenProblem {
@@ -145,6 +181,7 @@ pub fn parse_map(bytes: &[u8]) -> Result<Map, ParseError> {
 pub fn parse_scen(bytes: &[u8]) -> Result<Vec<ScenProblem>, ParseError> {
     let text =
         std::str::from_utf8(bytes).map_err(|_| ParseError::whole("not text (invalid UTF-8)"))?;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let line = line.trim_end_matches('\r');
@@ -223,5 +260,16 @@ mod tests {
         let s = parse_scen(b"version 1\n0\tm.map\t3\t2\t0\t1\t2\t0\t2.41421356\n").unwrap();
         assert_eq!(s[0].start, (1, 0));
         assert_eq!(s[0].goal, (0, 2));
+    }
+
+    #[test]
+    fn written_maps_read_back() {
+        let m = parse_map(b"type octile\nheight 2\nwidth 3\nmap\n.@S\nG..\n").unwrap();
+        let back = parse_map(&write(&m).unwrap()).unwrap();
+        assert_eq!(back, m);
+        assert_eq!(
+            write(&m).unwrap(),
+            b"type octile\nheight 2\nwidth 3\nmap\n.@S\n...\n"
+        );
     }
 }

@@ -31,10 +31,25 @@ pub fn looks_like_yaml(bytes: &[u8]) -> bool {
         .is_ok_and(|t| t.lines().any(|l| l.trim_start().starts_with("image:")))
 }
 
-/// Parses the YAML metadata (the flat subset map_server writes).
+/// The keys map_server requires (`mode` is optional, trinary by default).
+pub const REQUIRED_KEYS: [&str; 6] = [
+    "image",
+    "resolution",
+    "origin",
+    "negate",
+    "occupied_thresh",
+    "free_thresh",
+];
+
+/// Parses the YAML metadata (the flat subset map_server writes). As
+/// map_server, every key of [`REQUIRED_KEYS`] must be there; besides, the
+/// resolution must be positive, the thresholds in [0, 1] with `free_thresh`
+/// below `occupied_thresh`, and the image a plain file name (not a YAML list
+/// or map).
 pub fn parse_yaml(bytes: &[u8]) -> Result<RosMeta, ParseError> {
     let text =
         std::str::from_utf8(bytes).map_err(|_| ParseError::whole("not text (invalid UTF-8)"))?;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut meta = RosMeta {
         image: String::new(),
         resolution: 0.05,
@@ -43,7 +58,7 @@ pub fn parse_yaml(bytes: &[u8]) -> Result<RosMeta, ParseError> {
         occupied_thresh: 0.65,
         free_thresh: 0.196,
     };
-    let mut have_image = false;
+    let mut seen: Vec<(&str, usize)> = Vec::new();
     for (i, raw) in text.lines().enumerate() {
         let line = raw.split('#').next().unwrap_or("").trim();
         if line.is_empty() {
@@ -53,27 +68,72 @@ pub fn parse_yaml(bytes: &[u8]) -> Result<RosMeta, ParseError> {
             return Err(ParseError::at(
                 i + 1,
                 1,
-                format!("expected 'key: value', found '{line}'"),
+                format!("expected 'key: value', found '{}'", line.escape_debug()),
             ));
         };
-        let value = value.trim().trim_matches('"').trim_matches('\'');
         let col = raw.find(':').map_or(1, |p| p + 2);
+        let value = unquote(value.trim()).map_err(|m| ParseError::at(i + 1, col, m))?;
         let num = |v: &str| -> Result<f64, ParseError> {
             v.trim()
                 .parse::<f64>()
-                .map_err(|_| ParseError::at(i + 1, col, format!("'{v}' is not a number")))
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| {
+                    ParseError::at(
+                        i + 1,
+                        col,
+                        format!("'{}' is not a number", v.escape_debug()),
+                    )
+                })
         };
-        match key.trim() {
+        let key = key.trim();
+        if let Some(k) = REQUIRED_KEYS.iter().find(|&&k| k == key) {
+            seen.push((k, i + 1));
+        }
+        match key {
             "image" => {
+                if value.is_empty() || value.starts_with(['[', '{', '&', '*', '!', '|', '>']) {
+                    return Err(ParseError::at(
+                        i + 1,
+                        col,
+                        format!(
+                            "image '{}' is not a file name (a YAML list, map or tag is not read)",
+                            value.escape_debug()
+                        ),
+                    ));
+                }
                 meta.image = value.to_string();
-                have_image = true;
             }
-            "resolution" => meta.resolution = num(value)?,
-            "negate" => meta.negate = num(value)? != 0.0,
+            "resolution" => {
+                meta.resolution = num(value)?;
+                if meta.resolution <= 0.0 {
+                    return Err(ParseError::at(
+                        i + 1,
+                        col,
+                        format!("resolution {value} is not positive (metres per cell)"),
+                    ));
+                }
+            }
+            "negate" => {
+                meta.negate = match value {
+                    "0" | "false" | "False" => false,
+                    "1" | "true" | "True" => true,
+                    _ => {
+                        return Err(ParseError::at(
+                            i + 1,
+                            col,
+                            format!("negate '{}' is not 0 or 1", value.escape_debug()),
+                        ));
+                    }
+                }
+            }
             "occupied_thresh" => meta.occupied_thresh = num(value)?,
             "free_thresh" => meta.free_thresh = num(value)?,
             "origin" => {
-                let inner = value.trim_start_matches('[').trim_end_matches(']');
+                let inner = value
+                    .strip_prefix('[')
+                    .and_then(|v| v.strip_suffix(']'))
+                    .ok_or_else(|| ParseError::at(i + 1, col, "origin must be [x, y, yaw]"))?;
                 let parts: Vec<&str> = inner.split(',').collect();
                 if parts.len() != 3 {
                     return Err(ParseError::at(i + 1, col, "origin must be [x, y, yaw]"));
@@ -86,16 +146,67 @@ pub fn parse_yaml(bytes: &[u8]) -> Result<RosMeta, ParseError> {
                 return Err(ParseError::at(
                     i + 1,
                     col,
-                    format!("mode '{value}' is not supported (only trinary)"),
+                    format!(
+                        "mode '{}' is not supported (only trinary)",
+                        value.escape_debug()
+                    ),
                 ));
             }
-            _ => {} // other keys (e.g. comments turned keys) are ignored, as map_server does
+            _ => {} // other keys are ignored, as map_server does
         }
     }
-    if !have_image {
-        return Err(ParseError::whole("no 'image:' key"));
+    let missing: Vec<&str> = REQUIRED_KEYS
+        .iter()
+        .copied()
+        .filter(|k| !seen.iter().any(|(s, _)| s == k))
+        .collect();
+    if !missing.is_empty() {
+        return Err(ParseError::whole(format!(
+            "no {} (map_server requires {})",
+            missing
+                .iter()
+                .map(|k| format!("'{k}:'"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            REQUIRED_KEYS.join(", ")
+        )));
+    }
+    let line_of = |k: &str| seen.iter().rev().find(|(s, _)| *s == k).map_or(0, |s| s.1);
+    for (k, v) in [
+        ("occupied_thresh", meta.occupied_thresh),
+        ("free_thresh", meta.free_thresh),
+    ] {
+        if !(0.0..=1.0).contains(&v) {
+            return Err(ParseError::at(
+                line_of(k),
+                1,
+                format!("{k} {v} is outside [0, 1] (a probability)"),
+            ));
+        }
+    }
+    if meta.free_thresh >= meta.occupied_thresh {
+        return Err(ParseError::at(
+            line_of("free_thresh"),
+            1,
+            format!(
+                "free_thresh {} is not below occupied_thresh {}: a cell would be both free and occupied",
+                meta.free_thresh, meta.occupied_thresh
+            ),
+        ));
     }
     Ok(meta)
+}
+
+/// A YAML scalar without its quotes; an unclosed quote is an error.
+fn unquote(v: &str) -> Result<&str, String> {
+    for q in ['"', '\''] {
+        if let Some(rest) = v.strip_prefix(q) {
+            return rest
+                .strip_suffix(q)
+                .ok_or_else(|| format!("unclosed quote in {}", v.escape_debug()));
+        }
+    }
+    Ok(v)
 }
 
 /// A decoded grey image.

@@ -2,7 +2,7 @@
 //! format that keeps a map, its costs, clearance and inflation in one file.
 //!
 //! **Costs CSV**: comma-separated reals, one row per map row, the map's shape;
-//! every value a finite number >= 1, except on obstacle cells, where any
+//! every value a number from 1 to 1e6 (`terrain::MAX_COST`), except on obstacle cells, where any
 //! number is accepted and ignored (kept when it is a valid cost, else 1).
 //!
 //! **Terrain map** (`.tmap` by convention; detected by its first line):
@@ -113,7 +113,9 @@ pub fn parse_costs(bytes: &[u8], map: &Map, line0: usize) -> Result<Vec<f32>, Pa
             })?;
             let c = exact as f32;
             let obstacle = map.cells()[li * cols + count] == Cell::Obstacle;
-            let valid = exact.is_finite() && exact >= 1.0 && c.is_finite();
+            let valid = exact.is_finite()
+                && (1.0..=f64::from(crate::terrain::MAX_COST)).contains(&exact)
+                && c.is_finite();
             if obstacle {
                 // Ignored by the planners; kept when valid, so a file reads
                 // back as written.
@@ -122,7 +124,10 @@ pub fn parse_costs(bytes: &[u8], map: &Map, line0: usize) -> Result<Vec<f32>, Pa
                 return Err(ParseError::at(
                     line_no,
                     at,
-                    format!("the cost {v} is not a finite number >= 1"),
+                    format!(
+                        "the cost {v} is not a number from 1 to {} (the limit: dearer is as good as a wall)",
+                        crate::terrain::MAX_COST
+                    ),
                 ));
             } else {
                 costs.push(c);
@@ -339,7 +344,7 @@ mod tests {
             (b"1,2,x\n1,1,1\n", "ok"), // obstacle cell: 'x' is still not a number
             (
                 b"1,0.5,1\n1,1,1\n",
-                "1:3: the cost 0.5 is not a finite number >= 1",
+                "1:3: the cost 0.5 is not a number from 1 to 1000000",
             ),
             (b"1,NaN,1\n1,1,1\n", "1:3: the cost NaN"),
             (b"1,1,1\n1,inf,1\n", "2:3: the cost inf"),

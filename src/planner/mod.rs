@@ -47,6 +47,7 @@ pub mod legs;
 pub mod los;
 mod memory;
 pub mod open;
+pub mod options;
 pub mod record;
 pub mod replan;
 pub mod stopover;

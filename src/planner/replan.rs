@@ -60,6 +60,8 @@ pub struct Repair {
     /// Time of the repair: applying the edits, the searches, reading the
     /// path (ms).
     pub time_ms: f64,
+    /// Why there is no path (`None` when found), in `plan`'s words.
+    pub message: Option<String>,
 }
 
 /// A* from scratch on the same map, for comparison (leg by leg, in the same
@@ -250,9 +252,29 @@ impl Replanner {
                 _ => cost = None,
             }
         }
-        if self.cleared_point().is_some() {
+        let cleared = self.cleared_point();
+        if cleared.is_some() {
             cost = None;
         }
+        let points = self.points();
+        let message = match cleared {
+            _ if cost.is_some() => None,
+            Some(p) => Some(format!(
+                "the {} {p:?} is within the robot's clearance of an obstacle",
+                if p == points[0] {
+                    "start"
+                } else if Some(&p) == points.last() {
+                    "goal"
+                } else {
+                    "stopover"
+                }
+            )),
+            None => Some(if points.len() > 2 {
+                "no free path connects start, stopovers and goal".to_string()
+            } else {
+                "no free path connects start and goal".to_string()
+            }),
+        };
         let time_ms = self.pending_ms + t0.elapsed().as_secs_f64() * 1e3;
         self.pending_ms = 0.0;
         if cost.is_none() {
@@ -265,6 +287,7 @@ impl Replanner {
             path,
             expanded,
             time_ms,
+            message,
         }
     }
 
@@ -441,9 +464,9 @@ pub fn run(
     Ok(())
 }
 
-/// The columns of a re-planning run, one row per step: the one definition the
-/// CLI's table and its `--json` lines are rendered from (JSON adds `path`, see
-/// [`step_json`]). Lengths in cells, times in ms.
+/// The columns of a re-planning run, one row per step, as the CLI's table
+/// renders them (its `--json` lines are [`crate::schema::ReplanStep`], which
+/// adds `outcome`, `message` and `path`). Lengths in cells, times in ms.
 pub const STEP_COLUMNS: [Column<StepReport>; 10] = [
     Column::new("step", "", 0, |r| Value::Count(Some(r.step as u64))),
     Column::new("found", "", 0, |r| Value::Bool(r.repair.found)),
@@ -464,14 +487,3 @@ pub const STEP_COLUMNS: [Column<StepReport>; 10] = [
         Value::Num(Some(r.scratch.time_ms))
     }),
 ];
-
-/// One step as a JSON object: the [`STEP_COLUMNS`] and `path` (`[[row, col], ...]`).
-pub fn step_json(r: &StepReport) -> serde_json::Value {
-    let mut obj: serde_json::Map<String, serde_json::Value> = STEP_COLUMNS
-        .iter()
-        .map(|c| (c.key.to_string(), c.json_value(r)))
-        .collect();
-    let path: Vec<[usize; 2]> = r.repair.path.iter().map(|&(a, b)| [a, b]).collect();
-    obj.insert("path".into(), serde_json::json!(path));
-    serde_json::Value::Object(obj)
-}

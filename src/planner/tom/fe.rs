@@ -323,7 +323,9 @@ impl System {
                 MemStack::new(&mut self.factor_stack),
                 Spec::default(),
             )
-            .map_err(|e| format!("the conductivity matrix is not positive definite ({e:?})"))?;
+            .map_err(|_| {
+                "the conductivity matrix is not positive definite (its Cholesky factorisation met a pivot <= 0: the cells' conductivities are too far apart)".to_string()
+            })?;
         self.has_factor = true;
         self.factorisations += 1;
         Ok(())

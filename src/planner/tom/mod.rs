@@ -117,6 +117,22 @@ use fe::LinearSolver;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
+/// A mass fraction (an `Mmin`, a volume) for a message: five decimals, or
+/// three significant digits when that would print 0.00000; one above 1 (the
+/// seed's formula on a map of a few cells) says that it asks for more
+/// material than the map has.
+pub fn mass_text(x: f64) -> String {
+    let mut t = if x != 0.0 && x.abs() < 1e-3 {
+        format!("{x:.3e}")
+    } else {
+        format!("{x:.5}")
+    };
+    if x > 1.0 {
+        t += " (above 1: more material than the map has)";
+    }
+    t
+}
+
 /// How the minimum mass `Mmin` is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -492,12 +508,24 @@ impl LegPlanner for TomLegs<'_> {
         // A path only from a field that formed under the real mass bound: a
         // field stopped early (iteration cap) still holds the initial material.
         let (path, detail) = if !out.mass_met {
+            let bound = format!(
+                "volume {}, Mmin {}",
+                mass_text(out.volume),
+                mass_text(out.mmin)
+            );
             (
                 None,
-                Some(format!(
-                    "TOM stopped early after {} iterations: its field never met the mass bound (volume {:.4}, Mmin {:.5})",
-                    out.iterations, out.volume, out.mmin
-                )),
+                Some(if out.converged {
+                    format!(
+                        "TOM's field settled after {} iterations before its mass schedule max(1/n^2, Mmin) came down to Mmin ({bound}): the field never formed under the real bound",
+                        out.iterations
+                    )
+                } else {
+                    format!(
+                        "TOM stopped at its iteration cap after {} iterations, before its field met the mass bound ({bound})",
+                        out.iterations
+                    )
+                }),
             )
         } else if ex.path.is_none() {
             (

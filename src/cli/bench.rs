@@ -1,0 +1,116 @@
+//! `tomstar bench`: the study's tables, the other planners, re-planning, terrain, the hybrid.
+
+use super::Failure;
+use anyhow::anyhow;
+use clap::ValueEnum;
+use std::path::PathBuf;
+
+/// Arguments of `tomstar bench`.
+#[derive(Debug, Clone, clap::Args)]
+pub(super) struct BenchArgs {
+    /// A folder with the study's maps to use instead of the compiled-in ones.
+    #[arg(long)]
+    maps: Option<PathBuf>,
+    /// Runs per measurement, at least 1 (the study averaged 10) [default: 10, 2 with --quick].
+    #[arg(long, value_parser = super::options::parse_repeat)]
+    repeat: Option<usize>,
+    /// Side lengths of the refinement series, multiples of 40 (default 40,80,...,240,480,960).
+    #[arg(long, value_delimiter = ',')]
+    sizes: Option<Vec<usize>>,
+    /// Output folder.
+    #[arg(long, default_value = "bench-out")]
+    out: PathBuf,
+    /// Fewer repeats (2, unless --repeat says) and sizes up to 240 (unless --sizes says).
+    #[arg(long)]
+    quick: bool,
+    /// A folder of ROS maps (a YAML and its image, in the folder or its subfolders).
+    #[arg(long, conflicts_with = "no_realmaps")]
+    realmaps: Option<PathBuf>,
+    /// Leave out Tables 4.8-4.9 (the real maps).
+    #[arg(long)]
+    no_realmaps: bool,
+    /// Run only these sections of the report (comma-separated; default: all).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    only: Vec<BenchSectionArg>,
+    /// The same as `--only hybrid` (kept for older scripts).
+    #[arg(long, hide = true)]
+    only_hybrid: bool,
+}
+
+/// A section of `tomstar bench`'s report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum BenchSectionArg {
+    /// The study's Tables 4.1-4.9: its cases, the refinement series, the real maps.
+    Study,
+    /// JPS and Theta* against A* ("More planners").
+    Planners,
+    /// D* Lite repairs against A* from scratch.
+    Replan,
+    /// Terrain costs and clearance.
+    Terrain,
+    /// The hybrid TOM -> A* against A*.
+    Hybrid,
+}
+
+impl From<BenchSectionArg> for tomstar::bench::BenchSection {
+    fn from(s: BenchSectionArg) -> Self {
+        use tomstar::bench::BenchSection as S;
+        match s {
+            BenchSectionArg::Study => S::Study,
+            BenchSectionArg::Planners => S::Planners,
+            BenchSectionArg::Replan => S::Replan,
+            BenchSectionArg::Terrain => S::Terrain,
+            BenchSectionArg::Hybrid => S::Hybrid,
+        }
+    }
+}
+
+impl BenchArgs {
+    fn config(&self) -> tomstar::bench::BenchConfig {
+        let base = if self.quick {
+            tomstar::bench::BenchConfig::quick()
+        } else {
+            tomstar::bench::BenchConfig::full()
+        };
+        tomstar::bench::BenchConfig {
+            maps: self.maps.clone(),
+            repeat: self.repeat.unwrap_or(base.repeat),
+            sizes: self.sizes.clone().unwrap_or(base.sizes),
+            out: self.out.clone(),
+            realmaps: self.realmaps.clone(),
+            skip_realmaps: self.no_realmaps,
+            only: self
+                .only
+                .iter()
+                .map(|&s| s.into())
+                .chain(
+                    self.only_hybrid
+                        .then_some(tomstar::bench::BenchSection::Hybrid),
+                )
+                .collect(),
+        }
+    }
+}
+
+pub(super) fn exec(args: &BenchArgs) -> Result<u8, Failure> {
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {pos}/{len} {msg} (eta {eta})",
+        )
+        .map_err(|e| anyhow!("{e}"))?
+        .progress_chars("=> "),
+    );
+    let outcome = tomstar::bench::run_bench(&args.config(), &mut |p| {
+        bar.set_length(p.total);
+        bar.set_position(p.done);
+        bar.set_message(p.label.clone());
+    });
+    bar.finish_and_clear();
+    let outcome = outcome.map_err(|e| anyhow!(e))?;
+    for s in &outcome.skipped {
+        eprintln!("tomstar: skipped: {s}");
+    }
+    outln!("wrote {}", outcome.report.display());
+    Ok(0)
+}

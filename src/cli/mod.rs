@@ -1,0 +1,165 @@
+//! Command-line interface over the core library (clap at the edge, anyhow for
+//! errors). As cargo's commands: one file per command, whose `exec` reads its
+//! arguments and calls the library; the option groups several commands share
+//! live in [`options`].
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+use tomstar::io;
+
+/// Prints to stdout, ignoring a closed pipe (`tomstar ... | head`) instead of panicking.
+macro_rules! outln {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+/// Status lines (what was written where) go to stderr, so that a map written
+/// to `/dev/stdout` stays clean for the next program in a pipe.
+macro_rules! statusln {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($t)*);
+    }};
+}
+macro_rules! out {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stdout(), $($t)*);
+    }};
+}
+
+/// The exit statuses of the commands that plan (`plan`, `compare`).
+const EXIT_PLAN: &str = "Exit status:
+  0  a path was found (compare: by at least one planner)
+  1  no path exists (valid input: no free path connects start, stops and goal)
+  2  bad input or usage, with a one-line reason on stderr
+  3  the planner failed although a path exists (TOM's field did not connect, or its numerics failed; compare: every row that ran failed)";
+/// The exit statuses of the commands that write or run without a verdict.
+const EXIT_DONE: &str = "Exit status:
+  0  done
+  2  bad input or usage, with a one-line reason on stderr";
+/// `scen`'s exit statuses.
+const EXIT_SCEN: &str = "Exit status:
+  0  every problem's length matched the scenario's optimum
+  1  at least one did not (listed)
+  2  bad input or usage (a bad scenario line names its file and line)";
+/// The top-level summary.
+const EXIT_ALL: &str = "Exit status: 0 found (or done), 1 no path exists, 2 bad input or usage, 3 the planner failed although a path exists; each command's --help says which it uses.";
+
+mod bench;
+mod compare;
+mod convert;
+mod options;
+mod plan;
+mod refine;
+mod replan;
+mod scen;
+
+#[derive(Parser)]
+#[command(
+    name = "tomstar",
+    version,
+    about = "A lab for 2D robot path planning: A* versus the Topology Optimization Method.\nWithout a subcommand, opens the map editor.",
+    after_help = EXIT_ALL
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Plan one path and print a summary (or one JSON object).
+    #[command(after_help = EXIT_PLAN)]
+    Plan(plan::PlanArgs),
+    /// The study's results table for several planners.
+    #[command(after_help = EXIT_PLAN)]
+    Compare(compare::CompareArgs),
+    /// Convert any readable map to the study's .map or to PNG (by OUT's extension).
+    #[command(after_help = EXIT_DONE)]
+    Convert(convert::ConvertArgs),
+    /// Mesh refinement by an integer factor (as the study's editor), or coarsening.
+    #[command(after_help = EXIT_DONE)]
+    Refine(refine::RefineArgs),
+    /// Run a MovingAI scenario file and check every optimal length.
+    #[command(after_help = EXIT_SCEN)]
+    Scen(scen::ScenArgs),
+    /// Plan, then repair the path after each step of cell edits (D* Lite),
+    /// beside A* from scratch on the same map.
+    #[command(after_help = EXIT_DONE)]
+    Replan(replan::ReplanArgs),
+    /// Reproduce the study's tables (writes report.md, CSVs and plots).
+    #[command(after_help = EXIT_DONE)]
+    Bench(bench::BenchArgs),
+    /// Open the map editor, optionally on a file.
+    Gui(crate::app::GuiArgs),
+}
+
+/// An error that maps to an exit status.
+struct Failure {
+    status: u8,
+    error: anyhow::Error,
+}
+
+impl From<io::FileError> for Failure {
+    fn from(error: io::FileError) -> Self {
+        Failure {
+            status: 2,
+            error: error.into(),
+        }
+    }
+}
+
+impl From<anyhow::Error> for Failure {
+    fn from(error: anyhow::Error) -> Self {
+        Failure { status: 2, error }
+    }
+}
+
+/// Runs the CLI; never panics on user input.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match run(cli) {
+        Ok(code) => ExitCode::from(code),
+        Err(f) => {
+            eprintln!("tomstar: {}", one_line(&f.error));
+            ExitCode::from(f.status)
+        }
+    }
+}
+
+/// The error and its causes on one line, each cause once (a file error's
+/// message already ends with the OS error it wraps).
+fn one_line(error: &anyhow::Error) -> String {
+    let mut msg = error.to_string();
+    for cause in error.chain().skip(1) {
+        let c = cause.to_string();
+        if !msg.contains(&c) {
+            msg += ": ";
+            msg += &c;
+        }
+    }
+    msg.replace('\n', " ")
+}
+
+fn run(cli: Cli) -> Result<u8, Failure> {
+    match cli.command {
+        None => crate::app::run(crate::app::GuiArgs::default()).map_err(Failure::from),
+        Some(Command::Gui(args)) => crate::app::run(args).map_err(Failure::from),
+        Some(Command::Plan(args)) => plan::exec(&args),
+        Some(Command::Compare(args)) => compare::exec(&args),
+        Some(Command::Convert(args)) => convert::exec(&args),
+        Some(Command::Refine(args)) => refine::exec(&args),
+        Some(Command::Scen(args)) => scen::exec(&args),
+        Some(Command::Replan(args)) => replan::exec(&args),
+        Some(Command::Bench(args)) => bench::exec(&args),
+    }
+}

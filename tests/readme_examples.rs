@@ -1,0 +1,139 @@
+//! The README's figures cannot drift: every `$ ` example of its fenced
+//! blocks runs in a scratch folder (the repository's `maps/` and `tests/`
+//! linked in) and prints what the README shows, word for word, except the
+//! times and what depends on the machine (threads), which `bench`
+//! re-measures. Lengths, costs, expansions, iterations, counts and messages
+//! must match.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
+
+use std::path::Path;
+use std::process::Command;
+
+/// A fenced block with prompts: each command and the output the README shows.
+fn examples(readme: &str) -> Vec<Vec<(String, Vec<String>)>> {
+    let mut blocks = Vec::new();
+    let mut block: Option<Vec<&str>> = None;
+    for line in readme.lines() {
+        if line.trim_start().starts_with("```") {
+            match block.take() {
+                Some(lines) if lines.iter().any(|l| l.starts_with("$ ")) => {
+                    let mut cmds: Vec<(String, Vec<String>)> = Vec::new();
+                    for l in lines {
+                        if let Some(c) = l.strip_prefix("$ ") {
+                            cmds.push((c.to_string(), Vec::new()));
+                        } else if let Some(last) = cmds.last_mut() {
+                            if !l.trim().is_empty() {
+                                last.1.push(l.to_string());
+                            }
+                        }
+                    }
+                    blocks.push(cmds);
+                }
+                Some(_) => {}
+                None => block = Some(Vec::new()),
+            }
+        } else if let Some(b) = block.as_mut() {
+            b.push(line);
+        }
+    }
+    blocks
+}
+
+/// Whether the `i`-th word of a README line is a time or depends on the
+/// machine: a number before a unit of time or a thread count, a ratio
+/// (`1.49x`), or in a table column whose header ends in `_ms`.
+fn varies(words: &[&str], i: usize, header: Option<&[&str]>) -> bool {
+    let bare = |w: &str| w.trim_matches(|c: char| "(),;:".contains(c)).to_string();
+    let w = bare(words[i]);
+    let number = |s: &str| s.parse::<f64>().is_ok();
+    if let Some(h) = header
+        && h.get(i).is_some_and(|h| h.ends_with("_ms"))
+    {
+        return true;
+    }
+    if w.ends_with('x') && number(&w[..w.len() - 1]) {
+        return true;
+    }
+    let next = words.get(i + 1).map(|n| bare(n)).unwrap_or_default();
+    number(&w) && ["ms", "s", "M", "ns", "threads", "thread"].contains(&next.as_str())
+}
+
+fn same(expected: &str, got: &str, header: Option<&[&str]>) -> bool {
+    let (e, g): (Vec<&str>, Vec<&str>) = (
+        expected.split_whitespace().collect(),
+        got.split_whitespace().collect(),
+    );
+    e.len() == g.len() && (0..e.len()).all(|i| e[i] == g[i] || varies(&e, i, header))
+}
+
+#[test]
+fn every_readme_example_prints_what_the_readme_shows() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let bin = Path::new(env!("CARGO_BIN_EXE_tomstar")).parent().unwrap();
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let mut checked = 0;
+    let mut wrong = Vec::new();
+    for block in examples(&readme) {
+        let dir = tempfile::tempdir().unwrap();
+        for sub in ["maps", "tests"] {
+            std::os::unix::fs::symlink(root.join(sub), dir.path().join(sub)).unwrap();
+        }
+        for (cmd, expected) in block {
+            let out = Command::new("sh")
+                .arg("-c")
+                .arg(format!("{cmd} 2>&1"))
+                .env("PATH", &path)
+                .current_dir(dir.path())
+                .output()
+                .unwrap();
+            let got: Vec<String> = String::from_utf8_lossy(&out.stdout)
+                .lines()
+                .filter(|l| !l.trim().is_empty())
+                .map(str::to_string)
+                .collect();
+            // A table's header names its columns for the rows below it.
+            let mut header: Option<Vec<&str>> = None;
+            let ok = got.len() == expected.len()
+                && expected.iter().zip(&got).all(|(e, g)| {
+                    let words: Vec<&str> = e.split_whitespace().collect();
+                    if words.iter().any(|w| w.ends_with("_ms")) {
+                        header = Some(words.clone());
+                    }
+                    same(e, g, header.as_deref())
+                });
+            checked += 1;
+            if !ok {
+                wrong.push(format!(
+                    "$ {cmd}\n--- README\n{}\n--- got\n{}",
+                    expected.join("\n"),
+                    got.join("\n")
+                ));
+            }
+        }
+    }
+    assert!(checked >= 15, "only {checked} examples found");
+    assert!(wrong.is_empty(), "{}", wrong.join("\n\n"));
+}
+
+#[test]
+fn the_comparison_ignores_times_only() {
+    assert!(same(
+        "length 45.7696, 0.111 ms",
+        "length 45.7696, 9.999 ms",
+        None
+    ));
+    assert!(!same(
+        "length 45.7696, 0.111 ms",
+        "length 45.7697, 0.111 ms",
+        None
+    ));
+    assert!(!same("72 expanded", "73 expanded", None));
+    let h = ["method", "length", "time_mean_ms"];
+    assert!(same("A* 61.2 0.068", "A* 61.2 0.5", Some(&h)));
+    assert!(!same("A* 61.2 0.068", "A* 61.3 0.068", Some(&h)));
+}
