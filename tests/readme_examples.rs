@@ -46,8 +46,12 @@ fn varies(words: &[&str], i: usize, header: Option<&[&str]>) -> bool {
     let bare = |w: &str| w.trim_matches(|c: char| "(),;:".contains(c)).to_string();
     let w = bare(words[i]);
     let number = |s: &str| s.parse::<f64>().is_ok();
+    // Columns counted from the right: a label may have two words.
     if let Some(h) = header
-        && h.get(i).is_some_and(|h| h.ends_with("_ms"))
+        && (h.len() + i)
+            .checked_sub(words.len())
+            .and_then(|k| h.get(k))
+            .is_some_and(|h| h.ends_with("_ms"))
     {
         return true;
     }
