@@ -386,10 +386,8 @@ fn paths_and_pictures_out() {
         .collect();
     assert_eq!(steps, ["0", "1", "2"].into_iter().collect());
     assert!(std::fs::read(d("r.png")).unwrap().starts_with(b"\x89PNG"));
-    for bad in [&["plan", "maps/ryu2_multipath.map", "--path-out", &d("x.txt")][..]] {
-        let (code, _, err) = tomstar(bad);
-        assert_eq!(code, 2, "{err}");
-    }
+    let (code, _, err) = tomstar(&["plan", "maps/ryu2_multipath.map", "--path-out", &d("x.txt")]);
+    assert_eq!(code, 2, "{err}");
 }
 
 /// A map converted to MovingAI's format feeds `scen`: the fixture's 395

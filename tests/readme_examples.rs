@@ -21,10 +21,10 @@ fn examples(readme: &str) -> Vec<Vec<(String, Vec<String>)>> {
                     for l in lines {
                         if let Some(c) = l.strip_prefix("$ ") {
                             cmds.push((c.to_string(), Vec::new()));
-                        } else if let Some(last) = cmds.last_mut() {
-                            if !l.trim().is_empty() {
-                                last.1.push(l.to_string());
-                            }
+                        } else if let Some(last) = cmds.last_mut()
+                            && !l.trim().is_empty()
+                        {
+                            last.1.push(l.to_string());
                         }
                     }
                     blocks.push(cmds);

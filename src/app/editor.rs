@@ -340,6 +340,7 @@ impl Editor {
     }
 
     /// Undo and redo steps kept (each a copy of the map), at most 100 each way.
+    #[cfg(test)]
     pub fn history_len(&self) -> usize {
         self.undo.len().max(self.redo.len())
     }

@@ -309,7 +309,7 @@ mod tests {
         let bytes = write_map_png(&m).unwrap();
         assert_eq!(parse_png(&bytes, 128).unwrap(), m);
         // A picture without the mark is read by luminance only.
-        let picture = encode_rgb(9, 6, &vec![0u8; 9 * 6 * 3]).unwrap();
+        let picture = encode_rgb(9, 6, &[0u8; 9 * 6 * 3]).unwrap();
         assert_eq!(
             parse_png(&picture, 128).unwrap().find(Cell::Obstacle).len(),
             54
