@@ -536,7 +536,6 @@ impl Level {
         if self.kel.is_empty() {
             return std::array::from_fn(|j| self.soa[j][i]);
         }
-        let (d, h, g) = (KE[0][0], KE[0][1], KE[0][2]);
         let s = self.stride;
         let (nw, sw, ne, se) = (
             self.kel[i - s - 1],
@@ -544,17 +543,7 @@ impl Level {
             self.kel[i - 1],
             self.kel[i],
         );
-        let mut st = [
-            g * nw,
-            h * (nw + sw),
-            g * sw,
-            h * (nw + ne),
-            d * (nw + ne + sw + se),
-            h * (sw + se),
-            g * ne,
-            h * (ne + se),
-            g * se,
-        ];
+        let mut st = element_stencil(nw, ne, sw, se);
         for (j, o) in self.offsets().into_iter().enumerate() {
             if j != 4 && self.fixed[(i as isize + o) as usize] {
                 st[j] = 0.0;
@@ -720,6 +709,24 @@ fn prolong_operator(coarse: &Level, fine: &mut Level) {
             fine.x[i] += e;
         }
     }
+}
+
+/// A node's 9-point stencil (order `(dc+1)*3 + (dr+1)`) from the
+/// conductivities of its four elements, each contributing `k KE`.
+#[inline(always)]
+fn element_stencil(nw: f64, ne: f64, sw: f64, se: f64) -> [f64; 9] {
+    let (d, h, g) = (KE[0][0], KE[0][1], KE[0][2]);
+    [
+        g * nw,
+        h * (nw + sw),
+        g * sw,
+        h * (nw + ne),
+        d * (nw + ne + sw + se),
+        h * (sw + se),
+        g * ne,
+        h * (ne + se),
+        g * se,
+    ]
 }
 
 /// The sequential part of a Gauss-Seidel sweep down (`forward`) or up one
@@ -1384,7 +1391,6 @@ impl Multigrid {
                 let e = r as usize * cols + c as usize;
                 if self.active[e] { k[e] } else { 0.0 }
             };
-            let (d, h, g) = (KE[0][0], KE[0][1], KE[0][2]);
             for c in 0..=cols {
                 for r in 0..=rows {
                     let i = fine.idx(r, c);
@@ -1401,18 +1407,7 @@ impl Multigrid {
                         ke(ri, ci - 1),
                         ke(ri, ci),
                     );
-                    // Order (dc+1)*3 + (dr+1).
-                    let mut s = [
-                        g * nw,
-                        h * (nw + sw),
-                        g * sw,
-                        h * (nw + ne),
-                        d * (nw + ne + sw + se),
-                        h * (sw + se),
-                        g * ne,
-                        h * (ne + se),
-                        g * se,
-                    ];
+                    let mut s = element_stencil(nw, ne, sw, se);
                     let off = fine.offsets();
                     for j in 0..9 {
                         if j != 4 && self.held[(i as isize + off[j]) as usize] {
