@@ -197,6 +197,30 @@ pub const MULTIRES_CELLS: usize = 10_000;
 /// the path instead of 114).
 pub const MASS_CARRY_CELLS: usize = 100_000;
 
+/// The coarse map keeps the leg's way when its geodesic (in fine elements)
+/// is within this share of the fine one's.
+const UNFAITHFUL: f64 = 0.25;
+
+/// The first mass bound, as a multiple of the geodesic distance, where the
+/// coarse map does not keep the leg's way: a channel three elements wide
+/// (TOM's channels settle two to three elements wide; the filter spreads a
+/// cell's sensitivity over its neighbours). The shipped depot's far-apart leg
+/// runs through a strip outside the building wall and a diagonal squeeze;
+/// from 1.5 it needed three raises (158 iterations), from 2.6 none (35).
+const UNFAITHFUL_MASS_FACTOR: f64 = 3.0;
+
+/// What the coarse pre-solve gave.
+enum Coarse {
+    /// A field and its mass, to start the fine grid from.
+    Start(CoarseStart),
+    /// The coarse map does not keep the leg's way: no field and no mass to
+    /// learn from (see [`UNFAITHFUL_MASS_FACTOR`]).
+    Unfaithful,
+    /// Nothing to learn (too small, the ends in one block, or its field did
+    /// not connect).
+    None,
+}
+
 /// What the coarse pre-solve hands the fine grid.
 struct CoarseStart {
     mmin: f64,
@@ -224,9 +248,12 @@ fn coarse_start<O: Observer + ?Sized>(
     segment: usize,
     observer: &mut O,
     timing: &mut Timing,
-) -> Result<Option<CoarseStart>, PlanError> {
+) -> Result<Coarse, PlanError> {
     let Ok(mut coarse) = map.coarsen(2) else {
-        return Ok(None);
+        return Ok(Coarse::None);
+    };
+    let Some((path, mut fine_length)) = shortest_path(map, start, goal, observer)? else {
+        return Ok(Coarse::None);
     };
     // Only this leg's ends matter: other special cells become free.
     coarse.clear_special();
@@ -234,7 +261,7 @@ fn coarse_start<O: Observer + ?Sized>(
     let (mut cs, mut cg) = (half(start), half(goal));
     let mut paint = Vec::new();
     if cs == cg {
-        return Ok(None);
+        return Ok(Coarse::None);
     }
     // The coarse ends are free cells even where their blocks hold an obstacle.
     let (was_s, was_g) = (coarse.get(cs), coarse.get(cg));
@@ -249,9 +276,6 @@ fn coarse_start<O: Observer + ?Sized>(
         // The coarse cells of the fine shortest path that the coarse map
         // joins to the path's middle: the coarse leg runs between the first
         // and the last of them.
-        let Some((path, _)) = shortest_path(map, start, goal, observer)? else {
-            return Ok(None);
-        };
         let grid = Grid::new(&coarse, Connectivity::Eight, Corners::Cut);
         let mid = path.len() / 2;
         let Some(anchor) = (0..path.len())
@@ -266,7 +290,7 @@ fn coarse_start<O: Observer + ?Sized>(
             .map(|i| half(path[i]))
             .find(|&p| grid.is_passable(p))
         else {
-            return Ok(None);
+            return Ok(Coarse::None);
         };
         if observer.cancelled() {
             return Err(PlanError::Cancelled);
@@ -277,20 +301,24 @@ fn coarse_start<O: Observer + ?Sized>(
             path.iter().position(|&p| joins(p)),
             path.iter().rposition(|&p| joins(p)),
         ) else {
-            return Ok(None);
+            return Ok(Coarse::None);
         };
         (cs, cg) = (half(path[first]), half(path[last]));
         paint.extend_from_slice(&path[..first]);
         paint.extend_from_slice(&path[last + 1..]);
+        fine_length = path_length(&path[first..=last]);
         if cs == cg {
-            return Ok(None);
+            return Ok(Coarse::None);
         }
         coarse.set(cs, Cell::Start);
         coarse.set(cg, Cell::Goal);
-        // Coarsening closed a passage in the middle too: the coarse map says nothing.
-        if !geodesic(&coarse, cs, cg, observer)?.is_finite() {
-            return Ok(None);
-        }
+    }
+    // A coarse map that does not keep the leg's way (a passage in the middle
+    // closed, a wall opened where an end's block was forced free) says
+    // nothing about the fine field: its channel would run elsewhere.
+    let coarse_length = 2.0 * geodesic(&coarse, cs, cg, observer)?;
+    if (coarse_length - fine_length).abs() > UNFAITHFUL * fine_length {
+        return Ok(Coarse::Unfaithful);
     }
     let check = || observer.cancelled();
     let mut quiet = CancelOnly(&check);
@@ -298,7 +326,10 @@ fn coarse_start<O: Observer + ?Sized>(
     let connected = super::extract::extract(&coarse, &out.density, cs, cg)
         .path
         .is_some();
-    Ok(connected.then(|| CoarseStart {
+    if !connected {
+        return Ok(Coarse::None);
+    }
+    Ok(Coarse::Start(CoarseStart {
         mmin: out.mmin,
         iterations: out.iterations,
         density: out.density,
@@ -955,7 +986,14 @@ fn optimize_from<O: Observer + ?Sized>(
     // to this grid, is most of the way to this grid's answer.
     check(observer)?;
     let coarse = if warm.is_none() && insulating && params.mmin.is_none() && ne > MULTIRES_CELLS {
-        coarse_start(map, start, goal, params, segment, observer, timing)?
+        match coarse_start(map, start, goal, params, segment, observer, timing)? {
+            Coarse::Start(c) => Some(c),
+            Coarse::Unfaithful => {
+                mmin *= UNFAITHFUL_MASS_FACTOR / params.auto_mass_factor.max(f64::MIN_POSITIVE);
+                None
+            }
+            Coarse::None => None,
+        }
     } else {
         None
     };
@@ -1081,4 +1119,50 @@ fn optimize_from<O: Observer + ?Sized>(
         mass_met: bound_at_end <= mmin && vol <= 1.05 * mmin,
         rounds,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planner::NoObserver;
+
+    /// A 12x12 map with a one-cell wall across row 5, open only at column 0:
+    /// the leg (6, 11) -> (4, 11) goes round through the door, 24 elements.
+    fn walled() -> Map {
+        let mut map = Map::reset(12, 12);
+        map.clear_special();
+        for c in 1..12 {
+            map.set((5, c), Cell::Obstacle);
+        }
+        map
+    }
+
+    fn coarse_of(map: &Map, start: Pos, goal: Pos) -> Coarse {
+        let mut timing = Timing::default();
+        coarse_start(
+            map,
+            start,
+            goal,
+            &TomParams::default(),
+            0,
+            &mut NoObserver,
+            &mut timing,
+        )
+        .expect("no cancel, no numerics at 6x6")
+    }
+
+    #[test]
+    fn a_coarse_map_that_opens_a_wall_is_not_learnt_from() {
+        // The goal's block (rows 4-5) holds the wall; forced free, it joins the
+        // start's block straight through the wall: 2 elements instead of 24.
+        assert!(matches!(
+            coarse_of(&walled(), (6, 11), (4, 11)),
+            Coarse::Unfaithful
+        ));
+        // The same map with the ends away from the wall keeps the leg's way.
+        assert!(matches!(
+            coarse_of(&walled(), (8, 11), (2, 11)),
+            Coarse::Start(_)
+        ));
+    }
 }
