@@ -421,7 +421,9 @@ fn bench_runs_outside_the_repository() {
     // The study's cases are compiled in: a bench from another folder works.
     let tmp = tempfile::tempdir().unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_tomstar"))
-        .args(["bench", "--repeat", "1", "--sizes", "40", "--out", "b"])
+        .args([
+            "bench", "--quick", "--repeat", "1", "--sizes", "40", "--out", "b",
+        ])
         .current_dir(tmp.path())
         .output()
         .unwrap();
@@ -969,4 +971,86 @@ fn inputs_refused_with_what_is_wrong() {
         assert!(err.contains(says), "{args:?}: {err}");
         assert!(out.is_empty(), "{args:?}: {out}");
     }
+}
+
+/// `bench --only tom`: a row per map, from the refinement series, the study's
+/// cases and every map of a `--tom-maps` folder (a ROS map in a subfolder read
+/// through its YAML, not its image alone), each with TOM's iterations, rounds
+/// and solver; the quick run leaves the section out unless asked.
+#[test]
+fn bench_tom_section_has_a_row_per_map() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("maps");
+    std::fs::create_dir_all(dir.join("ros")).unwrap();
+    std::fs::copy("maps/maze.map", dir.join("maze.map")).unwrap();
+    // A 24x24 ROS map: free (254) with a wall across the middle but a gap.
+    let mut pgm = b"P5\n24 24\n255\n".to_vec();
+    for r in 0..24 {
+        for c in 0..24 {
+            pgm.push(if r == 12 && c > 4 { 0 } else { 254 });
+        }
+    }
+    std::fs::write(dir.join("ros/room.pgm"), pgm).unwrap();
+    std::fs::write(
+        dir.join("ros/room.yaml"),
+        "image: room.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("b");
+    let (code, _, err) = tomstar(&[
+        "bench",
+        "--quick",
+        "--only",
+        "tom",
+        "--repeat",
+        "1",
+        "--sizes",
+        "40",
+        "--no-realmaps",
+        "--tom-maps",
+        dir.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let csv = std::fs::read_to_string(out.join("tom_maps.csv")).unwrap();
+    let names: Vec<&str> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "ryu2_multipath.map refined to 40x40",
+            "ryu1_symmetric.map",
+            "ryu2_multipath.map",
+            "astar_challenge.map",
+            "maze.map",
+            "ryu1_stopover.map",
+            "ryu2_stopover.map",
+            "maze.map",
+            "ros/room.yaml",
+        ],
+        "{csv}"
+    );
+    for line in csv.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        // A path, as long as the optimum or longer, after some iterations.
+        let (astar, tom): (f64, f64) = (f[2].parse().unwrap(), f[3].parse().unwrap());
+        assert!(tom >= astar - 1e-9 && tom < 1.2 * astar, "{line}");
+        assert!(f[6].parse::<u64>().unwrap() >= 1, "{line}");
+        assert!(["mg", "direct", "recycled"].contains(&f[8]), "{line}");
+    }
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("## TOM on every map"), "{report}");
+    // A quick run of every section leaves it out; the full run and --only keep it.
+    use tomstar::bench::{BenchConfig, BenchSection};
+    assert!(!BenchConfig::quick().runs(BenchSection::Tom));
+    assert!(BenchConfig::full().runs(BenchSection::Tom));
+    let only = BenchConfig {
+        only: vec![BenchSection::Tom],
+        ..BenchConfig::quick()
+    };
+    assert!(only.runs(BenchSection::Tom) && !only.runs(BenchSection::Study));
 }

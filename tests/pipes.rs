@@ -99,6 +99,7 @@ fn every_command_survives_a_closed_pipe() {
     // The benchmark, as small as it goes (every case once, one size).
     let bench = [
         "bench",
+        "--quick",
         "--repeat",
         "1",
         "--sizes",

@@ -28,6 +28,7 @@ pub mod report;
 pub mod scen;
 pub mod study;
 pub mod terrain;
+pub mod tom_maps;
 
 pub use scen::{Mismatch, ScenLine, ScenOptions, ScenPlanner, ScenSummary, run_scen};
 
@@ -59,6 +60,12 @@ pub struct BenchConfig {
     pub skip_realmaps: bool,
     /// Run only these sections (empty: all of them).
     pub only: Vec<BenchSection>,
+    /// Folders of maps for "TOM on every map" (any format `plan` reads, ROS
+    /// maps in subfolders), at full resolution; empty: the shipped maps.
+    pub tom_maps: Vec<PathBuf>,
+    /// Whether a run of every section includes "TOM on every map" (a few
+    /// minutes: the full run does, the quick one only when asked by `only`).
+    pub tom_section: bool,
 }
 
 /// A section of the benchmark report, to run alone with `--only`.
@@ -74,12 +81,18 @@ pub enum BenchSection {
     Terrain,
     /// The hybrid TOM -> A* against A*.
     Hybrid,
+    /// TOM on every map at full resolution, start and goal far apart.
+    Tom,
 }
 
 impl BenchConfig {
     /// Whether a section is to run.
     pub fn runs(&self, section: BenchSection) -> bool {
-        self.only.is_empty() || self.only.contains(&section)
+        if self.only.is_empty() {
+            section != BenchSection::Tom || self.tom_section
+        } else {
+            self.only.contains(&section)
+        }
     }
 
     /// The full run: 10 repeats, sides 40..240, 480 and 960.
@@ -92,6 +105,8 @@ impl BenchConfig {
             realmaps: None,
             skip_realmaps: false,
             only: Vec::new(),
+            tom_maps: Vec::new(),
+            tom_section: true,
         }
     }
 
@@ -100,6 +115,7 @@ impl BenchConfig {
         BenchConfig {
             repeat: 2,
             sizes: vec![40, 80, 120, 160, 200, 240],
+            tom_section: false,
             ..BenchConfig::full()
         }
     }
@@ -259,6 +275,11 @@ pub fn run_bench(
         source,
     })?;
     let more = more_planner_maps(config, &real)?;
+    let tom_maps = if config.runs(BenchSection::Tom) {
+        tom_maps::maps(config)?
+    } else {
+        Vec::new()
+    };
     let runs = |section| u64::from(config.runs(section));
     let total = runs(BenchSection::Study)
         * (cases::MEASUREMENTS * study::CASES.len() as u64
@@ -267,7 +288,8 @@ pub fn run_bench(
         + runs(BenchSection::Planners) * planners::MEASUREMENTS * more.len() as u64
         + runs(BenchSection::Replan) * (1 + real.len().min(1) as u64)
         + runs(BenchSection::Terrain) * terrain::MEASUREMENTS
-        + runs(BenchSection::Hybrid) * hybrid::measurements(config, real.len());
+        + runs(BenchSection::Hybrid) * hybrid::measurements(config, real.len())
+        + tom_maps::MEASUREMENTS * tom_maps.len() as u64;
     let mut b = Bench {
         out: config.out.clone(),
         report: String::new(),
@@ -305,6 +327,9 @@ pub fn run_bench(
     }
     if config.runs(BenchSection::Hybrid) {
         hybrid::section(&mut b, config, &real)?;
+    }
+    if config.runs(BenchSection::Tom) {
+        tom_maps::section(&mut b, &tom_maps)?;
     }
     for s in &skipped {
         b.report += &format!("Skipped: {s}\n\n");

@@ -20,7 +20,8 @@ pub(super) struct BenchArgs {
     /// Output folder.
     #[arg(long, default_value = "bench-out")]
     out: PathBuf,
-    /// Fewer repeats (2, unless --repeat says) and sizes up to 240 (unless --sizes says).
+    /// Fewer repeats (2, unless --repeat says), sizes up to 240 (unless --sizes says), and
+    /// no "TOM on every map" (unless --only or --tom-maps asks for it).
     #[arg(long)]
     quick: bool,
     /// A folder of ROS maps (a YAML and its image, in the folder or its subfolders).
@@ -32,6 +33,10 @@ pub(super) struct BenchArgs {
     /// Run only these sections of the report (comma-separated; default: all).
     #[arg(long, value_enum, value_delimiter = ',')]
     only: Vec<BenchSectionArg>,
+    /// Folders of maps for the "TOM on every map" section (any format plan
+    /// reads; ROS maps in subfolders), at full resolution [default: the shipped maps].
+    #[arg(long = "tom-maps", value_name = "DIR")]
+    tom_maps: Vec<PathBuf>,
     /// The same as `--only hybrid` (kept for older scripts).
     #[arg(long, hide = true)]
     only_hybrid: bool,
@@ -50,6 +55,8 @@ enum BenchSectionArg {
     Terrain,
     /// The hybrid TOM -> A* against A*.
     Hybrid,
+    /// TOM on every map at full resolution, start and goal far apart.
+    Tom,
 }
 
 impl From<BenchSectionArg> for tomstar::bench::BenchSection {
@@ -61,6 +68,7 @@ impl From<BenchSectionArg> for tomstar::bench::BenchSection {
             BenchSectionArg::Replan => S::Replan,
             BenchSectionArg::Terrain => S::Terrain,
             BenchSectionArg::Hybrid => S::Hybrid,
+            BenchSectionArg::Tom => S::Tom,
         }
     }
 }
@@ -79,6 +87,9 @@ impl BenchArgs {
             out: self.out.clone(),
             realmaps: self.realmaps.clone(),
             skip_realmaps: self.no_realmaps,
+            tom_maps: self.tom_maps.clone(),
+            // --tom-maps asks for the section even in a quick run.
+            tom_section: base.tom_section || !self.tom_maps.is_empty(),
             only: self
                 .only
                 .iter()
