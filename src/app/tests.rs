@@ -1131,3 +1131,35 @@ fn the_screenshot_option_says_the_replay_is_skipped() {
     assert!(!help("screenshot").contains("replay have ended"));
     assert!(help("figure").contains("SVG"));
 }
+
+/// At 800x600 every toolbar slider keeps its label inside the window (they
+/// wrap onto new rows), and the results panel's row of tabs and buttons
+/// wraps instead of widening the panel past the window's edge (which left
+/// the table's right columns with nothing to scroll).
+#[test]
+fn at_800x600_the_sliders_and_the_results_row_stay_in_the_window() {
+    let mut h = Harness::builder()
+        .with_size(Vec2::new(800.0, 600.0))
+        .build_ui_state(|ui, app: &mut TomstarApp| app.root_ui(ui), quick_app());
+    h.run();
+    h.get_by_label("Go").click();
+    wait_done(&mut h);
+    h.run();
+    for label in [
+        "timeline",
+        "exp/s",
+        "it/s",
+        "Fit",
+        "Copy CSV",
+        "Copy Markdown",
+    ] {
+        // A slider's value field carries its label too.
+        for node in h.get_all_by_label(label) {
+            let r = node.rect();
+            assert!(
+                r.min.x >= 0.0 && r.max.x <= 800.0 && r.max.y <= 600.0,
+                "{label}: {r:?}"
+            );
+        }
+    }
+}

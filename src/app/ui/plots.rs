@@ -4,7 +4,7 @@
 use crate::app::session::Session;
 use egui::Color32;
 use egui::{Pos2, Rect};
-use egui_plot::{Line, Plot, PlotPoints, VLine};
+use egui_plot::{GridInput, GridMark, Line, Plot, PlotPoints, VLine};
 use tomstar::compare::Row;
 
 /// Line colours per TOM job.
@@ -187,6 +187,8 @@ pub fn convergence(ui: &mut egui::Ui, session: &Session) {
             .height(h)
             .x_axis_label("iteration")
             .y_axis_label("log10 compliance")
+            .y_grid_spacer(nice_marks)
+            .y_axis_formatter(mark_text)
             .show(ui, |p| {
                 for (k, j) in toms.iter().enumerate() {
                     let pts: PlotPoints = j
@@ -202,7 +204,9 @@ pub fn convergence(ui: &mut egui::Ui, session: &Session) {
             .width(w)
             .height(h)
             .x_axis_label("iteration")
-            .y_axis_label("volume")
+            .y_axis_label("volume fraction")
+            .y_grid_spacer(nice_marks)
+            .y_axis_formatter(mark_text)
             .show(ui, |p| {
                 for (k, j) in toms.iter().enumerate() {
                     let pts: PlotPoints = j.history.iter().map(|h| [h.0, h.2]).collect();
@@ -211,4 +215,85 @@ pub fn convergence(ui: &mut egui::Ui, session: &Session) {
                 }
             });
     });
+}
+
+/// Grid marks 1, 2 or 5 times a power of ten apart and at least ~32 px
+/// apart (egui_plot labels a y mark only from 20 px, fully from 30):
+/// egui_plot's own marks are powers of ten apart, so a plot ~150 px high over
+/// less than a decade (TOM's log compliance spans 3.5-4.8 on case 2) showed a
+/// single labelled tick, and the volume fraction none.
+fn nice_marks(input: GridInput) -> Vec<GridMark> {
+    let (lo, hi) = input.bounds;
+    let range = hi - lo;
+    // `base_step_size` is the value of the grid's minimum spacing (8 px).
+    let raw = 4.0 * input.base_step_size;
+    if !range.is_finite() || range <= 0.0 || !raw.is_finite() || raw <= 0.0 {
+        return Vec::new();
+    }
+    let magnitude = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * magnitude)
+        .find(|&s| s >= raw)
+        .unwrap_or(10.0 * magnitude);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last)
+        .map(|k| GridMark {
+            value: k as f64 * step,
+            step_size: step,
+        })
+        .collect()
+}
+
+/// A mark's value with as many decimals as its step needs (egui_plot's own
+/// formatter wrote 3.5, 4.0 and 4.5 all as "4").
+fn mark_text(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
+    let decimals = (-mark.step_size.log10().floor()).clamp(0.0, 6.0) as usize;
+    format!("{:.*}", decimals, mark.value)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The marks of a plot 150 px high (the convergence plots at 1280x800).
+    fn marks(lo: f64, hi: f64) -> Vec<f64> {
+        nice_marks(GridInput {
+            bounds: (lo, hi),
+            base_step_size: (hi - lo) / 150.0 * 8.0,
+        })
+        .into_iter()
+        .map(|m| m.value)
+        .collect()
+    }
+
+    #[test]
+    fn every_convergence_axis_gets_at_least_three_round_ticks() {
+        for (lo, hi) in [
+            (3.7, 4.5),
+            (0.0, 1.0),
+            (0.001, 0.06),
+            (6.0, 9.0),
+            (-2.0, 250.0),
+        ] {
+            let m = marks(lo, hi);
+            assert!((3..=5).contains(&m.len()), "{lo}..{hi}: {m:?}");
+            assert!(m.iter().all(|v| (lo..=hi).contains(v)), "{lo}..{hi}: {m:?}");
+            // Round numbers: a multiple of 1, 2 or 5 times a power of ten.
+            let step = m[1] - m[0];
+            let mantissa = step / 10f64.powf(step.log10().floor());
+            assert!(
+                [1.0, 2.0, 5.0].iter().any(|x| (mantissa - x).abs() < 1e-6),
+                "{step}"
+            );
+        }
+        assert!(marks(1.0, 1.0).is_empty());
+        let text = |value, step_size| mark_text(GridMark { value, step_size }, &(0.0..=1.0));
+        assert_eq!(
+            [text(3.5, 0.5), text(4.0, 0.5), text(0.2, 0.2)],
+            ["3.5", "4.0", "0.2"]
+        );
+        assert_eq!(text(20.0, 10.0), "20");
+    }
 }

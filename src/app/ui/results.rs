@@ -27,7 +27,10 @@ pub enum Tab {
 /// would move under the pointer).
 pub fn ui(ui: &mut egui::Ui, session: &Session, live: &Live, tab: &mut Tab) {
     let rows = session.rows();
-    ui.horizontal(|ui| {
+    // Wrapped, not one row: a row wider than the window would widen the
+    // panel past the window's edge, and the table's scroll area with it, so
+    // its right columns were cut off with nothing to scroll (800x600).
+    ui.horizontal_wrapped(|ui| {
         ui.selectable_value(tab, Tab::Table, "Results");
         ui.selectable_value(tab, Tab::Times, "Time plot");
         ui.selectable_value(tab, Tab::Convergence, "TOM convergence");
@@ -51,15 +54,18 @@ pub fn ui(ui: &mut egui::Ui, session: &Session, live: &Live, tab: &mut Tab) {
                 .copy_text(format_table(&rows, TableFormat::Markdown));
         }
     });
-    let area = ui.available_rect_before_wrap();
+    let area = ui.available_rect_before_wrap().intersect(ui.clip_rect());
     ui.allocate_rect(area, egui::Sense::hover());
     let mut inner = ui.new_child(egui::UiBuilder::new().max_rect(area));
     inner.set_clip_rect(area.intersect(ui.clip_rect()));
     let ui = &mut inner;
     match tab {
         Tab::Table => {
+            // Bars always shown: in a narrow window the right columns are off
+            // screen, and a bar that appears only on hover does not say so.
             egui::ScrollArea::both()
                 .auto_shrink([false, false])
+                .scroll_bar_visibility(egui::scroll_area::ScrollBarVisibility::AlwaysVisible)
                 .show(ui, |ui| table(ui, session));
         }
         Tab::Times => plots::times(ui, &rows),

@@ -98,21 +98,24 @@ pub fn ui(
             if ui.button(">|").on_hover_text("Show the results").clicked() {
                 actions.push(Action::ToEnd);
             }
-            let mut t = session.time();
-            let end = session.duration().max(1e-3);
-            if ui
-                .add(
-                    egui::Slider::new(&mut t, 0.0..=end)
-                        .show_value(false)
-                        .text("timeline"),
-                )
-                .on_hover_text("Drag to scrub through the run")
-                .changed()
-            {
-                actions.push(Action::Seek(t));
-            }
         });
+        let mut t = session.time();
+        let end = session.duration().max(1e-3);
+        wrap_before_slider(ui);
+        if ui
+            .add_enabled(
+                has_replay,
+                egui::Slider::new(&mut t, 0.0..=end)
+                    .show_value(false)
+                    .text("timeline"),
+            )
+            .on_hover_text("Drag to scrub through the run")
+            .changed()
+        {
+            actions.push(Action::Seek(t));
+        }
         ui.separator();
+        wrap_before_slider(ui);
         ui.add(
             egui::Slider::new(&mut settings.astar_pace, 10.0..=1e6)
                 .logarithmic(true)
@@ -120,6 +123,7 @@ pub fn ui(
                 .text("exp/s"),
         )
         .on_hover_text("Replay pace of A*: expansions per second");
+        wrap_before_slider(ui);
         ui.add(
             egui::Slider::new(&mut settings.tom_pace, 0.5..=200.0)
                 .logarithmic(true)
@@ -150,4 +154,13 @@ pub fn ui(
             actions.push(Action::Zoom(0.8));
         }
     });
+}
+
+/// A slider with its label and value is one horizontal group, which a
+/// wrapping row does not break: start a new row where it would be cut off
+/// (at 800 px the timeline lost its label, the paces went off screen).
+fn wrap_before_slider(ui: &mut egui::Ui) {
+    if ui.available_size_before_wrap().x < ui.spacing().slider_width + 110.0 {
+        ui.end_row();
+    }
 }
