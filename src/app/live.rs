@@ -80,8 +80,9 @@ impl TomStat {
     }
 }
 
-/// The live planner's state.
-pub struct Live {
+/// What the user sets (the editor's controls write these directly).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LiveConfig {
     /// The mode.
     pub mode: LiveMode,
     /// The robot's speed in cells per second (Drive).
@@ -92,6 +93,23 @@ pub struct Live {
     pub tom: bool,
     /// TOM's settings (the editor's, set every frame).
     pub tom_params: TomParams,
+}
+
+impl Default for LiveConfig {
+    fn default() -> LiveConfig {
+        LiveConfig {
+            mode: LiveMode::Off,
+            speed: 8.0,
+            sensor: 4,
+            tom: true,
+            tom_params: TomParams::default(),
+        }
+    }
+}
+
+/// D* Lite's part: the repairing search, what it knows of the map, its path.
+#[derive(Default)]
+pub struct DStarPart {
     replanner: Option<Replanner>,
     /// Passability as the planner knows it (Drive: as the robot has seen it).
     known: Vec<bool>,
@@ -101,91 +119,115 @@ pub struct Live {
     rules: (Connectivity, Corners, bool),
     /// The current path, from the start (Live) or the robot (Drive).
     pub path: Vec<Pos>,
-    /// The path before the last change that blocked it (empty: none).
-    pub ghost: Vec<Pos>,
-    /// The ghost's length.
-    pub ghost_length: Option<f64>,
-    /// When the ghost was taken (later blocks within [`BURST`] keep it).
-    ghost_at: Option<Instant>,
     /// The last plan or repair.
     pub last: Option<Repair>,
     /// A* from scratch on the same map, for comparison.
     pub scratch: Option<Scratch>,
-    /// The robot's cell (Drive).
-    pub robot: Option<Pos>,
-    /// How far the robot has gone towards the next cell of the path (cells).
-    travelled: f64,
-    /// A change is waiting to be planned since then.
-    pending: Option<Instant>,
-    /// The last frame's time.
-    last_frame: Option<Instant>,
     /// Repairs since the mode was switched on.
     pub repairs: usize,
+    /// A change is waiting to be planned since then.
+    pending: Option<Instant>,
+}
+
+/// The path before the last change that blocked it, so that the canvas shows
+/// which detour each planner found.
+#[derive(Debug, Clone, Default)]
+pub struct Ghost {
+    /// Its cells (empty: none).
+    pub path: Vec<Pos>,
+    /// Its length.
+    pub length: Option<f64>,
+    /// When it was taken (later blocks within [`BURST`] keep it).
+    at: Option<Instant>,
+}
+
+/// Drive's robot.
+#[derive(Debug, Clone, Default)]
+pub struct Robot {
+    /// Its cell.
+    pub cell: Option<Pos>,
+    /// How far it has gone towards the next cell of the path (cells).
+    travelled: f64,
+    /// The last frame's time.
+    last_frame: Option<Instant>,
+}
+
+/// TOM's part: the running re-plan, the fields it warm-starts from, what it found.
+pub struct TomPart {
+    /// The running job, if any (dropping it cancels it).
+    run: Option<TomRun>,
+    /// The fields after its last plan on the current map: the next warm start.
+    fields: LegFields,
+    /// The running job's first plan (the re-plan) has not arrived yet.
+    awaiting: bool,
+    /// Its path on the map as it is now (empty while it re-plans, or none found).
+    pub path: Vec<Pos>,
+    /// Its last re-plan (warm, or the cold first plan).
+    pub last: Option<TomStat>,
+    /// The cold start timed after it on the same map (a re-plan's comparison).
+    pub cold: Option<TomStat>,
+    /// Its finished re-plans, oldest first (at most [`TOM_HISTORY`]): each
+    /// warm re-plan with the cold start timed after it on the same map.
+    pub history: Vec<(TomStat, Option<TomStat>)>,
+    /// Whether TOM was on last frame (switching it on plans at once).
+    was_on: bool,
+    /// Jobs started, and how many of them a newer change cancelled.
+    pub jobs: usize,
+    /// See [`TomPart::jobs`].
+    pub superseded: usize,
+    /// What TOM's line says.
+    pub status: String,
+}
+
+impl Default for TomPart {
+    fn default() -> TomPart {
+        TomPart {
+            run: None,
+            fields: LegFields::default(),
+            awaiting: false,
+            path: Vec::new(),
+            last: None,
+            cold: None,
+            history: Vec::new(),
+            was_on: true,
+            jobs: 0,
+            superseded: 0,
+            status: String::new(),
+        }
+    }
+}
+
+/// The live planner's state, in its parts.
+pub struct Live {
+    /// What the user set.
+    pub config: LiveConfig,
+    /// D* Lite's search and path.
+    pub dstar: DStarPart,
+    /// The path before the last blocking change.
+    pub ghost: Ghost,
+    /// Drive's robot.
+    pub robot: Robot,
+    /// TOM's re-plans.
+    pub tom: TomPart,
     /// What the status line says.
     pub status: String,
     /// Called by TOM's worker after each result (the app asks for a repaint).
     wake: Arc<dyn Fn() + Send + Sync>,
-    /// TOM's running job, if any (dropping it cancels it).
-    tom_run: Option<TomRun>,
-    /// TOM's fields after its last plan on the current map: the next warm start.
-    tom_fields: LegFields,
-    /// The running job's first plan (the re-plan) has not arrived yet.
-    tom_awaiting: bool,
-    /// TOM's path on the map as it is now (empty while it re-plans, or none found).
-    pub tom_path: Vec<Pos>,
-    /// TOM's last re-plan (warm, or the cold first plan).
-    pub tom_last: Option<TomStat>,
-    /// The cold start timed after it on the same map (a re-plan's comparison).
-    pub tom_cold: Option<TomStat>,
-    /// TOM's finished re-plans, oldest first (at most [`TOM_HISTORY`]):
-    /// each warm re-plan with the cold start timed after it on the same map.
-    pub tom_history: Vec<(TomStat, Option<TomStat>)>,
-    /// Whether TOM was on last frame (switching it on plans at once).
-    tom_was_on: bool,
-    /// TOM jobs started, and how many of them a newer change cancelled.
-    pub tom_jobs: usize,
-    /// See [`Live::tom_jobs`].
-    pub tom_superseded: usize,
-    /// What TOM's line says.
-    pub tom_status: String,
 }
 
 impl Default for Live {
     fn default() -> Live {
         Live {
-            mode: LiveMode::Off,
-            speed: 8.0,
-            sensor: 4,
-            tom: true,
-            tom_params: TomParams::default(),
-            replanner: None,
-            known: Vec::new(),
-            built_for: None,
-            rules: (Connectivity::Eight, Corners::Cut, false),
-            path: Vec::new(),
-            ghost: Vec::new(),
-            ghost_length: None,
-            ghost_at: None,
-            last: None,
-            scratch: None,
-            robot: None,
-            travelled: 0.0,
-            pending: None,
-            last_frame: None,
-            repairs: 0,
+            config: LiveConfig::default(),
+            dstar: DStarPart {
+                rules: (Connectivity::Eight, Corners::Cut, false),
+                ..DStarPart::default()
+            },
+            ghost: Ghost::default(),
+            robot: Robot::default(),
+            tom: TomPart::default(),
             status: String::new(),
             wake: Arc::new(|| {}),
-            tom_run: None,
-            tom_fields: LegFields::default(),
-            tom_awaiting: false,
-            tom_path: Vec::new(),
-            tom_last: None,
-            tom_cold: None,
-            tom_history: Vec::new(),
-            tom_was_on: true,
-            tom_jobs: 0,
-            tom_superseded: 0,
-            tom_status: String::new(),
         }
     }
 }
@@ -196,23 +238,28 @@ impl Live {
     /// Nothing happens when neither changed (the app calls it every frame).
     pub fn set_mode(&mut self, mode: LiveMode, corners: Corners, stopovers: bool) {
         let rules = (Connectivity::Eight, corners, stopovers);
-        if mode == self.mode && rules == self.rules {
+        if mode == self.config.mode && rules == self.dstar.rules {
             return;
         }
         *self = Live {
-            mode,
-            speed: self.speed,
-            sensor: self.sensor,
-            tom: self.tom,
-            tom_was_on: self.tom,
-            tom_params: self.tom_params.clone(),
+            config: LiveConfig {
+                mode,
+                ..self.config.clone()
+            },
+            dstar: DStarPart {
+                rules,
+                pending: Some(Instant::now() - DEBOUNCE),
+                ..DStarPart::default()
+            },
+            tom: TomPart {
+                was_on: self.config.tom,
+                ..TomPart::default()
+            },
             wake: self.wake.clone(),
-            rules,
-            pending: Some(Instant::now() - DEBOUNCE),
             ..Live::default()
         };
         if mode == LiveMode::Off {
-            self.pending = None;
+            self.dstar.pending = None;
         }
     }
 
@@ -224,30 +271,31 @@ impl Live {
     /// The running TOM job's cancellation flag (tests watch it).
     #[cfg(test)]
     pub fn tom_control(&self) -> Option<Arc<tomstar::run::Control>> {
-        self.tom_run.as_ref().map(|r| r.control.clone())
+        self.tom.run.as_ref().map(|r| r.control.clone())
     }
 
     /// Whether TOM is computing a re-plan (or its cold comparison).
     pub fn tom_running(&self) -> bool {
-        self.tom_run.is_some()
+        self.tom.run.is_some()
     }
 
     /// Whether the window must keep redrawing (a robot is driving, or a change
     /// waits for its repair). TOM's worker wakes the window itself.
     pub fn busy(&self) -> bool {
-        match self.mode {
+        match self.config.mode {
             LiveMode::Off => false,
-            LiveMode::Live => self.pending.is_some(),
+            LiveMode::Live => self.dstar.pending.is_some(),
             LiveMode::Drive => {
-                self.pending.is_some() || (self.robot.is_some() && self.path.len() > 1)
+                self.dstar.pending.is_some()
+                    || (self.robot.cell.is_some() && self.dstar.path.len() > 1)
             }
         }
     }
 
     /// The map changed (a stroke, undo, a load): plan again soon.
     pub fn map_changed(&mut self, now: Instant) {
-        if self.mode != LiveMode::Off && self.pending.is_none() {
-            self.pending = Some(now);
+        if self.config.mode != LiveMode::Off && self.dstar.pending.is_none() {
+            self.dstar.pending = Some(now);
         }
     }
 
@@ -257,40 +305,41 @@ impl Live {
     /// teleport it), senses and re-plans.
     pub fn update(&mut self, map: &Map, now: Instant) {
         let dt = self
+            .robot
             .last_frame
             .map_or(0.0, |t| now.saturating_duration_since(t).as_secs_f64())
             .min(0.1);
-        self.last_frame = Some(now);
-        if self.mode == LiveMode::Off {
+        self.robot.last_frame = Some(now);
+        if self.config.mode == LiveMode::Off {
             return;
         }
         self.poll_tom();
-        if self.tom != self.tom_was_on {
-            self.tom_was_on = self.tom;
-            if self.tom {
+        if self.config.tom != self.tom.was_on {
+            self.tom.was_on = self.config.tom;
+            if self.config.tom {
                 // Switched on: TOM plans the map as it is now.
                 self.start_tom(map);
             } else {
                 // Switched off: its job is dropped and its path, now stale, hidden.
-                self.tom_run = None;
-                self.tom_awaiting = false;
-                self.tom_path.clear();
-                self.tom_status.clear();
+                self.tom.run = None;
+                self.tom.awaiting = false;
+                self.tom.path.clear();
+                self.tom.status.clear();
             }
         }
-        let due = self.pending.is_some_and(|t| now >= t + DEBOUNCE);
-        if self.mode == LiveMode::Live && due {
-            self.pending = None;
+        let due = self.dstar.pending.is_some_and(|t| now >= t + DEBOUNCE);
+        if self.config.mode == LiveMode::Live && due {
+            self.dstar.pending = None;
             self.sync(map, None, now);
         }
-        if self.mode == LiveMode::Drive {
-            if self.replanner.is_none() || due {
-                self.pending = None;
-                if self.replanner.is_none() {
+        if self.config.mode == LiveMode::Drive {
+            if self.dstar.replanner.is_none() || due {
+                self.dstar.pending = None;
+                if self.dstar.replanner.is_none() {
                     self.sync(map, None, now);
                 } else if self.stale(map) {
                     // A new start, goal, stops (or size): drive again from the start.
-                    self.replanner = None;
+                    self.dstar.replanner = None;
                     self.sync(map, None, now);
                 }
             }
@@ -301,7 +350,11 @@ impl Live {
     /// The problem Live plans: with the stopovers or without them.
     fn problem(&self, map: &Map) -> Result<Problem, tomstar::map::MapError> {
         let p = map.problem()?;
-        Ok(if self.rules.2 { p } else { p.without_stops() })
+        Ok(if self.dstar.rules.2 {
+            p
+        } else {
+            p.without_stops()
+        })
     }
 
     /// Whether the planner was built for another size, start, goal or stops.
@@ -309,7 +362,7 @@ impl Live {
         let Ok(problem) = self.problem(map) else {
             return true;
         };
-        self.built_for
+        self.dstar.built_for
             != Some((
                 map.rows(),
                 map.cols(),
@@ -327,7 +380,7 @@ impl Live {
             Ok(p) => p,
             Err(e) => {
                 self.status = format!("{e}: nothing to plan");
-                self.replanner = None;
+                self.dstar.replanner = None;
                 self.clear_paths();
                 return;
             }
@@ -348,28 +401,28 @@ impl Live {
             problem.goal,
             problem.stops.clone(),
         );
-        if self.replanner.is_none() || self.built_for.as_ref() != Some(&key) {
-            match Replanner::new(&problem, self.rules.0, self.rules.1) {
-                Ok(r) => self.replanner = Some(r),
+        if self.dstar.replanner.is_none() || self.dstar.built_for.as_ref() != Some(&key) {
+            match Replanner::new(&problem, self.dstar.rules.0, self.dstar.rules.1) {
+                Ok(r) => self.dstar.replanner = Some(r),
                 Err(e) => {
                     self.status = e.to_string();
                     self.clear_paths();
                     return;
                 }
             }
-            self.known = problem.passable();
-            self.built_for = Some(key);
-            self.robot = (self.mode == LiveMode::Drive).then_some(problem.start);
-            self.travelled = 0.0;
-            self.repairs = 0;
-            self.ghost.clear();
-            self.ghost_length = None;
+            self.dstar.known = problem.passable();
+            self.dstar.built_for = Some(key);
+            self.robot.cell = (self.config.mode == LiveMode::Drive).then_some(problem.start);
+            self.robot.travelled = 0.0;
+            self.dstar.repairs = 0;
+            self.ghost.path.clear();
+            self.ghost.length = None;
             // Another problem: TOM starts cold.
-            self.tom_fields = LegFields::default();
+            self.tom.fields = LegFields::default();
         } else {
             let cols = map.cols();
             let cells = map.cells();
-            let robot = self.robot;
+            let robot = self.robot.cell;
             let mut edits = Vec::new();
             let mut consider = |i: usize, known: &mut Vec<bool>| {
                 let passable = cells[i].passable();
@@ -381,20 +434,20 @@ impl Live {
                 }
             };
             match seen_from {
-                None => (0..cells.len()).for_each(|i| consider(i, &mut self.known)),
+                None => (0..cells.len()).for_each(|i| consider(i, &mut self.dstar.known)),
                 Some((r, c)) => {
-                    let s = self.sensor;
+                    let s = self.config.sensor;
                     for row in r.saturating_sub(s)..=(r + s).min(map.rows() - 1) {
                         for col in c.saturating_sub(s)..=(c + s).min(cols - 1) {
-                            consider(row * cols + col, &mut self.known);
+                            consider(row * cols + col, &mut self.dstar.known);
                         }
                     }
                 }
             }
-            if edits.is_empty() && self.last.is_some() {
+            if edits.is_empty() && self.dstar.last.is_some() {
                 return;
             }
-            let Some(r) = self.replanner.as_mut() else {
+            let Some(r) = self.dstar.replanner.as_mut() else {
                 return;
             };
             if let Err(e) = r.apply(&edits) {
@@ -406,20 +459,20 @@ impl Live {
             let blocks = r
                 .legs()
                 .first()
-                .is_some_and(|leg| self.path.iter().any(|&p| !leg.grid().is_passable(p)));
+                .is_some_and(|leg| self.dstar.path.iter().any(|&p| !leg.grid().is_passable(p)));
             if blocks {
                 // The path before this change is the ghost, unless a block of
                 // the same burst took it already.
-                if self.ghost_at.is_none_or(|t| now > t + BURST) || self.ghost.is_empty() {
-                    self.ghost = self.path.clone();
+                if self.ghost.at.is_none_or(|t| now > t + BURST) || self.ghost.path.is_empty() {
+                    self.ghost.path = self.dstar.path.clone();
                     // Drive: the path from the robot, as drawn (not as last planned).
-                    self.ghost_length = (self.ghost.len() > 1)
-                        .then(|| tomstar::planner::grid::path_length(&self.ghost));
+                    self.ghost.length = (self.ghost.path.len() > 1)
+                        .then(|| tomstar::planner::grid::path_length(&self.ghost.path));
                 }
-                self.ghost_at = Some(now);
-            } else if self.ghost_at.is_none_or(|t| now > t + BURST) {
-                self.ghost.clear();
-                self.ghost_length = None;
+                self.ghost.at = Some(now);
+            } else if self.ghost.at.is_none_or(|t| now > t + BURST) {
+                self.ghost.path.clear();
+                self.ghost.length = None;
             }
         }
         self.plan();
@@ -427,22 +480,22 @@ impl Live {
     }
 
     fn clear_paths(&mut self) {
-        self.path.clear();
-        self.ghost.clear();
-        self.ghost_length = None;
-        self.tom_run = None;
-        self.tom_path.clear();
+        self.dstar.path.clear();
+        self.ghost.path.clear();
+        self.ghost.length = None;
+        self.tom.run = None;
+        self.tom.path.clear();
     }
 
     /// Plans or repairs, and says what it cost.
     fn plan(&mut self) {
-        let Some(r) = self.replanner.as_mut() else {
+        let Some(r) = self.dstar.replanner.as_mut() else {
             return;
         };
         let repair = r.plan();
         let scratch = r.scratch();
-        self.repairs += 1;
-        self.path = repair.path.clone();
+        self.dstar.repairs += 1;
+        self.dstar.path = repair.path.clone();
         self.status = match repair.length {
             Some(len) => format!(
                 "D* Lite: length {len:.3}, {} expanded in {:.3} ms (A* from scratch: {} expanded, {:.3} ms)",
@@ -450,7 +503,7 @@ impl Live {
             ),
             None => format!(
                 "D* Lite: no path{} ({} expanded in {:.3} ms)",
-                if self.robot.is_some() {
+                if self.robot.cell.is_some() {
                     " from the robot"
                 } else {
                     ""
@@ -459,18 +512,18 @@ impl Live {
                 repair.time_ms
             ),
         };
-        self.last = Some(repair);
-        self.scratch = Some(scratch);
+        self.dstar.last = Some(repair);
+        self.dstar.scratch = Some(scratch);
     }
 
     /// Starts TOM's job on the map as the planner knows it now, from the
     /// robot (Drive) through the stops still ahead; a running job is dropped
     /// (cancelled).
     fn start_tom(&mut self, map: &Map) {
-        if !self.tom {
+        if !self.config.tom {
             return;
         }
-        let Some(r) = self.replanner.as_ref() else {
+        let Some(r) = self.dstar.replanner.as_ref() else {
             return;
         };
         let points = r.points();
@@ -478,7 +531,7 @@ impl Live {
             return;
         };
         let mut known = map.clone();
-        for (i, (&k, c)) in self.known.iter().zip(map.cells()).enumerate() {
+        for (i, (&k, c)) in self.dstar.known.iter().zip(map.cells()).enumerate() {
             if k != c.passable() {
                 known.set(map.pos(i), if k { Cell::Free } else { Cell::Obstacle });
             }
@@ -490,20 +543,20 @@ impl Live {
                 goal,
                 stops: points[1..points.len() - 1].to_vec(),
             },
-            params: self.tom_params.clone(),
-            fields: self.tom_fields.clone(),
+            params: self.config.tom_params.clone(),
+            fields: self.tom.fields.clone(),
             compare_cold: true,
         };
-        if self.tom_run.is_some() {
-            self.tom_superseded += 1;
+        if self.tom.run.is_some() {
+            self.tom.superseded += 1;
         }
-        let warm = !self.tom_fields.fields.is_empty();
+        let warm = !self.tom.fields.fields.is_empty();
         // Replacing the running job drops it: it is cancelled.
-        self.tom_run = Some(tomstar::run::start_tom(job, self.wake.clone()));
-        self.tom_jobs += 1;
-        self.tom_awaiting = true;
-        self.tom_path.clear();
-        self.tom_status = if warm {
+        self.tom.run = Some(tomstar::run::start_tom(job, self.wake.clone()));
+        self.tom.jobs += 1;
+        self.tom.awaiting = true;
+        self.tom.path.clear();
+        self.tom.status = if warm {
             "TOM: re-planning, warm from its last field...".into()
         } else {
             "TOM: planning (cold)...".into()
@@ -512,7 +565,7 @@ impl Live {
 
     /// Takes what TOM's worker has sent.
     fn poll_tom(&mut self) {
-        let Some(run) = self.tom_run.as_ref() else {
+        let Some(run) = self.tom.run.as_ref() else {
             return;
         };
         let mut finished = false;
@@ -530,37 +583,37 @@ impl Live {
         let mut error = None;
         for e in got {
             match e {
-                Ok(p) if self.tom_awaiting => {
+                Ok(p) if self.tom.awaiting => {
                     // The re-plan itself (or the first, cold plan).
-                    self.tom_awaiting = false;
-                    self.tom_path = if p.result.found {
+                    self.tom.awaiting = false;
+                    self.tom.path = if p.result.found {
                         p.result.path.clone()
                     } else {
                         Vec::new()
                     };
-                    self.tom_fields = p.fields.clone();
-                    self.tom_last = Some(TomStat::of(&p));
-                    self.tom_cold = None;
+                    self.tom.fields = p.fields.clone();
+                    self.tom.last = Some(TomStat::of(&p));
+                    self.tom.cold = None;
                 }
-                Ok(p) => self.tom_cold = Some(TomStat::of(&p)),
+                Ok(p) => self.tom.cold = Some(TomStat::of(&p)),
                 // Only a dropped job is cancelled, and its events are not read.
                 Err(JobError::Cancelled) => {}
                 Err(e) => error = Some(e),
             }
         }
         if let Some(e) = error {
-            self.tom_status = format!("TOM: {e}");
+            self.tom.status = format!("TOM: {e}");
             finished = true;
-        } else if let Some(t) = self.tom_last.as_ref().filter(|_| !self.tom_awaiting) {
-            self.tom_status = tom_line(t, self.tom_cold.as_ref(), !finished);
+        } else if let Some(t) = self.tom.last.as_ref().filter(|_| !self.tom.awaiting) {
+            self.tom.status = tom_line(t, self.tom.cold.as_ref(), !finished);
         }
         if finished {
-            self.tom_run = None;
-            self.tom_awaiting = false;
-            if let Some(t) = self.tom_last.clone().filter(|t| t.start == TomStart::Warm) {
-                self.tom_history.push((t, self.tom_cold.clone()));
-                let extra = self.tom_history.len().saturating_sub(TOM_HISTORY);
-                self.tom_history.drain(..extra);
+            self.tom.run = None;
+            self.tom.awaiting = false;
+            if let Some(t) = self.tom.last.clone().filter(|t| t.start == TomStart::Warm) {
+                self.tom.history.push((t, self.tom.cold.clone()));
+                let extra = self.tom.history.len().saturating_sub(TOM_HISTORY);
+                self.tom.history.drain(..extra);
             }
         }
     }
@@ -568,37 +621,37 @@ impl Live {
     /// Moves the robot along the path by `dt` seconds at its speed; at each
     /// new cell it senses and, if it saw a change, re-plans from there.
     fn drive(&mut self, map: &Map, dt: f64, now: Instant) {
-        let Some(mut robot) = self.robot else {
+        let Some(mut robot) = self.robot.cell else {
             return;
         };
-        self.travelled += self.speed.max(0.0) * dt;
+        self.robot.travelled += self.config.speed.max(0.0) * dt;
         // Sense before moving too: paint may have appeared since the last frame.
         self.sync(map, Some(robot), now);
-        while self.path.len() > 1 {
-            let next = self.path[1];
+        while self.dstar.path.len() > 1 {
+            let next = self.dstar.path[1];
             let step = if next.0 != robot.0 && next.1 != robot.1 {
                 std::f64::consts::SQRT_2
             } else {
                 1.0
             };
-            if self.travelled < step {
+            if self.robot.travelled < step {
                 break;
             }
-            self.travelled -= step;
+            self.robot.travelled -= step;
             robot = next;
-            self.robot = Some(robot);
-            if let Some(r) = self.replanner.as_mut()
+            self.robot.cell = Some(robot);
+            if let Some(r) = self.dstar.replanner.as_mut()
                 && r.move_start(robot).is_ok()
             {
-                self.path.remove(0);
+                self.dstar.path.remove(0);
                 // Senses at the new cell; re-plans from it only if it saw a change.
                 self.sync(map, Some(robot), now);
             }
         }
-        if self.path.len() <= 1 {
-            self.travelled = 0.0;
-            if self.last.as_ref().is_some_and(|l| l.found) && self.path.len() == 1 {
-                self.status = format!("arrived after {} plans", self.repairs);
+        if self.dstar.path.len() <= 1 {
+            self.robot.travelled = 0.0;
+            if self.dstar.last.as_ref().is_some_and(|l| l.found) && self.dstar.path.len() == 1 {
+                self.status = format!("arrived after {} plans", self.dstar.repairs);
             }
         }
     }
@@ -650,14 +703,17 @@ mod tests {
     fn live_repairs_the_path_a_little_after_painting() {
         let mut map = Map::reset(10, 10);
         let mut live = Live {
-            tom: false,
+            config: LiveConfig {
+                tom: false,
+                ..LiveConfig::default()
+            },
             ..Live::default()
         };
         live.set_mode(LiveMode::Live, Corners::Cut, false);
         let t0 = Instant::now();
         live.update(&map, t0);
-        assert_eq!(live.path.first(), Some(&(0, 0)));
-        assert_eq!(live.path.last(), Some(&(9, 9)));
+        assert_eq!(live.dstar.path.first(), Some(&(0, 0)));
+        assert_eq!(live.dstar.path.last(), Some(&(9, 9)));
         // A wall down column 5, open at the bottom.
         for r in 0..9 {
             map.set((r, 5), Cell::Obstacle);
@@ -666,17 +722,18 @@ mod tests {
         live.map_changed(t1);
         live.update(&map, t1);
         assert!(live.busy(), "debounced: not yet repaired");
-        assert!(live.path.contains(&(5, 5)), "{:?}", live.path);
+        assert!(live.dstar.path.contains(&(5, 5)), "{:?}", live.dstar.path);
         live.update(&map, t1 + DEBOUNCE);
         assert!(!live.busy());
         assert!(
-            live.path
+            live.dstar
+                .path
                 .iter()
                 .all(|&p| map.get(p) != Some(Cell::Obstacle))
         );
-        let len = live.last.as_ref().and_then(|r| r.length);
+        let len = live.dstar.last.as_ref().and_then(|r| r.length);
         assert!((len.unwrap() - optimum(&map).unwrap()).abs() < 1e-9);
-        assert_eq!(live.repairs, 2);
+        assert_eq!(live.dstar.repairs, 2);
         assert!(
             live.status.starts_with("D* Lite: length"),
             "{}",
@@ -686,7 +743,7 @@ mod tests {
         map.set((9, 5), Cell::Obstacle);
         live.map_changed(t1);
         live.update(&map, t1 + 2 * DEBOUNCE);
-        assert!(live.path.is_empty());
+        assert!(live.dstar.path.is_empty());
         assert!(live.status.contains("no path"), "{}", live.status);
     }
 
@@ -694,15 +751,18 @@ mod tests {
     fn drive_sees_a_wall_only_within_the_sensor_and_drives_around_it() {
         let mut map = Map::reset(6, 24);
         let mut live = Live {
-            tom: false,
+            config: LiveConfig {
+                tom: false,
+                ..LiveConfig::default()
+            },
             ..Live::default()
         };
         live.set_mode(LiveMode::Drive, Corners::Cut, false);
-        live.speed = 10.0;
-        live.sensor = 2;
+        live.config.speed = 10.0;
+        live.config.sensor = 2;
         let mut t = Instant::now();
         live.update(&map, t);
-        assert_eq!(live.robot, Some((0, 0)));
+        assert_eq!(live.robot.cell, Some((0, 0)));
         // Painted after the robot set off: a wall across column 12, open at row 5.
         for r in 0..5 {
             map.set((r, 12), Cell::Obstacle);
@@ -712,11 +772,12 @@ mod tests {
         for _ in 0..400 {
             t += Duration::from_millis(100);
             live.update(&map, t);
-            let robot = live.robot.unwrap();
+            let robot = live.robot.cell.unwrap();
             assert_ne!(map.get(robot), Some(Cell::Obstacle));
             let far = robot.1 + 2 < 12;
             if far
                 && live
+                    .dstar
                     .path
                     .iter()
                     .any(|&p| map.get(p) == Some(Cell::Obstacle))
@@ -729,7 +790,7 @@ mod tests {
             }
         }
         assert!(saw_it_late);
-        assert_eq!(live.robot, Some((5, 23)), "{}", live.status);
+        assert_eq!(live.robot.cell, Some((5, 23)), "{}", live.status);
         assert!(live.status.starts_with("arrived"), "{}", live.status);
         assert!(!live.busy());
     }
@@ -752,7 +813,7 @@ mod tests {
             *t += Duration::from_millis(10);
             live.update(map, *t);
         }
-        panic!("TOM did not finish: {}", live.tom_status);
+        panic!("TOM did not finish: {}", live.tom.status);
     }
 
     /// Live mode switched on over `map`, its first plans (TOM's too) done.
@@ -775,13 +836,13 @@ mod tests {
     fn a_wall_across_the_path_shows_both_detours_and_toms_warm_and_cold_numbers() {
         let map = case("ryu2_multipath.map");
         let (mut live, mut t) = settled_live(&map);
-        let before = live.path.clone();
+        let before = live.dstar.path.clone();
         assert_eq!(
-            live.tom_last.as_ref().map(|s| s.start),
+            live.tom.last.as_ref().map(|s| s.start),
             Some(TomStart::Cold)
         );
-        assert!(live.ghost.is_empty());
-        valid(&map, &live.tom_path);
+        assert!(live.ghost.path.is_empty());
+        valid(&map, &live.tom.path);
         // The study's blocked arena: a wall 3 thick across the path's middle.
         let (blocked, _) = tomstar::bench::realmap::block_path(&map, 6)
             .unwrap_or_else(|| panic!("no wall keeps a path open"));
@@ -793,56 +854,59 @@ mod tests {
         live.map_changed(t);
         t += DEBOUNCE;
         live.update(&blocked, t);
-        assert_eq!(live.ghost, before, "the blocked path is ghosted");
+        assert_eq!(live.ghost.path, before, "the blocked path is ghosted");
         assert!(live.tom_running());
         assert!(
-            live.tom_path.is_empty(),
+            live.tom.path.is_empty(),
             "TOM's old path is not shown as current"
         );
         until_tom_settles(&mut live, &blocked, &mut t);
         // D* Lite's detour: valid and optimal.
-        let d = valid(&blocked, &live.path);
+        let d = valid(&blocked, &live.dstar.path);
         assert!((d - optimum(&blocked).unwrap_or(0.0)).abs() < 1e-9);
-        assert!(d > live.ghost_length.unwrap_or(f64::INFINITY) - 1e-9);
+        assert!(d > live.ghost.length.unwrap_or(f64::INFINITY) - 1e-9);
         // TOM's detour: valid (start to goal, free cells, legal steps), warm,
         // with the cold start on the same map beside it.
-        let tl = valid(&blocked, &live.tom_path);
+        let tl = valid(&blocked, &live.tom.path);
         let warm = live
-            .tom_last
+            .tom
+            .last
             .clone()
             .unwrap_or_else(|| panic!("no TOM result"));
         assert_eq!(warm.start, TomStart::Warm);
         assert!((warm.length.unwrap_or(0.0) - tl).abs() < 1e-9);
         assert!(tl >= d - 1e-9, "TOM is never shorter than the optimum");
         let cold = live
-            .tom_cold
+            .tom
+            .cold
             .clone()
             .unwrap_or_else(|| panic!("no cold start"));
         assert_eq!(cold.start, TomStart::Cold);
         assert!(warm.iterations > 0 && cold.iterations > 0);
         assert!(warm.time_ms > 0.0 && cold.time_ms > 0.0);
         assert!(
-            live.tom_status
+            live.tom
+                .status
                 .starts_with("TOM warm from its last field: length"),
             "{}",
-            live.tom_status
+            live.tom.status
         );
         assert!(
-            live.tom_status.contains("cold start on the same map"),
+            live.tom.status.contains("cold start on the same map"),
             "{}",
-            live.tom_status
+            live.tom.status
         );
-        assert_eq!(live.tom_history, vec![(warm.clone(), Some(cold.clone()))]);
+        assert_eq!(live.tom.history, vec![(warm.clone(), Some(cold.clone()))]);
         // TOM switched off: its path is hidden; on again: it plans at once (warm).
-        live.tom = false;
+        live.config.tom = false;
         live.update(&blocked, t);
-        assert!(live.tom_path.is_empty() && !live.tom_running());
-        live.tom = true;
+        assert!(live.tom.path.is_empty() && !live.tom_running());
+        live.config.tom = true;
         live.update(&blocked, t);
         assert!(live.tom_running());
         until_tom_settles(&mut live, &blocked, &mut t);
-        assert!(valid(&blocked, &live.tom_path) >= d - 1e-9);
-        assert_eq!(live.tom_history.len(), 2);
+        assert!(valid(&blocked, &live.tom.path) >= d - 1e-9);
+        assert_eq!(live.tom.history.len(), 2);
         // The legend names both detours with their lengths.
         let o = crate::app::ui::live::Overlay::of(&live).unwrap_or_else(|| panic!("no overlay"));
         let texts: Vec<_> = o.legend.iter().map(|l| l.text.as_str()).collect();
@@ -866,13 +930,13 @@ mod tests {
         let first = live.tom_control().unwrap_or_else(|| panic!("no TOM job"));
         assert!(!first.is_cancelled());
         // A change at once: the first job is superseded and cancelled.
-        let mid = live.path[live.path.len() / 2];
+        let mid = live.dstar.path[live.dstar.path.len() / 2];
         map.set(mid, Cell::Obstacle);
         live.map_changed(t);
         t += DEBOUNCE;
         live.update(&map, t);
         assert!(first.is_cancelled());
-        assert_eq!((live.tom_jobs, live.tom_superseded), (2, 1));
+        assert_eq!((live.tom.jobs, live.tom.superseded), (2, 1));
         let second = live.tom_control().unwrap_or_else(|| panic!("no TOM job"));
         assert!(!second.is_cancelled());
         // Switching Live off drops the second one too.
@@ -893,7 +957,14 @@ mod tests {
         let mut t = Instant::now();
         live.update(&map, t);
         assert!(
-            (live.last.as_ref().and_then(|l| l.length).unwrap_or(0.0) - 11.0 * 2f64.sqrt()).abs()
+            (live
+                .dstar
+                .last
+                .as_ref()
+                .and_then(|l| l.length)
+                .unwrap_or(0.0)
+                - 11.0 * 2f64.sqrt())
+            .abs()
                 < 1e-9
         );
         until_tom_settles(&mut live, &map, &mut t);
@@ -906,30 +977,33 @@ mod tests {
         };
         // (0, 0) -> one corner (11) -> the other (diagonally, 11 sqrt 2) -> (11, 11) (11).
         let tour = 22.0 + 11.0 * 2f64.sqrt();
-        assert!((check(&live.path) - tour).abs() < 1e-9);
-        assert!(check(&live.tom_path) >= tour - 1e-9);
+        assert!((check(&live.dstar.path) - tour).abs() < 1e-9);
+        assert!(check(&live.tom.path) >= tour - 1e-9);
         // Drive visits the stops in the leg order, then arrives.
         let mut live = Live {
-            tom: false,
-            // Under a cell a frame: every cell it passes is seen below.
-            speed: 10.0,
+            config: LiveConfig {
+                tom: false,
+                // Under a cell a frame: every cell it passes is seen below.
+                speed: 10.0,
+                ..LiveConfig::default()
+            },
             ..Live::default()
         };
         live.set_mode(LiveMode::Drive, Corners::Cut, true);
         live.update(&map, t);
-        let order = live.path.clone();
+        let order = live.dstar.path.clone();
         let first_stop = order.iter().position(|p| problem.stops.contains(p));
         let mut visited = Vec::new();
         for _ in 0..2000 {
             t += Duration::from_millis(50);
             live.update(&map, t);
-            if let Some(r) = live.robot
+            if let Some(r) = live.robot.cell
                 && problem.stops.contains(&r)
                 && !visited.contains(&r)
             {
                 visited.push(r);
             }
-            if live.robot == Some(problem.goal) {
+            if live.robot.cell == Some(problem.goal) {
                 break;
             }
         }
@@ -937,9 +1011,9 @@ mod tests {
             visited.len(),
             2,
             "{visited:?} {:?} {} {:?}",
-            live.robot,
+            live.robot.cell,
             live.status,
-            live.path
+            live.dstar.path
         );
         assert_eq!(first_stop.map(|k| order[k]), Some(visited[0]));
         assert!(live.status.starts_with("arrived"), "{}", live.status);
@@ -954,7 +1028,7 @@ mod tests {
         };
         map.set_terrain(terrain).unwrap_or_else(|e| panic!("{e}"));
         let (mut live, mut t) = settled_live(&map);
-        let before = live.path.clone();
+        let before = live.dstar.path.clone();
         // A wall down column 6, open at the bottom: the robot keeps a cell
         // away from it (columns 5 and 7 are cleared).
         for r in 0..9 {
@@ -963,14 +1037,14 @@ mod tests {
         live.map_changed(t);
         t += DEBOUNCE;
         live.update(&map, t);
-        assert_eq!(live.ghost, before);
+        assert_eq!(live.ghost.path, before);
         until_tom_settles(&mut live, &map, &mut t);
         let grid = Grid::new(&map, Connectivity::Eight, Corners::Cut);
         assert!(!grid.is_passable((4, 5)) && !grid.is_passable((4, 7)));
-        let d = valid(&map, &live.path);
+        let d = valid(&map, &live.dstar.path);
         let want = grid.shortest((0, 0), (11, 11)).map(|(_, l)| l);
         assert!((d - want.unwrap_or(0.0)).abs() < 1e-9);
-        let tl = valid(&map, &live.tom_path);
+        let tl = valid(&map, &live.tom.path);
         assert!(tl >= d - 1e-9);
         assert!(
             live.status.starts_with("D* Lite: length"),

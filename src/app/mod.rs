@@ -332,11 +332,11 @@ impl TomstarApp {
     fn live_frame(&mut self, now: Instant) {
         // The rules follow the editor's settings (a change plans afresh).
         self.live.set_mode(
-            self.live.mode,
+            self.live.config.mode,
             self.settings.corners,
             self.settings.stopover,
         );
-        self.live.tom_params = self.settings.tom.clone();
+        self.live.config.tom_params = self.settings.tom.clone();
         if let Some(ctx) = &self.repaint
             && !self.live_woken
         {

@@ -561,18 +561,22 @@ fn live_mode_is_switched_by_label_and_plans_at_once() {
         h.step();
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    assert_eq!(h.state().live.mode, super::live::LiveMode::Live);
-    assert!(!h.state().live.path.is_empty(), "{}", h.state().live.status);
+    assert_eq!(h.state().live.config.mode, super::live::LiveMode::Live);
+    assert!(
+        !h.state().live.dstar.path.is_empty(),
+        "{}",
+        h.state().live.status
+    );
     assert!(h.state().canvas.live.is_some());
     h.get_by_label("Drive").click();
     h.step();
     h.step();
-    assert_eq!(h.state().live.mode, super::live::LiveMode::Drive);
-    assert!(h.state().live.robot.is_some());
+    assert_eq!(h.state().live.config.mode, super::live::LiveMode::Drive);
+    assert!(h.state().live.robot.cell.is_some());
     h.get_by_label("Off").click();
     h.step();
     h.step();
-    assert_eq!(h.state().live.mode, super::live::LiveMode::Off);
+    assert_eq!(h.state().live.config.mode, super::live::LiveMode::Off);
     assert!(h.state().canvas.live.is_none());
 }
 
@@ -639,16 +643,16 @@ fn live_mode_shows_both_detours_around_a_wall_painted_across_the_channel() {
         for _ in 0..3000 {
             h.step();
             let live = &h.state().live;
-            if !live.path.is_empty() && !live.busy() && !live.tom_running() {
+            if !live.dstar.path.is_empty() && !live.busy() && !live.tom_running() {
                 h.step();
                 return;
             }
             std::thread::sleep(std::time::Duration::from_millis(10));
         }
-        panic!("Live did not settle: {}", h.state().live.tom_status);
+        panic!("Live did not settle: {}", h.state().live.tom.status);
     };
     settle(&mut h);
-    let before = h.state().live.path.clone();
+    let before = h.state().live.dstar.path.clone();
     assert!(
         before.iter().any(|&(r, c)| r == 20 && c <= 9),
         "down the left channel: {before:?}"
@@ -667,7 +671,7 @@ fn live_mode_shows_both_detours_around_a_wall_painted_across_the_channel() {
     let map = h.state().doc.editor.map.clone();
     let problem = map.problem().unwrap_or_else(|e| panic!("{e}"));
     let live = &h.state().live;
-    assert_eq!(live.ghost, before, "the blocked path is ghosted");
+    assert_eq!(live.ghost.path, before, "the blocked path is ghosted");
     let rules = (
         tomstar::planner::Connectivity::Eight,
         tomstar::planner::Corners::Cut,
@@ -676,8 +680,8 @@ fn live_mode_shows_both_detours_around_a_wall_painted_across_the_channel() {
         tomstar::planner::check::check_path(&problem, p, rules.0, rules.1)
             .unwrap_or_else(|e| panic!("{e}"))
     };
-    let d = check(&live.path);
-    let t = check(&live.tom_path);
+    let d = check(&live.dstar.path);
+    let t = check(&live.tom.path);
     assert!(d > 61.3 && t >= d - 1e-9, "{d} {t}");
     let overlay = h
         .state()
@@ -686,7 +690,7 @@ fn live_mode_shows_both_detours_around_a_wall_painted_across_the_channel() {
         .clone()
         .unwrap_or_else(|| panic!("no overlay"));
     assert_eq!(overlay.ghost, before);
-    assert_eq!(overlay.tom_path, h.state().live.tom_path);
+    assert_eq!(overlay.tom_path, h.state().live.tom.path);
     let legend: Vec<_> = overlay.legend.iter().map(|l| l.text.clone()).collect();
     assert!(
         legend[1].ends_with(&format!("detour: {d:.3}")),
@@ -697,7 +701,7 @@ fn live_mode_shows_both_detours_around_a_wall_painted_across_the_channel() {
         "{legend:?}"
     );
     // The row reports TOM's warm re-plan against the cold start.
-    let status = h.state().live.tom_status.clone();
+    let status = h.state().live.tom.status.clone();
     h.get_by_label(&status);
     assert!(status.contains("cold start on the same map"), "{status}");
 }

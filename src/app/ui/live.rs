@@ -49,18 +49,18 @@ fn length(l: Option<f64>) -> String {
 impl Overlay {
     /// The overlay of a live planner (`None` when it is off).
     pub fn of(live: &Live) -> Option<Overlay> {
-        if live.mode == LiveMode::Off {
+        if live.config.mode == LiveMode::Off {
             return None;
         }
-        let detour = !live.ghost.is_empty();
+        let detour = !live.ghost.path.is_empty();
         let mut legend = Vec::new();
         if detour {
             legend.push(LegendLine {
                 colour: GHOST_COLOUR,
-                text: format!("before the change: {}", length(live.ghost_length)),
+                text: format!("before the change: {}", length(live.ghost.length)),
             });
         }
-        let d_length = live.last.as_ref().and_then(|l| l.length);
+        let d_length = live.dstar.last.as_ref().and_then(|l| l.length);
         legend.push(LegendLine {
             colour: LIVE_PATH_COLOUR,
             text: format!(
@@ -69,13 +69,14 @@ impl Overlay {
                 length(d_length)
             ),
         });
-        if live.tom {
-            let text = if live.tom_running() && live.tom_path.is_empty() {
+        if live.config.tom {
+            let text = if live.tom_running() && live.tom.path.is_empty() {
                 "TOM: re-planning...".to_string()
             } else {
-                let l = live.tom_last.as_ref().and_then(|t| t.length);
+                let l = live.tom.last.as_ref().and_then(|t| t.length);
                 let it = live
-                    .tom_last
+                    .tom
+                    .last
                     .as_ref()
                     .map_or(String::new(), |t| format!(" ({} it)", t.iterations));
                 format!(
@@ -91,8 +92,8 @@ impl Overlay {
         }
         // Drive: TOM planned from where the robot was when it last saw a
         // change; draw it from its cell nearest to where the robot is now.
-        let mut tom_path = live.tom_path.clone();
-        if let Some((r, c)) = live.robot {
+        let mut tom_path = live.tom.path.clone();
+        if let Some((r, c)) = live.robot.cell {
             let far = |&(a, b): &Pos| a.abs_diff(r).max(b.abs_diff(c));
             let nearest = tom_path
                 .iter()
@@ -104,10 +105,10 @@ impl Overlay {
             }
         }
         Some(Overlay {
-            ghost: live.ghost.clone(),
-            path: live.path.clone(),
+            ghost: live.ghost.path.clone(),
+            path: live.dstar.path.clone(),
             tom_path,
-            robot: live.robot.map(|r| (r, live.sensor)),
+            robot: live.robot.cell.map(|r| (r, live.config.sensor)),
             legend,
         })
     }
@@ -135,42 +136,42 @@ pub fn ui(ui: &mut egui::Ui, live: &mut Live) -> Option<LiveMode> {
             ),
         ] {
             if ui
-                .selectable_label(live.mode == mode, label)
+                .selectable_label(live.config.mode == mode, label)
                 .on_hover_text(tip)
                 .clicked()
-                && live.mode != mode
+                && live.config.mode != mode
             {
                 chosen = Some(mode);
             }
         }
-        ui.checkbox(&mut live.tom, "TOM too").on_hover_text(
+        ui.checkbox(&mut live.config.tom, "TOM too").on_hover_text(
             "TOM re-plans after every repair on a worker thread, warm-started from its last density field; a cold start on the same map is timed right after it, for comparison",
         );
-        if live.mode == LiveMode::Drive {
+        if live.config.mode == LiveMode::Drive {
             ui.add(
-                egui::Slider::new(&mut live.speed, 0.5..=60.0)
+                egui::Slider::new(&mut live.config.speed, 0.5..=60.0)
                     .logarithmic(true)
                     .text("cells/s"),
             )
             .on_hover_text("The robot's speed");
-            ui.add(egui::Slider::new(&mut live.sensor, 1..=30).text("sensor"))
+            ui.add(egui::Slider::new(&mut live.config.sensor, 1..=30).text("sensor"))
                 .on_hover_text("How far the robot sees, in cells (a square window)");
         }
-        if live.mode != LiveMode::Off {
+        if live.config.mode != LiveMode::Off {
             ui.label(&live.status);
         }
     });
     // The second row is always there (the canvas below never moves when a
     // mode is switched or a first result arrives); the re-plans' history is
     // a tab of the results panel.
-    let status = if live.mode == LiveMode::Off {
+    let status = if live.config.mode == LiveMode::Off {
         String::new()
-    } else if !live.tom {
+    } else if !live.config.tom {
         "TOM too is off: D* Lite alone re-plans".to_string()
-    } else if live.tom_status.is_empty() {
+    } else if live.tom.status.is_empty() {
         "TOM: waiting for the first plan".to_string()
     } else {
-        live.tom_status.clone()
+        live.tom.status.clone()
     };
     ui.horizontal(|ui| {
         ui.label(egui::RichText::new(status).color(TOM_PATH_COLOUR));
@@ -198,7 +199,7 @@ pub fn history(ui: &mut egui::Ui, live: &Live) {
             ui.label("warm");
             ui.label("cold (same map, after it)");
             ui.end_row();
-            for (k, (warm, cold)) in live.tom_history.iter().enumerate() {
+            for (k, (warm, cold)) in live.tom.history.iter().enumerate() {
                 ui.label(format!("{}", k + 1));
                 ui.label(cell(Some(warm)));
                 ui.label(cell(cold.as_ref()));

@@ -71,7 +71,7 @@ pub fn ui(ui: &mut egui::Ui, session: &Session, live: &Live, tab: &mut Tab) {
         Tab::Times => plots::times(ui, &rows),
         Tab::Convergence => plots::convergence(ui, session),
         Tab::Replans => {
-            if live.tom_history.is_empty() {
+            if live.tom.history.is_empty() {
                 ui.label(
                     "No TOM re-plan yet: switch Live or Drive on with TOM too ticked, and paint.",
                 );
