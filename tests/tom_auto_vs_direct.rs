@@ -73,3 +73,85 @@ fn default_solver_matches_direct_on_big_maps() {
         }
     }
 }
+
+/// The peak resident memory of a child process, polled from
+/// `/proc/PID/status` (`VmHWM` is a high-water mark, so the last reading
+/// before it exits is its peak), in bytes; `None` where there is no `/proc`.
+fn run_with_peak(cmd: &mut std::process::Command) -> (std::process::Output, Option<u64>) {
+    let child = cmd
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let status = format!("/proc/{}/status", child.id());
+    let peak = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
+    let (p, path) = (peak.clone(), status.clone());
+    let poll = std::thread::spawn(move || {
+        while let Ok(text) = std::fs::read_to_string(&path) {
+            let kb = text
+                .lines()
+                .find_map(|l| l.strip_prefix("VmHWM:"))
+                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok());
+            match kb {
+                Some(kb) => p.fetch_max(kb * 1024, std::sync::atomic::Ordering::Relaxed),
+                // A zombie has no memory lines any more: it is done.
+                None => break,
+            };
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+    });
+    let out = child.wait_with_output().unwrap();
+    poll.join().unwrap();
+    let peak = peak.load(std::sync::atomic::Ordering::Relaxed);
+    (out, (peak > 0).then_some(peak))
+}
+
+/// Case 2 refined to 4080x4080 (`refine --factor 102`), TOM auto from the
+/// command line: the path A* finds, and the run's time and peak memory,
+/// printed. The target is <= 15 s and <= 1.5 GB (90 bytes a cell);
+/// measured 39.6 s and 4.49 GB (270 bytes a cell) before this test, so it
+/// holds the line at 300 bytes a cell until the solver's memory work lands.
+#[test]
+#[ignore = "release, 16.6 M cells: about a minute and 4.5 GB"]
+fn case_2_at_4080_memory_and_time() {
+    let bin = env!("CARGO_BIN_EXE_tomstar");
+    let tmp = tempfile::tempdir().unwrap();
+    let big = tmp.path().join("big.map");
+    let refine = std::process::Command::new(bin)
+        .args(["refine", "maps/ryu2_multipath.map"])
+        .arg(&big)
+        .args(["--factor", "102"])
+        .output()
+        .unwrap();
+    assert!(refine.status.success(), "{refine:?}");
+    let json = |planner: &str| {
+        let t = std::time::Instant::now();
+        let (out, peak) =
+            run_with_peak(std::process::Command::new(bin).arg("plan").arg(&big).args([
+                "--planner",
+                planner,
+                "--json",
+            ]));
+        assert!(out.status.success(), "{planner}: {out:?}");
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        (v, t.elapsed().as_secs_f64(), peak)
+    };
+    let (astar, _, _) = json("astar");
+    let (tom, seconds, peak) = json("tom");
+    let cells = 4080.0 * 4080.0;
+    let per_cell = peak.map(|b| b as f64 / cells);
+    println!(
+        "TOM at 4080x4080: {seconds:.1} s, {} iterations, peak {} ({} bytes a cell)",
+        tom["iterations"],
+        peak.map_or("unknown".into(), |b| format!("{:.2} GB", b as f64 / 1e9)),
+        per_cell.map_or("?".into(), |b| format!("{b:.0}")),
+    );
+    let (a, t) = (
+        astar["length"].as_f64().unwrap(),
+        tom["length"].as_f64().unwrap(),
+    );
+    assert!(t >= a - 1e-6 && t <= a * 1.01, "TOM {t} against A* {a}");
+    if let Some(b) = per_cell {
+        assert!(b <= 300.0, "{b:.0} bytes a cell");
+    }
+}
