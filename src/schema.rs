@@ -3,7 +3,7 @@
 //! of them, `replan --json` one [`ReplanStep`] per line, `scen --json` one
 //! [`ScenRecord`]. Every key is always present (`null` where it does not
 //! apply); the README's key tables are checked against these types, and
-//! `tests/cli_schema.rs` checks every command's output against them.
+//! `tests/suite/cli_schema.rs` checks every command's output against them.
 
 use crate::compare::Row;
 use crate::map::{Pos, Problem};

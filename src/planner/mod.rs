@@ -32,7 +32,7 @@
 //!    string) and to [`PlannerSpec`], and one arm in [`plan`] that builds the
 //!    [`grid::Grid`] with the planner's rules and calls [`legs::drive`].
 //! 4. Give it a name in `compare::parse_planner` and the CLI's planner list;
-//!    the tests in `tests/cases.rs` check every planner against an independent
+//!    the tests in `tests/suite/cases.rs` check every planner against an independent
 //!    Dijkstra and [`check::check_path`].
 
 pub mod astar;

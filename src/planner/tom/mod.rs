@@ -20,7 +20,7 @@
 //! optimization code of Andreassen et al. 2011 to heat conduction, following Ryu, Park & Kim 2012).
 //! The PDF text lost minus signs and some symbols; this is the decoded algorithm. A runnable GNU
 //! Octave reconstruction was written from it; its fields on ryu1_symmetric after iterations 1, 5
-//! and 20 and at convergence are in `tests/fixtures/ryu1_fields/`, and `tests/tom_reference.rs`
+//! and 20 and at convergence are in `tests/fixtures/ryu1_fields/`, and `tests/suite/tom_reference.rs`
 //! checks this port against them value by value.
 //!
 //! # Problem

@@ -1,7 +1,7 @@
 //! TOM re-planning after the map changes: warm-started from the last density
 //! field (the blocked channel's material moves) against a cold start on the
 //! changed map. Both must give a valid path; the ignored benchmark reports
-//! iterations and times (`cargo test --release --test tom_replan -- --ignored --nocapture`).
+//! iterations and times (`cargo test --release --test suite tom_replan:: -- --ignored --nocapture`).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
 use std::time::Instant;
@@ -14,7 +14,7 @@ use tomstar::planner::tom::optimize::{Optimized, optimize, optimize_warm};
 use tomstar::planner::tom::{Timing, TomParams, extract::extract};
 
 fn case2() -> Map {
-    tomstar::io::study::parse(include_bytes!("../maps/ryu2_multipath.map")).unwrap()
+    tomstar::io::study::parse(include_bytes!("../../maps/ryu2_multipath.map")).unwrap()
 }
 
 struct Run {

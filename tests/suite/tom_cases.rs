@@ -2,8 +2,7 @@
 //! mode the outcome the Octave reference reports; never an invalid path.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
-mod common;
-use common::case;
+use crate::common::case;
 use tomstar::planner::check::check_path;
 use tomstar::planner::grid::{Connectivity, Corners};
 use tomstar::planner::tom::{MassMode, TomParams};

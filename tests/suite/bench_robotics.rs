@@ -1,13 +1,12 @@
 //! Our A*, JPS and Theta* against `rust_robotics_planning` (the Rust port of
 //! PythonRobotics) on the same grid, 8-connected without corner cutting.
 //! A benchmark, not a unit test: run it in release,
-//! `cargo test --release --test bench_robotics -- --ignored --nocapture`.
+//! `cargo test --release --test suite bench_robotics:: -- --ignored --nocapture`.
 //!
 //! Its grid is built from obstacle points (robot radius 0, a border of obstacle
 //! points around the map); building it is slow and not timed: only searches are.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
-mod common;
 use rust_robotics_planning::a_star::{AStarConfig, AStarPlanner};
 use rust_robotics_planning::jps::{JPSConfig, JPSPlanner};
 use rust_robotics_planning::lazy_theta_star::{LazyThetaStarConfig, LazyThetaStarPlanner};
@@ -165,6 +164,6 @@ fn compare(name: &str, map: &Map) {
 #[test]
 #[ignore = "benchmark: run in release with --ignored --nocapture"]
 fn against_rust_robotics_planning() {
-    compare("ryu2_refined_240", &common::case("ryu2_refined_240.map"));
-    compare("ryu2_multipath", &common::case("ryu2_multipath.map"));
+    compare("ryu2_refined_240", &crate::common::case("ryu2_refined_240.map"));
+    compare("ryu2_multipath", &crate::common::case("ryu2_multipath.map"));
 }

@@ -3,19 +3,18 @@
 //! against A* from scratch, on case 2 refined to 240x240 and a real map
 //! (8-connected, corner cutting, and without). The expansion target (a median
 //! repair under a quarter of scratch's) is checked here; times are reported.
-//! A benchmark: `cargo test --release --test bench_replan -- --ignored --nocapture`.
+//! A benchmark: `cargo test --release --test suite bench_replan:: -- --ignored --nocapture`.
 //! (`tomstar bench` writes the same table, cutting corners, into its report.)
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
-mod common;
 use tomstar::bench::realmap::place_far_apart;
 use tomstar::bench::replan::{BLOCKS, COLUMNS, SEED, blocks_on_path};
 use tomstar::planner::grid::{Connectivity, Corners};
 use tomstar::table::{Format, render};
 
 fn maps() -> Vec<(String, tomstar::map::Problem)> {
-    let refined = common::case("ryu2_refined_240.map").problem().unwrap();
-    let depot = place_far_apart(&common::case("nav2_depot.map")).unwrap();
+    let refined = crate::common::case("ryu2_refined_240.map").problem().unwrap();
+    let depot = place_far_apart(&crate::common::case("nav2_depot.map")).unwrap();
     vec![
         ("ryu2_refined_240".into(), refined),
         ("nav2_depot".into(), depot.problem().unwrap()),

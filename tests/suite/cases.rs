@@ -3,8 +3,7 @@
 //! README states.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
-mod common;
-use common::{case, plain_dijkstra};
+use crate::common::{case, plain_dijkstra};
 use tomstar::planner::check::check_path;
 use tomstar::planner::grid::{Connectivity, Corners};
 use tomstar::planner::heuristic::Heuristic;

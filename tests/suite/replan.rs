@@ -4,7 +4,6 @@
 //! agree, and the path is a valid one of that length.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
-mod common;
 use proptest::prelude::*;
 use tomstar::map::{Cell, Map, Problem};
 use tomstar::planner::check::check_path;
@@ -71,7 +70,7 @@ fn scenario(
             planner.update_cells(&edits).unwrap();
         }
         planner.compute();
-        let want = common::plain_dijkstra(&map, start, goal, !four, cut);
+        let want = crate::common::plain_dijkstra(&map, start, goal, !four, cut);
         let got = planner.path();
         prop_assert_eq!(
             rounded(got.as_ref().map(|(_, l)| *l)),
@@ -100,7 +99,7 @@ fn scenario(
     }
     // The robot's final position, planned once more.
     planner.compute();
-    let want = common::plain_dijkstra(&map, start, goal, !four, cut);
+    let want = crate::common::plain_dijkstra(&map, start, goal, !four, cut);
     prop_assert_eq!(rounded(planner.path().map(|(_, l)| l)), rounded(want));
     Ok(())
 }
@@ -285,7 +284,7 @@ fn stop_scenario(
     let leg_sum = |map: &Map, points: &[(usize, usize)]| -> Option<f64> {
         points
             .windows(2)
-            .map(|w| common::plain_dijkstra(map, w[0], w[1], eight, cut))
+            .map(|w| crate::common::plain_dijkstra(map, w[0], w[1], eight, cut))
             .sum()
     };
     let mut r = Replanner::new(&problem, conn, corners).unwrap();

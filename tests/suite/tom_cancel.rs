@@ -1,7 +1,7 @@
 //! Cancel latency of TOM on big maps: a run on a worker thread is cancelled
 //! at several moments and the time until `plan` returns is measured. The
 //! ignored benchmark reports the latencies and fails above 100 ms
-//! (`cargo test --release --test tom_cancel -- --ignored --nocapture`).
+//! (`cargo test --release --test suite tom_cancel:: -- --ignored --nocapture`).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
 use std::sync::Arc;
@@ -48,7 +48,7 @@ fn walled_off(side: usize) -> Map {
 
 /// The refined case 2 at `side` (multigrid in either mode).
 fn refined(side: usize) -> Map {
-    let m = tomstar::io::study::parse(include_bytes!("../maps/ryu2_multipath.map")).unwrap();
+    let m = tomstar::io::study::parse(include_bytes!("../../maps/ryu2_multipath.map")).unwrap();
     m.refine(side / m.rows()).unwrap()
 }
 

@@ -2,7 +2,6 @@
 //! unreachable goals, stopovers, parsers never panicking, round trips, refinement.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
-mod common;
 use proptest::prelude::*;
 use tomstar::io::{self, ReadOptions};
 use tomstar::map::{Cell, Map};
@@ -51,7 +50,7 @@ proptest! {
         let corners = if cut { Corners::Cut } else { Corners::NoCut };
         let d = plan(&p, &spec(Heuristic::Dijkstra, conn, corners), &mut NoObserver).unwrap();
         if p.stops.is_empty() {
-            let indep = common::plain_dijkstra(&m, p.start, p.goal, !four, cut);
+            let indep = crate::common::plain_dijkstra(&m, p.start, p.goal, !four, cut);
             prop_assert_eq!(d.length.map(|l| (l * 1e6).round()), indep.map(|l| (l * 1e6).round()));
         }
         for h in Heuristic::ALL {

@@ -1,9 +1,8 @@
 //! A* against the `pathfinding` crate on the same grids, costs and heuristic.
 //! A benchmark, not a unit test: run it in release,
-//! `cargo test --release --test bench_pathfinding -- --ignored --nocapture`.
+//! `cargo test --release --test suite bench_pathfinding:: -- --ignored --nocapture`.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
-mod common;
 use std::time::Instant;
 use tomstar::map::Map;
 use tomstar::planner::grid::{Connectivity, Corners};
@@ -94,6 +93,6 @@ fn compare(name: &str, map: &Map) {
 #[test]
 #[ignore = "benchmark: run in release with --ignored --nocapture"]
 fn astar_against_the_pathfinding_crate() {
-    compare("ryu2_refined_240", &common::case("ryu2_refined_240.map"));
+    compare("ryu2_refined_240", &crate::common::case("ryu2_refined_240.map"));
     compare("random 600x600, 25 %", &Map::random(600, 600, 0.25, 7));
 }

@@ -2,11 +2,10 @@
 //! conducts) against the direct Cholesky, the reference: the same outcome and
 //! length on the study's cases, the refined series and the shipped real maps.
 //! The big maps are an ignored test for release builds:
-//! `cargo test --release --test tom_auto_vs_direct -- --ignored`.
+//! `cargo test --release --test suite tom_auto_vs_direct:: -- --ignored`.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
-mod common;
-use common::case;
+use crate::common::case;
 use tomstar::map::Problem;
 use tomstar::planner::tom::TomParams;
 use tomstar::planner::tom::fe::LinearSolver;

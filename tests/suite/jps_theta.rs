@@ -5,7 +5,6 @@
 //! 8-connected optimum; both say "no path" exactly when none exists.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
-mod common;
 use proptest::prelude::*;
 use std::path::Path;
 use tomstar::map::{Map, Pos};
@@ -96,7 +95,7 @@ proptest! {
         let mut st = JpsState::default();
         let got = jps(&grid, &mut st, m.index(a), m.index(b));
         let free_ends = m.cells()[m.index(a)].passable() && m.cells()[m.index(b)].passable();
-        let want = if free_ends { common::plain_dijkstra(&m, a, b, true, false) } else { None };
+        let want = if free_ends { crate::common::plain_dijkstra(&m, a, b, true, false) } else { None };
         prop_assert_eq!(got.is_some(), want.is_some(), "found: {:?} vs {:?}", got, want);
         if let (Some((cells, len)), Some(want)) = (got, want) {
             prop_assert!((len - want).abs() < 1e-9, "length {} vs Dijkstra {}", len, want);
@@ -121,7 +120,7 @@ proptest! {
         let grid = BitGrid::new(m.rows(), m.cols(), &passable(&m));
         let got = theta_star(&grid, &mut st, a, b);
         let free_ends = m.cells()[m.index(a)].passable() && m.cells()[m.index(b)].passable();
-        let grid_optimum = if free_ends { common::plain_dijkstra(&m, a, b, true, false) } else { None };
+        let grid_optimum = if free_ends { crate::common::plain_dijkstra(&m, a, b, true, false) } else { None };
         prop_assert_eq!(got.is_some(), grid_optimum.is_some());
         if let (Some((points, len)), Some(opt)) = (got, grid_optimum) {
             prop_assert_eq!(points.first(), Some(&a));

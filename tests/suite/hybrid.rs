@@ -6,8 +6,7 @@
 //! actually narrowing the search where TOM's field is good.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
-mod common;
-use common::{case, plain_dijkstra};
+use crate::common::{case, plain_dijkstra};
 use proptest::prelude::*;
 use tomstar::map::{Cell, Map, Pos, Problem};
 use tomstar::planner::check::check_path;
