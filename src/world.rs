@@ -6,8 +6,8 @@
 //! `r` (0 at the top, as everywhere in tomstar) is map_server's map row
 //! `rows - 1 - r`. A cell's world point is its centre:
 //! `origin * ((c + 0.5) res, (rows - 1 - r + 0.5) res)`, with `origin` the
-//! rigid transform ([`Isometry2`]) of the rotation `yaw`, then the
-//! translation `(x, y)`.
+//! rigid transform (nalgebra's [`Isometry2`]) of the rotation `yaw`, then
+//! the translation `(x, y)`.
 //!
 //! ```
 //! use tomstar::world::WorldFrame;
@@ -19,47 +19,7 @@
 //! ```
 
 use crate::map::Pos;
-
-/// A rigid transform of the plane: a rotation by `yaw` (radians,
-/// anticlockwise), then a translation; as `nalgebra::Isometry2`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Isometry2 {
-    /// The translation `(x, y)`.
-    pub translation: [f64; 2],
-    /// The rotation, radians anticlockwise.
-    pub yaw: f64,
-}
-
-impl Isometry2 {
-    /// The transform of a translation and a rotation.
-    pub fn new(translation: [f64; 2], yaw: f64) -> Isometry2 {
-        Isometry2 { translation, yaw }
-    }
-
-    /// A point carried by the transform.
-    pub fn apply(&self, [x, y]: [f64; 2]) -> [f64; 2] {
-        let (s, c) = self.yaw.sin_cos();
-        [
-            c * x - s * y + self.translation[0],
-            s * x + c * y + self.translation[1],
-        ]
-    }
-
-    /// A point carried back.
-    pub fn apply_inverse(&self, [x, y]: [f64; 2]) -> [f64; 2] {
-        let (s, c) = self.yaw.sin_cos();
-        let (dx, dy) = (x - self.translation[0], y - self.translation[1]);
-        [c * dx + s * dy, -s * dx + c * dy]
-    }
-
-    /// This transform after a translation by `(dx, dy)` in its own frame.
-    pub fn then_translated(&self, [dx, dy]: [f64; 2]) -> Isometry2 {
-        Isometry2 {
-            translation: self.apply([dx, dy]),
-            yaw: self.yaw,
-        }
-    }
-}
+use nalgebra::{Isometry2, Point2, Translation2};
 
 /// The transform between a map's cells and world metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -67,7 +27,7 @@ pub struct WorldFrame {
     /// Metres per cell.
     pub resolution: f64,
     /// The pose of the map's lower-left corner in the world.
-    pub origin: Isometry2,
+    pub origin: Isometry2<f64>,
     /// The map's rows (to flip them: row 0 is the top).
     pub rows: usize,
 }
@@ -78,26 +38,28 @@ impl WorldFrame {
     pub fn new(resolution: f64, origin: [f64; 3], rows: usize) -> WorldFrame {
         WorldFrame {
             resolution,
-            origin: Isometry2::new([origin[0], origin[1]], origin[2]),
+            origin: Isometry2::new([origin[0], origin[1]].into(), origin[2]),
             rows,
         }
     }
 
     /// The world point `[x, y]` of a cell's centre, in metres.
     pub fn cell_to_world(&self, (r, c): Pos) -> [f64; 2] {
-        self.origin.apply([
-            (c as f64 + 0.5) * self.resolution,
-            (self.rows as f64 - 1.0 - r as f64 + 0.5) * self.resolution,
-        ])
+        let p = self.origin
+            * Point2::new(
+                (c as f64 + 0.5) * self.resolution,
+                (self.rows as f64 - 1.0 - r as f64 + 0.5) * self.resolution,
+            );
+        [p.x, p.y]
     }
 
     /// The cell holding a world point (`None` left of or below the map;
     /// the caller checks the far sides against the map).
     pub fn world_to_cell(&self, [x, y]: [f64; 2]) -> Option<Pos> {
-        let [lx, ly] = self.origin.apply_inverse([x, y]);
+        let local = self.origin.inverse_transform_point(&Point2::new(x, y));
         let (i, j) = (
-            (lx / self.resolution).floor(),
-            (ly / self.resolution).floor(),
+            (local.x / self.resolution).floor(),
+            (local.y / self.resolution).floor(),
         );
         if !(i.is_finite() && j.is_finite()) || i < 0.0 || j < 0.0 || j >= self.rows as f64 {
             return None;
@@ -113,7 +75,8 @@ impl WorldFrame {
         let below = (rows * k.max(1) - self.rows) as f64 * self.resolution;
         WorldFrame {
             resolution: self.resolution * k.max(1) as f64,
-            origin: self.origin.then_translated([0.0, -below]),
+            // The new lower-left corner, `below` under the old one in the map's own frame.
+            origin: self.origin * Translation2::new(0.0, -below),
             rows,
         }
     }
@@ -154,6 +117,41 @@ mod tests {
             Some((rows - 1, 0))
         );
         assert_eq!(f.world_to_cell([-10.0 - 1e-9, -10.0]), None);
+    }
+
+    /// map_server with a yaw: map cell (i, j)'s centre is the origin's
+    /// translation plus the rotation by yaw of ((i + 0.5) res, (j + 0.5) res),
+    /// written out here by hand (cos, sin), independent of nalgebra; image
+    /// row r is map row rows - 1 - r. Every cell comes back to itself.
+    #[test]
+    fn agrees_with_map_server_under_a_yaw() {
+        let (rows, cols, res) = (6usize, 7usize, 0.25);
+        for yaw in [0.3, -1.2, 2.5, std::f64::consts::PI] {
+            let origin = [3.5, -2.0, yaw];
+            let f = WorldFrame::new(res, origin, rows);
+            let (s, c) = yaw.sin_cos();
+            for r in 0..rows {
+                for col in 0..cols {
+                    let (lx, ly) = (
+                        (col as f64 + 0.5) * res,
+                        ((rows - 1 - r) as f64 + 0.5) * res,
+                    );
+                    let expect = [origin[0] + c * lx - s * ly, origin[1] + s * lx + c * ly];
+                    let got = f.cell_to_world((r, col));
+                    assert!(
+                        (got[0] - expect[0]).abs() < 1e-12 && (got[1] - expect[1]).abs() < 1e-12,
+                        "yaw {yaw} cell ({r}, {col}): {got:?} against {expect:?}"
+                    );
+                    assert_eq!(f.world_to_cell(got), Some((r, col)), "yaw {yaw}");
+                }
+            }
+            // Just inside the lower-left corner (the origin) is the
+            // bottom-left cell; just outside, along the map's -x, nothing.
+            let inside = [origin[0] + 1e-9 * (c - s), origin[1] + 1e-9 * (s + c)];
+            assert_eq!(f.world_to_cell(inside), Some((rows - 1, 0)), "yaw {yaw}");
+            let outside = [origin[0] - 1e-6 * c, origin[1] - 1e-6 * s];
+            assert_eq!(f.world_to_cell(outside), None, "yaw {yaw}");
+        }
     }
 
     /// A coarse cell's centre is the centre of its block of fine cells.
