@@ -73,6 +73,8 @@ pub struct PlanRecord {
     pub start_m: Option<[f64; 2]>,
     /// The goal's, in metres.
     pub goal_m: Option<[f64; 2]>,
+    /// The stops' centres, in metres, in the order of `stops`.
+    pub stops_m: Option<Vec<[f64; 2]>>,
     /// 8 or 4.
     pub connectivity: u8,
     /// `"cut"` or `"no-cut"`; `null` 4-connected (no diagonals).
@@ -201,6 +203,7 @@ impl PlanRecord {
             stops: problem.stops.clone(),
             start_m: frame.map(|f| f.cell_to_world(problem.start)),
             goal_m: frame.map(|f| f.cell_to_world(problem.goal)),
+            stops_m: frame.map(|f| problem.stops.iter().map(|&p| f.cell_to_world(p)).collect()),
             connectivity: connectivity.neighbours(),
             corners: corners.map(|k| k.name().to_string()),
             method: row.method.clone(),

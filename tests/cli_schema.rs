@@ -4,25 +4,13 @@
 //! and the README's key tables list exactly those keys.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
+mod common;
+use common::tomstar;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use serde_json::Value;
 use std::collections::BTreeSet;
-use std::process::Command;
 use tomstar::schema::{self, PlanRecord, ReplanStep, ScenRecord};
-
-fn tomstar(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_tomstar"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 /// Keys of an object, recursively (`timing.solve_ms`), so that a nested
 /// record is checked too.
@@ -415,4 +403,227 @@ fn movingai_writer_feeds_scen() {
     assert_eq!(code, 0, "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["matched"], 395);
+}
+
+/// The tiny ROS map's cell centre in metres, by map_server's formula written
+/// out: x = origin_x + (col + 0.5) res, y = origin_y + (rows - 1 - row + 0.5) res.
+fn tiny_centre((r, c): (u64, u64)) -> [f64; 2] {
+    [1.0 + (c as f64 + 0.5) * 0.05, 2.0 + (2.5 - r as f64) * 0.05]
+}
+
+/// A JSON `[[a, b], ...]` as pairs.
+fn pairs<T: serde::de::DeserializeOwned>(v: &Value) -> Vec<[T; 2]> {
+    serde_json::from_value(v.clone()).unwrap()
+}
+
+/// Every cell of a JSON path against its metres, by map_server's formula.
+fn metres_agree(record: &Value) {
+    let cells: Vec<[u64; 2]> = pairs(&record["path"]);
+    let metres: Vec<[f64; 2]> = pairs(&record["path_m"]);
+    assert!(!cells.is_empty(), "{record}");
+    assert_eq!(cells.len(), metres.len());
+    for (c, m) in cells.iter().zip(&metres) {
+        let e = tiny_centre((c[0], c[1]));
+        assert!(
+            (e[0] - m[0]).abs() < 1e-9 && (e[1] - m[1]).abs() < 1e-9,
+            "{c:?}: {m:?} against {e:?}"
+        );
+    }
+    let (l, lm) = (
+        record["length"].as_f64().unwrap(),
+        record["length_m"].as_f64().unwrap(),
+    );
+    assert!((lm - 0.05 * l).abs() < 1e-12, "{l} {lm}");
+}
+
+/// Metres on `compare` and `replan` as on `plan`: the ends and a stop given
+/// in metres are the cells holding them, every row's and every step's path
+/// has its metres and its length in metres, and `--path-out` writes them.
+#[test]
+fn metres_on_compare_and_replan() {
+    let dir = tempfile::tempdir().unwrap();
+    let yaml = tiny_ros(dir.path());
+    // (0, 0) -> stop (2, 2) -> (0, 4): around the wall on both sides.
+    let ends = [
+        "--start-m",
+        "1.025,2.125",
+        "--goal-m",
+        "1.225,2.125",
+        "--stop-m",
+        "1.13,2.03",
+    ];
+    let mut args = vec![
+        "compare",
+        yaml.as_str(),
+        "--planners",
+        "octile,dijkstra,theta",
+    ];
+    args.extend(ends);
+    args.push("--json");
+    let (code, out, err) = tomstar(&args);
+    assert_eq!(code, 0, "{err}");
+    let rows: Vec<Value> = serde_json::from_str(&out).unwrap();
+    assert_eq!(rows.len(), 3);
+    for row in &rows {
+        validate::<PlanRecord>(row, "compare in metres");
+        assert_eq!(row["start"], serde_json::json!([0, 0]));
+        assert_eq!(row["goal"], serde_json::json!([0, 4]));
+        assert_eq!(row["stops"], serde_json::json!([[2, 2]]));
+        let stops_m: Vec<[f64; 2]> = pairs(&row["stops_m"]);
+        assert!((stops_m[0][0] - 1.125).abs() < 1e-9 && (stops_m[0][1] - 2.025).abs() < 1e-9);
+        let path: Vec<[u64; 2]> = pairs(&row["path"]);
+        assert!(path.contains(&[2, 2]), "{}: {path:?}", row["method"]);
+        metres_agree(row);
+    }
+    // The A* rows' length: 1 + sqrt 2 + 1 each way round the wall.
+    let l = rows[0]["length"].as_f64().unwrap();
+    assert!(
+        (l - 2.0 * (2.0 + std::f64::consts::SQRT_2)).abs() < 1e-9,
+        "{l}"
+    );
+
+    // replan: the ends in metres, a block on the top route at step 1.
+    let edits = dir.path().join("e.csv");
+    std::fs::write(&edits, "step,row,col,value\n1,0,2,1\n").unwrap();
+    let out_csv = dir.path().join("r.csv");
+    let (code, out, err) = tomstar(&[
+        "replan",
+        &yaml,
+        "--edits",
+        edits.to_str().unwrap(),
+        "--start-m",
+        "1.025,2.125",
+        "--goal-m",
+        "1.225,2.025",
+        "--json",
+        "--path-out",
+        out_csv.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let steps: Vec<Value> = out
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(steps.len(), 2);
+    for s in &steps {
+        validate::<ReplanStep>(s, "replan in metres");
+        metres_agree(s);
+    }
+    let after: Vec<[u64; 2]> = pairs(&steps[1]["path"]);
+    assert!(
+        !after.contains(&[0, 2]) && after.contains(&[1, 0]),
+        "{after:?}"
+    );
+    // --path-out has every step's waypoints in metres too.
+    let csv = std::fs::read_to_string(&out_csv).unwrap();
+    let last = csv.lines().last().unwrap();
+    let f: Vec<&str> = last.split(',').collect();
+    assert_eq!(f[1..5], ["1", &(after.len() - 1).to_string(), "2", "4"]);
+    let (x, y): (f64, f64) = (f[5].parse().unwrap(), f[6].parse().unwrap());
+    assert!(
+        (x - 1.225).abs() < 1e-9 && (y - 2.025).abs() < 1e-9,
+        "{last}"
+    );
+
+    // replan through a stop given in cells: one D* Lite per leg.
+    let (code, out, err) = tomstar(&[
+        "replan",
+        &yaml,
+        "--edits",
+        edits.to_str().unwrap(),
+        "--start",
+        "0,0",
+        "--goal",
+        "0,4",
+        "--stop",
+        "2,2",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    for line in out.lines() {
+        let s: Value = serde_json::from_str(line).unwrap();
+        assert!(pairs::<u64>(&s["path"]).contains(&[2, 2]), "{s}");
+    }
+}
+
+/// `--stop` and `--stop-m`: repeatable or a list, they replace the map's
+/// stops; a stop that would not be visited as given is one line, exit 2.
+#[test]
+fn stops_from_the_command_line() {
+    // The study's case 2 has no stops; two given as a list are visited.
+    let (code, out, err) = tomstar(&[
+        "plan",
+        "maps/ryu2_multipath.map",
+        "--stop",
+        "5,30;30,5",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["stops"], serde_json::json!([[5, 30], [30, 5]]));
+    assert_eq!(v["segments"].as_array().unwrap().len(), 3);
+    let path: Vec<[u64; 2]> = pairs(&v["path"]);
+    assert!(path.contains(&[5, 30]) && path.contains(&[30, 5]));
+    // Repeated flags are the same stops.
+    let (_, again, _) = tomstar(&[
+        "plan",
+        "maps/ryu2_multipath.map",
+        "--stop",
+        "30,5",
+        "--stop",
+        "5,30",
+        "--json",
+    ]);
+    let w: Value = serde_json::from_str(&again).unwrap();
+    assert_eq!((&w["path"], &w["length"]), (&v["path"], &v["length"]));
+    // The stopover map's own stop is replaced.
+    let (_, own, _) = tomstar(&["plan", "maps/ryu1_stopover.map", "--json"]);
+    let own: Value = serde_json::from_str(&own).unwrap();
+    let start: [u64; 2] = serde_json::from_value(own["start"].clone()).unwrap();
+    let elsewhere = format!("{},{}", start[0], start[1] + 1);
+    let (code, out, err) = tomstar(&[
+        "plan",
+        "maps/ryu1_stopover.map",
+        "--stop",
+        &elsewhere,
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["stops"], serde_json::json!([[start[0], start[1] + 1]]));
+
+    let dir = tempfile::tempdir().unwrap();
+    let yaml = tiny_ros(dir.path());
+    let base = ["plan", yaml.as_str(), "--start", "0,0", "--goal", "0,4"];
+    for (extra, says) in [
+        (&["--stop", "1,2"][..], "--stop 1,2 is on an obstacle"),
+        (&["--stop", "0,0"], "--stop 0,0 is the start"),
+        (&["--stop", "0,4"], "--stop 0,4 is the goal"),
+        (&["--stop", "3,0"], "--stop 3,0 is outside the 3x5 map"),
+        (
+            &["--stop", "2,2", "--stop-m", "1.13,2.03"],
+            "--stop-m 1.13,2.03 (cell 2,2) is the same cell as --stop 2,2",
+        ),
+        (&["--stop-m", "0,0"], "--stop-m 0,0 is outside the map"),
+    ] {
+        let mut args = base.to_vec();
+        args.extend(extra);
+        let (code, out, err) = tomstar(&args);
+        assert_eq!(code, 2, "{extra:?}: {out}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(
+            err.contains("tiny.yaml") && err.contains(says),
+            "{extra:?}: {err}"
+        );
+    }
+    // Metres on a map without a world frame: refused, one line.
+    let (code, _, err) = tomstar(&["plan", "maps/ryu2_multipath.map", "--stop-m", "1,1"]);
+    assert_eq!(code, 2);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("ryu2_multipath.map")
+            && err.contains("--stop-m")
+            && err.contains("resolution"),
+        "{err}"
+    );
 }

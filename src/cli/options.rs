@@ -16,37 +16,7 @@ use tomstar::planner::{AStarParams, Outcome, PlannerSpec};
 use tomstar::terrain::Inflation;
 use tomstar::world::WorldFrame;
 
-#[derive(Clone, Copy, ValueEnum)]
-pub(super) enum CornersArg {
-    Cut,
-    NoCut,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-pub(super) enum HeuristicArg {
-    /// Zero: Dijkstra's algorithm.
-    #[value(alias = "zero")]
-    Dijkstra,
-    /// Straight-line distance.
-    #[value(alias = "straight", alias = "straight-line")]
-    Euclidean,
-    /// |dr| + |dc| (not admissible 8-connected).
-    Manhattan,
-    /// Octile distance (the study's "Diagonal").
-    #[value(alias = "diagonal")]
-    Octile,
-}
-
-impl From<HeuristicArg> for Heuristic {
-    fn from(h: HeuristicArg) -> Heuristic {
-        match h {
-            HeuristicArg::Dijkstra => Heuristic::Dijkstra,
-            HeuristicArg::Euclidean => Heuristic::Euclidean,
-            HeuristicArg::Manhattan => Heuristic::Manhattan,
-            HeuristicArg::Octile => Heuristic::Octile,
-        }
-    }
-}
+pub(super) use super::values::Lib;
 
 /// `--format` of the commands that print a summary or one JSON record.
 #[derive(Clone, Copy, ValueEnum)]
@@ -62,17 +32,6 @@ pub(super) fn value_name<T: ValueEnum>(v: &T) -> String {
     v.to_possible_value()
         .map(|p| p.get_name().to_string())
         .unwrap_or_default()
-}
-
-/// The table format of a `--format`.
-pub(super) fn table_format(f: FormatArg) -> tomstar::table::Format {
-    use tomstar::table::Format;
-    match f {
-        FormatArg::Table => Format::Table,
-        FormatArg::Csv => Format::Csv,
-        FormatArg::Json => Format::Json,
-        FormatArg::Markdown => Format::Markdown,
-    }
 }
 
 /// Where `--path-out` writes, and whether as JSON (by the extension:
@@ -124,29 +83,6 @@ pub(super) fn to_json<T: serde::Serialize>(record: &T) -> anyhow::Result<String>
     serde_json::to_string(record).map_err(|e| anyhow!("cannot write the JSON record: {e}"))
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-pub(super) enum FormatArg {
-    Table,
-    Csv,
-    Json,
-    Markdown,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-pub(super) enum MassArg {
-    Auto,
-    Seed,
-    Euclidean,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-pub(super) enum SolverArg {
-    Auto,
-    Direct,
-    Recycled,
-    Mg,
-}
-
 /// How a map file is read: endpoints given from outside, unknown cells.
 #[derive(clap::Args, Clone)]
 pub(super) struct MapInput {
@@ -165,9 +101,17 @@ pub(super) struct MapInput {
     /// Goal X,Y in metres (as --start-m).
     #[arg(long, value_name = "X,Y", value_parser = parse_xy, allow_hyphen_values = true, conflicts_with = "goal")]
     pub(super) goal_m: Option<[f64; 2]>,
+    /// Stopovers R,C (cells, as --start), repeatable or a list `R,C;R,C`;
+    /// they replace the map's stops, and the planners choose the order.
+    #[arg(long = "stop", value_name = "R,C", value_parser = parse_pos, value_delimiter = ';', allow_hyphen_values = true)]
+    pub(super) stops: Vec<Pos>,
+    /// Stopovers X,Y in metres (as --start-m), repeatable or a list
+    /// `X,Y;X,Y`; with --stop, both sets are the stops.
+    #[arg(long = "stop-m", value_name = "X,Y", value_parser = parse_xy, value_delimiter = ';', allow_hyphen_values = true)]
+    pub(super) stops_m: Vec<[f64; 2]>,
     /// Place start and goal far apart by the benchmark's rule (the ends of a
     /// double sweep over the largest free region).
-    #[arg(long, conflicts_with_all = ["start", "goal", "start_m", "goal_m"])]
+    #[arg(long, conflicts_with_all = ["start", "goal", "start_m", "goal_m", "stops", "stops_m"])]
     pub(super) far_apart: bool,
     /// Treat unknown cells of ROS maps as free (default: obstacles).
     #[arg(long)]
@@ -272,7 +216,7 @@ impl MapInput {
             None => self.goal,
         };
         if start.is_none() && goal.is_none() {
-            return Ok(m);
+            return self.place_stops(m, path, frame);
         }
         let own = |kind: tomstar::map::Cell, need: &str| {
             m.find(kind)
@@ -294,8 +238,84 @@ impl MapInput {
                 "--start needs --goal (the map has no goal)",
             )?,
         };
-        m.with_endpoints(s, g)
-            .map_err(|e| anyhow!("{}: {e}", path.display()))
+        // The map's own stops, unless --stop/--stop-m replace them: an end
+        // placed on one would silently drop it.
+        let kept = if self.stops.is_empty() && self.stops_m.is_empty() {
+            m.find(tomstar::map::Cell::Stopover)
+        } else {
+            Vec::new()
+        };
+        if let Some(p) = kept.iter().find(|&&p| p == s || p == g) {
+            return Err(anyhow!(
+                "{}: the {} {},{} is one of the map's stopovers: give another cell (or replace the stops with --stop)",
+                path.display(),
+                if *p == s { "start" } else { "goal" },
+                p.0,
+                p.1,
+            ));
+        }
+        let m = m
+            .with_endpoints(s, g)
+            .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        self.place_stops(m, path, frame)
+    }
+
+    /// Replaces the map's stopovers by `--stop` and `--stop-m` (nothing
+    /// changes when neither is given). A stop on an obstacle, on the map's
+    /// start or goal, outside the map, or given twice is refused: each would
+    /// be a stop silently not visited.
+    fn place_stops(
+        &self,
+        mut m: Map,
+        path: &Path,
+        frame: Option<&WorldFrame>,
+    ) -> anyhow::Result<Map> {
+        if self.stops.is_empty() && self.stops_m.is_empty() {
+            return Ok(m);
+        }
+        let mut given: Vec<(Pos, String)> = self
+            .stops
+            .iter()
+            .map(|&(r, c)| ((r, c), format!("--stop {r},{c}")))
+            .collect();
+        for &xy in &self.stops_m {
+            let p = self.cell_of(xy, "--stop-m", &m, frame, path)?;
+            given.push((
+                p,
+                format!("--stop-m {},{} (cell {},{})", xy[0], xy[1], p.0, p.1),
+            ));
+        }
+        for c in m.find(tomstar::map::Cell::Stopover) {
+            m.set(c, tomstar::map::Cell::Free);
+        }
+        for (i, (p, what)) in given.iter().enumerate() {
+            let bad = |why: String| Err(anyhow!("{}: {what} {why}", path.display()));
+            match m.get(*p) {
+                None => {
+                    return bad(format!(
+                        "is outside the {}x{} map (rows 0..{}, columns 0..{})",
+                        m.rows(),
+                        m.cols(),
+                        m.rows(),
+                        m.cols()
+                    ));
+                }
+                Some(tomstar::map::Cell::Obstacle) => return bad("is on an obstacle".into()),
+                Some(tomstar::map::Cell::Start) => return bad("is the start".into()),
+                Some(tomstar::map::Cell::Goal) => return bad("is the goal".into()),
+                Some(tomstar::map::Cell::Stopover) => {
+                    let first = given[..i].iter().find(|(q, _)| q == p).map(|(_, w)| w);
+                    return bad(format!(
+                        "is the same cell as {}",
+                        first.map_or("another stop", String::as_str)
+                    ));
+                }
+                Some(tomstar::map::Cell::Free) => {
+                    m.set(*p, tomstar::map::Cell::Stopover);
+                }
+            }
+        }
+        Ok(m)
     }
 }
 
@@ -348,7 +368,7 @@ pub(super) struct PlanOpts {
     pub(super) connectivity: Option<Connectivity>,
     /// A*: diagonal rule, cut (the study) or no-cut (both side cells free) [default: cut].
     #[arg(long, value_enum)]
-    pub(super) corners: Option<CornersArg>,
+    pub(super) corners: Option<Lib<Corners>>,
     /// Runs per planner, at least 1 (times are the median / mean over them).
     #[arg(long, default_value_t = 1, value_parser = parse_repeat)]
     pub(super) repeat: usize,
@@ -361,7 +381,7 @@ pub(super) struct PlanOpts {
     pub(super) mmin: Option<f64>,
     /// TOM: how Mmin is chosen [default: auto].
     #[arg(long, value_enum)]
-    pub(super) mass: Option<MassArg>,
+    pub(super) mass: Option<Lib<MassMode>>,
     /// TOM, auto mass: first Mmin as a multiple of the geodesic distance [default: 1.5].
     #[arg(long, value_parser = parse_positive)]
     pub(super) mass_factor: Option<f64>,
@@ -370,13 +390,13 @@ pub(super) struct PlanOpts {
     pub(super) max_iter: Option<usize>,
     /// TOM: linear solver (auto: multigrid CG; direct in auto mode where most of the map is walled off or CG is slow) [default: auto].
     #[arg(long, value_enum)]
-    pub(super) solver: Option<SolverArg>,
+    pub(super) solver: Option<Lib<LinearSolver>>,
 }
 
 impl PlanOpts {
     /// The planner options given on the command line, each with its value
     /// as written (`--heuristic` is `plan`'s own, passed in).
-    pub(super) fn given(&self, heuristic: Option<HeuristicArg>) -> Vec<(PlanOption, String)> {
+    pub(super) fn given(&self, heuristic: Option<Lib<Heuristic>>) -> Vec<(PlanOption, String)> {
         let mut v = Vec::new();
         if let Some(h) = heuristic {
             v.push((PlanOption::Heuristic, value_name(&h)));
@@ -410,7 +430,7 @@ impl PlanOpts {
     pub(super) fn refuse_unread(
         &self,
         chosen: &[Chosen],
-        heuristic: Option<HeuristicArg>,
+        heuristic: Option<Lib<Heuristic>>,
     ) -> anyhow::Result<()> {
         options::refuse_unread(chosen, &self.given(heuristic)).map_err(|e| anyhow!(e))
     }
@@ -556,10 +576,7 @@ pub(super) fn astar_params(opts: &PlanOpts, heuristic: Heuristic) -> AStarParams
     AStarParams {
         heuristic,
         connectivity: opts.connectivity.unwrap_or_default(),
-        corners: match opts.corners {
-            None | Some(CornersArg::Cut) => Corners::Cut,
-            Some(CornersArg::NoCut) => Corners::NoCut,
-        },
+        corners: opts.corners.map_or_else(Corners::default, |k| k.0),
     }
 }
 
@@ -567,19 +584,10 @@ pub(super) fn tom_params(opts: &PlanOpts) -> TomParams {
     let d = TomParams::default();
     TomParams {
         mmin: opts.mmin,
-        mass: match opts.mass {
-            None | Some(MassArg::Auto) => MassMode::Auto,
-            Some(MassArg::Seed) => MassMode::Seed,
-            Some(MassArg::Euclidean) => MassMode::Euclidean,
-        },
+        mass: opts.mass.map_or(d.mass, |m| m.0),
         max_iterations: opts.max_iter.unwrap_or(d.max_iterations),
         auto_mass_factor: opts.mass_factor.unwrap_or(d.auto_mass_factor),
-        solver: match opts.solver {
-            None | Some(SolverArg::Auto) => LinearSolver::Auto,
-            Some(SolverArg::Direct) => LinearSolver::Direct,
-            Some(SolverArg::Recycled) => LinearSolver::Recycled,
-            Some(SolverArg::Mg) => LinearSolver::Mg,
-        },
+        solver: opts.solver.map_or(d.solver, |s| s.0),
         ..d
     }
 }
