@@ -25,7 +25,7 @@ pub(super) struct CompareArgs {
     opts: PlanOpts,
     /// Output format (json: an array of `plan --json`'s records).
     #[arg(long, value_enum, default_value = "table")]
-    format: FormatArg,
+    format: Lib<TableFormat>,
     /// The same as --format json.
     #[arg(long)]
     json: bool,
@@ -40,7 +40,11 @@ pub(super) struct CompareArgs {
 }
 
 pub(super) fn exec(a: &CompareArgs) -> Result<u8, Failure> {
-    let format = if a.json { FormatArg::Json } else { a.format };
+    let format = if a.json {
+        TableFormat::Json
+    } else {
+        a.format.0
+    };
     if let Some(p) = &a.png {
         png_name(p)?;
     }
@@ -60,7 +64,7 @@ fn cmd_compare(
     path: &Path,
     planners: Option<&str>,
     opts: &PlanOpts,
-    format: FormatArg,
+    format: TableFormat,
     (png, path_out): (Option<&Path>, Option<&Path>),
 ) -> Result<u8, Failure> {
     let astar = astar_params(opts, Heuristic::Octile);
@@ -136,12 +140,7 @@ fn cmd_compare(
             .collect();
         write_paths(p, &paths)?;
     }
-    let f = match format {
-        FormatArg::Table => TableFormat::Table,
-        FormatArg::Csv => TableFormat::Csv,
-        FormatArg::Json => TableFormat::Json,
-        FormatArg::Markdown => TableFormat::Markdown,
-    };
+    let f = format;
     if f == TableFormat::Json {
         // The rows as `plan --json`'s records, one schema.
         let file = path.display().to_string();

@@ -55,6 +55,7 @@ mod plan;
 mod refine;
 mod replan;
 mod scen;
+mod values;
 
 #[derive(Parser)]
 #[command(

@@ -3,7 +3,6 @@
 use super::Failure;
 use super::options::*;
 use anyhow::anyhow;
-use clap::ValueEnum;
 use std::path::{Path, PathBuf};
 use tomstar::compare;
 use tomstar::io;
@@ -20,10 +19,10 @@ pub(super) struct PlanArgs {
     map: PathBuf,
     /// The planner.
     #[arg(long, value_enum, default_value = "astar")]
-    planner: PlannerArg,
+    planner: Lib<PlannerKind>,
     /// A* heuristic [default: octile].
     #[arg(long, value_enum)]
-    heuristic: Option<HeuristicArg>,
+    heuristic: Option<Lib<Heuristic>>,
     #[command(flatten)]
     opts: PlanOpts,
     /// Print exactly one JSON object (the README's "JSON" section).
@@ -45,7 +44,7 @@ pub(super) fn exec(a: &PlanArgs) -> Result<u8, Failure> {
     let json = a.json || matches!(a.format, Some(TextOrJson::Json));
     cmd_plan(
         &a.map,
-        a.planner,
+        a.planner.0,
         a.heuristic,
         &a.opts,
         json,
@@ -53,24 +52,10 @@ pub(super) fn exec(a: &PlanArgs) -> Result<u8, Failure> {
     )
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum PlannerArg {
-    /// A* (Dijkstra with --heuristic dijkstra).
-    Astar,
-    /// The Topology Optimization Method.
-    Tom,
-    /// Jump Point Search (8-connected, no corner cutting; A*'s optimal lengths).
-    Jps,
-    /// Lazy Theta*: any-angle waypoints (8-connected, no corner cutting).
-    Theta,
-    /// TOM's corridor, then A* in it (complete; --connectivity and --corners apply).
-    Hybrid,
-}
-
 fn cmd_plan(
     path: &Path,
-    planner: PlannerArg,
-    heuristic: Option<HeuristicArg>,
+    planner: PlannerKind,
+    heuristic: Option<Lib<Heuristic>>,
     opts: &PlanOpts,
     json: bool,
     (png, path_out): (Option<&Path>, Option<&Path>),
@@ -81,13 +66,13 @@ fn cmd_plan(
     if let Some(p) = path_out {
         path_out_format(p)?;
     }
-    let h = heuristic.map_or(Heuristic::Octile, Heuristic::from);
+    let h = heuristic.map_or(Heuristic::Octile, |h| h.0);
     let spec = match planner {
-        PlannerArg::Astar => PlannerSpec::AStar(astar_params(opts, h)),
-        PlannerArg::Tom => PlannerSpec::Tom(tom_params(opts)),
-        PlannerArg::Jps => PlannerSpec::Jps,
-        PlannerArg::Theta => PlannerSpec::Theta,
-        PlannerArg::Hybrid => {
+        PlannerKind::AStar => PlannerSpec::AStar(astar_params(opts, h)),
+        PlannerKind::Tom => PlannerSpec::Tom(tom_params(opts)),
+        PlannerKind::Jps => PlannerSpec::Jps,
+        PlannerKind::Theta => PlannerSpec::Theta,
+        PlannerKind::Hybrid => {
             let a = astar_params(opts, h);
             PlannerSpec::Hybrid(HybridParams {
                 connectivity: a.connectivity,

@@ -26,7 +26,7 @@ pub(super) struct ReplanArgs {
     connectivity: Option<Connectivity>,
     /// Diagonal rule, cut (the study) or no-cut (both side cells free) [default: cut].
     #[arg(long, value_enum)]
-    corners: Option<CornersArg>,
+    corners: Option<Lib<Corners>>,
     #[command(flatten)]
     input: MapInput,
     #[command(flatten)]
@@ -38,7 +38,7 @@ pub(super) struct ReplanArgs {
     json: bool,
     /// Output format (json: as --json).
     #[arg(long, value_enum, default_value = "table", conflicts_with = "json")]
-    format: FormatArg,
+    format: Lib<tomstar::table::Format>,
     /// Also write a PNG of one step: its map (the edits up to it applied)
     /// and D* Lite's path (the last step, or --png-step's).
     #[arg(long)]
@@ -63,15 +63,12 @@ pub(super) fn exec(a: &ReplanArgs) -> Result<u8, Failure> {
     let format = if a.json {
         tomstar::table::Format::Json
     } else {
-        table_format(a.format)
+        a.format.0
     };
     let map = &a.map;
     let (mut m, frame) = a.input.read(map)?;
     a.terrain.apply(&mut m, map)?;
-    let corners = match a.corners {
-        None | Some(CornersArg::Cut) => Corners::Cut,
-        Some(CornersArg::NoCut) => Corners::NoCut,
-    };
+    let corners = a.corners.map_or_else(Corners::default, |k| k.0);
     let connectivity = a.connectivity.unwrap_or_default();
     // D* Lite reads the move options as A* does: the one table decides.
     let dstar = Chosen {

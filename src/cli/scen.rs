@@ -1,14 +1,9 @@
 //! `tomstar scen`: a MovingAI scenario file, every optimal length checked.
 
 use super::Failure;
-use clap::ValueEnum;
+use super::values::Lib;
 use std::path::PathBuf;
-
-#[derive(Clone, Copy, ValueEnum)]
-enum ScenPlannerArg {
-    Astar,
-    Jps,
-}
+use tomstar::bench::ScenPlanner;
 
 /// Arguments of `tomstar scen`.
 #[derive(clap::Args)]
@@ -23,7 +18,7 @@ pub(super) struct ScenArgs {
     verbose: bool,
     /// The planner (both 8-connected without corner cutting, the benchmark's rule).
     #[arg(long, value_enum, default_value = "astar")]
-    planner: ScenPlannerArg,
+    planner: Lib<ScenPlanner>,
     /// Worker threads (default: every core; capped at the cores and the problems); 1 for timing runs.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     jobs: Option<u32>,
@@ -44,10 +39,7 @@ pub(super) struct ScenArgs {
 pub(super) fn exec(a: &ScenArgs) -> Result<u8, Failure> {
     let options = tomstar::bench::ScenOptions {
         baseline: a.baseline,
-        planner: match a.planner {
-            ScenPlannerArg::Astar => tomstar::bench::ScenPlanner::AStar,
-            ScenPlannerArg::Jps => tomstar::bench::ScenPlanner::Jps,
-        },
+        planner: a.planner.0,
         jobs: a.jobs.map(|j| j as usize),
     };
     let verbose = a.verbose;
