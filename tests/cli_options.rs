@@ -3,23 +3,11 @@
 //! here independently of the library's.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
+mod common;
+use common::tomstar;
 use serde_json::Value;
-use std::process::Command;
 
 const MAP: &str = "maps/ryu2_multipath.map";
-
-fn tomstar(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_tomstar"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 /// The JSON without what changes from run to run (times) or says what was
 /// asked (`method`), so that two runs compare by what they planned.
@@ -485,4 +473,86 @@ fn bom_size_limit_and_inflation_help() {
     let inflation = help.split("--inflation").nth(1).unwrap();
     let inflation = &inflation[..inflation.find("\n  -").unwrap_or(inflation.len())];
     assert!(inflation.contains("CLEARANCE is"), "{inflation}");
+}
+
+/// A planner that fails is its row's failure, really run: TOM capped at one
+/// iteration has not formed a field (its mass bound is still the whole map),
+/// a failure although a path exists. `compare` keeps the A* row and says
+/// `planner_failed` for TOM's, exit 0 while a row found the path and 3 when
+/// every row failed; `plan` exits 3. (Costs are bounded where they are read,
+/// so they no longer make TOM's factorisation fail; the numerical failure
+/// itself is injected in `compare`'s unit test.) No Rust debug value is
+/// printed in any format.
+#[test]
+fn a_failing_planner_is_its_rows_failure() {
+    let debug = |s: &str| {
+        ["{ index", "Some(", "NonPositivePivot", "None"]
+            .iter()
+            .any(|d| s.contains(d))
+    };
+    let map = "maps/ryu2_multipath.map";
+    let (code, out, err) = tomstar(&[
+        "compare",
+        map,
+        "--planners",
+        "octile,tom",
+        "--max-iter",
+        "1",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let rows: Vec<Value> = serde_json::from_str(&out).unwrap();
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0]["method"], "A* Diagonal");
+    assert_eq!(rows[0]["outcome"], "found");
+    assert_eq!(rows[0]["length"], rows[0]["optimal"]);
+    assert_eq!(rows[1]["outcome"], "planner_failed");
+    assert_eq!(rows[1]["found"], false);
+    assert!(rows[1]["path"].as_array().unwrap().is_empty());
+    let message = rows[1]["message"].as_str().unwrap();
+    assert!(message.contains("iteration cap"), "{message}");
+    assert!(!debug(message) && !debug(&err), "{message} {err}");
+    for format in ["table", "csv", "markdown"] {
+        let (code, out, err) = tomstar(&[
+            "compare",
+            map,
+            "--planners",
+            "octile,tom",
+            "--max-iter",
+            "1",
+            "--format",
+            format,
+        ]);
+        assert_eq!(code, 0, "{format}: {err}");
+        let lines: Vec<&str> = out
+            .lines()
+            .filter(|l| l.contains("A* Diagonal") || l.contains("TOM (auto)"))
+            .collect();
+        assert_eq!(lines.len(), 2, "{format}: {out}");
+        assert!(lines[0].contains("61.2132"), "{format}: {out}");
+        assert!(!debug(&out) && !debug(&err), "{format}: {out} {err}");
+    }
+    // Every row failing: exit 3, and every row is there.
+    let (code, out, err) = tomstar(&[
+        "compare",
+        map,
+        "--planners",
+        "tom,tom-seed",
+        "--max-iter",
+        "1",
+        "--json",
+    ]);
+    assert_eq!(code, 3, "{out} {err}");
+    let rows: Vec<Value> = serde_json::from_str(&out).unwrap();
+    assert_eq!(rows.len(), 2);
+    assert!(
+        rows.iter().all(|r| r["outcome"] == "planner_failed"),
+        "{out}"
+    );
+    let (code, out, err) = tomstar(&["plan", map, "--planner", "tom", "--max-iter", "1"]);
+    assert_eq!(code, 3, "{out} {err}");
+    assert!(
+        out.contains("failed") && !debug(&out) && !debug(&err),
+        "{out} {err}"
+    );
 }

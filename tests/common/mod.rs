@@ -1,8 +1,25 @@
-//! Helpers shared by the integration tests: an independent plain Dijkstra.
+//! Helpers shared by the integration tests: the binary run as a user runs
+//! it, and an independent plain Dijkstra.
 #![allow(dead_code)]
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
 use tomstar::map::{Map, Pos};
+
+/// Runs the `tomstar` binary in the repository's folder (so that `maps/...`
+/// resolves) and returns its exit status (-1 if killed by a signal), stdout
+/// and stderr.
+pub fn tomstar(args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_tomstar"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
 
 /// Shortest 8-connected (or 4-connected) path length from `a` to `b`, written
 /// from scratch here (a simple O(n^2) Dijkstra over an array), independent of the
