@@ -228,12 +228,29 @@ pub fn failed_result(spec: &PlannerSpec, message: String, time_ms: f64) -> PlanR
     }
 }
 
+/// How a row's planner is called: [`plan`] with no observer in the library;
+/// a test passes one that fails, to see what a failure does to the table.
+type PlanFn<'a> = dyn FnMut(&Problem, &PlannerSpec) -> Result<PlanResult, PlanError> + 'a;
+
+/// [`plan`] with no observer.
+fn plan_quietly(problem: &Problem, spec: &PlannerSpec) -> Result<PlanResult, PlanError> {
+    plan(problem, spec, &mut NoObserver)
+}
+
 /// [`plan`] with no observer, a numerical failure returned as the
 /// planner's failure ([`failed_result`]) rather than an error, so that the
 /// rows of other planners stand.
 pub fn plan_or_fail(problem: &Problem, spec: &PlannerSpec) -> Result<PlanResult, PlanError> {
+    plan_or_fail_by(problem, spec, &mut plan_quietly)
+}
+
+fn plan_or_fail_by(
+    problem: &Problem,
+    spec: &PlannerSpec,
+    run: &mut PlanFn<'_>,
+) -> Result<PlanResult, PlanError> {
     let t0 = std::time::Instant::now();
-    match plan(problem, spec, &mut NoObserver) {
+    match run(problem, spec) {
         Err(PlanError::Numerical(m)) => Ok(failed_result(
             spec,
             format!("the planner failed: numerical failure: {m}"),
@@ -250,10 +267,19 @@ pub fn run_repeated(
     spec: &PlannerSpec,
     repeat: usize,
 ) -> Result<(PlanResult, Vec<f64>), PlanError> {
+    run_repeated_by(problem, spec, repeat, &mut plan_quietly)
+}
+
+fn run_repeated_by(
+    problem: &Problem,
+    spec: &PlannerSpec,
+    repeat: usize,
+    run: &mut PlanFn<'_>,
+) -> Result<(PlanResult, Vec<f64>), PlanError> {
     let mut times = Vec::with_capacity(repeat.max(1));
     let mut last = None;
     for _ in 0..repeat.max(1) {
-        let r = plan_or_fail(problem, spec)?;
+        let r = plan_or_fail_by(problem, spec, run)?;
         times.push(r.time_ms);
         last = Some(r);
     }
@@ -333,11 +359,20 @@ pub fn compare(
     specs: &[PlannerSpec],
     repeat: usize,
 ) -> Result<Vec<Row>, PlanError> {
+    compare_by(problem, specs, repeat, &mut plan_quietly)
+}
+
+fn compare_by(
+    problem: &Problem,
+    specs: &[PlannerSpec],
+    repeat: usize,
+    run: &mut PlanFn<'_>,
+) -> Result<Vec<Row>, PlanError> {
     let optima = Optima::of(problem, specs);
     specs
         .iter()
         .map(|spec| {
-            let (result, times_ms) = run_repeated(problem, spec, repeat)?;
+            let (result, times_ms) = run_repeated_by(problem, spec, repeat, run)?;
             Ok(Row::new(spec, result, times_ms, optima.length(spec)))
         })
         .collect()
@@ -431,5 +466,62 @@ impl Row {
     /// against the 8-connected optimum, which it may beat.
     pub fn any_angle(&self) -> bool {
         self.result.planner == crate::planner::PlannerKind::Theta
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A planner whose numerics fail is that row's failure: the A* row stands,
+    /// the failed row is `PlannerFailed` with its reason in words, and the
+    /// table prints both. Costs are bounded where they are read, so no input
+    /// makes TOM's factorisation fail any more; the failure is injected here,
+    /// where the table calls its planners, with the message TOM's Cholesky
+    /// gives.
+    #[test]
+    fn a_numerical_failure_is_the_rows_failure() {
+        let problem = crate::map::Map::reset(12, 12).problem().unwrap();
+        let specs = [
+            PlannerSpec::AStar(AStarParams::default()),
+            PlannerSpec::Tom(TomParams::default()),
+        ];
+        let mut calls = 0;
+        let mut failing = |p: &Problem, s: &PlannerSpec| {
+            calls += 1;
+            match s {
+                PlannerSpec::Tom(_) => Err(PlanError::Numerical(
+                    "the conductivity matrix is not positive definite".into(),
+                )),
+                _ => plan_quietly(p, s),
+            }
+        };
+        let rows = compare_by(&problem, &specs, 2, &mut failing).unwrap();
+        assert_eq!(calls, 4, "every row ran every repeat");
+        assert_eq!(rows.len(), 2);
+        assert_eq!(rows[0].result.outcome, Outcome::Found);
+        assert_eq!(rows[0].result.length, rows[0].optimal);
+        let failed = &rows[1].result;
+        assert_eq!(failed.outcome, Outcome::PlannerFailed);
+        assert!(failed.path.is_empty() && failed.length.is_none());
+        let message = failed.message.as_deref().unwrap_or_default();
+        assert!(message.contains("numerical failure"), "{message}");
+        for debug in ["{", "Some(", "NonPositivePivot"] {
+            assert!(!message.contains(debug), "{message}");
+        }
+        for format in [TableFormat::Table, TableFormat::Csv, TableFormat::Markdown] {
+            let text = format_table(&rows, format);
+            assert!(
+                text.contains("A* Diagonal") && text.contains("TOM (auto)"),
+                "{text}"
+            );
+            assert!(!text.contains("Some(") && !text.contains("{ "), "{text}");
+        }
+        // A cancellation is not a row's failure: the table is abandoned.
+        let mut cancelled = |_: &Problem, _: &PlannerSpec| Err(PlanError::Cancelled);
+        assert!(matches!(
+            compare_by(&problem, &specs, 1, &mut cancelled),
+            Err(PlanError::Cancelled)
+        ));
     }
 }
