@@ -147,3 +147,82 @@ fn the_comparison_ignores_times_only() {
     assert!(same("A* 61.2 0.068", "A* 61.2 0.5", Some(&h)));
     assert!(!same("A* 61.2 0.068", "A* 61.3 0.068", Some(&h)));
 }
+
+/// `compare --planners octile,hybrid --json` on a shipped map: each row's
+/// expansions and cost.
+fn octile_and_hybrid(map: &str) -> Vec<(u64, f64)> {
+    let out = Command::new(env!("CARGO_BIN_EXE_tomstar"))
+        .args(["compare", map, "--planners", "octile,hybrid", "--json"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{map}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
+    rows.iter()
+        .map(|r| (r["expanded"].as_u64().unwrap(), r["cost"].as_f64().unwrap()))
+        .collect()
+}
+
+/// The hybrid table's expansions (A* and the hybrid, the rows of shipped
+/// maps that `compare` plans as `bench` does) and the terrain sentence's
+/// costs are what a fresh run gives; times are `bench`'s to re-measure.
+#[test]
+fn the_readme_hybrid_figures_hold() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let first = |s: &str| s.split([' ', ',']).next().unwrap_or_default().to_string();
+    let mut checked = 0;
+    // The table's rows: from its header to the first line that is not a row.
+    let table = readme
+        .lines()
+        .skip_while(|l| !l.starts_with("| map | A* expanded | hybrid expanded |"))
+        .take_while(|l| l.starts_with('|'));
+    for line in table {
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        let maps: Vec<String> = match cells.get(1).copied() {
+            Some("ryu1_stopover, ryu2_stopover") => {
+                vec![
+                    "maps/ryu1_stopover.map".into(),
+                    "maps/ryu2_stopover.map".into(),
+                ]
+            }
+            Some(n) if n.ends_with("(40x40)") => vec![format!("maps/{}.map", first(n))],
+            Some(n @ ("refined 120 (120x120)" | "refined 240 (240x240)")) => {
+                vec![format!("maps/ryu2_refined_{}.map", &n[8..11])]
+            }
+            _ => continue,
+        };
+        // "72, 65" for two maps, "204 (0.79x)" for one.
+        let astar: Vec<&str> = cells[2].split(", ").collect();
+        let hybrid: Vec<String> = cells[3].split(", ").map(first).collect();
+        for (k, map) in maps.iter().enumerate() {
+            let rows = octile_and_hybrid(map);
+            let fresh = (rows[0].0.to_string(), rows[1].0.to_string());
+            assert_eq!(
+                (astar[k].to_string(), hybrid[k].clone()),
+                fresh,
+                "README's row {line}"
+            );
+            assert!(
+                (rows[0].1 - rows[1].1).abs() < 1e-9,
+                "{map}: the hybrid's gap is 0"
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 8, "the hybrid table's rows of shipped maps");
+    let rows = octile_and_hybrid("maps/ryu2_terrain.tmap");
+    let key = "its\ncorridor takes the long, cheap route and the hybrid's path costs ";
+    let at = readme.find(key).expect("the terrain sentence") + key.len();
+    let said = &readme[at..at + 5];
+    assert_eq!(
+        said,
+        format!("{:.2}", rows[1].1),
+        "the hybrid's cost on terrain"
+    );
+    assert_eq!(said, format!("{:.2}", rows[0].1), "A*'s optimum on terrain");
+}
