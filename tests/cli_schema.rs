@@ -525,6 +525,38 @@ fn metres_on_compare_and_replan() {
         "{last}"
     );
 
+    // Metres on a map without a world frame: refused by compare and replan
+    // too, one line naming the file and the flag, exit 2.
+    for args in [
+        &[
+            "compare",
+            "maps/ryu2_multipath.map",
+            "--start-m",
+            "1,1",
+            "--goal",
+            "37,37",
+        ][..],
+        &[
+            "replan",
+            "maps/ryu2_multipath.map",
+            "--edits",
+            "maps/ryu2_multipath_wall.csv",
+            "--start-m",
+            "1,1",
+            "--goal",
+            "37,37",
+        ],
+    ] {
+        let (code, out, err) = tomstar(args);
+        assert_eq!(code, 2, "{args:?}: {out}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(
+            err.contains(
+                "ryu2_multipath.map: --start-m needs a map with a resolution and an origin"
+            ),
+            "{err}"
+        );
+    }
     // replan through a stop given in cells: one D* Lite per leg.
     let (code, out, err) = tomstar(&[
         "replan",
