@@ -482,6 +482,15 @@ fn metres_on_compare_and_replan() {
         "{l}"
     );
 
+    // The text table's lengths are in cells; the metres follow it.
+    let mut text_args: Vec<&str> = args[..args.len() - 1].to_vec();
+    text_args.retain(|a| *a != "--json");
+    let (_, text, _) = tomstar(&text_args);
+    let expect = format!(
+        "lengths in metres (0.05 m per cell): A* Diagonal {:.3} m",
+        0.05 * l
+    );
+    assert!(text.contains(&expect), "{text}");
     // replan: the ends in metres, a block on the top route at step 1.
     let edits = dir.path().join("e.csv");
     std::fs::write(&edits, "step,row,col,value\n1,0,2,1\n").unwrap();

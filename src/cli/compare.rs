@@ -152,6 +152,23 @@ fn cmd_compare(
         outln!("{}", to_json(&records)?);
     } else {
         out!("{}", compare::format_table(&rows, f));
+        // The table's lengths are in cells (one column set for every map);
+        // on a map with a world frame the metres follow, as plan's summary
+        // gives them beside the cells (CSV and JSON readers: `length_m`).
+        if let Some(frame) = frame.as_ref().filter(|_| f == TableFormat::Table) {
+            let metres: Vec<String> = rows
+                .iter()
+                .map(|r| match r.result.length {
+                    Some(l) => format!("{} {:.3} m", r.method, frame.metres(l)),
+                    None => format!("{} -", r.method),
+                })
+                .collect();
+            outln!(
+                "lengths in metres ({} m per cell): {}",
+                frame.resolution,
+                metres.join(", ")
+            );
+        }
     }
     // The best outcome of any planner: 0 if one found a path, 1 if no path
     // exists, 3 if a path exists but none of them found it.
