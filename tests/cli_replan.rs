@@ -302,3 +302,34 @@ fn clearance_and_inflation_follow_the_edits_as_plan_sees_them() {
     }
     assert!(steps[1]["cost"].as_f64().unwrap() > steps[1]["length"].as_f64().unwrap());
 }
+
+/// A `--png-step` the edits do not have is bad input found before anything
+/// runs: exit 2, one line naming the edits file and the steps there are,
+/// and nothing on stdout or on disk.
+#[test]
+fn a_png_step_without_edits_is_refused_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let (png, paths) = (dir.path().join("r.png"), dir.path().join("r.csv"));
+    let (code, out, err) = tomstar(&[
+        "replan",
+        "maps/ryu2_multipath.map",
+        "--edits",
+        "maps/ryu2_multipath_wall.csv",
+        "--png",
+        png.to_str().unwrap(),
+        "--png-step",
+        "9",
+        "--path-out",
+        paths.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{out}");
+    assert!(out.is_empty(), "{out}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains(
+            "ryu2_multipath_wall.csv: --png-step 9: the edits have no such step (steps 0, 1, 2)"
+        ),
+        "{err}"
+    );
+    assert!(!png.exists() && !paths.exists());
+}

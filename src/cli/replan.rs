@@ -95,6 +95,27 @@ pub(super) fn exec(a: &ReplanArgs) -> Result<u8, Failure> {
         e => anyhow!("{}: {e}", map.display()),
     })?;
     let edits = io::edits::read(&a.edits, &problem)?;
+    // A --png-step the edits do not have is refused before anything runs
+    // (not after the table and the paths were written).
+    if let Some(step) = a.png_step {
+        let mut steps: Vec<usize> = std::iter::once(0)
+            .chain(edits.iter().map(|e| e.step))
+            .collect();
+        steps.sort_unstable();
+        steps.dedup();
+        if !steps.contains(&step) {
+            return Err(anyhow!(
+                "{}: --png-step {step}: the edits have no such step (steps {})",
+                a.edits.display(),
+                steps
+                    .iter()
+                    .map(usize::to_string)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+            .into());
+        }
+    }
     let mut rows = Vec::new();
     let mut failed = None;
     replan::run(&problem, &edits, connectivity, corners, |step| {
