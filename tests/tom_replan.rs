@@ -112,3 +112,45 @@ fn warm_against_cold_after_a_wall_across_the_path() {
         );
     }
 }
+
+/// The README's warm-against-cold table holds, row by row: the length
+/// before the wall, and each start's iterations and length after it, against
+/// a fresh run. Times are the ignored benchmark's above.
+#[test]
+fn the_readme_warm_and_cold_figures_hold() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    // "39, 27.8 ms, 62.385": iterations first, length last.
+    let its_and_length = |cell: &str| {
+        let parts: Vec<&str> = cell.split(", ").collect();
+        (parts[0].to_string(), parts[parts.len() - 1].to_string())
+    };
+    let mut checked = 0;
+    for (k, size) in [(1usize, "40x40"), (2, "80x80"), (6, "240x240")] {
+        let line = readme
+            .lines()
+            .find(|l| l.starts_with(&format!("| {size} | ")))
+            .unwrap_or_else(|| panic!("the README's {size} row"));
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        let map = if k == 1 {
+            case2()
+        } else {
+            case2().refine(k).unwrap()
+        };
+        let before = run(&map, None);
+        let (blocked, _) = block_path(&map, (map.rows() / 7).max(3)).unwrap();
+        let warm = run(&blocked, Some(&before.out.density));
+        let cold = run(&blocked, None);
+        let fresh = |r: &Run| {
+            (
+                r.out.iterations.to_string(),
+                format!("{:.3}", r.length.unwrap()),
+            )
+        };
+        assert_eq!(cells[2], format!("{:.3}", before.length.unwrap()), "{line}");
+        assert_eq!(its_and_length(cells[3]), fresh(&warm), "warm: {line}");
+        assert_eq!(its_and_length(cells[4]), fresh(&cold), "cold: {line}");
+        checked += 1;
+    }
+    assert_eq!(checked, 3);
+}
