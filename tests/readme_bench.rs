@@ -1,0 +1,145 @@
+//! The README's tables of the study's cases (Tables 4.1-4.6) and of the
+//! shipped Nav2 maps (Tables 4.8-4.9) give what a fresh `tomstar bench
+//! --quick --sizes 40 --only study` gives: optima, TOM's lengths and gaps,
+//! where it finds no path. Times are `bench`'s to re-measure, not compared.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
+
+use std::collections::HashMap;
+use std::path::Path;
+
+/// A bench CSV: its rows by `method` (the first row of a method: the
+/// corner-cutting one, as the README's columns).
+fn rows(path: &Path) -> HashMap<String, HashMap<String, String>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = split_csv(lines.next().unwrap());
+    let mut out = HashMap::new();
+    for line in lines {
+        let fields = split_csv(line);
+        let row: HashMap<String, String> = header.iter().cloned().zip(fields).collect();
+        out.entry(row["method"].clone()).or_insert(row);
+    }
+    out
+}
+
+/// One CSV line's fields (quoted fields may hold commas).
+fn split_csv(line: &str) -> Vec<String> {
+    let (mut fields, mut field, mut quoted) = (Vec::new(), String::new(), false);
+    for c in line.chars() {
+        match c {
+            '"' => quoted = !quoted,
+            ',' if !quoted => fields.push(std::mem::take(&mut field)),
+            c => field.push(c),
+        }
+    }
+    fields.push(field);
+    fields
+}
+
+/// How the README writes a row's length: two decimals, "**no path**" (or
+/// "no path") when the planner found none, and the gap when above 0.
+fn said(row: &HashMap<String, String>, with_gap: bool) -> String {
+    if row["found"] != "yes" {
+        return "no path".into();
+    }
+    let length: f64 = row["length"].parse().unwrap();
+    let gap: f64 = row["gap_pct"].parse().unwrap();
+    if with_gap && gap >= 0.005 {
+        format!("{length:.2} (+{gap:.2} %)")
+    } else {
+        format!("{length:.2}")
+    }
+}
+
+/// A README cell without emphasis and comments in brackets that are not a
+/// gap ("357.23 (the wall is bypassed)" is "357.23").
+fn cell(s: &str) -> String {
+    let s = s.replace("**", "");
+    match s.find(" (") {
+        Some(at) if !s[at..].starts_with(" (+") => s[..at].to_string(),
+        _ => s,
+    }
+}
+
+#[test]
+fn the_readme_study_and_nav2_tables_hold() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_tomstar"))
+        .args([
+            "bench", "--quick", "--sizes", "40", "--only", "study", "--out",
+        ])
+        .arg(out.path())
+        .current_dir(root)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let table_rows =
+        |line: &str| -> Vec<String> { line.split('|').map(|c| cell(c.trim())).collect() };
+    let mut checked = 0;
+    // | 4.N name | optimum | study | seed, study's Mmin | seed, formula | auto | ...
+    for n in 1..=6 {
+        let line = readme
+            .lines()
+            .find(|l| l.starts_with(&format!("| 4.{n} ")))
+            .unwrap_or_else(|| panic!("the README's row of Table 4.{n}"));
+        let cells = table_rows(line);
+        let csv = rows(&out.path().join(format!("table_4_{n}.csv")));
+        // The study's Mmin is in the method's name and differs by case.
+        let by_prefix = |p: &str| {
+            csv.iter()
+                .find(|(m, _)| m.starts_with(p))
+                .map(|(_, r)| r)
+                .unwrap_or_else(|| panic!("Table 4.{n} has no row {p:?}"))
+        };
+        let fresh = [
+            said(by_prefix("A* Dijkstra"), false),
+            said(by_prefix("TOM seed, study Mmin"), false),
+            said(by_prefix("TOM seed, seed Mmin formula"), false),
+            said(by_prefix("TOM (auto)"), true),
+        ];
+        let readme_says = [
+            cells[2].clone(),
+            cells[4].clone(),
+            cells[5].clone(),
+            cells[6].clone(),
+        ];
+        assert_eq!(readme_says, fresh, "Table 4.{n}: {line}");
+        checked += 1;
+    }
+    // | Nav2 name (RxC) | shipped `.map` | optimum | A* time | TOM | TOM time | blocked optimum | A* time | TOM | TOM time |
+    for (name, file) in [
+        ("Nav2 tb3_sandbox", "nav2_tb3_sandbox_map__shipped_"),
+        ("Nav2 depot", "nav2_depot_map__shipped_"),
+    ] {
+        let line = readme
+            .lines()
+            .find(|l| l.starts_with(&format!("| {name} (")) && l.contains("| shipped `.map` |"))
+            .unwrap_or_else(|| panic!("the README's {name} row"));
+        let cells = table_rows(line);
+        let (open, blocked) = (
+            rows(&out.path().join(format!("real_{file}_4_8.csv"))),
+            rows(&out.path().join(format!("real_{file}_4_9.csv"))),
+        );
+        let fresh = [
+            said(&open["A* Dijkstra"], false),
+            said(&open["TOM (auto)"], true),
+            said(&blocked["A* Dijkstra"], false),
+            said(&blocked["TOM (auto)"], true),
+        ];
+        let readme_says = [
+            cells[3].clone(),
+            cells[5].clone(),
+            cells[7].clone(),
+            cells[9].clone(),
+        ];
+        assert_eq!(readme_says, fresh, "{name}: {line}");
+        checked += 1;
+    }
+    assert_eq!(checked, 8);
+}
