@@ -534,6 +534,17 @@ fn metres_on_compare_and_replan() {
         "{last}"
     );
 
+    // plan's summary gives each leg in metres beside cells too.
+    let (code, text, err) = tomstar(&[
+        "plan", &yaml, "--start", "0,0", "--goal", "0,4", "--stop", "2,2",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let leg = 2.0 + std::f64::consts::SQRT_2;
+    let expect = format!(
+        "  leg (0, 0) -> (2, 2): length {leg:.4} cells ({:.3} m)",
+        0.05 * leg
+    );
+    assert!(text.contains(&expect), "{text}");
     // Metres on a map without a world frame: refused by compare and replan
     // too, one line naming the file and the flag, exit 2.
     for args in [

@@ -161,7 +161,15 @@ fn cmd_plan(
     if result.segments.len() > 1 {
         for s in &result.segments {
             match s.length {
-                Some(l) => outln!("  leg {:?} -> {:?}: length {l:.4}", s.from, s.to),
+                Some(l) => outln!(
+                    "  leg {:?} -> {:?}: length {l:.4}{}",
+                    s.from,
+                    s.to,
+                    match frame.as_ref() {
+                        Some(f) => format!(" cells ({:.3} m)", f.metres(l)),
+                        None => String::new(),
+                    }
+                ),
                 None => outln!("  leg {:?} -> {:?}: no path", s.from, s.to),
             }
         }
