@@ -84,7 +84,10 @@ fn every_step_is_a_json_line_and_matches_a_star_from_scratch() {
     assert_eq!(code, 0);
     let header = out.lines().next().unwrap();
     assert!(header.contains("scratch_expanded"), "{header}");
-    assert_eq!(out.lines().count(), 5);
+    // The header, four steps, and why step 2 has no path.
+    assert_eq!(out.lines().count(), 6, "{out}");
+    let why = out.lines().last().unwrap();
+    assert!(why.starts_with("step 2: ") && why.contains("no"), "{out}");
 }
 
 #[test]
@@ -332,4 +335,37 @@ fn a_png_step_without_edits_is_refused_first() {
         "{err}"
     );
     assert!(!png.exists() && !paths.exists());
+}
+
+/// A step without a path says why under the text table, as the JSON's
+/// `message` does: here the start stands within the robot's clearance.
+#[test]
+fn a_step_without_a_path_says_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = dir.path().join("m.map");
+    std::fs::write(&map, "0,0,0,0,0\n3,1,0,0,4\n0,0,0,0,0\n").unwrap();
+    let edits = dir.path().join("e.csv");
+    std::fs::write(&edits, "step,row,col,value\n1,0,3,1\n").unwrap();
+    let args = [
+        "replan",
+        map.to_str().unwrap(),
+        "--edits",
+        edits.to_str().unwrap(),
+        "--clearance",
+        "1.5",
+    ];
+    let (code, text, err) = tomstar(&args);
+    assert_eq!(code, 0, "{err}");
+    let why = "the start (1, 0) is within the robot's clearance of an obstacle";
+    // Both steps share the reason: said once, at the first.
+    assert_eq!(text.matches(why).count(), 1, "{text}");
+    assert!(text.contains(&format!("step 0: {why}")), "{text}");
+    let mut json = args.to_vec();
+    json.push("--json");
+    let (_, out, _) = tomstar(&json);
+    for line in out.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        assert_eq!(v["outcome"], "no_path");
+        assert_eq!(v["message"], why);
+    }
 }

@@ -136,6 +136,19 @@ pub(super) fn exec(a: &ReplanArgs) -> Result<u8, Failure> {
             "{}",
             tomstar::table::render(&replan::STEP_COLUMNS, &rows, format)
         );
+        // The table says "no" for a step without a path; the text format
+        // says why under it (JSON: `message`), each reason once for the
+        // steps in a row that share it.
+        if format == tomstar::table::Format::Table {
+            let mut last: Option<&str> = None;
+            for r in &rows {
+                let why = r.repair.message.as_deref().filter(|_| !r.repair.found);
+                if why.is_some() && why != last {
+                    outln!("step {}: {}", r.step, why.unwrap_or_default());
+                }
+                last = why;
+            }
+        }
     }
     if let Some(p) = &a.path_out {
         let paths: Vec<tomstar::schema::PathOut> = rows
