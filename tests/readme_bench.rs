@@ -143,3 +143,83 @@ fn the_readme_study_and_nav2_tables_hold() {
     }
     assert_eq!(checked, 8);
 }
+
+/// The README's hybrid table against a fresh `tomstar bench --quick --sizes
+/// 40 --only hybrid` (1 s in release): for the 40x40 cases and the shipped
+/// Nav2 rows, A*'s and the hybrid's expansions, their ratio and the
+/// corridor's share of the free cells. (The refined 120-960 rows need the
+/// full bench; `readme_examples.rs` checks 120 and 240 by `compare`.)
+#[test]
+fn the_readme_hybrid_table_holds() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_tomstar"))
+        .args([
+            "bench", "--quick", "--sizes", "40", "--only", "hybrid", "--out",
+        ])
+        .arg(out.path())
+        .current_dir(root)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let csv = std::fs::read_to_string(out.path().join("hybrid.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header = split_csv(lines.next().unwrap());
+    let bench: HashMap<String, HashMap<String, String>> = lines
+        .map(|l| {
+            let row: HashMap<String, String> = header.iter().cloned().zip(split_csv(l)).collect();
+            (row["map"].clone(), row)
+        })
+        .collect();
+    let table = readme
+        .lines()
+        .skip_while(|l| !l.starts_with("| map | A* expanded | hybrid expanded |"))
+        .take_while(|l| l.starts_with('|'));
+    let mut checked = 0;
+    for line in table {
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        let name = cells[1];
+        let key = if let Some(case) = name.strip_suffix(" (40x40)") {
+            format!("{case}.map")
+        } else if let Some(rest) = name.strip_prefix("nav2_") {
+            // "nav2_depot, blocked (154x302)" is the bench's
+            // "nav2_depot.map (shipped), blocked".
+            let (map, variant) = rest.split_once(", ").unwrap();
+            let variant = variant.split(" (").next().unwrap();
+            format!("nav2_{map}.map (shipped), {variant}")
+        } else {
+            continue;
+        };
+        let row = bench
+            .get(&key)
+            .unwrap_or_else(|| panic!("bench has no row {key:?} for {line}"));
+        let ratio: f64 = row["expanded_ratio"].parse().unwrap();
+        let ratio = if (ratio - 1.0).abs() < 5e-4 {
+            "1x".to_string()
+        } else {
+            format!("{ratio:.2}x")
+        };
+        let corridor: f64 = row["corridor_pct"].parse().unwrap();
+        let fresh = (
+            row["astar_expanded"].clone(),
+            format!("{} ({ratio})", row["hybrid_expanded"]),
+            format!("{corridor:.0} %"),
+        );
+        assert_eq!(
+            (
+                cells[2].to_string(),
+                cells[3].to_string(),
+                cells[6].to_string()
+            ),
+            fresh,
+            "{line}"
+        );
+        checked += 1;
+    }
+    assert_eq!(checked, 8, "four 40x40 cases and four Nav2 rows");
+}
