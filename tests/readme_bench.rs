@@ -223,3 +223,53 @@ fn the_readme_hybrid_table_holds() {
     }
     assert_eq!(checked, 8, "four 40x40 cases and four Nav2 rows");
 }
+
+/// One `plan --json` of a shipped map.
+fn plan_json(args: &[&str]) -> serde_json::Value {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_tomstar"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{args:?}: {e}"))
+}
+
+/// Table 4.7's TOM columns for the shipped refinements 80-240 (the full
+/// `bench` run takes a minute even in release): TOM auto's iterations and
+/// whether TOM seed connects, against fresh `plan` runs of the same maps.
+#[test]
+fn the_readme_refinement_iterations_hold() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let table: Vec<&str> = readme
+        .lines()
+        .skip_while(|l| {
+            !l.starts_with("| side | A* Diagonal | A* ns/expansion | TOM auto | TOM iterations |")
+        })
+        .take_while(|l| l.starts_with('|'))
+        .collect();
+    for side in [80, 120, 160, 200, 240] {
+        let line = table
+            .iter()
+            .find(|l| l.starts_with(&format!("| {side} |")))
+            .unwrap_or_else(|| panic!("Table 4.7's row {side}"));
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        let map = format!("maps/ryu2_refined_{side}.map");
+        let auto = plan_json(&["plan", &map, "--planner", "tom", "--json"]);
+        let seed = plan_json(&["plan", &map, "--planner", "tom", "--mass", "seed", "--json"]);
+        assert_eq!(auto["outcome"], "found", "{side}");
+        let iterations = cells[5].split(' ').next().unwrap();
+        assert_eq!(iterations, auto["iterations"].to_string(), "{line}");
+        // "46 ms (no)": whether seed's field connects.
+        let connected = if seed["found"] == true {
+            "(yes)"
+        } else {
+            "(no)"
+        };
+        assert!(
+            cells[7].ends_with(connected),
+            "{line}: seed {}",
+            seed["outcome"]
+        );
+    }
+}
