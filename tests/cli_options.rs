@@ -327,6 +327,12 @@ fn tom_says_what_happened_to_its_mass() {
     assert!(!out.contains("0.00000"), "{out}");
     assert!(!out.contains("stopped early"), "{out}");
     assert!(out.contains("before its mass schedule"), "{out}");
+    // The bound printed is the last round's: the restarts raised the one given.
+    assert!(
+        out.contains("Mmin 3.375e-9 (--mmin 1.000e-9 raised by the mass restarts)")
+            && out.contains("3 mass restarts"),
+        "{out}"
+    );
     assert!(!out.contains(", converged,"), "{out}");
 }
 

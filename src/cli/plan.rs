@@ -206,7 +206,16 @@ fn cmd_plan(
         outln!(
             "  TOM: mass {} Mmin {}, objective {:.4}, volume {:.4}, {} material cells off the path, {}, {} mass restarts",
             t.mass_mode.name(),
-            tomstar::planner::tom::mass_text(t.mmin),
+            // The bound the last round used: mass restarts raise the one
+            // given, and a reader who gave --mmin should see it was raised.
+            match opts.mmin {
+                Some(given) if (t.mmin - given).abs() > 1e-12 * given => format!(
+                    "{} (--mmin {} raised by the mass restarts)",
+                    tomstar::planner::tom::mass_text(t.mmin),
+                    tomstar::planner::tom::mass_text(given)
+                ),
+                _ => tomstar::planner::tom::mass_text(t.mmin),
+            },
             t.objective,
             t.volume,
             t.side_cells,
