@@ -25,7 +25,7 @@ pub(super) struct CompareArgs {
     opts: PlanOpts,
     /// Output format (json: an array of `plan --json`'s records).
     #[arg(long, value_enum, default_value = "table")]
-    format: FormatArg,
+    format: Lib<TableFormat>,
     /// The same as --format json.
     #[arg(long)]
     json: bool,
@@ -40,7 +40,11 @@ pub(super) struct CompareArgs {
 }
 
 pub(super) fn exec(a: &CompareArgs) -> Result<u8, Failure> {
-    let format = if a.json { FormatArg::Json } else { a.format };
+    let format = if a.json {
+        TableFormat::Json
+    } else {
+        a.format.0
+    };
     if let Some(p) = &a.png {
         png_name(p)?;
     }
@@ -60,7 +64,7 @@ fn cmd_compare(
     path: &Path,
     planners: Option<&str>,
     opts: &PlanOpts,
-    format: FormatArg,
+    format: TableFormat,
     (png, path_out): (Option<&Path>, Option<&Path>),
 ) -> Result<u8, Failure> {
     let astar = astar_params(opts, Heuristic::Octile);
@@ -136,12 +140,7 @@ fn cmd_compare(
             .collect();
         write_paths(p, &paths)?;
     }
-    let f = match format {
-        FormatArg::Table => TableFormat::Table,
-        FormatArg::Csv => TableFormat::Csv,
-        FormatArg::Json => TableFormat::Json,
-        FormatArg::Markdown => TableFormat::Markdown,
-    };
+    let f = format;
     if f == TableFormat::Json {
         // The rows as `plan --json`'s records, one schema.
         let file = path.display().to_string();
@@ -153,6 +152,23 @@ fn cmd_compare(
         outln!("{}", to_json(&records)?);
     } else {
         out!("{}", compare::format_table(&rows, f));
+        // The table's lengths are in cells (one column set for every map);
+        // on a map with a world frame the metres follow, as plan's summary
+        // gives them beside the cells (CSV and JSON readers: `length_m`).
+        if let Some(frame) = frame.as_ref().filter(|_| f == TableFormat::Table) {
+            let metres: Vec<String> = rows
+                .iter()
+                .map(|r| match r.result.length {
+                    Some(l) => format!("{} {:.3} m", r.method, frame.metres(l)),
+                    None => format!("{} -", r.method),
+                })
+                .collect();
+            outln!(
+                "lengths in metres ({} m per cell): {}",
+                frame.resolution,
+                metres.join(", ")
+            );
+        }
     }
     // The best outcome of any planner: 0 if one found a path, 1 if no path
     // exists, 3 if a path exists but none of them found it.

@@ -3,7 +3,6 @@
 use super::Failure;
 use super::options::*;
 use anyhow::anyhow;
-use clap::ValueEnum;
 use std::path::{Path, PathBuf};
 use tomstar::compare;
 use tomstar::io;
@@ -20,10 +19,10 @@ pub(super) struct PlanArgs {
     map: PathBuf,
     /// The planner.
     #[arg(long, value_enum, default_value = "astar")]
-    planner: PlannerArg,
+    planner: Lib<PlannerKind>,
     /// A* heuristic [default: octile].
     #[arg(long, value_enum)]
-    heuristic: Option<HeuristicArg>,
+    heuristic: Option<Lib<Heuristic>>,
     #[command(flatten)]
     opts: PlanOpts,
     /// Print exactly one JSON object (the README's "JSON" section).
@@ -45,7 +44,7 @@ pub(super) fn exec(a: &PlanArgs) -> Result<u8, Failure> {
     let json = a.json || matches!(a.format, Some(TextOrJson::Json));
     cmd_plan(
         &a.map,
-        a.planner,
+        a.planner.0,
         a.heuristic,
         &a.opts,
         json,
@@ -53,24 +52,10 @@ pub(super) fn exec(a: &PlanArgs) -> Result<u8, Failure> {
     )
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum PlannerArg {
-    /// A* (Dijkstra with --heuristic dijkstra).
-    Astar,
-    /// The Topology Optimization Method.
-    Tom,
-    /// Jump Point Search (8-connected, no corner cutting; A*'s optimal lengths).
-    Jps,
-    /// Lazy Theta*: any-angle waypoints (8-connected, no corner cutting).
-    Theta,
-    /// TOM's corridor, then A* in it (complete; --connectivity and --corners apply).
-    Hybrid,
-}
-
 fn cmd_plan(
     path: &Path,
-    planner: PlannerArg,
-    heuristic: Option<HeuristicArg>,
+    planner: PlannerKind,
+    heuristic: Option<Lib<Heuristic>>,
     opts: &PlanOpts,
     json: bool,
     (png, path_out): (Option<&Path>, Option<&Path>),
@@ -81,13 +66,13 @@ fn cmd_plan(
     if let Some(p) = path_out {
         path_out_format(p)?;
     }
-    let h = heuristic.map_or(Heuristic::Octile, Heuristic::from);
+    let h = heuristic.map_or(Heuristic::Octile, |h| h.0);
     let spec = match planner {
-        PlannerArg::Astar => PlannerSpec::AStar(astar_params(opts, h)),
-        PlannerArg::Tom => PlannerSpec::Tom(tom_params(opts)),
-        PlannerArg::Jps => PlannerSpec::Jps,
-        PlannerArg::Theta => PlannerSpec::Theta,
-        PlannerArg::Hybrid => {
+        PlannerKind::AStar => PlannerSpec::AStar(astar_params(opts, h)),
+        PlannerKind::Tom => PlannerSpec::Tom(tom_params(opts)),
+        PlannerKind::Jps => PlannerSpec::Jps,
+        PlannerKind::Theta => PlannerSpec::Theta,
+        PlannerKind::Hybrid => {
             let a = astar_params(opts, h);
             PlannerSpec::Hybrid(HybridParams {
                 connectivity: a.connectivity,
@@ -176,7 +161,15 @@ fn cmd_plan(
     if result.segments.len() > 1 {
         for s in &result.segments {
             match s.length {
-                Some(l) => outln!("  leg {:?} -> {:?}: length {l:.4}", s.from, s.to),
+                Some(l) => outln!(
+                    "  leg {:?} -> {:?}: length {l:.4}{}",
+                    s.from,
+                    s.to,
+                    match frame.as_ref() {
+                        Some(f) => format!(" cells ({:.3} m)", f.metres(l)),
+                        None => String::new(),
+                    }
+                ),
                 None => outln!("  leg {:?} -> {:?}: no path", s.from, s.to),
             }
         }
@@ -213,7 +206,16 @@ fn cmd_plan(
         outln!(
             "  TOM: mass {} Mmin {}, objective {:.4}, volume {:.4}, {} material cells off the path, {}, {} mass restarts",
             t.mass_mode.name(),
-            tomstar::planner::tom::mass_text(t.mmin),
+            // The bound the last round used: mass restarts raise the one
+            // given, and a reader who gave --mmin should see it was raised.
+            match opts.mmin {
+                Some(given) if (t.mmin - given).abs() > 1e-12 * given => format!(
+                    "{} (--mmin {} raised by the mass restarts)",
+                    tomstar::planner::tom::mass_text(t.mmin),
+                    tomstar::planner::tom::mass_text(given)
+                ),
+                _ => tomstar::planner::tom::mass_text(t.mmin),
+            },
             t.objective,
             t.volume,
             t.side_cells,

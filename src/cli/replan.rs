@@ -26,7 +26,7 @@ pub(super) struct ReplanArgs {
     connectivity: Option<Connectivity>,
     /// Diagonal rule, cut (the study) or no-cut (both side cells free) [default: cut].
     #[arg(long, value_enum)]
-    corners: Option<CornersArg>,
+    corners: Option<Lib<Corners>>,
     #[command(flatten)]
     input: MapInput,
     #[command(flatten)]
@@ -38,7 +38,7 @@ pub(super) struct ReplanArgs {
     json: bool,
     /// Output format (json: as --json).
     #[arg(long, value_enum, default_value = "table", conflicts_with = "json")]
-    format: FormatArg,
+    format: Lib<tomstar::table::Format>,
     /// Also write a PNG of one step: its map (the edits up to it applied)
     /// and D* Lite's path (the last step, or --png-step's).
     #[arg(long)]
@@ -63,15 +63,12 @@ pub(super) fn exec(a: &ReplanArgs) -> Result<u8, Failure> {
     let format = if a.json {
         tomstar::table::Format::Json
     } else {
-        table_format(a.format)
+        a.format.0
     };
     let map = &a.map;
     let (mut m, frame) = a.input.read(map)?;
     a.terrain.apply(&mut m, map)?;
-    let corners = match a.corners {
-        None | Some(CornersArg::Cut) => Corners::Cut,
-        Some(CornersArg::NoCut) => Corners::NoCut,
-    };
+    let corners = a.corners.map_or_else(Corners::default, |k| k.0);
     let connectivity = a.connectivity.unwrap_or_default();
     // D* Lite reads the move options as A* does: the one table decides.
     let dstar = Chosen {
@@ -98,6 +95,27 @@ pub(super) fn exec(a: &ReplanArgs) -> Result<u8, Failure> {
         e => anyhow!("{}: {e}", map.display()),
     })?;
     let edits = io::edits::read(&a.edits, &problem)?;
+    // A --png-step the edits do not have is refused before anything runs
+    // (not after the table and the paths were written).
+    if let Some(step) = a.png_step {
+        let mut steps: Vec<usize> = std::iter::once(0)
+            .chain(edits.iter().map(|e| e.step))
+            .collect();
+        steps.sort_unstable();
+        steps.dedup();
+        if !steps.contains(&step) {
+            return Err(anyhow!(
+                "{}: --png-step {step}: the edits have no such step (steps {})",
+                a.edits.display(),
+                steps
+                    .iter()
+                    .map(usize::to_string)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+            .into());
+        }
+    }
     let mut rows = Vec::new();
     let mut failed = None;
     replan::run(&problem, &edits, connectivity, corners, |step| {
@@ -118,6 +136,19 @@ pub(super) fn exec(a: &ReplanArgs) -> Result<u8, Failure> {
             "{}",
             tomstar::table::render(&replan::STEP_COLUMNS, &rows, format)
         );
+        // The table says "no" for a step without a path; the text format
+        // says why under it (JSON: `message`), each reason once for the
+        // steps in a row that share it.
+        if format == tomstar::table::Format::Table {
+            let mut last: Option<&str> = None;
+            for r in &rows {
+                let why = r.repair.message.as_deref().filter(|_| !r.repair.found);
+                if why.is_some() && why != last {
+                    outln!("step {}: {}", r.step, why.unwrap_or_default());
+                }
+                last = why;
+            }
+        }
     }
     if let Some(p) = &a.path_out {
         let paths: Vec<tomstar::schema::PathOut> = rows

@@ -3,21 +3,9 @@
 //! one-line errors naming the edit file's line (exit 2).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
+mod common;
+use common::tomstar;
 use std::path::Path;
-use std::process::Command;
-
-fn tomstar(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_tomstar"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 /// A 7x7 room, start (3, 0), goal (3, 6).
 const ROOM: &str = "0,0,0,0,0,0,0\n0,0,0,0,0,0,0\n0,0,0,0,0,0,0\n3,0,0,0,0,0,4\n0,0,0,0,0,0,0\n0,0,0,0,0,0,0\n0,0,0,0,0,0,0\n";
@@ -96,7 +84,10 @@ fn every_step_is_a_json_line_and_matches_a_star_from_scratch() {
     assert_eq!(code, 0);
     let header = out.lines().next().unwrap();
     assert!(header.contains("scratch_expanded"), "{header}");
-    assert_eq!(out.lines().count(), 5);
+    // The header, four steps, and why step 2 has no path.
+    assert_eq!(out.lines().count(), 6, "{out}");
+    let why = out.lines().last().unwrap();
+    assert!(why.starts_with("step 2: ") && why.contains("no"), "{out}");
 }
 
 #[test]
@@ -313,4 +304,68 @@ fn clearance_and_inflation_follow_the_edits_as_plan_sees_them() {
         assert!((a - steps[k]["scratch_cost"].as_f64().unwrap()).abs() < 1e-6);
     }
     assert!(steps[1]["cost"].as_f64().unwrap() > steps[1]["length"].as_f64().unwrap());
+}
+
+/// A `--png-step` the edits do not have is bad input found before anything
+/// runs: exit 2, one line naming the edits file and the steps there are,
+/// and nothing on stdout or on disk.
+#[test]
+fn a_png_step_without_edits_is_refused_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let (png, paths) = (dir.path().join("r.png"), dir.path().join("r.csv"));
+    let (code, out, err) = tomstar(&[
+        "replan",
+        "maps/ryu2_multipath.map",
+        "--edits",
+        "maps/ryu2_multipath_wall.csv",
+        "--png",
+        png.to_str().unwrap(),
+        "--png-step",
+        "9",
+        "--path-out",
+        paths.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{out}");
+    assert!(out.is_empty(), "{out}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains(
+            "ryu2_multipath_wall.csv: --png-step 9: the edits have no such step (steps 0, 1, 2)"
+        ),
+        "{err}"
+    );
+    assert!(!png.exists() && !paths.exists());
+}
+
+/// A step without a path says why under the text table, as the JSON's
+/// `message` does: here the start stands within the robot's clearance.
+#[test]
+fn a_step_without_a_path_says_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = dir.path().join("m.map");
+    std::fs::write(&map, "0,0,0,0,0\n3,1,0,0,4\n0,0,0,0,0\n").unwrap();
+    let edits = dir.path().join("e.csv");
+    std::fs::write(&edits, "step,row,col,value\n1,0,3,1\n").unwrap();
+    let args = [
+        "replan",
+        map.to_str().unwrap(),
+        "--edits",
+        edits.to_str().unwrap(),
+        "--clearance",
+        "1.5",
+    ];
+    let (code, text, err) = tomstar(&args);
+    assert_eq!(code, 0, "{err}");
+    let why = "the start (1, 0) is within the robot's clearance of an obstacle";
+    // Both steps share the reason: said once, at the first.
+    assert_eq!(text.matches(why).count(), 1, "{text}");
+    assert!(text.contains(&format!("step 0: {why}")), "{text}");
+    let mut json = args.to_vec();
+    json.push("--json");
+    let (_, out, _) = tomstar(&json);
+    for line in out.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        assert_eq!(v["outcome"], "no_path");
+        assert_eq!(v["message"], why);
+    }
 }
