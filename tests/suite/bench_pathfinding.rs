@@ -93,6 +93,9 @@ fn compare(name: &str, map: &Map) {
 #[test]
 #[ignore = "benchmark: run in release with --ignored --nocapture"]
 fn astar_against_the_pathfinding_crate() {
-    compare("ryu2_refined_240", &crate::common::case("ryu2_refined_240.map"));
+    compare(
+        "ryu2_refined_240",
+        &crate::common::case("ryu2_refined_240.map"),
+    );
     compare("random 600x600, 25 %", &Map::random(600, 600, 0.25, 7));
 }

@@ -13,7 +13,9 @@ use tomstar::planner::grid::{Connectivity, Corners};
 use tomstar::table::{Format, render};
 
 fn maps() -> Vec<(String, tomstar::map::Problem)> {
-    let refined = crate::common::case("ryu2_refined_240.map").problem().unwrap();
+    let refined = crate::common::case("ryu2_refined_240.map")
+        .problem()
+        .unwrap();
     let depot = place_far_apart(&crate::common::case("nav2_depot.map")).unwrap();
     vec![
         ("ryu2_refined_240".into(), refined),

@@ -164,6 +164,9 @@ fn compare(name: &str, map: &Map) {
 #[test]
 #[ignore = "benchmark: run in release with --ignored --nocapture"]
 fn against_rust_robotics_planning() {
-    compare("ryu2_refined_240", &crate::common::case("ryu2_refined_240.map"));
+    compare(
+        "ryu2_refined_240",
+        &crate::common::case("ryu2_refined_240.map"),
+    );
     compare("ryu2_multipath", &crate::common::case("ryu2_multipath.map"));
 }

@@ -1,8 +1,7 @@
 //! The CLI as a subprocess: exit codes, the JSON shape, one-line errors.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
-mod common;
-use common::tomstar;
+use crate::common::tomstar;
 use std::process::Command;
 
 #[test]

@@ -3,8 +3,7 @@
 //! here independently of the library's.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
-mod common;
-use common::tomstar;
+use crate::common::tomstar;
 use serde_json::Value;
 
 const MAP: &str = "maps/ryu2_multipath.map";

@@ -3,8 +3,7 @@
 //! one-line errors naming the edit file's line (exit 2).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
-mod common;
-use common::tomstar;
+use crate::common::tomstar;
 use std::path::Path;
 
 /// A 7x7 room, start (3, 0), goal (3, 6).

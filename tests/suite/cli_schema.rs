@@ -4,8 +4,7 @@
 //! and the README's key tables list exactly those keys.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
 
-mod common;
-use common::tomstar;
+use crate::common::tomstar;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use serde_json::Value;

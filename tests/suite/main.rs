@@ -19,6 +19,7 @@ mod jps_theta;
 mod pipes;
 mod properties;
 mod readme;
+mod readme_bench;
 mod readme_examples;
 mod replan;
 mod scen;
