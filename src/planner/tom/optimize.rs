@@ -240,10 +240,12 @@ struct CoarseStart {
 /// coarse leg runs between the first and the last coarse cells of the fine
 /// shortest path that the coarse map joins, and the fine path's cells beyond
 /// them are handed over to be painted in.
+#[allow(clippy::too_many_arguments)]
 fn coarse_start<O: Observer + ?Sized>(
     map: &Map,
     start: Pos,
     goal: Pos,
+    (path, fine_length): (&[Pos], f64),
     params: &TomParams,
     segment: usize,
     observer: &mut O,
@@ -252,9 +254,7 @@ fn coarse_start<O: Observer + ?Sized>(
     let Ok(mut coarse) = map.coarsen(2) else {
         return Ok(Coarse::None);
     };
-    let Some((path, mut fine_length)) = shortest_path(map, start, goal, observer)? else {
-        return Ok(Coarse::None);
-    };
+    let mut fine_length = fine_length;
     // Only this leg's ends matter: other special cells become free.
     coarse.clear_special();
     let half = |p: Pos| (p.0 / 2, p.1 / 2);
@@ -879,16 +879,10 @@ pub fn optimize_warm<O: Observer + ?Sized>(
 /// The mass bound a leg starts with, before any coarse pre-solve raises it:
 /// the given Mmin, the study's seed formula, the straight line's share, or
 /// (auto) a multiple of the geodesic distance, the channel the mass must build.
-fn first_mass_bound<O: Observer + ?Sized>(
-    map: &Map,
-    start: Pos,
-    goal: Pos,
-    params: &TomParams,
-    observer: &O,
-) -> Result<f64, PlanError> {
+fn first_mass_bound(map: &Map, start: Pos, goal: Pos, params: &TomParams, geodesic: f64) -> f64 {
     let (rows, cols) = (map.rows(), map.cols());
     let me = 1.0 / (rows * cols) as f64;
-    Ok(match (params.mmin, params.mass) {
+    match (params.mmin, params.mass) {
         (Some(m), _) => m,
         (None, MassMode::Seed) => seed_mmin(rows, cols, start, goal),
         (None, MassMode::Euclidean) => {
@@ -898,10 +892,8 @@ fn first_mass_bound<O: Observer + ?Sized>(
             );
             me * (dr * dr + dc * dc).sqrt()
         }
-        (None, MassMode::Auto) => {
-            params.auto_mass_factor * me * geodesic(map, start, goal, observer)?
-        }
-    })
+        (None, MassMode::Auto) => params.auto_mass_factor * me * geodesic,
+    }
 }
 
 /// Fills the starting density: the coarse pre-solve's carried up (its
@@ -979,17 +971,39 @@ fn optimize_from<O: Observer + ?Sized>(
     let (rows, cols) = (map.rows(), map.cols());
     let ne = rows * cols;
     let insulating = params.mass == MassMode::Auto;
-    let mut mmin = first_mass_bound(map, start, goal, params, observer)?;
+    // Auto's fine shortest path, searched once: its length is the first
+    // bound's measure, and the coarse pre-solve is checked against it.
+    let fine = if insulating && params.mmin.is_none() {
+        shortest_path(map, start, goal, observer)?
+    } else {
+        None
+    };
+    let fine_length = fine.as_ref().map_or(f64::INFINITY, |(_, l)| *l);
+    let mut mmin = first_mass_bound(map, start, goal, params, fine_length);
     // auto on big maps: solve the map coarsened by 2 first (recursively). The
     // mass a connected channel needs (as a fraction) is about what the coarse
     // map needed, far more than the geodesic estimate; and its density, carried
     // to this grid, is most of the way to this grid's answer.
     check(observer)?;
     let coarse = if warm.is_none() && insulating && params.mmin.is_none() && ne > MULTIRES_CELLS {
-        match coarse_start(map, start, goal, params, segment, observer, timing)? {
+        let outcome = match &fine {
+            Some((path, length)) => coarse_start(
+                map,
+                start,
+                goal,
+                (path, *length),
+                params,
+                segment,
+                observer,
+                timing,
+            )?,
+            None => Coarse::None,
+        };
+        match outcome {
             Coarse::Start(c) => Some(c),
             Coarse::Unfaithful => {
-                mmin *= UNFAITHFUL_MASS_FACTOR / params.auto_mass_factor.max(f64::MIN_POSITIVE);
+                // Raised, never lowered (a --mass-factor above 3 stands).
+                mmin = mmin.max(UNFAITHFUL_MASS_FACTOR * fine_length / ne as f64);
                 None
             }
             Coarse::None => None,
@@ -1139,10 +1153,14 @@ mod tests {
 
     fn coarse_of(map: &Map, start: Pos, goal: Pos) -> Coarse {
         let mut timing = Timing::default();
+        let (path, length) = shortest_path(map, start, goal, &NoObserver)
+            .expect("no cancel")
+            .expect("a path");
         coarse_start(
             map,
             start,
             goal,
+            (&path, length),
             &TomParams::default(),
             0,
             &mut NoObserver,
