@@ -5,6 +5,8 @@
 //! Coordinates are `(row, col)`, 0-based, everywhere. Storage is row-major:
 //! cell `(r, c)` lives at index `r * cols + c`.
 
+mod office;
+
 use crate::terrain::{Terrain, TerrainError};
 use thiserror::Error;
 

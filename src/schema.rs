@@ -159,6 +159,12 @@ pub struct PlanRecord {
     pub fallback: Option<bool>,
     /// The factor TOM's copy of the map was coarsened by for the hybrid.
     pub coarsening: Option<usize>,
+    /// Whether the hybrid's path is proven a cheapest one for its order of
+    /// stops (every way out of its corridors costs at least as much).
+    pub proven_optimal: Option<bool>,
+    /// The hybrid's lower bound on the cost of any path for its order of
+    /// stops (its own cost when proven optimal).
+    pub lower_bound: Option<f64>,
 }
 
 /// The heuristic a planner's search uses (`None` for TOM).
@@ -245,6 +251,8 @@ impl PlanRecord {
             widenings: hybrid.map(|h| h.widenings),
             fallback: hybrid.map(|h| h.fallback),
             coarsening: hybrid.map(|h| h.coarsening),
+            proven_optimal: hybrid.map(|h| h.proven_optimal),
+            lower_bound: hybrid.map(|h| h.lower_bound),
         }
     }
 }

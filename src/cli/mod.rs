@@ -50,6 +50,7 @@ const EXIT_ALL: &str = "Exit status: 0 found (or done), 1 no path exists, 2 bad 
 mod bench;
 mod compare;
 mod convert;
+mod generate;
 mod options;
 mod plan;
 mod refine;
@@ -80,6 +81,9 @@ enum Command {
     /// Convert any readable map to the study's .map or to PNG (by OUT's extension).
     #[command(after_help = EXIT_DONE)]
     Convert(convert::ConvertArgs),
+    /// Generate a map: an office floor plan, random obstacles or a maze.
+    #[command(after_help = EXIT_DONE)]
+    Generate(generate::GenerateArgs),
     /// Mesh refinement by an integer factor (as the study's editor), or coarsening.
     #[command(after_help = EXIT_DONE)]
     Refine(refine::RefineArgs),
@@ -159,6 +163,7 @@ fn run(cli: Cli) -> Result<u8, Failure> {
         Some(Command::Compare(args)) => compare::exec(&args),
         Some(Command::Convert(args)) => convert::exec(&args),
         Some(Command::Refine(args)) => refine::exec(&args),
+        Some(Command::Generate(args)) => generate::exec(&args),
         Some(Command::Scen(args)) => scen::exec(&args),
         Some(Command::Replan(args)) => replan::exec(&args),
         Some(Command::Bench(args)) => bench::exec(&args),

@@ -516,6 +516,16 @@ pub(super) fn parse_xy(s: &str) -> Result<[f64; 2], String> {
     Ok([num(x)?, num(y)?])
 }
 
+/// A size `ROWSxCOLS` (`3000x3000`).
+pub(super) fn parse_size(s: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("'{s}' is not ROWSxCOLS (for example 3000x3000)");
+    let (r, c) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    Ok((
+        r.trim().parse().map_err(|_| bad())?,
+        c.trim().parse().map_err(|_| bad())?,
+    ))
+}
+
 /// A cell `R,C`: row and column from 0, row 0 at the top.
 pub(super) fn parse_pos(s: &str) -> Result<Pos, String> {
     let (r, c) = s

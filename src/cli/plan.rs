@@ -183,7 +183,7 @@ fn cmd_plan(
         .filter(|_| !result.segments.is_empty())
     {
         outln!(
-            "  hybrid: TOM {:.3} ms ({} iterations{}), corridor {} cells ({:.3} ms), {} widenings, {}, A* {:.3} ms",
+            "  hybrid: TOM {:.3} ms ({} iterations{}), corridor {} cells ({:.3} ms), {} widenings, {}, A* {:.3} ms; {}",
             h.tom_ms,
             h.tom_iterations,
             if h.coarsening > 1 {
@@ -199,7 +199,15 @@ fn cmd_plan(
             } else {
                 "no fallback"
             },
-            h.astar_ms
+            h.astar_ms,
+            if h.proven_optimal {
+                "proven optimal".to_string()
+            } else {
+                format!(
+                    "not proven optimal: no path is cheaper than {:.4}",
+                    h.lower_bound
+                )
+            }
         );
     }
     if let Some(t) = result.tom.as_ref().filter(|_| !result.segments.is_empty()) {

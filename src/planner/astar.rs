@@ -90,6 +90,14 @@ impl SearchState {
         v
     }
 
+    /// The cells the current run closed (expanded), in no particular order.
+    pub fn closed(&self) -> impl Iterator<Item = usize> + '_ {
+        self.touched
+            .iter()
+            .map(|&i| i as usize)
+            .filter(|&i| self.nodes[i].mark == CLOSED)
+    }
+
     /// Cost from the start to a cell found so far (infinite if unseen).
     pub fn g(&self, cell: usize) -> f64 {
         self.nodes.get(cell).map_or(f64::INFINITY, |n| n.g)

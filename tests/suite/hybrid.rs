@@ -108,6 +108,15 @@ proptest! {
             // Every A* expansion counted, the legs' included.
             let legs: u64 = r.segments.iter().map(|s| s.work).sum();
             prop_assert_eq!(Some(legs), r.expanded);
+            // The certificate holds: with one order of stops, the bound is at
+            // most the optimum, and a proven path is an optimal one.
+            prop_assert!(report.lower_bound <= len + 1e-9);
+            if p.stops.len() <= 1 {
+                prop_assert!(report.lower_bound <= best + 1e-9, "bound {} above the optimum {}", report.lower_bound, best);
+                if report.proven_optimal {
+                    prop_assert!((len - best).abs() < 1e-9, "proven optimal at {} but the optimum is {}", len, best);
+                }
+            }
         } else {
             prop_assert_eq!(r.outcome, Outcome::NoPath);
             prop_assert!(r.path.is_empty());
@@ -117,6 +126,37 @@ proptest! {
         }
         prop_assert!(report.widenings <= params.max_widenings * r.segments.len().max(1));
     }
+}
+
+/// An office floor plan (rooms, two-cell walls, doors two to four cells wide,
+/// desks) of 720x720: TOM's copy coarsened by 12 keeps the doors, so the
+/// first corridor connects start and goal (before, every door closed and the
+/// hybrid fell back to A* on the whole map), and the path is within 0.5 % of
+/// the optimum.
+#[test]
+fn on_an_office_floor_the_first_corridor_connects() {
+    let m = Map::office(720, 720, 60, 1);
+    let p = m.problem().unwrap();
+    let r = plan(
+        &p,
+        &PlannerSpec::Hybrid(HybridParams::default()),
+        &mut NoObserver,
+    )
+    .unwrap();
+    let h = r.hybrid.as_ref().unwrap();
+    assert_eq!(h.coarsening, 12);
+    assert!(!h.fallback && h.widenings == 0, "{h:?}");
+    let best = plain_dijkstra(&m, p.start, p.goal, true, true).unwrap();
+    let len = check_path(&p, &r.path, Connectivity::Eight, Corners::Cut).unwrap();
+    assert!(len <= best * 1.005, "{len} against the optimum {best}");
+    assert!(h.lower_bound <= best + 1e-9);
+    // The corridor is a small part of the floor.
+    let free = m.cells().iter().filter(|c| c.passable()).count();
+    assert!(
+        h.corridor_cells * 3 < free,
+        "{} of {free}",
+        h.corridor_cells
+    );
 }
 
 #[test]

@@ -3,8 +3,9 @@
 //!
 //! Per leg: TOM runs a few iterations with a generous mass on the map (on
 //! maps above [`HybridParams::tom_cells`] cells, on a copy coarsened by the
-//! smallest factor `k` that brings it under, see [`Map::coarsen`], or at half
-//! that factor when the coarse copy closes the way); the cells
+//! smallest factor `k` that brings it under, or at half that factor when the
+//! coarse copy closes the way). The copy keeps doors narrower than a block
+//! open and never joins two rooms through a wall ([`coarse`]); the cells
 //! whose density exceeds [`HybridParams::threshold`] (each TOM cell standing
 //! for its `k x k` block), plus the leg's endpoints, dilated by
 //! [`HybridParams::margin`] TOM cells, are the corridor. A* searches only the
@@ -14,7 +15,10 @@
 //! only when the whole-map A* finds none, i.e. exactly when none exists. Its
 //! paths are legal on the map (the corridor grid allows a subset of the map's
 //! moves under the same rules) but may be longer than the optimum when the
-//! corridor misses the shortest way.
+//! corridor misses the shortest way. Each result says whether it is proven
+//! optimal: when every move out of the corridor, from the cells A* closed,
+//! costs at least the path found ([`corridor::exit_bound`]), no path through
+//! the rest of the map can be cheaper.
 //!
 //! ```
 //! use tomstar::planner::hybrid::HybridParams;
@@ -32,12 +36,16 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod coarse;
+pub mod corridor;
+
 use super::astar::{Step, with_state};
 use super::grid::{Connectivity, Corners, Grid};
 use super::legs::{Leg, LegOutcome, LegPlanner};
 use super::tom::{MassMode, TomParams};
 use super::{CancelOnly, Observer, PlanError, PlanResult, PlannerKind, PlannerSpec};
-use crate::map::{Cell, Map, Problem};
+use crate::map::{Cell, Problem};
+use coarse::Coarse;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -141,6 +149,15 @@ pub struct HybridReport {
     pub coarsening: usize,
     /// TOM's iterations, summed over the legs.
     pub tom_iterations: u64,
+    /// Whether the path is proven a cheapest one for its order of stops: on
+    /// every leg, each way out of the corridor A* searched costs at least the
+    /// leg found (see [`corridor::exit_bound`]), or the leg searched the
+    /// whole map. Otherwise the path is only bounded, by `lower_bound`.
+    pub proven_optimal: bool,
+    /// A lower bound on the cost of any path visiting the stops in this order
+    /// (on uniform ground, its length), summed over the legs: the path's cost
+    /// itself when proven optimal.
+    pub lower_bound: f64,
     /// The corridors A* last searched, all legs together, row-major (for
     /// drawing; the whole map where a leg fell back).
     #[serde(skip)]
@@ -160,43 +177,33 @@ impl HybridLegs {
     pub fn new(params: HybridParams) -> HybridLegs {
         HybridLegs {
             params,
-            report: HybridReport::default(),
+            report: HybridReport {
+                proven_optimal: true,
+                ..HybridReport::default()
+            },
             expanded: 0,
             generated: 0,
         }
     }
 }
 
-/// TOM's density on the leg's map (coarsened by `k`), or `None` when TOM had
-/// nothing to say (its map does not connect the leg, its numerics failed).
+/// TOM's density on the leg's coarse copy of `grid` (see [`coarse`]), or
+/// `None` when TOM had nothing to say (its map does not connect the leg's
+/// ends, its numerics failed).
 fn tom_density<O: Observer + ?Sized>(
-    map: &Map,
+    grid: &Grid,
     leg: Leg,
     k: usize,
     params: &HybridParams,
     observer: &O,
 ) -> Result<Option<(Vec<f64>, u64)>, PlanError> {
-    let mut leg_map = map.clone();
-    leg_map.clear_special();
-    let tom_map = if k > 1 {
-        let Ok(mut coarse) = leg_map.coarsen(k) else {
-            return Ok(None);
-        };
-        let grid = Grid::new(&leg_map, Connectivity::Eight, Corners::Cut);
-        let (Some(s), Some(g)) = (
-            coarse_end(&grid, &coarse, leg.from, k),
-            coarse_end(&grid, &coarse, leg.to, k),
-        ) else {
-            return Ok(None);
-        };
-        coarse.set(s, Cell::Start);
-        coarse.set(g, Cell::Goal);
-        coarse
-    } else {
-        leg_map.set(leg.from, Cell::Start);
-        leg_map.set(leg.to, Cell::Goal);
-        leg_map
+    let mut coarse = Coarse::new(grid, k);
+    let (Some(s), Some(g)) = (coarse.end(grid, leg.from), coarse.end(grid, leg.to)) else {
+        return Ok(None);
     };
+    coarse.map.set(s, Cell::Start);
+    coarse.map.set(g, Cell::Goal);
+    let tom_map = coarse.map;
     // Both ends in one coarse block: nothing for TOM to do.
     let Ok(problem) = tom_map.problem() else {
         return Ok(None);
@@ -217,147 +224,53 @@ fn tom_density<O: Observer + ?Sized>(
     }
 }
 
-/// The coarse cell standing for the fine cell `p`: its own block when the
-/// block is free (wholly free fine cells), else the nearest free block among
-/// its eight neighbours that `p` reaches inside the 3x3 blocks around it.
-/// Marking a block that holds an obstacle as the start would let TOM's
-/// channel pass a wall inside it (a start in a pocket behind a wall). `None`
-/// when no such block exists.
-fn coarse_end(fine: &Grid, coarse: &Map, p: crate::map::Pos, k: usize) -> Option<crate::map::Pos> {
-    let own = (p.0 / k, p.1 / k);
-    if coarse.get(own) == Some(Cell::Free) {
-        return Some(own);
-    }
-    // Breadth-first over the fine cells of the 3x3 blocks around `own`.
-    let (r0, c0) = (own.0.saturating_sub(1) * k, own.1.saturating_sub(1) * k);
-    let (r1, c1) = (
-        ((own.0 + 2) * k).min(fine.rows()),
-        ((own.1 + 2) * k).min(fine.cols()),
-    );
-    let w = c1 - c0;
-    let mut seen = vec![false; (r1 - r0) * w];
-    let mut queue = std::collections::VecDeque::from([p]);
-    seen[(p.0 - r0) * w + p.1 - c0] = true;
-    while let Some(q) = queue.pop_front() {
-        let block = (q.0 / k, q.1 / k);
-        if block != own && coarse.get(block) == Some(Cell::Free) {
-            return Some(block);
-        }
-        fine.moves()
-            .for_each(fine.passable(), fine.index(q), |n, _| {
-                let (nr, nc) = fine.pos(n);
-                if (r0..r1).contains(&nr) && (c0..c1).contains(&nc) {
-                    let i = (nr - r0) * w + nc - c0;
-                    if !seen[i] {
-                        seen[i] = true;
-                        queue.push_back((nr, nc));
-                    }
-                }
-            });
-    }
-    None
+/// A leg's path from one A* search, and the lower bound that search proves
+/// on the whole map (see [`corridor::exit_bound`]; its own cost when it
+/// searched the whole map).
+struct Found {
+    path: Vec<crate::map::Pos>,
+    length: f64,
+    cost: f64,
+    bound: f64,
 }
 
-/// Dilates `mask` (`rows x cols`, row-major) by a Chebyshev radius: a cell is
-/// set when any cell within `radius` rows and columns is. Two passes of
-/// running counts (along the rows, then down the columns), O(cells) whatever
-/// the radius.
-pub fn dilate(mask: &[bool], rows: usize, cols: usize, radius: usize) -> Vec<bool> {
-    if radius == 0 {
-        return mask.to_vec();
-    }
-    let mut across = vec![false; mask.len()];
-    let mut prefix = vec![0u32; cols + 1];
-    for r in 0..rows {
-        let row = &mask[r * cols..(r + 1) * cols];
-        for (c, &m) in row.iter().enumerate() {
-            prefix[c + 1] = prefix[c] + u32::from(m);
-        }
-        for c in 0..cols {
-            let (lo, hi) = (c.saturating_sub(radius), (c + radius + 1).min(cols));
-            across[r * cols + c] = prefix[hi] > prefix[lo];
-        }
-    }
-    // Down the columns with a sliding window of counts per column, row by
-    // row (cache-friendly: no strided walk).
-    let mut out = vec![false; mask.len()];
-    let mut window = vec![0u32; cols];
-    for r in 0..=radius.min(rows.saturating_sub(1)) {
-        for (w, &a) in window.iter_mut().zip(&across[r * cols..(r + 1) * cols]) {
-            *w += u32::from(a);
-        }
-    }
-    for r in 0..rows {
-        for (o, &w) in out[r * cols..(r + 1) * cols].iter_mut().zip(&window) {
-            *o = w > 0;
-        }
-        if r + radius + 1 < rows {
-            let add = (r + radius + 1) * cols;
-            for (w, &a) in window.iter_mut().zip(&across[add..add + cols]) {
-                *w += u32::from(a);
-            }
-        }
-        if r >= radius {
-            let sub = (r - radius) * cols;
-            for (w, &a) in window.iter_mut().zip(&across[sub..sub + cols]) {
-                *w -= u32::from(a);
-            }
-        }
-    }
-    out
-}
-
-/// The leg's corridor seed on the full map: the cells whose TOM cell's density
-/// exceeds the threshold, and the leg's endpoints.
-fn corridor_seed(
-    rows: usize,
-    cols: usize,
-    density: Option<&[f64]>,
-    k: usize,
-    threshold: f64,
-    leg: Leg,
-) -> Vec<bool> {
-    let mut seed = vec![false; rows * cols];
-    if let Some(d) = density {
-        let tcols = cols.div_ceil(k);
-        for r in 0..rows {
-            for c in 0..cols {
-                seed[r * cols + c] = d[(r / k) * tcols + c / k] > threshold;
-            }
-        }
-    }
-    seed[leg.from.0 * cols + leg.from.1] = true;
-    seed[leg.to.0 * cols + leg.to.1] = true;
-    seed
-}
-
-/// One A* search from `leg.from` to `leg.to` on `grid`: the path and its
-/// length, or `None`; counts its expansions.
+/// One A* search from `leg.from` to `leg.to` on `grid` (a corridor of
+/// `full`, or `full` itself): the path, or `None`; counts its expansions.
 fn search<O: Observer + ?Sized>(
     grid: &Grid,
+    full: &Grid,
     leg: Leg,
     observer: &mut O,
     counts: (&mut u64, &mut u64),
-) -> Result<Option<(Vec<crate::map::Pos>, f64)>, PlanError> {
+) -> Result<Option<Found>, PlanError> {
     let (a, b) = (grid.index(leg.from), grid.index(leg.to));
+    let whole = std::ptr::eq(grid, full);
     with_state(|state| {
         let mut s = grid.search(state, a, b, grid.heuristic());
         let end = s.run(observer).ok_or(PlanError::Cancelled)?;
         *counts.0 += s.state().expanded;
         *counts.1 += s.state().generated;
-        Ok((end == Step::Found)
-            .then(|| s.path())
-            .flatten()
-            .map(|(cells, cost)| {
-                let cells: Vec<_> = cells.into_iter().map(|i| grid.pos(i)).collect();
-                // The search's g is the cost; on uniform ground, the length.
-                let length = if grid.uniform() {
-                    cost
-                } else {
-                    super::grid::path_length(&cells)
-                };
-                (cells, length)
-            }))
+        let Some((cells, cost)) = (end == Step::Found).then(|| s.path()).flatten() else {
+            return Ok(None);
+        };
+        let cells: Vec<_> = cells.into_iter().map(|i| grid.pos(i)).collect();
+        // The search's g is the cost; on uniform ground, the length.
+        let length = if grid.uniform() {
+            cost
+        } else {
+            super::grid::path_length(&cells)
+        };
+        let bound = if whole {
+            cost
+        } else {
+            corridor::exit_bound(full, grid.passable(), s.state(), leg).min(cost)
+        };
+        Ok(Some(Found {
+            path: cells,
+            length,
+            cost,
+            bound,
+        }))
     })
 }
 
@@ -372,7 +285,7 @@ impl LegPlanner for HybridLegs {
 
     fn plan_leg<O: Observer + ?Sized>(
         &mut self,
-        problem: &Problem,
+        _problem: &Problem,
         grid: &Grid,
         leg: Leg,
         observer: &mut O,
@@ -385,12 +298,12 @@ impl LegPlanner for HybridLegs {
         }
 
         let t = Instant::now();
-        let mut tom = tom_density(&problem.map, leg, k, &p, observer)?;
+        let mut tom = tom_density(grid, leg, k, &p, observer)?;
         if tom.is_none() && k > 1 {
             // The coarse copy closed the way (a door narrower than a block):
             // once more at half the coarsening.
             k = k.div_ceil(2);
-            tom = tom_density(&problem.map, leg, k, &p, observer)?;
+            tom = tom_density(grid, leg, k, &p, observer)?;
         }
         self.report.coarsening = self.report.coarsening.max(k);
         self.report.tom_ms += t.elapsed().as_secs_f64() * 1e3;
@@ -403,7 +316,7 @@ impl LegPlanner for HybridLegs {
             let t = Instant::now();
             // Widening: half the threshold (a grey, broken channel joins up)
             // and twice the margin.
-            let seed = corridor_seed(
+            let seed = corridor::seed(
                 rows,
                 cols,
                 tom.as_ref().map(|t| t.0.as_slice()),
@@ -412,7 +325,7 @@ impl LegPlanner for HybridLegs {
                 leg,
             );
             let margin = (p.margin << attempt) * k;
-            let mut mask = dilate(&seed, rows, cols, margin);
+            let mut mask = corridor::dilate(&seed, rows, cols, margin);
             for (m, &free) in mask.iter_mut().zip(grid.passable()) {
                 *m &= free;
             }
@@ -442,12 +355,21 @@ impl LegPlanner for HybridLegs {
             let t = Instant::now();
             let found = search(
                 &corridor,
+                grid,
                 leg,
                 observer,
                 (&mut self.expanded, &mut self.generated),
             )?;
             self.report.astar_ms += t.elapsed().as_secs_f64() * 1e3;
-            if let Some((path, length)) = found {
+            if let Some(Found {
+                path,
+                length,
+                cost,
+                bound,
+            }) = found
+            {
+                self.report.proven_optimal &= bound >= cost * (1.0 - 1e-12);
+                self.report.lower_bound += bound;
                 self.report.corridor_cells += cells;
                 for (all, &m) in self.report.corridor.iter_mut().zip(corridor.passable()) {
                     *all |= m;
@@ -469,13 +391,17 @@ impl LegPlanner for HybridLegs {
         let t = Instant::now();
         let found = search(
             grid,
+            grid,
             leg,
             observer,
             (&mut self.expanded, &mut self.generated),
         )?;
         self.report.astar_ms += t.elapsed().as_secs_f64() * 1e3;
         let (path, length) = match found {
-            Some((path, length)) => (Some(path), length),
+            Some(f) => {
+                self.report.lower_bound += f.bound;
+                (Some(f.path), f.length)
+            }
             None => (None, 0.0),
         };
         Ok(LegOutcome {
@@ -497,31 +423,6 @@ impl LegPlanner for HybridLegs {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn dilation_is_a_chebyshev_square() {
-        let mut m = vec![false; 5 * 6];
-        m[2 * 6 + 3] = true;
-        let d = dilate(&m, 5, 6, 1);
-        let set: Vec<usize> = (0..30).filter(|&i| d[i]).collect();
-        assert_eq!(set, vec![8, 9, 10, 14, 15, 16, 20, 21, 22]);
-        assert_eq!(dilate(&m, 5, 6, 10).iter().filter(|&&x| x).count(), 30);
-        assert_eq!(dilate(&m, 5, 6, 0), m);
-        // Against the definition, on a scattered mask of odd shape.
-        let (rows, cols) = (7, 11);
-        let m: Vec<bool> = (0..rows * cols).map(|i| (i * 37 + 5) % 23 == 0).collect();
-        for radius in 0..5 {
-            let d = dilate(&m, rows, cols, radius);
-            for r in 0..rows {
-                for c in 0..cols {
-                    let near = (0..rows * cols).any(|j| {
-                        m[j] && (j / cols).abs_diff(r) <= radius && (j % cols).abs_diff(c) <= radius
-                    });
-                    assert_eq!(d[r * cols + c], near, "radius {radius} at ({r}, {c})");
-                }
-            }
-        }
-    }
 
     #[test]
     fn coarsening_brings_the_map_under_the_limit() {

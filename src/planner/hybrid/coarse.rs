@@ -1,0 +1,461 @@
+//! TOM's coarse copy of a large map, built so that doors survive.
+//!
+//! Coarsening by "a block is an obstacle if any of its cells is" closes every
+//! door narrower than a block, so on walled maps TOM saw no way through and
+//! the hybrid fell back to A* on the whole map. Here a block stands for the
+//! largest connected piece of its free cells (its *main* piece, connected
+//! inside the block under the fine grid's moves): a block whose main piece
+//! spans a door conducts. Two blocks next to each other then conduct into
+//! each other in TOM's mesh, so each such pair must also be joined on the fine
+//! grid, by a move between their main pieces across the shared side (or
+//! corner). Where a pair is not (a wall along the block boundary), the block
+//! with the smaller main piece is closed: the coarse map may lose a passage
+//! (the hybrid then retries finer), but it never invents one through a wall.
+
+use crate::map::{Cell, Map, Pos};
+use crate::planner::grid::Grid;
+
+/// TOM's coarse map of a fine grid, and which fine cells each block stands for.
+pub struct Coarse {
+    /// The coarsening factor: a block is `k x k` fine cells (the last row
+    /// and column of blocks may be partial).
+    pub k: usize,
+    /// The coarse map: a free cell per conducting block, no start or goal.
+    pub map: Map,
+    /// Per fine cell: whether it belongs to its block's main piece (and the
+    /// block conducts).
+    main: Vec<bool>,
+    /// Per fine cell: free, or part of clutter (see [`open_clutter`]).
+    open: Vec<bool>,
+}
+
+/// The fine grid's passable cells with clutter opened: obstacles whose
+/// 8-connected piece has fewer than `limit` cells (desks, furniture, the
+/// specks of a laser scan). Walls are long; a desk in a block does not stop
+/// TOM's flow, it only splits the block's free cells, which would close
+/// blocks that conduct well. A* still searches the fine grid as it is.
+fn open_clutter(fine: &Grid, limit: usize) -> Vec<bool> {
+    let (rows, cols) = (fine.rows(), fine.cols());
+    let mut open = fine.passable().to_vec();
+    let mut seen = vec![false; rows * cols];
+    let mut queue: Vec<usize> = Vec::new();
+    for start in 0..rows * cols {
+        if open[start] || seen[start] {
+            continue;
+        }
+        seen[start] = true;
+        queue.clear();
+        queue.push(start);
+        let mut head = 0;
+        while head < queue.len() {
+            let q = queue[head];
+            head += 1;
+            let (r, c) = (q / cols, q % cols);
+            for nr in r.saturating_sub(1)..(r + 2).min(rows) {
+                for nc in c.saturating_sub(1)..(c + 2).min(cols) {
+                    let n = nr * cols + nc;
+                    if !open[n] && !seen[n] {
+                        seen[n] = true;
+                        queue.push(n);
+                    }
+                }
+            }
+        }
+        if queue.len() < limit {
+            for &q in &queue {
+                open[q] = true;
+            }
+        }
+    }
+    open
+}
+
+impl Coarse {
+    /// The coarse copy of `fine` by `k` (see the module). Costs: a block costs
+    /// the mean of its main piece's cell costs.
+    pub fn new(fine: &Grid, k: usize) -> Coarse {
+        let k = k.max(1);
+        let (rows, cols) = (fine.rows(), fine.cols());
+        let (br, bc) = (rows.div_ceil(k), cols.div_ceil(k));
+        // Clutter smaller than half a block, and never smaller than a
+        // cell's own block on the finest copy.
+        let open = if k > 1 {
+            open_clutter(fine, (k * k / 2).max(2))
+        } else {
+            fine.passable().to_vec()
+        };
+        let passable = open.as_slice();
+        let mut main = vec![false; rows * cols];
+        let mut size = vec![0usize; br * bc];
+        let mut cost = vec![1.0f32; br * bc];
+        // Scratch for one block: a piece label per cell, and a queue.
+        let mut label = vec![0u32; k * k];
+        let mut queue = Vec::with_capacity(k * k);
+        for by in 0..br {
+            for bx in 0..bc {
+                let (r0, c0) = (by * k, bx * k);
+                let (r1, c1) = ((r0 + k).min(rows), (c0 + k).min(cols));
+                let w = c1 - c0;
+                let local = |i: usize| {
+                    let (r, c) = (i / cols, i % cols);
+                    (r >= r0 && r < r1 && c >= c0 && c < c1).then(|| (r - r0) * w + c - c0)
+                };
+                let mut free = 0;
+                for r in r0..r1 {
+                    free += passable[r * cols + c0..r * cols + c1]
+                        .iter()
+                        .filter(|&&p| p)
+                        .count();
+                }
+                if free == 0 {
+                    continue;
+                }
+                let b = by * bc + bx;
+                if free == (r1 - r0) * w {
+                    // Wholly free: one piece (every fine move inside a free
+                    // rectangle is legal).
+                    size[b] = free;
+                    for r in r0..r1 {
+                        main[r * cols + c0..r * cols + c1].fill(true);
+                    }
+                } else {
+                    label[..(r1 - r0) * w].fill(0);
+                    let (mut best, mut best_size, mut next) = (0u32, 0usize, 0u32);
+                    for r in r0..r1 {
+                        for c in c0..c1 {
+                            let i = r * cols + c;
+                            let li = (r - r0) * w + c - c0;
+                            if !passable[i] || label[li] != 0 {
+                                continue;
+                            }
+                            next += 1;
+                            label[li] = next;
+                            queue.clear();
+                            queue.push(i);
+                            let mut head = 0;
+                            while head < queue.len() {
+                                let q = queue[head];
+                                head += 1;
+                                fine.moves().for_each(passable, q, |n, _| {
+                                    if let Some(ln) = local(n)
+                                        && label[ln] == 0
+                                    {
+                                        label[ln] = next;
+                                        queue.push(n);
+                                    }
+                                });
+                            }
+                            if queue.len() > best_size {
+                                best_size = queue.len();
+                                best = next;
+                            }
+                        }
+                    }
+                    size[b] = best_size;
+                    for r in r0..r1 {
+                        for c in c0..c1 {
+                            main[r * cols + c] = label[(r - r0) * w + c - c0] == best;
+                        }
+                    }
+                }
+                if let Some(costs) = fine.costs() {
+                    let (mut sum, mut n) = (0.0f64, 0usize);
+                    for r in r0..r1 {
+                        for c in c0..c1 {
+                            if main[r * cols + c] {
+                                sum += f64::from(costs[r * cols + c]);
+                                n += 1;
+                            }
+                        }
+                    }
+                    cost[b] = ((sum / n.max(1) as f64) as f32).max(1.0);
+                }
+            }
+        }
+        let mut coarse = Coarse {
+            k,
+            map: Map::new(br, bc),
+            main,
+            open,
+        };
+        coarse.close_leaks(fine, &mut size);
+        for (b, &s) in size.iter().enumerate() {
+            if s == 0 {
+                coarse.map.set((b / bc, b % bc), Cell::Obstacle);
+            }
+        }
+        if fine.costs().is_some() {
+            // Costs only where a block conducts; the map accepts them as a
+            // whole layer (every value >= 1).
+            let mut terrain = coarse.map.terrain().clone();
+            terrain.costs = Some(cost);
+            let _ = coarse.map.set_terrain(terrain);
+        }
+        coarse
+    }
+
+    /// Closes, of each pair of conducting neighbour blocks whose main pieces
+    /// no fine move joins, the one with the smaller piece (`size` 0 = closed).
+    /// Side neighbours first, then corner neighbours that no open side
+    /// neighbour joins already.
+    fn close_leaks(&mut self, fine: &Grid, size: &mut [usize]) {
+        let (br, bc) = (self.map.rows(), self.map.cols());
+        // How many side neighbours each block's main piece joins, before any
+        // closing: a block that joins more (a doorway joins both rooms) is
+        // worth more to TOM's map than a block that leaks.
+        let mut degree = vec![0u8; br * bc];
+        for by in 0..br {
+            for bx in 0..bc {
+                let a = by * bc + bx;
+                for (ny, nx) in [(by, bx + 1), (by + 1, bx)] {
+                    if ny < br
+                        && nx < bc
+                        && size[a] > 0
+                        && size[ny * bc + nx] > 0
+                        && self.joined(fine, (by, bx), (ny, nx))
+                    {
+                        degree[a] += 1;
+                        degree[ny * bc + nx] += 1;
+                    }
+                }
+            }
+        }
+        let close = |size: &mut [usize], a: usize, b: usize| {
+            let shut = if (degree[a], size[a]) < (degree[b], size[b]) {
+                a
+            } else {
+                b
+            };
+            size[shut] = 0;
+        };
+        for by in 0..br {
+            for bx in 0..bc {
+                let a = by * bc + bx;
+                for (ny, nx) in [(by, bx + 1), (by + 1, bx)] {
+                    if ny >= br || nx >= bc {
+                        continue;
+                    }
+                    let b = ny * bc + nx;
+                    if size[a] == 0 || size[b] == 0 {
+                        continue;
+                    }
+                    if !self.joined(fine, (by, bx), (ny, nx)) {
+                        close(size, a, b);
+                    }
+                }
+            }
+        }
+        for by in 0..br.saturating_sub(1) {
+            for bx in 0..bc {
+                for dx in [-1isize, 1] {
+                    let Some(nx) = bx.checked_add_signed(dx).filter(|&x| x < bc) else {
+                        continue;
+                    };
+                    let (a, d) = (by * bc + bx, (by + 1) * bc + nx);
+                    if size[a] == 0 || size[d] == 0 {
+                        continue;
+                    }
+                    // An open side neighbour joined to both carries the flow
+                    // the corner would.
+                    let via = [(by, nx), (by + 1, bx)].into_iter().any(|(vy, vx)| {
+                        size[vy * bc + vx] > 0
+                            && self.joined(fine, (by, bx), (vy, vx))
+                            && self.joined(fine, (vy, vx), (by + 1, nx))
+                    });
+                    if !via && !self.joined(fine, (by, bx), (by + 1, nx)) {
+                        close(size, a, d);
+                    }
+                }
+            }
+        }
+        // A closed block stands for no fine cell.
+        let (rows, cols, k) = (fine.rows(), fine.cols(), self.k);
+        for (b, &s) in size.iter().enumerate() {
+            if s == 0 {
+                let (r0, c0) = ((b / bc) * k, (b % bc) * k);
+                for r in r0..(r0 + k).min(rows) {
+                    self.main[r * cols + c0..r * cols + (c0 + k).min(cols)].fill(false);
+                }
+            }
+        }
+    }
+
+    /// Whether a fine move joins the main pieces of blocks `a` and `b`
+    /// (neighbours by a side or a corner).
+    fn joined(&self, fine: &Grid, a: Pos, b: Pos) -> bool {
+        let (rows, cols, k) = (fine.rows(), fine.cols(), self.k);
+        let passable = self.open.as_slice();
+        // The fine cells of `a` along the side (or at the corner) it shares with `b`.
+        let (r0, r1) = match b.0.cmp(&a.0) {
+            std::cmp::Ordering::Equal => (a.0 * k, ((a.0 + 1) * k).min(rows)),
+            std::cmp::Ordering::Greater => {
+                ((((a.0 + 1) * k).min(rows)) - 1, ((a.0 + 1) * k).min(rows))
+            }
+            std::cmp::Ordering::Less => (a.0 * k, a.0 * k + 1),
+        };
+        let (c0, c1) = match b.1.cmp(&a.1) {
+            std::cmp::Ordering::Equal => (a.1 * k, ((a.1 + 1) * k).min(cols)),
+            std::cmp::Ordering::Greater => {
+                ((((a.1 + 1) * k).min(cols)) - 1, ((a.1 + 1) * k).min(cols))
+            }
+            std::cmp::Ordering::Less => (a.1 * k, a.1 * k + 1),
+        };
+        for r in r0..r1 {
+            for c in c0..c1 {
+                let i = r * cols + c;
+                if !self.main[i] {
+                    continue;
+                }
+                let mut hit = false;
+                fine.moves().for_each(passable, i, |n, _| {
+                    hit |= self.main[n] && ((n / cols) / k, (n % cols) / k) == b;
+                });
+                if hit {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
+    /// Whether fine cell `i` belongs to a conducting block's main piece.
+    pub fn in_main(&self, i: usize) -> bool {
+        self.main[i]
+    }
+
+    /// The coarse cell standing for the fine cell `p`: its own block when `p`
+    /// is in its main piece, else the nearest conducting block whose main
+    /// piece `p` reaches inside the 3x3 blocks around its own. Marking a
+    /// block that `p` does not reach as the start would let TOM's channel
+    /// pass a wall (a start in a pocket behind a wall). `None` when no such
+    /// block exists.
+    pub fn end(&self, fine: &Grid, p: Pos) -> Option<Pos> {
+        let k = self.k;
+        let own = (p.0 / k, p.1 / k);
+        let cols = fine.cols();
+        if self.main[p.0 * cols + p.1] {
+            return Some(own);
+        }
+        // Breadth-first over the fine cells of the 3x3 blocks around `own`.
+        let (r0, c0) = (own.0.saturating_sub(1) * k, own.1.saturating_sub(1) * k);
+        let (r1, c1) = (
+            ((own.0 + 2) * k).min(fine.rows()),
+            ((own.1 + 2) * k).min(cols),
+        );
+        let w = c1 - c0;
+        let mut seen = vec![false; (r1 - r0) * w];
+        let mut queue = std::collections::VecDeque::from([p]);
+        seen[(p.0 - r0) * w + p.1 - c0] = true;
+        while let Some(q) = queue.pop_front() {
+            if self.main[q.0 * cols + q.1] {
+                return Some((q.0 / k, q.1 / k));
+            }
+            fine.moves()
+                .for_each(fine.passable(), fine.index(q), |n, _| {
+                    let (nr, nc) = fine.pos(n);
+                    if (r0..r1).contains(&nr) && (c0..c1).contains(&nc) {
+                        let i = (nr - r0) * w + nc - c0;
+                        if !seen[i] {
+                            seen[i] = true;
+                            queue.push_back((nr, nc));
+                        }
+                    }
+                });
+        }
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planner::grid::{Connectivity, Corners};
+
+    fn grid(rows: &[&str]) -> Grid {
+        let cells: Vec<Cell> = rows
+            .iter()
+            .flat_map(|r| {
+                r.chars().map(|ch| {
+                    if ch == '#' {
+                        Cell::Obstacle
+                    } else {
+                        Cell::Free
+                    }
+                })
+            })
+            .collect();
+        let map = Map::from_cells(rows.len(), rows[0].len(), cells).unwrap();
+        Grid::new(&map, Connectivity::Eight, Corners::Cut)
+    }
+
+    fn free(c: &Coarse) -> Vec<String> {
+        (0..c.map.rows())
+            .map(|r| {
+                (0..c.map.cols())
+                    .map(|x| {
+                        if c.map.get((r, x)) == Some(Cell::Free) {
+                            '.'
+                        } else {
+                            '#'
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_door_narrower_than_a_block_survives() {
+        // A wall across the map with a 2-cell door, in the top rows of the
+        // lower blocks.
+        let mut rows = ["................"; 8];
+        rows[4] = "#######..#######";
+        rows[5] = rows[4];
+        let g = grid(&rows);
+        let c = Coarse::new(&g, 4);
+        // "Any obstacle" would close the whole lower row of blocks. The door
+        // blocks conduct; the others, whose free cells below the wall join
+        // nothing above it, are closed.
+        assert_eq!(free(&c), vec!["....", "#..#"]);
+        assert!(c.in_main(4 * 16 + 7) && c.in_main(7 * 16 + 4));
+    }
+
+    #[test]
+    fn a_wall_along_a_block_boundary_closes_one_side() {
+        // A solid wall in the last column of the left blocks (12 cells: a
+        // wall, not clutter): left and right blocks must not conduct into
+        // each other, so the smaller side (3 free columns against 4) closes.
+        let wall = ["...#...."; 12];
+        assert_eq!(free(&Coarse::new(&grid(&wall), 4)), vec!["#.", "#.", "#."]);
+        // With a door in the wall, the upper blocks join; the lower ones
+        // still do not.
+        let mut door = wall;
+        door[2] = "........";
+        assert_eq!(free(&Coarse::new(&grid(&door), 4)), vec!["..", "#.", "#."]);
+        // A wall that leaves a strip behind it inside a block: the block
+        // stands for its larger piece, which joins its neighbour.
+        let strip = ["......#."; 8];
+        let c = Coarse::new(&grid(&strip), 4);
+        assert_eq!(free(&c), vec!["..", ".."]);
+        assert!(c.in_main(4) && !c.in_main(7));
+        // Clutter (a piece of obstacle smaller than half a block) does not
+        // split a block.
+        let desk = ["........", "........", ".##.....", "........"];
+        let c = Coarse::new(&grid(&desk), 4);
+        assert!(c.in_main(2 * 8 + 1));
+    }
+
+    #[test]
+    fn an_end_in_a_pocket_maps_to_a_block_it_reaches() {
+        // Block (0,0) holds two pieces split by a wall; its main piece (the
+        // left column, found first) joins nothing, so the block is closed.
+        let g = grid(&[".#...."; 6]);
+        let c = Coarse::new(&g, 3);
+        assert_eq!(free(&c), vec!["#.", "#."]);
+        // A start right of the wall maps to the block it walks into; one
+        // left of it reaches no conducting block.
+        assert_eq!(c.end(&g, (1, 2)), Some((0, 1)));
+        assert_eq!(c.end(&g, (1, 0)), None);
+        assert_eq!(c.end(&g, (5, 5)), Some((1, 1)));
+    }
+}
