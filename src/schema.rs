@@ -159,6 +159,8 @@ pub struct PlanRecord {
     pub fallback: Option<bool>,
     /// The factor TOM's copy of the map was coarsened by for the hybrid.
     pub coarsening: Option<usize>,
+    /// The coarse copy the hybrid's TOM last ran on.
+    pub coarse_copy: Option<crate::planner::hybrid::CoarseCopy>,
     /// Whether the hybrid's path is proven a cheapest one for its order of
     /// stops (every way out of its corridors costs at least as much).
     pub proven_optimal: Option<bool>,
@@ -251,6 +253,7 @@ impl PlanRecord {
             widenings: hybrid.map(|h| h.widenings),
             fallback: hybrid.map(|h| h.fallback),
             coarsening: hybrid.map(|h| h.coarsening),
+            coarse_copy: hybrid.map(|h| h.coarse_copy),
             proven_optimal: hybrid.map(|h| h.proven_optimal),
             lower_bound: hybrid.map(|h| h.lower_bound),
         }

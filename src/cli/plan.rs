@@ -187,7 +187,15 @@ fn cmd_plan(
             h.tom_ms,
             h.tom_iterations,
             if h.coarsening > 1 {
-                format!(", on the map coarsened by {}", h.coarsening)
+                format!(
+                    ", on the map coarsened by {}{}",
+                    h.coarsening,
+                    if h.coarse_copy == tomstar::planner::hybrid::CoarseCopy::Pieces {
+                        ", doors kept"
+                    } else {
+                        ""
+                    }
+                )
             } else {
                 String::new()
             },

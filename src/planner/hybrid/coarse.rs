@@ -22,9 +22,13 @@ pub struct Coarse {
     pub k: usize,
     /// The coarse map: a free cell per conducting block, no start or goal.
     pub map: Map,
-    /// Per fine cell: whether it belongs to its block's main piece (and the
-    /// block conducts).
+    /// Per fine cell: whether it belongs to its block's main piece (whether
+    /// or not the block conducts: see `map`).
     main: Vec<bool>,
+    /// Per block: whether it has a main piece at all (some free cell).
+    piece: Vec<bool>,
+    /// The fine grid's columns.
+    cols: usize,
     /// Per fine cell: free, or part of clutter (see [`open_clutter`]).
     open: Vec<bool>,
 }
@@ -176,6 +180,8 @@ impl Coarse {
             k,
             map: Map::new(br, bc),
             main,
+            piece: size.iter().map(|&s| s > 0).collect(),
+            cols,
             open,
         };
         coarse.close_leaks(fine, &mut size);
@@ -268,16 +274,6 @@ impl Coarse {
                 }
             }
         }
-        // A closed block stands for no fine cell.
-        let (rows, cols, k) = (fine.rows(), fine.cols(), self.k);
-        for (b, &s) in size.iter().enumerate() {
-            if s == 0 {
-                let (r0, c0) = ((b / bc) * k, (b % bc) * k);
-                for r in r0..(r0 + k).min(rows) {
-                    self.main[r * cols + c0..r * cols + (c0 + k).min(cols)].fill(false);
-                }
-            }
-        }
     }
 
     /// Whether a fine move joins the main pieces of blocks `a` and `b`
@@ -318,9 +314,96 @@ impl Coarse {
         false
     }
 
+    /// Reopens closed blocks until the coarse map joins blocks `s` and `g`,
+    /// or no closed block would bridge two of its pieces: a closed block
+    /// whose main piece joins, on the fine grid, conducting neighbours in
+    /// two different connected parts of the coarse map is a doorway that the
+    /// leak rule closed (a wall meets another beside the door). Reopened, it
+    /// may leak into the neighbour it was closed for, which costs the
+    /// corridor a detour near the door, not a way through a wall elsewhere.
+    /// Returns how many blocks it reopened.
+    pub fn reconnect(&mut self, fine: &Grid, s: Pos, g: Pos) -> usize {
+        let (br, bc) = (self.map.rows(), self.map.cols());
+        let mut reopened = 0;
+        let mut part = vec![u32::MAX; br * bc];
+        let mut queue = Vec::new();
+        // Each pass reopens every bridge of the current parts at once; the
+        // parts merge, so a handful of passes settles any map.
+        for _ in 0..16 {
+            part.fill(u32::MAX);
+            let mut parts = 0u32;
+            for b0 in 0..br * bc {
+                if part[b0] != u32::MAX || !self.conducts((b0 / bc, b0 % bc)) {
+                    continue;
+                }
+                part[b0] = parts;
+                queue.clear();
+                queue.push(b0);
+                while let Some(b) = queue.pop() {
+                    let (y, x) = (b / bc, b % bc);
+                    for ny in y.saturating_sub(1)..(y + 2).min(br) {
+                        for nx in x.saturating_sub(1)..(x + 2).min(bc) {
+                            let n = ny * bc + nx;
+                            if part[n] == u32::MAX && self.conducts((ny, nx)) {
+                                part[n] = parts;
+                                queue.push(n);
+                            }
+                        }
+                    }
+                }
+                parts += 1;
+            }
+            if part[s.0 * bc + s.1] == part[g.0 * bc + g.1] {
+                break;
+            }
+            let mut bridges = Vec::new();
+            for b in 0..br * bc {
+                let (y, x) = (b / bc, b % bc);
+                if !self.piece[b] || self.conducts((y, x)) {
+                    continue;
+                }
+                let mut first = None;
+                let mut bridge = false;
+                'n: for ny in y.saturating_sub(1)..(y + 2).min(br) {
+                    for nx in x.saturating_sub(1)..(x + 2).min(bc) {
+                        let n = ny * bc + nx;
+                        if n == b || part[n] == u32::MAX || !self.joined(fine, (y, x), (ny, nx)) {
+                            continue;
+                        }
+                        match first {
+                            None => first = Some(part[n]),
+                            Some(p) if p != part[n] => {
+                                bridge = true;
+                                break 'n;
+                            }
+                            Some(_) => {}
+                        }
+                    }
+                }
+                if bridge {
+                    bridges.push((y, x));
+                }
+            }
+            if bridges.is_empty() {
+                break;
+            }
+            for b in bridges {
+                self.map.set(b, Cell::Free);
+                reopened += 1;
+            }
+        }
+        reopened
+    }
+
     /// Whether fine cell `i` belongs to a conducting block's main piece.
     pub fn in_main(&self, i: usize) -> bool {
-        self.main[i]
+        let cols = self.cols;
+        self.main[i] && self.conducts(((i / cols) / self.k, (i % cols) / self.k))
+    }
+
+    /// Whether block `b` conducts.
+    fn conducts(&self, b: Pos) -> bool {
+        self.map.get(b) == Some(Cell::Free)
     }
 
     /// The coarse cell standing for the fine cell `p`: its own block when `p`
@@ -333,37 +416,61 @@ impl Coarse {
         let k = self.k;
         let own = (p.0 / k, p.1 / k);
         let cols = fine.cols();
-        if self.main[p.0 * cols + p.1] {
+        if self.in_main(p.0 * cols + p.1) {
             return Some(own);
         }
-        // Breadth-first over the fine cells of the 3x3 blocks around `own`.
-        let (r0, c0) = (own.0.saturating_sub(1) * k, own.1.saturating_sub(1) * k);
-        let (r1, c1) = (
-            ((own.0 + 2) * k).min(fine.rows()),
-            ((own.1 + 2) * k).min(cols),
-        );
-        let w = c1 - c0;
-        let mut seen = vec![false; (r1 - r0) * w];
-        let mut queue = std::collections::VecDeque::from([p]);
-        seen[(p.0 - r0) * w + p.1 - c0] = true;
-        while let Some(q) = queue.pop_front() {
-            if self.main[q.0 * cols + q.1] {
-                return Some((q.0 / k, q.1 / k));
-            }
-            fine.moves()
-                .for_each(fine.passable(), fine.index(q), |n, _| {
-                    let (nr, nc) = fine.pos(n);
-                    if (r0..r1).contains(&nr) && (c0..c1).contains(&nc) {
-                        let i = (nr - r0) * w + nc - c0;
-                        if !seen[i] {
-                            seen[i] = true;
-                            queue.push_back((nr, nc));
-                        }
-                    }
-                });
-        }
-        None
+        reach(fine, own, p, k, |q| {
+            self.in_main(q.0 * cols + q.1).then_some((q.0 / k, q.1 / k))
+        })
     }
+}
+
+/// The coarse cell standing for the fine cell `p` on a block copy (a block
+/// with any obstacle closed, [`Map::coarsen`]): its own block when the block
+/// is free, else the nearest free block among its eight neighbours that `p`
+/// reaches inside the 3x3 blocks around it. Marking a block that holds an
+/// obstacle as the start would let TOM's channel pass a wall inside it (a
+/// start in a pocket behind a wall). `None` when no such block exists.
+pub fn block_end(fine: &Grid, coarse: &Map, p: Pos, k: usize) -> Option<Pos> {
+    let own = (p.0 / k, p.1 / k);
+    if coarse.get(own) == Some(Cell::Free) {
+        return Some(own);
+    }
+    reach(fine, own, p, k, |q| {
+        let block = (q.0 / k, q.1 / k);
+        (block != own && coarse.get(block) == Some(Cell::Free)).then_some(block)
+    })
+}
+
+/// Breadth-first from `p` over the fine cells of the 3x3 blocks around block
+/// `own`: the first answer `hit` gives for a cell reached.
+fn reach(fine: &Grid, own: Pos, p: Pos, k: usize, hit: impl Fn(Pos) -> Option<Pos>) -> Option<Pos> {
+    let (r0, c0) = (own.0.saturating_sub(1) * k, own.1.saturating_sub(1) * k);
+    let (r1, c1) = (
+        ((own.0 + 2) * k).min(fine.rows()),
+        ((own.1 + 2) * k).min(fine.cols()),
+    );
+    let w = c1 - c0;
+    let mut seen = vec![false; (r1 - r0) * w];
+    let mut queue = std::collections::VecDeque::from([p]);
+    seen[(p.0 - r0) * w + p.1 - c0] = true;
+    while let Some(q) = queue.pop_front() {
+        if let Some(b) = hit(q) {
+            return Some(b);
+        }
+        fine.moves()
+            .for_each(fine.passable(), fine.index(q), |n, _| {
+                let (nr, nc) = fine.pos(n);
+                if (r0..r1).contains(&nr) && (c0..c1).contains(&nc) {
+                    let i = (nr - r0) * w + nc - c0;
+                    if !seen[i] {
+                        seen[i] = true;
+                        queue.push_back((nr, nc));
+                    }
+                }
+            });
+    }
+    None
 }
 
 #[cfg(test)]

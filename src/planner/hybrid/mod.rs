@@ -44,7 +44,7 @@ use super::grid::{Connectivity, Corners, Grid};
 use super::legs::{Leg, LegOutcome, LegPlanner};
 use super::tom::{MassMode, TomParams};
 use super::{CancelOnly, Observer, PlanError, PlanResult, PlannerKind, PlannerSpec};
-use crate::map::{Cell, Problem};
+use crate::map::{Cell, Map, Problem};
 use coarse::Coarse;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -149,6 +149,9 @@ pub struct HybridReport {
     pub coarsening: usize,
     /// TOM's iterations, summed over the legs.
     pub tom_iterations: u64,
+    /// The coarse copy TOM last ran on: `pieces` when on some leg the block
+    /// copy closed the way.
+    pub coarse_copy: CoarseCopy,
     /// Whether the path is proven a cheapest one for its order of stops: on
     /// every leg, each way out of the corridor A* searched costs at least the
     /// leg found (see [`corridor::exit_bound`]), or the leg searched the
@@ -187,23 +190,61 @@ impl HybridLegs {
     }
 }
 
-/// TOM's density on the leg's coarse copy of `grid` (see [`coarse`]), or
-/// `None` when TOM had nothing to say (its map does not connect the leg's
-/// ends, its numerics failed).
+/// Which coarse copy of the map TOM ran on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum CoarseCopy {
+    /// The map itself (no coarsening), or blocks with any obstacle closed
+    /// ([`Map::coarsen`]): the first try, right on open maps.
+    #[default]
+    Blocks,
+    /// Blocks standing for their main piece of free cells, doors kept
+    /// ([`coarse`]): when the first copy closed the way.
+    Pieces,
+}
+
+/// TOM's map for a leg: the map (or its block copy by `k`) with the leg's
+/// ends marked, or `None` when that copy does not hold them both.
+fn blocks_map(map: &Map, leg: Leg, k: usize) -> Option<Map> {
+    let mut leg_map = map.clone();
+    leg_map.clear_special();
+    if k == 1 {
+        leg_map.set(leg.from, Cell::Start);
+        leg_map.set(leg.to, Cell::Goal);
+        return Some(leg_map);
+    }
+    let mut coarse = leg_map.coarsen(k).ok()?;
+    let grid = Grid::new(&leg_map, Connectivity::Eight, Corners::Cut);
+    let s = coarse::block_end(&grid, &coarse, leg.from, k)?;
+    let g = coarse::block_end(&grid, &coarse, leg.to, k)?;
+    coarse.set(s, Cell::Start);
+    coarse.set(g, Cell::Goal);
+    Some(coarse)
+}
+
+/// TOM's map for a leg on the piece copy of `grid` by `k` (see [`coarse`]),
+/// with closed doorways reopened until the leg's ends join, or `None` when
+/// that copy does not hold them.
+fn pieces_map(grid: &Grid, leg: Leg, k: usize) -> Option<Map> {
+    let mut coarse = Coarse::new(grid, k);
+    let s = coarse.end(grid, leg.from)?;
+    let g = coarse.end(grid, leg.to)?;
+    coarse.reconnect(grid, s, g);
+    coarse.map.set(s, Cell::Start);
+    coarse.map.set(g, Cell::Goal);
+    Some(coarse.map)
+}
+
+/// TOM's density on `tom_map`, or `None` when TOM had nothing to say (its
+/// map does not connect the leg's ends, its numerics failed).
 fn tom_density<O: Observer + ?Sized>(
-    grid: &Grid,
-    leg: Leg,
-    k: usize,
+    tom_map: Option<Map>,
     params: &HybridParams,
     observer: &O,
 ) -> Result<Option<(Vec<f64>, u64)>, PlanError> {
-    let mut coarse = Coarse::new(grid, k);
-    let (Some(s), Some(g)) = (coarse.end(grid, leg.from), coarse.end(grid, leg.to)) else {
+    let Some(tom_map) = tom_map else {
         return Ok(None);
     };
-    coarse.map.set(s, Cell::Start);
-    coarse.map.set(g, Cell::Goal);
-    let tom_map = coarse.map;
     // Both ends in one coarse block: nothing for TOM to do.
     let Ok(problem) = tom_map.problem() else {
         return Ok(None);
@@ -285,7 +326,7 @@ impl LegPlanner for HybridLegs {
 
     fn plan_leg<O: Observer + ?Sized>(
         &mut self,
-        _problem: &Problem,
+        problem: &Problem,
         grid: &Grid,
         leg: Leg,
         observer: &mut O,
@@ -298,12 +339,20 @@ impl LegPlanner for HybridLegs {
         }
 
         let t = Instant::now();
-        let mut tom = tom_density(grid, leg, k, &p, observer)?;
+        let mut copy = CoarseCopy::Blocks;
+        let mut tom = tom_density(blocks_map(&problem.map, leg, k), &p, observer)?;
         if tom.is_none() && k > 1 {
-            // The coarse copy closed the way (a door narrower than a block):
-            // once more at half the coarsening.
-            k = k.div_ceil(2);
-            tom = tom_density(grid, leg, k, &p, observer)?;
+            // The block copy closed the way (a door narrower than a block):
+            // the piece copy, which keeps doors, then at half the factor.
+            copy = CoarseCopy::Pieces;
+            tom = tom_density(pieces_map(grid, leg, k), &p, observer)?;
+            if tom.is_none() {
+                k = k.div_ceil(2);
+                tom = tom_density(pieces_map(grid, leg, k), &p, observer)?;
+            }
+        }
+        if copy == CoarseCopy::Pieces {
+            self.report.coarse_copy = copy;
         }
         self.report.coarsening = self.report.coarsening.max(k);
         self.report.tom_ms += t.elapsed().as_secs_f64() * 1e3;
