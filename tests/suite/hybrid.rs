@@ -129,10 +129,9 @@ proptest! {
 }
 
 /// An office floor plan (rooms, two-cell walls, doors two to four cells wide,
-/// desks) of 720x720: TOM's copy coarsened by 12 keeps the doors, so the
-/// first corridor connects start and goal (before, every door closed and the
-/// hybrid fell back to A* on the whole map), and the path is within 0.5 % of
-/// the optimum.
+/// desks) of 720x720: the block copy by 12 closes its doors, the piece copy
+/// keeps them, so the first corridor connects start and goal with no
+/// widening and no fallback, and the path is within 0.5 % of the optimum.
 #[test]
 fn on_an_office_floor_the_first_corridor_connects() {
     let m = Map::office(720, 720, 60, 1);
@@ -145,6 +144,7 @@ fn on_an_office_floor_the_first_corridor_connects() {
     .unwrap();
     let h = r.hybrid.as_ref().unwrap();
     assert_eq!(h.coarsening, 12);
+    assert_eq!(h.coarse_copy, tomstar::planner::hybrid::CoarseCopy::Pieces);
     assert!(!h.fallback && h.widenings == 0, "{h:?}");
     let best = plain_dijkstra(&m, p.start, p.goal, true, true).unwrap();
     let len = check_path(&p, &r.path, Connectivity::Eight, Corners::Cut).unwrap();
