@@ -34,7 +34,7 @@ impl Map {
     /// let p = m.problem()?;
     /// let r = tomstar::planner::plan(
     ///     &p,
-    ///     &tomstar::planner::PlannerSpec::default(),
+    ///     &tomstar::planner::PlannerSpec::AStar(Default::default()),
     ///     &mut tomstar::planner::NoObserver,
     /// )?;
     /// assert!(r.found);

@@ -231,3 +231,93 @@ fn an_empty_corridor_widens_then_falls_back() {
     assert_eq!(report.widenings, 2);
     assert!((r.length.unwrap() - 61.213203).abs() < 1e-5);
 }
+
+/// One README office row, planned afresh: `(size, room, seed)` and the
+/// row's A* length, hybrid length, coarsening, widenings and corridor cells
+/// as the README writes them.
+fn office_row(size: usize, room: usize, seed: u64) -> [String; 5] {
+    let m = Map::office(size, size, room, seed);
+    let p = m.problem().unwrap();
+    let a = plan(&p, &PlannerSpec::AStar(tomstar::planner::AStarParams::default()), &mut NoObserver).unwrap();
+    let h = plan(&p, &PlannerSpec::Hybrid(HybridParams::default()), &mut NoObserver).unwrap();
+    let report = h.hybrid.as_ref().unwrap();
+    let (al, hl) = (a.length.unwrap(), h.length.unwrap());
+    let gap = 100.0 * (hl - al) / al;
+    let hybrid = if gap.abs() < 0.05 {
+        format!("{hl:.2}")
+    } else if gap >= 10.0 {
+        format!("{hl:.2} (+{gap:.0} %)")
+    } else {
+        format!("{hl:.2} (+{gap:.1} %)")
+    };
+    let cells = report.corridor_cells as f64;
+    let corridor = if report.fallback {
+        "fell back".to_string()
+    } else if cells >= 1e6 {
+        format!("{:.2} M", cells / 1e6)
+    } else {
+        format!("{:.0} k", cells / 1e3)
+    };
+    [
+        format!("{al:.2}"),
+        hybrid,
+        report.coarsening.to_string(),
+        report.widenings.to_string(),
+        corridor,
+    ]
+}
+
+/// The README's office table ("Walled maps: a coarse copy that keeps
+/// doors"): every length, coarsening, widening count and corridor size, from
+/// a fresh run (times are not checked). Rows above 1440x1440 are left to
+/// [`the_readme_office_table_holds_at_3000`] (release).
+#[test]
+fn the_readme_office_table_holds() {
+    check_office_table(|size| size <= 1440);
+}
+
+/// The 3000x3000 rows of the README's office table:
+/// `cargo test --release --test suite hybrid::the_readme_office_table_holds_at_3000 -- --ignored`.
+#[test]
+#[ignore = "3000x3000 office maps: a release run"]
+fn the_readme_office_table_holds_at_3000() {
+    check_office_table(|size| size > 1440);
+}
+
+fn check_office_table(take: impl Fn(usize) -> bool) {
+    let readme =
+        std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md"))
+            .unwrap();
+    let rows: Vec<&str> = readme
+        .lines()
+        .skip_while(|l| !l.starts_with("| office (size, room, seed) |"))
+        .skip(2)
+        .take_while(|l| l.starts_with('|'))
+        .collect();
+    assert_eq!(rows.len(), 8, "the README's office table");
+    let mut checked = 0;
+    for line in rows {
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        let key: Vec<usize> = cells[1].split(", ").map(|v| v.parse().unwrap()).collect();
+        if !take(key[0]) {
+            continue;
+        }
+        let fresh = office_row(key[0], key[1], key[2] as u64);
+        let length = |cell: &str| cell.split_once(", ").unwrap().1.to_string();
+        let parts: Vec<&str> = cells[4].split(", ").collect();
+        let corridor = if parts.len() == 3 { parts[2].to_string() } else { "?".into() };
+        assert_eq!(
+            [
+                length(cells[2]),
+                length(cells[3]),
+                parts[0].to_string(),
+                parts[1].to_string(),
+                corridor,
+            ],
+            fresh,
+            "README row {line}"
+        );
+        checked += 1;
+    }
+    assert!(checked > 0);
+}
