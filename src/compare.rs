@@ -6,7 +6,9 @@ use crate::planner::heuristic::Heuristic;
 use crate::planner::hybrid::HybridParams;
 use crate::planner::options::{Chosen, PlanOption};
 use crate::planner::tom::{MassMode, TomParams};
-use crate::planner::{AStarParams, NoObserver, Outcome, PlanError, PlanResult, PlannerSpec, plan};
+use crate::planner::{
+    AStarParams, NoObserver, Observer, Outcome, PlanError, PlanResult, PlannerSpec, plan,
+};
 use crate::table::{self, Column, Value};
 use serde::Serialize;
 
@@ -258,6 +260,17 @@ fn plan_or_fail_by(
         )),
         r => r,
     }
+}
+
+/// [`run_repeated`] watched by `observer` (a front end's cancel flag, see
+/// [`crate::planner::CancelOnly`]): the Python package's planners.
+pub fn run_repeated_observed<O: Observer + ?Sized>(
+    problem: &Problem,
+    spec: &PlannerSpec,
+    repeat: usize,
+    observer: &mut O,
+) -> Result<(PlanResult, Vec<f64>), PlanError> {
+    run_repeated_by(problem, spec, repeat, &mut |p, s| plan(p, s, observer))
 }
 
 /// Runs `spec` `repeat` times and keeps the last result and every time (a

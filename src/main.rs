@@ -5,6 +5,7 @@
 //! planner failed although a path exists (TOM's field did not connect, or it
 //! stopped before its field formed).
 
+#[cfg(feature = "gui")]
 mod app;
 mod cli;
 

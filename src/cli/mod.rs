@@ -94,7 +94,16 @@ enum Command {
     #[command(after_help = EXIT_DONE)]
     Bench(bench::BenchArgs),
     /// Open the map editor, optionally on a file.
+    #[cfg(feature = "gui")]
     Gui(crate::app::GuiArgs),
+    /// Open the map editor (not in this build: it was built without the
+    /// cargo feature `gui`).
+    #[cfg(not(feature = "gui"))]
+    Gui {
+        /// Whatever the editor would have read.
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true, hide = true)]
+        args: Vec<String>,
+    },
 }
 
 /// An error that maps to an exit status.
@@ -153,8 +162,14 @@ fn one_line(error: &anyhow::Error) -> String {
 
 fn run(cli: Cli) -> Result<u8, Failure> {
     match cli.command {
+        #[cfg(feature = "gui")]
         None => crate::app::run(crate::app::GuiArgs::default()).map_err(Failure::from),
+        #[cfg(feature = "gui")]
         Some(Command::Gui(args)) => crate::app::run(args).map_err(Failure::from),
+        #[cfg(not(feature = "gui"))]
+        None | Some(Command::Gui { .. }) => Err(Failure::from(anyhow::anyhow!(
+            "this tomstar was built without the map editor (cargo feature `gui`); the other commands work, see tomstar --help"
+        ))),
         Some(Command::Plan(args)) => plan::exec(&args),
         Some(Command::Compare(args)) => compare::exec(&args),
         Some(Command::Convert(args)) => convert::exec(&args),
