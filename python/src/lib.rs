@@ -417,9 +417,8 @@ fn plan<'py>(
     };
     let problem = common.problem(grid, start, goal)?;
     let spec = chosen.spec;
-    let (problem, spec, out) = worker::run(py, move |stop| {
-        let out = library::run_repeated_observed(&problem, &spec, repeat, &mut CancelOnly(stop));
-        (problem, spec, out)
+    let out = worker::run(py, |stop| {
+        library::run_repeated_observed(&problem, &spec, repeat, &mut CancelOnly(stop))
     })?;
     let (result, times) = out.map_err(plan_error)?;
     let row = Row::new(&spec, result, times, None);
@@ -501,7 +500,7 @@ fn compare<'py>(
     };
     let problem = common.problem(grid, start, goal)?;
     let specs: Vec<PlannerSpec> = chosen.into_iter().map(|c| c.spec).collect();
-    let (problem, specs, rows) = worker::run(py, move |stop| {
+    let rows = worker::run(py, |stop| {
         let optima = Optima::of(&problem, &specs);
         let mut observer = CancelOnly(stop);
         let rows: Result<Vec<Row>, PlanError> = specs
@@ -512,7 +511,7 @@ fn compare<'py>(
                 Ok(Row::new(spec, result, times, optima.length(spec)))
             })
             .collect();
-        (problem, specs, rows)
+        rows
     })?;
     let rows = rows.map_err(plan_error)?;
     Ok(rows

@@ -1,118 +1,82 @@
-//! Running a planner off the interpreter's thread: the GIL is released while
-//! it runs (other Python threads, and other planners, go on), and Ctrl+C
-//! stops it.
+//! Running a planner with the GIL released (other Python threads, and other
+//! planners, go on meanwhile) and Ctrl+C stopping it.
 //!
-//! Python runs signal handlers only on the main thread and only when the
-//! thread holds the GIL, so the calling thread cannot sit inside the planner:
-//! the planner runs on a worker thread and the caller waits for it, waking
-//! every [`POLL`] to take the GIL back and run `check_signals`. When that
-//! raises (KeyboardInterrupt, or any exception a handler raised), the cancel
-//! flag the planner's observer polls is set, the caller waits for the planner
-//! to stop, and the exception goes up.
+//! The planner runs on the calling thread, detached from the interpreter.
+//! Python runs signal handlers only on the main thread, and only while it
+//! holds the GIL: so on the main thread the planner's cancel poll (the
+//! library's `CancelOnly` observer: every 4096 A* expansions, every TOM
+//! iteration and between TOM's phases) takes the GIL back at most every
+//! [`POLL`] to run `check_signals`. When that raises (KeyboardInterrupt, or
+//! whatever a handler raised), the poll answers "stop", the planner returns
+//! at once, and the exception goes up. On other threads nothing is taken
+//! back (Python would not run a handler there).
 //!
-//! The workers are kept (an idle list), so a thread is not spawned per call
-//! and each worker's thread-local search memory is reused between calls, as
-//! the CLI's repeats reuse it.
+//! An earlier version ran the planner on a worker thread while the caller
+//! woke every 50 ms to check signals: it stopped no sooner (a planner stops
+//! only where it polls either way), and the hop between threads cost 5 to
+//! 15 % of a 240x240 A* search on a busy machine.
 
 use pyo3::prelude::*;
 use std::panic::AssertUnwindSafe;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
-use std::sync::{Arc, Mutex};
-use std::time::Duration;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
 
-/// How often a waiting caller checks for signals.
+/// How often a running planner checks for signals, at most.
 const POLL: Duration = Duration::from_millis(50);
 
-/// The stack of a worker: the main thread's usual 8 MiB, which the CLI's
-/// planners run on.
-const STACK: usize = 8 << 20;
-
-type Job = Box<dyn FnOnce() + Send + 'static>;
-
-/// Idle workers, each the sending end of its job queue.
-static IDLE: Mutex<Vec<Sender<Job>>> = Mutex::new(Vec::new());
-
-/// An idle worker, or a new one.
-fn take_worker() -> PyResult<Sender<Job>> {
-    if let Some(w) = IDLE.lock().ok().and_then(|mut idle| idle.pop()) {
-        return Ok(w);
-    }
-    let (tx, rx): (Sender<Job>, Receiver<Job>) = mpsc::channel();
-    std::thread::Builder::new()
-        .name("tomstar-planner".into())
-        .stack_size(STACK)
-        .spawn(move || {
-            while let Ok(job) = rx.recv() {
-                job();
-            }
-        })
-        .map_err(|e| crate::error(format!("cannot start a planner thread: {e}")))?;
-    Ok(tx)
+/// Whether the calling thread is the interpreter's main thread (the one
+/// signal handlers run on).
+fn on_main_thread(py: Python<'_>) -> PyResult<bool> {
+    let threading = py.import("threading")?;
+    let main = threading.call_method0("main_thread")?;
+    let current = threading.call_method0("current_thread")?;
+    Ok(main.is(&current))
 }
 
-/// Gives a worker back for the next call.
-fn give_back(w: Sender<Job>) {
-    if let Ok(mut idle) = IDLE.lock() {
-        idle.push(w);
-    }
-}
-
-/// Runs `work` on a worker with the GIL released; `work` is handed the
-/// cancel flag's reader (for [`tomstar::planner::CancelOnly`]). Returns its
-/// value, or the exception a signal handler raised meanwhile (the work was
-/// cancelled and has stopped by then).
+/// Runs `work` with the GIL released; `work` is handed the cancel poll
+/// (for [`tomstar::planner::CancelOnly`]). Returns its value, or the
+/// exception a signal handler raised meanwhile (the work was told to stop
+/// and has returned by then).
 pub fn run<T, F>(py: Python<'_>, work: F) -> PyResult<T>
 where
-    T: Send + 'static,
-    F: FnOnce(&dyn Fn() -> bool) -> T + Send + 'static,
+    T: Send,
+    F: FnOnce(&dyn Fn() -> bool) -> T + Send,
 {
-    let cancel = Arc::new(AtomicBool::new(false));
-    let flag = Arc::clone(&cancel);
-    let (done_tx, done_rx) = mpsc::sync_channel(1);
-    let job: Job = Box::new(move || {
-        let stop = move || flag.load(Ordering::Relaxed);
-        // A panic in the library must not take the worker (or the
-        // interpreter) down: it comes back as an error.
-        let out = std::panic::catch_unwind(AssertUnwindSafe(|| work(&stop)));
-        let _ = done_tx.send(out);
-    });
-    let worker = take_worker()?;
-    if worker.send(job).is_err() {
-        return Err(crate::error("the planner thread has stopped".into()));
-    }
-    let finished = |out: std::thread::Result<T>| {
-        out.map_err(|_| crate::error("internal error: the planner panicked".into()))
-    };
-    // The receiver is moved into each wait and back (it is not Sync, so
-    // the closure cannot borrow it).
-    let mut rx = done_rx;
-    loop {
-        let (back, got) = py.detach(move || {
-            let got = rx.recv_timeout(POLL);
-            (rx, got)
-        });
-        rx = back;
-        match got {
-            Ok(out) => {
-                give_back(worker);
-                return finished(out);
+    let main = on_main_thread(py)?;
+    let raised: Mutex<Option<PyErr>> = Mutex::new(None);
+    let t0 = Instant::now();
+    // Nanoseconds after t0 of the last check.
+    let last = AtomicU64::new(0);
+    let out = py.detach(|| {
+        let stop = || {
+            if raised.lock().map(|r| r.is_some()).unwrap_or(true) {
+                return true;
             }
-            Err(RecvTimeoutError::Timeout) => {
-                if let Err(e) = py.check_signals() {
-                    cancel.store(true, Ordering::Relaxed);
-                    // The planner polls the flag between steps: wait until
-                    // it has let go of everything it was given.
-                    let stopped = py.detach(move || rx.recv());
-                    if stopped.is_ok() {
-                        give_back(worker);
+            if !main {
+                return false;
+            }
+            let now = u64::try_from(t0.elapsed().as_nanos()).unwrap_or(u64::MAX);
+            if now.saturating_sub(last.load(Ordering::Relaxed)) < POLL.as_nanos() as u64 {
+                return false;
+            }
+            last.store(now, Ordering::Relaxed);
+            match Python::attach(|py| py.check_signals()) {
+                Ok(()) => false,
+                Err(e) => {
+                    if let Ok(mut r) = raised.lock() {
+                        *r = Some(e);
                     }
-                    return Err(e);
+                    true
                 }
             }
-            Err(RecvTimeoutError::Disconnected) => {
-                return Err(crate::error("the planner thread has stopped".into()));
-            }
-        }
+        };
+        // A panic in the library must not take the interpreter down: it
+        // comes back as an error.
+        std::panic::catch_unwind(AssertUnwindSafe(|| work(&stop)))
+    });
+    if let Some(e) = raised.lock().ok().and_then(|mut r| r.take()) {
+        return Err(e);
     }
+    out.map_err(|_| crate::error("internal error: the planner panicked".into()))
 }

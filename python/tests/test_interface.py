@@ -324,3 +324,10 @@ def test_ctrl_c_stops_a_long_tom_run():
     assert out["interrupted"], out
     assert out["after_signal"] < 1.5, out
     assert out["then"] is True
+
+
+def test_the_package_docstring_example_runs():
+    import doctest
+
+    failed, tried = doctest.testmod(tomstar, verbose=False)
+    assert tried > 0 and failed == 0

@@ -9,7 +9,7 @@ library. A grid is any 2-D array, non-zero (True) = obstacle; cells are
 >>> grid = np.zeros((20, 30), dtype=bool); grid[5:15, 10] = True
 >>> p = tomstar.plan(grid, (10, 2), (10, 25))
 >>> p.found, round(p.length, 3)
-(True, 25.485)
+(True, 27.142)
 """
 
 from tomstar._tomstar import Error, Plan, Replanner, compare, plan, read_map
