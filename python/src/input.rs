@@ -38,16 +38,19 @@ fn shape2(arr: &Bound<'_, PyAny>, what: &str) -> PyResult<(usize, usize)> {
     }
 }
 
-/// Whether a grid value is an obstacle: non-zero (True); `None` for NaN.
+/// A grid value's meaning: non-zero (True) is an obstacle; NaN is neither.
 trait Occupancy: Copy {
-    fn obstacle(self) -> Option<bool>;
+    fn obstacle(self) -> bool;
+    fn is_nan(self) -> bool {
+        false
+    }
 }
 
 macro_rules! occupancy_int {
     ($($t:ty),*) => {$(
         impl Occupancy for $t {
-            fn obstacle(self) -> Option<bool> {
-                Some(self != 0)
+            fn obstacle(self) -> bool {
+                self != 0
             }
         }
     )*};
@@ -55,18 +58,32 @@ macro_rules! occupancy_int {
 occupancy_int!(u8, u16, u32, u64, i8, i16, i32, i64);
 
 impl Occupancy for bool {
-    fn obstacle(self) -> Option<bool> {
-        Some(self)
+    fn obstacle(self) -> bool {
+        self
     }
 }
 impl Occupancy for f32 {
-    fn obstacle(self) -> Option<bool> {
-        (!self.is_nan()).then_some(self != 0.0)
+    fn obstacle(self) -> bool {
+        self != 0.0
+    }
+    fn is_nan(self) -> bool {
+        self.is_nan()
     }
 }
 impl Occupancy for f64 {
-    fn obstacle(self) -> Option<bool> {
-        (!self.is_nan()).then_some(self != 0.0)
+    fn obstacle(self) -> bool {
+        self != 0.0
+    }
+    fn is_nan(self) -> bool {
+        self.is_nan()
+    }
+}
+
+fn cell_of<T: Occupancy>(x: T) -> Cell {
+    if x.obstacle() {
+        Cell::Obstacle
+    } else {
+        Cell::Free
     }
 }
 
@@ -79,30 +96,20 @@ fn cells_of<T: Occupancy + numpy::Element>(
         .try_readonly()
         .map_err(|e| error(format!("the grid cannot be read: {e}")))?;
     let view = ro.as_array();
-    let mut cells = Vec::with_capacity(view.len());
-    // A C-contiguous array (the usual case) is read as one slice.
-    if let Some(s) = view.as_slice() {
-        for (i, &x) in s.iter().enumerate() {
-            cells.push(cell_value(x, i, cols)?);
-        }
-    } else {
-        for (i, &x) in view.iter().enumerate() {
-            cells.push(cell_value(x, i, cols)?);
-        }
-    }
-    Ok(cells)
-}
-
-fn cell_value<T: Occupancy>(x: T, i: usize, cols: usize) -> PyResult<Cell> {
-    match x.obstacle() {
-        Some(true) => Ok(Cell::Obstacle),
-        Some(false) => Ok(Cell::Free),
-        None => Err(error(format!(
+    // NaN first (a separate pass, so the conversion below stays a plain
+    // map the compiler vectorises: this is most of the call's overhead).
+    if let Some(i) = view.iter().position(|x| x.is_nan()) {
+        return Err(error(format!(
             "the grid is NaN at ({}, {}): give 0 for a free cell and non-zero for an obstacle",
             i / cols.max(1),
             i % cols.max(1)
-        ))),
+        )));
     }
+    // A C-contiguous array (the usual case) is read as one slice.
+    Ok(match view.as_slice() {
+        Some(s) => s.iter().map(|&x| cell_of(x)).collect(),
+        None => view.iter().map(|&x| cell_of(x)).collect(),
+    })
 }
 
 /// The occupancy grid: any 2-D array of bools, integers or floats, non-zero
@@ -244,7 +251,7 @@ pub struct TerrainArgs<'a, 'py> {
 }
 
 /// The problem: the grid, its terrain, start, goal and stops, validated
-/// (the library's `Map::with_endpoints` and `Map::problem`).
+/// (the checks and messages of the library's `Map::with_endpoints`).
 pub fn problem(
     grid: &Bound<'_, PyAny>,
     start: &Bound<'_, PyAny>,
@@ -280,9 +287,20 @@ pub fn problem(
     .map_err(|e| error(e.to_string()))?;
     let s = cell_on(start, "start", &map)?;
     let g = cell_on(goal, "goal", &map)?;
-    let mut map = map
-        .with_endpoints(s, g)
-        .map_err(|e: MapError| error(e.to_string()))?;
+    // The checks of `Map::with_endpoints`, in its words, without its scans
+    // of the whole map for an old start and goal (a grid has none): on a
+    // 240x240 map they and `Map::problem`'s scans were a tenth of an A*
+    // search.
+    if s == g {
+        return Err(error(MapError::SameStartGoal(s).to_string()));
+    }
+    for (what, p) in [("start", s), ("goal", g)] {
+        if map.get(p) == Some(Cell::Obstacle) {
+            return Err(error(MapError::OnObstacle { what, pos: p }.to_string()));
+        }
+    }
+    map.set(s, Cell::Start);
+    map.set(g, Cell::Goal);
     let stop_cells = match stops.try_iter() {
         Ok(it) => it.collect::<PyResult<Vec<_>>>()?,
         Err(_) => return Err(error("stops must be a sequence of cells (row, col)".into())),
@@ -303,7 +321,14 @@ pub fn problem(
         map.set(p, Cell::Stopover);
         placed.push(p);
     }
-    map.problem().map_err(|e| error(e.to_string()))
+    // `Map::problem` lists the stops in row-major order.
+    placed.sort_unstable();
+    Ok(Problem {
+        map,
+        start: s,
+        goal: g,
+        stops: placed,
+    })
 }
 
 /// The planner settings of `plan`, `compare` and the `Replanner`, as given,
