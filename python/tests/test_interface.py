@@ -143,11 +143,10 @@ def test_compare_refusals():
 
 
 def cli_binary():
-    for profile in ("release", "debug"):
-        exe = REPO / "target" / profile / "tomstar"
-        if exe.exists():
-            return exe
-    return None
+    """The most recently built tomstar binary (CI: cargo test's, in debug)."""
+    built = [REPO / "target" / p / "tomstar" for p in ("debug", "release")]
+    built = [exe for exe in built if exe.exists()]
+    return max(built, key=lambda exe: exe.stat().st_mtime, default=None)
 
 
 def test_to_dict_has_plan_json_keys():
