@@ -521,71 +521,93 @@ fn compare<'py>(
         .collect())
 }
 
-/// What `read_map` returns: the grid, start, goal and stops.
-type MapRead = (Py<PyAny>, Option<Pos>, Option<Pos>, Vec<Pos>);
-
 /// Reads a map file of any format the CLI reads (the study's .map, MovingAI
 /// .map, ROS map_server YAML + PGM, PGM, PNG, tomstar terrain maps), detected
 /// by content. Returns (grid, start, goal, stops): a bool array (True =
 /// obstacle), the start and goal as (row, col) or None where the file has
 /// none (ROS maps, pictures), and the stopovers as a list of (row, col).
+/// With terrain=True a fifth item: the map's terrain as plan()'s keywords,
+/// {"costs": array or None, "clearance": float, "inflation": (radius,
+/// scale) or None}; a map with terrain read without it is refused (its
+/// costs would be lost without a word).
 #[pyfunction]
-#[pyo3(signature = (path, *, unknown_free=false, grey_costs=None))]
+#[pyo3(signature = (path, *, terrain=false, unknown_free=false, grey_costs=None))]
 fn read_map<'py>(
     py: Python<'py>,
     path: PathBuf,
+    terrain: bool,
     unknown_free: bool,
     grey_costs: Option<f32>,
-) -> PyResult<MapRead> {
-    let (map, path) = py.detach(move || {
-        let read = || -> Result<tomstar::map::Map, String> {
-            let bytes = tomstar::io::read_bytes(&path).map_err(|e| e.to_string())?;
-            // The occupancy options mean something only for ROS maps and
-            // PGMs: refused elsewhere rather than ignored (as the CLI does).
-            let ros_only = [
-                (unknown_free, "unknown_free"),
-                (grey_costs.is_some(), "grey_costs"),
-            ];
-            if let Some((_, name)) = ros_only.iter().find(|(given, _)| *given)
-                && !matches!(
-                    tomstar::io::detect(&bytes),
-                    tomstar::io::Format::RosYaml | tomstar::io::Format::Pgm
-                )
-            {
-                return Err(format!(
-                    "{}: {name} applies to ROS maps (YAML + PGM) and PGM images only",
-                    path.display()
-                ));
-            }
-            if let Some(g) = grey_costs
-                && !tomstar::terrain::valid_cost(g)
-            {
-                return Err(format!(
-                    "grey_costs={g} is not a cost: a number from 1 to {}",
-                    tomstar::terrain::MAX_COST
-                ));
-            }
-            let opts = tomstar::io::ReadOptions {
-                unknown_free,
-                grey_costs,
-                ..Default::default()
-            };
-            tomstar::io::parse_map(&path, &bytes, opts).map_err(|e| e.to_string())
+) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+    let shown = path.display().to_string();
+    let map = py.detach(move || {
+        let bytes = tomstar::io::read_bytes(&path).map_err(|e| e.to_string())?;
+        // The occupancy options mean something only for ROS maps and
+        // PGMs: refused elsewhere rather than ignored (as the CLI does).
+        let ros_only = [
+            (unknown_free, "unknown_free"),
+            (grey_costs.is_some(), "grey_costs"),
+        ];
+        if let Some((_, name)) = ros_only.iter().find(|(given, _)| *given)
+            && !matches!(
+                tomstar::io::detect(&bytes),
+                tomstar::io::Format::RosYaml | tomstar::io::Format::Pgm
+            )
+        {
+            return Err(format!(
+                "{}: {name} applies to ROS maps (YAML + PGM) and PGM images only",
+                path.display()
+            ));
+        }
+        if let Some(g) = grey_costs
+            && !tomstar::terrain::valid_cost(g)
+        {
+            return Err(format!(
+                "grey_costs={g} is not a cost: a number from 1 to {}",
+                tomstar::terrain::MAX_COST
+            ));
+        }
+        let opts = tomstar::io::ReadOptions {
+            unknown_free,
+            grey_costs,
+            ..Default::default()
         };
-        (read(), path)
+        tomstar::io::parse_map(&path, &bytes, opts).map_err(|e| e.to_string())
     });
     let map = map.map_err(|m| error(m.replace('\n', " ")))?;
-    let _ = path;
+    let shape = (map.rows(), map.cols());
     let grid: Vec<bool> = map.cells().iter().map(|&c| c == Cell::Obstacle).collect();
-    let grid = Array2::from_shape_vec((map.rows(), map.cols()), grid)
+    let grid = Array2::from_shape_vec(shape, grid)
         .map_err(|e| error(format!("cannot shape the grid: {e}")))?;
     let first = |kind: Cell| map.find(kind).first().copied();
-    Ok((
-        grid.into_pyarray(py).into_any().unbind(),
-        first(Cell::Start),
-        first(Cell::Goal),
-        map.find(Cell::Stopover),
-    ))
+    let mut items: Vec<Bound<'py, PyAny>> = vec![
+        grid.into_pyarray(py).into_any(),
+        first(Cell::Start).into_pyobject(py)?.into_any(),
+        first(Cell::Goal).into_pyobject(py)?.into_any(),
+        map.find(Cell::Stopover).into_pyobject(py)?.into_any(),
+    ];
+    let t = map.terrain();
+    if terrain {
+        let costs = match &t.costs {
+            Some(c) => {
+                let c: Vec<f64> = c.iter().map(|&x| f64::from(x)).collect();
+                let a = Array2::from_shape_vec(shape, c)
+                    .map_err(|e| error(format!("cannot shape the costs: {e}")))?;
+                a.into_pyarray(py).into_any()
+            }
+            None => py.None().into_bound(py),
+        };
+        let d = pyo3::types::PyDict::new(py);
+        d.set_item("costs", costs)?;
+        d.set_item("clearance", t.clearance)?;
+        d.set_item("inflation", t.inflation.map(|i| (i.radius, i.scale)))?;
+        items.push(d.into_any());
+    } else if !t.is_plain() {
+        return Err(error(format!(
+            "{shown}: the map has terrain (costs, clearance or inflation) that the grid cannot hold: read it with terrain=True and pass the terrain to plan(**terrain)"
+        )));
+    }
+    pyo3::types::PyTuple::new(py, items)
 }
 
 /// D* Lite re-planning for simulation loops: plan once, change cells, move

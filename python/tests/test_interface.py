@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 import tomstar
+from oracle import dijkstra
 
 REPO = Path(__file__).resolve().parents[2]
 MAPS = REPO / "maps"
@@ -210,9 +211,18 @@ def test_read_map_every_format(tmp_path):
     # MovingAI.
     grid, start, goal, _ = tomstar.read_map(REPO / "tests/fixtures/movingai/maze-32-32-4.map")
     assert grid.shape == (32, 32) and start is None and goal is None and grid.any()
-    # Terrain maps.
-    grid, start, goal, _ = tomstar.read_map(MAPS / "ryu2_terrain.tmap")
-    assert start is not None
+    # Terrain maps: the terrain comes as plan()'s keywords, or the read is refused.
+    with pytest.raises(tomstar.Error, match="terrain=True"):
+        tomstar.read_map(MAPS / "ryu2_terrain.tmap")
+    grid, start, goal, stops, terrain = tomstar.read_map(MAPS / "ryu2_terrain.tmap", terrain=True)
+    assert set(terrain) == {"costs", "clearance", "inflation"}
+    assert terrain["costs"].shape == grid.shape and terrain["costs"].min() >= 1
+    p = tomstar.plan(grid, start, goal, stops=stops, **terrain)
+    want = dijkstra(grid, start, goal, **terrain) if not stops else None
+    if want is not None:
+        assert p.found and abs(p.cost - want[0]) < 1e-6 * want[0]
+    plain = tomstar.read_map(MAPS / "ryu2_multipath.map", terrain=True)[4]
+    assert plain == {"costs": None, "clearance": 0.0, "inflation": None}
     # PGM and ROS map_server YAML + PGM: 254 free, 0 occupied, 205 unknown.
     img = np.full((5, 7), 254, dtype=np.uint8)
     img[2, 3] = 0

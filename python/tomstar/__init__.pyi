@@ -2,7 +2,7 @@
 
 from collections.abc import Iterable, Sequence
 from os import PathLike
-from typing import Any, Literal, SupportsIndex
+from typing import Any, Literal, SupportsIndex, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -158,9 +158,11 @@ def compare(
     Dijkstra's under its own move rules). planners: names as for plan()
     (default: every A* heuristic and TOM). Options as for plan()."""
 
+@overload
 def read_map(
     path: str | PathLike[str],
     *,
+    terrain: Literal[False] = False,
     unknown_free: bool = False,
     grey_costs: float | None = None,
 ) -> tuple[npt.NDArray[np.bool_], tuple[int, int] | None, tuple[int, int] | None, list[tuple[int, int]]]:
@@ -169,9 +171,28 @@ def read_map(
 
     Returns (grid, start, goal, stops): a bool array (True = obstacle), the
     start and goal (None where the file has none, as ROS maps and
-    pictures), and the stopovers. unknown_free, grey_costs: ROS maps and
-    PGMs only, as the CLI's --unknown-free and --grey-costs.
+    pictures), and the stopovers. A map with terrain (costs, clearance,
+    inflation) is refused unless terrain=True. unknown_free, grey_costs:
+    ROS maps and PGMs only, as the CLI's --unknown-free and --grey-costs.
     """
+
+@overload
+def read_map(
+    path: str | PathLike[str],
+    *,
+    terrain: Literal[True],
+    unknown_free: bool = False,
+    grey_costs: float | None = None,
+) -> tuple[
+    npt.NDArray[np.bool_],
+    tuple[int, int] | None,
+    tuple[int, int] | None,
+    list[tuple[int, int]],
+    dict[str, Any],
+]:
+    """As above, with a fifth item: the terrain as plan()'s keywords,
+    {"costs": array or None, "clearance": float, "inflation": (radius,
+    scale) or None}, for plan(grid, start, goal, **terrain)."""
 
 class Replanner:
     """D* Lite re-planning for simulation loops: plan, change cells, move the
