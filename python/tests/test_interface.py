@@ -340,3 +340,34 @@ def test_the_package_docstring_example_runs():
 
     failed, tried = doctest.testmod(tomstar, verbose=False)
     assert tried > 0 and failed == 0
+
+
+def test_the_stubs_match_the_module():
+    import ast
+    import inspect
+
+    stub = ast.parse((REPO / "python/tomstar/__init__.pyi").read_text())
+
+    def params(fn: ast.FunctionDef):
+        a = fn.args
+        return [p.arg for p in a.posonlyargs + a.args + a.kwonlyargs if p.arg != "self"]
+
+    checked = 0
+    for node in stub.body:
+        if isinstance(node, ast.FunctionDef):
+            runtime = inspect.signature(getattr(tomstar, node.name))
+            if params(node) != list(runtime.parameters) and not any(
+                isinstance(d, ast.Name) and d.id == "overload" for d in node.decorator_list
+            ):
+                raise AssertionError(f"{node.name}: stub {params(node)} != {list(runtime.parameters)}")
+            if any(isinstance(d, ast.Name) and d.id == "overload" for d in node.decorator_list):
+                assert set(params(node)) == set(runtime.parameters), node.name
+            checked += 1
+        if isinstance(node, ast.ClassDef):
+            cls = getattr(tomstar, node.name)
+            for item in node.body:
+                if isinstance(item, ast.FunctionDef):
+                    assert hasattr(cls, item.name), f"{node.name}.{item.name}"
+                    checked += 1
+    assert checked >= 20
+    assert set(tomstar.__all__) <= {n.name for n in stub.body if hasattr(n, "name")}
