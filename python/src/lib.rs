@@ -234,23 +234,23 @@ impl Plan {
     /// (a Replanner's plan: `tomstar replan --json`'s step, whose `scratch_*`
     /// keys are None unless `plan(scratch=True)` ran A* beside it).
     fn to_dict(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let value = match &self.record {
-            Record::Plan(r) => serde_json::to_value(r.as_ref()),
-            Record::Step(s, scratch) => serde_json::to_value(s.as_ref()).map(|mut v| {
-                if !scratch && let serde_json::Value::Object(m) = &mut v {
-                    for (k, x) in m.iter_mut() {
-                        if k.starts_with("scratch_") {
-                            *x = serde_json::Value::Null;
-                        }
-                    }
+        // Written as the CLI writes it (serde_json straight from the record,
+        // in the record's key order), then read by Python's json.
+        let (text, scratch) = match &self.record {
+            Record::Plan(r) => (serde_json::to_string(r.as_ref()), true),
+            Record::Step(s, scratch) => (serde_json::to_string(s.as_ref()), *scratch),
+        };
+        let text = text.map_err(|e| error(format!("cannot write the record: {e}")))?;
+        let dict = py.import("json")?.call_method1("loads", (text,))?;
+        if !scratch {
+            let d = dict.cast::<pyo3::types::PyDict>()?;
+            for key in d.keys() {
+                if key.extract::<String>()?.starts_with("scratch_") {
+                    d.set_item(key, py.None())?;
                 }
-                v
-            }),
+            }
         }
-        .map_err(|e| error(format!("cannot write the record: {e}")))?;
-        let text = value.to_string();
-        let json = py.import("json")?;
-        Ok(json.call_method1("loads", (text,))?.unbind())
+        Ok(dict.unbind())
     }
 
     fn __repr__(&self) -> String {
@@ -755,17 +755,36 @@ impl Replanner {
     }
 }
 
-/// The keys of `tomstar plan --json`'s object, from the library's record
-/// type (for the tests).
-#[pyfunction]
-fn _plan_record_keys() -> Vec<String> {
-    tomstar::schema::keys::<PlanRecord>()
+/// The keys of a record type's JSON object in the order the CLI writes
+/// them (serde_json straight from the type's default value; the library's
+/// `schema::keys` goes through a map, which may sort them).
+fn record_keys<T: serde::Serialize + Default>(py: Python<'_>) -> PyResult<Vec<String>> {
+    let text = serde_json::to_string(&T::default())
+        .map_err(|e| error(format!("cannot write the record: {e}")))?;
+    let dict = py.import("json")?.call_method1("loads", (text,))?;
+    let keys: Vec<String> = dict.cast::<pyo3::types::PyDict>()?.keys().extract()?;
+    // The same set as the library's list, whatever the order.
+    let mut sorted = keys.clone();
+    sorted.sort();
+    let mut library = tomstar::schema::keys::<T>();
+    library.sort();
+    if sorted != library {
+        return Err(error("the record's keys disagree with schema::keys".into()));
+    }
+    Ok(keys)
 }
 
-/// The keys of `tomstar replan --json`'s step, from the library's record type.
+/// The keys of `tomstar plan --json`'s object, in its order, from the
+/// library's record type (for the tests).
 #[pyfunction]
-fn _replan_step_keys() -> Vec<String> {
-    tomstar::schema::keys::<ReplanStep>()
+fn _plan_record_keys(py: Python<'_>) -> PyResult<Vec<String>> {
+    record_keys::<PlanRecord>(py)
+}
+
+/// The keys of `tomstar replan --json`'s step, in its order.
+#[pyfunction]
+fn _replan_step_keys(py: Python<'_>) -> PyResult<Vec<String>> {
+    record_keys::<ReplanStep>(py)
 }
 
 /// The native module.
