@@ -297,6 +297,26 @@ def test_threads_plan_in_parallel():
     assert min(ratios) < 1.6, ratios
 
 
+def test_python_runs_while_a_planner_runs():
+    # Whatever the cores: with the GIL held, the main thread could not run a
+    # single bytecode while the planner thread is inside Rust.
+    grid, start, goal = big_problem()
+    big = np.kron(grid, np.ones((4, 4), dtype=bool))
+    s, g = (start[0] * 4, start[1] * 4), (goal[0] * 4, goal[1] * 4)
+    done = []
+    t = threading.Thread(target=lambda: done.append(tomstar.plan(big, s, g, planner="dijkstra")))
+    ticks = 0
+    t.start()
+    while t.is_alive():
+        ticks += 1
+        time.sleep(0.001)
+    t.join()
+    assert done and done[0].found
+    assert done[0].time_ms > 20, "the plan must take long enough to watch"
+    # About one tick per millisecond; a held GIL would allow one or two.
+    assert ticks >= max(5, 0.1 * done[0].time_ms), (ticks, done[0].time_ms)
+
+
 def test_ctrl_c_stops_a_long_tom_run():
     # In a child process, so that the signal cannot reach the test runner.
     script = textwrap.dedent(
