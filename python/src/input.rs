@@ -350,13 +350,13 @@ pub struct Settings {
 /// The raw keyword arguments.
 pub struct RawSettings<'a> {
     /// `heuristic=`.
-    pub heuristic: &'a str,
+    pub heuristic: Option<&'a str>,
     /// `corners=`.
-    pub corners: &'a str,
+    pub corners: Option<&'a str>,
     /// `connectivity=`.
-    pub connectivity: i64,
+    pub connectivity: Option<i64>,
     /// `mass=`.
-    pub mass: &'a str,
+    pub mass: Option<&'a str>,
     /// `mmin=`.
     pub mmin: Option<f64>,
     /// `mass_factor=`.
@@ -364,7 +364,7 @@ pub struct RawSettings<'a> {
     /// `max_iter=`.
     pub max_iter: Option<i64>,
     /// `solver=`.
-    pub solver: &'a str,
+    pub solver: Option<&'a str>,
 }
 
 fn one_of<T: Copy>(
@@ -388,46 +388,52 @@ fn one_of<T: Copy>(
 impl Settings {
     /// Checks the keyword arguments.
     pub fn new(raw: &RawSettings<'_>) -> PyResult<Settings> {
+        // An option left at None takes its default and counts as not given;
+        // one given, even with the default's value, is checked against the
+        // planners that read it (as a flag on the command line is).
         let mut given = Vec::new();
-        let heuristic = Heuristic::parse(raw.heuristic.trim()).ok_or_else(|| {
-            error(format!(
-                "heuristic={:?} is not one of dijkstra, euclidean, manhattan, octile",
-                raw.heuristic
-            ))
-        })?;
-        if heuristic != Heuristic::Octile {
-            given.push((PlanOption::Heuristic, heuristic.name().to_string()));
-        }
-        let connectivity = match raw.connectivity {
-            8 => Connectivity::Eight,
-            4 => Connectivity::Four,
-            n => return Err(error(format!("connectivity={n} is not 8 or 4"))),
+        let heuristic = match raw.heuristic {
+            None => Heuristic::Octile,
+            Some(h) => {
+                let v = Heuristic::parse(h.trim()).ok_or_else(|| {
+                    error(format!(
+                        "heuristic={h:?} is not one of dijkstra, euclidean, manhattan, octile"
+                    ))
+                })?;
+                given.push((PlanOption::Heuristic, v.name().to_string()));
+                v
+            }
         };
-        if connectivity != Connectivity::Eight {
-            given.push((PlanOption::Connectivity, "4".into()));
-        }
-        let corners = one_of(
-            "corners",
-            raw.corners,
-            &[Corners::Cut, Corners::NoCut],
-            Corners::name,
-        )?;
-        if corners != Corners::Cut {
-            given.push((PlanOption::Corners, corners.name().into()));
-        }
-        let mass = match MassMode::parse(raw.mass.trim()) {
-            Some(m) => m,
-            None => one_of(
-                "mass",
-                raw.mass,
-                &[MassMode::Auto, MassMode::Seed, MassMode::Euclidean],
-                MassMode::name,
-            )?,
+        let connectivity = match raw.connectivity {
+            None => Connectivity::Eight,
+            Some(n) => {
+                let v = match n {
+                    8 => Connectivity::Eight,
+                    4 => Connectivity::Four,
+                    n => return Err(error(format!("connectivity={n} is not 8 or 4"))),
+                };
+                given.push((PlanOption::Connectivity, v.neighbours().to_string()));
+                v
+            }
+        };
+        let corners = match raw.corners {
+            None => Corners::Cut,
+            Some(k) => {
+                let v = one_of("corners", k, &[Corners::Cut, Corners::NoCut], Corners::name)?;
+                given.push((PlanOption::Corners, v.name().into()));
+                v
+            }
         };
         let d = TomParams::default();
-        if mass != d.mass {
-            given.push((PlanOption::Mass, mass.name().into()));
-        }
+        let mass = match raw.mass {
+            None => d.mass,
+            Some(m) => {
+                let modes = [MassMode::Auto, MassMode::Seed, MassMode::Euclidean];
+                let v = one_of("mass", m, &modes, MassMode::name)?;
+                given.push((PlanOption::Mass, v.name().into()));
+                v
+            }
+        };
         if let Some(m) = raw.mmin {
             if !(m > 0.0 && m <= 1.0) {
                 return Err(error(format!(
@@ -454,16 +460,20 @@ impl Settings {
                 )));
             }
         };
-        let solvers = [
-            LinearSolver::Auto,
-            LinearSolver::Direct,
-            LinearSolver::Recycled,
-            LinearSolver::Mg,
-        ];
-        let solver = one_of("solver", raw.solver, &solvers, LinearSolver::name)?;
-        if solver != d.solver {
-            given.push((PlanOption::Solver, solver.name().into()));
-        }
+        let solver = match raw.solver {
+            None => d.solver,
+            Some(x) => {
+                let solvers = [
+                    LinearSolver::Auto,
+                    LinearSolver::Direct,
+                    LinearSolver::Recycled,
+                    LinearSolver::Mg,
+                ];
+                let v = one_of("solver", x, &solvers, LinearSolver::name)?;
+                given.push((PlanOption::Solver, v.name().into()));
+                v
+            }
+        };
         let tom = TomParams {
             mmin: raw.mmin,
             mass,

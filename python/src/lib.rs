@@ -367,13 +367,15 @@ fn repeat_count(repeat: i64) -> PyResult<usize> {
 /// grid: a 2-D array, non-zero (True) = obstacle; start, goal: (row, col).
 /// planner: "astar" (with `heuristic`), "dijkstra", "euclidean",
 /// "manhattan", "octile", "jps", "theta", "hybrid", "tom", "tom-seed",
-/// "tom-euclidean". Options a planner does not read are refused (as the
-/// CLI refuses them), never ignored. Raises tomstar.Error on bad input;
+/// "tom-euclidean". heuristic, corners, connectivity, mass, solver: None
+/// is the default ("octile", "cut", 8, "auto", "auto"); an option given that
+/// the planner does not read is refused (as the CLI refuses it), never
+/// ignored. Raises tomstar.Error on bad input;
 /// Ctrl+C stops a long run (KeyboardInterrupt).
 #[pyfunction]
-#[pyo3(signature = (grid, start, goal, *, planner="astar", heuristic="octile", corners="cut",
-    connectivity=8, stops=None, costs=None, clearance=0.0, inflation=None, mass="auto",
-    mmin=None, mass_factor=None, max_iter=None, solver="auto", repeat=1))]
+#[pyo3(signature = (grid, start, goal, *, planner="astar", heuristic=None, corners=None,
+    connectivity=None, stops=None, costs=None, clearance=0.0, inflation=None, mass=None,
+    mmin=None, mass_factor=None, max_iter=None, solver=None, repeat=1))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
     py: Python<'py>,
@@ -381,18 +383,18 @@ fn plan<'py>(
     start: &Bound<'py, PyAny>,
     goal: &Bound<'py, PyAny>,
     planner: &str,
-    heuristic: &str,
-    corners: &str,
-    connectivity: i64,
+    heuristic: Option<&str>,
+    corners: Option<&str>,
+    connectivity: Option<i64>,
     stops: Option<Bound<'py, PyAny>>,
     costs: Option<Bound<'py, PyAny>>,
     clearance: f64,
     inflation: Option<(f64, f64)>,
-    mass: &str,
+    mass: Option<&str>,
     mmin: Option<f64>,
     mass_factor: Option<f64>,
     max_iter: Option<i64>,
-    solver: &str,
+    solver: Option<&str>,
     repeat: i64,
 ) -> PyResult<Plan> {
     let settings = Settings::new(&RawSettings {
@@ -430,9 +432,9 @@ fn plan<'py>(
 /// move rules) and `gap_pct`. planners: names as for plan() (default: every
 /// A* heuristic and TOM, the study's set).
 #[pyfunction]
-#[pyo3(signature = (grid, start, goal, planners=None, *, repeat=1, corners="cut",
-    connectivity=8, stops=None, costs=None, clearance=0.0, inflation=None, mass="auto",
-    mmin=None, mass_factor=None, max_iter=None, solver="auto"))]
+#[pyo3(signature = (grid, start, goal, planners=None, *, repeat=1, corners=None,
+    connectivity=None, stops=None, costs=None, clearance=0.0, inflation=None, mass=None,
+    mmin=None, mass_factor=None, max_iter=None, solver=None))]
 #[allow(clippy::too_many_arguments)]
 fn compare<'py>(
     py: Python<'py>,
@@ -441,20 +443,20 @@ fn compare<'py>(
     goal: &Bound<'py, PyAny>,
     planners: Option<Vec<String>>,
     repeat: i64,
-    corners: &str,
-    connectivity: i64,
+    corners: Option<&str>,
+    connectivity: Option<i64>,
     stops: Option<Bound<'py, PyAny>>,
     costs: Option<Bound<'py, PyAny>>,
     clearance: f64,
     inflation: Option<(f64, f64)>,
-    mass: &str,
+    mass: Option<&str>,
     mmin: Option<f64>,
     mass_factor: Option<f64>,
     max_iter: Option<i64>,
-    solver: &str,
+    solver: Option<&str>,
 ) -> PyResult<Vec<Plan>> {
     let settings = Settings::new(&RawSettings {
-        heuristic: "octile",
+        heuristic: None,
         corners,
         connectivity,
         mass,
@@ -626,7 +628,7 @@ struct Replanner {
 #[pymethods]
 impl Replanner {
     #[new]
-    #[pyo3(signature = (grid, start, goal, *, stops=None, connectivity=8, corners="cut",
+    #[pyo3(signature = (grid, start, goal, *, stops=None, connectivity=None, corners=None,
         costs=None, clearance=0.0, inflation=None))]
     #[allow(clippy::too_many_arguments)]
     fn new<'py>(
@@ -634,21 +636,21 @@ impl Replanner {
         start: &Bound<'py, PyAny>,
         goal: &Bound<'py, PyAny>,
         stops: Option<Bound<'py, PyAny>>,
-        connectivity: i64,
-        corners: &str,
+        connectivity: Option<i64>,
+        corners: Option<&str>,
         costs: Option<Bound<'py, PyAny>>,
         clearance: f64,
         inflation: Option<(f64, f64)>,
     ) -> PyResult<Replanner> {
         let settings = Settings::new(&RawSettings {
-            heuristic: "octile",
+            heuristic: None,
             corners,
             connectivity,
-            mass: "auto",
+            mass: None,
             mmin: None,
             mass_factor: None,
             max_iter: None,
-            solver: "auto",
+            solver: None,
         })?;
         // D* Lite reads the move options as A* does: the one table decides
         // (corners on 4-connected moves are refused).

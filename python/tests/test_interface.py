@@ -102,7 +102,10 @@ BAD = [
     (dict(planner="tom", connectivity=4), "connectivity=4 is read by none"),
     (dict(planner="tom", heuristic="manhattan"), "heuristic=\"manhattan\" is read by none"),
     (dict(planner="astar", mmin=0.1), "mmin=0.1 is read by none"),
-    (dict(planner="dijkstra", heuristic="octile", mass="seed"), "mass=\"seed\" is read by none"),
+    (dict(planner="dijkstra", mass="seed"), "mass=\"seed\" is read by none"),
+    (dict(planner="dijkstra", heuristic="octile"), "the planner's name fixes it"),
+    (dict(planner="jps", corners="cut"), "JPS always plans with corners no-cut"),
+    (dict(planner="tom", solver="auto", connectivity=8, corners="cut", heuristic="octile"), "heuristic"),
     (dict(connectivity=4, corners="no-cut"), "no diagonals"),
     (dict(planner="tom", mmin=1.5), "mmin=1.5 is not a mass fraction"),
     (dict(planner="tom", max_iter=0), "max_iter=0"),
@@ -126,6 +129,12 @@ def test_bad_input_raises_one_line(kwargs, message):
     assert message in text, text
     assert "\n" not in text
     assert isinstance(e.value, ValueError)
+
+
+def test_options_given_with_their_fixed_value_are_accepted():
+    grid, s, g = small()
+    assert tomstar.plan(grid, s, g, planner="jps", corners="no-cut", connectivity=8).found
+    assert tomstar.plan(grid, s, g, planner="tom", connectivity=8, corners="cut").found
 
 
 def test_compare_refusals():

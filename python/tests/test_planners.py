@@ -26,7 +26,8 @@ PLANNERS = [
     "tom-euclidean",
 ]
 
-RULES = [(8, "cut"), (8, "no-cut"), (4, "cut")]
+# 4-connected moves have no corner rule (giving one is refused, as on the CLI).
+RULES = [(8, "cut"), (8, "no-cut"), (4, None)]
 
 
 def close(a, b, rel=1e-9):

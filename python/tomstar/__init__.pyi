@@ -100,18 +100,18 @@ def plan(
     goal: Cell,
     *,
     planner: PlannerName | str = "astar",
-    heuristic: Heuristic | str = "octile",
-    corners: Corners = "cut",
-    connectivity: Literal[8, 4] = 8,
+    heuristic: Heuristic | str | None = None,
+    corners: Corners | None = None,
+    connectivity: Literal[8, 4] | None = None,
     stops: Iterable[Cell] = (),
     costs: npt.ArrayLike | None = None,
     clearance: float = 0.0,
     inflation: tuple[float, float] | None = None,
-    mass: Mass = "auto",
+    mass: Mass | None = None,
     mmin: float | None = None,
     mass_factor: float | None = None,
     max_iter: int | None = None,
-    solver: Solver = "auto",
+    solver: Solver | None = None,
     repeat: int = 1,
 ) -> Plan:
     """Plans a path on an occupancy grid.
@@ -129,7 +129,11 @@ def plan(
     obstacles. mass, mmin, mass_factor, max_iter, solver: TOM's settings.
     repeat: runs (times are the median).
 
-    An option the chosen planner does not read is refused, never ignored.
+    heuristic, corners, connectivity, mass, solver: None takes the default
+    ("octile", "cut", 8, "auto", "auto") without giving the option. An
+    option given (even with its default's value) that the chosen planner
+    does not read is refused, never ignored (corners="cut" with JPS, which
+    plans without corner cutting; corners with connectivity=4).
     Raises tomstar.Error on bad input. The GIL is released while the
     planner runs; Ctrl+C stops it (KeyboardInterrupt).
     """
@@ -141,17 +145,17 @@ def compare(
     planners: Sequence[PlannerName | str] | None = None,
     *,
     repeat: int = 1,
-    corners: Corners = "cut",
-    connectivity: Literal[8, 4] = 8,
+    corners: Corners | None = None,
+    connectivity: Literal[8, 4] | None = None,
     stops: Iterable[Cell] = (),
     costs: npt.ArrayLike | None = None,
     clearance: float = 0.0,
     inflation: tuple[float, float] | None = None,
-    mass: Mass = "auto",
+    mass: Mass | None = None,
     mmin: float | None = None,
     mass_factor: float | None = None,
     max_iter: int | None = None,
-    solver: Solver = "auto",
+    solver: Solver | None = None,
 ) -> list[Plan]:
     """Runs several planners on one problem, as `tomstar compare`: one Plan
     per name, in order, each with `optimal` and `gap_pct` (its cost against
@@ -205,8 +209,8 @@ class Replanner:
         goal: Cell,
         *,
         stops: Iterable[Cell] = (),
-        connectivity: Literal[8, 4] = 8,
-        corners: Corners = "cut",
+        connectivity: Literal[8, 4] | None = None,
+        corners: Corners | None = None,
         costs: npt.ArrayLike | None = None,
         clearance: float = 0.0,
         inflation: tuple[float, float] | None = None,
