@@ -2,7 +2,7 @@
 //!
 //! A thin layer: it turns Python values into the library's `Problem` and
 //! `PlannerSpec` (the CLI's checks and messages), runs the library's
-//! planners off the interpreter's thread ([`worker`]), and hands back the
+//! planners with the GIL released ([`worker`]), and hands back the
 //! library's own records (`schema::PlanRecord`, `schema::ReplanStep`), so
 //! that `Plan.to_dict()` is `tomstar plan --json`'s object, key for key. No
 //! planner logic lives here.
@@ -364,14 +364,24 @@ fn repeat_count(repeat: i64) -> PyResult<usize> {
 
 /// Plans a path on an occupancy grid.
 ///
-/// grid: a 2-D array, non-zero (True) = obstacle; start, goal: (row, col).
-/// planner: "astar" (with `heuristic`), "dijkstra", "euclidean",
-/// "manhattan", "octile", "jps", "theta", "hybrid", "tom", "tom-seed",
-/// "tom-euclidean". heuristic, corners, connectivity, mass, solver: None
-/// is the default ("octile", "cut", 8, "auto", "auto"); an option given that
-/// the planner does not read is refused (as the CLI refuses it), never
-/// ignored. Raises tomstar.Error on bad input;
-/// Ctrl+C stops a long run (KeyboardInterrupt).
+/// grid: any 2-D array (bool, int or float, any memory layout), non-zero
+/// (True) = obstacle. start, goal, stops: (row, col); the planner chooses
+/// the stops' visiting order. planner: "astar" (with `heuristic`),
+/// "dijkstra", "euclidean", "manhattan", "octile", "jps", "theta" (both
+/// 8-connected without corner cutting), "hybrid", "tom" (auto mass),
+/// "tom-seed", "tom-euclidean". corners: "cut" (a diagonal needs its
+/// target free, the study's rule) or "no-cut" (both side cells free too).
+/// costs: per-cell costs from 1 to 1e6, the grid's shape (ignored on
+/// obstacles). clearance: the robot's radius in cells (cells within it of
+/// an obstacle are blocked). inflation: (radius, scale), Nav2-style soft
+/// costs near obstacles. mass, mmin, mass_factor, max_iter, solver: TOM's
+/// settings. repeat: runs (times are the median).
+///
+/// heuristic, corners, connectivity, mass, solver: None is the default
+/// ("octile", "cut", 8, "auto", "auto") without giving the option; an
+/// option given that the planner does not read is refused (as the CLI
+/// refuses it), never ignored. Raises tomstar.Error on bad input. The GIL
+/// is released while the planner runs; Ctrl+C stops it (KeyboardInterrupt).
 #[pyfunction]
 #[pyo3(signature = (grid, start, goal, *, planner="astar", heuristic=None, corners=None,
     connectivity=None, stops=None, costs=None, clearance=0.0, inflation=None, mass=None,
