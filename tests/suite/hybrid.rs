@@ -238,8 +238,18 @@ fn an_empty_corridor_widens_then_falls_back() {
 fn office_row(size: usize, room: usize, seed: u64) -> [String; 5] {
     let m = Map::office(size, size, room, seed);
     let p = m.problem().unwrap();
-    let a = plan(&p, &PlannerSpec::AStar(tomstar::planner::AStarParams::default()), &mut NoObserver).unwrap();
-    let h = plan(&p, &PlannerSpec::Hybrid(HybridParams::default()), &mut NoObserver).unwrap();
+    let a = plan(
+        &p,
+        &PlannerSpec::AStar(tomstar::planner::AStarParams::default()),
+        &mut NoObserver,
+    )
+    .unwrap();
+    let h = plan(
+        &p,
+        &PlannerSpec::Hybrid(HybridParams::default()),
+        &mut NoObserver,
+    )
+    .unwrap();
     let report = h.hybrid.as_ref().unwrap();
     let (al, hl) = (a.length.unwrap(), h.length.unwrap());
     let gap = 100.0 * (hl - al) / al;
@@ -305,7 +315,11 @@ fn check_office_table(take: impl Fn(usize) -> bool) {
         let fresh = office_row(key[0], key[1], key[2] as u64);
         let length = |cell: &str| cell.split_once(", ").unwrap().1.to_string();
         let parts: Vec<&str> = cells[4].split(", ").collect();
-        let corridor = if parts.len() == 3 { parts[2].to_string() } else { "?".into() };
+        let corridor = if parts.len() == 3 {
+            parts[2].to_string()
+        } else {
+            "?".into()
+        };
         assert_eq!(
             [
                 length(cells[2]),
