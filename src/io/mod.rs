@@ -201,7 +201,13 @@ pub fn parse_map(path: &Path, bytes: &[u8], opts: ReadOptions) -> Result<Map, Fi
                 path: path.to_path_buf(),
                 source: std::io::Error::new(
                     e.kind(),
-                    format!("its image '{}' ({}): {e}", meta.image, image.display()),
+                    // The path as resolved beside the YAML, when it differs
+                    // from the name the YAML gives.
+                    if image.as_os_str() == std::ffi::OsStr::new(&meta.image) {
+                        format!("its image '{}': {e}", meta.image)
+                    } else {
+                        format!("its image '{}' ({}): {e}", meta.image, image.display())
+                    },
                 ),
             })?;
             let img = ros::parse_pgm(&img_bytes).map_err(|e| FileError::parse(&image, e))?;

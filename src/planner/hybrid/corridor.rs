@@ -56,7 +56,7 @@ pub fn dilate(mask: &[bool], rows: usize, cols: usize, radius: usize) -> Vec<boo
 
 /// The leg's corridor seed on the full map: the cells whose TOM cell's density
 /// exceeds the threshold, and the leg's endpoints.
-pub(super) fn seed(
+pub fn seed(
     rows: usize,
     cols: usize,
     density: Option<&[f64]>,
@@ -91,7 +91,7 @@ pub(super) fn seed(
 /// The minimum over the closed cells' exits (infinite when none leads out)
 /// bounds every path through the outside: at or above `found`, the path found
 /// is optimal on the whole map.
-pub(super) fn exit_bound(full: &Grid, inside: &[bool], state: &SearchState, leg: Leg) -> f64 {
+pub fn exit_bound(full: &Grid, inside: &[bool], state: &SearchState, leg: Leg) -> f64 {
     let heuristic = full.heuristic();
     let least = full.least_cost();
     let cols = full.cols();

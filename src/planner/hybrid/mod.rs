@@ -36,7 +36,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-mod coarse;
+pub mod coarse;
 pub mod corridor;
 
 use super::astar::{Step, with_state};

@@ -508,10 +508,17 @@ impl LegPlanner for TomLegs<'_> {
         // A path only from a field that formed under the real mass bound: a
         // field stopped early (iteration cap) still holds the initial material.
         let (path, detail) = if !out.mass_met {
+            // The bound the last round ran with: after mass restarts it is
+            // not the one the leg started with, and the reader should know.
             let bound = format!(
-                "volume {}, Mmin {}",
+                "volume {}, Mmin {}{}",
                 mass_text(out.volume),
-                mass_text(out.mmin)
+                mass_text(out.mmin),
+                match out.rounds {
+                    0 => String::new(),
+                    1 => ", raised once by a mass restart".to_string(),
+                    n => format!(", raised {n} times by mass restarts"),
+                }
             );
             (
                 None,
