@@ -3,7 +3,7 @@
 
 use super::Leg;
 use crate::planner::astar::SearchState;
-use crate::planner::grid::Grid;
+use crate::planner::grid::{Corners, Grid};
 
 /// Dilates `mask` (`rows x cols`, row-major) by a Chebyshev radius: a cell is
 /// set when any cell within `radius` rows and columns is. Two passes of
@@ -84,7 +84,9 @@ pub fn seed(
 /// memory in `state`.
 ///
 /// Such a path leaves the corridor first by a move from a corridor cell `u`
-/// to a cell `x` outside it, and up to `u` it runs inside the corridor. When
+/// to a cell `x` outside it (or, without corner cutting, by a diagonal step
+/// past an outside cell, which the corridor does not allow), and up to `u`
+/// it runs inside the corridor. When
 /// A* closed `u`, its g is exact there, so the path costs at least
 /// `g(u) + c(u, x) + h(x)`. When A* did not close `u`, its f was at least
 /// `found`, and by the heuristic's consistency so is the bound through `x`.
@@ -97,13 +99,24 @@ pub fn exit_bound(full: &Grid, inside: &[bool], state: &SearchState, leg: Leg) -
     let cols = full.cols();
     let goal = leg.to;
     let mut bound = f64::INFINITY;
+    // Without corner cutting a diagonal step between two corridor cells is
+    // illegal in the corridor when a cell beside it lies outside, though the
+    // map allows it: such a step leaves the corridor's graph as surely as a
+    // step onto an outside cell, so it counts as a way out.
+    let no_cut = full.corners() == Corners::NoCut;
     for u in state.closed() {
         let g = state.g(u);
+        let (ur, uc) = (u / cols, u % cols);
         full.moves().for_each(full.passable(), u, |x, length| {
-            if inside[x] {
+            let (xr, xc) = (x / cols, x % cols);
+            if inside[x]
+                && !(no_cut
+                    && xr != ur
+                    && xc != uc
+                    && !(inside[ur * cols + xc] && inside[xr * cols + uc]))
+            {
                 return;
             }
-            let (xr, xc) = (x / cols, x % cols);
             let step = match full.costs() {
                 None => length,
                 Some(c) => length * 0.5 * (f64::from(c[u]) + f64::from(c[x])),
