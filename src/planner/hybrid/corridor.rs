@@ -79,8 +79,8 @@ pub fn seed(
 }
 
 /// A lower bound on the cost of any path from `leg.from` to `leg.to` on the
-/// whole map `full` that leaves the corridor, after A* in the corridor
-/// (`inside`: the corridor's cells) found a path of cost `found` and left its
+/// whole map `full` that leaves the corridor, after A* in the `corridor`
+/// (a grid of some of `full`'s cells, with their costs) found a path of cost `found` and left its
 /// memory in `state`.
 ///
 /// Such a path leaves the corridor first by a move from a corridor cell `u`
@@ -93,11 +93,20 @@ pub fn seed(
 /// The minimum over the closed cells' exits (infinite when none leads out)
 /// bounds every path through the outside: at or above `found`, the path found
 /// is optimal on the whole map.
-pub fn exit_bound(full: &Grid, inside: &[bool], state: &SearchState, leg: Leg) -> f64 {
+pub fn exit_bound(full: &Grid, corridor: &Grid, state: &SearchState, leg: Leg) -> f64 {
     let heuristic = full.heuristic();
     let least = full.least_cost();
     let cols = full.cols();
     let goal = leg.to;
+    let inside = corridor.passable();
+    if corridor.least_cost() > least {
+        // A* in the corridor scaled its heuristic by the corridor's least
+        // cost, which the cheaper cells outside undercut: the argument for
+        // the cells it did not close fails. The heuristic from the start on
+        // the whole map is still a bound.
+        let from = leg.from;
+        return heuristic.estimate(from.0.abs_diff(goal.0), from.1.abs_diff(goal.1)) * least;
+    }
     let mut bound = f64::INFINITY;
     // Without corner cutting a diagonal step between two corridor cells is
     // illegal in the corridor when a cell beside it lies outside, though the

@@ -304,7 +304,7 @@ fn search<O: Observer + ?Sized>(
         let bound = if whole {
             cost
         } else {
-            corridor::exit_bound(full, grid.passable(), s.state(), leg).min(cost)
+            corridor::exit_bound(full, grid, s.state(), leg).min(cost)
         };
         Ok(Some(Found {
             path: cells,
