@@ -24,7 +24,7 @@
 //! use tomstar::planner::hybrid::HybridParams;
 //! use tomstar::planner::{NoObserver, PlannerKind, PlannerSpec, plan};
 //!
-//! let map = tomstar::io::study::parse(include_bytes!("../../maps/ryu2_multipath.map"))?;
+//! let map = tomstar::io::study::parse(include_bytes!("../../../maps/ryu2_multipath.map"))?;
 //! let problem = map.problem()?;
 //! let r = plan(&problem, &PlannerSpec::Hybrid(HybridParams::default()), &mut NoObserver)?;
 //! assert_eq!(r.planner, PlannerKind::Hybrid);
