@@ -279,22 +279,9 @@ fn office_row(size: usize, room: usize, seed: u64) -> [String; 5] {
 
 /// The README's office table ("Walled maps: a coarse copy that keeps
 /// doors"): every length, coarsening, widening count and corridor size, from
-/// a fresh run (times are not checked). Rows above 1440x1440 are left to
-/// [`the_readme_office_table_holds_at_3000`] (release).
+/// a fresh run (times are not checked). The 3000x3000 rows take 4 s here.
 #[test]
 fn the_readme_office_table_holds() {
-    check_office_table(|size| size <= 1440);
-}
-
-/// The 3000x3000 rows of the README's office table:
-/// `cargo test --release --test suite hybrid::the_readme_office_table_holds_at_3000 -- --ignored`.
-#[test]
-#[ignore = "3000x3000 office maps: a release run"]
-fn the_readme_office_table_holds_at_3000() {
-    check_office_table(|size| size > 1440);
-}
-
-fn check_office_table(take: impl Fn(usize) -> bool) {
     let readme =
         std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md"))
             .unwrap();
@@ -309,9 +296,6 @@ fn check_office_table(take: impl Fn(usize) -> bool) {
     for line in rows {
         let cells: Vec<&str> = line.split('|').map(str::trim).collect();
         let key: Vec<usize> = cells[1].split(", ").map(|v| v.parse().unwrap()).collect();
-        if !take(key[0]) {
-            continue;
-        }
         let fresh = office_row(key[0], key[1], key[2] as u64);
         let length = |cell: &str| cell.split_once(", ").unwrap().1.to_string();
         let parts: Vec<&str> = cells[4].split(", ").collect();
@@ -333,5 +317,5 @@ fn check_office_table(take: impl Fn(usize) -> bool) {
         );
         checked += 1;
     }
-    assert!(checked > 0);
+    assert_eq!(checked, 8);
 }

@@ -21,6 +21,7 @@ mod properties;
 mod readme;
 mod readme_bench;
 mod readme_examples;
+mod readme_figures;
 mod replan;
 mod scen;
 mod terrain;

@@ -9,7 +9,7 @@ use std::path::Path;
 
 /// A bench CSV: its rows by `method` (the first row of a method: the
 /// corner-cutting one, as the README's columns).
-fn rows(path: &Path) -> HashMap<String, HashMap<String, String>> {
+pub(super) fn rows(path: &Path) -> HashMap<String, HashMap<String, String>> {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
     let header: Vec<String> = split_csv(lines.next().unwrap());
@@ -23,7 +23,7 @@ fn rows(path: &Path) -> HashMap<String, HashMap<String, String>> {
 }
 
 /// One CSV line's fields (quoted fields may hold commas).
-fn split_csv(line: &str) -> Vec<String> {
+pub(super) fn split_csv(line: &str) -> Vec<String> {
     let (mut fields, mut field, mut quoted) = (Vec::new(), String::new(), false);
     for c in line.chars() {
         match c {
@@ -38,7 +38,7 @@ fn split_csv(line: &str) -> Vec<String> {
 
 /// How the README writes a row's length: two decimals, "**no path**" (or
 /// "no path") when the planner found none, and the gap when above 0.
-fn said(row: &HashMap<String, String>, with_gap: bool) -> String {
+pub(super) fn said(row: &HashMap<String, String>, with_gap: bool) -> String {
     if row["found"] != "yes" {
         return "no path".into();
     }
@@ -53,7 +53,7 @@ fn said(row: &HashMap<String, String>, with_gap: bool) -> String {
 
 /// A README cell without emphasis and comments in brackets that are not a
 /// gap ("357.23 (the wall is bypassed)" is "357.23").
-fn cell(s: &str) -> String {
+pub(super) fn cell(s: &str) -> String {
     let s = s.replace("**", "");
     match s.find(" (") {
         Some(at) if !s[at..].starts_with(" (+") => s[..at].to_string(),
@@ -234,42 +234,91 @@ fn plan_json(args: &[&str]) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{args:?}: {e}"))
 }
 
-/// Table 4.7's TOM columns for the shipped refinements 80-240 (the full
-/// `bench` run takes a minute even in release): TOM auto's iterations and
-/// whether TOM seed connects, against fresh `plan` runs of the same maps.
+/// Table 4.7's TOM columns (the full `bench` run takes minutes even in
+/// release), against fresh `plan` runs of the same maps (the shipped
+/// refinements to 240, `refine --factor 12|24` above): TOM auto's
+/// iterations, whether TOM seed connects (to 240), the solver table's
+/// iterations and multigrid CG iterations (80 to 960), and the lengths the
+/// text below it quotes.
 #[test]
 fn the_readme_refinement_iterations_hold() {
     let readme =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
-    let table: Vec<&str> = readme
-        .lines()
-        .skip_while(|l| {
-            !l.starts_with("| side | A* Diagonal | A* ns/expansion | TOM auto | TOM iterations |")
-        })
-        .take_while(|l| l.starts_with('|'))
-        .collect();
-    for side in [80, 120, 160, 200, 240] {
-        let line = table
+    let rows_of = |header: &str| -> Vec<&str> {
+        readme
+            .lines()
+            .skip_while(|l| !l.starts_with(header))
+            .take_while(|l| l.starts_with('|'))
+            .collect()
+    };
+    let table = rows_of("| side | A* Diagonal | A* ns/expansion | TOM auto | TOM iterations |");
+    let solvers = rows_of("| side | TOM auto, issue 13 start | TOM auto, default (mg) |");
+    let row = |rows: &[&str], side: usize| -> Vec<String> {
+        let line = rows
             .iter()
             .find(|l| l.starts_with(&format!("| {side} |")))
             .unwrap_or_else(|| panic!("Table 4.7's row {side}"));
-        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
-        let map = format!("maps/ryu2_refined_{side}.map");
+        line.split('|').map(|c| c.trim().to_string()).collect()
+    };
+    let tmp = tempfile::tempdir().unwrap();
+    let mut lengths = Vec::new();
+    for side in [40, 80, 120, 160, 200, 240, 480, 960] {
+        let map = match side {
+            40 => "maps/ryu2_multipath.map".to_string(),
+            80..=240 => format!("maps/ryu2_refined_{side}.map"),
+            _ => {
+                let out = tmp.path().join(format!("r{side}.map"));
+                let factor = (side / 40).to_string();
+                let (code, _, err) = crate::common::tomstar(&[
+                    "refine",
+                    "maps/ryu2_multipath.map",
+                    out.to_str().unwrap(),
+                    "--factor",
+                    &factor,
+                ]);
+                assert_eq!(code, 0, "{err}");
+                out.to_str().unwrap().to_string()
+            }
+        };
+        let cells = row(&table, side);
         let auto = plan_json(&["plan", &map, "--planner", "tom", "--json"]);
-        let seed = plan_json(&["plan", &map, "--planner", "tom", "--mass", "seed", "--json"]);
         assert_eq!(auto["outcome"], "found", "{side}");
         let iterations = cells[5].split(' ').next().unwrap();
-        assert_eq!(iterations, auto["iterations"].to_string(), "{line}");
-        // "46 ms (no)": whether seed's field connects.
-        let connected = if seed["found"] == true {
-            "(yes)"
-        } else {
-            "(no)"
-        };
-        assert!(
-            cells[7].ends_with(connected),
-            "{line}: seed {}",
-            seed["outcome"]
-        );
+        assert_eq!(iterations, auto["iterations"].to_string(), "{cells:?}");
+        if side <= 240 {
+            let seed = plan_json(&["plan", &map, "--planner", "tom", "--mass", "seed", "--json"]);
+            // "46 ms (no)": whether seed's field connects.
+            let connected = if seed["found"] == true {
+                "(yes)"
+            } else {
+                "(no)"
+            };
+            assert!(
+                cells[7].ends_with(connected),
+                "{cells:?}: seed {}",
+                seed["outcome"]
+            );
+        }
+        if side >= 80 {
+            let by_solver = row(&solvers, side);
+            assert_eq!(
+                (by_solver[5].clone(), by_solver[6].clone()),
+                (
+                    auto["iterations"].to_string(),
+                    auto["timing"]["cg_iterations"].to_string()
+                ),
+                "the solver table's row {side}: iterations, CG iterations"
+            );
+            assert_eq!(auto["timing"]["solver"], "mg", "{side}");
+        }
+        if side >= 240 {
+            lengths.push(format!("{:.4} at {side}", auto["length"].as_f64().unwrap()));
+        }
     }
+    let said = format!(
+        "found the same length with either solver and as A* ({})",
+        lengths.join(", ")
+    );
+    let text = readme.split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(text.contains(&said), "the README should say {said:?}");
 }

@@ -148,9 +148,9 @@ fn the_comparison_ignores_times_only() {
     assert!(!same("A* 61.2 0.068", "A* 61.3 0.068", Some(&h)));
 }
 
-/// `compare --planners octile,hybrid --json` on a shipped map: each row's
-/// expansions and cost.
-fn octile_and_hybrid(map: &str) -> Vec<(u64, f64)> {
+/// `compare --planners octile,hybrid --json` on a map: each row's
+/// expansions, cost and corridor cells (0 for A*).
+fn octile_and_hybrid(map: &str) -> Vec<(u64, f64, u64)> {
     let out = Command::new(env!("CARGO_BIN_EXE_tomstar"))
         .args(["compare", map, "--planners", "octile,hybrid", "--json"])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
@@ -163,7 +163,13 @@ fn octile_and_hybrid(map: &str) -> Vec<(u64, f64)> {
     );
     let rows: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
     rows.iter()
-        .map(|r| (r["expanded"].as_u64().unwrap(), r["cost"].as_f64().unwrap()))
+        .map(|r| {
+            (
+                r["expanded"].as_u64().unwrap(),
+                r["cost"].as_f64().unwrap(),
+                r["corridor_cells"].as_u64().unwrap_or(0),
+            )
+        })
         .collect()
 }
 
@@ -175,6 +181,7 @@ fn the_readme_hybrid_figures_hold() {
     let readme =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
     let first = |s: &str| s.split([' ', ',']).next().unwrap_or_default().to_string();
+    let tmp = tempfile::tempdir().unwrap();
     let mut checked = 0;
     // The table's rows: from its header to the first line that is not a row.
     let table = readme
@@ -194,6 +201,21 @@ fn the_readme_hybrid_figures_hold() {
             Some(n @ ("refined 120 (120x120)" | "refined 240 (240x240)")) => {
                 vec![format!("maps/ryu2_refined_{}.map", &n[8..11])]
             }
+            // Not shipped: refined from case 2 as the bench does.
+            Some(n @ ("refined 480 (480x480)" | "refined 960 (960x960)")) => {
+                let side: usize = n[8..11].parse().unwrap();
+                let out = tmp.path().join(format!("r{side}.map"));
+                let factor = (side / 40).to_string();
+                let (code, _, err) = crate::common::tomstar(&[
+                    "refine",
+                    "maps/ryu2_multipath.map",
+                    out.to_str().unwrap(),
+                    "--factor",
+                    &factor,
+                ]);
+                assert_eq!(code, 0, "{err}");
+                vec![out.to_str().unwrap().to_string()]
+            }
             _ => continue,
         };
         // "72, 65" for two maps, "204 (0.79x)" for one.
@@ -211,10 +233,24 @@ fn the_readme_hybrid_figures_hold() {
                 (rows[0].1 - rows[1].1).abs() < 1e-9,
                 "{map}: the hybrid's gap is 0"
             );
+            if maps.len() == 1 {
+                // "41 %": the corridor's share of the map's free cells.
+                let m = tomstar::io::read_map(
+                    &Path::new(env!("CARGO_MANIFEST_DIR")).join(map),
+                    Default::default(),
+                )
+                .unwrap();
+                let free = m.cells().iter().filter(|c| c.passable()).count();
+                let share = 100.0 * rows[1].2 as f64 / free as f64;
+                assert_eq!(cells[6], format!("{share:.0} %"), "README's row {line}");
+            }
             checked += 1;
         }
     }
-    assert_eq!(checked, 8, "the hybrid table's rows of shipped maps");
+    assert_eq!(
+        checked, 10,
+        "the hybrid table's rows of case 2 and its refinements"
+    );
     let rows = octile_and_hybrid("maps/ryu2_terrain.tmap");
     let key = "its\ncorridor takes the long, cheap route and the hybrid's path costs ";
     let at = readme.find(key).expect("the terrain sentence") + key.len();

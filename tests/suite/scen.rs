@@ -22,15 +22,38 @@ fn the_shared_benchmark_matches_all_problems_when_present() {
         return;
     };
     let mut total = 0;
+    let mut files = Vec::new();
     for e in entries.flatten() {
         let p = e.path();
         if p.extension().is_some_and(|x| x == "scen") {
             let s = run_scen(&p, None, &ScenOptions::default(), &mut |_| {}).unwrap();
             assert!(s.mismatches.is_empty(), "{}", s.report());
             total += s.problems;
+            files.push((e.file_name().to_string_lossy().into_owned(), s.problems));
         }
     }
     assert_eq!(total, 10_435, "every problem of the shared set");
+    // The README's scenario table: each file's problems, all matched by A*
+    // (here) and by JPS (`jps_theta.rs` checks every problem the same way).
+    let readme =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let rows: Vec<Vec<&str>> = readme
+        .lines()
+        .skip_while(|l| !l.starts_with("| scenario | problems | matched (A*/JPS) |"))
+        .skip(2)
+        .take_while(|l| l.starts_with('|'))
+        .map(|l| l.split('|').map(str::trim).collect())
+        .collect();
+    files.sort();
+    let mut said: Vec<(String, usize)> = rows
+        .iter()
+        .map(|r| {
+            assert_eq!(r[3], format!("{}/{}", r[2], r[2]), "{r:?}");
+            (r[1].to_string(), r[2].parse().unwrap())
+        })
+        .collect();
+    said.sort();
+    assert_eq!(said, files, "the README's scenario table");
 }
 
 #[test]

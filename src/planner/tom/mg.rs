@@ -1782,55 +1782,160 @@ mod tests {
         }
     }
 
-    /// Shelves one element thick with a one-element gap at alternate ends (a
-    /// serpentine): bilinear weights carry a correction straight through each
-    /// shelf, operator-dependent ones do not (measured: 375 against 184 CG
-    /// iterations; on racks with a gap every 16 elements the two are even,
-    /// 37 against 42).
-    #[test]
-    fn operator_interpolation_follows_thin_walls() {
-        let (rows, cols) = (95, 128);
-        let ne = rows * cols;
+    /// CG iterations to 1e-8 from a zero start (at most 500, `None` beyond)
+    /// on a `rows` x `cols` element grid whose elements conduct where
+    /// `active` says, with conductivities `k`, a uniform load, and the start
+    /// element's nodes (top left, or `start`) held as in auto mode.
+    fn cg_iterations(
+        rows: usize,
+        cols: usize,
+        active: &[bool],
+        k: &[f64],
+        start: usize,
+        interpolation: Interpolation,
+    ) -> Option<usize> {
         let nodes = (rows + 1) * (cols + 1);
-        let wall = |r: usize, c: usize| {
-            r % 4 == 3
-                && if (r / 4).is_multiple_of(2) {
-                    c + 1 < cols
-                } else {
-                    c > 0
-                }
-        };
-        let active: Vec<bool> = (0..ne).map(|e| !wall(e / cols, e % cols)).collect();
-        let mut touched = vec![false; nodes];
-        for e in (0..ne).filter(|&e| active[e]) {
+        let element_nodes = |e: usize| {
             let (r, c) = (e / cols, e % cols);
-            for (dr, dc) in LOCAL {
-                touched[(c + dc) * (rows + 1) + r + dr] = true;
+            LOCAL.map(|(dr, dc)| (c + dc) * (rows + 1) + r + dr)
+        };
+        // Nodes reached from the start element through conducting elements
+        // (elements meeting at a corner share its node); the rest are held,
+        // as auto mode holds what no heat reaches.
+        let mut reached = vec![false; nodes];
+        let mut seen = vec![false; rows * cols];
+        let mut stack = vec![start];
+        seen[start] = true;
+        while let Some(e) = stack.pop() {
+            for n in element_nodes(e) {
+                reached[n] = true;
+            }
+            let (r, c) = ((e / cols) as isize, (e % cols) as isize);
+            for dr in -1..=1 {
+                for dc in -1..=1 {
+                    let (rr, cc) = (r + dr, c + dc);
+                    if rr < 0 || cc < 0 || rr >= rows as isize || cc >= cols as isize {
+                        continue;
+                    }
+                    let n = rr as usize * cols + cc as usize;
+                    if active[n] && !seen[n] {
+                        seen[n] = true;
+                        stack.push(n);
+                    }
+                }
             }
         }
-        // Held: untouched nodes and the start element's (top left).
+        let start_nodes = element_nodes(start);
         let held: Vec<bool> = (0..nodes)
-            .map(|n| !touched[n] || [0, 1, rows + 1, rows + 2].contains(&n))
+            .map(|n| !reached[n] || start_nodes.contains(&n))
             .collect();
-        let k = vec![1.0; ne];
         let f: Vec<f64> = (0..nodes)
             .map(|n| if held[n] { 0.0 } else { 0.01 })
             .collect();
-        let iterations = |interpolation| {
-            let mut mg = Multigrid::new(rows, cols, &held, &active, interpolation);
-            mg.update(&k).unwrap();
-            let mut u = vec![0.0; nodes];
-            let out = mg.solve(&f, &mut u, 1e-8, 1000, &mut || false);
-            assert_eq!(out, CgOutcome::Converged, "{interpolation:?}");
-            mg.last_cg_iterations
+        let mut mg = Multigrid::new(rows, cols, &held, active, interpolation);
+        mg.update(k).ok()?;
+        let mut u = vec![0.0; nodes];
+        let out = mg.solve(&f, &mut u, 1e-8, 500, &mut || false);
+        (out == CgOutcome::Converged).then_some(mg.last_cg_iterations)
+    }
+
+    /// Bilinear and operator-dependent interpolation's CG iterations.
+    fn both(
+        rows: usize,
+        cols: usize,
+        active: &[bool],
+        k: &[f64],
+        start: usize,
+    ) -> (Option<usize>, Option<usize>) {
+        (
+            cg_iterations(rows, cols, active, k, start, Interpolation::Bilinear),
+            cg_iterations(rows, cols, active, k, start, Interpolation::Operator),
+        )
+    }
+
+    /// Thin walls: shelves one element thick with a one-element gap at
+    /// alternate ends (a serpentine), where bilinear weights carry a
+    /// correction straight through each shelf and operator-dependent ones do
+    /// not; racks with a gap every 16 elements; and the shipped depot scan, on a uniform field and on a SIMP-like one
+    /// (solid material, 1, along A*'s path and 2 cells around it, the floor
+    /// 0.001 elsewhere). The README's section on the solver quotes these
+    /// counts; the test checks it says what they are.
+    #[test]
+    fn operator_interpolation_follows_thin_walls() {
+        let fmt =
+            |n: Option<usize>| n.map_or("no convergence in 500".to_string(), |n| n.to_string());
+        let shelves = |gap: &dyn Fn(usize, usize) -> bool| {
+            let (rows, cols) = (95, 128);
+            let active: Vec<bool> = (0..rows * cols)
+                .map(|e| {
+                    let (r, c) = (e / cols, e % cols);
+                    r % 4 != 3 || gap(r, c)
+                })
+                .collect();
+            both(rows, cols, &active, &vec![1.0; rows * cols], 0)
         };
-        let (bilinear, operator) = (
-            iterations(Interpolation::Bilinear),
-            iterations(Interpolation::Operator),
-        );
+        // A gap at the right end of every other shelf, at the left of the rest.
+        let serpentine = shelves(&|r, c| {
+            if (r / 4).is_multiple_of(2) {
+                c + 1 == 128
+            } else {
+                c == 0
+            }
+        });
+        let racks = shelves(&|_, c| c % 16 == 15);
+        let (bilinear, operator) = (serpentine.0.unwrap_or(500), serpentine.1.unwrap_or(500));
         assert!(
             10 * operator <= 6 * bilinear,
             "bilinear {bilinear}, operator {operator} CG iterations"
         );
+        // The depot, cells as elements.
+        let map = crate::io::read_map(
+            std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/maps/nav2_depot.map")),
+            Default::default(),
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        let (rows, cols) = (map.rows(), map.cols());
+        let active: Vec<bool> = map.cells().iter().map(|c| c.passable()).collect();
+        let problem = map.problem().unwrap_or_else(|e| panic!("{e}"));
+        let start = map.index(problem.start);
+        let uniform = both(rows, cols, &active, &vec![1.0; rows * cols], start);
+        let path = crate::planner::plan(
+            &problem,
+            &crate::planner::PlannerSpec::AStar(Default::default()),
+            &mut crate::planner::NoObserver,
+        )
+        .unwrap_or_else(|e| panic!("{e}"))
+        .path;
+        let mut k = vec![1e-3; rows * cols];
+        for &(r, c) in &path {
+            for rr in r.saturating_sub(2)..(r + 3).min(rows) {
+                for cc in c.saturating_sub(2)..(c + 3).min(cols) {
+                    k[rr * cols + cc] = 1.0;
+                }
+            }
+        }
+        let simp = both(rows, cols, &active, &k, start);
+        assert!(
+            uniform.1.is_some() && simp.1.is_some(),
+            "{uniform:?} {simp:?}"
+        );
+        let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md"))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let readme = readme.split_whitespace().collect::<Vec<_>>().join(" ");
+        let said = format!(
+            "on the depot {} against {} CG iterations on a uniform field and {} against {} on a \
+             SIMP-like one; on a serpentine of shelves one element thick {} against {} \
+             (`operator_interpolation_follows_thin_walls`); on racks with a one-element gap every \
+             16 elements {} against {}",
+            fmt(uniform.1),
+            fmt(uniform.0),
+            fmt(simp.1),
+            fmt(simp.0),
+            fmt(serpentine.1),
+            fmt(serpentine.0),
+            fmt(racks.1),
+            fmt(racks.0),
+        );
+        assert!(readme.contains(&said), "the README should say: {said}");
     }
 }
