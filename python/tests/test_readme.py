@@ -41,6 +41,10 @@ def test_the_readme_example_prints_what_its_comments_say():
     # The second print shows the path's first rows: the comment describes
     # them instead of giving their values.
     for said, got in zip([expected[0], expected[2]], [printed[0], printed[-1]]):
+        # "(and the ms)" stands for the last value printed, a time, which
+        # is not compared.
+        if said[-3:] == ["(and", "the", "ms)"]:
+            said, got = said[:-3], got[:-1]
         assert len(said) == len(got), (said, got)
         for s, g in zip(said, got):
             if s.endswith("..."):

@@ -10,7 +10,8 @@
 //! - [`hybrid`]: the hybrid TOM -> A* planner against A* on all of them;
 //! - [`replan`]: re-planning, D* Lite repairs against A* from scratch;
 //! - [`terrain`]: A* and TOM on costly ground and with a robot's clearance;
-//! - [`report`]: the closing summary of `report.md`;
+//! - [`report`]: the closing summary of `report.md`; [`machine`]: when and
+//!   where the run was (its first lines);
 //! - [`plot`]: the PNG plots; [`scen`]: MovingAI scenarios.
 //!
 //! Nothing here prints: progress goes to a callback, results to files and
@@ -18,6 +19,7 @@
 
 pub mod cases;
 pub mod hybrid;
+pub mod machine;
 pub mod planners;
 pub mod plot;
 pub mod realmap;
@@ -290,6 +292,7 @@ pub fn run_bench(
         + runs(BenchSection::Terrain) * terrain::MEASUREMENTS
         + runs(BenchSection::Hybrid) * hybrid::measurements(config, real.len())
         + tom_maps::MEASUREMENTS * tom_maps.len() as u64;
+    let started = machine::Machine::now();
     let mut b = Bench {
         out: config.out.clone(),
         report: String::new(),
@@ -337,7 +340,12 @@ pub fn run_bench(
     if config.runs(BenchSection::Study) {
         b.report += &report::closing(&summary);
     }
-    let text = std::mem::take(&mut b.report);
+    // When and where, under the title: the times above are this run's.
+    let mut text = std::mem::take(&mut b.report);
+    if let Some(at) = text.find("\n\n") {
+        let when = started.describe(&machine::Machine::now());
+        text.insert_str(at + 2, &format!("{when}\n\n"));
+    }
     b.write("report.md", text.as_bytes())?;
     Ok(BenchOutcome {
         report: config.out.join("report.md"),
