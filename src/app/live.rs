@@ -1052,4 +1052,267 @@ mod tests {
             live.status
         );
     }
+
+    /// The pace of a stroke in the README's figures: the pointer crosses a
+    /// cell a frame, at 60 frames a second.
+    const STROKE_FRAME: Duration = Duration::from_millis(16);
+
+    /// How often the window redraws while Live waits to repair (no pointer
+    /// moving): `root_ui`'s repaint while [`Live::busy`].
+    const IDLE_FRAME: Duration = Duration::from_millis(30);
+
+    /// Polls TOM's worker with the clock held at `t` until its job has ended:
+    /// TOM keeps up with the editor, so that every job runs to its end and
+    /// the next starts warm from its field (each figure then the same on
+    /// every run, whatever the machine's speed).
+    fn tom_keeps_up(live: &mut Live, map: &Map, t: Instant) {
+        for _ in 0..120_000 {
+            if !live.tom_running() {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+            live.update(map, t);
+        }
+        panic!("TOM did not finish: {}", live.tom.status);
+    }
+
+    /// One of the window's frames at `t`, as `TomstarApp::live_frame` runs
+    /// it: the cells the editor painted since the last frame tell Live the
+    /// map changed, then Live updates; TOM keeps up.
+    fn frame(live: &mut Live, editor: &mut crate::app::editor::Editor, t: Instant) {
+        if !editor.changed.is_empty() {
+            live.map_changed(t);
+        }
+        editor.changed.clear();
+        live.update(&editor.map, t);
+        tom_keeps_up(live, &editor.map, t);
+    }
+
+    /// A wall painted with the 1-cell obstacle brush from `cells[0]` to its
+    /// last cell, as the editor paints it (`Editor::begin_stroke`, then
+    /// `stroke_to` each cell), a cell a frame ([`STROKE_FRAME`] apart); in
+    /// Live mode, then frames [`IDLE_FRAME`] apart until the last repair.
+    fn stroke(
+        live: &mut Live,
+        editor: &mut crate::app::editor::Editor,
+        cells: &[Pos],
+        t: &mut Instant,
+    ) {
+        let Some((&first, rest)) = cells.split_first() else {
+            return;
+        };
+        editor.begin_stroke(first, Cell::Obstacle, 1);
+        frame(live, editor, *t);
+        for &c in rest {
+            *t += STROKE_FRAME;
+            editor.stroke_to(c);
+            frame(live, editor, *t);
+        }
+        editor.end_stroke();
+        while live.config.mode == LiveMode::Live && live.dstar.pending.is_some() {
+            *t += IDLE_FRAME;
+            frame(live, editor, *t);
+        }
+    }
+
+    /// What a row of the README's table "Live and Drive: which detour each
+    /// planner finds" says, lengths with 3 decimals as it prints them.
+    #[derive(Debug, PartialEq)]
+    struct Detours {
+        /// D* Lite's last repair: expanded, length.
+        dstar: (u64, String),
+        /// A* from scratch on the same map: expanded.
+        astar: u64,
+        /// TOM's warm re-plan after that repair: iterations, length.
+        warm: (u64, String),
+        /// The cold start timed after it on the same map.
+        cold: (u64, String),
+    }
+
+    impl Detours {
+        /// What Live shows after its last repair and TOM's job for it.
+        fn of(live: &Live) -> Detours {
+            let len = |l: Option<f64>| l.map_or("no path".into(), |l| format!("{l:.3}"));
+            let repair = live.dstar.last.as_ref();
+            let tom = |s: Option<&TomStat>, start: TomStart| {
+                let s = s.unwrap_or_else(|| panic!("no TOM result: {}", live.tom.status));
+                assert_eq!(s.start, start, "{}", live.tom.status);
+                (s.iterations, len(s.length))
+            };
+            Detours {
+                dstar: (
+                    repair.map_or(0, |r| r.expanded),
+                    len(repair.and_then(|r| r.length)),
+                ),
+                astar: live.dstar.scratch.as_ref().map_or(0, |s| s.expanded),
+                warm: tom(live.tom.last.as_ref(), TomStart::Warm),
+                cold: tom(live.tom.cold.as_ref(), TomStart::Cold),
+            }
+        }
+
+        /// The README's row that starts with `| {first} |`.
+        fn in_readme(first: &str) -> Detours {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md");
+            let readme = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{e}"));
+            let head = format!("| {first} |");
+            let line = readme
+                .lines()
+                .find(|l| l.starts_with(&head))
+                .unwrap_or_else(|| panic!("no README row {head}"));
+            let cells: Vec<&str> = line.trim_matches('|').split(" | ").collect();
+            assert_eq!(cells.len(), 4, "{line}");
+            // "4 942 expanded": digits grouped by spaces, before a marker.
+            let number_before = |s: &str, marker: &str| -> u64 {
+                let at = s
+                    .find(marker)
+                    .unwrap_or_else(|| panic!("no {marker:?} in {s:?}"));
+                let digits: String = s[..at]
+                    .chars()
+                    .rev()
+                    .take_while(|c| c.is_ascii_digit() || *c == ' ')
+                    .filter(char::is_ascii_digit)
+                    .collect::<Vec<_>>()
+                    .into_iter()
+                    .rev()
+                    .collect();
+                digits
+                    .parse()
+                    .unwrap_or_else(|e| panic!("{e}: {marker:?} in {s:?}"))
+            };
+            // The length is the cell's last figure ("177.971 from the robot").
+            let last_length = |s: &str| -> String {
+                let tail = s.rsplit(", ").next().unwrap_or(s);
+                tail.split(' ').next().unwrap_or(tail).to_string()
+            };
+            // TOM's iterations lead its cell ("55 (the window: 42), 68-92 ms, ...").
+            let tom = |s: &str| {
+                let digits: String = s
+                    .chars()
+                    .take_while(|c| c.is_ascii_digit() || *c == ' ')
+                    .filter(char::is_ascii_digit)
+                    .collect();
+                let iterations = digits.parse().unwrap_or_else(|e| panic!("{e}: {s:?}"));
+                (iterations, last_length(s))
+            };
+            Detours {
+                dstar: (number_before(cells[1], " expanded"), last_length(cells[1])),
+                astar: {
+                    let at = cells[1]
+                        .find("(A*: ")
+                        .unwrap_or_else(|| panic!("no A* in {line}"));
+                    number_before(&cells[1][at..], ",")
+                },
+                warm: tom(cells[2]),
+                cold: tom(cells[3]),
+            }
+        }
+    }
+
+    /// Live over `map` with its first plans done, a wall painted across the
+    /// path in one stroke (`cells`, in stroke order): what the table shows.
+    fn live_after_a_stroke(map: Map, cells: &[Pos]) -> Detours {
+        let (mut live, mut t) = settled_live(&map);
+        let before = live.dstar.path.clone();
+        let mut editor = crate::app::editor::Editor::new(map, true);
+        stroke(&mut live, &mut editor, cells, &mut t);
+        assert!(
+            before
+                .iter()
+                .any(|&p| editor.map.get(p) == Some(Cell::Obstacle)),
+            "the wall crosses the path"
+        );
+        assert_eq!(live.ghost.path, before, "the blocked path is ghosted");
+        let d = valid(&editor.map, &live.dstar.path);
+        assert!((d - optimum(&editor.map).unwrap_or(0.0)).abs() < 1e-9);
+        valid(&editor.map, &live.tom.path);
+        Detours::of(&live)
+    }
+
+    fn row(r: usize, cols: std::ops::RangeInclusive<usize>) -> Vec<Pos> {
+        cols.map(|c| (r, c)).collect()
+    }
+
+    /// The README's table of Live's detours on case 2 gives what Live gives
+    /// for that stroke: D* Lite's repair and A*'s expansions, TOM's warm and
+    /// cold iterations, every length.
+    #[test]
+    fn the_readme_gives_lives_detours_around_a_wall_across_case_2() {
+        let got = live_after_a_stroke(case("ryu2_multipath.map"), &row(20, 0..=9));
+        eprintln!("{got:?}");
+        assert_eq!(got, Detours::in_readme("case 2, 40x40, row 20 cols 0-9"));
+    }
+
+    /// The same on case 2 refined to 240x240, a wall across its left
+    /// channel (row 120, columns 0-59): there TOM's warm detour is the
+    /// optimum and its cold one longer, as the README says.
+    #[test]
+    fn the_readme_gives_lives_detours_around_a_wall_across_the_240x240_map() {
+        let got = live_after_a_stroke(case("ryu2_refined_240.map"), &row(120, 0..=59));
+        eprintln!("{got:?}");
+        assert_eq!(
+            got,
+            Detours::in_readme("case 2 refined 240x240, row 120 cols 0-59")
+        );
+    }
+
+    /// The table's Drive row: on the 240x240 map with the Live row's wall
+    /// (row 120, columns 0-59) the robot sets off, a second wall is painted
+    /// across its path ahead of it, and it drives (frames [`IDLE_FRAME`]
+    /// apart, the window's pace while a robot drives) until it arrives. The
+    /// robot outpaces TOM, as in the window: each sighting of more wall
+    /// supersedes the running job, so the last one re-plans warm from the
+    /// field of the first plan. The row gives the last repair, when the robot
+    /// last saw more of the wall, and TOM's re-plan from its cell then.
+    #[test]
+    fn the_readme_gives_drives_detours_around_a_wall_seen_from_the_robot() {
+        let mut map = case("ryu2_refined_240.map");
+        for p in row(120, 0..=59) {
+            map.paint(p, Cell::Obstacle);
+        }
+        let problem = map.problem().unwrap_or_else(|e| panic!("{e}"));
+        let mut live = Live::default();
+        live.set_mode(LiveMode::Drive, Corners::Cut, false);
+        let mut t = Instant::now();
+        let mut editor = crate::app::editor::Editor::new(map, true);
+        frame(&mut live, &mut editor, t);
+        assert_eq!(live.robot.cell, Some(problem.start));
+        let wall = row(150, 60..=119);
+        assert!(
+            live.dstar.path.iter().any(|p| wall.contains(p)),
+            "the wall crosses the robot's path"
+        );
+        stroke(&mut live, &mut editor, &wall, &mut t);
+        let (repairs, first_plan) = (live.dstar.repairs, live.tom.last.clone());
+        assert_eq!(first_plan.as_ref().map(|s| s.start), Some(TomStart::Cold));
+        for _ in 0..100_000 {
+            if live.status.starts_with("arrived") {
+                break;
+            }
+            // The frame without waiting for TOM: the robot drives on.
+            t += IDLE_FRAME;
+            let jobs = live.tom.jobs;
+            live.update(&editor.map, t);
+            if live.tom.jobs > jobs {
+                assert_eq!(
+                    live.tom.last, first_plan,
+                    "a re-plan finished before the robot saw more of the wall (a stalled test thread?)"
+                );
+            }
+            let robot = live.robot.cell.unwrap_or_else(|| panic!("no robot"));
+            assert_ne!(editor.map.get(robot), Some(Cell::Obstacle));
+        }
+        assert_eq!(live.robot.cell, Some(problem.goal), "{}", live.status);
+        assert!(live.dstar.repairs > repairs, "it saw the wall");
+        assert!(live.tom.superseded > 0);
+        tom_keeps_up(&mut live, &editor.map, t);
+        assert_eq!(live.tom.history.len(), 1, "one re-plan finished");
+        let got = Detours::of(&live);
+        eprintln!("{got:?} after {} plans", live.dstar.repairs);
+        assert_eq!(
+            got,
+            Detours::in_readme(
+                "the same 240x240 in Drive, a wall at row 150 cols 60-119, seen from the robot"
+            )
+        );
+    }
 }

@@ -1167,3 +1167,74 @@ fn at_800x600_the_sliders_and_the_results_row_stay_in_the_window() {
         }
     }
 }
+
+/// The README's table "The window's times against the CLI's" says that Go
+/// in the editor finds the lengths `tomstar compare` finds on the 240x240
+/// refinement of case 2 (A* Diagonal and TOM auto: "367.2792 both" in both
+/// rows): the editor, opened on the map with the planners `--planners
+/// octile,tom` selects (the replay on, the default), gives the library's
+/// compare's lengths, called as the CLI calls it, and they are the README's.
+#[test]
+fn the_editor_and_compare_give_the_readmes_lengths_on_the_240x240_map() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let file = root.join("maps").join("ryu2_refined_240.map");
+    let mut app = TomstarApp::new(Settings::default());
+    app.settings
+        .select_planners("octile,tom")
+        .unwrap_or_else(|e| panic!("{e}"));
+    app.path_field = file.display().to_string();
+    let mut h = harness(app);
+    h.run();
+    h.get_by_label("Open").click();
+    h.run();
+    assert_eq!(h.state().doc.path.as_deref(), Some(file.as_path()));
+    h.get_by_label("Go").click();
+    h.step();
+    wait_done(&mut h);
+    let lengths = |rows: &[tomstar::compare::Row]| -> Vec<(String, Option<f64>)> {
+        rows.iter()
+            .map(|r| (r.method.clone(), r.result.length))
+            .collect()
+    };
+    let editor = lengths(&h.state().session.rows());
+    // `tomstar compare MAP --planners octile,tom`, as src/cli/compare.rs runs it.
+    let map = tomstar::io::read_map(&file, Default::default()).unwrap_or_else(|e| panic!("{e}"));
+    let problem = map.problem().unwrap_or_else(|e| panic!("{e}"));
+    let astar = tomstar::planner::AStarParams {
+        heuristic: tomstar::planner::Heuristic::Octile,
+        ..Default::default()
+    };
+    let specs: Vec<_> =
+        tomstar::compare::parse_chosen_list("octile,tom", astar, &Default::default())
+            .unwrap_or_else(|e| panic!("{e}"))
+            .into_iter()
+            .map(|c| c.spec)
+            .collect();
+    let cli = tomstar::compare::compare(&problem, &specs, 1).unwrap_or_else(|e| panic!("{e}"));
+    let cli = lengths(&cli);
+    assert_eq!(
+        cli.iter().map(|(m, _)| m.as_str()).collect::<Vec<_>>(),
+        ["A* Diagonal", "TOM (auto)"]
+    );
+    assert_eq!(editor, cli, "the editor's table against compare's");
+    // The README's column "lengths", in its `compare` row and its editor row.
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap_or_else(|e| panic!("{e}"));
+    let said: Vec<&str> = ["| `compare`, mean of 3 ", "| editor, one run "]
+        .iter()
+        .map(|head| {
+            let line = readme
+                .lines()
+                .find(|l| l.starts_with(head))
+                .unwrap_or_else(|| panic!("no README row {head}"));
+            line.trim_end_matches(" |")
+                .rsplit(" | ")
+                .next()
+                .unwrap_or(line)
+        })
+        .collect();
+    for (_, length) in &editor {
+        let length = length.unwrap_or_else(|| panic!("no path: {editor:?}"));
+        let want = format!("{length:.4} both");
+        assert_eq!(said, [want.as_str(); 2], "{editor:?}");
+    }
+}
