@@ -270,7 +270,9 @@ impl TomstarApp {
                 &self.doc.editor.map,
                 self.canvas.hovered,
                 self.message.as_ref(),
-                self.frames.last_build.map(|s| s * 1e3),
+                self.frames
+                    .last_build
+                    .map(|s| (s * 1e3, self.frames.slowest_recent().unwrap_or(s) * 1e3)),
             );
         });
         egui::Panel::left("controls")

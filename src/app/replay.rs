@@ -82,6 +82,10 @@ pub struct Cursor {
     pub layer: Layer,
     /// Marks under the search's (the hybrid's corridor), empty for none.
     base: Vec<u8>,
+    /// Which corridor `base` was made from (its address and length): the
+    /// canvas hands it in every frame, and remaking a 16-million-cell base
+    /// to compare would cost a frame's time.
+    corridor_of: Option<(usize, usize)>,
 }
 
 /// How many cells were generated after `k` expansions of a leg (before any
@@ -111,6 +115,11 @@ impl Cursor {
     /// (the hybrid's corridor, known when its job has finished); `None`
     /// clears it. A change redraws the picture at the next seek.
     pub fn set_corridor(&mut self, corridor: Option<&[bool]>) {
+        let of = corridor.map(|c| (c.as_ptr() as usize, c.len()));
+        if of == self.corridor_of {
+            return;
+        }
+        self.corridor_of = of;
         let base: Vec<u8> = corridor.map_or_else(Vec::new, |c| {
             c.iter()
                 .map(|&x| if x { CORRIDOR } else { UNSEEN })
@@ -167,7 +176,31 @@ impl Cursor {
             // Forward within a leg: only what those expansions touched.
             let (g0, g1) = (generated_at(rec, k0), generated_at(rec, k));
             let (s0, s1) = (scanned_at(rec, k0), scanned_at(rec, k));
-            let mut changed = Vec::with_capacity(s1 - s0 + g1 - g0 + k - k0);
+            let touched = s1 - s0 + g1 - g0 + k - k0;
+            if touched > (cells / 8).max(1 << 16) {
+                // A long jump (to the end of 7 million expansions): listing
+                // every cell would cost more than redrawing the picture.
+                for &c in &rec.scanned[s0..s1] {
+                    if let Some(m) = marks.get_mut(c as usize)
+                        && matches!(*m, UNSEEN | CORRIDOR)
+                    {
+                        *m = SCANNED;
+                    }
+                }
+                for (range, mark) in [
+                    (&rec.generated[g0..g1], OPEN),
+                    (&rec.expanded[k0..k], CLOSED),
+                ] {
+                    for &c in range {
+                        if let Some(m) = marks.get_mut(c as usize) {
+                            *m = mark;
+                        }
+                    }
+                }
+                self.shown = pos;
+                return Change::All;
+            }
+            let mut changed = Vec::with_capacity(touched);
             for &c in &rec.scanned[s0..s1] {
                 if matches!(marks[c as usize], UNSEEN | CORRIDOR) {
                     marks[c as usize] = SCANNED;
@@ -305,6 +338,33 @@ mod tests {
         c.seek(&rec, 5, 99);
         assert_eq!(c.shown, 5);
         assert_eq!(marks(&c), vec![CLOSED; 5]);
+    }
+
+    /// A long jump forward (more cells than an eighth of the map and than
+    /// 65 536: the end of a big search) redraws the whole picture, and that picture is the one
+    /// a fresh seek gives, scanned cells (JPS) included.
+    #[test]
+    fn a_long_jump_forward_redraws_the_same_picture() {
+        let n = 1u32 << 19;
+        let rec = Record::Search(vec![SearchLeg {
+            expanded: (0..n).collect(),
+            generated: (0..n).collect(),
+            generated_after: (0..n).map(|k| (k + 2).min(n)).collect(),
+            scanned: (0..n).rev().collect(),
+            scanned_after: (0..n).map(|k| (2 * k).min(n)).collect(),
+            truncated: false,
+        }]);
+        let mut c = Cursor::default();
+        c.seek(&rec, n as usize, 0);
+        c.seek(&rec, n as usize, 2);
+        // A short step lists its cells; a long one asks for a redraw.
+        assert!(matches!(c.seek(&rec, n as usize, 4), Change::Cells(_)));
+        let far = n as usize - 4;
+        assert_eq!(c.seek(&rec, n as usize, far), Change::All);
+        let mut fresh = Cursor::default();
+        fresh.seek(&rec, n as usize, far);
+        assert_eq!(marks(&c), marks(&fresh));
+        assert!(marks(&c).contains(&SCANNED) && marks(&c).contains(&OPEN));
     }
 
     #[test]

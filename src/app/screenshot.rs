@@ -19,6 +19,9 @@ pub struct Shot {
     pub frames_after: u32,
 }
 
+/// How far back [`FrameStats::slowest_recent`] looks.
+const RECENT: std::time::Duration = std::time::Duration::from_secs(2);
+
 /// Build times of frames, and intervals between frames drawn back to back
 /// (while a run or a replay keeps the window busy), in seconds. Idle time
 /// between frames is not a frame.
@@ -29,6 +32,8 @@ pub struct FrameStats {
     last_busy: Option<Instant>,
     /// The last frame's build time.
     pub last_build: Option<f32>,
+    /// Frames of the last two seconds: (start, build time), oldest first.
+    recent: std::collections::VecDeque<(Instant, f32)>,
 }
 
 impl FrameStats {
@@ -37,6 +42,14 @@ impl FrameStats {
     pub fn record(&mut self, t0: Instant, busy: bool) {
         let build = t0.elapsed().as_secs_f32();
         self.last_build = Some(build);
+        while self
+            .recent
+            .front()
+            .is_some_and(|&(t, _)| t0.duration_since(t) > RECENT)
+        {
+            self.recent.pop_front();
+        }
+        self.recent.push_back((t0, build));
         if busy {
             let interval = self
                 .last_busy
@@ -46,6 +59,12 @@ impl FrameStats {
         } else {
             self.last_busy = None;
         }
+    }
+
+    /// The longest build time of the frames of the last two seconds (a
+    /// replay's slow frames are a few among many fast ones).
+    pub fn slowest_recent(&self) -> Option<f32> {
+        self.recent.iter().map(|&(_, b)| b).reduce(f32::max)
     }
 
     /// A one-line summary.

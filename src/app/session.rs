@@ -176,6 +176,12 @@ pub struct Session {
     pub run_id: u64,
     run: Option<Run>,
     started: Option<Instant>,
+    /// The results table, one entry per job (`None` until it has a result),
+    /// built when a job finishes or the optimum arrives, not per frame: each
+    /// row holds a copy of the result without TOM's density field and the
+    /// hybrid's corridor (the table shows neither; at 4080x4080 the field
+    /// alone is 133 MB, and copying it each frame made frames of 185 ms).
+    rows: Vec<Option<Row>>,
 }
 
 impl Session {
@@ -190,6 +196,7 @@ impl Session {
             run_id: 0,
             run: None,
             started: None,
+            rows: Vec::new(),
         }
     }
 
@@ -222,6 +229,7 @@ impl Session {
             })
             .collect();
         self.optimum = None;
+        self.rows = vec![None; self.jobs.len()];
         self.playback.playing = !quick;
         self.problem = Some(Arc::new(problem.clone()));
         self.run = Some(run::start(problem, specs, options, wake));
@@ -296,9 +304,11 @@ impl Session {
                         Err(e) => Phase::Failed(e),
                     };
                 }
+                self.refresh_rows();
             }
             Event::Optimum { optima } => {
                 self.optimum = Some(optima);
+                self.refresh_rows();
                 self.run = None;
                 if self.quick {
                     self.skip_to_end();
@@ -409,21 +419,33 @@ impl Session {
         self.run_id += 1;
         self.run = None;
         self.jobs.clear();
+        self.rows.clear();
         self.problem = None;
         self.optimum = None;
     }
 
     /// The results table: one row per finished job, with the snapshot's optimum.
     pub fn rows(&self) -> Vec<Row> {
-        self.jobs
+        self.rows.iter().flatten().cloned().collect()
+    }
+
+    /// Job `k`'s row, once it has a result.
+    pub fn row(&self, k: usize) -> Option<&Row> {
+        self.rows.get(k).and_then(Option::as_ref)
+    }
+
+    /// Rebuilds the table's rows from the jobs' results and the optimum.
+    fn refresh_rows(&mut self) {
+        self.rows = self
+            .jobs
             .iter()
-            .filter_map(|j| {
+            .map(|j| {
                 j.result().map(|r| {
-                    let optimal = self.optimal(&j.spec);
-                    Row::new(&j.spec, r.result.clone(), r.times_ms.clone(), optimal)
+                    let result = r.result.without_cell_fields();
+                    Row::new(&j.spec, result, r.times_ms.clone(), self.optimal(&j.spec))
                 })
             })
-            .collect()
+            .collect();
     }
 
     /// The snapshot's optimal length under a planner's rules, once known.

@@ -404,6 +404,30 @@ pub struct PlanResult {
     pub hybrid: Option<hybrid::HybridReport>,
 }
 
+impl PlanResult {
+    /// A copy without the per-cell fields (TOM's density field, the
+    /// hybrid's corridor), for tables and summaries that keep many results:
+    /// on a 4096x4096 map the field alone is 134 MB.
+    pub fn without_cell_fields(&self) -> PlanResult {
+        PlanResult {
+            heuristic: self.heuristic,
+            path: self.path.clone(),
+            segments: self.segments.clone(),
+            message: self.message.clone(),
+            tom: self.tom.as_ref().map(|t| TomReport {
+                timing: t.timing.clone(),
+                density: Vec::new(),
+                ..*t
+            }),
+            hybrid: self.hybrid.as_ref().map(|h| hybrid::HybridReport {
+                corridor: Vec::new(),
+                ..*h
+            }),
+            ..*self
+        }
+    }
+}
+
 /// Runs a planner on a validated problem.
 ///
 /// ```

@@ -100,16 +100,10 @@ fn table(ui: &mut egui::Ui, session: &Session) {
             }
         }
         ui.end_row();
-        for j in &session.jobs {
-            match &j.phase {
-                Phase::Done(r) => {
-                    let row = tomstar::compare::Row::new(
-                        &j.spec,
-                        r.result.clone(),
-                        r.times_ms.clone(),
-                        session.optimal(&j.spec),
-                    );
-                    for (k, cell) in tomstar::table::text_cells(columns, &row)
+        for (n, j) in session.jobs.iter().enumerate() {
+            match (&j.phase, session.row(n)) {
+                (Phase::Done(r), Some(row)) => {
+                    for (k, cell) in tomstar::table::text_cells(columns, row)
                         .into_iter()
                         .enumerate()
                     {
@@ -125,15 +119,19 @@ fn table(ui: &mut egui::Ui, session: &Session) {
                         }
                     }
                 }
-                Phase::Failed(e) => {
+                (Phase::Done(_), None) => {
+                    ui.label(j.spec.label());
+                    ui.label("finished");
+                }
+                (Phase::Failed(e), _) => {
                     ui.label(j.spec.label());
                     ui.colored_label(Color32::from_rgb(200, 60, 40), e.to_string());
                 }
-                Phase::Waiting => {
+                (Phase::Waiting, _) => {
                     ui.label(j.spec.label());
                     ui.label("waiting");
                 }
-                Phase::Computing => {
+                (Phase::Computing, _) => {
                     ui.label(j.spec.label());
                     ui.label("computing");
                 }

@@ -22,7 +22,7 @@ pub fn ui(
     map: &Map,
     hovered: Option<Pos>,
     message: Option<&Message>,
-    frame_ms: Option<f32>,
+    frame_ms: Option<(f32, f32)>,
 ) {
     ui.horizontal(|ui| {
         if let Some((r, c)) = hovered
@@ -32,9 +32,14 @@ pub fn ui(
             ui.separator();
         }
         ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-            let frame = frame_ms.map_or(String::new(), |ms| format!("  frame {ms:.1} ms"));
+            let frame = frame_ms.map_or(String::new(), |(ms, slowest)| {
+                format!("  frame {ms:.1} ms (slowest in 2 s: {slowest:.1})")
+            });
             ui.label(format!("{} x {}{frame}", map.rows(), map.cols()))
-                .on_hover_text("map size (rows x columns); time to build the last frame drawn");
+                .on_hover_text(
+                    "map size (rows x columns); time to build the last frame drawn, and the \
+                     longest of the last two seconds",
+                );
             ui.with_layout(egui::Layout::left_to_right(egui::Align::Center), |ui| {
                 if let Some(m) = message {
                     let colour = match m.level {

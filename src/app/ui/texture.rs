@@ -85,8 +85,12 @@ const OPTIONS: TextureOptions = TextureOptions {
 
 /// The colour of a `pool` x `pool` block of cells (top-left `(r0, c0)`) as one
 /// texel: what matters most wins (an obstacle, then A*'s closed and open
-/// sets, then JPS's scanned cells or the hybrid's corridor, then the densest cell), so that a one-cell wall on a 4096x4096 map
-/// still shows when the whole map fits the window. Averaging would fade it.
+/// sets, then JPS's scanned cells or the hybrid's corridor, then the densest
+/// cell), so that a one-cell wall on a 4096x4096 map still shows when the
+/// whole map fits the window. Averaging would fade it. Of cells that rank
+/// alike the first wins (the densest: the first of the densest). The loops
+/// run over row slices, one per layer kind, since a whole replay picture of
+/// a 4080x4080 map passes every cell once a frame.
 fn block_colour(
     map: &Map,
     layer: &Layer,
@@ -94,51 +98,89 @@ fn block_colour(
     (r0, c0): (usize, usize),
     pool: usize,
 ) -> Color32 {
+    let cols = map.cols();
     if pool == 1 {
-        return colour(map, layer, cleared, r0 * map.cols() + c0);
+        return colour(map, layer, cleared, r0 * cols + c0);
     }
-    let (mut rank, mut best) = (0u8, 0usize);
-    let mut densest: Option<(u8, usize)> = None;
-    for r in r0..(r0 + pool).min(map.rows()) {
-        for c in c0..(c0 + pool).min(map.cols()) {
-            let i = r * map.cols() + c;
-            let k = match (map.cells()[i], layer) {
-                (Cell::Obstacle, _) => 5,
-                (_, Layer::Marks(m)) if m.get(i) == Some(&CLOSED) => 4,
-                (_, Layer::Marks(m)) if m.get(i) == Some(&OPEN) => 3,
-                (_, Layer::Marks(m)) if matches!(m.get(i), Some(&SCANNED | &CORRIDOR)) => 2,
-                (_, Layer::Density(d)) => {
-                    let x = d.get(i).copied().unwrap_or(0);
-                    if densest.is_none_or(|(y, _)| x > y) {
-                        densest = Some((x, i));
+    let (r1, c1) = ((r0 + pool).min(map.rows()), (c0 + pool).min(cols));
+    let cells = map.cells();
+    let rows = || (r0..r1).map(|r| r * cols + c0..r * cols + c1);
+    let obstacle = || {
+        rows().find_map(|span| {
+            let at = cells[span.clone()]
+                .iter()
+                .position(|&c| c == Cell::Obstacle)?;
+            Some(span.start + at)
+        })
+    };
+    let best = match layer {
+        Layer::None => obstacle().unwrap_or(r0 * cols + c0),
+        Layer::Density(d) if d.len() == cells.len() => obstacle().unwrap_or_else(|| {
+            // The first densest cell.
+            let (mut top, mut at) = (0u8, r0 * cols + c0);
+            let mut first = true;
+            for span in rows() {
+                for (k, &x) in d[span.clone()].iter().enumerate() {
+                    if first || x > top {
+                        (top, at, first) = (x, span.start + k, false);
                     }
-                    1
                 }
-                _ => 1,
-            };
-            if k > rank {
-                (rank, best) = (k, i);
             }
+            at
+        }),
+        Layer::Marks(m) if m.len() == cells.len() => {
+            let (mut rank, mut at) = (0u8, r0 * cols + c0);
+            'rows: for span in rows() {
+                for (k, (&cell, &mark)) in
+                    cells[span.clone()].iter().zip(&m[span.clone()]).enumerate()
+                {
+                    let this = if cell == Cell::Obstacle {
+                        5
+                    } else {
+                        match mark {
+                            CLOSED => 4,
+                            OPEN => 3,
+                            SCANNED | CORRIDOR => 2,
+                            _ => 1,
+                        }
+                    };
+                    if this > rank {
+                        (rank, at) = (this, span.start + k);
+                        if rank == 5 {
+                            break 'rows;
+                        }
+                    }
+                }
+            }
+            at
         }
-    }
-    match densest {
-        Some((_, i)) if rank == 1 => colour(map, layer, cleared, i),
-        _ => colour(map, layer, cleared, best),
-    }
+        // A layer of another map's size (never drawn so): the bare map.
+        _ => obstacle().unwrap_or(r0 * cols + c0),
+    };
+    colour(map, layer, cleared, best)
 }
 
 /// A texture mirroring a map plus a layer, one texel per `pool` x `pool`
-/// cells (1 when a cell takes a screen pixel or more).
+/// cells (1 when a cell takes a screen pixel or more). It keeps its texels,
+/// so that an update recomputes only the texels whose cells changed and
+/// uploads their bounding box from that copy.
 #[derive(Default)]
 pub struct MapTexture {
     handle: Option<TextureHandle>,
     /// Texels (columns, rows).
     size: [usize; 2],
     pool: usize,
+    /// The texels as drawn, row-major.
+    texels: Vec<Color32>,
+    /// Per texel, the update that last recomputed it (several changed cells
+    /// share a texel when pooled: each texel is recomputed once).
+    stamp: Vec<u32>,
+    round: u32,
 }
 
 impl MapTexture {
-    /// Redraws the whole texture at a pooling level.
+    /// Redraws the whole texture at a pooling level (on both cores above a
+    /// million cells: a TOM replay redraws the whole picture every frame).
     pub fn rebuild(
         &mut self,
         ctx: &egui::Context,
@@ -150,28 +192,46 @@ impl MapTexture {
     ) {
         let pool = pool.max(1);
         let size = [map.cols().div_ceil(pool), map.rows().div_ceil(pool)];
-        let mut pixels = Vec::with_capacity(size[0] * size[1]);
-        for br in 0..size[1] {
-            for bc in 0..size[0] {
-                pixels.push(block_colour(
-                    map,
-                    layer,
-                    cleared,
-                    (br * pool, bc * pool),
-                    pool,
-                ));
+        let mut texels = vec![Color32::TRANSPARENT; size[0] * size[1]];
+        let fill = |first_row: usize, rows: &mut [Color32]| {
+            for (k, row) in rows.chunks_mut(size[0].max(1)).enumerate() {
+                let br = first_row + k;
+                for (bc, t) in row.iter_mut().enumerate() {
+                    *t = block_colour(map, layer, cleared, (br * pool, bc * pool), pool);
+                }
             }
-        }
-        let image = ColorImage::new(size, pixels);
+        };
+        // Scoped threads, not rayon's pool: a planner on the worker may hold
+        // that pool, and the frame must not wait for it.
+        let threads = if map.rows() * map.cols() >= 1 << 20 {
+            std::thread::available_parallelism().map_or(1, |n| n.get().min(4))
+        } else {
+            1
+        };
+        let band = size[1].div_ceil(threads).max(1);
+        let fill = &fill;
+        std::thread::scope(|scope| {
+            for (k, rows) in texels.chunks_mut(band * size[0].max(1)).enumerate() {
+                if k + 1 == threads.min(size[1].div_ceil(band)) {
+                    fill(k * band, rows);
+                } else {
+                    scope.spawn(move || fill(k * band, rows));
+                }
+            }
+        });
+        let image = ColorImage::new(size, texels.clone());
         match &mut self.handle {
             Some(h) if self.size == size => h.set(image, OPTIONS),
             _ => self.handle = Some(ctx.load_texture(name, image, OPTIONS)),
         }
+        self.texels = texels;
+        self.stamp = vec![0; size[0] * size[1]];
+        self.round = 0;
         self.size = size;
         self.pool = pool;
     }
 
-    /// Redraws the blocks holding `cells`; `false` if the texture does not
+    /// Redraws the texels holding `cells`; `false` if the texture does not
     /// match this map and pooling level (rebuild instead).
     pub fn update(
         &mut self,
@@ -185,36 +245,42 @@ impl MapTexture {
             return false;
         };
         let pool = pool.max(1);
-        if self.pool != pool || self.size != [map.cols().div_ceil(pool), map.rows().div_ceil(pool)]
-        {
+        let size = [map.cols().div_ceil(pool), map.rows().div_ceil(pool)];
+        if self.pool != pool || self.size != size || self.texels.len() != size[0] * size[1] {
             return false;
         }
         if cells.is_empty() {
             return true;
         }
+        self.round = self.round.wrapping_add(1);
+        if self.round == 0 {
+            self.stamp.fill(0);
+            self.round = 1;
+        }
         let (mut r0, mut c0, mut r1, mut c1) = (usize::MAX, usize::MAX, 0, 0);
-        for &i in cells {
+        for &i in cells.iter().filter(|&&i| i < map.cells().len()) {
             let (r, c) = map.pos(i);
-            let (r, c) = (r / pool, c / pool);
-            r0 = r0.min(r);
-            c0 = c0.min(c);
-            r1 = r1.max(r);
-            c1 = c1.max(c);
-        }
-        let (w, hgt) = (c1 - c0 + 1, r1 - r0 + 1);
-        let mut pixels = Vec::with_capacity(w * hgt);
-        for br in r0..=r1 {
-            for bc in c0..=c1 {
-                pixels.push(block_colour(
-                    map,
-                    layer,
-                    cleared,
-                    (br * pool, bc * pool),
-                    pool,
-                ));
+            let (br, bc) = (r / pool, c / pool);
+            let t = br * size[0] + bc;
+            if self.stamp[t] == self.round {
+                continue;
             }
+            self.stamp[t] = self.round;
+            self.texels[t] = block_colour(map, layer, cleared, (br * pool, bc * pool), pool);
+            r0 = r0.min(br);
+            c0 = c0.min(bc);
+            r1 = r1.max(br);
+            c1 = c1.max(bc);
         }
-        h.set_partial([c0, r0], ColorImage::new([w, hgt], pixels), OPTIONS);
+        if r0 == usize::MAX {
+            return true;
+        }
+        let w = c1 - c0 + 1;
+        let mut pixels = Vec::with_capacity(w * (r1 - r0 + 1));
+        for br in r0..=r1 {
+            pixels.extend_from_slice(&self.texels[br * size[0] + c0..br * size[0] + c1 + 1]);
+        }
+        h.set_partial([c0, r0], ColorImage::new([w, r1 - r0 + 1], pixels), OPTIONS);
         true
     }
 
@@ -245,6 +311,7 @@ pub fn pool_for(pixels_per_cell: f32) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use tomstar::planner::astar::UNSEEN as UNSEEN_MARK;
 
     #[test]
     fn a_one_cell_wall_survives_pooling() {
@@ -287,6 +354,108 @@ mod tests {
         // Full material is dark on any ground.
         let full = Layer::Density(vec![255, 255, 255]);
         assert_eq!(colour(&map, &full, Some(&cleared), 0), density_colour(255));
+    }
+
+    /// A texture updated cell by cell holds what a rebuild draws, pooled or
+    /// not, for every kind of layer; and a rebuild on several threads (a
+    /// map of a million cells or more) draws what one thread draws.
+    #[test]
+    fn an_update_draws_what_a_rebuild_draws() {
+        let ctx = egui::Context::default();
+        let mut seed = 7u64;
+        let mut next = move |n: usize| {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) as usize % n
+        };
+        for (rows, cols) in [(37, 53), (1024, 1030)] {
+            let mut map = Map::new(rows, cols);
+            for _ in 0..rows * cols / 7 {
+                map.set((next(rows), next(cols)), Cell::Obstacle);
+            }
+            let n = rows * cols;
+            let mut marks: Vec<u8> = (0..n)
+                .map(|_| [UNSEEN_MARK, OPEN, CLOSED][next(3)])
+                .collect();
+            let mut density: Vec<u8> = (0..n).map(|_| next(256) as u8).collect();
+            for pool in [1, 2, 8] {
+                for kind in 0..3 {
+                    let layer = |m: &[u8], d: &[u8]| match kind {
+                        0 => Layer::None,
+                        1 => Layer::Marks(m.to_vec()),
+                        _ => Layer::Density(d.to_vec()),
+                    };
+                    let mut tex = MapTexture::default();
+                    tex.rebuild(&ctx, "t", &map, &layer(&marks, &density), None, pool);
+                    let changed: Vec<usize> = (0..200).map(|_| next(n)).collect();
+                    for &i in &changed {
+                        marks[i] = [UNSEEN_MARK, OPEN, CLOSED][next(3)];
+                        density[i] = next(256) as u8;
+                    }
+                    let now = layer(&marks, &density);
+                    assert!(tex.update(&map, &now, None, &changed, pool));
+                    let mut fresh = MapTexture::default();
+                    fresh.rebuild(&ctx, "f", &map, &now, None, pool);
+                    assert!(
+                        tex.texels == fresh.texels,
+                        "{rows}x{cols}, pool {pool}, layer {kind}"
+                    );
+                    // Every texel as the block rule gives it, one by one.
+                    let w = cols.div_ceil(pool);
+                    for (t, &px) in fresh.texels.iter().enumerate().step_by(97) {
+                        let at = ((t / w) * pool, (t % w) * pool);
+                        assert_eq!(px, block_colour(&map, &now, None, at, pool));
+                    }
+                }
+            }
+        }
+    }
+
+    /// What a replay frame costs the CPU on case 2 refined to 4080x4080 at
+    /// the Fit view's pooling (8 cells a texel in a 584-pixel panel): a
+    /// whole TOM picture, a whole A* picture, and an A* step of a few
+    /// hundred expansions spread along a frontier.
+    /// `cargo test --release --bin tomstar app::ui::texture -- --ignored --nocapture`
+    #[test]
+    #[ignore = "a benchmark: release"]
+    fn replay_frames_at_4080() {
+        let side = 4080;
+        let mut map = Map::new(side, side);
+        for r in (0..side).step_by(40) {
+            for c in 0..side / 2 {
+                map.set((r, c), Cell::Obstacle);
+            }
+        }
+        let ctx = egui::Context::default();
+        let mut tex = MapTexture::default();
+        let density = Layer::Density((0..side * side).map(|i| (i % 251) as u8).collect());
+        let marks = Layer::Marks((0..side * side).map(|i| [0, OPEN, CLOSED][i % 3]).collect());
+        for (name, layer) in [("TOM picture", &density), ("A* picture", &marks)] {
+            let t = std::time::Instant::now();
+            for _ in 0..5 {
+                tex.rebuild(&ctx, "bench", &map, layer, None, 8);
+            }
+            println!(
+                "{name}, whole: {:.1} ms",
+                t.elapsed().as_secs_f64() * 1e3 / 5.0
+            );
+        }
+        // 300 expansions and their 8 neighbours along a diagonal frontier.
+        let cells: Vec<usize> = (0..300)
+            .flat_map(|k| {
+                let (r, c) = (100 + k * 13, 4000 - k * 13);
+                (0..9).map(move |d| (r + d / 3) * side + c + d % 3)
+            })
+            .collect();
+        let t = std::time::Instant::now();
+        for _ in 0..5 {
+            assert!(tex.update(&map, &marks, None, &cells, 8));
+        }
+        println!(
+            "A* step of 300 expansions: {:.1} ms",
+            t.elapsed().as_secs_f64() * 1e3 / 5.0
+        );
     }
 
     #[test]
