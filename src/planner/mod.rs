@@ -415,7 +415,6 @@ impl PlanResult {
             segments: self.segments.clone(),
             message: self.message.clone(),
             tom: self.tom.as_ref().map(|t| TomReport {
-                timing: t.timing.clone(),
                 density: Vec::new(),
                 ..*t
             }),
