@@ -266,19 +266,7 @@ fn the_readme_refinement_iterations_hold() {
         let map = match side {
             40 => "maps/ryu2_multipath.map".to_string(),
             80..=240 => format!("maps/ryu2_refined_{side}.map"),
-            _ => {
-                let out = tmp.path().join(format!("r{side}.map"));
-                let factor = (side / 40).to_string();
-                let (code, _, err) = crate::common::tomstar(&[
-                    "refine",
-                    "maps/ryu2_multipath.map",
-                    out.to_str().unwrap(),
-                    "--factor",
-                    &factor,
-                ]);
-                assert_eq!(code, 0, "{err}");
-                out.to_str().unwrap().to_string()
-            }
+            _ => crate::common::refined_case2(tmp.path(), side),
         };
         let cells = row(&table, side);
         let auto = plan_json(&["plan", &map, "--planner", "tom", "--json"]);

@@ -204,17 +204,7 @@ fn the_readme_hybrid_figures_hold() {
             // Not shipped: refined from case 2 as the bench does.
             Some(n @ ("refined 480 (480x480)" | "refined 960 (960x960)")) => {
                 let side: usize = n[8..11].parse().unwrap();
-                let out = tmp.path().join(format!("r{side}.map"));
-                let factor = (side / 40).to_string();
-                let (code, _, err) = crate::common::tomstar(&[
-                    "refine",
-                    "maps/ryu2_multipath.map",
-                    out.to_str().unwrap(),
-                    "--factor",
-                    &factor,
-                ]);
-                assert_eq!(code, 0, "{err}");
-                vec![out.to_str().unwrap().to_string()]
+                vec![crate::common::refined_case2(tmp.path(), side)]
             }
             _ => continue,
         };

@@ -21,6 +21,22 @@ pub fn tomstar(args: &[&str]) -> (i32, String, String) {
     )
 }
 
+/// Writes case 2 refined to `side` x `side` (`tomstar refine --factor
+/// side/40`, as `bench` refines it) into `dir` and returns the file's path.
+pub fn refined_case2(dir: &std::path::Path, side: usize) -> String {
+    let out = dir.join(format!("ryu2_refined_{side}.map"));
+    let factor = (side / 40).to_string();
+    let (code, _, err) = tomstar(&[
+        "refine",
+        "maps/ryu2_multipath.map",
+        out.to_str().unwrap(),
+        "--factor",
+        &factor,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    out.to_str().unwrap().to_string()
+}
+
 /// Shortest 8-connected (or 4-connected) path length from `a` to `b`, written
 /// from scratch here (a simple O(n^2) Dijkstra over an array), independent of the
 /// library's search code.
