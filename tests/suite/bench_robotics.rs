@@ -155,6 +155,18 @@ fn compare(name: &str, map: &Map) {
         ol_theta - l_theta
     );
     assert!((ol_jps - ol_astar).abs() < 1e-9, "JPS is optimal");
+    // Both sides' A* and JPS are optimal under the same rule: the same
+    // length (the README's "367.87 both").
+    for (what, theirs) in [("A*", l_astar), ("JPS", l_jps)] {
+        assert!(
+            (theirs - ol_astar).abs() < 1e-6,
+            "their {what}: {theirs} against our optimum {ol_astar}"
+        );
+    }
+    assert!(
+        ol_theta <= l_theta + 1e-9,
+        "our Theta* ({ol_theta}) is never longer than theirs ({l_theta})"
+    );
     assert!(
         ol_theta <= ol_astar + 1e-9,
         "Theta* never longer than the grid optimum"
