@@ -426,7 +426,12 @@ impl Session {
 
     /// The results table: one row per finished job, with the snapshot's optimum.
     pub fn rows(&self) -> Vec<Row> {
-        self.rows.iter().flatten().cloned().collect()
+        self.row_refs().into_iter().cloned().collect()
+    }
+
+    /// The same rows, borrowed (what a frame draws; [`Session::rows`] copies).
+    pub fn row_refs(&self) -> Vec<&Row> {
+        self.rows.iter().flatten().collect()
     }
 
     /// Job `k`'s row, once it has a result.

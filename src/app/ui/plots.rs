@@ -19,7 +19,7 @@ const COLOURS: [Color32; 4] = [
 /// axis with a tick per decade (at least three), the value at the bar's end.
 /// Painted directly, so that bars keep their names and a readable height at
 /// any panel size.
-pub fn times(ui: &mut egui::Ui, rows: &[Row]) {
+pub fn times(ui: &mut egui::Ui, rows: &[&Row]) {
     if rows.is_empty() {
         ui.label("No results yet: press Go.");
         return;

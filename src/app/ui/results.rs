@@ -26,7 +26,7 @@ pub enum Tab {
 /// holds: switching tabs never changes the panel's height (the map above
 /// would move under the pointer).
 pub fn ui(ui: &mut egui::Ui, session: &Session, live: &Live, tab: &mut Tab) {
-    let rows = session.rows();
+    let rows = session.row_refs();
     // Wrapped, not one row: a row wider than the window would widen the
     // panel past the window's edge, and the table's scroll area with it, so
     // its right columns were cut off with nothing to scroll (800x600).
@@ -44,14 +44,15 @@ pub fn ui(ui: &mut egui::Ui, session: &Session, live: &Live, tab: &mut Tab) {
             .on_hover_text("The table as `tomstar compare --format csv` prints it")
             .clicked()
         {
-            ui.ctx().copy_text(format_table(&rows, TableFormat::Csv));
+            ui.ctx()
+                .copy_text(format_table(&session.rows(), TableFormat::Csv));
         }
         if ui
             .add_enabled(!rows.is_empty(), egui::Button::new("Copy Markdown"))
             .clicked()
         {
             ui.ctx()
-                .copy_text(format_table(&rows, TableFormat::Markdown));
+                .copy_text(format_table(&session.rows(), TableFormat::Markdown));
         }
     });
     let area = ui.available_rect_before_wrap().intersect(ui.clip_rect());
