@@ -3,6 +3,7 @@
 
 use crate::app::replay::Layer;
 use egui::{Color32, ColorImage, TextureHandle, TextureOptions};
+use std::sync::Arc;
 use tomstar::map::{Cell, Map};
 use tomstar::palette;
 use tomstar::planner::astar::{CLOSED, OPEN};
@@ -170,8 +171,11 @@ pub struct MapTexture {
     /// Texels (columns, rows).
     size: [usize; 2],
     pool: usize,
-    /// The texels as drawn, row-major.
-    texels: Vec<Color32>,
+    /// The texels as drawn (row-major), shared with the last whole upload:
+    /// the texture manager drops its reference once the frame is painted, so
+    /// an update writes in place instead of the texture being held twice (66
+    /// MB a texture at 4080x4080 zoomed in).
+    texels: Arc<ColorImage>,
     /// Per texel, the update that last recomputed it (several changed cells
     /// share a texel when pooled: each texel is recomputed once).
     stamp: Vec<u32>,
@@ -219,12 +223,12 @@ impl MapTexture {
                 }
             }
         });
-        let image = ColorImage::new(size, texels.clone());
+        let image = Arc::new(ColorImage::new(size, texels));
         match &mut self.handle {
-            Some(h) if self.size == size => h.set(image, OPTIONS),
-            _ => self.handle = Some(ctx.load_texture(name, image, OPTIONS)),
+            Some(h) if self.size == size => h.set(image.clone(), OPTIONS),
+            _ => self.handle = Some(ctx.load_texture(name, image.clone(), OPTIONS)),
         }
-        self.texels = texels;
+        self.texels = image;
         self.stamp = vec![0; size[0] * size[1]];
         self.round = 0;
         self.size = size;
@@ -246,7 +250,7 @@ impl MapTexture {
         };
         let pool = pool.max(1);
         let size = [map.cols().div_ceil(pool), map.rows().div_ceil(pool)];
-        if self.pool != pool || self.size != size || self.texels.len() != size[0] * size[1] {
+        if self.pool != pool || self.size != size || self.texels.size != size {
             return false;
         }
         if cells.is_empty() {
@@ -257,6 +261,7 @@ impl MapTexture {
             self.stamp.fill(0);
             self.round = 1;
         }
+        let texels = &mut Arc::make_mut(&mut self.texels).pixels;
         let (mut r0, mut c0, mut r1, mut c1) = (usize::MAX, usize::MAX, 0, 0);
         for &i in cells.iter().filter(|&&i| i < map.cells().len()) {
             let (r, c) = map.pos(i);
@@ -266,7 +271,7 @@ impl MapTexture {
                 continue;
             }
             self.stamp[t] = self.round;
-            self.texels[t] = block_colour(map, layer, cleared, (br * pool, bc * pool), pool);
+            texels[t] = block_colour(map, layer, cleared, (br * pool, bc * pool), pool);
             r0 = r0.min(br);
             c0 = c0.min(bc);
             r1 = r1.max(br);
@@ -278,7 +283,7 @@ impl MapTexture {
         let w = c1 - c0 + 1;
         let mut pixels = Vec::with_capacity(w * (r1 - r0 + 1));
         for br in r0..=r1 {
-            pixels.extend_from_slice(&self.texels[br * size[0] + c0..br * size[0] + c1 + 1]);
+            pixels.extend_from_slice(&texels[br * size[0] + c0..br * size[0] + c1 + 1]);
         }
         h.set_partial([c0, r0], ColorImage::new([w, r1 - r0 + 1], pixels), OPTIONS);
         true
@@ -398,12 +403,12 @@ mod tests {
                     let mut fresh = MapTexture::default();
                     fresh.rebuild(&ctx, "f", &map, &now, None, pool);
                     assert!(
-                        tex.texels == fresh.texels,
+                        tex.texels.pixels == fresh.texels.pixels,
                         "{rows}x{cols}, pool {pool}, layer {kind}"
                     );
                     // Every texel as the block rule gives it, one by one.
                     let w = cols.div_ceil(pool);
-                    for (t, &px) in fresh.texels.iter().enumerate().step_by(97) {
+                    for (t, &px) in fresh.texels.pixels.iter().enumerate().step_by(97) {
                         let at = ((t / w) * pool, (t % w) * pool);
                         assert_eq!(px, block_colour(&map, &now, None, at, pool));
                     }
