@@ -39,9 +39,19 @@ shot() { import -window root "$out/$1.png"; echo "screenshot $out/$1.png"; }
 shot 01-start
 # The map's square on screen: the bounding box of case 2's obstacle colour.
 # (Cropped to the canvas, right of the side panel and above the results.)
-read -r x0 y0 x1 y1 < <(convert "$out/01-start.png" -crop 1030x590+245+95 +repage \
-  -fill black +opaque "rgb(40,40,40)" -fill white -opaque "rgb(40,40,40)" -trim \
-  -format '%X %Y %w %h\n' info: | tr -d '+' | awk '{print $1+245, $2+95, $1+245+$3, $2+95+$4}')
+# Specks of text antialiased to that colour are opened away. Before a run
+# the canvas shows one tile per planner ticked, side by side: then the box
+# spans them all, and the first tile's half is measured again.
+obstacles() { # WIDTH X0: the box of the obstacle colour in that strip of the canvas
+  convert "$out/01-start.png" -crop "$1x590+$2+95" +repage \
+    -fill black +opaque "rgb(40,40,40)" -fill white -opaque "rgb(40,40,40)" \
+    -morphology Open Square:1 -trim \
+    -format '%X %Y %w %h\n' info: | tr -d '+' | awk -v x="$2" '{print $1+x, $2+95, $1+x+$3, $2+95+$4}'
+}
+read -r x0 y0 x1 y1 < <(obstacles 1030 245)
+if [ $((x1 - x0)) -gt $((3 * (y1 - y0) / 2)) ]; then
+  read -r x0 y0 x1 y1 < <(obstacles $(((x0 + x1) / 2 - 245)) 245)
+fi
 # Case 2's obstacles span columns 4..39 and rows 6..35 of its 40x40 cells;
 # the rows and columns are measured from the map's full square instead:
 # the canvas fits the 40x40 map to the panel's height (a square).
