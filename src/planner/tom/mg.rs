@@ -1783,58 +1783,27 @@ mod tests {
     }
 
     /// CG iterations to 1e-8 from a zero start (at most 500, `None` beyond)
-    /// on a `rows` x `cols` element grid whose elements conduct where
-    /// `active` says, with conductivities `k`, a uniform load, and the start
-    /// element's nodes (top left, or `start`) held as in auto mode.
+    /// on a `rows` x `cols` element grid with these obstacle elements and
+    /// conductivities `k`, a uniform load, set up as auto mode sets up a leg
+    /// from element `start` (`optimize::insulated`; its nodes held).
     fn cg_iterations(
         rows: usize,
         cols: usize,
-        active: &[bool],
+        obstacle: &[bool],
         k: &[f64],
         start: usize,
         interpolation: Interpolation,
     ) -> Option<usize> {
-        let nodes = (rows + 1) * (cols + 1);
-        let element_nodes = |e: usize| {
-            let (r, c) = (e / cols, e % cols);
-            LOCAL.map(|(dr, dc)| (c + dc) * (rows + 1) + r + dr)
-        };
-        // Nodes reached from the start element through conducting elements
-        // (elements meeting at a corner share its node); the rest are held,
-        // as auto mode holds what no heat reaches.
-        let mut reached = vec![false; nodes];
-        let mut seen = vec![false; rows * cols];
-        let mut stack = vec![start];
-        seen[start] = true;
-        while let Some(e) = stack.pop() {
-            for n in element_nodes(e) {
-                reached[n] = true;
-            }
-            let (r, c) = ((e / cols) as isize, (e % cols) as isize);
-            for dr in -1..=1 {
-                for dc in -1..=1 {
-                    let (rr, cc) = (r + dr, c + dc);
-                    if rr < 0 || cc < 0 || rr >= rows as isize || cc >= cols as isize {
-                        continue;
-                    }
-                    let n = rr as usize * cols + cc as usize;
-                    if active[n] && !seen[n] {
-                        seen[n] = true;
-                        stack.push(n);
-                    }
-                }
-            }
+        use crate::planner::tom::optimize::{element_nodes, insulated};
+        let start = (start / cols, start % cols);
+        let (active, mut held) = insulated(rows, cols, obstacle, start);
+        for n in element_nodes(rows, start) {
+            held[n] = true;
         }
-        let start_nodes = element_nodes(start);
-        let held: Vec<bool> = (0..nodes)
-            .map(|n| !reached[n] || start_nodes.contains(&n))
-            .collect();
-        let f: Vec<f64> = (0..nodes)
-            .map(|n| if held[n] { 0.0 } else { 0.01 })
-            .collect();
-        let mut mg = Multigrid::new(rows, cols, &held, active, interpolation);
+        let f: Vec<f64> = held.iter().map(|&h| if h { 0.0 } else { 0.01 }).collect();
+        let mut mg = Multigrid::new(rows, cols, &held, &active, interpolation);
         mg.update(k).ok()?;
-        let mut u = vec![0.0; nodes];
+        let mut u = vec![0.0; held.len()];
         let out = mg.solve(&f, &mut u, 1e-8, 500, &mut || false);
         (out == CgOutcome::Converged).then_some(mg.last_cg_iterations)
     }
@@ -1843,13 +1812,13 @@ mod tests {
     fn both(
         rows: usize,
         cols: usize,
-        active: &[bool],
+        obstacle: &[bool],
         k: &[f64],
         start: usize,
     ) -> (Option<usize>, Option<usize>) {
         (
-            cg_iterations(rows, cols, active, k, start, Interpolation::Bilinear),
-            cg_iterations(rows, cols, active, k, start, Interpolation::Operator),
+            cg_iterations(rows, cols, obstacle, k, start, Interpolation::Bilinear),
+            cg_iterations(rows, cols, obstacle, k, start, Interpolation::Operator),
         )
     }
 
@@ -1866,13 +1835,13 @@ mod tests {
             |n: Option<usize>| n.map_or("no convergence in 500".to_string(), |n| n.to_string());
         let shelves = |gap: &dyn Fn(usize, usize) -> bool| {
             let (rows, cols) = (95, 128);
-            let active: Vec<bool> = (0..rows * cols)
+            let shelf: Vec<bool> = (0..rows * cols)
                 .map(|e| {
                     let (r, c) = (e / cols, e % cols);
-                    r % 4 != 3 || gap(r, c)
+                    r % 4 == 3 && !gap(r, c)
                 })
                 .collect();
-            both(rows, cols, &active, &vec![1.0; rows * cols], 0)
+            both(rows, cols, &shelf, &vec![1.0; rows * cols], 0)
         };
         // A gap at the right end of every other shelf, at the left of the rest.
         let serpentine = shelves(&|r, c| {
@@ -1895,10 +1864,14 @@ mod tests {
         )
         .unwrap_or_else(|e| panic!("{e}"));
         let (rows, cols) = (map.rows(), map.cols());
-        let active: Vec<bool> = map.cells().iter().map(|c| c.passable()).collect();
+        let obstacle: Vec<bool> = map
+            .cells()
+            .iter()
+            .map(|&c| c == crate::map::Cell::Obstacle)
+            .collect();
         let problem = map.problem().unwrap_or_else(|e| panic!("{e}"));
         let start = map.index(problem.start);
-        let uniform = both(rows, cols, &active, &vec![1.0; rows * cols], start);
+        let uniform = both(rows, cols, &obstacle, &vec![1.0; rows * cols], start);
         let path = crate::planner::plan(
             &problem,
             &crate::planner::PlannerSpec::AStar(Default::default()),
@@ -1914,7 +1887,7 @@ mod tests {
                 }
             }
         }
-        let simp = both(rows, cols, &active, &k, start);
+        let simp = both(rows, cols, &obstacle, &k, start);
         assert!(
             uniform.1.is_some() && simp.1.is_some(),
             "{uniform:?} {simp:?}"

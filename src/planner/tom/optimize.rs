@@ -538,13 +538,53 @@ fn node(rows: usize, r: usize, c: usize) -> usize {
 }
 
 /// The nodes TL, TR, BR, BL of element (r, c).
-fn element_nodes(rows: usize, (r, c): Pos) -> [usize; 4] {
+pub(super) fn element_nodes(rows: usize, (r, c): Pos) -> [usize; 4] {
     [
         node(rows, r, c),
         node(rows, r, c + 1),
         node(rows, r + 1, c + 1),
         node(rows, r + 1, c),
     ]
+}
+
+/// Auto mode's insulated set-up on a `rows` x `cols` element grid: only the
+/// elements joined to the start's through free elements (sharing a node)
+/// conduct, and every node none of them touches is held at 0. Returns
+/// (conducting elements, held nodes); the start element's nodes are the
+/// caller's to hold.
+pub(super) fn insulated(
+    rows: usize,
+    cols: usize,
+    obstacle: &[bool],
+    start: Pos,
+) -> (Vec<bool>, Vec<bool>) {
+    let mut active = vec![false; rows * cols];
+    let s = start.0 * cols + start.1;
+    active[s] = true;
+    let mut queue = vec![s];
+    while let Some(e) = queue.pop() {
+        let (r, c) = ((e / cols) as isize, (e % cols) as isize);
+        for dr in -1..=1 {
+            for dc in -1..=1 {
+                let (nr, nc) = (r + dr, c + dc);
+                if nr < 0 || nc < 0 || nr >= rows as isize || nc >= cols as isize {
+                    continue;
+                }
+                let f = nr as usize * cols + nc as usize;
+                if !active[f] && !obstacle[f] {
+                    active[f] = true;
+                    queue.push(f);
+                }
+            }
+        }
+    }
+    let mut held = vec![true; (rows + 1) * (cols + 1)];
+    for (e, _) in active.iter().enumerate().filter(|(_, a)| **a) {
+        for n in element_nodes(rows, (e / cols, e % cols)) {
+            held[n] = false;
+        }
+    }
+    (active, held)
 }
 
 impl Leg {
@@ -564,37 +604,11 @@ impl Leg {
         let insulating = params.mass == MassMode::Auto;
 
         // Which elements conduct, which nodes are held at 0.
-        let mut active = vec![true; ne];
-        let mut held = vec![false; nodes];
-        if insulating {
-            // Only elements joined to the start through free elements (sharing a node) conduct.
-            active.fill(false);
-            let s = start.0 * cols + start.1;
-            active[s] = true;
-            let mut queue = vec![s];
-            while let Some(e) = queue.pop() {
-                let (r, c) = ((e / cols) as isize, (e % cols) as isize);
-                for dr in -1..=1 {
-                    for dc in -1..=1 {
-                        let (nr, nc) = (r + dr, c + dc);
-                        if nr < 0 || nc < 0 || nr >= rows as isize || nc >= cols as isize {
-                            continue;
-                        }
-                        let f = nr as usize * cols + nc as usize;
-                        if !active[f] && !obstacle[f] {
-                            active[f] = true;
-                            queue.push(f);
-                        }
-                    }
-                }
-            }
-            held.fill(true);
-            for (e, _) in active.iter().enumerate().filter(|(_, a)| **a) {
-                for n in element_nodes(rows, (e / cols, e % cols)) {
-                    held[n] = false;
-                }
-            }
-        }
+        let (active, mut held) = if insulating {
+            insulated(rows, cols, &obstacle, start)
+        } else {
+            (vec![true; ne], vec![false; nodes])
+        };
         for n in element_nodes(rows, start) {
             held[n] = true;
         }
