@@ -38,6 +38,7 @@
 pub mod astar;
 pub mod bitgrid;
 pub mod check;
+pub mod coarse;
 pub mod dstar;
 pub mod grid;
 pub mod heuristic;

@@ -36,7 +36,6 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-pub mod coarse;
 pub mod corridor;
 
 use super::astar::{Step, with_state};
@@ -45,7 +44,7 @@ use super::legs::{Leg, LegOutcome, LegPlanner};
 use super::tom::{MassMode, TomParams};
 use super::{CancelOnly, Observer, PlanError, PlanResult, PlannerKind, PlannerSpec};
 use crate::map::{Cell, Map, Problem};
-use coarse::Coarse;
+use crate::planner::coarse::{self, Coarse};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 

@@ -1170,6 +1170,15 @@ pub struct Multigrid {
     q: Vec<f64>,
     /// CG iterations of the last solve.
     pub last_cg_iterations: usize,
+    /// Coarse cycles a level: 1, a V-cycle (bilinear weights); 2, a W-cycle
+    /// (operator-dependent ones). Measured on the shipped depot (one solve
+    /// to 1e-8 from 0, uniform field): V 39 CG iterations, 4.7 ms each; W 22,
+    /// 6.2 ms each; two sweeps each way instead of one, 30 (V) and 15 (W) at
+    /// 6.4 and 9.5 ms. Thin walls that the coarse grids cannot follow leave
+    /// error that only the coarse levels' own smoothing removes, and the
+    /// W-cycle smooths them twice. Bilinear maps gain nothing (a W-cycle cost
+    /// the depot 199 CG iterations against the V-cycle's 213, at 1.5x each).
+    gamma: usize,
 }
 
 /// Stop coarsening when a grid has at most this many nodes.
@@ -1329,6 +1338,11 @@ impl Multigrid {
             p: vec![0.0; n],
             q: vec![0.0; n],
             last_cg_iterations: 0,
+            gamma: if interpolation == Interpolation::Operator {
+                2
+            } else {
+                1
+            },
         }
     }
 
@@ -1552,15 +1566,31 @@ impl Multigrid {
 
     /// One V-cycle on level `l` for its `b`, from `x = 0`.
     fn vcycle(&mut self, l: usize) {
+        self.cycle(l, true);
+    }
+
+    /// One cycle on level `l` for its `b`, from `x = 0` (`zero`) or from its
+    /// current `x` (a W-cycle's second visit): a forward sweep, the coarse
+    /// correction by [`Multigrid::gamma`] cycles of the next level, a
+    /// backward sweep. Symmetric, so CG may use it.
+    fn cycle(&mut self, l: usize, zero: bool) {
         if l + 1 == self.levels.len() {
             self.solve_coarsest();
             return;
         }
         {
             let lv = &mut self.levels[l];
-            lv.gauss_seidel_from_zero();
             let mut r = std::mem::take(&mut lv.r);
-            lv.residual_after_forward(&mut r);
+            if zero {
+                lv.gauss_seidel_from_zero();
+                lv.residual_after_forward(&mut r);
+            } else {
+                lv.gauss_seidel(true);
+                lv.apply(&lv.x, &mut r);
+                for (r, b) in r.iter_mut().zip(&lv.b) {
+                    *r = b - *r;
+                }
+            }
             lv.r = r;
         }
         let operator = self.interpolation == Interpolation::Operator;
@@ -1572,7 +1602,12 @@ impl Multigrid {
                 restrict(&fl[l], &mut cl[0]);
             }
         }
-        self.vcycle(l + 1);
+        self.cycle(l + 1, true);
+        if l + 2 < self.levels.len() {
+            for _ in 1..self.gamma {
+                self.cycle(l + 1, false);
+            }
+        }
         let (fl, cl) = self.levels.split_at_mut(l + 1);
         let fine = &mut fl[l];
         if operator {

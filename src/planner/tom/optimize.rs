@@ -232,6 +232,8 @@ struct CoarseStart {
     /// shortest path inside a pocket that coarsening closed): they start as
     /// full material, joining the leg's ends to the carried channel.
     paint: Vec<Pos>,
+    /// The coarse leg's start and goal cells.
+    ends: (Pos, Pos),
 }
 
 /// An `auto` run on the map coarsened by 2, if it connects its (coarsened)
@@ -254,76 +256,63 @@ fn coarse_start<O: Observer + ?Sized>(
     let Ok(mut coarse) = map.coarsen(2) else {
         return Ok(Coarse::None);
     };
-    let mut fine_length = fine_length;
     // Only this leg's ends matter: other special cells become free.
     coarse.clear_special();
-    let half = |p: Pos| (p.0 / 2, p.1 / 2);
-    let (mut cs, mut cg) = (half(start), half(goal));
-    let mut paint = Vec::new();
+    let plain = coarse.clone();
+    let (cs, cg) = (half(start), half(goal));
     if cs == cg {
         return Ok(Coarse::None);
     }
     // The coarse ends are free cells even where their blocks hold an obstacle.
-    let (was_s, was_g) = (coarse.get(cs), coarse.get(cg));
     coarse.set(cs, Cell::Start);
     coarse.set(cg, Cell::Goal);
-    if !geodesic(&coarse, cs, cg, observer)?.is_finite() {
-        for (p, was) in [(cs, was_s), (cg, was_g)] {
-            if let Some(c) = was {
-                coarse.set(p, c);
-            }
-        }
-        // The coarse cells of the fine shortest path that the coarse map
-        // joins to the path's middle: the coarse leg runs between the first
-        // and the last of them.
-        let grid = Grid::new(&coarse, Connectivity::Eight, Corners::Cut);
-        let mid = path.len() / 2;
-        let Some(anchor) = (0..path.len())
-            .map(|k| {
-                if k % 2 == 0 {
-                    mid + k / 2
-                } else {
-                    mid.wrapping_sub(k / 2 + 1)
-                }
-            })
-            .filter(|&i| i < path.len())
-            .map(|i| half(path[i]))
-            .find(|&p| grid.is_passable(p))
-        else {
-            return Ok(Coarse::None);
+    let mut leg = CoarseLeg {
+        start: cs,
+        goal: cg,
+        paint: Vec::new(),
+        fine_length,
+    };
+    let forced = geodesic(&coarse, cs, cg, observer)?;
+    // A coarse map that does not keep the leg's way (a passage in the middle
+    // closed, a wall opened where an end's block was forced free) says
+    // nothing about the fine field: its channel would run elsewhere. Where the ends do not
+    // join, the leg is anchored on the fine path; where they join too
+    // closely (the shipped depot's ends sit in pockets outside its outer
+    // wall: 292 elements for a fine path of 1335), the coarse copy is built
+    // leak-free (`planner::coarse`).
+    let faithful =
+        |coarse_geodesic: f64, fine: f64| (2.0 * coarse_geodesic - fine).abs() <= UNFAITHFUL * fine;
+    if !faithful(forced, fine_length) {
+        let alternative = if forced.is_finite() {
+            leak_free(map, start, goal, path)
+        } else {
+            anchored(&plain, path, observer)?.map(|a| (plain, a))
         };
+        let Some((mut alt, a)) = alternative else {
+            return Ok(if forced.is_finite() {
+                Coarse::Unfaithful
+            } else {
+                Coarse::None
+            });
+        };
+        alt.set(a.start, Cell::Start);
+        alt.set(a.goal, Cell::Goal);
         if observer.cancelled() {
             return Err(PlanError::Cancelled);
         }
-        let reach = grid.distances_from(anchor);
-        let joins = |p: Pos| reach[grid.index(half(p))].is_finite();
-        let (Some(first), Some(last)) = (
-            path.iter().position(|&p| joins(p)),
-            path.iter().rposition(|&p| joins(p)),
-        ) else {
-            return Ok(Coarse::None);
-        };
-        (cs, cg) = (half(path[first]), half(path[last]));
-        paint.extend_from_slice(&path[..first]);
-        paint.extend_from_slice(&path[last + 1..]);
-        fine_length = path_length(&path[first..=last]);
-        if cs == cg {
-            return Ok(Coarse::None);
+        let g = geodesic(&alt, a.start, a.goal, observer)?;
+        if !faithful(g, a.fine_length) {
+            return Ok(Coarse::Unfaithful);
         }
-        coarse.set(cs, Cell::Start);
-        coarse.set(cg, Cell::Goal);
-    }
-    // A coarse map that does not keep the leg's way (a passage in the middle
-    // closed, a wall opened where an end's block was forced free) says
-    // nothing about the fine field: its channel would run elsewhere.
-    let coarse_length = 2.0 * geodesic(&coarse, cs, cg, observer)?;
-    if (coarse_length - fine_length).abs() > UNFAITHFUL * fine_length {
-        return Ok(Coarse::Unfaithful);
+        coarse = alt;
+        leg = a;
     }
     let check = || observer.cancelled();
     let mut quiet = CancelOnly(&check);
-    let out = optimize(&coarse, cs, cg, params, segment, &mut quiet, timing)?;
-    let connected = super::extract::extract(&coarse, &out.density, cs, cg)
+    let out = optimize(
+        &coarse, leg.start, leg.goal, params, segment, &mut quiet, timing,
+    )?;
+    let connected = super::extract::extract(&coarse, &out.density, leg.start, leg.goal)
         .path
         .is_some();
     if !connected {
@@ -334,8 +323,102 @@ fn coarse_start<O: Observer + ?Sized>(
         iterations: out.iterations,
         density: out.density,
         cols: coarse.cols(),
-        paint,
+        paint: leg.paint,
+        ends: (leg.start, leg.goal),
     }))
+}
+
+/// A cell's block on the map coarsened by 2.
+fn half(p: Pos) -> Pos {
+    (p.0 / 2, p.1 / 2)
+}
+
+/// The coarse leg: its ends, the fine cells beyond them that the fine grid
+/// starts as material, and the fine path's length between them.
+struct CoarseLeg {
+    start: Pos,
+    goal: Pos,
+    paint: Vec<Pos>,
+    fine_length: f64,
+}
+
+/// The coarse leg anchored on the fine shortest path (`coarse`, the block
+/// copy, with no start or goal): it runs between the first and the last blocks of the
+/// path that the coarse map joins to the path's middle, and the fine path's
+/// cells beyond them are painted in. `None` when no such pair of distinct
+/// blocks exists.
+fn anchored<O: Observer + ?Sized>(
+    coarse: &Map,
+    path: &[Pos],
+    observer: &O,
+) -> Result<Option<CoarseLeg>, PlanError> {
+    let grid = Grid::new(coarse, Connectivity::Eight, Corners::Cut);
+    let mid = path.len() / 2;
+    let Some(anchor) = (0..path.len())
+        .map(|k| {
+            if k % 2 == 0 {
+                mid + k / 2
+            } else {
+                mid.wrapping_sub(k / 2 + 1)
+            }
+        })
+        .filter(|&i| i < path.len())
+        .map(|i| half(path[i]))
+        .find(|&p| grid.is_passable(p))
+    else {
+        return Ok(None);
+    };
+    if observer.cancelled() {
+        return Err(PlanError::Cancelled);
+    }
+    let reach = grid.distances_from(anchor);
+    let joins = |p: Pos| reach[grid.index(half(p))].is_finite();
+    let (Some(first), Some(last)) = (
+        path.iter().position(|&p| joins(p)),
+        path.iter().rposition(|&p| joins(p)),
+    ) else {
+        return Ok(None);
+    };
+    let (start, goal) = (half(path[first]), half(path[last]));
+    if start == goal {
+        return Ok(None);
+    }
+    let mut paint = path[..first].to_vec();
+    paint.extend_from_slice(&path[last + 1..]);
+    Ok(Some(CoarseLeg {
+        start,
+        goal,
+        paint,
+        fine_length: path_length(&path[first..=last]),
+    }))
+}
+
+/// The leg on the leak-free coarse copy of `map` ([`crate::planner::coarse`]):
+/// a block conducts for the largest piece of its free cells, and two blocks
+/// touch only where the fine grid joins them. Its ends are the blocks
+/// standing for the leg's ends; the fine path's cells up to the first (and
+/// from the last) that a conducting block stands for are painted in. `None`
+/// when an end has no block or both share one.
+fn leak_free(map: &Map, start: Pos, goal: Pos, path: &[Pos]) -> Option<(Map, CoarseLeg)> {
+    let grid = Grid::new(map, Connectivity::Eight, Corners::Cut);
+    let mut coarse = crate::planner::coarse::Coarse::new(&grid, 2);
+    let (s, g) = (coarse.end(&grid, start)?, coarse.end(&grid, goal)?);
+    if s == g {
+        return None;
+    }
+    coarse.reconnect(&grid, s, g);
+    let covered = |p: &Pos| coarse.in_main(grid.index(*p));
+    let first = path.iter().position(covered)?;
+    let last = path.iter().rposition(covered)?;
+    let mut paint = path[..first].to_vec();
+    paint.extend_from_slice(&path[last + 1..]);
+    let leg = CoarseLeg {
+        start: s,
+        goal: g,
+        paint,
+        fine_length: path_length(path),
+    };
+    Some((coarse.map, leg))
 }
 
 /// Multigrid CG stops at `|r| <= MG_REL_TOL |f|`, in every mode and at every
@@ -918,11 +1001,11 @@ fn first_mass_bound(map: &Map, start: Pos, goal: Pos, params: &TomParams, geodes
 fn start_field(
     leg: &Leg,
     d: &mut Design,
-    (rows, cols): (usize, usize),
     coarse: Option<&CoarseStart>,
     warm: Option<&[f64]>,
     params: &TomParams,
 ) -> usize {
+    let (rows, cols) = (leg.rows, leg.cols);
     let mut first = 1;
     if let Some(c) = coarse
         && params.carry_coarse
@@ -953,6 +1036,36 @@ fn start_field(
         first = params.nc + 21;
     }
     first
+}
+
+/// Fine iterations a carried field may go without joining the leg before
+/// its ends are painted in ([`paint_ends`]): the refined series' fields join
+/// within them, so their runs are as before.
+const CARRIED_GRACE: usize = 5;
+
+/// Makes the fine cells of the coarse leg's end cells (2x2 blocks) material,
+/// obstacles excepted, and returns `true`. A carried field that does not
+/// join the leg is often broken only there: the coarse extraction let its
+/// end cells through whatever their density (the coarse field often leaves
+/// them empty), while a fine end is one of its end block's four cells
+/// (AR0011SR's start sat a row away from the carried channel at 512x512; the
+/// leg restarted from a full field, 44 fine iterations).
+fn paint_ends(leg: &Leg, x: &mut [f64], coarse: Option<&CoarseStart>) -> bool {
+    let Some(c) = coarse else {
+        return true;
+    };
+    let (rows, cols) = (leg.rows, leg.cols);
+    for (br, bc) in [c.ends.0, c.ends.1] {
+        for r in 2 * br..(2 * br + 2).min(rows) {
+            for col in 2 * bc..(2 * bc + 2).min(cols) {
+                let e = r * cols + col;
+                if !leg.obstacle[e] {
+                    x[e] = 1.0;
+                }
+            }
+        }
+    }
+    true
 }
 
 /// One leg, in its phases: the first mass bound, the coarse pre-solve on big
@@ -1036,7 +1149,7 @@ fn optimize_from<O: Observer + ?Sized>(
         let carried = if ne > MASS_CARRY_CELLS { 1.0 } else { 0.5 };
         mmin = mmin.max(c.mmin * carried);
     }
-    let mut first = start_field(&leg, &mut d, (rows, cols), coarse.as_ref(), warm, params);
+    let mut first = start_field(&leg, &mut d, coarse.as_ref(), warm, params);
     timing.assembly_ms += t_setup.elapsed().as_secs_f64() * 1e3;
 
     let mut cold = 0.0;
@@ -1049,6 +1162,7 @@ fn optimize_from<O: Observer + ?Sized>(
     let mut bound_at_end: f64;
     // A carried start: the path length of the last iteration's rounded field, if it connected.
     let mut last_length: Option<f64> = None;
+    let mut ends_painted = false;
     loop {
         loop_n += 1;
         let mn = (1.0 / (loop_n as f64).powf(params.mass_exponent)).max(mmin);
@@ -1083,6 +1197,10 @@ fn optimize_from<O: Observer + ?Sized>(
             converged =
                 matches!((length, last_length), (Some(a), Some(b)) if (a - b).abs() <= 1e-9 * a);
             last_length = length;
+            if length.is_none() && !ends_painted && loop_n + 1 - first >= CARRIED_GRACE {
+                ends_painted = paint_ends(&leg, &mut d.x, coarse.as_ref());
+                converged = false;
+            }
         }
 
         if observer.tom_iteration(&TomIteration {
@@ -1114,6 +1232,12 @@ fn optimize_from<O: Observer + ?Sized>(
                     .path
                     .is_some();
                 timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
+                if !connected && first > 1 && !ends_painted {
+                    ends_painted = paint_ends(&leg, &mut d.x, coarse.as_ref());
+                    conv_count = 0;
+                    last_length = None;
+                    continue;
+                }
                 if !connected {
                     // Continuing from a broken field leaves it broken (its branches
                     // starve); the study's remedy was more mass from the start, so
@@ -1184,13 +1308,15 @@ mod tests {
     }
 
     #[test]
-    fn a_coarse_map_that_opens_a_wall_is_not_learnt_from() {
+    fn a_coarse_map_that_opens_a_wall_is_rebuilt_leak_free() {
         // The goal's block (rows 4-5) holds the wall; forced free, it joins the
         // start's block straight through the wall: 2 elements instead of 24.
-        assert!(matches!(
-            coarse_of(&walled(), (6, 11), (4, 11)),
-            Coarse::Unfaithful
-        ));
+        // The leak-free copy keeps the wall, and the coarse channel runs
+        // through the door at column 0.
+        let Coarse::Start(c) = coarse_of(&walled(), (6, 11), (4, 11)) else {
+            panic!("the leak-free copy keeps the leg's way");
+        };
+        assert!(c.density[2 * c.cols] >= 0.5, "the door's block is material");
         // The same map with the ends away from the wall keeps the leg's way.
         assert!(matches!(
             coarse_of(&walled(), (8, 11), (2, 11)),

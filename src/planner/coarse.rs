@@ -1,4 +1,6 @@
-//! TOM's coarse copy of a large map, built so that doors survive.
+//! A coarse copy of a large map for TOM, built so that doors survive and
+//! walls hold: the hybrid's corridor map, and TOM's own pre-solve where a
+//! block copy would leak through a wall.
 //!
 //! Coarsening by "a block is an obstacle if any of its cells is" closes every
 //! door narrower than a block, so on walled maps TOM saw no way through and
