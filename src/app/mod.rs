@@ -67,6 +67,9 @@ pub struct GuiArgs {
     /// Show results at once (no replay).
     #[arg(long)]
     pub quick: bool,
+    /// Runs of each planner for --go, their times averaged (the Iterations slider, 1 to 50; not saved).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=50))]
+    pub repeat: Option<u32>,
     /// Save a screenshot of the results here once the run has ended (the replay is not watched: it is skipped to its end), then exit.
     #[arg(long)]
     pub screenshot: Option<PathBuf>,
@@ -486,6 +489,9 @@ pub fn run(args: GuiArgs) -> anyhow::Result<u8> {
             }
             if args.quick {
                 settings.quick = true;
+            }
+            if let Some(n) = args.repeat {
+                settings.iterations = n as usize;
             }
             if let Some(list) = &planner_choice {
                 // Checked above.

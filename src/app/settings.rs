@@ -142,6 +142,7 @@ impl Settings {
         }
         keep!(subplot);
         keep!(quick);
+        keep!(iterations);
         keep!(astar);
         keep!(heuristics);
         keep!(jps);
@@ -190,14 +191,16 @@ mod tests {
     #[test]
     fn command_line_options_never_reach_the_saved_settings() {
         let stored = Settings::default();
-        // `gui --go --quick --planners jps,tom-seed`:
+        // `gui --go --quick --repeat 3 --planners jps,tom-seed`:
         let mut launched = stored.clone();
         launched.quick = true;
+        launched.iterations = 3;
         launched
             .select_planners("jps,tom-seed")
             .unwrap_or_else(|e| panic!("{e}"));
         let saved = launched.persisted(&stored, &launched);
         assert!(!saved.quick);
+        assert_eq!(saved.iterations, stored.iterations);
         assert!(saved.astar && !saved.jps && saved.topopt);
         assert_eq!(saved.heuristics, stored.heuristics);
         assert_eq!(saved.tom.mass, stored.tom.mass);

@@ -140,23 +140,17 @@ fn the_tom_on_every_map_table_holds() {
     let row = |name: &str| fresh.iter().find(|r| r[0] == name);
     let depot = row("nav2_depot.map (shipped)").unwrap();
     let (iterations, cg): (f64, f64) = (depot[6].parse().unwrap(), depot[9].parse().unwrap());
+    let text = readme.split_whitespace().collect::<Vec<_>>().join(" ");
     assert_eq!(
-        number_after(&readme, "The depot: 10x what its size predicts. It needs "),
-        depot[6]
+        number_after(&text, "what its size predicts: "),
+        depot[6],
+        "the depot's iterations"
     );
     assert_eq!(
-        number_after(&readme, "but each takes 600 ms: "),
+        number_after(&text, "and its solves average "),
         format!("{:.0}", cg / iterations),
         "CG iterations a solve on the depot"
     );
-    let text = readme.split_whitespace().collect::<Vec<_>>().join(" ");
-    let key = format!(
-        "Over a whole depot run the solves average {:.0} CG iterations ({} in its {} iterations)",
-        cg / iterations,
-        depot[9],
-        depot[6]
-    );
-    assert!(text.contains(&key), "the README should say {key:?}");
     let key = format!(
         "{} iterations, no restart ({} against A*'s {})",
         depot[6], depot[3], depot[2]
@@ -176,7 +170,7 @@ fn the_tom_on_every_map_table_holds() {
     assert_eq!(code, 0, "{stderr}");
     let direct: serde_json::Value = serde_json::from_str(&json).unwrap();
     assert_eq!(
-        number_after(&readme, "`--solver direct` takes 18.9 s ("),
+        number_after(&text, "the same run takes 3.2 s ("),
         direct["timing"]["factorisations"].to_string()
     );
     assert_eq!(
@@ -185,16 +179,16 @@ fn the_tom_on_every_map_table_holds() {
     );
     if let Some(ar) = row("AR0011SR.map") {
         let key = format!(
-            "- AR0011SR: {} iterations, one restart, {} factorisations.",
+            "{} iterations, no restart, {} factorisations",
             ar[6], ar[10]
         );
-        assert_eq!(ar[7], "1", "one restart");
-        assert!(readme.contains(&key), "the README should say {key:?}");
+        assert_eq!(ar[7], "0", "no restart");
+        assert!(text.contains(&key), "the README should say {key:?}");
     }
     if let Some(arena) = row("rwc2019_sydney_athome/map.yaml") {
         assert_eq!(number_after(&readme, "37 ms (length "), arena[2]);
         let key = format!("{} (+{}) in {} iterations", arena[3], arena[4], arena[6]);
-        assert!(readme.contains(&key), "the README should say {key:?}");
+        assert!(text.contains(&key), "the README should say {key:?}");
     }
 }
 

@@ -1044,16 +1044,13 @@ fn start_field(
 const CARRIED_GRACE: usize = 5;
 
 /// Makes the fine cells of the coarse leg's end cells (2x2 blocks) material,
-/// obstacles excepted, and returns `true`. A carried field that does not
+/// obstacles excepted. A carried field that does not
 /// join the leg is often broken only there: the coarse extraction let its
 /// end cells through whatever their density (the coarse field often leaves
 /// them empty), while a fine end is one of its end block's four cells
 /// (AR0011SR's start sat a row away from the carried channel at 512x512; the
 /// leg restarted from a full field, 44 fine iterations).
-fn paint_ends(leg: &Leg, x: &mut [f64], coarse: Option<&CoarseStart>) -> bool {
-    let Some(c) = coarse else {
-        return true;
-    };
+fn paint_ends(leg: &Leg, x: &mut [f64], c: &CoarseStart) {
     let (rows, cols) = (leg.rows, leg.cols);
     for (br, bc) in [c.ends.0, c.ends.1] {
         for r in 2 * br..(2 * br + 2).min(rows) {
@@ -1065,7 +1062,6 @@ fn paint_ends(leg: &Leg, x: &mut [f64], coarse: Option<&CoarseStart>) -> bool {
             }
         }
     }
-    true
 }
 
 /// One leg, in its phases: the first mass bound, the coarse pre-solve on big
@@ -1197,8 +1193,13 @@ fn optimize_from<O: Observer + ?Sized>(
             converged =
                 matches!((length, last_length), (Some(a), Some(b)) if (a - b).abs() <= 1e-9 * a);
             last_length = length;
-            if length.is_none() && !ends_painted && loop_n + 1 - first >= CARRIED_GRACE {
-                ends_painted = paint_ends(&leg, &mut d.x, coarse.as_ref());
+            if let Some(c) = &coarse
+                && length.is_none()
+                && !ends_painted
+                && loop_n + 1 - first >= CARRIED_GRACE
+            {
+                paint_ends(&leg, &mut d.x, c);
+                ends_painted = true;
                 converged = false;
             }
         }
@@ -1232,8 +1233,12 @@ fn optimize_from<O: Observer + ?Sized>(
                     .path
                     .is_some();
                 timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
-                if !connected && first > 1 && !ends_painted {
-                    ends_painted = paint_ends(&leg, &mut d.x, coarse.as_ref());
+                if let Some(c) = coarse
+                    .as_ref()
+                    .filter(|_| !connected && first > 1 && !ends_painted)
+                {
+                    paint_ends(&leg, &mut d.x, c);
+                    ends_painted = true;
                     conv_count = 0;
                     last_length = None;
                     continue;
