@@ -1219,7 +1219,7 @@ fn the_editor_and_compare_give_the_readmes_lengths_on_the_240x240_map() {
     assert_eq!(editor, cli, "the editor's table against compare's");
     // The README's column "lengths", in its `compare` row and its editor row.
     let readme = std::fs::read_to_string(root.join("README.md")).unwrap_or_else(|e| panic!("{e}"));
-    let said: Vec<&str> = ["| `compare`, mean of 3 ", "| editor, one run "]
+    let said: Vec<&str> = ["| `compare`, mean of 3 ", "| editor, mean of 3 "]
         .iter()
         .map(|head| {
             let line = readme

@@ -43,7 +43,7 @@ pub enum LinearSolver {
     /// `Direct` (CG needs 20-50 iterations as densities move by 0.2 per step).
     Recycled,
     /// Multigrid-preconditioned CG (Galerkin coarse operators), warm-started
-    /// from the last temperature ([`super::mg`]); cancellable between CG
+    /// from the last temperature ([`super::solver::mg`]); cancellable between CG
     /// iterations. A leg whose CG does not converge falls back to `Direct`.
     Mg,
 }
@@ -69,7 +69,7 @@ impl LinearSolver {
     /// share of the map's elements that conduct: multigrid, which works on the
     /// box of nodes that conduct, where every element conducts or at least
     /// half do (with operator-dependent interpolation where walls are one
-    /// element thick, [`super::mg::Interpolation::for_leg`]); the direct
+    /// element thick, [`super::solver::mg::Interpolation::for_leg`]); the direct
     /// solver, which sees only the conducting part, where most of the map is
     /// walled off (a real map's unknown surroundings: the arena, 1.9 s direct;
     /// its multigrid solves, even with operator-dependent weights, do not yet

@@ -105,9 +105,9 @@
 
 pub mod extract;
 pub mod fe;
-pub mod mg;
 pub mod oc;
 pub mod optimize;
+pub mod solver;
 
 use super::grid::Grid;
 use super::legs::{Leg, LegOutcome, LegPlanner};

@@ -1,0 +1,643 @@
+//! One grid of the hierarchy: its 9-point stencil over a padded node grid,
+//! the operator, the Gauss-Seidel sweeps and the residual.
+
+use super::kernels::simd;
+use crate::planner::tom::fe::KE;
+
+/// Low-side ghost layers of every padded grid (one), high side two (so the
+/// restriction's 3x3 gather never leaves the array for odd sizes).
+pub(super) const PAD_LO: usize = 1;
+pub(super) const PAD_HI: usize = 2;
+
+/// Local node positions (dr, dc) of an element's nodes TL, TR, BR, BL.
+pub(super) const LOCAL: [(usize, usize); 4] = [(0, 0), (0, 1), (1, 1), (1, 0)];
+
+/// One grid of the hierarchy.
+pub(super) struct Level {
+    /// Element rows and columns.
+    pub(super) er: usize,
+    pub(super) ec: usize,
+    /// Padded node-grid stride (rows of nodes plus ghosts).
+    pub(super) stride: usize,
+    /// The 9-point stencil, one array per entry `(dc+1)*3 + (dr+1)` over the
+    /// padded nodes (for the sweeps), and the inverse diagonal (0 at held
+    /// nodes, which so stay 0).
+    pub(super) soa: [Vec<f64>; 9],
+    pub(super) inv_diag: Vec<f64>,
+    /// The couplings along a column scaled by the inverse diagonal (up: entry 3,
+    /// down: entry 5), so the sweeps' sequential part is one multiply-add a node.
+    pub(super) up_scaled: Vec<f64>,
+    pub(super) down_scaled: Vec<f64>,
+    /// 1 at free nodes, 0 at held nodes and ghosts.
+    pub(super) free: Vec<f64>,
+    /// One column's worth of scratch for the sweeps and the transfers.
+    pub(super) tmp: Vec<f64>,
+    /// Two more for the sweeps' two-node steps.
+    pub(super) pair_b: Vec<f64>,
+    pub(super) pair_m: Vec<f64>,
+    /// Element-wise sweeps: one column's coupling to the node just updated,
+    /// scaled by the inverse diagonal.
+    pub(super) coupling: Vec<f64>,
+    /// Nodes held at 0 (and ghosts).
+    pub(super) fixed: Vec<bool>,
+    /// Element matrices (row-major elements, 4x4 row-major), levels >= 1.
+    pub(super) elem: Vec<[f64; 16]>,
+    /// The finest level of a hierarchy: each element's conductivity, stored at
+    /// its top-left node's padded index (0 for ghosts and insulating elements).
+    /// Its sweeps build the 9-point stencil from these on the fly, reading one
+    /// array where the stored stencil needs nine: the passes are bound by memory
+    /// traffic, not arithmetic. Empty on coarse levels (their Galerkin stencils
+    /// are no longer element-wise `k KE`), which use `a`/`soa`.
+    pub(super) kel: Vec<f64>,
+    /// Operator-dependent interpolation only: each node's weights towards
+    /// the (up to) four coarse nodes around it, `(R, C)`, `(R, C + 1)`,
+    /// `(R + 1, C)`, `(R + 1, C + 1)` with `R = r / 2`, `C = c / 2`; 0 at
+    /// held nodes and ghosts. Empty on the coarsest level and with bilinear
+    /// interpolation.
+    pub(super) pw: [Vec<f64>; 4],
+    /// Solution, right-hand side and residual of this level's correction.
+    pub(super) x: Vec<f64>,
+    pub(super) b: Vec<f64>,
+    pub(super) r: Vec<f64>,
+}
+
+impl Level {
+    /// A level with a stored stencil, or (`elementwise`) one that keeps only
+    /// element conductivities (see [`Level::kel`]).
+    pub(super) fn new(er: usize, ec: usize, elementwise: bool) -> Level {
+        let stride = er + 1 + PAD_LO + PAD_HI;
+        let len = stride * (ec + 1 + PAD_LO + PAD_HI);
+        let stored = if elementwise { 0 } else { len };
+        Level {
+            er,
+            ec,
+            stride,
+            soa: std::array::from_fn(|_| vec![0.0; stored]),
+            kel: if elementwise {
+                vec![0.0; len]
+            } else {
+                Vec::new()
+            },
+            inv_diag: vec![0.0; len],
+            up_scaled: vec![0.0; stored],
+            down_scaled: vec![0.0; stored],
+            free: vec![0.0; len],
+            tmp: vec![0.0; stride.max(er + 2)],
+            pair_b: vec![0.0; stride],
+            pair_m: vec![0.0; stride],
+            coupling: vec![0.0; stride],
+            fixed: vec![true; len],
+            elem: Vec::new(),
+            pw: std::array::from_fn(|_| Vec::new()),
+            x: vec![0.0; len],
+            b: vec![0.0; len],
+            r: vec![0.0; len],
+        }
+    }
+
+    /// Padded index of node (r, c).
+    #[inline(always)]
+    pub(super) fn idx(&self, r: usize, c: usize) -> usize {
+        (c + PAD_LO) * self.stride + r + PAD_LO
+    }
+
+    /// Stencil offsets in the padded array, in stencil order.
+    pub(super) fn offsets(&self) -> [isize; 9] {
+        let s = self.stride as isize;
+        std::array::from_fn(|j| (j as isize / 3 - 1) * s + (j as isize % 3 - 1))
+    }
+
+    /// Interior (non-ghost) padded indices, column by column.
+    pub(super) fn columns(&self) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+        (0..=self.ec).map(move |c| {
+            let s = self.idx(0, c);
+            s..s + self.er + 1
+        })
+    }
+
+    /// The stencil from the element matrices (levels >= 1), gathered node by
+    /// node from the (up to) four elements around it straight into the
+    /// per-entry arrays; nodes no element couples become held nodes with an
+    /// identity row.
+    pub(super) fn stencil_from_elements(&mut self) {
+        simd(
+            #[inline(always)]
+            || self.stencil_from_elements_body(),
+        );
+        self.finish();
+    }
+
+    #[inline(always)]
+    pub(super) fn stencil_from_elements_body(&mut self) {
+        // The elements around a node: (element row, column offset, the node's
+        // local index in it).
+        const AROUND: [(usize, usize, usize); 4] = [(0, 0, 2), (0, 1, 3), (1, 0, 1), (1, 1, 0)];
+        for c in 0..=self.ec {
+            for r in 0..=self.er {
+                let mut st = [0.0; 9];
+                for &(pr, pc, i) in &AROUND {
+                    // Element (r - 1 + pr, c - 1 + pc), if inside the grid.
+                    let (er, ec) = ((r + pr).wrapping_sub(1), (c + pc).wrapping_sub(1));
+                    if er >= self.er || ec >= self.ec {
+                        continue;
+                    }
+                    let m = &self.elem[er * self.ec + ec];
+                    for (j, &(rj, cj)) in LOCAL.iter().enumerate() {
+                        // Offset of local node j from this node: (pr - 1 + rj, pc - 1 + cj).
+                        st[(pc + cj) * 3 + (pr + rj)] += m[i * 4 + j];
+                    }
+                }
+                let node = self.idx(r, c);
+                let free = st[4] > 0.0;
+                if !free {
+                    st = [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+                }
+                self.fixed[node] = !free;
+                for (soa, &v) in self.soa.iter_mut().zip(&st) {
+                    soa[node] = v;
+                }
+            }
+        }
+    }
+
+    /// The inverse diagonal, the scaled column couplings and the free mask
+    /// from the stencil.
+    pub(super) fn finish(&mut self) {
+        for i in 0..self.inv_diag.len() {
+            self.inv_diag[i] = if self.fixed[i] {
+                0.0
+            } else {
+                1.0 / self.soa[4][i]
+            };
+            self.up_scaled[i] = self.soa[3][i] * self.inv_diag[i];
+            self.down_scaled[i] = self.soa[5][i] * self.inv_diag[i];
+            self.free[i] = if self.fixed[i] { 0.0 } else { 1.0 };
+        }
+    }
+
+    /// The padded index range of column `c` (interior rows only).
+    #[inline(always)]
+    pub(super) fn col_range(&self, c: usize) -> std::ops::Range<usize> {
+        let s = self.idx(0, c);
+        s..s + self.er + 1
+    }
+
+    /// y = A x over the interior (held rows give x there, which is 0).
+    pub(super) fn apply(&self, x: &[f64], y: &mut [f64]) {
+        if self.kel.is_empty() {
+            simd(
+                #[inline(always)]
+                || self.apply_body(x, y),
+            );
+        } else {
+            simd(
+                #[inline(always)]
+                || self.apply_elementwise_body(x, y),
+            );
+        }
+    }
+
+    #[inline(always)]
+    pub(super) fn apply_body(&self, x: &[f64], y: &mut [f64]) {
+        let a = &self.soa;
+        for c in 0..=self.ec {
+            let rg = self.col_range(c);
+            let (s, n) = (rg.start, rg.len());
+            let w = Window::new(x, s, n, self.stride);
+            let y = &mut y[s..s + n];
+            let a: [&[f64]; 9] = std::array::from_fn(|j| &a[j][s..s + n]);
+            for k in 0..n {
+                y[k] = a[0][k] * w.l0[k]
+                    + a[1][k] * w.l1[k]
+                    + a[2][k] * w.l2[k]
+                    + a[3][k] * w.c0[k]
+                    + a[4][k] * w.c1[k]
+                    + a[5][k] * w.c2[k]
+                    + a[6][k] * w.r0[k]
+                    + a[7][k] * w.r1[k]
+                    + a[8][k] * w.r2[k];
+            }
+        }
+    }
+
+    /// `apply` from the element conductivities: y = A x, 0 at held nodes
+    /// (whose x is 0, so no coupling to them needs zeroing).
+    #[inline(always)]
+    pub(super) fn apply_elementwise_body(&self, x: &[f64], y: &mut [f64]) {
+        for c in 0..=self.ec {
+            let rg = self.col_range(c);
+            let (s, n) = (rg.start, rg.len());
+            let w = Window::new(x, s, n, self.stride);
+            let e = Elements::new(&self.kel, s, n, self.stride);
+            let free = &self.free[s..s + n];
+            let y = &mut y[s..s + n];
+            for k in 0..n {
+                let (t, up, down, diag) = e.couplings(&w, k);
+                y[k] = (t + up * w.c0[k] + down * w.c2[k] + diag * w.c1[k]) * free[k];
+            }
+        }
+    }
+
+    /// One Gauss-Seidel sweep on `a x = b`, forward or backward (column by
+    /// column, down or up each column). Everything but the coupling to the node
+    /// just updated (above going down, below going up) is summed first over the
+    /// whole column and scaled by the inverse diagonal (vectorisable); the
+    /// sequential part is one multiply-add per two nodes.
+    pub(super) fn gauss_seidel(&mut self, forward: bool) {
+        if self.kel.is_empty() {
+            simd(
+                #[inline(always)]
+                || self.gauss_seidel_body(forward),
+            );
+        } else {
+            simd(
+                #[inline(always)]
+                || self.gauss_seidel_elementwise_body(forward),
+            );
+        }
+    }
+
+    #[inline(always)]
+    pub(super) fn gauss_seidel_body(&mut self, forward: bool) {
+        let a = &self.soa;
+        let mut side = std::mem::take(&mut self.tmp);
+        for cc in 0..=self.ec {
+            let c = if forward { cc } else { self.ec - cc };
+            let rg = self.col_range(c);
+            let (s, n) = (rg.start, rg.len());
+            {
+                let w = Window::new(&self.x, s, n, self.stride);
+                let a: [&[f64]; 9] = std::array::from_fn(|j| &a[j][s..s + n]);
+                let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
+                let side = &mut side[..n];
+                // The old value of the node not yet updated in this column.
+                let (a_old, x_old) = if forward { (a[5], w.c2) } else { (a[3], w.c0) };
+                for k in 0..n {
+                    side[k] = (b[k]
+                        - (a[0][k] * w.l0[k]
+                            + a[1][k] * w.l1[k]
+                            + a[2][k] * w.l2[k]
+                            + a_old[k] * x_old[k]
+                            + a[6][k] * w.r0[k]
+                            + a[7][k] * w.r1[k]
+                            + a[8][k] * w.r2[k]))
+                        * inv[k];
+                }
+            }
+            let coupling = if forward {
+                &self.up_scaled[s..s + n]
+            } else {
+                &self.down_scaled[s..s + n]
+            };
+            sweep_column(
+                forward,
+                &side[..n],
+                coupling,
+                &mut self.pair_b[..n],
+                &mut self.pair_m[..n],
+                &mut self.x[s - 1..s + n + 1],
+            );
+        }
+        self.tmp = side;
+    }
+
+    /// `gauss_seidel` from the element conductivities.
+    #[inline(always)]
+    pub(super) fn gauss_seidel_elementwise_body(&mut self, forward: bool) {
+        let mut side = std::mem::take(&mut self.tmp);
+        let mut coupling = std::mem::take(&mut self.coupling);
+        for cc in 0..=self.ec {
+            let c = if forward { cc } else { self.ec - cc };
+            let rg = self.col_range(c);
+            let (s, n) = (rg.start, rg.len());
+            {
+                let w = Window::new(&self.x, s, n, self.stride);
+                let e = Elements::new(&self.kel, s, n, self.stride);
+                let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
+                let (side, coupling) = (&mut side[..n], &mut coupling[..n]);
+                for k in 0..n {
+                    let (t, up, down, _) = e.couplings(&w, k);
+                    // The old value of the node not yet updated in this column.
+                    let (old, new) = if forward {
+                        (down * w.c2[k], up)
+                    } else {
+                        (up * w.c0[k], down)
+                    };
+                    side[k] = (b[k] - (t + old)) * inv[k];
+                    coupling[k] = new * inv[k];
+                }
+            }
+            sweep_column(
+                forward,
+                &side[..n],
+                &coupling[..n],
+                &mut self.pair_b[..n],
+                &mut self.pair_m[..n],
+                &mut self.x[s - 1..s + n + 1],
+            );
+        }
+        self.tmp = side;
+        self.coupling = coupling;
+    }
+
+    /// The first (forward) Gauss-Seidel sweep of a V-cycle, from `x = 0`:
+    /// the nodes after the one being updated (below it, and the column to
+    /// the right) are still 0, so only the column to the left and the node
+    /// just above are read, and `x` needs no clearing first (every interior
+    /// node is written; ghosts stay 0).
+    pub(super) fn gauss_seidel_from_zero(&mut self) {
+        if self.kel.is_empty() {
+            simd(
+                #[inline(always)]
+                || self.gauss_seidel_from_zero_body(),
+            );
+        } else {
+            simd(
+                #[inline(always)]
+                || self.gauss_seidel_from_zero_elementwise_body(),
+            );
+        }
+    }
+
+    #[inline(always)]
+    pub(super) fn gauss_seidel_from_zero_body(&mut self) {
+        let a = &self.soa;
+        let mut side = std::mem::take(&mut self.tmp);
+        for c in 0..=self.ec {
+            let rg = self.col_range(c);
+            let (s, n) = (rg.start, rg.len());
+            {
+                let x = &self.x;
+                let (l0, l1, l2) = (
+                    &x[s - self.stride - 1..s - self.stride - 1 + n],
+                    &x[s - self.stride..s - self.stride + n],
+                    &x[s - self.stride + 1..s - self.stride + 1 + n],
+                );
+                let (a0, a1, a2) = (&a[0][s..s + n], &a[1][s..s + n], &a[2][s..s + n]);
+                let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
+                let side = &mut side[..n];
+                for k in 0..n {
+                    side[k] = (b[k] - (a0[k] * l0[k] + a1[k] * l1[k] + a2[k] * l2[k])) * inv[k];
+                }
+            }
+            sweep_column(
+                true,
+                &side[..n],
+                &self.up_scaled[s..s + n],
+                &mut self.pair_b[..n],
+                &mut self.pair_m[..n],
+                &mut self.x[s - 1..s + n + 1],
+            );
+        }
+        self.tmp = side;
+    }
+
+    #[inline(always)]
+    pub(super) fn gauss_seidel_from_zero_elementwise_body(&mut self) {
+        let (d, h, g) = (KE[0][0], KE[0][1], KE[0][2]);
+        let _ = d;
+        let mut side = std::mem::take(&mut self.tmp);
+        let mut coupling = std::mem::take(&mut self.coupling);
+        for c in 0..=self.ec {
+            let rg = self.col_range(c);
+            let (s, n) = (rg.start, rg.len());
+            {
+                let x = &self.x;
+                let st = self.stride;
+                let (l0, l1, l2) = (
+                    &x[s - st - 1..s - st - 1 + n],
+                    &x[s - st..s - st + n],
+                    &x[s - st + 1..s - st + 1 + n],
+                );
+                let e = Elements::new(&self.kel, s, n, st);
+                let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
+                let (side, coupling) = (&mut side[..n], &mut coupling[..n]);
+                for k in 0..n {
+                    let (nw, sw, ne) = (e.nw[k], e.sw[k], e.ne[k]);
+                    let left = g * (nw * l0[k] + sw * l2[k]) + h * (nw + sw) * l1[k];
+                    side[k] = (b[k] - left) * inv[k];
+                    coupling[k] = h * (nw + ne) * inv[k];
+                }
+            }
+            sweep_column(
+                true,
+                &side[..n],
+                &coupling[..n],
+                &mut self.pair_b[..n],
+                &mut self.pair_m[..n],
+                &mut self.x[s - 1..s + n + 1],
+            );
+        }
+        self.tmp = side;
+        self.coupling = coupling;
+    }
+
+    /// `r = b - A x` right after [`Level::gauss_seidel_from_zero`]: that sweep
+    /// left `(D + L) x = b` (L: the couplings to the nodes updated before), so
+    /// `r = -U x`, the couplings to the node below and the column to the
+    /// right only (0 at held nodes).
+    pub(super) fn residual_after_forward(&self, r: &mut [f64]) {
+        if self.kel.is_empty() {
+            simd(
+                #[inline(always)]
+                || self.residual_after_forward_body(r),
+            );
+        } else {
+            simd(
+                #[inline(always)]
+                || self.residual_after_forward_elementwise_body(r),
+            );
+        }
+    }
+
+    #[inline(always)]
+    pub(super) fn residual_after_forward_body(&self, r: &mut [f64]) {
+        let a = &self.soa;
+        let st = self.stride;
+        for c in 0..=self.ec {
+            let rg = self.col_range(c);
+            let (s, n) = (rg.start, rg.len());
+            let x = &self.x;
+            let (c2, r0, r1, r2) = (
+                &x[s + 1..s + 1 + n],
+                &x[s + st - 1..s + st - 1 + n],
+                &x[s + st..s + st + n],
+                &x[s + st + 1..s + st + 1 + n],
+            );
+            let (a5, a6, a7, a8) = (
+                &a[5][s..s + n],
+                &a[6][s..s + n],
+                &a[7][s..s + n],
+                &a[8][s..s + n],
+            );
+            let r = &mut r[s..s + n];
+            for k in 0..n {
+                r[k] = -(a5[k] * c2[k] + a6[k] * r0[k] + a7[k] * r1[k] + a8[k] * r2[k]);
+            }
+        }
+    }
+
+    #[inline(always)]
+    pub(super) fn residual_after_forward_elementwise_body(&self, r: &mut [f64]) {
+        let (h, g) = (KE[0][1], KE[0][2]);
+        let st = self.stride;
+        for c in 0..=self.ec {
+            let rg = self.col_range(c);
+            let (s, n) = (rg.start, rg.len());
+            let x = &self.x;
+            let (c2, r0, r1, r2) = (
+                &x[s + 1..s + 1 + n],
+                &x[s + st - 1..s + st - 1 + n],
+                &x[s + st..s + st + n],
+                &x[s + st + 1..s + st + 1 + n],
+            );
+            let e = Elements::new(&self.kel, s, n, st);
+            let (free, r) = (&self.free[s..s + n], &mut r[s..s + n]);
+            for k in 0..n {
+                let (sw, ne, se) = (e.sw[k], e.ne[k], e.se[k]);
+                let u = g * (ne * r0[k] + se * r2[k]) + h * ((ne + se) * r1[k] + (sw + se) * c2[k]);
+                r[k] = -u * free[k];
+            }
+        }
+    }
+}
+
+/// A node's 9-point stencil (order `(dc+1)*3 + (dr+1)`) from the
+/// conductivities of its four elements, each contributing `k KE`.
+#[inline(always)]
+pub(super) fn element_stencil(nw: f64, ne: f64, sw: f64, se: f64) -> [f64; 9] {
+    let (d, h, g) = (KE[0][0], KE[0][1], KE[0][2]);
+    [
+        g * nw,
+        h * (nw + sw),
+        g * sw,
+        h * (nw + ne),
+        d * (nw + ne + sw + se),
+        h * (sw + se),
+        g * ne,
+        h * (ne + se),
+        g * se,
+    ]
+}
+
+/// The sequential part of a Gauss-Seidel sweep down (`forward`) or up one
+/// column: `side` is everything but the coupling to the node just updated,
+/// scaled by the inverse diagonal, `coupling` that coupling so scaled; `mid`
+/// the column's solution with a ghost at either end. Two nodes a step: node
+/// k + 1 straight from node k - 1 (its coefficients summed in a vectorisable
+/// pass into `pb`, `pm`), so the dependency chain is half the column long.
+#[inline(always)]
+pub(super) fn sweep_column(
+    forward: bool,
+    side: &[f64],
+    coupling: &[f64],
+    pb: &mut [f64],
+    pm: &mut [f64],
+    mid: &mut [f64],
+) {
+    let n = side.len();
+    // mid[k + 1] is node k of this column; mid[0], mid[n + 1] its ghosts (0).
+    if forward {
+        let up = coupling;
+        for k in 0..n - 1 {
+            pb[k] = side[k + 1] - up[k + 1] * side[k];
+            pm[k] = up[k + 1] * up[k];
+        }
+        let mut prev = mid[0];
+        let mut k = 0;
+        while k + 1 < n {
+            mid[k + 1] = side[k] - up[k] * prev;
+            prev = pb[k] + pm[k] * prev;
+            mid[k + 2] = prev;
+            k += 2;
+        }
+        if k < n {
+            mid[k + 1] = side[k] - up[k] * prev;
+        }
+    } else {
+        let down = coupling;
+        for k in 1..n {
+            pb[k] = side[k - 1] - down[k - 1] * side[k];
+            pm[k] = down[k - 1] * down[k];
+        }
+        let mut next = mid[n + 1];
+        let mut k = n;
+        while k >= 2 {
+            let j = k - 1;
+            mid[j + 1] = side[j] - down[j] * next;
+            next = pb[j] + pm[j] * next;
+            mid[j] = next;
+            k -= 2;
+        }
+        if k == 1 {
+            mid[1] = side[0] - down[0] * next;
+        }
+    }
+}
+
+/// The four elements around each node of a column (see [`Level::kel`]):
+/// north-west, south-west (the column to the left), north-east, south-east.
+pub(super) struct Elements<'a> {
+    pub(super) nw: &'a [f64],
+    pub(super) sw: &'a [f64],
+    pub(super) ne: &'a [f64],
+    pub(super) se: &'a [f64],
+}
+
+impl<'a> Elements<'a> {
+    #[inline(always)]
+    pub(super) fn new(kel: &'a [f64], s: usize, n: usize, stride: usize) -> Elements<'a> {
+        let at = |o: usize| &kel[o..o + n];
+        Elements {
+            nw: at(s - stride - 1),
+            sw: at(s - stride),
+            ne: at(s - 1),
+            se: at(s),
+        }
+    }
+
+    /// Node `k`'s stencil from its four elements' `k KE`: the sum over the
+    /// six neighbours left and right of it, times `x` (`w`), and its
+    /// couplings up, down and to itself.
+    #[inline(always)]
+    pub(super) fn couplings(&self, w: &Window<'_>, k: usize) -> (f64, f64, f64, f64) {
+        let (d, h, g) = (KE[0][0], KE[0][1], KE[0][2]);
+        let (nw, sw, ne, se) = (self.nw[k], self.sw[k], self.ne[k], self.se[k]);
+        let sides = g * (nw * w.l0[k] + sw * w.l2[k] + ne * w.r0[k] + se * w.r2[k])
+            + h * ((nw + sw) * w.l1[k] + (ne + se) * w.r1[k]);
+        (sides, h * (nw + ne), h * (sw + se), d * (nw + ne + sw + se))
+    }
+}
+
+/// The 3x3 neighbourhood of a column of `n` nodes starting at padded index `s`:
+/// nine slices of length `n` (left, centre, right column; above, at, below).
+pub(super) struct Window<'a> {
+    pub(super) l0: &'a [f64],
+    pub(super) l1: &'a [f64],
+    pub(super) l2: &'a [f64],
+    pub(super) c0: &'a [f64],
+    pub(super) c1: &'a [f64],
+    pub(super) c2: &'a [f64],
+    pub(super) r0: &'a [f64],
+    pub(super) r1: &'a [f64],
+    pub(super) r2: &'a [f64],
+}
+
+impl<'a> Window<'a> {
+    #[inline(always)]
+    pub(super) fn new(x: &'a [f64], s: usize, n: usize, stride: usize) -> Window<'a> {
+        let at = |o: usize| &x[o..o + n];
+        let (l, c, r) = (s - stride - 1, s - 1, s + stride - 1);
+        Window {
+            l0: at(l),
+            l1: at(l + 1),
+            l2: at(l + 2),
+            c0: at(c),
+            c1: at(c + 1),
+            c2: at(c + 2),
+            r0: at(r),
+            r1: at(r + 1),
+            r2: at(r + 2),
+        }
+    }
+}

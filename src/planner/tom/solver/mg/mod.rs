@@ -1,0 +1,920 @@
+//! Multigrid-preconditioned conjugate gradients for TOM's heat-conduction system.
+//!
+//! Geometric coarsening by 2 of the element grid, bilinear prolongation `P`, and
+//! Galerkin coarse operators `P^T A P` built element by element: a fine element
+//! lies inside one coarse element, so each coarse element's 4x4 matrix is the sum
+//! of its (up to) four children's matrices transformed by the child's fixed 4x4
+//! piece of `P`. The coarse operators therefore carry the SIMP floor, insulating
+//! (inactive) elements and the held nodes exactly, which rediscretisation would
+//! not. Every level is a 9-point stencil on a padded node grid (the finest one
+//! built on the fly from its element conductivities, which halves the memory
+//! traffic of its passes: 240x240 seed 0.89 -> 0.60 s CPU), smoothed by one
+//! forward Gauss-Seidel sweep before and one backward sweep after the coarse
+//! correction (a symmetric V-cycle, so CG may use it; with operator-dependent
+//! weights a W-cycle, see `Multigrid::gamma`); the coarsest grid is solved
+//! by a dense Cholesky factor. A V-cycle starts each level from 0, so
+//! its forward sweep reads only what it has already updated and the residual
+//! after it is `-U x` (the couplings to later nodes): 4 of the 9 stencil terms.
+//! Only conductivities change between TOM iterations, so level 1's element
+//! matrices are sums of per-child `P^T KE P` made once per leg, scaled by the
+//! children's conductivities.
+//!
+//! The files follow the phases: `level` (one grid: its stencil, the sweeps,
+//! the residual), `transfer` (restriction and prolongation, bilinear or by
+//! the operator), `galerkin` (the coarse operators), `kernels` (whole-array
+//! passes); this file holds the hierarchy, the cycle and the CG.
+//!
+//! Node numbering as [`crate::planner::tom::fe::System`]: column-major, `node(r, c) = c*(rows+1) + r`;
+//! elements row-major. Held nodes are 0 on input and output.
+
+mod galerkin;
+mod kernels;
+mod level;
+mod transfer;
+
+use crate::planner::tom::fe::KE;
+use galerkin::{CHILD_P, add_galerkin, add_galerkin_child, galerkin_operator};
+use kernels::{dot, simd, step};
+use level::{LOCAL, Level, element_stencil};
+use transfer::{prolong_add, prolong_operator, restrict, restrict_operator};
+
+/// How a CG solve ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CgOutcome {
+    /// The residual reached the tolerance.
+    Converged,
+    /// The iteration cap (or a breakdown) came first.
+    NotConverged,
+    /// The observer asked to stop.
+    Cancelled,
+}
+
+/// How a coarse grid's correction is carried to the finer grid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Interpolation {
+    /// Bilinear weights (geometric multigrid): constant, so the first coarse
+    /// level's element products are made once per leg. The fastest where
+    /// most of the map conducts.
+    #[default]
+    Bilinear,
+    /// Weights from the operator (black box multigrid): robust where
+    /// insulating walls cross the grid, at the price of products rebuilt
+    /// every iteration.
+    Operator,
+}
+
+impl Interpolation {
+    /// The interpolation for one leg: operator-dependent on big maps whose
+    /// walls are one cell thick somewhere (laser scans, game maps: bilinear
+    /// weights pass corrections straight through such a wall) and where most
+    /// of the map is walled off; bilinear elsewhere (the study's cases and
+    /// their refinements, whose walls are as thick as the refinement factor,
+    /// keep the cheaper products made once per leg). Without insulation
+    /// (seed, euclidean) every element conducts: bilinear.
+    pub fn for_leg(map: &crate::map::Map, active: &[bool], insulating: bool) -> Interpolation {
+        let (rows, cols) = (map.rows(), map.cols());
+        if !insulating || rows * cols <= crate::planner::tom::optimize::MULTIRES_CELLS {
+            return Interpolation::Bilinear;
+        }
+        let conducting = active.iter().filter(|&&a| a).count();
+        if 2 * conducting < rows * cols {
+            return Interpolation::Operator;
+        }
+        // An obstacle element with conducting elements on opposite sides.
+        let at = |r: usize, c: usize| active[r * cols + c];
+        let thin = (1..rows.saturating_sub(1)).any(|r| {
+            (1..cols.saturating_sub(1)).any(|c| {
+                !at(r, c) && ((at(r, c - 1) && at(r, c + 1)) || (at(r - 1, c) && at(r + 1, c)))
+            })
+        });
+        if thin {
+            Interpolation::Operator
+        } else {
+            Interpolation::Bilinear
+        }
+    }
+}
+
+/// Where a hierarchy's mesh lies in the leg's mesh when it covers only part
+/// of it, and the values copied in and out.
+struct Crop {
+    /// The leg's element rows and columns.
+    rows: usize,
+    cols: usize,
+    /// The first element row and column covered.
+    r0: usize,
+    c0: usize,
+    /// Conductivities, loads and temperatures on the covered part.
+    k: Vec<f64>,
+    f: Vec<f64>,
+    u: Vec<f64>,
+}
+
+/// Multigrid-preconditioned CG for one mesh and one set of held nodes.
+pub struct Multigrid {
+    /// The mesh the hierarchy covers.
+    rows: usize,
+    cols: usize,
+    /// Set when that mesh is part of the leg's.
+    crop: Option<Crop>,
+    interpolation: Interpolation,
+    levels: Vec<Level>,
+    /// Level 1's element matrices as sums over their children: per coarse
+    /// element, each child's fine element (`u32::MAX`: none, or insulating)
+    /// and its `P^T KE P` in `first_mats` (the child position's, or one with
+    /// the child's held nodes masked), to be scaled by its conductivity.
+    first_terms: Vec<[(u32, u32); 4]>,
+    first_mats: Vec<[f64; 16]>,
+    /// Fine-level held nodes, padded.
+    held: Vec<bool>,
+    /// Conducting elements (row-major).
+    active: Vec<bool>,
+    /// Coarsest grid: interior padded indices and the dense Cholesky factor.
+    coarse_nodes: Vec<usize>,
+    coarse_l: Vec<f64>,
+    // CG vectors on the padded fine grid.
+    u: Vec<f64>,
+    f: Vec<f64>,
+    r: Vec<f64>,
+    z: Vec<f64>,
+    p: Vec<f64>,
+    q: Vec<f64>,
+    /// CG iterations of the last solve.
+    pub last_cg_iterations: usize,
+    /// Coarse cycles a level: 1, a V-cycle (bilinear weights); 2, a W-cycle
+    /// (operator-dependent ones). Measured on the shipped depot (one solve
+    /// to 1e-8 from 0, uniform field): V 39 CG iterations, 4.7 ms each; W 22,
+    /// 6.2 ms each; two sweeps each way instead of one, 30 (V) and 15 (W) at
+    /// 6.4 and 9.5 ms. Thin walls that the coarse grids cannot follow leave
+    /// error that only the coarse levels' own smoothing removes, and the
+    /// W-cycle smooths them twice. Bilinear maps gain nothing (a W-cycle cost
+    /// the depot 199 CG iterations against the V-cycle's 213, at 1.5x each).
+    gamma: usize,
+}
+
+/// Stop coarsening when a grid has at most this many nodes.
+const COARSEST_NODES: usize = 100;
+
+impl Multigrid {
+    /// The hierarchy for a `rows x cols` element mesh; `held[node]` marks nodes held
+    /// at 0, `active[e]` elements that conduct. It covers only the box of
+    /// nodes that are not held (and one more node each way, for the elements
+    /// around them): on a map that is mostly walled off (the Nav2 sandbox: 5 %
+    /// conducts) every pass then runs over the part that conducts.
+    pub fn new(
+        rows: usize,
+        cols: usize,
+        held: &[bool],
+        active: &[bool],
+        interpolation: Interpolation,
+    ) -> Multigrid {
+        let (mut r0, mut r1, mut c0, mut c1) = (usize::MAX, 0, usize::MAX, 0);
+        for c in 0..=cols {
+            for r in 0..=rows {
+                if !held[c * (rows + 1) + r] {
+                    (r0, r1, c0, c1) = (r0.min(r), r1.max(r), c0.min(c), c1.max(c));
+                }
+            }
+        }
+        if r0 == usize::MAX {
+            return Multigrid::new_on(rows, cols, held, active, interpolation);
+        }
+        let (r0, c0) = (r0.saturating_sub(1), c0.saturating_sub(1));
+        let (r1, c1) = ((r1 + 1).min(rows), (c1 + 1).min(cols));
+        if (r0, c0, r1, c1) == (0, 0, rows, cols) {
+            return Multigrid::new_on(rows, cols, held, active, interpolation);
+        }
+        // Element rows r0..r1 and columns c0..c1, nodes r0..=r1, c0..=c1.
+        let (sr, sc) = (r1 - r0, c1 - c0);
+        let sub_held: Vec<bool> = (0..=sc)
+            .flat_map(|c| (0..=sr).map(move |r| (r, c)))
+            .map(|(r, c)| held[(c + c0) * (rows + 1) + r + r0])
+            .collect();
+        let sub_active: Vec<bool> = (0..sr)
+            .flat_map(|r| (0..sc).map(move |c| (r, c)))
+            .map(|(r, c)| active[(r + r0) * cols + c + c0])
+            .collect();
+        let mut mg = Multigrid::new_on(sr, sc, &sub_held, &sub_active, interpolation);
+        mg.crop = Some(Crop {
+            rows,
+            cols,
+            r0,
+            c0,
+            k: vec![0.0; sr * sc],
+            f: vec![0.0; (sr + 1) * (sc + 1)],
+            u: vec![0.0; (sr + 1) * (sc + 1)],
+        });
+        mg
+    }
+
+    /// The hierarchy on exactly this mesh.
+    fn new_on(
+        rows: usize,
+        cols: usize,
+        held: &[bool],
+        active: &[bool],
+        interpolation: Interpolation,
+    ) -> Multigrid {
+        // A grid small enough to be the coarsest keeps a stored stencil (its
+        // dense factor is built from it); otherwise the finest level works
+        // from the element conductivities.
+        let single = (rows + 1) * (cols + 1) <= COARSEST_NODES;
+        let mut levels = vec![Level::new(rows, cols, !single)];
+        loop {
+            let l = &levels[levels.len() - 1];
+            let (er, ec) = (l.er, l.ec);
+            if (er + 1) * (ec + 1) <= COARSEST_NODES || levels.len() >= 24 {
+                break;
+            }
+            let mut next = Level::new(er.div_ceil(2), ec.div_ceil(2), false);
+            next.elem = vec![[0.0; 16]; next.er * next.ec];
+            levels.push(next);
+        }
+        let ke: [f64; 16] = std::array::from_fn(|s| KE[s / 4][s % 4]);
+        let mut first_mats: Vec<[f64; 16]> = (0..4)
+            .map(|t| {
+                let mut m = [0.0; 16];
+                add_galerkin(&mut m, &ke, &CHILD_P[t]);
+                m
+            })
+            .collect();
+        let fine = &mut levels[0];
+        let mut held_p = vec![true; fine.x.len()];
+        for c in 0..=cols {
+            for r in 0..=rows {
+                held_p[fine.idx(r, c)] = held[c * (rows + 1) + r];
+            }
+        }
+        fine.fixed.clone_from(&held_p);
+        let mut first_terms = Vec::new();
+        if interpolation == Interpolation::Operator {
+            let last = levels.len() - 1;
+            for lv in &mut levels[..last] {
+                let len = lv.x.len();
+                lv.pw = std::array::from_fn(|_| vec![0.0; len]);
+            }
+        } else if levels.len() > 1 {
+            let (fine, coarse) = (&levels[0], &levels[1]);
+            for cr in 0..coarse.er {
+                for cc in 0..coarse.ec {
+                    let terms = std::array::from_fn(|t| {
+                        let (fr, fc) = (2 * cr + t / 2, 2 * cc + t % 2);
+                        if fr >= rows || fc >= cols || !active[fr * cols + fc] {
+                            return (u32::MAX, 0);
+                        }
+                        let e = (fr * cols + fc) as u32;
+                        let held = LOCAL.map(|(dr, dc)| fine.fixed[fine.idx(fr + dr, fc + dc)]);
+                        if !held.contains(&true) {
+                            return (e, t as u32);
+                        }
+                        // KE without the held nodes' rows and columns.
+                        let mut child = ke;
+                        for (a, &ha) in held.iter().enumerate() {
+                            if ha {
+                                for b in 0..4 {
+                                    child[a * 4 + b] = 0.0;
+                                    child[b * 4 + a] = 0.0;
+                                }
+                            }
+                        }
+                        let mut m = [0.0; 16];
+                        add_galerkin(&mut m, &child, &CHILD_P[t]);
+                        first_mats.push(m);
+                        (e, (first_mats.len() - 1) as u32)
+                    });
+                    first_terms.push(terms);
+                }
+            }
+        }
+        let n = levels[0].x.len();
+        let coarse = &levels[levels.len() - 1];
+        let coarse_nodes: Vec<usize> = coarse.columns().flatten().collect();
+        let cn = coarse_nodes.len();
+        Multigrid {
+            rows,
+            cols,
+            crop: None,
+            interpolation,
+            levels,
+            first_terms,
+            first_mats,
+            held: held_p,
+            active: active.to_vec(),
+            coarse_nodes,
+            coarse_l: vec![0.0; cn * cn],
+            u: vec![0.0; n],
+            f: vec![0.0; n],
+            r: vec![0.0; n],
+            z: vec![0.0; n],
+            p: vec![0.0; n],
+            q: vec![0.0; n],
+            last_cg_iterations: 0,
+            gamma: if interpolation == Interpolation::Operator {
+                2
+            } else {
+                1
+            },
+        }
+    }
+
+    /// The interpolation between its grids.
+    pub fn interpolation(&self) -> Interpolation {
+        self.interpolation
+    }
+
+    /// Grids in the hierarchy.
+    pub fn level_count(&self) -> usize {
+        self.levels.len()
+    }
+
+    /// Rebuilds every level's operator for element conductivities `k`
+    /// (row-major over the leg's mesh; inactive elements are ignored).
+    pub fn update(&mut self, k: &[f64]) -> Result<(), String> {
+        let Some(mut crop) = self.crop.take() else {
+            return self.update_on(k);
+        };
+        let (sr, sc) = (self.rows, self.cols);
+        for r in 0..sr {
+            let s = (r + crop.r0) * crop.cols + crop.c0;
+            crop.k[r * sc..(r + 1) * sc].copy_from_slice(&k[s..s + sc]);
+        }
+        let out = self.update_on(&crop.k);
+        self.crop = Some(crop);
+        out
+    }
+
+    fn update_on(&mut self, k: &[f64]) -> Result<(), String> {
+        let (rows, cols) = (self.rows, self.cols);
+        if !self.levels[0].kel.is_empty() {
+            let fine = &mut self.levels[0];
+            for r in 0..rows {
+                for c in 0..cols {
+                    let e = r * cols + c;
+                    let i = fine.idx(r, c);
+                    fine.kel[i] = if self.active[e] { k[e] } else { 0.0 };
+                }
+            }
+            let d = KE[0][0];
+            for c in 0..=cols {
+                for r in 0..=rows {
+                    let i = fine.idx(r, c);
+                    let s = fine.stride;
+                    let diag =
+                        d * (fine.kel[i - s - 1] + fine.kel[i - s] + fine.kel[i - 1] + fine.kel[i]);
+                    let free = !self.held[i] && diag > 0.0;
+                    fine.free[i] = if free { 1.0 } else { 0.0 };
+                    fine.inv_diag[i] = if free { 1.0 / diag } else { 0.0 };
+                }
+            }
+        } else {
+            // Fine stencil: each node gathers from its four elements.
+            let fine = &mut self.levels[0];
+            let ke = |r: isize, c: isize| -> f64 {
+                if r < 0 || c < 0 || r >= rows as isize || c >= cols as isize {
+                    return 0.0;
+                }
+                let e = r as usize * cols + c as usize;
+                if self.active[e] { k[e] } else { 0.0 }
+            };
+            for c in 0..=cols {
+                for r in 0..=rows {
+                    let i = fine.idx(r, c);
+                    if self.held[i] {
+                        for (j, soa) in fine.soa.iter_mut().enumerate() {
+                            soa[i] = if j == 4 { 1.0 } else { 0.0 };
+                        }
+                        continue;
+                    }
+                    let (ri, ci) = (r as isize, c as isize);
+                    let (nw, ne, sw, se) = (
+                        ke(ri - 1, ci - 1),
+                        ke(ri - 1, ci),
+                        ke(ri, ci - 1),
+                        ke(ri, ci),
+                    );
+                    let mut s = element_stencil(nw, ne, sw, se);
+                    let off = fine.offsets();
+                    for j in 0..9 {
+                        if j != 4 && self.held[(i as isize + off[j]) as usize] {
+                            s[j] = 0.0;
+                        }
+                    }
+                    if s[4] <= 0.0 {
+                        s = [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+                    }
+                    for (soa, &v) in fine.soa.iter_mut().zip(&s) {
+                        soa[i] = v;
+                    }
+                }
+            }
+            fine.finish();
+        }
+        if self.interpolation == Interpolation::Operator {
+            for l in 1..self.levels.len() {
+                let (fine_levels, coarse_levels) = self.levels.split_at_mut(l);
+                let (fine, coarse) = (&mut fine_levels[l - 1], &mut coarse_levels[0]);
+                fine.operator_weights();
+                galerkin_operator(fine, coarse);
+                coarse.stencil_from_elements();
+            }
+            return self.factor_coarsest();
+        }
+        // Level 1 from the fine elements, then each level from the one above.
+        for l in 1..self.levels.len() {
+            let (fine_levels, coarse_levels) = self.levels.split_at_mut(l);
+            let (fine, coarse) = (&fine_levels[l - 1], &mut coarse_levels[0]);
+            if l == 1 {
+                // Each child's P^T KE P (held nodes masked) was made once:
+                // only its conductivity changes between iterations.
+                let (terms, mats) = (&self.first_terms, &self.first_mats);
+                simd(
+                    #[inline(always)]
+                    || {
+                        for (m, terms) in coarse.elem.iter_mut().zip(terms) {
+                            let mut acc = [0.0; 16];
+                            for &(e, id) in terms {
+                                if e != u32::MAX {
+                                    let (ke, mat) = (k[e as usize], &mats[id as usize]);
+                                    for (o, v) in acc.iter_mut().zip(mat) {
+                                        *o += ke * v;
+                                    }
+                                }
+                            }
+                            *m = acc;
+                        }
+                    },
+                );
+            } else {
+                for cr in 0..coarse.er {
+                    for cc in 0..coarse.ec {
+                        let mut m = [0.0; 16];
+                        let (fr, fc) = (2 * cr, 2 * cc);
+                        let (down, right) = (fr + 1 < fine.er, fc + 1 < fine.ec);
+                        let at = |r: usize, c: usize| &fine.elem[r * fine.ec + c];
+                        add_galerkin_child::<0>(&mut m, at(fr, fc));
+                        if right {
+                            add_galerkin_child::<1>(&mut m, at(fr, fc + 1));
+                        }
+                        if down {
+                            add_galerkin_child::<2>(&mut m, at(fr + 1, fc));
+                            if right {
+                                add_galerkin_child::<3>(&mut m, at(fr + 1, fc + 1));
+                            }
+                        }
+                        coarse.elem[cr * coarse.ec + cc] = m;
+                    }
+                }
+            }
+            coarse.stencil_from_elements();
+        }
+        self.factor_coarsest()
+    }
+
+    /// Dense Cholesky of the coarsest operator over its interior nodes.
+    fn factor_coarsest(&mut self) -> Result<(), String> {
+        let lv = &self.levels[self.levels.len() - 1];
+        let n = self.coarse_nodes.len();
+        let mut pos = vec![usize::MAX; lv.x.len()];
+        for (k, &i) in self.coarse_nodes.iter().enumerate() {
+            pos[i] = k;
+        }
+        let l = &mut self.coarse_l;
+        l.fill(0.0);
+        let off = lv.offsets();
+        for (row, &i) in self.coarse_nodes.iter().enumerate() {
+            for (j, &o) in off.iter().enumerate() {
+                let nb = (i as isize + o) as usize;
+                if pos[nb] != usize::MAX {
+                    l[row * n + pos[nb]] += lv.soa[j][i];
+                }
+            }
+        }
+        for j in 0..n {
+            let mut d = l[j * n + j];
+            for k in 0..j {
+                d -= l[j * n + k] * l[j * n + k];
+            }
+            if d.is_nan() || d <= 0.0 {
+                return Err("the coarsest multigrid operator is not positive definite".into());
+            }
+            let d = d.sqrt();
+            l[j * n + j] = d;
+            for i in j + 1..n {
+                let mut s = l[i * n + j];
+                for k in 0..j {
+                    s -= l[i * n + k] * l[j * n + k];
+                }
+                l[i * n + j] = s / d;
+            }
+        }
+        Ok(())
+    }
+
+    fn solve_coarsest(&mut self) {
+        let last = self.levels.len() - 1;
+        let n = self.coarse_nodes.len();
+        let l = &self.coarse_l;
+        let lv = &mut self.levels[last];
+        let mut y: Vec<f64> = self.coarse_nodes.iter().map(|&i| lv.b[i]).collect();
+        for i in 0..n {
+            let mut s = y[i];
+            for k in 0..i {
+                s -= l[i * n + k] * y[k];
+            }
+            y[i] = s / l[i * n + i];
+        }
+        for i in (0..n).rev() {
+            let mut s = y[i];
+            for k in i + 1..n {
+                s -= l[k * n + i] * y[k];
+            }
+            y[i] = s / l[i * n + i];
+        }
+        for (k, &i) in self.coarse_nodes.iter().enumerate() {
+            lv.x[i] = if lv.fixed[i] { 0.0 } else { y[k] };
+        }
+    }
+
+    /// One V-cycle on level `l` for its `b`, from `x = 0`.
+    fn vcycle(&mut self, l: usize) {
+        self.cycle(l, true);
+    }
+
+    /// One cycle on level `l` for its `b`, from `x = 0` (`zero`) or from its
+    /// current `x` (a W-cycle's second visit): a forward sweep, the coarse
+    /// correction by [`Multigrid::gamma`] cycles of the next level, a
+    /// backward sweep. Symmetric, so CG may use it.
+    fn cycle(&mut self, l: usize, zero: bool) {
+        if l + 1 == self.levels.len() {
+            self.solve_coarsest();
+            return;
+        }
+        {
+            let lv = &mut self.levels[l];
+            let mut r = std::mem::take(&mut lv.r);
+            if zero {
+                lv.gauss_seidel_from_zero();
+                lv.residual_after_forward(&mut r);
+            } else {
+                lv.gauss_seidel(true);
+                lv.apply(&lv.x, &mut r);
+                for (r, b) in r.iter_mut().zip(&lv.b) {
+                    *r = b - *r;
+                }
+            }
+            lv.r = r;
+        }
+        let operator = self.interpolation == Interpolation::Operator;
+        {
+            let (fl, cl) = self.levels.split_at_mut(l + 1);
+            if operator {
+                restrict_operator(&fl[l], &mut cl[0]);
+            } else {
+                restrict(&fl[l], &mut cl[0]);
+            }
+        }
+        self.cycle(l + 1, true);
+        if l + 2 < self.levels.len() {
+            for _ in 1..self.gamma {
+                self.cycle(l + 1, false);
+            }
+        }
+        let (fl, cl) = self.levels.split_at_mut(l + 1);
+        let fine = &mut fl[l];
+        if operator {
+            prolong_operator(&cl[0], fine);
+        } else {
+            prolong_add(&cl[0], fine);
+        }
+        // Then smooth backwards.
+        fine.gauss_seidel(false);
+    }
+
+    /// The preconditioner: z = M^-1 r (one V-cycle from 0).
+    fn precondition(&mut self) {
+        // The fine level reads r as its right-hand side and leaves z as its
+        // solution: swapped in and out, not copied.
+        std::mem::swap(&mut self.r, &mut self.levels[0].b);
+        self.vcycle(0);
+        std::mem::swap(&mut self.r, &mut self.levels[0].b);
+        std::mem::swap(&mut self.z, &mut self.levels[0].x);
+    }
+
+    /// Solves `A u = f` by PCG, warm-started from `u` (node arrays over the
+    /// leg's mesh, held nodes 0), until `|r| <= rel_tol |f|` or `max_iter`.
+    /// `cancelled` is asked between iterations.
+    pub fn solve(
+        &mut self,
+        f: &[f64],
+        u: &mut [f64],
+        rel_tol: f64,
+        max_iter: usize,
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> CgOutcome {
+        let Some(mut crop) = self.crop.take() else {
+            return self.solve_on(f, u, rel_tol, max_iter, cancelled);
+        };
+        let (sr, sc) = (self.rows, self.cols);
+        let full = crop.rows + 1;
+        for c in 0..=sc {
+            let s = (c + crop.c0) * full + crop.r0;
+            crop.f[c * (sr + 1)..(c + 1) * (sr + 1)].copy_from_slice(&f[s..s + sr + 1]);
+            crop.u[c * (sr + 1)..(c + 1) * (sr + 1)].copy_from_slice(&u[s..s + sr + 1]);
+        }
+        let out = self.solve_on(&crop.f, &mut crop.u, rel_tol, max_iter, cancelled);
+        // Outside the box every node is held: 0.
+        u.fill(0.0);
+        for c in 0..=sc {
+            let s = (c + crop.c0) * full + crop.r0;
+            u[s..s + sr + 1].copy_from_slice(&crop.u[c * (sr + 1)..(c + 1) * (sr + 1)]);
+        }
+        self.crop = Some(crop);
+        out
+    }
+
+    fn solve_on(
+        &mut self,
+        f: &[f64],
+        u: &mut [f64],
+        rel_tol: f64,
+        max_iter: usize,
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> CgOutcome {
+        let rows = self.rows;
+        let fine = &self.levels[0];
+        for c in 0..=self.cols {
+            for r in 0..=rows {
+                let (i, n) = (fine.idx(r, c), c * (rows + 1) + r);
+                let held = self.held[i];
+                self.f[i] = if held { 0.0 } else { f[n] };
+                self.u[i] = if held { 0.0 } else { u[n] };
+            }
+        }
+        // Every vector is 0 at ghosts and held nodes: dots run over whole arrays.
+        let fnorm = dot(&self.f, &self.f).sqrt().max(f64::MIN_POSITIVE);
+        self.levels[0].apply(&self.u, &mut self.q);
+        // Held nodes and ghosts: f = 0 and u = 0, so r = 0 there too.
+        for ((r, f), q) in self.r.iter_mut().zip(&self.f).zip(&self.q) {
+            *r = f - q;
+        }
+        let mut converged = dot(&self.r, &self.r).sqrt() <= rel_tol * fnorm;
+        let mut it = 0;
+        if !converged {
+            self.precondition();
+            self.p.copy_from_slice(&self.z);
+            let mut rz = dot(&self.r, &self.z);
+            while it < max_iter {
+                if cancelled() {
+                    return CgOutcome::Cancelled;
+                }
+                it += 1;
+                self.levels[0].apply(&self.p, &mut self.q);
+                let pq = dot(&self.p, &self.q);
+                if pq.is_nan() || pq <= 0.0 {
+                    break;
+                }
+                let alpha = rz / pq;
+                let rr = step(alpha, &self.p, &self.q, &mut self.u, &mut self.r);
+                if rr.sqrt() <= rel_tol * fnorm {
+                    converged = true;
+                    break;
+                }
+                self.precondition();
+                let rz_new = dot(&self.r, &self.z);
+                let beta = rz_new / rz;
+                rz = rz_new;
+                simd(
+                    #[inline(always)]
+                    || {
+                        for (p, z) in self.p.iter_mut().zip(&self.z) {
+                            *p = z + beta * *p;
+                        }
+                    },
+                );
+            }
+        }
+        let fine = &self.levels[0];
+        for c in 0..=self.cols {
+            for r in 0..=rows {
+                u[c * (rows + 1) + r] = self.u[fine.idx(r, c)];
+            }
+        }
+        self.last_cg_iterations = it;
+        if converged {
+            CgOutcome::Converged
+        } else {
+            CgOutcome::NotConverged
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planner::tom::fe::System;
+
+    /// A small deterministic generator.
+    fn lcg(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// MG-PCG against the direct Cholesky solve on random SIMP fields, odd and
+    /// even sizes, with held nodes and insulating elements.
+    #[test]
+    fn matches_the_direct_solve() {
+        let mut st = 3u64;
+        // The last two conduct only inside a box (the hierarchy covers it alone).
+        for &(rows, cols, boxed) in &[
+            (7, 5, false),
+            (40, 40, false),
+            (33, 61, false),
+            (64, 17, false),
+            (40, 40, true),
+            (37, 52, true),
+        ] {
+            let ne = rows * cols;
+            let nodes = (rows + 1) * (cols + 1);
+            let inside = |e: usize| {
+                let (r, c) = (e / cols, e % cols);
+                !boxed || (5..rows - 7).contains(&r) && (9..cols - 4).contains(&c)
+            };
+            let active: Vec<bool> = (0..ne).map(|e| lcg(&mut st) > 0.1 && inside(e)).collect();
+            let mut held = vec![false; nodes];
+            // Nodes no active element touches are held, as in auto mode.
+            let mut touched = vec![false; nodes];
+            for e in (0..ne).filter(|&e| active[e]) {
+                let (r, c) = (e / cols, e % cols);
+                for (dr, dc) in LOCAL {
+                    touched[(c + dc) * (rows + 1) + r + dr] = true;
+                }
+            }
+            for n in 0..nodes {
+                held[n] = !touched[n] || n == 0 || n == rows + 2 || n == 14 * (rows + 1) + 10;
+            }
+            let k: Vec<f64> = (0..ne)
+                .map(|_| 1e-3 + 0.999 * lcg(&mut st).powi(3))
+                .collect();
+            let f: Vec<f64> = (0..nodes)
+                .map(|n| if held[n] { 0.0 } else { 0.01 + lcg(&mut st) })
+                .collect();
+            let mut sys = System::new(rows, cols, &held, &active).unwrap();
+            sys.assemble(&k);
+            sys.factorize().unwrap();
+            let mut uf: Vec<f64> = (0..sys.n).map(|_| 0.0).collect();
+            for (n, &fv) in f.iter().enumerate() {
+                if let Some(i) = sys.free(n) {
+                    uf[i] = fv;
+                }
+            }
+            sys.solve_direct(&mut uf);
+            for interpolation in [Interpolation::Bilinear, Interpolation::Operator] {
+                let mut mg = Multigrid::new(rows, cols, &held, &active, interpolation);
+                mg.update(&k).unwrap();
+                let mut u = vec![0.0; nodes];
+                let out = mg.solve(&f, &mut u, 1e-12, 200, &mut || false);
+                assert_eq!(out, CgOutcome::Converged, "{rows}x{cols} {interpolation:?}");
+                let scale = uf.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                for (n, &un) in u.iter().enumerate() {
+                    let want = sys.free(n).map_or(0.0, |i| uf[i]);
+                    assert!(
+                        (un - want).abs() <= 1e-8 * scale,
+                        "{rows}x{cols} {interpolation:?} node {n}: {un} vs {want}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// CG iterations to 1e-8 from a zero start (at most 500, `None` beyond)
+    /// on a `rows` x `cols` element grid with these obstacle elements and
+    /// conductivities `k`, a uniform load, set up as auto mode sets up a leg
+    /// from element `start` (`optimize::insulated`; its nodes held).
+    fn cg_iterations(
+        rows: usize,
+        cols: usize,
+        obstacle: &[bool],
+        k: &[f64],
+        start: usize,
+        interpolation: Interpolation,
+    ) -> Option<usize> {
+        use crate::planner::tom::optimize::{element_nodes, insulated};
+        let start = (start / cols, start % cols);
+        let (active, mut held) = insulated(rows, cols, obstacle, start);
+        for n in element_nodes(rows, start) {
+            held[n] = true;
+        }
+        let f: Vec<f64> = held.iter().map(|&h| if h { 0.0 } else { 0.01 }).collect();
+        let mut mg = Multigrid::new(rows, cols, &held, &active, interpolation);
+        mg.update(k).ok()?;
+        let mut u = vec![0.0; held.len()];
+        let out = mg.solve(&f, &mut u, 1e-8, 500, &mut || false);
+        (out == CgOutcome::Converged).then_some(mg.last_cg_iterations)
+    }
+
+    /// Bilinear and operator-dependent interpolation's CG iterations.
+    fn both(
+        rows: usize,
+        cols: usize,
+        obstacle: &[bool],
+        k: &[f64],
+        start: usize,
+    ) -> (Option<usize>, Option<usize>) {
+        (
+            cg_iterations(rows, cols, obstacle, k, start, Interpolation::Bilinear),
+            cg_iterations(rows, cols, obstacle, k, start, Interpolation::Operator),
+        )
+    }
+
+    /// Thin walls: shelves one element thick with a one-element gap at
+    /// alternate ends (a serpentine), where bilinear weights carry a
+    /// correction straight through each shelf and operator-dependent ones do
+    /// not; racks with a gap every 16 elements; and the shipped depot scan, on a uniform field and on a SIMP-like one
+    /// (solid material, 1, along A*'s path and 2 cells around it, the floor
+    /// 0.001 elsewhere). The README's section on the solver quotes these
+    /// counts; the test checks it says what they are.
+    #[test]
+    fn operator_interpolation_follows_thin_walls() {
+        let fmt =
+            |n: Option<usize>| n.map_or("no convergence in 500".to_string(), |n| n.to_string());
+        let shelves = |gap: &dyn Fn(usize, usize) -> bool| {
+            let (rows, cols) = (95, 128);
+            let shelf: Vec<bool> = (0..rows * cols)
+                .map(|e| {
+                    let (r, c) = (e / cols, e % cols);
+                    r % 4 == 3 && !gap(r, c)
+                })
+                .collect();
+            both(rows, cols, &shelf, &vec![1.0; rows * cols], 0)
+        };
+        // A gap at the right end of every other shelf, at the left of the rest.
+        let serpentine = shelves(&|r, c| {
+            if (r / 4).is_multiple_of(2) {
+                c + 1 == 128
+            } else {
+                c == 0
+            }
+        });
+        let racks = shelves(&|_, c| c % 16 == 15);
+        let (bilinear, operator) = (serpentine.0.unwrap_or(500), serpentine.1.unwrap_or(500));
+        assert!(
+            10 * operator <= 6 * bilinear,
+            "bilinear {bilinear}, operator {operator} CG iterations"
+        );
+        // The depot, cells as elements.
+        let map = crate::io::read_map(
+            std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/maps/nav2_depot.map")),
+            Default::default(),
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        let (rows, cols) = (map.rows(), map.cols());
+        let obstacle: Vec<bool> = map
+            .cells()
+            .iter()
+            .map(|&c| c == crate::map::Cell::Obstacle)
+            .collect();
+        let problem = map.problem().unwrap_or_else(|e| panic!("{e}"));
+        let start = map.index(problem.start);
+        let uniform = both(rows, cols, &obstacle, &vec![1.0; rows * cols], start);
+        let path = crate::planner::plan(
+            &problem,
+            &crate::planner::PlannerSpec::AStar(Default::default()),
+            &mut crate::planner::NoObserver,
+        )
+        .unwrap_or_else(|e| panic!("{e}"))
+        .path;
+        let mut k = vec![1e-3; rows * cols];
+        for &(r, c) in &path {
+            for rr in r.saturating_sub(2)..(r + 3).min(rows) {
+                for cc in c.saturating_sub(2)..(c + 3).min(cols) {
+                    k[rr * cols + cc] = 1.0;
+                }
+            }
+        }
+        let simp = both(rows, cols, &obstacle, &k, start);
+        assert!(
+            uniform.1.is_some() && simp.1.is_some(),
+            "{uniform:?} {simp:?}"
+        );
+        let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md"))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let readme = readme.split_whitespace().collect::<Vec<_>>().join(" ");
+        let said = format!(
+            "on the depot {} against {} CG iterations on a uniform field and {} against {} on a \
+             SIMP-like one; on a serpentine of shelves one element thick {} against {} \
+             (`operator_interpolation_follows_thin_walls`); on racks with a one-element gap every \
+             16 elements {} against {}",
+            fmt(uniform.1),
+            fmt(uniform.0),
+            fmt(simp.1),
+            fmt(simp.0),
+            fmt(serpentine.1),
+            fmt(serpentine.0),
+            fmt(racks.1),
+            fmt(racks.0),
+        );
+        assert!(readme.contains(&said), "the README should say: {said}");
+    }
+}

@@ -1,0 +1,252 @@
+//! Moving corrections between grids: operator-dependent weights (black box
+//! multigrid) and the bilinear restriction and prolongation.
+
+use super::kernels::simd;
+use super::level::{LOCAL, Level, element_stencil};
+
+/// Operator-dependent interpolation (Dendy's "black box multigrid"): the
+/// weights follow the fine operator, so a correction reaches a fine node only
+/// through the elements that conduct to it. Bilinear weights pass a coarse
+/// correction straight through a wall of insulating elements (its two sides
+/// are one coarse node apart), which is why geometric multigrid stalls on
+/// walled-off maps; these weights are 0 across such a wall and reduce to the
+/// bilinear ones where the conductivity is uniform.
+impl Level {
+    /// Node `i`'s 9-point stencil (order `(dc+1)*3 + (dr+1)`), with the
+    /// couplings to held nodes left out (they are 0 in every correction).
+    #[inline(always)]
+    pub(super) fn stencil_at(&self, i: usize) -> [f64; 9] {
+        if self.kel.is_empty() {
+            return std::array::from_fn(|j| self.soa[j][i]);
+        }
+        let s = self.stride;
+        let (nw, sw, ne, se) = (
+            self.kel[i - s - 1],
+            self.kel[i - s],
+            self.kel[i - 1],
+            self.kel[i],
+        );
+        let mut st = element_stencil(nw, ne, sw, se);
+        for (j, o) in self.offsets().into_iter().enumerate() {
+            if j != 4 && self.fixed[(i as isize + o) as usize] {
+                st[j] = 0.0;
+            }
+        }
+        st
+    }
+
+    /// The interpolation weights [`Level::pw`] from this level's operator.
+    /// A node on a coarse node takes its value; a node between two coarse
+    /// nodes takes the 1-D weights of its stencil collapsed across the line
+    /// joining them; a node between four solves its own stencil's equation
+    /// with its neighbours' interpolated values.
+    pub(super) fn operator_weights(&mut self) {
+        let mut pw = std::mem::take(&mut self.pw);
+        for w in pw.iter_mut() {
+            w.fill(0.0);
+        }
+        let free = |lv: &Level, i: usize| !lv.fixed[i] && lv.free[i] > 0.0;
+        for c in 0..=self.ec {
+            for r in 0..=self.er {
+                let i = self.idx(r, c);
+                if !free(self, i) {
+                    continue;
+                }
+                match (r % 2, c % 2) {
+                    (0, 0) => pw[0][i] = 1.0,
+                    (0, _) => {
+                        // Between (R, C) and (R, C + 1): collapse the columns.
+                        let st = self.stencil_at(i);
+                        let mid = st[3] + st[4] + st[5];
+                        if mid > 0.0 {
+                            pw[0][i] = -(st[0] + st[1] + st[2]) / mid;
+                            pw[1][i] = -(st[6] + st[7] + st[8]) / mid;
+                        }
+                    }
+                    (_, 0) => {
+                        // Between (R, C) and (R + 1, C): collapse the rows.
+                        let st = self.stencil_at(i);
+                        let mid = st[1] + st[4] + st[7];
+                        if mid > 0.0 {
+                            pw[0][i] = -(st[0] + st[3] + st[6]) / mid;
+                            pw[2][i] = -(st[2] + st[5] + st[8]) / mid;
+                        }
+                    }
+                    _ => {}
+                }
+            }
+        }
+        let s = self.stride;
+        for c in (1..=self.ec).step_by(2) {
+            for r in (1..=self.er).step_by(2) {
+                let i = self.idx(r, c);
+                if !free(self, i) {
+                    continue;
+                }
+                let st = self.stencil_at(i);
+                if st[4] <= 0.0 {
+                    continue;
+                }
+                // Neighbours above, below (edge nodes between two coarse
+                // nodes of a row), left and right (of a column).
+                let (n, so, w, e) = (i - 1, i + 1, i - s, i + s);
+                let inv = -1.0 / st[4];
+                pw[0][i] = inv * (st[0] + st[3] * pw[0][n] + st[1] * pw[0][w]);
+                pw[1][i] = inv * (st[6] + st[3] * pw[1][n] + st[7] * pw[0][e]);
+                pw[2][i] = inv * (st[2] + st[5] * pw[0][so] + st[1] * pw[2][w]);
+                pw[3][i] = inv * (st[8] + st[5] * pw[1][so] + st[7] * pw[2][e]);
+            }
+        }
+        self.pw = pw;
+    }
+
+    /// The piece of `P` for fine element `(fr, fc)` inside coarse element
+    /// `(cr, cc)`: `p[a][I]`, the weight of coarse-element node `I` in the
+    /// fine element's node `a` (both in [`LOCAL`] order).
+    #[inline(always)]
+    pub(super) fn child_p(
+        &self,
+        (fr, fc): (usize, usize),
+        (cr, cc): (usize, usize),
+    ) -> [[f64; 4]; 4] {
+        // LOCAL index of (row, column) in {0, 1}^2.
+        const AT: [[usize; 2]; 2] = [[0, 1], [3, 2]];
+        let mut p = [[0.0; 4]; 4];
+        for (a, &(dr, dc)) in LOCAL.iter().enumerate() {
+            let (nr, nc) = (fr + dr, fc + dc);
+            let i = self.idx(nr, nc);
+            let (br, bc) = (nr / 2 - cr, nc / 2 - cc);
+            for (q, w) in self.pw.iter().enumerate() {
+                let (lr, lc) = (br + q / 2, bc + q % 2);
+                if w[i] != 0.0 && lr < 2 && lc < 2 {
+                    p[a][AT[lr][lc]] = w[i];
+                }
+            }
+        }
+        p
+    }
+}
+
+/// `P^T` with operator-dependent weights: `b_c(R, C)` sums the fine residuals
+/// of the 3x3 nodes around `(2R, 2C)`, each by its weight towards `(R, C)`.
+pub(super) fn restrict_operator(fine: &Level, coarse: &mut Level) {
+    let fs = fine.stride;
+    for cc in 0..=coarse.ec {
+        let cs = coarse.idx(0, cc);
+        for cr in 0..=coarse.er {
+            let mut b = 0.0;
+            for dc in 0..3 {
+                // Fine column 2cc - 1 + dc is padded column 2cc + dc; the
+                // left one sees (R, C) as its right-hand parent.
+                let colbit = usize::from(dc == 0);
+                let base = (2 * cc + dc) * fs + 2 * cr;
+                for dr in 0..3 {
+                    let rowbit = usize::from(dr == 0);
+                    let i = base + dr;
+                    b += fine.pw[2 * rowbit + colbit][i] * fine.r[i];
+                }
+            }
+            coarse.b[cs + cr] = b * coarse.free[cs + cr];
+        }
+    }
+}
+
+/// `P` with operator-dependent weights, added to the fine solution.
+pub(super) fn prolong_operator(coarse: &Level, fine: &mut Level) {
+    let [w0, w1, w2, w3] = &fine.pw;
+    for c in 0..=fine.ec {
+        let (c0, c1) = (coarse.idx(0, c / 2), coarse.idx(0, c / 2 + 1));
+        let s = fine.idx(0, c);
+        for r in 0..=fine.er {
+            let (i, rr) = (s + r, r / 2);
+            let e = w0[i] * coarse.x[c0 + rr]
+                + w1[i] * coarse.x[c1 + rr]
+                + w2[i] * coarse.x[c0 + rr + 1]
+                + w3[i] * coarse.x[c1 + rr + 1];
+            fine.x[i] += e;
+        }
+    }
+}
+
+/// The restriction (`P^T`): `b_c(R, C)` = the fine residuals of the 3x3 nodes
+/// around `(2R, 2C)`, weights 1/2 and 1 each way; the three fine columns are
+/// combined first (a vectorisable pass), then the rows. Ghost residuals are 0.
+pub(super) fn restrict(fine: &Level, coarse: &mut Level) {
+    simd(
+        #[inline(always)]
+        || restrict_body(fine, coarse),
+    );
+}
+
+#[inline(always)]
+pub(super) fn restrict_body(fine: &Level, coarse: &mut Level) {
+    let fs = fine.stride;
+    let mut t = std::mem::take(&mut coarse.tmp);
+    if t.len() < fs {
+        t.resize(fs, 0.0);
+    }
+    for cc in 0..=coarse.ec {
+        // Fine column 2cc - 1 is padded column 2cc.
+        let o = 2 * cc * fs;
+        let (left, mid, right) = (
+            &fine.r[o..o + fs],
+            &fine.r[o + fs..o + 2 * fs],
+            &fine.r[o + 2 * fs..o + 3 * fs],
+        );
+        for i in 0..fs {
+            t[i] = 0.5 * (left[i] + right[i]) + mid[i];
+        }
+        let cs = coarse.idx(0, cc);
+        let (b, free) = (
+            &mut coarse.b[cs..cs + coarse.er + 1],
+            &coarse.free[cs..cs + coarse.er + 1],
+        );
+        // Fine row 2R - 1 is padded row 2R.
+        for (cr, (b, &m)) in b.iter_mut().zip(free).enumerate() {
+            *b = (0.5 * (t[2 * cr] + t[2 * cr + 2]) + t[2 * cr + 1]) * m;
+        }
+    }
+    coarse.tmp = t;
+}
+
+/// The bilinear prolongation (`P`), added to the fine solution: the coarse
+/// column (or the mean of two) first, then along the fine column.
+pub(super) fn prolong_add(coarse: &Level, fine: &mut Level) {
+    simd(
+        #[inline(always)]
+        || prolong_body(coarse, fine),
+    );
+}
+
+#[inline(always)]
+pub(super) fn prolong_body(coarse: &Level, fine: &mut Level) {
+    let nc = coarse.er + 1;
+    let mut t = std::mem::take(&mut fine.tmp);
+    if t.len() < nc {
+        t.resize(nc, 0.0);
+    }
+    for c in 0..=fine.ec {
+        let s0 = coarse.idx(0, c / 2);
+        if c % 2 == 0 {
+            t[..nc].copy_from_slice(&coarse.x[s0..s0 + nc]);
+        } else {
+            let s1 = coarse.idx(0, c / 2 + 1);
+            let (x0, x1) = (&coarse.x[s0..s0 + nc], &coarse.x[s1..s1 + nc]);
+            for k in 0..nc {
+                t[k] = 0.5 * (x0[k] + x1[k]);
+            }
+        }
+        let fsr = fine.idx(0, c);
+        let n = fine.er + 1;
+        let (x, free) = (&mut fine.x[fsr..fsr + n], &fine.free[fsr..fsr + n]);
+        for r in 0..n {
+            let e = if r % 2 == 0 {
+                t[r / 2]
+            } else {
+                0.5 * (t[r / 2] + t[r / 2 + 1])
+            };
+            x[r] += e * free[r];
+        }
+    }
+    fine.tmp = t;
+}

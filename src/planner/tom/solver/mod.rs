@@ -1,0 +1,158 @@
+//! TOM's linear solvers: the direct sparse Cholesky ([`super::fe::System`]),
+//! CG preconditioned by its last factor, and multigrid-preconditioned CG
+//! ([`mg`]). `FeSolver` is the one a leg set up, behind one `solve`.
+
+pub mod mg;
+
+use super::Timing;
+use super::fe::{Stopped, System, factorize_cancellable};
+use crate::planner::{Observer, PlanError};
+use mg::{CgOutcome, Multigrid};
+use std::time::Instant;
+
+/// Multigrid CG stops at `|r| <= MG_REL_TOL |f|`, in every mode and at every
+/// size. Seed mode's fields must match the study's to 1e-6; measured against
+/// the direct solver (ryu2_refined 120 and 240, every iteration), the largest
+/// density difference follows the tolerance: 1e-10 -> 1.2e-9, 1e-8 -> 1.0e-8,
+/// 1e-7 -> 1.5e-7, 1e-6 -> 1.4e-6. 1e-8 keeps a hundredfold margin and takes
+/// 16 % fewer CG iterations than 1e-10 (240x240 seed: 369 instead of 440).
+/// A rule on the energy of the last CG step (the change in the solution)
+/// gave the same accuracy for the same work (1e-8: 347 iterations, 2.1e-8).
+pub(super) const MG_REL_TOL: f64 = 1e-8;
+
+/// CG iterations after which multigrid gives up on a solve (and the leg falls
+/// back to the direct solver); a good solve takes 5-20.
+pub(super) const MG_MAX_CG: usize = 150;
+
+/// CG iterations of one solve above which `auto` gives the rest of the leg to
+/// operator-dependent interpolation (a good multigrid solve takes 5-20; the
+/// full-resolution arena's insulated layout took ~150 with bilinear weights).
+pub(super) const AUTO_MG_SLOW_CG: usize = 40;
+
+/// A stopped piece of solver work as the planner's error.
+pub(super) fn plan_error(e: Stopped) -> PlanError {
+    match e {
+        Stopped::Cancelled => PlanError::Cancelled,
+        Stopped::Failed(m) => PlanError::Numerical(m),
+    }
+}
+
+/// The linear solver of one leg, set up once.
+pub(super) enum FeSolver {
+    /// Sparse Cholesky (refactorised each iteration), or CG preconditioned by
+    /// the last factor (`recycled`).
+    Direct {
+        /// `None` only while a factorisation has it (or after one was cancelled).
+        system: Option<Box<System>>,
+        recycled: bool,
+        f: Vec<f64>,
+        u_free: Vec<f64>,
+    },
+    /// Multigrid-preconditioned CG on the node grid, warm-started.
+    Multigrid { mg: Box<Multigrid> },
+}
+
+impl FeSolver {
+    /// The direct solver (or the recycled-factor CG) for this mesh and load.
+    pub(super) fn direct(
+        rows: usize,
+        cols: usize,
+        held: &[bool],
+        active: &[bool],
+        load: &[f64],
+        recycled: bool,
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> Result<FeSolver, PlanError> {
+        let system =
+            System::new_cancellable(rows, cols, held, active, cancelled).map_err(plan_error)?;
+        let mut f = vec![0.0; system.n];
+        for (n, &l) in load.iter().enumerate() {
+            if let Some(i) = system.free(n) {
+                f[i] = l;
+            }
+        }
+        Ok(FeSolver::Direct {
+            u_free: vec![0.0; system.n],
+            system: Some(system),
+            recycled,
+            f,
+        })
+    }
+
+    /// Solves `K(k) u = load` (node arrays; held nodes give 0).
+    pub(super) fn solve<O: Observer + ?Sized>(
+        &mut self,
+        k: &[f64],
+        load: &[f64],
+        u: &mut [f64],
+        observer: &mut O,
+        timing: &mut Timing,
+    ) -> Result<(), PlanError> {
+        match self {
+            FeSolver::Direct {
+                system,
+                recycled,
+                f,
+                u_free,
+            } => {
+                let mut sys = system.take().ok_or_else(|| {
+                    PlanError::Numerical("the direct solver lost its system".into())
+                })?;
+                let t = Instant::now();
+                sys.assemble(k);
+                timing.assembly_ms += t.elapsed().as_secs_f64() * 1e3;
+                if observer.cancelled() {
+                    return Err(PlanError::Cancelled);
+                }
+                let solved = if *recycled && sys.has_factor() {
+                    let t = Instant::now();
+                    let ok = sys.solve_pcg(f, u_free, 1e-10, 25);
+                    timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
+                    timing.cg_iterations += sys.last_cg_iterations;
+                    ok
+                } else {
+                    false
+                };
+                if !solved {
+                    let t = Instant::now();
+                    sys = factorize_cancellable(sys, &mut || observer.cancelled())
+                        .map_err(plan_error)?;
+                    timing.factor_ms += t.elapsed().as_secs_f64() * 1e3;
+                    timing.factorisations += 1;
+                    if observer.cancelled() {
+                        return Err(PlanError::Cancelled);
+                    }
+                    let t = Instant::now();
+                    u_free.copy_from_slice(f);
+                    sys.solve_direct(u_free);
+                    timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
+                }
+                for (n, un) in u.iter_mut().enumerate() {
+                    *un = sys.free(n).map_or(0.0, |i| u_free[i]);
+                }
+                *system = Some(sys);
+            }
+            FeSolver::Multigrid { mg } => {
+                let t = Instant::now();
+                mg.update(k).map_err(PlanError::Numerical)?;
+                timing.hierarchy_ms += t.elapsed().as_secs_f64() * 1e3;
+                timing.mg_levels = timing.mg_levels.max(mg.level_count());
+                let t = Instant::now();
+                let outcome =
+                    mg.solve(load, u, MG_REL_TOL, MG_MAX_CG, &mut || observer.cancelled());
+                timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
+                timing.cg_iterations += mg.last_cg_iterations;
+                if outcome == CgOutcome::Cancelled {
+                    return Err(PlanError::Cancelled);
+                }
+                if outcome == CgOutcome::NotConverged {
+                    return Err(PlanError::Numerical(format!(
+                        "multigrid CG did not reach {MG_REL_TOL:e} in {} iterations",
+                        mg.last_cg_iterations
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+}
