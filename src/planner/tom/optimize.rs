@@ -242,7 +242,9 @@ struct CoarseStart {
 /// closes a narrow passage at an end (a real map's start in a pocket), the
 /// coarse leg runs between the first and the last coarse cells of the fine
 /// shortest path that the coarse map joins, and the fine path's cells beyond
-/// them are handed over to be painted in.
+/// them are handed over to be painted in. Where forcing the ends' blocks free
+/// joins them through a wall, the run is on the leak-free copy instead
+/// ([`leak_free`]).
 #[allow(clippy::too_many_arguments)]
 fn coarse_start<O: Observer + ?Sized>(
     map: &Map,
@@ -276,11 +278,11 @@ fn coarse_start<O: Observer + ?Sized>(
     let forced = geodesic(&coarse, cs, cg, observer)?;
     // A coarse map that does not keep the leg's way (a passage in the middle
     // closed, a wall opened where an end's block was forced free) says
-    // nothing about the fine field: its channel would run elsewhere. Where the ends do not
-    // join, the leg is anchored on the fine path; where they join too
-    // closely (the shipped depot's ends sit in pockets outside its outer
-    // wall: 292 elements for a fine path of 1335), the coarse copy is built
-    // leak-free (`planner::coarse`).
+    // nothing about the fine field: its channel would run elsewhere. Where
+    // the ends do not join, the leg is anchored on the fine path; where they
+    // join too closely (the shipped depot's ends sit in pockets outside its
+    // outer wall: 292 elements for a fine path of 1335), the coarse copy is
+    // built leak-free (`planner::coarse`).
     let faithful =
         |coarse_geodesic: f64, fine: f64| (2.0 * coarse_geodesic - fine).abs() <= UNFAITHFUL * fine;
     if !faithful(forced, fine_length) {
