@@ -261,12 +261,12 @@ fn coarse_start<O: Observer + ?Sized>(
     };
     // Only this leg's ends matter: other special cells become free.
     coarse.clear_special();
-    let plain = coarse.clone();
     let (cs, cg) = (half(start), half(goal));
     if cs == cg {
         return Ok(Coarse::None);
     }
     // The coarse ends are free cells even where their blocks hold an obstacle.
+    let (was_s, was_g) = (coarse.get(cs), coarse.get(cg));
     coarse.set(cs, Cell::Start);
     coarse.set(cg, Cell::Goal);
     let mut leg = CoarseLeg {
@@ -289,7 +289,12 @@ fn coarse_start<O: Observer + ?Sized>(
         let alternative = if forced.is_finite() {
             leak_free(map, start, goal, path)
         } else {
-            anchored(&plain, path, observer)?.map(|a| (plain, a))
+            for (p, was) in [(cs, was_s), (cg, was_g)] {
+                if let Some(c) = was {
+                    coarse.set(p, c);
+                }
+            }
+            anchored(&coarse, path, observer)?.map(|a| (coarse, a))
         };
         let Some((mut alt, a)) = alternative else {
             return Ok(if forced.is_finite() {
@@ -375,25 +380,31 @@ fn anchored<O: Observer + ?Sized>(
         return Err(PlanError::Cancelled);
     }
     let reach = grid.distances_from(anchor);
-    let joins = |p: Pos| reach[grid.index(half(p))].is_finite();
-    let (Some(first), Some(last)) = (
-        path.iter().position(|&p| joins(p)),
-        path.iter().rposition(|&p| joins(p)),
-    ) else {
+    let Some((first, last, paint)) = beyond(path, |p| reach[grid.index(half(*p))].is_finite())
+    else {
         return Ok(None);
     };
     let (start, goal) = (half(path[first]), half(path[last]));
     if start == goal {
         return Ok(None);
     }
-    let mut paint = path[..first].to_vec();
-    paint.extend_from_slice(&path[last + 1..]);
     Ok(Some(CoarseLeg {
         start,
         goal,
         paint,
         fine_length: path_length(&path[first..=last]),
     }))
+}
+
+/// The first and the last cells of `path` that `joins`, and the path's cells
+/// before the first and after the last (to be painted in); `None` when no
+/// cell joins.
+fn beyond(path: &[Pos], joins: impl Fn(&Pos) -> bool) -> Option<(usize, usize, Vec<Pos>)> {
+    let first = path.iter().position(&joins)?;
+    let last = path.iter().rposition(&joins)?;
+    let mut paint = path[..first].to_vec();
+    paint.extend_from_slice(&path[last + 1..]);
+    Some((first, last, paint))
 }
 
 /// The leg on the leak-free coarse copy of `map` ([`crate::planner::coarse`]):
@@ -410,11 +421,7 @@ fn leak_free(map: &Map, start: Pos, goal: Pos, path: &[Pos]) -> Option<(Map, Coa
         return None;
     }
     coarse.reconnect(&grid, s, g);
-    let covered = |p: &Pos| coarse.in_main(grid.index(*p));
-    let first = path.iter().position(covered)?;
-    let last = path.iter().rposition(covered)?;
-    let mut paint = path[..first].to_vec();
-    paint.extend_from_slice(&path[last + 1..]);
+    let (_, _, paint) = beyond(path, |p| coarse.in_main(grid.index(*p)))?;
     let leg = CoarseLeg {
         start: s,
         goal: g,
@@ -1054,9 +1061,9 @@ fn optimize_from<O: Observer + ?Sized>(
                 && !ends_painted
                 && loop_n + 1 - first >= CARRIED_GRACE
             {
+                // `converged` is false: no length repeated.
                 paint_ends(&leg, &mut d.x, c);
                 ends_painted = true;
-                converged = false;
             }
         }
 
@@ -1089,9 +1096,10 @@ fn optimize_from<O: Observer + ?Sized>(
                     .path
                     .is_some();
                 timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
-                if let Some(c) = coarse
-                    .as_ref()
-                    .filter(|_| !connected && first > 1 && !ends_painted)
+                if !connected
+                    && first > 1
+                    && !ends_painted
+                    && let Some(c) = &coarse
                 {
                     paint_ends(&leg, &mut d.x, c);
                     ends_painted = true;

@@ -11,7 +11,7 @@
 //! traffic of its passes: 240x240 seed 0.89 -> 0.60 s CPU), smoothed by one
 //! forward Gauss-Seidel sweep before and one backward sweep after the coarse
 //! correction (a symmetric V-cycle, so CG may use it; with operator-dependent
-//! weights a W-cycle, see `Multigrid::gamma`); the coarsest grid is solved
+//! weights a W-cycle, see `Multigrid::cycle`); the coarsest grid is solved
 //! by a dense Cholesky factor. A V-cycle starts each level from 0, so
 //! its forward sweep reads only what it has already updated and the residual
 //! after it is `-U x` (the couplings to later nodes): 4 of the 9 stencil terms.
@@ -141,15 +141,6 @@ pub struct Multigrid {
     q: Vec<f64>,
     /// CG iterations of the last solve.
     pub last_cg_iterations: usize,
-    /// Coarse cycles a level: 1, a V-cycle (bilinear weights); 2, a W-cycle
-    /// (operator-dependent ones). Measured on the shipped depot (one solve
-    /// to 1e-8 from 0, uniform field): V 39 CG iterations, 4.7 ms each; W 22,
-    /// 6.2 ms each; two sweeps each way instead of one, 30 (V) and 15 (W) at
-    /// 6.4 and 9.5 ms. Thin walls that the coarse grids cannot follow leave
-    /// error that only the coarse levels' own smoothing removes, and the
-    /// W-cycle smooths them twice. Bilinear maps gain nothing (a W-cycle cost
-    /// the depot 199 CG iterations against the V-cycle's 213, at 1.5x each).
-    gamma: usize,
 }
 
 /// Stop coarsening when a grid has at most this many nodes.
@@ -309,11 +300,6 @@ impl Multigrid {
             p: vec![0.0; n],
             q: vec![0.0; n],
             last_cg_iterations: 0,
-            gamma: if interpolation == Interpolation::Operator {
-                2
-            } else {
-                1
-            },
         }
     }
 
@@ -535,15 +521,19 @@ impl Multigrid {
         }
     }
 
-    /// One V-cycle on level `l` for its `b`, from `x = 0`.
-    fn vcycle(&mut self, l: usize) {
-        self.cycle(l, true);
-    }
-
     /// One cycle on level `l` for its `b`, from `x = 0` (`zero`) or from its
     /// current `x` (a W-cycle's second visit): a forward sweep, the coarse
-    /// correction by [`Multigrid::gamma`] cycles of the next level, a
-    /// backward sweep. Symmetric, so CG may use it.
+    /// correction, a backward sweep. Symmetric, so CG may use it.
+    ///
+    /// The coarse correction is one cycle of the next level with bilinear
+    /// weights (a V-cycle) and two with operator-dependent ones (a W-cycle).
+    /// Measured on the shipped depot (one solve to 1e-8 from 0, uniform
+    /// field): V 39 CG iterations, 4.7 ms each; W 22, 6.2 ms each; two sweeps
+    /// each way instead of one, 30 (V) and 15 (W) at 6.4 and 9.5 ms. Thin
+    /// walls that the coarse grids cannot follow leave error that only the
+    /// coarse levels' own smoothing removes, and the W-cycle smooths them
+    /// twice. Bilinear maps gain nothing (a W-cycle cost the depot 199 CG
+    /// iterations against the V-cycle's 213, at 1.5x each).
     fn cycle(&mut self, l: usize, zero: bool) {
         if l + 1 == self.levels.len() {
             self.solve_coarsest();
@@ -574,10 +564,9 @@ impl Multigrid {
             }
         }
         self.cycle(l + 1, true);
-        if l + 2 < self.levels.len() {
-            for _ in 1..self.gamma {
-                self.cycle(l + 1, false);
-            }
+        // The coarsest grid is solved exactly: a second visit would change nothing.
+        if operator && l + 2 < self.levels.len() {
+            self.cycle(l + 1, false);
         }
         let (fl, cl) = self.levels.split_at_mut(l + 1);
         let fine = &mut fl[l];
@@ -590,12 +579,12 @@ impl Multigrid {
         fine.gauss_seidel(false);
     }
 
-    /// The preconditioner: z = M^-1 r (one V-cycle from 0).
+    /// The preconditioner: z = M^-1 r (one cycle from 0).
     fn precondition(&mut self) {
         // The fine level reads r as its right-hand side and leaves z as its
         // solution: swapped in and out, not copied.
         std::mem::swap(&mut self.r, &mut self.levels[0].b);
-        self.vcycle(0);
+        self.cycle(0, true);
         std::mem::swap(&mut self.r, &mut self.levels[0].b);
         std::mem::swap(&mut self.z, &mut self.levels[0].x);
     }
