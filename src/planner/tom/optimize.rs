@@ -1019,9 +1019,28 @@ fn optimize_from<O: Observer + ?Sized>(
     let (mut obj, mut vol): (f64, f64);
     let mut capped = false;
     let mut bound_at_end: f64;
-    // A carried start: the path length of the last iteration's rounded field, if it connected.
+    // A carried start: the path length of the last iteration's rounded field,
+    // if it connected. Above MASS_CARRY_CELLS the carried field counts too:
+    // its end blocks painted at once (as `paint_ends` does after the grace
+    // otherwise), its own length is the first, and one iteration that keeps
+    // it ends the leg. From 510x510 up the carried channel is already this
+    // grid's (case 2 refined: the same length before the first iteration and
+    // after it), so each grid solves once instead of twice (4080x4080: 28.9
+    // -> 16.9 s). Below, the series' runs are as before.
     let mut last_length: Option<f64> = None;
     let mut ends_painted = false;
+    if let Some(c) = &coarse
+        && first > 1
+        && ne > MASS_CARRY_CELLS
+    {
+        paint_ends(&leg, &mut d.x, c);
+        ends_painted = true;
+        let t = Instant::now();
+        last_length = super::extract::extract(map, &d.x, start, goal)
+            .path
+            .map(|p| path_length(&p));
+        timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
+    }
     loop {
         loop_n += 1;
         let mn = (1.0 / (loop_n as f64).powf(params.mass_exponent)).max(mmin);
