@@ -1,5 +1,46 @@
 //! Vectorised passes over whole arrays: the instruction-set dispatch, dot
-//! products and the CG step.
+//! products and the CG step, each shared between threads on big grids.
+
+use rayon::prelude::*;
+
+/// Array length (padded nodes) from which a pass shares its work between
+/// threads. Below it every pass runs on one thread, in the order it always
+/// did: the study's cases and the refinement series up to 480x480 keep their
+/// exact values. Above it the work is cut into fixed chunks whose partial
+/// sums are added in chunk order, so a run gives the same values on any
+/// number of threads. On this 2-core machine memory bandwidth grows 1.9x
+/// with the second thread (12 -> 23 GB/s), and these passes are bound by it.
+pub(super) const PARALLEL_LEN: usize = 1 << 19;
+
+/// Elements per chunk of a shared pass.
+const CHUNK: usize = 1 << 15;
+
+/// The length from which passes are shared: [`PARALLEL_LEN`], or in tests
+/// what [`shared_from`] set, so that small grids check the shared passes.
+#[cfg(not(test))]
+#[inline(always)]
+pub(super) fn parallel_len() -> usize {
+    PARALLEL_LEN
+}
+
+#[cfg(test)]
+thread_local! {
+    static SHARED_FROM: std::cell::Cell<usize> = const { std::cell::Cell::new(PARALLEL_LEN) };
+}
+
+#[cfg(test)]
+pub(super) fn parallel_len() -> usize {
+    SHARED_FROM.with(|c| c.get())
+}
+
+/// Runs `f` with the passes shared from length `len` on (0: always).
+#[cfg(test)]
+pub(super) fn shared_from<R>(len: usize, f: impl FnOnce() -> R) -> R {
+    let old = SHARED_FROM.with(|c| c.replace(len));
+    let out = f();
+    SHARED_FROM.with(|c| c.set(old));
+    out
+}
 
 /// Runs `f` compiled for the best vector instructions this CPU offers (AVX2
 /// and FMA where present, detected once): the sweeps are plain loops over
@@ -12,7 +53,7 @@ pub(super) fn simd<R>(f: impl FnOnce() -> R) -> R {
 
 /// `a . b`, summed in eight interleaved partial sums so that it vectorises
 /// (a single running sum is one long chain of dependent additions).
-pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+fn dot_serial(a: &[f64], b: &[f64]) -> f64 {
     simd(
         #[inline(always)]
         || {
@@ -36,7 +77,7 @@ pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 /// The CG step `u += alpha p`, `r -= alpha q`, returning the new `r . r`
 /// (one pass instead of two).
-pub(super) fn step(alpha: f64, p: &[f64], q: &[f64], u: &mut [f64], r: &mut [f64]) -> f64 {
+fn step_serial(alpha: f64, p: &[f64], q: &[f64], u: &mut [f64], r: &mut [f64]) -> f64 {
     simd(
         #[inline(always)]
         || {
@@ -62,4 +103,52 @@ pub(super) fn step(alpha: f64, p: &[f64], q: &[f64], u: &mut [f64], r: &mut [f64
             acc.iter().sum::<f64>() + tail
         },
     )
+}
+
+/// `a . b` (see [`dot_serial`]), shared between threads on big grids.
+pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    if a.len() < parallel_len() {
+        return dot_serial(a, b);
+    }
+    let parts: Vec<f64> = a
+        .par_chunks(CHUNK)
+        .zip(b.par_chunks(CHUNK))
+        .map(|(a, b)| dot_serial(a, b))
+        .collect();
+    parts.iter().sum()
+}
+
+/// The CG step (see [`step_serial`]), shared between threads on big grids.
+pub(super) fn step(alpha: f64, p: &[f64], q: &[f64], u: &mut [f64], r: &mut [f64]) -> f64 {
+    if p.len() < parallel_len() {
+        return step_serial(alpha, p, q, u, r);
+    }
+    let parts: Vec<f64> = u
+        .par_chunks_mut(CHUNK)
+        .zip(r.par_chunks_mut(CHUNK))
+        .zip(p.par_chunks(CHUNK).zip(q.par_chunks(CHUNK)))
+        .map(|((u, r), (p, q))| step_serial(alpha, p, q, u, r))
+        .collect();
+    parts.iter().sum()
+}
+
+/// `p = z + beta p`, shared between threads on big grids.
+pub(super) fn direction(beta: f64, z: &[f64], p: &mut [f64]) {
+    let body = |z: &[f64], p: &mut [f64]| {
+        simd(
+            #[inline(always)]
+            || {
+                for (p, z) in p.iter_mut().zip(z) {
+                    *p = z + beta * *p;
+                }
+            },
+        )
+    };
+    if p.len() < parallel_len() {
+        body(z, p);
+    } else {
+        p.par_chunks_mut(CHUNK)
+            .zip(z.par_chunks(CHUNK))
+            .for_each(|(p, z)| body(z, p));
+    }
 }

@@ -1,8 +1,10 @@
 //! One grid of the hierarchy: its 9-point stencil over a padded node grid,
 //! the operator, the Gauss-Seidel sweeps and the residual.
 
-use super::kernels::simd;
+use super::kernels::{parallel_len, simd};
+use super::split::Sweep;
 use crate::planner::tom::fe::KE;
+use rayon::prelude::*;
 
 /// Low-side ghost layers of every padded grid (one), high side two (so the
 /// restriction's 3x3 gather never leaves the array for odd sizes).
@@ -182,60 +184,104 @@ impl Level {
         s..s + self.er + 1
     }
 
+    /// Whether this grid's column passes share their columns between threads
+    /// (see [`super::kernels::PARALLEL_LEN`]).
+    pub(super) fn parallel(&self) -> bool {
+        self.stride * (self.ec + 1 + PAD_LO + PAD_HI) >= parallel_len()
+    }
+
+    /// Runs `f(scratch, c, column)` for every interior column `c`, `column`
+    /// being that column's interior entries of `out` (a padded array); on
+    /// big grids the columns are shared between threads, each with its own
+    /// `scratch` from `init`. Each column's values are the same either way.
+    #[inline(always)]
+    pub(super) fn each_column<S>(
+        &self,
+        out: &mut [f64],
+        init: impl Fn() -> S + Sync + Send,
+        f: impl Fn(&mut S, usize, &mut [f64]) + Sync + Send,
+    ) {
+        let n = self.er + 1;
+        if self.parallel() {
+            out.par_chunks_mut(self.stride)
+                .enumerate()
+                .skip(PAD_LO)
+                .take(self.ec + 1)
+                .with_min_len(16)
+                .for_each_init(init, |scratch, (pc, col)| {
+                    simd(
+                        #[inline(always)]
+                        || f(scratch, pc - PAD_LO, &mut col[PAD_LO..PAD_LO + n]),
+                    )
+                });
+        } else {
+            let mut scratch = init();
+            simd(
+                #[inline(always)]
+                || {
+                    for c in 0..=self.ec {
+                        let s = self.idx(0, c);
+                        f(&mut scratch, c, &mut out[s..s + n]);
+                    }
+                },
+            );
+        }
+    }
+
     /// y = A x over the interior (held rows give x there, which is 0).
     pub(super) fn apply(&self, x: &[f64], y: &mut [f64]) {
         if self.kel.is_empty() {
-            simd(
-                #[inline(always)]
-                || self.apply_body(x, y),
-            );
+            self.apply_body(x, y);
         } else {
-            simd(
-                #[inline(always)]
-                || self.apply_elementwise_body(x, y),
-            );
+            self.apply_elementwise_body(x, y);
         }
     }
 
     #[inline(always)]
     pub(super) fn apply_body(&self, x: &[f64], y: &mut [f64]) {
         let a = &self.soa;
-        for c in 0..=self.ec {
-            let rg = self.col_range(c);
-            let (s, n) = (rg.start, rg.len());
-            let w = Window::new(x, s, n, self.stride);
-            let y = &mut y[s..s + n];
-            let a: [&[f64]; 9] = std::array::from_fn(|j| &a[j][s..s + n]);
-            for k in 0..n {
-                y[k] = a[0][k] * w.l0[k]
-                    + a[1][k] * w.l1[k]
-                    + a[2][k] * w.l2[k]
-                    + a[3][k] * w.c0[k]
-                    + a[4][k] * w.c1[k]
-                    + a[5][k] * w.c2[k]
-                    + a[6][k] * w.r0[k]
-                    + a[7][k] * w.r1[k]
-                    + a[8][k] * w.r2[k];
-            }
-        }
+        self.each_column(
+            y,
+            || (),
+            #[inline(always)]
+            |_, c, y| {
+                let (s, n) = (self.idx(0, c), y.len());
+                let w = Window::new(x, s, n, self.stride);
+                let a: [&[f64]; 9] = std::array::from_fn(|j| &a[j][s..s + n]);
+                for k in 0..n {
+                    y[k] = a[0][k] * w.l0[k]
+                        + a[1][k] * w.l1[k]
+                        + a[2][k] * w.l2[k]
+                        + a[3][k] * w.c0[k]
+                        + a[4][k] * w.c1[k]
+                        + a[5][k] * w.c2[k]
+                        + a[6][k] * w.r0[k]
+                        + a[7][k] * w.r1[k]
+                        + a[8][k] * w.r2[k];
+                }
+            },
+        );
     }
 
     /// `apply` from the element conductivities: y = A x, 0 at held nodes
     /// (whose x is 0, so no coupling to them needs zeroing).
     #[inline(always)]
     pub(super) fn apply_elementwise_body(&self, x: &[f64], y: &mut [f64]) {
-        for c in 0..=self.ec {
-            let rg = self.col_range(c);
-            let (s, n) = (rg.start, rg.len());
-            let w = Window::new(x, s, n, self.stride);
-            let e = Elements::new(&self.kel, s, n, self.stride);
-            let free = &self.free[s..s + n];
-            let y = &mut y[s..s + n];
-            for k in 0..n {
-                let (t, up, down, diag) = e.couplings(&w, k);
-                y[k] = (t + up * w.c0[k] + down * w.c2[k] + diag * w.c1[k]) * free[k];
-            }
-        }
+        self.each_column(
+            y,
+            || (),
+            #[inline(always)]
+            |_, c, y| {
+                let (s, n) = (self.idx(0, c), y.len());
+                let w = Window::new(x, s, n, self.stride);
+                let e = Elements::new(&self.kel, s, n, self.stride);
+                let free = &self.free[s..s + n];
+                for k in 0..n {
+                    let (t, up, down, diag) = e.couplings(&w, k);
+                    y[k] = (t + up * w.c0[k] + down * w.c2[k] + diag * w.c1[k]) * free[k];
+                }
+            },
+        );
     }
 
     /// One Gauss-Seidel sweep on `a x = b`, forward or backward (column by
@@ -244,7 +290,9 @@ impl Level {
     /// whole column and scaled by the inverse diagonal (vectorisable); the
     /// sequential part is one multiply-add per two nodes.
     pub(super) fn gauss_seidel(&mut self, forward: bool) {
-        if self.kel.is_empty() {
+        if !forward && self.parallel() {
+            self.sweep_split(Sweep::Backward);
+        } else if self.kel.is_empty() {
             simd(
                 #[inline(always)]
                 || self.gauss_seidel_body(forward),
@@ -346,7 +394,9 @@ impl Level {
     /// just above are read, and `x` needs no clearing first (every interior
     /// node is written; ghosts stay 0).
     pub(super) fn gauss_seidel_from_zero(&mut self) {
-        if self.kel.is_empty() {
+        if self.parallel() {
+            self.sweep_split(Sweep::FromZero);
+        } else if self.kel.is_empty() {
             simd(
                 #[inline(always)]
                 || self.gauss_seidel_from_zero_body(),
@@ -438,15 +488,12 @@ impl Level {
     /// right only (0 at held nodes).
     pub(super) fn residual_after_forward(&self, r: &mut [f64]) {
         if self.kel.is_empty() {
-            simd(
-                #[inline(always)]
-                || self.residual_after_forward_body(r),
-            );
+            self.residual_after_forward_body(r);
         } else {
-            simd(
-                #[inline(always)]
-                || self.residual_after_forward_elementwise_body(r),
-            );
+            self.residual_after_forward_elementwise_body(r);
+        }
+        if self.parallel() {
+            self.residual_at_cut(r);
         }
     }
 
@@ -454,51 +501,59 @@ impl Level {
     pub(super) fn residual_after_forward_body(&self, r: &mut [f64]) {
         let a = &self.soa;
         let st = self.stride;
-        for c in 0..=self.ec {
-            let rg = self.col_range(c);
-            let (s, n) = (rg.start, rg.len());
-            let x = &self.x;
-            let (c2, r0, r1, r2) = (
-                &x[s + 1..s + 1 + n],
-                &x[s + st - 1..s + st - 1 + n],
-                &x[s + st..s + st + n],
-                &x[s + st + 1..s + st + 1 + n],
-            );
-            let (a5, a6, a7, a8) = (
-                &a[5][s..s + n],
-                &a[6][s..s + n],
-                &a[7][s..s + n],
-                &a[8][s..s + n],
-            );
-            let r = &mut r[s..s + n];
-            for k in 0..n {
-                r[k] = -(a5[k] * c2[k] + a6[k] * r0[k] + a7[k] * r1[k] + a8[k] * r2[k]);
-            }
-        }
+        self.each_column(
+            r,
+            || (),
+            #[inline(always)]
+            |_, c, r| {
+                let (s, n) = (self.idx(0, c), r.len());
+                let x = &self.x;
+                let (c2, r0, r1, r2) = (
+                    &x[s + 1..s + 1 + n],
+                    &x[s + st - 1..s + st - 1 + n],
+                    &x[s + st..s + st + n],
+                    &x[s + st + 1..s + st + 1 + n],
+                );
+                let (a5, a6, a7, a8) = (
+                    &a[5][s..s + n],
+                    &a[6][s..s + n],
+                    &a[7][s..s + n],
+                    &a[8][s..s + n],
+                );
+                for k in 0..n {
+                    r[k] = -(a5[k] * c2[k] + a6[k] * r0[k] + a7[k] * r1[k] + a8[k] * r2[k]);
+                }
+            },
+        );
     }
 
     #[inline(always)]
     pub(super) fn residual_after_forward_elementwise_body(&self, r: &mut [f64]) {
         let (h, g) = (KE[0][1], KE[0][2]);
         let st = self.stride;
-        for c in 0..=self.ec {
-            let rg = self.col_range(c);
-            let (s, n) = (rg.start, rg.len());
-            let x = &self.x;
-            let (c2, r0, r1, r2) = (
-                &x[s + 1..s + 1 + n],
-                &x[s + st - 1..s + st - 1 + n],
-                &x[s + st..s + st + n],
-                &x[s + st + 1..s + st + 1 + n],
-            );
-            let e = Elements::new(&self.kel, s, n, st);
-            let (free, r) = (&self.free[s..s + n], &mut r[s..s + n]);
-            for k in 0..n {
-                let (sw, ne, se) = (e.sw[k], e.ne[k], e.se[k]);
-                let u = g * (ne * r0[k] + se * r2[k]) + h * ((ne + se) * r1[k] + (sw + se) * c2[k]);
-                r[k] = -u * free[k];
-            }
-        }
+        self.each_column(
+            r,
+            || (),
+            #[inline(always)]
+            |_, c, r| {
+                let (s, n) = (self.idx(0, c), r.len());
+                let x = &self.x;
+                let (c2, r0, r1, r2) = (
+                    &x[s + 1..s + 1 + n],
+                    &x[s + st - 1..s + st - 1 + n],
+                    &x[s + st..s + st + n],
+                    &x[s + st + 1..s + st + 1 + n],
+                );
+                let e = Elements::new(&self.kel, s, n, st);
+                let free = &self.free[s..s + n];
+                for k in 0..n {
+                    let (sw, ne, se) = (e.sw[k], e.ne[k], e.se[k]);
+                    let u =
+                        g * (ne * r0[k] + se * r2[k]) + h * ((ne + se) * r1[k] + (sw + se) * c2[k]);
+                    r[k] = -u * free[k];
+                }
+            },
+        );
     }
 }
 
@@ -624,6 +679,29 @@ pub(super) struct Window<'a> {
 }
 
 impl<'a> Window<'a> {
+    /// The window of a column's `n` interior nodes from the three padded
+    /// columns around it (each a whole column, ghosts included).
+    #[inline(always)]
+    pub(super) fn of_columns(
+        left: &'a [f64],
+        mid: &'a [f64],
+        right: &'a [f64],
+        n: usize,
+    ) -> Window<'a> {
+        let at = |col: &'a [f64], o: usize| &col[PAD_LO + o - 1..PAD_LO + o - 1 + n];
+        Window {
+            l0: at(left, 0),
+            l1: at(left, 1),
+            l2: at(left, 2),
+            c0: at(mid, 0),
+            c1: at(mid, 1),
+            c2: at(mid, 2),
+            r0: at(right, 0),
+            r1: at(right, 1),
+            r2: at(right, 2),
+        }
+    }
+
     #[inline(always)]
     pub(super) fn new(x: &'a [f64], s: usize, n: usize, stride: usize) -> Window<'a> {
         let at = |o: usize| &x[o..o + n];

@@ -30,12 +30,14 @@
 mod galerkin;
 mod kernels;
 mod level;
+mod split;
 mod transfer;
 
 use crate::planner::tom::fe::KE;
 use galerkin::{CHILD_P, add_galerkin, add_galerkin_child, galerkin_operator};
-use kernels::{dot, simd, step};
+use kernels::{direction, dot, simd, step};
 use level::{LOCAL, Level, element_stencil};
+use rayon::prelude::*;
 use transfer::{prolong_add, prolong_operator, restrict, restrict_operator};
 
 /// How a CG solve ended.
@@ -333,25 +335,65 @@ impl Multigrid {
         let (rows, cols) = (self.rows, self.cols);
         if !self.levels[0].kel.is_empty() {
             let fine = &mut self.levels[0];
-            for r in 0..rows {
-                for c in 0..cols {
-                    let e = r * cols + c;
-                    let i = fine.idx(r, c);
-                    fine.kel[i] = if self.active[e] { k[e] } else { 0.0 };
-                }
-            }
-            let d = KE[0][0];
-            for c in 0..=cols {
-                for r in 0..=rows {
-                    let i = fine.idx(r, c);
-                    let s = fine.stride;
-                    let diag =
-                        d * (fine.kel[i - s - 1] + fine.kel[i - s] + fine.kel[i - 1] + fine.kel[i]);
-                    let free = !self.held[i] && diag > 0.0;
-                    fine.free[i] = if free { 1.0 } else { 0.0 };
-                    fine.inv_diag[i] = if free { 1.0 / diag } else { 0.0 };
-                }
-            }
+            let active = &self.active;
+            // Column c of `kel` holds the elements of column c (the last
+            // node column and row hold none: 0).
+            let mut kel = std::mem::take(&mut fine.kel);
+            fine.each_column(
+                &mut kel,
+                || (),
+                #[inline(always)]
+                |_, c, col| {
+                    if c < cols {
+                        for (r, v) in col[..rows].iter_mut().enumerate() {
+                            let e = r * cols + c;
+                            *v = if active[e] { k[e] } else { 0.0 };
+                        }
+                    }
+                },
+            );
+            fine.kel = kel;
+            let (d, s) = (KE[0][0], fine.stride);
+            let held = &self.held;
+            let diag =
+                |kel: &[f64], i: usize| d * (kel[i - s - 1] + kel[i - s] + kel[i - 1] + kel[i]);
+            let mut free = std::mem::take(&mut fine.free);
+            let mut inv_diag = std::mem::take(&mut fine.inv_diag);
+            let at = |c: usize| fine.idx(0, c);
+            fine.each_column(
+                &mut free,
+                || (),
+                #[inline(always)]
+                |_, c, col| {
+                    let s0 = at(c);
+                    for (r, v) in col.iter_mut().enumerate() {
+                        let i = s0 + r;
+                        *v = if !held[i] && diag(&fine.kel, i) > 0.0 {
+                            1.0
+                        } else {
+                            0.0
+                        };
+                    }
+                },
+            );
+            fine.each_column(
+                &mut inv_diag,
+                || (),
+                #[inline(always)]
+                |_, c, col| {
+                    let s0 = at(c);
+                    for (r, v) in col.iter_mut().enumerate() {
+                        let i = s0 + r;
+                        *v = if free[i] > 0.0 {
+                            1.0 / diag(&fine.kel, i)
+                        } else {
+                            0.0
+                        };
+                    }
+                },
+            );
+            fine.free = free;
+            fine.inv_diag = inv_diag;
         } else {
             // Fine stencil: each node gathers from its four elements.
             let fine = &mut self.levels[0];
@@ -413,23 +455,34 @@ impl Multigrid {
                 // Each child's P^T KE P (held nodes masked) was made once:
                 // only its conductivity changes between iterations.
                 let (terms, mats) = (&self.first_terms, &self.first_mats);
-                simd(
-                    #[inline(always)]
-                    || {
-                        for (m, terms) in coarse.elem.iter_mut().zip(terms) {
-                            let mut acc = [0.0; 16];
-                            for &(e, id) in terms {
-                                if e != u32::MAX {
-                                    let (ke, mat) = (k[e as usize], &mats[id as usize]);
-                                    for (o, v) in acc.iter_mut().zip(mat) {
-                                        *o += ke * v;
+                let sum = |m: &mut [[f64; 16]], terms: &[[(u32, u32); 4]]| {
+                    simd(
+                        #[inline(always)]
+                        || {
+                            for (m, terms) in m.iter_mut().zip(terms) {
+                                let mut acc = [0.0; 16];
+                                for &(e, id) in terms {
+                                    if e != u32::MAX {
+                                        let (ke, mat) = (k[e as usize], &mats[id as usize]);
+                                        for (o, v) in acc.iter_mut().zip(mat) {
+                                            *o += ke * v;
+                                        }
                                     }
                                 }
+                                *m = acc;
                             }
-                            *m = acc;
-                        }
-                    },
-                );
+                        },
+                    )
+                };
+                if fine.parallel() {
+                    coarse
+                        .elem
+                        .par_chunks_mut(4096)
+                        .zip(terms.par_chunks(4096))
+                        .for_each(|(m, t)| sum(m, t));
+                } else {
+                    sum(&mut coarse.elem, terms);
+                }
             } else {
                 for cr in 0..coarse.er {
                     for cc in 0..coarse.ec {
@@ -672,14 +725,7 @@ impl Multigrid {
                 let rz_new = dot(&self.r, &self.z);
                 let beta = rz_new / rz;
                 rz = rz_new;
-                simd(
-                    #[inline(always)]
-                    || {
-                        for (p, z) in self.p.iter_mut().zip(&self.z) {
-                            *p = z + beta * *p;
-                        }
-                    },
-                );
+                direction(beta, &self.z, &mut self.p);
             }
         }
         let fine = &self.levels[0];
@@ -759,18 +805,44 @@ mod tests {
                 }
             }
             sys.solve_direct(&mut uf);
-            for interpolation in [Interpolation::Bilinear, Interpolation::Operator] {
-                let mut mg = Multigrid::new(rows, cols, &held, &active, interpolation);
-                mg.update(&k).unwrap();
+            // Every pass on one thread, then every grid's passes shared
+            // between threads as on big maps (the split sweeps too).
+            let mut one_thread = [0; 2];
+            for (interpolation, shared) in [
+                (Interpolation::Bilinear, false),
+                (Interpolation::Operator, false),
+                (Interpolation::Bilinear, true),
+                (Interpolation::Operator, true),
+            ] {
+                let from = if shared { 0 } else { usize::MAX };
                 let mut u = vec![0.0; nodes];
-                let out = mg.solve(&f, &mut u, 1e-12, 200, &mut || false);
-                assert_eq!(out, CgOutcome::Converged, "{rows}x{cols} {interpolation:?}");
+                let (out, its) = kernels::shared_from(from, || {
+                    let mut mg = Multigrid::new(rows, cols, &held, &active, interpolation);
+                    mg.update(&k).unwrap();
+                    let out = mg.solve(&f, &mut u, 1e-12, 200, &mut || false);
+                    (out, mg.last_cg_iterations)
+                });
+                // The split sweeps smooth about as well as one thread's.
+                if shared {
+                    let alone = one_thread[usize::from(interpolation == Interpolation::Operator)];
+                    assert!(
+                        its <= alone + 3,
+                        "{rows}x{cols} {interpolation:?}: {its} CG iterations shared, {alone} alone"
+                    );
+                } else {
+                    one_thread[usize::from(interpolation == Interpolation::Operator)] = its;
+                }
+                assert_eq!(
+                    out,
+                    CgOutcome::Converged,
+                    "{rows}x{cols} {interpolation:?} shared {shared}"
+                );
                 let scale = uf.iter().fold(0.0f64, |m, v| m.max(v.abs()));
                 for (n, &un) in u.iter().enumerate() {
                     let want = sys.free(n).map_or(0.0, |i| uf[i]);
                     assert!(
                         (un - want).abs() <= 1e-8 * scale,
-                        "{rows}x{cols} {interpolation:?} node {n}: {un} vs {want}"
+                        "{rows}x{cols} {interpolation:?} shared {shared} node {n}: {un} vs {want}"
                     );
                 }
             }

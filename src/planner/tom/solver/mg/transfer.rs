@@ -1,7 +1,6 @@
 //! Moving corrections between grids: operator-dependent weights (black box
 //! multigrid) and the bilinear restriction and prolongation.
 
-use super::kernels::simd;
 use super::level::{LOCAL, Level, element_stencil};
 
 /// Operator-dependent interpolation (Dendy's "black box multigrid"): the
@@ -172,81 +171,69 @@ pub(super) fn prolong_operator(coarse: &Level, fine: &mut Level) {
 /// around `(2R, 2C)`, weights 1/2 and 1 each way; the three fine columns are
 /// combined first (a vectorisable pass), then the rows. Ghost residuals are 0.
 pub(super) fn restrict(fine: &Level, coarse: &mut Level) {
-    simd(
-        #[inline(always)]
-        || restrict_body(fine, coarse),
-    );
-}
-
-#[inline(always)]
-pub(super) fn restrict_body(fine: &Level, coarse: &mut Level) {
     let fs = fine.stride;
-    let mut t = std::mem::take(&mut coarse.tmp);
-    if t.len() < fs {
-        t.resize(fs, 0.0);
-    }
-    for cc in 0..=coarse.ec {
-        // Fine column 2cc - 1 is padded column 2cc.
-        let o = 2 * cc * fs;
-        let (left, mid, right) = (
-            &fine.r[o..o + fs],
-            &fine.r[o + fs..o + 2 * fs],
-            &fine.r[o + 2 * fs..o + 3 * fs],
-        );
-        for i in 0..fs {
-            t[i] = 0.5 * (left[i] + right[i]) + mid[i];
-        }
-        let cs = coarse.idx(0, cc);
-        let (b, free) = (
-            &mut coarse.b[cs..cs + coarse.er + 1],
-            &coarse.free[cs..cs + coarse.er + 1],
-        );
-        // Fine row 2R - 1 is padded row 2R.
-        for (cr, (b, &m)) in b.iter_mut().zip(free).enumerate() {
-            *b = (0.5 * (t[2 * cr] + t[2 * cr + 2]) + t[2 * cr + 1]) * m;
-        }
-    }
-    coarse.tmp = t;
+    let mut b = std::mem::take(&mut coarse.b);
+    let free = &coarse.free;
+    let at = |cc: usize| coarse.idx(0, cc);
+    coarse.each_column(
+        &mut b,
+        || vec![0.0; fs],
+        #[inline(always)]
+        |t: &mut Vec<f64>, cc, b| {
+            // Fine column 2cc - 1 is padded column 2cc.
+            let o = 2 * cc * fs;
+            let (left, mid, right) = (
+                &fine.r[o..o + fs],
+                &fine.r[o + fs..o + 2 * fs],
+                &fine.r[o + 2 * fs..o + 3 * fs],
+            );
+            for i in 0..fs {
+                t[i] = 0.5 * (left[i] + right[i]) + mid[i];
+            }
+            let cs = at(cc);
+            let free = &free[cs..cs + b.len()];
+            // Fine row 2R - 1 is padded row 2R.
+            for (cr, (b, &m)) in b.iter_mut().zip(free).enumerate() {
+                *b = (0.5 * (t[2 * cr] + t[2 * cr + 2]) + t[2 * cr + 1]) * m;
+            }
+        },
+    );
+    coarse.b = b;
 }
 
 /// The bilinear prolongation (`P`), added to the fine solution: the coarse
 /// column (or the mean of two) first, then along the fine column.
 pub(super) fn prolong_add(coarse: &Level, fine: &mut Level) {
-    simd(
-        #[inline(always)]
-        || prolong_body(coarse, fine),
-    );
-}
-
-#[inline(always)]
-pub(super) fn prolong_body(coarse: &Level, fine: &mut Level) {
     let nc = coarse.er + 1;
-    let mut t = std::mem::take(&mut fine.tmp);
-    if t.len() < nc {
-        t.resize(nc, 0.0);
-    }
-    for c in 0..=fine.ec {
-        let s0 = coarse.idx(0, c / 2);
-        if c % 2 == 0 {
-            t[..nc].copy_from_slice(&coarse.x[s0..s0 + nc]);
-        } else {
-            let s1 = coarse.idx(0, c / 2 + 1);
-            let (x0, x1) = (&coarse.x[s0..s0 + nc], &coarse.x[s1..s1 + nc]);
-            for k in 0..nc {
-                t[k] = 0.5 * (x0[k] + x1[k]);
-            }
-        }
-        let fsr = fine.idx(0, c);
-        let n = fine.er + 1;
-        let (x, free) = (&mut fine.x[fsr..fsr + n], &fine.free[fsr..fsr + n]);
-        for r in 0..n {
-            let e = if r % 2 == 0 {
-                t[r / 2]
+    let mut x = std::mem::take(&mut fine.x);
+    let free = &fine.free;
+    let at = |c: usize| fine.idx(0, c);
+    fine.each_column(
+        &mut x,
+        || vec![0.0; nc],
+        #[inline(always)]
+        |t: &mut Vec<f64>, c, x| {
+            let s0 = coarse.idx(0, c / 2);
+            if c % 2 == 0 {
+                t[..nc].copy_from_slice(&coarse.x[s0..s0 + nc]);
             } else {
-                0.5 * (t[r / 2] + t[r / 2 + 1])
-            };
-            x[r] += e * free[r];
-        }
-    }
-    fine.tmp = t;
+                let s1 = coarse.idx(0, c / 2 + 1);
+                let (x0, x1) = (&coarse.x[s0..s0 + nc], &coarse.x[s1..s1 + nc]);
+                for k in 0..nc {
+                    t[k] = 0.5 * (x0[k] + x1[k]);
+                }
+            }
+            let fsr = at(c);
+            let free = &free[fsr..fsr + x.len()];
+            for r in 0..x.len() {
+                let e = if r % 2 == 0 {
+                    t[r / 2]
+                } else {
+                    0.5 * (t[r / 2] + t[r / 2 + 1])
+                };
+                x[r] += e * free[r];
+            }
+        },
+    );
+    fine.x = x;
 }
