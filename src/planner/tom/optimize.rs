@@ -9,6 +9,7 @@ use super::solver::mg::{Interpolation, Multigrid};
 use super::solver::{AUTO_MG_SLOW_CG, FeSolver};
 use super::{MassMode, Timing, TomIteration, TomParams, seed_mmin};
 use crate::map::{Cell, Map, Pos};
+use crate::planner::astar::SearchState;
 use crate::planner::grid::{Connectivity, Corners, Grid, path_length};
 use crate::planner::{CancelOnly, Flow, Observer, PlanError};
 use std::time::Instant;
@@ -155,10 +156,18 @@ fn shortest_path<O: Observer + ?Sized>(
         return Err(PlanError::Cancelled);
     }
     let check = || observer.cancelled();
-    let found = crate::planner::astar::with_state(|state| {
+    let run = |state: &mut SearchState| {
         let mut search = grid.search(state, grid.index(a), grid.index(b), grid.heuristic());
         search.run(&mut CancelOnly(&check)).map(|_| search.path())
-    });
+    };
+    // On big maps the search's memory (16 bytes a cell) goes when it is done
+    // instead of staying with the thread for its next search: the leg's
+    // solver is set up next (4080x4080: 266 MB less at the peak).
+    let found = if map.rows() * map.cols() >= FRESH_SEARCH_CELLS {
+        run(&mut SearchState::default())
+    } else {
+        crate::planner::astar::with_state(run)
+    };
     let Some(found) = found else {
         return Err(PlanError::Cancelled);
     };
@@ -172,6 +181,9 @@ fn shortest_path<O: Observer + ?Sized>(
         (cells, l)
     }))
 }
+
+/// Cells from which [`shortest_path`] searches with memory of its own.
+const FRESH_SEARCH_CELLS: usize = 1 << 22;
 
 /// Geodesic distance in elements between two cells (infinite where no path
 /// leads): the length of [`shortest_path`], the channel the mass must build.

@@ -57,7 +57,8 @@ pub(super) struct Level {
     /// held nodes and ghosts. Empty on the coarsest level and with bilinear
     /// interpolation.
     pub(super) pw: [Vec<f64>; 4],
-    /// Solution, right-hand side and residual of this level's correction.
+    /// Solution, right-hand side and residual of this level's correction
+    /// (on the finest level the first two are empty but during a cycle).
     pub(super) x: Vec<f64>,
     pub(super) b: Vec<f64>,
     pub(super) r: Vec<f64>,
@@ -91,10 +92,25 @@ impl Level {
             fixed: vec![true; len],
             elem: Vec::new(),
             pw: std::array::from_fn(|_| Vec::new()),
-            x: vec![0.0; len],
-            b: vec![0.0; len],
+            // The finest level's solution and right-hand side are the CG's
+            // vectors, swapped in for each cycle.
+            x: if elementwise {
+                Vec::new()
+            } else {
+                vec![0.0; len]
+            },
+            b: if elementwise {
+                Vec::new()
+            } else {
+                vec![0.0; len]
+            },
             r: vec![0.0; len],
         }
+    }
+
+    /// Length of every padded array of this grid.
+    pub(super) fn len(&self) -> usize {
+        self.stride * (self.ec + 1 + PAD_LO + PAD_HI)
     }
 
     /// Padded index of node (r, c).
@@ -187,7 +203,7 @@ impl Level {
     /// Whether this grid's column passes share their columns between threads
     /// (see [`super::kernels::PARALLEL_LEN`]).
     pub(super) fn parallel(&self) -> bool {
-        self.stride * (self.ec + 1 + PAD_LO + PAD_HI) >= parallel_len()
+        self.len() >= parallel_len()
     }
 
     /// Runs `f(scratch, c, column)` for every interior column `c`, `column`

@@ -136,10 +136,10 @@ pub struct Multigrid {
     coarse_l: Vec<f64>,
     // CG vectors on the padded fine grid.
     u: Vec<f64>,
-    f: Vec<f64>,
     r: Vec<f64>,
-    z: Vec<f64>,
     p: Vec<f64>,
+    /// `A p`, and once `r` is updated, the preconditioned residual `z` (a
+    /// vector less on a 16-million-node grid).
     q: Vec<f64>,
     /// CG iterations of the last solve.
     pub last_cg_iterations: usize,
@@ -232,7 +232,7 @@ impl Multigrid {
             })
             .collect();
         let fine = &mut levels[0];
-        let mut held_p = vec![true; fine.x.len()];
+        let mut held_p = vec![true; fine.len()];
         for c in 0..=cols {
             for r in 0..=rows {
                 held_p[fine.idx(r, c)] = held[c * (rows + 1) + r];
@@ -243,7 +243,7 @@ impl Multigrid {
         if interpolation == Interpolation::Operator {
             let last = levels.len() - 1;
             for lv in &mut levels[..last] {
-                let len = lv.x.len();
+                let len = lv.len();
                 lv.pw = std::array::from_fn(|_| vec![0.0; len]);
             }
         } else if levels.len() > 1 {
@@ -279,7 +279,7 @@ impl Multigrid {
                 }
             }
         }
-        let n = levels[0].x.len();
+        let n = levels[0].len();
         let coarse = &levels[levels.len() - 1];
         let coarse_nodes: Vec<usize> = coarse.columns().flatten().collect();
         let cn = coarse_nodes.len();
@@ -296,9 +296,7 @@ impl Multigrid {
             coarse_nodes,
             coarse_l: vec![0.0; cn * cn],
             u: vec![0.0; n],
-            f: vec![0.0; n],
             r: vec![0.0; n],
-            z: vec![0.0; n],
             p: vec![0.0; n],
             q: vec![0.0; n],
             last_cg_iterations: 0,
@@ -513,7 +511,7 @@ impl Multigrid {
     fn factor_coarsest(&mut self) -> Result<(), String> {
         let lv = &self.levels[self.levels.len() - 1];
         let n = self.coarse_nodes.len();
-        let mut pos = vec![usize::MAX; lv.x.len()];
+        let mut pos = vec![usize::MAX; lv.len()];
         for (k, &i) in self.coarse_nodes.iter().enumerate() {
             pos[i] = k;
         }
@@ -632,14 +630,16 @@ impl Multigrid {
         fine.gauss_seidel(false);
     }
 
-    /// The preconditioner: z = M^-1 r (one cycle from 0).
+    /// The preconditioner: `q = M^-1 r` (one cycle from 0).
     fn precondition(&mut self) {
         // The fine level reads r as its right-hand side and leaves z as its
-        // solution: swapped in and out, not copied.
+        // solution: swapped in and out, not copied (the fine level holds
+        // no vectors of its own).
         std::mem::swap(&mut self.r, &mut self.levels[0].b);
+        std::mem::swap(&mut self.q, &mut self.levels[0].x);
         self.cycle(0, true);
         std::mem::swap(&mut self.r, &mut self.levels[0].b);
-        std::mem::swap(&mut self.z, &mut self.levels[0].x);
+        std::mem::swap(&mut self.q, &mut self.levels[0].x);
     }
 
     /// Solves `A u = f` by PCG, warm-started from `u` (node arrays over the
@@ -688,23 +688,23 @@ impl Multigrid {
             for r in 0..=rows {
                 let (i, n) = (fine.idx(r, c), c * (rows + 1) + r);
                 let held = self.held[i];
-                self.f[i] = if held { 0.0 } else { f[n] };
+                self.r[i] = if held { 0.0 } else { f[n] };
                 self.u[i] = if held { 0.0 } else { u[n] };
             }
         }
         // Every vector is 0 at ghosts and held nodes: dots run over whole arrays.
-        let fnorm = dot(&self.f, &self.f).sqrt().max(f64::MIN_POSITIVE);
+        let fnorm = dot(&self.r, &self.r).sqrt().max(f64::MIN_POSITIVE);
         self.levels[0].apply(&self.u, &mut self.q);
-        // Held nodes and ghosts: f = 0 and u = 0, so r = 0 there too.
-        for ((r, f), q) in self.r.iter_mut().zip(&self.f).zip(&self.q) {
-            *r = f - q;
+        // r = f - A u. Held nodes and ghosts: f = 0 and u = 0, so r = 0 there too.
+        for (r, q) in self.r.iter_mut().zip(&self.q) {
+            *r -= q;
         }
         let mut converged = dot(&self.r, &self.r).sqrt() <= rel_tol * fnorm;
         let mut it = 0;
         if !converged {
             self.precondition();
-            self.p.copy_from_slice(&self.z);
-            let mut rz = dot(&self.r, &self.z);
+            self.p.copy_from_slice(&self.q);
+            let mut rz = dot(&self.r, &self.q);
             while it < max_iter {
                 if cancelled() {
                     return CgOutcome::Cancelled;
@@ -722,10 +722,10 @@ impl Multigrid {
                     break;
                 }
                 self.precondition();
-                let rz_new = dot(&self.r, &self.z);
+                let rz_new = dot(&self.r, &self.q);
                 let beta = rz_new / rz;
                 rz = rz_new;
-                direction(beta, &self.z, &mut self.p);
+                direction(beta, &self.q, &mut self.p);
             }
         }
         let fine = &self.levels[0];
