@@ -696,7 +696,7 @@ impl Leg {
         if observer.cancelled() {
             return Err(PlanError::Cancelled);
         }
-        match self
+        let cg_iterations = match self
             .solver
             .solve(&d.k, &self.load, &mut d.u, observer, timing)
         {
@@ -705,14 +705,14 @@ impl Leg {
                 // the rest of this leg goes to the direct solver.
                 self.fall_back_to_direct(timing, &mut || observer.cancelled())?;
                 self.solver
-                    .solve(&d.k, &self.load, &mut d.u, observer, timing)?;
+                    .solve(&d.k, &self.load, &mut d.u, observer, timing)?
             }
             other => other?,
-        }
+        };
         if self.switch_when_slow
+            && cg_iterations > AUTO_MG_SLOW_CG
             && matches!(&self.solver, FeSolver::Multigrid { mg, .. }
-                if mg.last_cg_iterations > AUTO_MG_SLOW_CG
-                    && mg.interpolation() == Interpolation::Bilinear)
+                if mg.interpolation() == Interpolation::Bilinear)
         {
             // Bilinear interpolation is poor on this layout (the solve
             // converged, slowly): the rest of the leg interpolates by the operator.

@@ -1,14 +1,45 @@
-//! TOM's linear solvers: the direct sparse Cholesky ([`super::fe::System`]),
-//! CG preconditioned by its last factor, and multigrid-preconditioned CG
-//! ([`mg`]). `FeSolver` is the one a leg set up, behind one `solve`.
+//! TOM's linear solvers, a file per phase: the direct sparse Cholesky
+//! ([`direct`]), the one preconditioned CG ([`cg`]) that runs preconditioned
+//! by the last factor or by multigrid ([`mg`]), and the whole-array passes
+//! they share (`kernels`). `FeSolver` is the one a leg set up, behind one
+//! `solve`.
 
+pub mod cg;
+pub mod direct;
+mod kernels;
 pub mod mg;
 
 use super::Timing;
-use super::fe::{Stopped, System, factorize_cancellable};
 use crate::planner::{Observer, PlanError};
-use mg::{CgOutcome, Multigrid};
+use cg::CgError;
+use direct::{Stopped, System, factorize_cancellable};
+use mg::Multigrid;
 use std::time::Instant;
+
+/// Why a solver could not give a solution.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolverError {
+    /// A pivot of the sparse Cholesky factorisation was <= 0.
+    #[error(
+        "the conductivity matrix is not positive definite (its Cholesky factorisation met a pivot <= 0: the cells' conductivities are too far apart)"
+    )]
+    NotDefinite,
+    /// The same, on multigrid's coarsest grid.
+    #[error("the coarsest multigrid operator is not positive definite")]
+    CoarsestNotDefinite,
+    /// faer refused the pattern.
+    #[error("symbolic factorisation failed: {0}")]
+    Symbolic(String),
+    /// An allocation failed (what for).
+    #[error("out of memory for {0}")]
+    OutOfMemory(String),
+    /// The worker thread of a cancellable piece of work.
+    #[error("{0}")]
+    Worker(String),
+    /// CG stopped short.
+    #[error(transparent)]
+    Cg(#[from] CgError),
+}
 
 /// Multigrid CG stops at `|r| <= MG_REL_TOL |f|`, in every mode and at every
 /// size. Seed mode's fields must match the study's to 1e-6; measured against
@@ -33,7 +64,15 @@ pub(super) const AUTO_MG_SLOW_CG: usize = 40;
 pub(super) fn plan_error(e: Stopped) -> PlanError {
     match e {
         Stopped::Cancelled => PlanError::Cancelled,
-        Stopped::Failed(m) => PlanError::Numerical(m),
+        Stopped::Failed(e) => solver_error(e),
+    }
+}
+
+/// A solver's failure as the planner's error.
+pub(super) fn solver_error(e: SolverError) -> PlanError {
+    match e {
+        SolverError::Cg(CgError::Cancelled { .. }) => PlanError::Cancelled,
+        e => PlanError::Numerical(e.to_string()),
     }
 }
 
@@ -79,7 +118,8 @@ impl FeSolver {
         })
     }
 
-    /// Solves `K(k) u = load` (node arrays; held nodes give 0).
+    /// Solves `K(k) u = load` (node arrays; held nodes give 0); returns the
+    /// CG iterations it took (0 for a direct solve).
     pub(super) fn solve<O: Observer + ?Sized>(
         &mut self,
         k: &[f64],
@@ -87,7 +127,8 @@ impl FeSolver {
         u: &mut [f64],
         observer: &mut O,
         timing: &mut Timing,
-    ) -> Result<(), PlanError> {
+    ) -> Result<usize, PlanError> {
+        let mut iterations = 0;
         match self {
             FeSolver::Direct {
                 system,
@@ -106,10 +147,10 @@ impl FeSolver {
                 }
                 let solved = if *recycled && sys.has_factor() {
                     let t = Instant::now();
-                    let ok = sys.solve_pcg(f, u_free, 1e-10, 25);
+                    let out = sys.solve_pcg(f, u_free, 1e-10, 25);
                     timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
-                    timing.cg_iterations += sys.last_cg_iterations;
-                    ok
+                    iterations = out.map_or_else(|e| e.iterations(), |info| info.iterations);
+                    out.is_ok()
                 } else {
                     false
                 };
@@ -134,25 +175,19 @@ impl FeSolver {
             }
             FeSolver::Multigrid { mg } => {
                 let t = Instant::now();
-                mg.update(k).map_err(PlanError::Numerical)?;
+                mg.update(k).map_err(solver_error)?;
                 timing.hierarchy_ms += t.elapsed().as_secs_f64() * 1e3;
                 timing.mg_levels = timing.mg_levels.max(mg.level_count());
                 let t = Instant::now();
-                let outcome =
-                    mg.solve(load, u, MG_REL_TOL, MG_MAX_CG, &mut || observer.cancelled());
+                let out = mg.solve(load, u, MG_REL_TOL, MG_MAX_CG, &mut || observer.cancelled());
                 timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
-                timing.cg_iterations += mg.last_cg_iterations;
-                if outcome == CgOutcome::Cancelled {
-                    return Err(PlanError::Cancelled);
-                }
-                if outcome == CgOutcome::NotConverged {
-                    return Err(PlanError::Numerical(format!(
-                        "multigrid CG did not reach {MG_REL_TOL:e} in {} iterations",
-                        mg.last_cg_iterations
-                    )));
-                }
+                iterations = out.map_or_else(|e| e.iterations(), |info| info.iterations);
+                timing.cg_iterations += iterations;
+                out.map_err(|e| solver_error(e.into()))?;
+                return Ok(iterations);
             }
         }
-        Ok(())
+        timing.cg_iterations += iterations;
+        Ok(iterations)
     }
 }

@@ -1,7 +1,7 @@
 //! One grid of the hierarchy: its 9-point stencil over a padded node grid,
 //! the operator, the Gauss-Seidel sweeps and the residual.
 
-use super::kernels::{parallel_len, simd};
+use super::super::kernels::{parallel_len, simd};
 use super::split::Sweep;
 use crate::planner::tom::fe::KE;
 use rayon::prelude::*;
@@ -201,7 +201,7 @@ impl Level {
     }
 
     /// Whether this grid's column passes share their columns between threads
-    /// (see [`super::kernels::PARALLEL_LEN`]).
+    /// (see [`super::super::kernels::PARALLEL_LEN`]).
     pub(super) fn parallel(&self) -> bool {
         self.len() >= parallel_len()
     }

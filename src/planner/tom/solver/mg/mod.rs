@@ -21,35 +21,26 @@
 //!
 //! The files follow the phases: `level` (one grid: its stencil, the sweeps,
 //! the residual), `transfer` (restriction and prolongation, bilinear or by
-//! the operator), `galerkin` (the coarse operators), `kernels` (whole-array
-//! passes); this file holds the hierarchy, the cycle and the CG.
+//! the operator), `galerkin` (the coarse operators), `split` (sweeps shared
+//! between two threads); this file holds the hierarchy and the cycle, and
+//! [`super::cg`] the CG it preconditions.
 //!
-//! Node numbering as [`crate::planner::tom::fe::System`]: column-major, `node(r, c) = c*(rows+1) + r`;
+//! Node numbering as [`super::direct::System`]: column-major, `node(r, c) = c*(rows+1) + r`;
 //! elements row-major. Held nodes are 0 on input and output.
 
 mod galerkin;
-mod kernels;
 mod level;
 mod split;
 mod transfer;
 
+use super::SolverError;
+use super::cg::{CgError, CgInfo, Problem, Vectors, conjugate_gradient};
+use super::kernels::simd;
 use crate::planner::tom::fe::KE;
 use galerkin::{CHILD_P, add_galerkin, add_galerkin_child, galerkin_operator};
-use kernels::{direction, dot, simd, step};
 use level::{LOCAL, Level, element_stencil};
 use rayon::prelude::*;
 use transfer::{prolong_add, prolong_operator, restrict, restrict_operator};
-
-/// How a CG solve ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CgOutcome {
-    /// The residual reached the tolerance.
-    Converged,
-    /// The iteration cap (or a breakdown) came first.
-    NotConverged,
-    /// The observer asked to stop.
-    Cancelled,
-}
 
 /// How a coarse grid's correction is carried to the finer grid.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -134,15 +125,8 @@ pub struct Multigrid {
     /// Coarsest grid: interior padded indices and the dense Cholesky factor.
     coarse_nodes: Vec<usize>,
     coarse_l: Vec<f64>,
-    // CG vectors on the padded fine grid.
-    u: Vec<f64>,
-    r: Vec<f64>,
-    p: Vec<f64>,
-    /// `A p`, and once `r` is updated, the preconditioned residual `z` (a
-    /// vector less on a 16-million-node grid).
-    q: Vec<f64>,
-    /// CG iterations of the last solve.
-    pub last_cg_iterations: usize,
+    /// CG's vectors on the padded fine grid.
+    cg: Vectors,
 }
 
 /// Stop coarsening when a grid has at most this many nodes.
@@ -295,11 +279,7 @@ impl Multigrid {
             active: active.to_vec(),
             coarse_nodes,
             coarse_l: vec![0.0; cn * cn],
-            u: vec![0.0; n],
-            r: vec![0.0; n],
-            p: vec![0.0; n],
-            q: vec![0.0; n],
-            last_cg_iterations: 0,
+            cg: Vectors::new(n),
         }
     }
 
@@ -315,7 +295,7 @@ impl Multigrid {
 
     /// Rebuilds every level's operator for element conductivities `k`
     /// (row-major over the leg's mesh; inactive elements are ignored).
-    pub fn update(&mut self, k: &[f64]) -> Result<(), String> {
+    pub fn update(&mut self, k: &[f64]) -> Result<(), SolverError> {
         let Some(mut crop) = self.crop.take() else {
             return self.update_on(k);
         };
@@ -329,7 +309,7 @@ impl Multigrid {
         out
     }
 
-    fn update_on(&mut self, k: &[f64]) -> Result<(), String> {
+    fn update_on(&mut self, k: &[f64]) -> Result<(), SolverError> {
         let (rows, cols) = (self.rows, self.cols);
         if !self.levels[0].kel.is_empty() {
             let fine = &mut self.levels[0];
@@ -508,7 +488,7 @@ impl Multigrid {
     }
 
     /// Dense Cholesky of the coarsest operator over its interior nodes.
-    fn factor_coarsest(&mut self) -> Result<(), String> {
+    fn factor_coarsest(&mut self) -> Result<(), SolverError> {
         let lv = &self.levels[self.levels.len() - 1];
         let n = self.coarse_nodes.len();
         let mut pos = vec![usize::MAX; lv.len()];
@@ -532,7 +512,7 @@ impl Multigrid {
                 d -= l[j * n + k] * l[j * n + k];
             }
             if d.is_nan() || d <= 0.0 {
-                return Err("the coarsest multigrid operator is not positive definite".into());
+                return Err(SolverError::CoarsestNotDefinite);
             }
             let d = d.sqrt();
             l[j * n + j] = d;
@@ -630,18 +610,6 @@ impl Multigrid {
         fine.gauss_seidel(false);
     }
 
-    /// The preconditioner: `q = M^-1 r` (one cycle from 0).
-    fn precondition(&mut self) {
-        // The fine level reads r as its right-hand side and leaves z as its
-        // solution: swapped in and out, not copied (the fine level holds
-        // no vectors of its own).
-        std::mem::swap(&mut self.r, &mut self.levels[0].b);
-        std::mem::swap(&mut self.q, &mut self.levels[0].x);
-        self.cycle(0, true);
-        std::mem::swap(&mut self.r, &mut self.levels[0].b);
-        std::mem::swap(&mut self.q, &mut self.levels[0].x);
-    }
-
     /// Solves `A u = f` by PCG, warm-started from `u` (node arrays over the
     /// leg's mesh, held nodes 0), until `|r| <= rel_tol |f|` or `max_iter`.
     /// `cancelled` is asked between iterations.
@@ -652,7 +620,7 @@ impl Multigrid {
         rel_tol: f64,
         max_iter: usize,
         cancelled: &mut dyn FnMut() -> bool,
-    ) -> CgOutcome {
+    ) -> Result<CgInfo, CgError> {
         let Some(mut crop) = self.crop.take() else {
             return self.solve_on(f, u, rel_tol, max_iter, cancelled);
         };
@@ -681,72 +649,53 @@ impl Multigrid {
         rel_tol: f64,
         max_iter: usize,
         cancelled: &mut dyn FnMut() -> bool,
-    ) -> CgOutcome {
+    ) -> Result<CgInfo, CgError> {
         let rows = self.rows;
+        let mut v = std::mem::take(&mut self.cg);
         let fine = &self.levels[0];
+        // Every vector is 0 at ghosts and held nodes: dots run over whole arrays.
         for c in 0..=self.cols {
             for r in 0..=rows {
                 let (i, n) = (fine.idx(r, c), c * (rows + 1) + r);
                 let held = self.held[i];
-                self.r[i] = if held { 0.0 } else { f[n] };
-                self.u[i] = if held { 0.0 } else { u[n] };
+                v.r[i] = if held { 0.0 } else { f[n] };
+                v.x[i] = if held { 0.0 } else { u[n] };
             }
         }
-        // Every vector is 0 at ghosts and held nodes: dots run over whole arrays.
-        let fnorm = dot(&self.r, &self.r).sqrt().max(f64::MIN_POSITIVE);
-        self.levels[0].apply(&self.u, &mut self.q);
-        // r = f - A u. Held nodes and ghosts: f = 0 and u = 0, so r = 0 there too.
-        for (r, q) in self.r.iter_mut().zip(&self.q) {
-            *r -= q;
-        }
-        let mut converged = dot(&self.r, &self.r).sqrt() <= rel_tol * fnorm;
-        let mut it = 0;
-        if !converged {
-            self.precondition();
-            self.p.copy_from_slice(&self.q);
-            let mut rz = dot(&self.r, &self.q);
-            while it < max_iter {
-                if cancelled() {
-                    return CgOutcome::Cancelled;
-                }
-                it += 1;
-                self.levels[0].apply(&self.p, &mut self.q);
-                let pq = dot(&self.p, &self.q);
-                if pq.is_nan() || pq <= 0.0 {
-                    break;
-                }
-                let alpha = rz / pq;
-                let rr = step(alpha, &self.p, &self.q, &mut self.u, &mut self.r);
-                if rr.sqrt() <= rel_tol * fnorm {
-                    converged = true;
-                    break;
-                }
-                self.precondition();
-                let rz_new = dot(&self.r, &self.q);
-                let beta = rz_new / rz;
-                rz = rz_new;
-                direction(beta, &self.q, &mut self.p);
-            }
-        }
+        let out = conjugate_gradient(self, &mut v, rel_tol, max_iter, cancelled);
         let fine = &self.levels[0];
         for c in 0..=self.cols {
             for r in 0..=rows {
-                u[c * (rows + 1) + r] = self.u[fine.idx(r, c)];
+                u[c * (rows + 1) + r] = v.x[fine.idx(r, c)];
             }
         }
-        self.last_cg_iterations = it;
-        if converged {
-            CgOutcome::Converged
-        } else {
-            CgOutcome::NotConverged
-        }
+        self.cg = v;
+        out
+    }
+}
+
+impl Problem for Multigrid {
+    fn apply(&mut self, x: &[f64], y: &mut [f64]) {
+        self.levels[0].apply(x, y);
+    }
+
+    /// One cycle from 0 (see [`Multigrid::cycle`]).
+    fn precondition(&mut self, r: &mut Vec<f64>, z: &mut Vec<f64>) {
+        // The fine level reads r as its right-hand side and leaves z as its
+        // solution: swapped in and out, not copied (the finest level holds
+        // no vectors of its own).
+        std::mem::swap(r, &mut self.levels[0].b);
+        std::mem::swap(z, &mut self.levels[0].x);
+        self.cycle(0, true);
+        std::mem::swap(r, &mut self.levels[0].b);
+        std::mem::swap(z, &mut self.levels[0].x);
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::super::direct::System;
     use super::*;
-    use crate::planner::tom::fe::System;
 
     /// A small deterministic generator.
     fn lcg(state: &mut u64) -> f64 {
@@ -816,12 +765,16 @@ mod tests {
             ] {
                 let from = if shared { 0 } else { usize::MAX };
                 let mut u = vec![0.0; nodes];
-                let (out, its) = kernels::shared_from(from, || {
+                let out = super::super::kernels::shared_from(from, || {
                     let mut mg = Multigrid::new(rows, cols, &held, &active, interpolation);
                     mg.update(&k).unwrap();
-                    let out = mg.solve(&f, &mut u, 1e-12, 200, &mut || false);
-                    (out, mg.last_cg_iterations)
+                    mg.solve(&f, &mut u, 1e-12, 200, &mut || false)
                 });
+                let its = out
+                    .unwrap_or_else(|e| {
+                        panic!("{rows}x{cols} {interpolation:?} shared {shared}: {e}")
+                    })
+                    .iterations;
                 // The split sweeps smooth about as well as one thread's.
                 if shared {
                     let alone = one_thread[usize::from(interpolation == Interpolation::Operator)];
@@ -832,11 +785,6 @@ mod tests {
                 } else {
                     one_thread[usize::from(interpolation == Interpolation::Operator)] = its;
                 }
-                assert_eq!(
-                    out,
-                    CgOutcome::Converged,
-                    "{rows}x{cols} {interpolation:?} shared {shared}"
-                );
                 let scale = uf.iter().fold(0.0f64, |m, v| m.max(v.abs()));
                 for (n, &un) in u.iter().enumerate() {
                     let want = sys.free(n).map_or(0.0, |i| uf[i]);
@@ -871,8 +819,9 @@ mod tests {
         let mut mg = Multigrid::new(rows, cols, &held, &active, interpolation);
         mg.update(k).ok()?;
         let mut u = vec![0.0; held.len()];
-        let out = mg.solve(&f, &mut u, 1e-8, 500, &mut || false);
-        (out == CgOutcome::Converged).then_some(mg.last_cg_iterations)
+        mg.solve(&f, &mut u, 1e-8, 500, &mut || false)
+            .ok()
+            .map(|info| info.iterations)
     }
 
     /// Bilinear and operator-dependent interpolation's CG iterations.

@@ -10,7 +10,7 @@
 //! ([`Level::parallel`], 2040x2040 and up among the study's refinements) CG
 //! takes the same number of iterations as with the one-thread sweep.
 
-use super::kernels::simd;
+use super::super::kernels::simd;
 use super::level::{Elements, Level, PAD_LO, Window, sweep_column};
 use crate::planner::tom::fe::KE;
 
