@@ -10,7 +10,7 @@ use tomstar::map::Map;
 use tomstar::planner::NoObserver;
 use tomstar::planner::check::check_path;
 use tomstar::planner::grid::{Connectivity, Corners};
-use tomstar::planner::tom::optimize::{Optimized, optimize, optimize_warm};
+use tomstar::planner::tom::optimize::{LegProblem, Optimized, optimize, optimize_warm};
 use tomstar::planner::tom::{Timing, TomParams, extract::extract};
 
 fn case2() -> Map {
@@ -29,26 +29,16 @@ fn run(map: &Map, previous: Option<&[f64]>) -> Run {
     let params = TomParams::default();
     let mut timing = Timing::default();
     let t = Instant::now();
+    let leg = LegProblem {
+        map,
+        start: problem.start,
+        goal: problem.goal,
+        params: &params,
+        segment: 0,
+    };
     let out = match previous {
-        None => optimize(
-            map,
-            problem.start,
-            problem.goal,
-            &params,
-            0,
-            &mut NoObserver,
-            &mut timing,
-        ),
-        Some(p) => optimize_warm(
-            map,
-            problem.start,
-            problem.goal,
-            &params,
-            p,
-            0,
-            &mut NoObserver,
-            &mut timing,
-        ),
+        None => optimize(leg, &mut NoObserver, &mut timing),
+        Some(p) => optimize_warm(leg, p, &mut NoObserver, &mut timing),
     }
     .unwrap();
     let ms = t.elapsed().as_secs_f64() * 1e3;

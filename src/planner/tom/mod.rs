@@ -469,26 +469,18 @@ impl LegPlanner for TomLegs<'_> {
         };
         let report = &mut self.report;
         let previous = self.warm.as_deref().and_then(|w| w.get(leg.to));
+        let problem = optimize::LegProblem {
+            map,
+            start: leg.from,
+            goal: leg.to,
+            params: self.params,
+            segment: leg.index,
+        };
         let out = match previous {
-            Some(previous) => optimize::optimize_warm(
-                map,
-                leg.from,
-                leg.to,
-                self.params,
-                previous,
-                leg.index,
-                observer,
-                &mut report.timing,
-            )?,
-            None => optimize::optimize(
-                map,
-                leg.from,
-                leg.to,
-                self.params,
-                leg.index,
-                observer,
-                &mut report.timing,
-            )?,
+            Some(previous) => {
+                optimize::optimize_warm(problem, previous, observer, &mut report.timing)?
+            }
+            None => optimize::optimize(problem, observer, &mut report.timing)?,
         };
         if let Some(w) = self.warm.as_deref_mut() {
             w.put(leg.to, out.density.clone());

@@ -139,7 +139,8 @@ fn pow(x: f64, p: f64) -> f64 {
 }
 
 /// The shortest (on terrain: cheapest) 8-connected, corner-cutting path
-/// between two cells and its length in elements, or `None`. The search asks
+/// between two cells and its length in elements (the channel the mass must
+/// build), or `None`. The search asks
 /// `observer` to cancel every 4096 expansions (a million-cell search takes
 /// ~50 ms).
 fn shortest_path<O: Observer + ?Sized>(
@@ -184,17 +185,6 @@ fn shortest_path<O: Observer + ?Sized>(
 
 /// Cells from which [`shortest_path`] searches with memory of its own.
 const FRESH_SEARCH_CELLS: usize = 1 << 22;
-
-/// Geodesic distance in elements between two cells (infinite where no path
-/// leads): the length of [`shortest_path`], the channel the mass must build.
-fn geodesic<O: Observer + ?Sized>(
-    map: &Map,
-    a: Pos,
-    b: Pos,
-    observer: &O,
-) -> Result<f64, PlanError> {
-    Ok(shortest_path(map, a, b, observer)?.map_or(f64::INFINITY, |(_, l)| l))
-}
 
 /// Above this many elements, `auto` first solves the map coarsened by 2 and
 /// starts from its density (at 240x240: 120 and 60 first, the same path and
@@ -257,17 +247,15 @@ struct CoarseStart {
 /// them are handed over to be painted in. Where forcing the ends' blocks free
 /// joins them through a wall, the run is on the leak-free copy instead
 /// ([`leak_free`]).
-#[allow(clippy::too_many_arguments)]
 fn coarse_start<O: Observer + ?Sized>(
-    map: &Map,
-    start: Pos,
-    goal: Pos,
+    problem: LegProblem<'_>,
     (path, fine_length): (&[Pos], f64),
-    params: &TomParams,
-    segment: usize,
     observer: &mut O,
     timing: &mut Timing,
 ) -> Result<Coarse, PlanError> {
+    let LegProblem {
+        map, start, goal, ..
+    } = problem;
     let Ok(mut coarse) = map.coarsen(2) else {
         return Ok(Coarse::None);
     };
@@ -287,7 +275,10 @@ fn coarse_start<O: Observer + ?Sized>(
         paint: Vec::new(),
         fine_length,
     };
-    let forced = geodesic(&coarse, cs, cg, observer)?;
+    // The coarse leg's shortest path, handed down: the coarse leg would
+    // search it again.
+    let mut known = shortest_path(&coarse, cs, cg, observer)?;
+    let forced = known.as_ref().map_or(f64::INFINITY, |(_, l)| *l);
     // A coarse map that does not keep the leg's way (a passage in the middle
     // closed, a wall opened where an end's block was forced free) says
     // nothing about the fine field: its channel would run elsewhere. Where
@@ -320,7 +311,8 @@ fn coarse_start<O: Observer + ?Sized>(
         if observer.cancelled() {
             return Err(PlanError::Cancelled);
         }
-        let g = geodesic(&alt, a.start, a.goal, observer)?;
+        known = shortest_path(&alt, a.start, a.goal, observer)?;
+        let g = known.as_ref().map_or(f64::INFINITY, |(_, l)| *l);
         if !faithful(g, a.fine_length) {
             return Ok(Coarse::Unfaithful);
         }
@@ -329,9 +321,13 @@ fn coarse_start<O: Observer + ?Sized>(
     }
     let check = || observer.cancelled();
     let mut quiet = CancelOnly(&check);
-    let out = optimize(
-        &coarse, leg.start, leg.goal, params, segment, &mut quiet, timing,
-    )?;
+    let coarse_problem = LegProblem {
+        map: &coarse,
+        start: leg.start,
+        goal: leg.goal,
+        ..problem
+    };
+    let out = optimize_from(coarse_problem, Begin::Known(known), &mut quiet, timing)?;
     let connected = super::extract::extract(&coarse, &out.density, leg.start, leg.goal)
         .path
         .is_some();
@@ -813,17 +809,41 @@ fn penalty(params: &TomParams, n: usize) -> f64 {
     }
 }
 
-/// Runs TOM for one leg `start -> goal` on `map` (other stops are plain free cells).
+/// One leg's problem: the map, the leg's ends (other stops are plain free
+/// cells), the parameters, and the leg's place among the legs (for the
+/// observer's events).
+#[derive(Clone, Copy)]
+pub struct LegProblem<'a> {
+    /// The map the leg is planned on.
+    pub map: &'a Map,
+    /// The leg's start cell.
+    pub start: Pos,
+    /// The leg's goal cell.
+    pub goal: Pos,
+    /// TOM's parameters.
+    pub params: &'a TomParams,
+    /// The leg's index among the legs.
+    pub segment: usize,
+}
+
+/// Where a leg's field starts, besides the map's own full field.
+enum Begin<'a> {
+    /// From a full field (and in auto a coarse pre-solve on big maps).
+    Cold,
+    /// From the last plan's field (Live).
+    Warm(&'a [f64]),
+    /// Cold, with the leg's shortest path already searched by the caller
+    /// (a coarse pre-solve checks the coarse map against it first).
+    Known(Option<(Vec<Pos>, f64)>),
+}
+
+/// Runs TOM for one leg.
 pub fn optimize<O: Observer + ?Sized>(
-    map: &Map,
-    start: Pos,
-    goal: Pos,
-    params: &TomParams,
-    segment: usize,
+    problem: LegProblem<'_>,
     observer: &mut O,
     timing: &mut Timing,
 ) -> Result<Optimized, PlanError> {
-    optimize_from(map, start, goal, params, None, segment, observer, timing)
+    optimize_from(problem, Begin::Cold, observer, timing)
 }
 
 /// Re-plans a leg after the map changed, warm-started from the density field
@@ -833,19 +853,19 @@ pub fn optimize<O: Observer + ?Sized>(
 /// stops as a carried start does (the same connected path length twice in a
 /// row) and falls back to a cold restart, as every auto run, if the field does
 /// not connect. `previous` of the wrong size is ignored (a cold start).
-#[allow(clippy::too_many_arguments)]
 pub fn optimize_warm<O: Observer + ?Sized>(
-    map: &Map,
-    start: Pos,
-    goal: Pos,
-    params: &TomParams,
+    problem: LegProblem<'_>,
     previous: &[f64],
-    segment: usize,
     observer: &mut O,
     timing: &mut Timing,
 ) -> Result<Optimized, PlanError> {
-    let warm = (previous.len() == map.rows() * map.cols()).then_some(previous);
-    optimize_from(map, start, goal, params, warm, segment, observer, timing)
+    let map = problem.map;
+    let begin = if previous.len() == map.rows() * map.cols() {
+        Begin::Warm(previous)
+    } else {
+        Begin::Cold
+    };
+    optimize_from(problem, begin, observer, timing)
 }
 
 /// The mass bound a leg starts with, before any coarse pre-solve raises it:
@@ -944,17 +964,19 @@ fn paint_ends(leg: &Leg, x: &mut [f64], c: &CoarseStart) {
 /// then [`Leg::iterate`] until the field converges (a carried start: until its
 /// path length repeats), with a raised mass and a fresh start where an auto
 /// field does not connect the leg.
-#[allow(clippy::too_many_arguments)]
 fn optimize_from<O: Observer + ?Sized>(
-    map: &Map,
-    start: Pos,
-    goal: Pos,
-    params: &TomParams,
-    warm: Option<&[f64]>,
-    segment: usize,
+    problem: LegProblem<'_>,
+    begin: Begin<'_>,
     observer: &mut O,
     timing: &mut Timing,
 ) -> Result<Optimized, PlanError> {
+    let LegProblem {
+        map,
+        start,
+        goal,
+        params,
+        segment,
+    } = problem;
     // The set-up below (a shortest path per level, the coarse pre-solves,
     // the solver's set-up) is cancelled between its phases: each takes well
     // under 100 ms at a million cells.
@@ -971,10 +993,15 @@ fn optimize_from<O: Observer + ?Sized>(
     let insulating = params.mass == MassMode::Auto;
     // Auto's fine shortest path, searched once: its length is the first
     // bound's measure, and the coarse pre-solve is checked against it.
-    let fine = if insulating && params.mmin.is_none() {
-        shortest_path(map, start, goal, observer)?
-    } else {
-        None
+    let (fine, warm) = match begin {
+        Begin::Known(path) => (path, None),
+        Begin::Warm(w) => (None, Some(w)),
+        Begin::Cold => (None, None),
+    };
+    let fine = match fine {
+        Some(path) => Some(path),
+        None if insulating && params.mmin.is_none() => shortest_path(map, start, goal, observer)?,
+        None => None,
     };
     let fine_length = fine.as_ref().map_or(f64::INFINITY, |(_, l)| *l);
     let mut mmin = first_mass_bound(map, start, goal, params, fine_length);
@@ -985,16 +1012,7 @@ fn optimize_from<O: Observer + ?Sized>(
     check(observer)?;
     let coarse = if warm.is_none() && insulating && params.mmin.is_none() && ne > MULTIRES_CELLS {
         let outcome = match &fine {
-            Some((path, length)) => coarse_start(
-                map,
-                start,
-                goal,
-                (path, *length),
-                params,
-                segment,
-                observer,
-                timing,
-            )?,
+            Some((path, length)) => coarse_start(problem, (path, *length), observer, timing)?,
             None => Coarse::None,
         };
         match outcome {
@@ -1194,17 +1212,16 @@ mod tests {
         let (path, length) = shortest_path(map, start, goal, &NoObserver)
             .expect("no cancel")
             .expect("a path");
-        coarse_start(
+        let params = TomParams::default();
+        let problem = LegProblem {
             map,
             start,
             goal,
-            (&path, length),
-            &TomParams::default(),
-            0,
-            &mut NoObserver,
-            &mut timing,
-        )
-        .expect("no cancel, no numerics at 6x6")
+            params: &params,
+            segment: 0,
+        };
+        coarse_start(problem, (&path, length), &mut NoObserver, &mut timing)
+            .expect("no cancel, no numerics at 6x6")
     }
 
     #[test]
