@@ -12,6 +12,7 @@ use crate::map::{Cell, Map, Pos};
 use crate::planner::astar::SearchState;
 use crate::planner::grid::{Connectivity, Corners, Grid, path_length};
 use crate::planner::{CancelOnly, Flow, Observer, PlanError};
+use rayon::prelude::*;
 use std::time::Instant;
 
 const E0: f64 = 1.0;
@@ -79,8 +80,8 @@ impl Filter {
             .iter()
             .map(|&(dr, dc, w)| (dr * cols as isize + dc, w))
             .collect();
-        for r in 0..rows {
-            for c in 0..cols {
+        let row = |r: usize, out: &mut [f64]| {
+            for (c, o) in out.iter_mut().enumerate() {
                 let e = r * cols + c;
                 let inner = r >= reach && c >= reach && r + reach < rows && c + reach < cols;
                 let (s, hs) = if inner {
@@ -93,7 +94,17 @@ impl Filter {
                 } else {
                     self.border_sums(rows, cols, r as isize, c as isize, x, dc)
                 };
-                out[e] = s / hs / x[e].max(1e-3);
+                *o = s / hs / x[e].max(1e-3);
+            }
+        };
+        // Rows are independent: the same values on any number of threads.
+        if rows * cols >= SHARED_CELLS {
+            out.par_chunks_mut(cols)
+                .enumerate()
+                .for_each(|(r, out)| row(r, out));
+        } else {
+            for (r, out) in out.chunks_mut(cols).enumerate() {
+                row(r, out);
             }
         }
     }
@@ -185,6 +196,11 @@ fn shortest_path<O: Observer + ?Sized>(
 
 /// Cells from which [`shortest_path`] searches with memory of its own.
 const FRESH_SEARCH_CELLS: usize = 1 << 22;
+
+/// Elements from which an iteration's passes over the elements share their
+/// rows between threads (as the solver's passes do above 2^19 nodes). Below
+/// it every sum is the study's one running sum.
+const SHARED_CELLS: usize = 1 << 19;
 
 /// Above this many elements, `auto` first solves the map coarsened by 2 and
 /// starts from its density (at 240x240: 120 and 60 first, the same path and
@@ -677,11 +693,23 @@ impl Leg {
         timing: &mut Timing,
     ) -> Result<Step, PlanError> {
         let t = Instant::now();
+        let (rows, cols) = (self.rows, self.cols);
+        let shared = rows * cols >= SHARED_CELLS;
         // x^p as x^(p-1) x: one `powf` per element for the conductivity and
         // the sensitivity (which needs x^(p-1)), not two.
-        for ((ke, xq), &xe) in d.k.iter_mut().zip(d.dcf.iter_mut()).zip(&d.x) {
-            *xq = pow(xe, penal - 1.0);
+        let conductivity = |(ke, xq): (&mut f64, &mut f64), xe: &f64| {
+            *xq = pow(*xe, penal - 1.0);
             *ke = EMIN + 0.001 + 0.999 * (*xq * xe) * (E0 - EMIN);
+        };
+        if shared {
+            d.k.par_iter_mut()
+                .zip(d.dcf.par_iter_mut())
+                .zip(d.x.par_iter())
+                .for_each(|(kq, xe)| conductivity(kq, xe));
+        } else {
+            for (kq, xe) in d.k.iter_mut().zip(d.dcf.iter_mut()).zip(&d.x) {
+                conductivity(kq, xe);
+            }
         }
         if let Some(w) = &self.inv_cost {
             for (ke, &we) in d.k.iter_mut().zip(w) {
@@ -726,17 +754,18 @@ impl Leg {
 
         // Objective, sensitivities, filter.
         let t = Instant::now();
-        let (rows, cols) = (self.rows, self.cols);
-        let mut c = 0.0;
-        for r in 0..rows {
-            for col in 0..cols {
+        let (active, u, k, xq) = (&self.active, &d.u, &d.k, &d.dcf);
+        // One row of elements: its sensitivities, its share of the objective
+        // added to `c`.
+        let row = |r: usize, dc: &mut [f64], mut c: f64| {
+            for (col, dce) in dc.iter_mut().enumerate() {
                 let e = r * cols + col;
-                if !self.active[e] {
-                    d.dc[e] = 0.0;
+                if !active[e] {
+                    *dce = 0.0;
                     continue;
                 }
                 let en = element_nodes(rows, (r, col));
-                let ue = en.map(|n| d.u[n]);
+                let ue = en.map(|n| u[n]);
                 let mut s = 0.0;
                 for a in 0..4 {
                     let mut row = 0.0;
@@ -751,10 +780,27 @@ impl Leg {
                 // a full +move step: which solver's rounding it was then decided
                 // the field (direct 0.6, multigrid 1.0 on such a cell).
                 let s = s.max(0.0);
-                c += d.k[e] * s;
-                d.dc[e] = -0.999 * penal * (E0 - EMIN) * d.dcf[e] * s;
+                c += k[e] * s;
+                *dce = -0.999 * penal * (E0 - EMIN) * xq[e] * s;
             }
-        }
+            c
+        };
+        let c = if shared {
+            // The rows' shares added in row order: the same on any number of threads.
+            let shares: Vec<f64> =
+                d.dc.par_chunks_mut(cols)
+                    .enumerate()
+                    .map(|(r, dc)| row(r, dc, 0.0))
+                    .collect();
+            shares.iter().sum()
+        } else {
+            // One running sum over the elements, as the study's loop.
+            let mut c = 0.0;
+            for (r, dc) in d.dc.chunks_mut(cols).enumerate() {
+                c = row(r, dc, c);
+            }
+            c
+        };
         if let Some(w) = &self.inv_cost {
             // d(k_e)/d(x_e) carries the same factor as k_e.
             for (dce, &we) in d.dc.iter_mut().zip(w) {
