@@ -1005,6 +1005,116 @@ fn paint_ends(leg: &Leg, x: &mut [f64], c: &CoarseStart) {
     }
 }
 
+/// Where one leg's continuation stands: its iteration in the schedule (the
+/// mass bound `max(1/n^exp, Mmin)` and the penalty follow from it), the
+/// convergence tests' memory, and the mass restarts (rounds) so far.
+struct Continuation {
+    /// The schedule's iteration (from 1), and where this round began in it
+    /// (a carried start begins where the penalty has reached 3).
+    n: usize,
+    first: usize,
+    /// Iterations of the rounds before this one.
+    total: usize,
+    /// Mass restarts so far.
+    rounds: usize,
+    /// The mass bound's floor, raised at each restart of a fresh field.
+    mmin: f64,
+    /// The last objective, and how many iterations in a row it has changed
+    /// by at most the tolerance.
+    last_objective: f64,
+    steady: usize,
+    /// A carried start: the path length of the last rounded field, if it
+    /// connected the leg.
+    last_length: Option<f64>,
+    /// Whether the carried field's end blocks were painted in.
+    ends_painted: bool,
+}
+
+impl Continuation {
+    fn new(first: usize, mmin: f64) -> Continuation {
+        Continuation {
+            n: first - 1,
+            first,
+            total: 0,
+            rounds: 0,
+            mmin,
+            last_objective: 0.0,
+            steady: 0,
+            last_length: None,
+            ends_painted: false,
+        }
+    }
+
+    /// The next iteration's mass bound and penalty.
+    fn advance(&mut self, params: &TomParams) -> (f64, f64) {
+        self.n += 1;
+        let bound = (1.0 / (self.n as f64).powf(params.mass_exponent)).max(self.mmin);
+        (bound, penalty(params, self.n))
+    }
+
+    /// Whether the field started from a carried (or warm) one.
+    fn carried(&self) -> bool {
+        self.first > 1
+    }
+
+    /// Iterations of this round.
+    fn round_iterations(&self) -> usize {
+        self.n + 1 - self.first
+    }
+
+    /// Iterations of every round.
+    fn done(&self) -> usize {
+        self.total + self.round_iterations()
+    }
+
+    /// The study's tests after an iteration: the largest density change at
+    /// most the tolerance, or three objectives in a row within it. The seed
+    /// may stop on them while the penalty is still 1 (a grey field; on big
+    /// open maps after 4 iterations, with everything "material"); auto waits
+    /// for the continuation to reach its final penalty.
+    fn settled(&mut self, step: &Step, penal: f64, insulating: bool, params: &TomParams) -> bool {
+        let c = step.objective;
+        if (c - self.last_objective).abs() / c.abs() <= params.objective_tolerance {
+            self.steady += 1;
+        } else {
+            self.steady = 0;
+        }
+        self.last_objective = c;
+        let final_penalty = !insulating || penal >= 3.0;
+        final_penalty && (step.change <= params.tolerance || (self.n > 3 && self.steady >= 3))
+    }
+
+    /// A carried start's test: the rounded field connects the leg with the
+    /// same path length as the last time.
+    fn length_repeats(&mut self, length: Option<f64>) -> bool {
+        let repeats =
+            matches!((length, self.last_length), (Some(a), Some(b)) if (a - b).abs() <= 1e-9 * a);
+        self.last_length = length;
+        repeats
+    }
+
+    /// The carried field's ends were painted in after it settled unconnected:
+    /// its tests start over.
+    fn repainted(&mut self) {
+        self.steady = 0;
+        self.last_length = None;
+    }
+
+    /// A new round from a full field, with a raised bound when this round's
+    /// field was a fresh one too (a carried start is dropped).
+    fn restart(&mut self, params: &TomParams) {
+        self.rounds += 1;
+        if !self.carried() {
+            self.mmin *= params.mass_raise;
+        }
+        self.total = self.done();
+        self.first = 1;
+        self.n = 0;
+        self.steady = 0;
+        self.last_objective = 0.0;
+    }
+}
+
 /// One leg, in its phases: the first mass bound, the coarse pre-solve on big
 /// maps (auto), the solver's set-up made once ([`Leg::new`]), the start field,
 /// then [`Leg::iterate`] until the field converges (a carried start: until its
@@ -1084,60 +1194,40 @@ fn optimize_from<O: Observer + ?Sized>(
         let carried = if ne > MASS_CARRY_CELLS { 1.0 } else { 0.5 };
         mmin = mmin.max(c.mmin * carried);
     }
-    let mut first = start_field(&leg, &mut d, coarse.as_ref(), warm, params);
+    let first = start_field(&leg, &mut d, coarse.as_ref(), warm, params);
     timing.assembly_ms += t_setup.elapsed().as_secs_f64() * 1e3;
 
-    let mut cold = 0.0;
-    let mut conv_count = 0;
-    let mut rounds = 0;
-    let mut loop_n = first - 1;
-    let mut total = 0;
     let (mut obj, mut vol): (f64, f64);
     let mut capped = false;
     let mut bound_at_end: f64;
-    // A carried start: the path length of the last iteration's rounded field,
-    // if it connected. Above MASS_CARRY_CELLS the carried field counts too:
-    // its end blocks painted at once (as `paint_ends` does after the grace
+    let mut run = Continuation::new(first, mmin);
+    // Above MASS_CARRY_CELLS a carried field's own length counts: its end
+    // blocks painted at once (as `paint_ends` does after the grace
     // otherwise), its own length is the first, and one iteration that keeps
     // it ends the leg. From 510x510 up the carried channel is already this
     // grid's (case 2 refined: the same length before the first iteration and
     // after it), so each grid solves once instead of twice (4080x4080: 28.9
     // -> 16.9 s). Below, the series' runs are as before.
-    let mut last_length: Option<f64> = None;
-    let mut ends_painted = false;
     if let Some(c) = &coarse
-        && first > 1
+        && run.carried()
         && ne > MASS_CARRY_CELLS
     {
         paint_ends(&leg, &mut d.x, c);
-        ends_painted = true;
+        run.ends_painted = true;
         let t = Instant::now();
-        last_length = super::extract::extract(map, &d.x, start, goal)
+        run.last_length = super::extract::extract(map, &d.x, start, goal)
             .path
             .map(|p| path_length(&p));
         timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
     }
     loop {
-        loop_n += 1;
-        let mn = (1.0 / (loop_n as f64).powf(params.mass_exponent)).max(mmin);
-        let penal = penalty(params, loop_n);
+        let (mn, penal) = run.advance(params);
         let step = leg.iterate(&mut d, penal, mn, params, observer, timing)?;
         let c = step.objective;
         vol = d.x.iter().sum::<f64>() / ne as f64;
         obj = c;
-        if (c - cold).abs() / c.abs() <= params.objective_tolerance {
-            conv_count += 1;
-        } else {
-            conv_count = 0;
-        }
-        // The seed may stop on the objective test while the penalty is still 1
-        // (a grey field; on big open maps after 4 iterations, with everything
-        // "material"). auto waits for the continuation to reach its final penalty.
-        let settled = !insulating || penal >= 3.0;
-        let mut converged =
-            settled && (step.change <= params.tolerance || (loop_n > 3 && conv_count >= 3));
-        cold = c;
-        if !converged && first > 1 {
+        let mut converged = run.settled(&step, penal, insulating, params);
+        if !converged && run.carried() {
             // A carried start has its channel already; the fine grid only narrows it.
             // It stops once the rounded field connects the leg with the same path
             // length twice in a row (240x240: 5 fine iterations instead of 15, the
@@ -1148,23 +1238,21 @@ fn optimize_from<O: Observer + ?Sized>(
                 .path
                 .map(|p| path_length(&p));
             timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
-            converged =
-                matches!((length, last_length), (Some(a), Some(b)) if (a - b).abs() <= 1e-9 * a);
-            last_length = length;
+            converged = run.length_repeats(length);
             if let Some(c) = &coarse
                 && length.is_none()
-                && !ends_painted
-                && loop_n + 1 - first >= CARRIED_GRACE
+                && !run.ends_painted
+                && run.round_iterations() >= CARRIED_GRACE
             {
                 // `converged` is false: no length repeated.
                 paint_ends(&leg, &mut d.x, c);
-                ends_painted = true;
+                run.ends_painted = true;
             }
         }
 
         if observer.tom_iteration(&TomIteration {
             segment,
-            iteration: loop_n + 1 - first,
+            iteration: run.round_iterations(),
             rows,
             cols,
             density: &d.x,
@@ -1172,12 +1260,12 @@ fn optimize_from<O: Observer + ?Sized>(
             volume: vol,
             penalty: penal,
             change: step.change,
-            mmin,
+            mmin: run.mmin,
         }) == Flow::Stop
         {
             return Err(PlanError::Cancelled);
         }
-        let done = total + loop_n + 1 - first;
+        let done = run.done();
         bound_at_end = mn;
         if !converged && done >= params.max_iterations {
             converged = true;
@@ -1185,36 +1273,27 @@ fn optimize_from<O: Observer + ?Sized>(
         }
         if converged {
             // auto: a field that does not connect the leg gets more mass and goes on.
-            if insulating && rounds < params.max_rounds && done < params.max_iterations {
+            if insulating && run.rounds < params.max_rounds && done < params.max_iterations {
                 let t = Instant::now();
                 let connected = super::extract::extract(map, &d.x, start, goal)
                     .path
                     .is_some();
                 timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
                 if !connected
-                    && first > 1
-                    && !ends_painted
+                    && run.carried()
+                    && !run.ends_painted
                     && let Some(c) = &coarse
                 {
                     paint_ends(&leg, &mut d.x, c);
-                    ends_painted = true;
-                    conv_count = 0;
-                    last_length = None;
+                    run.ends_painted = true;
+                    run.repainted();
                     continue;
                 }
                 if !connected {
                     // Continuing from a broken field leaves it broken (its branches
                     // starve); the study's remedy was more mass from the start, so
                     // restart with a raised bound (a carried start is dropped too).
-                    rounds += 1;
-                    if first == 1 {
-                        mmin *= params.mass_raise;
-                    }
-                    total = done;
-                    first = 1;
-                    loop_n = 0;
-                    conv_count = 0;
-                    cold = 0.0;
+                    run.restart(params);
                     d.x.fill(1.0);
                     continue;
                 }
@@ -1222,10 +1301,11 @@ fn optimize_from<O: Observer + ?Sized>(
             break;
         }
     }
+    let (mmin, rounds) = (run.mmin, run.rounds);
     Ok(Optimized {
         density: d.x,
         // The coarse pre-solve's iterations are work done too.
-        iterations: coarse_iterations + total + loop_n + 1 - first,
+        iterations: coarse_iterations + run.done(),
         objective: obj,
         volume: vol,
         mmin,
