@@ -156,21 +156,20 @@ pub(super) fn section(b: &mut Bench, maps: &[(String, Problem)]) -> Result<(), B
             factorisations: report.timing.factorisations,
         });
     }
-    // The refinement series sets the expected time per cell (its median):
-    // open ground, where the cost follows the size alone.
-    let mut per_cell: Vec<f64> = lines
+    // The refinement series says what open ground costs at each size: a map's
+    // expected time is the series' time interpolated at its cell count.
+    let series: Vec<(f64, f64)> = lines
         .iter()
         .filter(|l| l.name.contains(" refined to "))
-        .map(|l| l.ms / l.cells as f64)
+        .map(|l| (l.cells as f64, l.ms))
         .collect();
-    per_cell.sort_by(f64::total_cmp);
-    let expected = per_cell.get(per_cell.len() / 2).copied();
     let mut md = format!(
         "## TOM on every map\n\n\
          TOM (auto, `plan --planner tom --far-apart`) at full resolution, start and goal far \
          apart; times are means of {repeat} runs, in ms. `rounds` are mass restarts; `x size` is \
-         the time over what the refinement series' median time per cell predicts for the map's \
-         cells (1 = as open ground of that size; the aim is at most 3).\n\n\
+         the time over the refinement series' time at the map's cell count (interpolated between \
+         the two nearest sizes on log scales: 1 = as open ground of that size; the aim is at most \
+         3).\n\n\
          | map | cells | A* length | TOM length | gap | TOM ms | iterations | rounds | solver | \
          CG iterations | factorisations | x size |\n\
          |---|---|---|---|---|---|---|---|---|---|---|---|\n"
@@ -184,7 +183,7 @@ pub(super) fn section(b: &mut Bench, maps: &[(String, Problem)]) -> Result<(), B
             (Some(o), Some(t)) if o > 0.0 => Some(((t - o) / o * 100.0).max(0.0)),
             _ => None,
         };
-        let x_size = expected.map(|e| l.ms / (e * l.cells as f64));
+        let x_size = open_ground_ms(&series, l.cells as f64).map(|e| l.ms / e);
         let len = |v: Option<f64>| v.map_or("no path".to_string(), |v| format!("{v:.2}"));
         md += &format!(
             "| {} | {} | {} | {} | {} | {:.1} | {} | {} | {} | {} | {} | {} |\n",
@@ -220,4 +219,46 @@ pub(super) fn section(b: &mut Bench, maps: &[(String, Problem)]) -> Result<(), B
     md += "\n";
     b.report += &md;
     b.write("tom_maps.csv", csv.as_bytes())
+}
+
+/// The time `series` (cells, ms) gives for `cells`: linear in log cells and
+/// log time between the two sizes around it, extended along the nearest pair
+/// beyond them; `None` without two sizes.
+fn open_ground_ms(series: &[(f64, f64)], cells: f64) -> Option<f64> {
+    let mut points: Vec<(f64, f64)> = series
+        .iter()
+        .filter(|(c, ms)| *c > 0.0 && *ms > 0.0)
+        .map(|&(c, ms)| (c.ln(), ms.ln()))
+        .collect();
+    points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    points.dedup_by(|a, b| a.0 == b.0);
+    if points.len() < 2 {
+        return None;
+    }
+    let x = cells.ln();
+    let i = points
+        .windows(2)
+        .position(|w| x <= w[1].0)
+        .unwrap_or(points.len() - 2);
+    let ((x0, y0), (x1, y1)) = (points[i], points[i + 1]);
+    Some((y0 + (y1 - y0) * (x - x0) / (x1 - x0)).exp())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::open_ground_ms;
+
+    #[test]
+    fn open_ground_follows_the_series_between_and_beyond_its_sizes() {
+        let series = [(1600.0, 10.0), (6400.0, 40.0), (25600.0, 80.0)];
+        let at = |c: f64| open_ground_ms(&series, c).unwrap();
+        assert!((at(6400.0) - 40.0).abs() < 1e-9);
+        // Halfway in log cells is halfway in log time: sqrt(10 * 40).
+        assert!((at(3200.0) - 20.0).abs() < 1e-9);
+        // Beyond the last size, along the last pair: 4x the cells, 2x the time.
+        assert!((at(102400.0) - 160.0).abs() < 1e-9);
+        // Below the first, along the first pair.
+        assert!((at(400.0) - 2.5).abs() < 1e-9);
+        assert_eq!(open_ground_ms(&series[..1], 100.0), None);
+    }
 }

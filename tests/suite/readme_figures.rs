@@ -170,7 +170,7 @@ fn the_tom_on_every_map_table_holds() {
     assert_eq!(code, 0, "{stderr}");
     let direct: serde_json::Value = serde_json::from_str(&json).unwrap();
     assert_eq!(
-        number_after(&text, "the same run takes 3.2 s ("),
+        number_after(&text, "With `--solver direct` the same run makes "),
         direct["timing"]["factorisations"].to_string()
     );
     assert_eq!(

@@ -1367,3 +1367,86 @@ mod tests {
         ));
     }
 }
+#[cfg(test)]
+mod dbg_tests {
+    use super::*;
+    use crate::planner::NoObserver;
+    #[test]
+    #[ignore]
+    fn dbg_depot() {
+        let map = crate::io::read_map(
+            std::path::Path::new("maps/nav2_depot.map"),
+            Default::default(),
+        )
+        .unwrap();
+        let mut map = crate::bench::realmap::place_far_apart(&map).unwrap();
+        let pr = map.problem().unwrap();
+        let (s, g) = (pr.start, pr.goal);
+        eprintln!("ends {s:?} {g:?}");
+        let (path, len) = shortest_path(&map, s, g, &NoObserver).unwrap().unwrap();
+        let (alt, leg) = leak_free(&map, s, g, &path).unwrap();
+        eprintln!(
+            "alt {}x{} leg {:?} {:?} paint {}",
+            alt.rows(),
+            alt.cols(),
+            leg.start,
+            leg.goal,
+            leg.paint.len()
+        );
+        let mut alt2 = alt.clone();
+        alt2.set(leg.start, Cell::Start);
+        alt2.set(leg.goal, Cell::Goal);
+        let (p2, l2) = shortest_path(&alt2, leg.start, leg.goal, &NoObserver)
+            .unwrap()
+            .unwrap();
+        eprintln!("level1 path len {l2} fine {len}");
+        let r = leak_free(&alt2, leg.start, leg.goal, &p2);
+        match r {
+            None => eprintln!("leak_free None"),
+            Some((a3, l3)) => {
+                eprintln!(
+                    "a3 {}x{} {:?} {:?} paint {}",
+                    a3.rows(),
+                    a3.cols(),
+                    l3.start,
+                    l3.goal,
+                    l3.paint.len()
+                );
+                let mut a4 = a3.clone();
+                a4.set(l3.start, Cell::Start);
+                a4.set(l3.goal, Cell::Goal);
+                let g = shortest_path(&a4, l3.start, l3.goal, &NoObserver).unwrap();
+                eprintln!("g {:?}", g.map(|x| x.1));
+                // reachability from start in a4
+                let grid = Grid::new(&a4, Connectivity::Eight, Corners::Cut);
+                let d = grid.distances_from(l3.start);
+                let reached: usize = d.iter().filter(|v| v.is_finite()).count();
+                eprintln!("reached from start {reached}");
+                let dg = grid.distances_from(l3.goal);
+                eprintln!(
+                    "reached from goal {}",
+                    dg.iter().filter(|v| v.is_finite()).count()
+                );
+                std::fs::write("/tmp/a4.png", crate::io::image::write_map_png(&a4).unwrap())
+                    .unwrap();
+                // mark path cells of p2 blocks
+                let mut a5 = a4.clone();
+                for p in &p2 {
+                    let b = (p.0 / 2, p.1 / 2);
+                    if a5.get(b) == Some(Cell::Obstacle) {
+                        a5.set(b, Cell::Stopover);
+                    }
+                }
+                std::fs::write("/tmp/a5.png", crate::io::image::write_map_png(&a5).unwrap())
+                    .unwrap();
+            }
+        }
+        std::fs::write(
+            "/tmp/alt2.png",
+            crate::io::image::write_map_png(&alt2).unwrap(),
+        )
+        .unwrap();
+        crate::io::save_map(std::path::Path::new("/tmp/depot_l1.map"), &alt2).unwrap();
+        let _ = &mut map;
+    }
+}
