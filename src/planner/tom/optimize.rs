@@ -558,8 +558,9 @@ pub(super) fn insulated(
 }
 
 impl Leg {
-    /// The set-up for `start -> goal`; `cancelled` is honoured while the
-    /// direct solver's symbolic factorisation runs.
+    /// The set-up for `start -> goal`; `cancelled` is honoured before the
+    /// solver's set-up and while the direct solver's symbolic factorisation
+    /// runs.
     fn new(
         map: &Map,
         start: Pos,
@@ -605,6 +606,11 @@ impl Leg {
             }
         }
 
+        // The masks and loads take ~0.5 s at 4080x4080: a cancel is
+        // honoured before the solver's set-up.
+        if cancelled() {
+            return Err(PlanError::Cancelled);
+        }
         let conducting = active.iter().filter(|&&a| a).count();
         let chosen = params
             .solver
@@ -1194,8 +1200,10 @@ fn optimize_from<O: Observer + ?Sized>(
         let carried = if ne > MASS_CARRY_CELLS { 1.0 } else { 0.5 };
         mmin = mmin.max(c.mmin * carried);
     }
+    check(observer)?;
     let first = start_field(&leg, &mut d, coarse.as_ref(), warm, params);
     timing.assembly_ms += t_setup.elapsed().as_secs_f64() * 1e3;
+    check(observer)?;
 
     let (mut obj, mut vol): (f64, f64);
     let mut capped = false;
@@ -1219,6 +1227,7 @@ fn optimize_from<O: Observer + ?Sized>(
             .path
             .map(|p| path_length(&p));
         timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
+        check(observer)?;
     }
     loop {
         let (mn, penal) = run.advance(params);
@@ -1227,6 +1236,8 @@ fn optimize_from<O: Observer + ?Sized>(
         vol = d.x.iter().sum::<f64>() / ne as f64;
         obj = c;
         let mut converged = run.settled(&step, penal, insulating, params);
+        // Whether this iteration's rounded field is known to connect the leg.
+        let mut connects = false;
         if !converged && run.carried() {
             // A carried start has its channel already; the fine grid only narrows it.
             // It stops once the rounded field connects the leg with the same path
@@ -1239,6 +1250,7 @@ fn optimize_from<O: Observer + ?Sized>(
                 .map(|p| path_length(&p));
             timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
             converged = run.length_repeats(length);
+            connects = length.is_some();
             if let Some(c) = &coarse
                 && length.is_none()
                 && !run.ends_painted
@@ -1275,9 +1287,10 @@ fn optimize_from<O: Observer + ?Sized>(
             // auto: a field that does not connect the leg gets more mass and goes on.
             if insulating && run.rounds < params.max_rounds && done < params.max_iterations {
                 let t = Instant::now();
-                let connected = super::extract::extract(map, &d.x, start, goal)
-                    .path
-                    .is_some();
+                let connected = connects
+                    || super::extract::extract(map, &d.x, start, goal)
+                        .path
+                        .is_some();
                 timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
                 if !connected
                     && run.carried()

@@ -39,6 +39,9 @@ pub enum SolverError {
     /// CG stopped short.
     #[error(transparent)]
     Cg(#[from] CgError),
+    /// Asked to stop between two passes of a set-up.
+    #[error("cancelled")]
+    Cancelled,
 }
 
 /// Multigrid CG stops at `|r| <= MG_REL_TOL |f|`, in every mode and at every
@@ -71,7 +74,7 @@ pub(super) fn plan_error(e: Stopped) -> PlanError {
 /// A solver's failure as the planner's error.
 pub(super) fn solver_error(e: SolverError) -> PlanError {
     match e {
-        SolverError::Cg(CgError::Cancelled { .. }) => PlanError::Cancelled,
+        SolverError::Cg(CgError::Cancelled { .. }) | SolverError::Cancelled => PlanError::Cancelled,
         e => PlanError::Numerical(e.to_string()),
     }
 }
@@ -175,7 +178,8 @@ impl FeSolver {
             }
             FeSolver::Multigrid { mg } => {
                 let t = Instant::now();
-                mg.update(k).map_err(solver_error)?;
+                mg.update(k, &mut || observer.cancelled())
+                    .map_err(solver_error)?;
                 timing.hierarchy_ms += t.elapsed().as_secs_f64() * 1e3;
                 timing.mg_levels = timing.mg_levels.max(mg.level_count());
                 let t = Instant::now();

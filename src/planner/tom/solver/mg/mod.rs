@@ -295,22 +295,39 @@ impl Multigrid {
 
     /// Rebuilds every level's operator for element conductivities `k`
     /// (row-major over the leg's mesh; inactive elements are ignored).
-    pub fn update(&mut self, k: &[f64]) -> Result<(), SolverError> {
+    /// `cancelled` is asked between its passes (each well under 100 ms up to
+    /// 2040x2040; the whole update takes 1.2 s at 4080x4080).
+    pub fn update(
+        &mut self,
+        k: &[f64],
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> Result<(), SolverError> {
         let Some(mut crop) = self.crop.take() else {
-            return self.update_on(k);
+            return self.update_on(k, cancelled);
         };
         let (sr, sc) = (self.rows, self.cols);
         for r in 0..sr {
             let s = (r + crop.r0) * crop.cols + crop.c0;
             crop.k[r * sc..(r + 1) * sc].copy_from_slice(&k[s..s + sc]);
         }
-        let out = self.update_on(&crop.k);
+        let out = self.update_on(&crop.k, cancelled);
         self.crop = Some(crop);
         out
     }
 
-    fn update_on(&mut self, k: &[f64]) -> Result<(), SolverError> {
+    fn update_on(
+        &mut self,
+        k: &[f64],
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> Result<(), SolverError> {
         let (rows, cols) = (self.rows, self.cols);
+        let mut check = || {
+            if cancelled() {
+                Err(SolverError::Cancelled)
+            } else {
+                Ok(())
+            }
+        };
         if !self.levels[0].kel.is_empty() {
             let fine = &mut self.levels[0];
             let active = &self.active;
@@ -331,6 +348,7 @@ impl Multigrid {
                 },
             );
             fine.kel = kel;
+            check()?;
             let (d, s) = (KE[0][0], fine.stride);
             let held = &self.held;
             let diag =
@@ -417,6 +435,7 @@ impl Multigrid {
         }
         if self.interpolation == Interpolation::Operator {
             for l in 1..self.levels.len() {
+                check()?;
                 let (fine_levels, coarse_levels) = self.levels.split_at_mut(l);
                 let (fine, coarse) = (&mut fine_levels[l - 1], &mut coarse_levels[0]);
                 fine.operator_weights();
@@ -427,6 +446,7 @@ impl Multigrid {
         }
         // Level 1 from the fine elements, then each level from the one above.
         for l in 1..self.levels.len() {
+            check()?;
             let (fine_levels, coarse_levels) = self.levels.split_at_mut(l);
             let (fine, coarse) = (&fine_levels[l - 1], &mut coarse_levels[0]);
             if l == 1 {
@@ -482,6 +502,7 @@ impl Multigrid {
                     }
                 }
             }
+            check()?;
             coarse.stencil_from_elements();
         }
         self.factor_coarsest()
@@ -767,7 +788,7 @@ mod tests {
                 let mut u = vec![0.0; nodes];
                 let out = super::super::kernels::shared_from(from, || {
                     let mut mg = Multigrid::new(rows, cols, &held, &active, interpolation);
-                    mg.update(&k).unwrap();
+                    mg.update(&k, &mut || false).unwrap();
                     mg.solve(&f, &mut u, 1e-12, 200, &mut || false)
                 });
                 let its = out
@@ -817,7 +838,7 @@ mod tests {
         }
         let f: Vec<f64> = held.iter().map(|&h| if h { 0.0 } else { 0.01 }).collect();
         let mut mg = Multigrid::new(rows, cols, &held, &active, interpolation);
-        mg.update(k).ok()?;
+        mg.update(k, &mut || false).ok()?;
         let mut u = vec![0.0; held.len()];
         mg.solve(&f, &mut u, 1e-8, 500, &mut || false)
             .ok()
