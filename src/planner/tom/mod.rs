@@ -107,6 +107,7 @@ pub mod extract;
 pub mod fe;
 pub mod oc;
 pub mod optimize;
+mod presolve;
 pub mod solver;
 
 use super::grid::Grid;
