@@ -186,9 +186,11 @@ impl FeSolver {
                 let out = mg.solve(load, u, MG_REL_TOL, MG_MAX_CG, &mut || observer.cancelled());
                 timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
                 iterations = out.map_or_else(|e| e.iterations(), |info| info.iterations);
-                timing.cg_iterations += iterations;
-                out.map_err(|e| solver_error(e.into()))?;
-                return Ok(iterations);
+                if let Err(e) = out {
+                    // A failed solve's iterations were work done too.
+                    timing.cg_iterations += iterations;
+                    return Err(solver_error(e.into()));
+                }
             }
         }
         timing.cg_iterations += iterations;

@@ -523,13 +523,7 @@ impl Level {
             #[inline(always)]
             |_, c, r| {
                 let (s, n) = (self.idx(0, c), r.len());
-                let x = &self.x;
-                let (c2, r0, r1, r2) = (
-                    &x[s + 1..s + 1 + n],
-                    &x[s + st - 1..s + st - 1 + n],
-                    &x[s + st..s + st + n],
-                    &x[s + st + 1..s + st + 1 + n],
-                );
+                let w = Window::new(&self.x, s, n, st);
                 let (a5, a6, a7, a8) = (
                     &a[5][s..s + n],
                     &a[6][s..s + n],
@@ -537,7 +531,7 @@ impl Level {
                     &a[8][s..s + n],
                 );
                 for k in 0..n {
-                    r[k] = -(a5[k] * c2[k] + a6[k] * r0[k] + a7[k] * r1[k] + a8[k] * r2[k]);
+                    r[k] = -(a5[k] * w.c2[k] + a6[k] * w.r0[k] + a7[k] * w.r1[k] + a8[k] * w.r2[k]);
                 }
             },
         );
@@ -553,19 +547,13 @@ impl Level {
             #[inline(always)]
             |_, c, r| {
                 let (s, n) = (self.idx(0, c), r.len());
-                let x = &self.x;
-                let (c2, r0, r1, r2) = (
-                    &x[s + 1..s + 1 + n],
-                    &x[s + st - 1..s + st - 1 + n],
-                    &x[s + st..s + st + n],
-                    &x[s + st + 1..s + st + 1 + n],
-                );
+                let w = Window::new(&self.x, s, n, st);
                 let e = Elements::new(&self.kel, s, n, st);
                 let free = &self.free[s..s + n];
                 for k in 0..n {
                     let (sw, ne, se) = (e.sw[k], e.ne[k], e.se[k]);
-                    let u =
-                        g * (ne * r0[k] + se * r2[k]) + h * ((ne + se) * r1[k] + (sw + se) * c2[k]);
+                    let u = g * (ne * w.r0[k] + se * w.r2[k])
+                        + h * ((ne + se) * w.r1[k] + (sw + se) * w.c2[k]);
                     r[k] = -u * free[k];
                 }
             },

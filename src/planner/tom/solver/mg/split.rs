@@ -92,14 +92,12 @@ impl Level {
                         _ => &after[..st],
                     };
                     let s = pc * st + PAD_LO;
-                    let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
                     {
                         let w = Window::of_columns(l, mid, r, n);
                         if self.kel.is_empty() {
-                            self.stored_column(sweep, &w, s, b, inv, &mut side, &mut coupling);
+                            self.stored_column(sweep, &w, s, &mut side, &mut coupling);
                         } else {
-                            let e = Elements::new(&self.kel, s, n, st);
-                            elementwise_column(sweep, &w, &e, b, inv, &mut side, &mut coupling);
+                            self.elementwise_column(sweep, &w, s, &mut side, &mut coupling);
                         }
                     }
                     sweep_column(
@@ -117,19 +115,18 @@ impl Level {
 
     /// A column's `side` and `coupling` (see [`sweep_column`]) from the
     /// stored stencil.
+    /// (`s`: the column's first interior padded index.)
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
     fn stored_column(
         &self,
         sweep: Sweep,
         w: &Window<'_>,
         s: usize,
-        b: &[f64],
-        inv: &[f64],
         side: &mut [f64],
         coupling: &mut [f64],
     ) {
-        let n = b.len();
+        let n = side.len();
+        let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
         let a: [&[f64]; 9] = std::array::from_fn(|j| &self.soa[j][s..s + n]);
         match sweep {
             Sweep::FromZero => {
@@ -163,12 +160,8 @@ impl Level {
     pub(super) fn residual_at_cut(&self, r: &mut [f64]) {
         let (st, n) = (self.stride, self.er + 1);
         let s = (self.cut() + PAD_LO) * st + PAD_LO;
-        let x = &self.x;
-        let (l0, l1, l2) = (
-            &x[s - st - 1..s - st - 1 + n],
-            &x[s - st..s - st + n],
-            &x[s - st + 1..s - st + 1 + n],
-        );
+        let w = Window::new(&self.x, s, n, st);
+        let (l0, l1, l2) = (w.l0, w.l1, w.l2);
         let r = &mut r[s..s + n];
         if self.kel.is_empty() {
             let (a0, a1, a2) = (&self.soa[0][s..], &self.soa[1][s..], &self.soa[2][s..]);
@@ -185,35 +178,36 @@ impl Level {
             }
         }
     }
-}
 
-/// A column's `side` and `coupling` from the element conductivities.
-#[inline(always)]
-fn elementwise_column(
-    sweep: Sweep,
-    w: &Window<'_>,
-    e: &Elements<'_>,
-    b: &[f64],
-    inv: &[f64],
-    side: &mut [f64],
-    coupling: &mut [f64],
-) {
-    let (h, g) = (KE[0][1], KE[0][2]);
-    let n = b.len();
-    match sweep {
-        Sweep::FromZero => {
-            for k in 0..n {
-                let (nw, sw, ne) = (e.nw[k], e.sw[k], e.ne[k]);
-                let left = g * (nw * w.l0[k] + sw * w.l2[k]) + h * (nw + sw) * w.l1[k];
-                side[k] = (b[k] - left) * inv[k];
-                coupling[k] = h * (nw + ne) * inv[k];
+    /// A column's `side` and `coupling` from the element conductivities.
+    #[inline(always)]
+    fn elementwise_column(
+        &self,
+        sweep: Sweep,
+        w: &Window<'_>,
+        s: usize,
+        side: &mut [f64],
+        coupling: &mut [f64],
+    ) {
+        let (h, g) = (KE[0][1], KE[0][2]);
+        let n = side.len();
+        let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
+        let e = Elements::new(&self.kel, s, n, self.stride);
+        match sweep {
+            Sweep::FromZero => {
+                for k in 0..n {
+                    let (nw, sw, ne) = (e.nw[k], e.sw[k], e.ne[k]);
+                    let left = g * (nw * w.l0[k] + sw * w.l2[k]) + h * (nw + sw) * w.l1[k];
+                    side[k] = (b[k] - left) * inv[k];
+                    coupling[k] = h * (nw + ne) * inv[k];
+                }
             }
-        }
-        Sweep::Backward => {
-            for k in 0..n {
-                let (t, up, down, _) = e.couplings(w, k);
-                side[k] = (b[k] - (t + up * w.c0[k])) * inv[k];
-                coupling[k] = down * inv[k];
+            Sweep::Backward => {
+                for k in 0..n {
+                    let (t, up, down, _) = e.couplings(w, k);
+                    side[k] = (b[k] - (t + up * w.c0[k])) * inv[k];
+                    coupling[k] = down * inv[k];
+                }
             }
         }
     }
