@@ -57,6 +57,13 @@ pub struct SearchState {
 }
 
 impl SearchState {
+    /// Readies this memory for searches on a grid of `cells` cells, its node
+    /// array resized in blocks with `cancelled` asked between them (16
+    /// million cells: 266 MB, 0.2 s); `false` when it said stop.
+    pub fn ready(&mut self, cells: usize, cancelled: &dyn Fn() -> bool) -> bool {
+        memory::reset_cancellable(&mut self.nodes, &mut self.touched, cells, cancelled)
+    }
+
     fn prepare(&mut self, cells: usize) {
         memory::reset(&mut self.nodes, &mut self.touched, cells);
         self.stack.clear();

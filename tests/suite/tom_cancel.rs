@@ -111,3 +111,75 @@ fn cancel_is_honoured_within_100_ms_on_big_maps() {
     println!("worst cancel latency {:.1} ms", worst.as_secs_f64() * 1e3);
     assert!(worst <= Duration::from_millis(100), "{worst:?}");
 }
+
+/// Never cancels; records the longest stretch of a run between two cancel
+/// checks, and when it ended.
+struct Stretches {
+    last: std::cell::Cell<Instant>,
+    longest: std::cell::Cell<(Duration, Duration)>,
+    t0: Instant,
+}
+
+impl Observer for Stretches {
+    fn cancelled(&self) -> bool {
+        let now = Instant::now();
+        let stretch = now - self.last.get();
+        if stretch > self.longest.get().0 {
+            self.longest.set((stretch, now - self.t0));
+        }
+        self.last.set(now);
+        false
+    }
+}
+
+/// Case 2 refined to 2040x2040 and 4080x4080 (4 GB): the longest stretch
+/// between two cancel checks over a whole run, and cancels at a quarter, a
+/// half and three quarters of the run, timed until `plan` returns (the
+/// leg's memory is freed aside, so its unmapping is not waited for).
+#[test]
+#[ignore = "benchmark: 4 GB, ~1 minute; run in release with --nocapture"]
+fn cancel_is_honoured_within_100_ms_on_the_biggest_maps() {
+    let mut worst = Duration::ZERO;
+    for side in [2040, 4080] {
+        let map = refined(side);
+        let problem = map.problem().unwrap();
+        let t0 = Instant::now();
+        let observer = Stretches {
+            last: std::cell::Cell::new(t0),
+            longest: std::cell::Cell::new((Duration::ZERO, Duration::ZERO)),
+            t0,
+        };
+        let mut observer = observer;
+        let out = plan(
+            &problem,
+            &PlannerSpec::Tom(TomParams::default()),
+            &mut observer,
+        );
+        let run = t0.elapsed();
+        assert!(out.unwrap().found);
+        let (longest, at) = observer.longest.get();
+        let mut line = Vec::new();
+        for quarter in 1..=3 {
+            let after = run * quarter / 4;
+            let (l, cancelled) = latency(&map, &TomParams::default(), after);
+            if cancelled {
+                worst = worst.max(l);
+            }
+            line.push(format!(
+                "after {:.1} s: {:.1} ms{}",
+                after.as_secs_f64(),
+                l.as_secs_f64() * 1e3,
+                if cancelled { "" } else { " (finished first)" }
+            ));
+        }
+        println!(
+            "{side}x{side}: run {:.1} s, longest stretch between checks {:.1} ms (ending at {:.1} s); cancelled {}",
+            run.as_secs_f64(),
+            longest.as_secs_f64() * 1e3,
+            at.as_secs_f64(),
+            line.join(", ")
+        );
+    }
+    println!("worst cancel latency {:.1} ms", worst.as_secs_f64() * 1e3);
+    assert!(worst <= Duration::from_millis(100), "{worst:?}");
+}

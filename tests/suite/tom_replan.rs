@@ -42,7 +42,9 @@ fn run(map: &Map, previous: Option<&[f64]>) -> Run {
     }
     .unwrap();
     let ms = t.elapsed().as_secs_f64() * 1e3;
-    let path = extract(map, &out.density, problem.start, problem.goal).path;
+    let path = extract(map, &out.density, problem.start, problem.goal, &|| false)
+        .unwrap()
+        .path;
     let length = path.map(|p| {
         check_path(&problem, &p, Connectivity::Eight, Corners::Cut)
             .unwrap_or_else(|e| panic!("TOM reported an invalid path: {e}"))

@@ -3,7 +3,10 @@
 //! 0.5), or a report that there is none.
 
 use crate::map::{Map, Pos};
+use crate::planner::astar::with_state;
 use crate::planner::grid::{Connectivity, Corners, Grid};
+use crate::planner::heuristic::Heuristic;
+use crate::planner::{CancelOnly, PlanError};
 
 /// What the field holds.
 pub struct Extracted {
@@ -19,7 +22,22 @@ pub struct Extracted {
 
 /// Extracts the path of a leg. The start and goal cells are always allowed: the
 /// start's nodes are held at 0, so its own density always ends near 0.
-pub fn extract(map: &Map, density: &[f64], start: Pos, goal: Pos) -> Extracted {
+/// `cancelled` is asked between the passes and during the search (on 16
+/// million cells the whole extraction takes ~0.3 s).
+pub fn extract(
+    map: &Map,
+    density: &[f64],
+    start: Pos,
+    goal: Pos,
+    cancelled: &dyn Fn() -> bool,
+) -> Result<Extracted, PlanError> {
+    let stop = || {
+        if cancelled() {
+            Err(PlanError::Cancelled)
+        } else {
+            Ok(())
+        }
+    };
     let mut material: Vec<bool> = map
         .cells()
         .iter()
@@ -30,6 +48,7 @@ pub fn extract(map: &Map, density: &[f64], start: Pos, goal: Pos) -> Extracted {
     let (s, g) = (map.index(start), map.index(goal));
     material[s] = true;
     material[g] = true;
+    stop()?;
     // On terrain, the cheapest path through the material (the map's costs).
     let grid = Grid::from_mask_costs(
         map.rows(),
@@ -39,8 +58,17 @@ pub fn extract(map: &Map, density: &[f64], start: Pos, goal: Pos) -> Extracted {
         Connectivity::Eight,
         Corners::Cut,
     );
-    match grid.shortest(start, goal) {
-        Some((cells, _)) => {
+    stop()?;
+    let (from, to) = (grid.index(start), grid.index(goal));
+    let mut observer = CancelOnly(cancelled);
+    with_state(|state| {
+        if !state.ready(map.rows() * map.cols(), cancelled) {
+            return Err(PlanError::Cancelled);
+        }
+        let mut search = grid.search(state, from, to, grid.heuristic());
+        search.run(&mut observer).ok_or(PlanError::Cancelled)?;
+        if let Some((cells, _)) = search.path() {
+            let cells: Vec<Pos> = cells.into_iter().map(|i| grid.pos(i)).collect();
             let on_path_material = cells
                 .iter()
                 .filter(|&&p| {
@@ -48,26 +76,25 @@ pub fn extract(map: &Map, density: &[f64], start: Pos, goal: Pos) -> Extracted {
                     density[i] >= 0.5 && map.cells()[i].passable()
                 })
                 .count();
-            Extracted {
+            return Ok(Extracted {
                 path: Some(cells),
                 material_cells,
                 side_cells: material_cells - on_path_material,
                 reached: material_cells,
-            }
+            });
         }
-        None => {
-            // The cells a search from the start can reach, the start itself not counted.
-            let reached = grid
-                .distances_from(start)
-                .iter()
-                .filter(|d| d.is_finite())
-                .count();
-            Extracted {
-                path: None,
-                material_cells,
-                side_cells: material_cells,
-                reached: reached.saturating_sub(1),
-            }
-        }
-    }
+        // The cells a search from the start can reach, the start itself not
+        // counted: an unreachable goal makes Dijkstra expand all of them.
+        let mut reach = grid.search(state, from, usize::MAX, Heuristic::Dijkstra);
+        reach.run(&mut observer).ok_or(PlanError::Cancelled)?;
+        let reached = (0..map.rows() * map.cols())
+            .filter(|&i| reach.state().g(i).is_finite())
+            .count();
+        Ok(Extracted {
+            path: None,
+            material_cells,
+            side_cells: material_cells,
+            reached: reached.saturating_sub(1),
+        })
+    })
 }

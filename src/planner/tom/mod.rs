@@ -103,6 +103,7 @@
 //! - No complete path on an elaborate maze, even with tuning.
 //! - Time per run grows more slowly with map size than the study's A* (whose open list was a linear scan).
 
+mod aside;
 pub mod extract;
 pub mod fe;
 pub mod oc;
@@ -493,7 +494,9 @@ impl LegPlanner for TomLegs<'_> {
         report.mass_met &= out.mass_met;
         report.rounds += out.rounds;
         let te = Instant::now();
-        let ex = extract::extract(map, &out.density, leg.from, leg.to);
+        let ex = extract::extract(map, &out.density, leg.from, leg.to, &|| {
+            observer.cancelled()
+        })?;
         report.timing.extract_ms += te.elapsed().as_secs_f64() * 1e3;
         report.material_cells += ex.material_cells;
         report.side_cells += ex.side_cells;

@@ -11,6 +11,8 @@
 //! sum. The final update is then computed with the study's formula at the study's
 //! final midpoint, so the field is the one the plain bisection gives.
 
+use super::solver::kernels::CHECKED_BLOCK;
+
 /// Reusable per-element buffers of the update (non-obstacle elements only).
 #[derive(Default)]
 pub struct OcWork {
@@ -19,6 +21,17 @@ pub struct OcWork {
     b: Vec<f64>,
     /// Passes over the elements in the last update (Newton plus exact checks plus the final one).
     pub passes: usize,
+}
+
+/// Why the update gave no field.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum OcError {
+    /// The bisection ran 1000 steps (a non-finite sensitivity).
+    #[error("the OC bisection did not converge")]
+    NotConverged,
+    /// `cancelled` said so between two passes.
+    #[error("cancelled")]
+    Cancelled,
 }
 
 /// The study's update of one element for multiplier `lmid`
@@ -39,31 +52,49 @@ fn study_sum(x: &[f64], dcf: &[f64], obstacle: &[bool], mv: f64, lmid: f64) -> f
     sum
 }
 
-/// The OC update `x -> xnew` with move limit `mv` and the volume `bound`
-/// (the sum of densities the update must not exceed). Returns the multiplier
-/// used; `Err` if the bisection does not terminate (a non-finite sensitivity).
+/// What bounds one update.
+#[derive(Debug, Clone, Copy)]
+pub struct Limits {
+    /// How far one density may move.
+    pub move_limit: f64,
+    /// The sum of densities the update must not exceed.
+    pub bound: f64,
+}
+
+/// The OC update `x -> xnew` within `limits`. Returns the multiplier used;
+/// `Err` if the bisection does not terminate (a non-finite sensitivity) or
+/// `cancelled` said so (asked between passes: each takes 20-60 ms on 16
+/// million elements).
 pub fn update(
     x: &[f64],
     dcf: &[f64],
     obstacle: &[bool],
-    mv: f64,
-    bound: f64,
+    limits: Limits,
     xnew: &mut [f64],
     work: &mut OcWork,
-) -> Result<f64, String> {
-    let (lambda_star, window) = exact_multiplier(x, dcf, obstacle, mv, bound, work);
+    cancelled: &mut dyn FnMut() -> bool,
+) -> Result<f64, OcError> {
+    let Limits {
+        move_limit: mv,
+        bound,
+    } = limits;
+    let (lambda_star, window) =
+        exact_multiplier(x, dcf, obstacle, mv, bound, work, cancelled).ok_or(OcError::Cancelled)?;
     let (mut l1, mut l2) = (0.1_f64, 1e9_f64);
     let mut lmid = 0.5 * (l2 + l1);
     let mut cnt = 0;
     while (l2 - l1) / (l1 + l2) > 1e-3 {
         cnt += 1;
         if cnt > 1000 {
-            return Err("the OC bisection did not converge".into());
+            return Err(OcError::NotConverged);
         }
         lmid = 0.5 * (l2 + l1);
         let near = lambda_star.is_nan()
             || (lambda_star.is_finite() && (lmid - lambda_star).abs() <= window * lambda_star);
         let above = if near {
+            if cancelled() {
+                return Err(OcError::Cancelled);
+            }
             work.passes += 1;
             study_sum(x, dcf, obstacle, mv, lmid) > bound
         } else {
@@ -77,6 +108,9 @@ pub fn update(
     }
     work.passes += 1;
     for e in 0..x.len() {
+        if e % CHECKED_BLOCK == 0 && cancelled() {
+            return Err(OcError::Cancelled);
+        }
         xnew[e] = if obstacle[e] {
             0.0
         } else {
@@ -102,13 +136,17 @@ fn exact_multiplier(
     mv: f64,
     bound: f64,
     work: &mut OcWork,
-) -> (f64, f64) {
+    cancelled: &mut dyn FnMut() -> bool,
+) -> Option<(f64, f64)> {
     work.lo.clear();
     work.hi.clear();
     work.b.clear();
     work.passes = 0;
     let mut fixed = 0.0; // elements whose value does not depend on lambda
     for e in 0..x.len() {
+        if e % CHECKED_BLOCK == 0 && cancelled() {
+            return None;
+        }
         if obstacle[e] {
             continue;
         }
@@ -123,7 +161,7 @@ fn exact_multiplier(
                 fixed += lo.max(hi);
                 continue;
             }
-            return (f64::NAN, 0.0);
+            return Some((f64::NAN, 0.0));
         }
         if b <= 0.0 || hi <= lo {
             fixed += lo.max(hi.min(0.0f64.max(b)));
@@ -155,19 +193,22 @@ fn exact_multiplier(
     // What rounding in a sum of this size can move: far more than it does.
     let f_tol = 1e-10 * (bound.abs() + f_max.abs() + 1.0);
     if (f_min - bound).abs() <= f_tol || (f_max - bound).abs() <= f_tol {
-        return (f64::NAN, 0.0);
+        return Some((f64::NAN, 0.0));
     }
     if f_min > bound {
-        return (f64::INFINITY, 0.0);
+        return Some((f64::INFINITY, 0.0));
     }
     if f_max < bound {
-        return (0.0, 0.0);
+        return Some((0.0, 0.0));
     }
     // Bracket: f(sa) <= bound < f(sb).
     let (mut sa, mut sb) = (0.0f64, f64::INFINITY);
     let bsum: f64 = b.iter().sum();
     let mut s = (bound - fixed) / bsum.max(f64::MIN_POSITIVE);
     for _ in 0..200 {
+        if cancelled() {
+            return None;
+        }
         work.passes += 1;
         let (f, g) = eval(s);
         if f > bound {
@@ -203,7 +244,7 @@ fn exact_multiplier(
     } else {
         f64::INFINITY
     };
-    (1.0 / (s * s), window)
+    Some((1.0 / (s * s), window))
 }
 
 #[cfg(test)]
@@ -265,7 +306,19 @@ mod tests {
             let bound = lcg(&mut st) * n as f64 * 0.9;
             let mut xnew = vec![0.0; n];
             let mut work = OcWork::default();
-            update(&x, &dcf, &obstacle, 0.2, bound, &mut xnew, &mut work).unwrap();
+            update(
+                &x,
+                &dcf,
+                &obstacle,
+                Limits {
+                    move_limit: 0.2,
+                    bound,
+                },
+                &mut xnew,
+                &mut work,
+                &mut || false,
+            )
+            .unwrap();
             let want = study(&x, &dcf, &obstacle, 0.2, bound);
             assert_eq!(xnew, want, "case {case}");
         }
@@ -279,7 +332,19 @@ mod tests {
         let mut work = OcWork::default();
         for bound in [0.0, 100.0] {
             let mut xnew = vec![0.0; 10];
-            update(&x, &dcf, &obstacle, 0.2, bound, &mut xnew, &mut work).unwrap();
+            update(
+                &x,
+                &dcf,
+                &obstacle,
+                Limits {
+                    move_limit: 0.2,
+                    bound,
+                },
+                &mut xnew,
+                &mut work,
+                &mut || false,
+            )
+            .unwrap();
             assert_eq!(xnew, study(&x, &dcf, &obstacle, 0.2, bound));
         }
     }

@@ -3,11 +3,13 @@
 //! iteration is a few passes over flat per-element arrays: conductivities, one
 //! linear solve, sensitivities and filter, the optimality-criteria update.
 
+use super::aside::FreedAside;
 use super::fe::{KE, LinearSolver};
-use super::oc::OcWork;
+use super::oc::{Limits, OcError, OcWork};
 use super::presolve::{self, CoarseLegPlan, UNFAITHFUL_MASS_FACTOR, shortest_path};
+use super::solver::kernels::{CHECKED_BLOCK, blocks};
 use super::solver::mg::{Interpolation, Multigrid};
-use super::solver::{AUTO_MG_SLOW_CG, FeSolver};
+use super::solver::{AUTO_MG_SLOW_CG, FeSolver, solver_error};
 use super::{MassMode, Timing, TomIteration, TomParams, seed_mmin};
 use crate::map::{Cell, Map, Pos};
 use crate::planner::grid::path_length;
@@ -64,7 +66,16 @@ impl Filter {
     /// `out_e = sum_f H_ef x_f dc_f / (Hs_e max(1e-3, x_e))`, `Hs_e` the sum
     /// of the weights inside the map (summed here, in the same pass: no
     /// per-element arrays beyond the output).
-    fn apply(&self, rows: usize, cols: usize, x: &[f64], dc: &[f64], out: &mut [f64]) {
+    /// `cancelled` is asked between blocks of rows.
+    fn apply(
+        &self,
+        rows: usize,
+        cols: usize,
+        x: &[f64],
+        dc: &[f64],
+        out: &mut [f64],
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> Result<(), PlanError> {
         let reach = self
             .stencil
             .iter()
@@ -98,15 +109,23 @@ impl Filter {
             }
         };
         // Rows are independent: the same values on any number of threads.
-        if rows * cols >= SHARED_CELLS {
-            out.par_chunks_mut(cols)
-                .enumerate()
-                .for_each(|(r, out)| row(r, out));
-        } else {
-            for (r, out) in out.chunks_mut(cols).enumerate() {
-                row(r, out);
+        for block in blocks(rows, row_block(cols)) {
+            let first = block.start;
+            let out = &mut out[block.start * cols..block.end * cols];
+            if rows * cols >= SHARED_CELLS {
+                out.par_chunks_mut(cols)
+                    .enumerate()
+                    .for_each(|(r, out)| row(first + r, out));
+            } else {
+                for (r, out) in out.chunks_mut(cols).enumerate() {
+                    row(first + r, out);
+                }
+            }
+            if cancelled() {
+                return Err(PlanError::Cancelled);
             }
         }
+        Ok(())
     }
 
     /// The filter's sums at an element near the border: only the offsets
@@ -131,6 +150,21 @@ impl Filter {
         }
         (s, hs)
     }
+}
+
+/// `Err(Cancelled)` when `cancelled` says so.
+fn ask(cancelled: &mut dyn FnMut() -> bool) -> Result<(), PlanError> {
+    if cancelled() {
+        Err(PlanError::Cancelled)
+    } else {
+        Ok(())
+    }
+}
+
+/// Rows of `cols` elements in a block of a checked pass ([`CHECKED_BLOCK`]
+/// elements, at least one row).
+fn row_block(cols: usize) -> usize {
+    (CHECKED_BLOCK / cols.max(1)).max(1)
 }
 
 /// `x^p`, with the exponents 0, 1 and 2 (the first ten iterations and the
@@ -219,7 +253,7 @@ fn coarse_start<O: Observer + ?Sized>(
         ..problem
     };
     let out = optimize_from(coarse_problem, Begin::Known(known), &mut quiet, timing)?;
-    let connected = super::extract::extract(&coarse, &out.density, leg.start, leg.goal)
+    let connected = super::extract::extract(&coarse, &out.density, leg.start, leg.goal, &check)?
         .path
         .is_some();
     if !connected {
@@ -301,18 +335,25 @@ pub(super) fn element_nodes(rows: usize, (r, c): Pos) -> [usize; 4] {
 /// elements joined to the start's through free elements (sharing a node)
 /// conduct, and every node none of them touches is held at 0. Returns
 /// (conducting elements, held nodes); the start element's nodes are the
-/// caller's to hold.
+/// caller's to hold. `cancelled` is asked every quarter [`CHECKED_BLOCK`]
+/// elements (the whole fill takes ~0.4 s at 4080x4080).
 pub(super) fn insulated(
     rows: usize,
     cols: usize,
     obstacle: &[bool],
     start: Pos,
-) -> (Vec<bool>, Vec<bool>) {
+    cancelled: &mut dyn FnMut() -> bool,
+) -> Result<(Vec<bool>, Vec<bool>), PlanError> {
     let mut active = vec![false; rows * cols];
     let s = start.0 * cols + start.1;
     active[s] = true;
     let mut queue = vec![s];
+    let mut popped = 0usize;
     while let Some(e) = queue.pop() {
+        popped += 1;
+        if popped.is_multiple_of(CHECKED_BLOCK / 4) && cancelled() {
+            return Err(PlanError::Cancelled);
+        }
         let (r, c) = ((e / cols) as isize, (e % cols) as isize);
         for dr in -1..=1 {
             for dc in -1..=1 {
@@ -328,19 +369,26 @@ pub(super) fn insulated(
             }
         }
     }
+    if cancelled() {
+        return Err(PlanError::Cancelled);
+    }
     let mut held = vec![true; (rows + 1) * (cols + 1)];
-    for (e, _) in active.iter().enumerate().filter(|(_, a)| **a) {
-        for n in element_nodes(rows, (e / cols, e % cols)) {
-            held[n] = false;
+    for b in blocks(rows * cols, CHECKED_BLOCK) {
+        for e in b.filter(|&e| active[e]) {
+            for n in element_nodes(rows, (e / cols, e % cols)) {
+                held[n] = false;
+            }
+        }
+        if cancelled() {
+            return Err(PlanError::Cancelled);
         }
     }
-    (active, held)
+    Ok((active, held))
 }
 
 impl Leg {
-    /// The set-up for `start -> goal`; `cancelled` is honoured before the
-    /// solver's set-up and while the direct solver's symbolic factorisation
-    /// runs.
+    /// The set-up for `start -> goal`; `cancelled` is honoured between its
+    /// passes and while the direct solver's symbolic factorisation runs.
     fn new(
         map: &Map,
         start: Pos,
@@ -353,10 +401,13 @@ impl Leg {
         let nodes = (rows + 1) * (cols + 1);
         let obstacle: Vec<bool> = map.cells().iter().map(|&c| c == Cell::Obstacle).collect();
         let insulating = params.mass == MassMode::Auto;
+        // Each pass below takes 50-400 ms at 4080x4080: a cancel is honoured
+        // between them.
+        ask(cancelled)?;
 
         // Which elements conduct, which nodes are held at 0.
         let (active, mut held) = if insulating {
-            insulated(rows, cols, &obstacle, start)
+            insulated(rows, cols, &obstacle, start, cancelled)?
         } else {
             (vec![true; ne], vec![false; nodes])
         };
@@ -372,10 +423,13 @@ impl Leg {
         } else {
             LOAD
         };
+        ask(cancelled)?;
         let mut load = vec![distributed; nodes];
+        ask(cancelled)?;
         for e in (0..ne).filter(|&e| obstacle[e]) {
             load[node(rows, e / cols, e % cols)] = 0.0;
         }
+        ask(cancelled)?;
         let qv = (ne as f64).sqrt() / 10.0;
         for n in element_nodes(rows, goal) {
             load[n] = distributed + qv;
@@ -386,12 +440,9 @@ impl Leg {
             }
         }
 
-        // The masks and loads take ~0.5 s at 4080x4080: a cancel is
-        // honoured before the solver's set-up.
-        if cancelled() {
-            return Err(PlanError::Cancelled);
-        }
+        ask(cancelled)?;
         let conducting = active.iter().filter(|&&a| a).count();
+        ask(cancelled)?;
         let chosen = params
             .solver
             .choose(insulating, conducting as f64 / ne as f64);
@@ -406,13 +457,17 @@ impl Leg {
                 cancelled,
             )?,
             LinearSolver::Mg => FeSolver::Multigrid {
-                mg: Box::new(Multigrid::new(
-                    rows,
-                    cols,
-                    &held,
-                    &active,
-                    Interpolation::for_leg(map, &active, insulating),
-                )),
+                mg: Box::new(
+                    Multigrid::new(
+                        rows,
+                        cols,
+                        &held,
+                        &active,
+                        Interpolation::for_leg(map, &active, insulating),
+                        cancelled,
+                    )
+                    .map_err(solver_error)?,
+                ),
             },
         };
         let inv_cost = map
@@ -487,14 +542,20 @@ impl Leg {
             *xq = pow(*xe, penal - 1.0);
             *ke = EMIN + 0.001 + 0.999 * (*xq * xe) * (E0 - EMIN);
         };
-        if shared {
-            d.k.par_iter_mut()
-                .zip(d.dcf.par_iter_mut())
-                .zip(d.x.par_iter())
-                .for_each(|(kq, xe)| conductivity(kq, xe));
-        } else {
-            for (kq, xe) in d.k.iter_mut().zip(d.dcf.iter_mut()).zip(&d.x) {
-                conductivity(kq, xe);
+        for b in blocks(rows * cols, CHECKED_BLOCK) {
+            let (k, xq, x) = (&mut d.k[b.clone()], &mut d.dcf[b.clone()], &d.x[b]);
+            if shared {
+                k.par_iter_mut()
+                    .zip(xq.par_iter_mut())
+                    .zip(x.par_iter())
+                    .for_each(|(kq, xe)| conductivity(kq, xe));
+            } else {
+                for (kq, xe) in k.iter_mut().zip(xq.iter_mut()).zip(x) {
+                    conductivity(kq, xe);
+                }
+            }
+            if observer.cancelled() {
+                return Err(PlanError::Cancelled);
             }
         }
         if let Some(w) = &self.inv_cost {
@@ -528,13 +589,17 @@ impl Leg {
             // converged, slowly): the rest of the leg interpolates by the operator.
             timing.mg_fallbacks += 1;
             self.solver = FeSolver::Multigrid {
-                mg: Box::new(Multigrid::new(
-                    self.rows,
-                    self.cols,
-                    &self.held,
-                    &self.active,
-                    Interpolation::Operator,
-                )),
+                mg: Box::new(
+                    Multigrid::new(
+                        self.rows,
+                        self.cols,
+                        &self.held,
+                        &self.active,
+                        Interpolation::Operator,
+                        &mut || observer.cancelled(),
+                    )
+                    .map_err(solver_error)?,
+                ),
             };
         }
 
@@ -573,11 +638,19 @@ impl Leg {
         };
         let c = if shared {
             // The rows' shares added in row order: the same on any number of threads.
-            let shares: Vec<f64> =
-                d.dc.par_chunks_mut(cols)
+            let mut shares: Vec<f64> = Vec::with_capacity(rows);
+            for b in blocks(rows, row_block(cols)) {
+                let first = b.start;
+                let block: Vec<f64> = d.dc[b.start * cols..b.end * cols]
+                    .par_chunks_mut(cols)
                     .enumerate()
-                    .map(|(r, dc)| row(r, dc, 0.0))
+                    .map(|(r, dc)| row(first + r, dc, 0.0))
                     .collect();
+                shares.extend(block);
+                if observer.cancelled() {
+                    return Err(PlanError::Cancelled);
+                }
+            }
             shares.iter().sum()
         } else {
             // One running sum over the elements, as the study's loop.
@@ -596,7 +669,10 @@ impl Leg {
         if !c.is_finite() {
             return Err(PlanError::Numerical(format!("the objective became {c}")));
         }
-        self.filter.apply(rows, cols, &d.x, &d.dc, &mut d.dcf);
+        self.filter
+            .apply(rows, cols, &d.x, &d.dc, &mut d.dcf, &mut || {
+                observer.cancelled()
+            })?;
         timing.filter_ms += t.elapsed().as_secs_f64() * 1e3;
 
         // Optimality criteria: the study's bisection on the multiplier, replayed.
@@ -605,12 +681,18 @@ impl Leg {
             &d.x,
             &d.dcf,
             &self.obstacle,
-            params.move_limit,
-            mn * (rows * cols) as f64,
+            Limits {
+                move_limit: params.move_limit,
+                bound: mn * (rows * cols) as f64,
+            },
             &mut d.xnew,
             &mut d.oc,
+            &mut || observer.cancelled(),
         )
-        .map_err(PlanError::Numerical)?;
+        .map_err(|e| match e {
+            OcError::Cancelled => PlanError::Cancelled,
+            OcError::NotConverged => PlanError::Numerical(e.to_string()),
+        })?;
         timing.oc_passes += d.oc.passes;
         let change =
             d.x.iter()
@@ -971,10 +1053,14 @@ fn optimize_from<O: Observer + ?Sized>(
     };
     check(observer)?;
     let t_setup = Instant::now();
-    let mut leg = Leg::new(map, start, goal, params, &mut || observer.cancelled())?;
+    // Both freed aside on big maps: a cancel need not wait for the unmapping.
+    let mut leg = FreedAside::new(
+        Leg::new(map, start, goal, params, &mut || observer.cancelled())?,
+        ne,
+    );
     timing.solver = Some(leg.chosen);
     check(observer)?;
-    let mut d = leg.design();
+    let mut d = FreedAside::new(leg.design(), ne);
     let coarse_iterations = coarse.as_ref().map_or(0, |c| c.iterations);
     if let Some(c) = &coarse {
         let carried = if ne > MASS_CARRY_CELLS { 1.0 } else { 0.5 };
@@ -1003,9 +1089,10 @@ fn optimize_from<O: Observer + ?Sized>(
         paint_ends(&leg, &mut d.x, c);
         run.ends_painted = true;
         let t = Instant::now();
-        run.last_length = super::extract::extract(map, &d.x, start, goal)
-            .path
-            .map(|p| path_length(&p));
+        run.last_length =
+            super::extract::extract(map, &d.x, start, goal, &|| observer.cancelled())?
+                .path
+                .map(|p| path_length(&p));
         timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
         check(observer)?;
     }
@@ -1025,7 +1112,7 @@ fn optimize_from<O: Observer + ?Sized>(
             // same path; the objective test would wait for a 1 % plateau while
             // the channel's sides thin out).
             let t = Instant::now();
-            let length = super::extract::extract(map, &d.x, start, goal)
+            let length = super::extract::extract(map, &d.x, start, goal, &|| observer.cancelled())?
                 .path
                 .map(|p| path_length(&p));
             timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
@@ -1068,7 +1155,7 @@ fn optimize_from<O: Observer + ?Sized>(
             if insulating && run.rounds < params.max_rounds && done < params.max_iterations {
                 let t = Instant::now();
                 let connected = connects
-                    || super::extract::extract(map, &d.x, start, goal)
+                    || super::extract::extract(map, &d.x, start, goal, &|| observer.cancelled())?
                         .path
                         .is_some();
                 timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
@@ -1096,7 +1183,7 @@ fn optimize_from<O: Observer + ?Sized>(
     }
     let (mmin, rounds) = (run.mmin, run.rounds);
     Ok(Optimized {
-        density: d.x,
+        density: std::mem::take(&mut d.x),
         // The coarse pre-solve's iterations are work done too.
         iterations: coarse_iterations + run.done(),
         objective: obj,

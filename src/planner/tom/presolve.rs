@@ -34,8 +34,13 @@ pub(super) fn shortest_path<O: Observer + ?Sized>(
     // On big maps the search's memory (16 bytes a cell) goes when it is done
     // instead of staying with the thread for its next search: the leg's
     // solver is set up next (4080x4080: 266 MB less at the peak).
-    let found = if map.rows() * map.cols() >= FRESH_SEARCH_CELLS {
-        run(&mut SearchState::default())
+    let cells = map.rows() * map.cols();
+    let found = if cells >= FRESH_SEARCH_CELLS {
+        let mut state = SearchState::default();
+        if !state.ready(cells, &check) {
+            return Err(PlanError::Cancelled);
+        }
+        run(&mut state)
     } else {
         crate::planner::astar::with_state(run)
     };

@@ -12,8 +12,16 @@ pub(super) trait Problem {
     fn apply(&mut self, x: &[f64], y: &mut [f64]);
     /// `z = M^-1 r`. Both are lent whole, so a preconditioner working on
     /// arrays of its own (multigrid's finest level) may swap them in rather
-    /// than copy them; it hands both back.
-    fn precondition(&mut self, r: &mut Vec<f64>, z: &mut Vec<f64>);
+    /// than copy them; it hands both back. A preconditioner whose one
+    /// application takes long (a V-cycle on 16 million nodes: 200 ms) asks
+    /// `cancelled` between its passes and returns `false` when told to stop
+    /// (`z` is then unusable).
+    fn precondition(
+        &mut self,
+        r: &mut Vec<f64>,
+        z: &mut Vec<f64>,
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> bool;
 }
 
 /// CG's vectors, allocated once per system.
@@ -52,7 +60,8 @@ pub struct CgInfo {
 /// Why CG stopped short.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum CgError {
-    /// `cancelled` said so, between two iterations.
+    /// `cancelled` said so, between two iterations or inside a
+    /// preconditioner's application.
     #[error("cancelled after {iterations} CG iterations")]
     Cancelled {
         /// Iterations done.
@@ -82,7 +91,8 @@ impl CgError {
 
 /// Preconditioned CG on `problem` from `v.x` for the right-hand side in
 /// `v.r`, until `|r| <= rel_tol |f|` or `max_iter` iterations; `v.x` holds
-/// the solution after. `cancelled` is asked before each iteration.
+/// the solution after. `cancelled` is asked before each iteration (and by
+/// the preconditioner, between its passes).
 pub(super) fn conjugate_gradient(
     problem: &mut impl Problem,
     v: &mut Vectors,
@@ -98,7 +108,9 @@ pub(super) fn conjugate_gradient(
     if dot(&v.r, &v.r).sqrt() <= rel_tol * fnorm {
         return Ok(CgInfo { iterations: 0 });
     }
-    problem.precondition(&mut v.r, &mut v.q);
+    if cancelled() || !problem.precondition(&mut v.r, &mut v.q, cancelled) {
+        return Err(CgError::Cancelled { iterations: 0 });
+    }
     v.p.copy_from_slice(&v.q);
     let mut rz = dot(&v.r, &v.q);
     let mut it = 0;
@@ -117,7 +129,9 @@ pub(super) fn conjugate_gradient(
         if rr.sqrt() <= rel_tol * fnorm {
             return Ok(CgInfo { iterations: it });
         }
-        problem.precondition(&mut v.r, &mut v.q);
+        if !problem.precondition(&mut v.r, &mut v.q, cancelled) {
+            return Err(CgError::Cancelled { iterations: it });
+        }
         let rz_new = dot(&v.r, &v.q);
         let beta = rz_new / rz;
         rz = rz_new;

@@ -478,8 +478,16 @@ impl Problem for System {
         Self::spmv(&self.col_ptr, &self.row_idx, &self.values, x, y);
     }
 
-    fn precondition(&mut self, r: &mut Vec<f64>, z: &mut Vec<f64>) {
+    /// Two triangular solves: not interrupted (this solver serves maps
+    /// whose factor is small enough to recycle).
+    fn precondition(
+        &mut self,
+        r: &mut Vec<f64>,
+        z: &mut Vec<f64>,
+        _: &mut dyn FnMut() -> bool,
+    ) -> bool {
         z.copy_from_slice(r);
         self.apply_factor(z);
+        true
     }
 }

@@ -15,6 +15,21 @@ pub(super) const PARALLEL_LEN: usize = 1 << 19;
 /// Elements per chunk of a shared pass.
 const CHUNK: usize = 1 << 15;
 
+/// Entries a long pass covers between two cancel checks: ~10-30 ms of the
+/// slowest pass over elements, so that a cancel is honoured within 100 ms
+/// on a 16-million-cell grid, where each whole pass takes 100-500 ms.
+pub(in crate::planner::tom) const CHECKED_BLOCK: usize = 1 << 20;
+
+/// `0..n` cut into consecutive ranges of `block` (the last one shorter),
+/// for a pass that asks whether to stop between them.
+pub(in crate::planner::tom) fn blocks(
+    n: usize,
+    block: usize,
+) -> impl Iterator<Item = std::ops::Range<usize>> {
+    let block = block.max(1);
+    (0..n.div_ceil(block)).map(move |b| b * block..((b + 1) * block).min(n))
+}
+
 /// The length from which passes are shared: [`PARALLEL_LEN`], or in tests
 /// what [`shared_from`] set, so that small grids check the shared passes.
 #[cfg(not(test))]

@@ -6,7 +6,7 @@
 
 pub mod cg;
 pub mod direct;
-mod kernels;
+pub(super) mod kernels;
 pub mod mg;
 
 use super::Timing;
@@ -62,6 +62,16 @@ pub(super) const MG_MAX_CG: usize = 150;
 /// operator-dependent interpolation (a good multigrid solve takes 5-20; the
 /// full-resolution arena's insulated layout took ~150 with bilinear weights).
 pub(super) const AUTO_MG_SLOW_CG: usize = 40;
+
+/// `Err(Cancelled)` when `cancelled` says so: asked between the passes of
+/// long work.
+pub(super) fn ask(cancelled: &mut dyn FnMut() -> bool) -> Result<(), SolverError> {
+    if cancelled() {
+        Err(SolverError::Cancelled)
+    } else {
+        Ok(())
+    }
+}
 
 /// A stopped piece of solver work as the planner's error.
 pub(super) fn plan_error(e: Stopped) -> PlanError {

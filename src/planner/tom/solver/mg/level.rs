@@ -1,7 +1,8 @@
 //! One grid of the hierarchy: its 9-point stencil over a padded node grid,
 //! the operator, the Gauss-Seidel sweeps and the residual.
 
-use super::super::kernels::{parallel_len, simd};
+use super::super::SolverError;
+use super::super::kernels::{CHECKED_BLOCK, blocks, parallel_len, simd};
 use super::split::Sweep;
 use crate::planner::tom::fe::KE;
 use rayon::prelude::*;
@@ -13,6 +14,34 @@ pub(super) const PAD_HI: usize = 2;
 
 /// Local node positions (dr, dc) of an element's nodes TL, TR, BR, BL.
 pub(super) const LOCAL: [(usize, usize); 4] = [(0, 0), (0, 1), (1, 1), (1, 0)];
+
+/// `n` zeros whose pages are touched here, in blocks with `cancelled` asked
+/// between them, rather than by the first pass that uses them: their
+/// first-touch faults (on a 4080x4080 map 0.5 GB for the first coarse grid
+/// alone, ~0.15 s) then fall where a cancel is heard, not inside a V-cycle.
+/// One write a page: the kernel zeroes the page as it maps it.
+pub(super) fn zeroed<T: Clone + Default>(
+    n: usize,
+    cancelled: &mut dyn FnMut() -> bool,
+) -> Result<Vec<T>, SolverError> {
+    if cancelled() {
+        return Err(SolverError::Cancelled);
+    }
+    let mut v = vec![T::default(); n];
+    let size = std::mem::size_of::<T>().max(1);
+    let per_page = (4096 / size).max(1);
+    // Blocks of 8 MB.
+    let per_block = (CHECKED_BLOCK * 8 / size).max(1);
+    for block in blocks(n, per_block) {
+        for i in block.step_by(per_page) {
+            v[i] = T::default();
+        }
+        if cancelled() {
+            return Err(SolverError::Cancelled);
+        }
+    }
+    Ok(v)
+}
 
 /// One grid of the hierarchy.
 pub(super) struct Level {
@@ -66,46 +95,46 @@ pub(super) struct Level {
 
 impl Level {
     /// A level with a stored stencil, or (`elementwise`) one that keeps only
-    /// element conductivities (see [`Level::kel`]).
-    pub(super) fn new(er: usize, ec: usize, elementwise: bool) -> Level {
+    /// element conductivities (see [`Level::kel`]). `cancelled` is asked
+    /// while its arrays are written (see [`zeroed`]).
+    pub(super) fn new(
+        er: usize,
+        ec: usize,
+        elementwise: bool,
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> Result<Level, SolverError> {
         let stride = er + 1 + PAD_LO + PAD_HI;
         let len = stride * (ec + 1 + PAD_LO + PAD_HI);
         let stored = if elementwise { 0 } else { len };
-        Level {
+        let mut zeros = |n: usize| zeroed(n, cancelled);
+        let mut soa: [Vec<f64>; 9] = Default::default();
+        for entry in &mut soa {
+            *entry = zeros(stored)?;
+        }
+        // The finest level's solution and right-hand side are the CG's
+        // vectors, swapped in for each cycle.
+        let own_vectors = if elementwise { 0 } else { len };
+        Ok(Level {
             er,
             ec,
             stride,
-            soa: std::array::from_fn(|_| vec![0.0; stored]),
-            kel: if elementwise {
-                vec![0.0; len]
-            } else {
-                Vec::new()
-            },
-            inv_diag: vec![0.0; len],
-            up_scaled: vec![0.0; stored],
-            down_scaled: vec![0.0; stored],
-            free: vec![0.0; len],
-            tmp: vec![0.0; stride.max(er + 2)],
-            pair_b: vec![0.0; stride],
-            pair_m: vec![0.0; stride],
-            coupling: vec![0.0; stride],
+            soa,
+            kel: zeros(if elementwise { len } else { 0 })?,
+            inv_diag: zeros(len)?,
+            up_scaled: zeros(stored)?,
+            down_scaled: zeros(stored)?,
+            free: zeros(len)?,
+            tmp: zeros(stride.max(er + 2))?,
+            pair_b: zeros(stride)?,
+            pair_m: zeros(stride)?,
+            coupling: zeros(stride)?,
             fixed: vec![true; len],
             elem: Vec::new(),
             pw: std::array::from_fn(|_| Vec::new()),
-            // The finest level's solution and right-hand side are the CG's
-            // vectors, swapped in for each cycle.
-            x: if elementwise {
-                Vec::new()
-            } else {
-                vec![0.0; len]
-            },
-            b: if elementwise {
-                Vec::new()
-            } else {
-                vec![0.0; len]
-            },
-            r: vec![0.0; len],
-        }
+            x: zeros(own_vectors)?,
+            b: zeros(own_vectors)?,
+            r: zeros(len)?,
+        })
     }
 
     /// Length of every padded array of this grid.
@@ -136,21 +165,38 @@ impl Level {
     /// The stencil from the element matrices (levels >= 1), gathered node by
     /// node from the (up to) four elements around it straight into the
     /// per-entry arrays; nodes no element couples become held nodes with an
-    /// identity row.
-    pub(super) fn stencil_from_elements(&mut self) {
-        simd(
-            #[inline(always)]
-            || self.stencil_from_elements_body(),
-        );
-        self.finish();
+    /// identity row. `cancelled` is asked between blocks of columns (on the first coarse
+    /// grid of a 4080x4080 map the whole pass takes ~450 ms).
+    pub(super) fn stencil_from_elements(
+        &mut self,
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> Result<(), SolverError> {
+        let per_block = (CHECKED_BLOCK / (self.er + 1)).max(1);
+        for columns in blocks(self.ec + 1, per_block) {
+            simd(
+                #[inline(always)]
+                || self.stencil_from_elements_body(columns),
+            );
+            if cancelled() {
+                return Err(SolverError::Cancelled);
+            }
+        }
+        for range in blocks(self.inv_diag.len(), CHECKED_BLOCK) {
+            self.finish_range(range);
+            if cancelled() {
+                return Err(SolverError::Cancelled);
+            }
+        }
+        Ok(())
     }
 
+    /// The stencil at the nodes of these columns.
     #[inline(always)]
-    pub(super) fn stencil_from_elements_body(&mut self) {
+    pub(super) fn stencil_from_elements_body(&mut self, columns: std::ops::Range<usize>) {
         // The elements around a node: (element row, column offset, the node's
         // local index in it).
         const AROUND: [(usize, usize, usize); 4] = [(0, 0, 2), (0, 1, 3), (1, 0, 1), (1, 1, 0)];
-        for c in 0..=self.ec {
+        for c in columns {
             for r in 0..=self.er {
                 let mut st = [0.0; 9];
                 for &(pr, pc, i) in &AROUND {
@@ -181,7 +227,12 @@ impl Level {
     /// The inverse diagonal, the scaled column couplings and the free mask
     /// from the stencil.
     pub(super) fn finish(&mut self) {
-        for i in 0..self.inv_diag.len() {
+        self.finish_range(0..self.inv_diag.len());
+    }
+
+    /// [`Level::finish`] over these padded entries.
+    pub(super) fn finish_range(&mut self, range: std::ops::Range<usize>) {
+        for i in range {
             self.inv_diag[i] = if self.fixed[i] {
                 0.0
             } else {
@@ -217,12 +268,24 @@ impl Level {
         init: impl Fn() -> S + Sync + Send,
         f: impl Fn(&mut S, usize, &mut [f64]) + Sync + Send,
     ) {
+        self.each_column_in(0..self.ec + 1, out, init, f);
+    }
+
+    /// [`Level::each_column`] over the interior columns in `columns`.
+    #[inline(always)]
+    pub(super) fn each_column_in<S>(
+        &self,
+        columns: std::ops::Range<usize>,
+        out: &mut [f64],
+        init: impl Fn() -> S + Sync + Send,
+        f: impl Fn(&mut S, usize, &mut [f64]) + Sync + Send,
+    ) {
         let n = self.er + 1;
         if self.parallel() {
             out.par_chunks_mut(self.stride)
                 .enumerate()
-                .skip(PAD_LO)
-                .take(self.ec + 1)
+                .skip(PAD_LO + columns.start)
+                .take(columns.len())
                 .with_min_len(16)
                 .for_each_init(init, |scratch, (pc, col)| {
                     simd(
@@ -235,7 +298,7 @@ impl Level {
             simd(
                 #[inline(always)]
                 || {
-                    for c in 0..=self.ec {
+                    for c in columns {
                         let s = self.idx(0, c);
                         f(&mut scratch, c, &mut out[s..s + n]);
                     }

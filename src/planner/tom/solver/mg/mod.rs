@@ -33,12 +33,14 @@ mod level;
 mod split;
 mod transfer;
 
-use super::SolverError;
+use super::super::aside::FreedAside;
 use super::cg::{CgError, CgInfo, Problem, Vectors, conjugate_gradient};
 use super::kernels::simd;
+use super::kernels::{CHECKED_BLOCK, blocks};
+use super::{SolverError, ask};
 use crate::planner::tom::fe::KE;
 use galerkin::{CHILD_P, add_galerkin, add_galerkin_child, galerkin_operator};
-use level::{LOCAL, Level, element_stencil};
+use level::{LOCAL, Level, element_stencil, zeroed};
 use rayon::prelude::*;
 use transfer::{prolong_add, prolong_operator, restrict, restrict_operator};
 
@@ -138,28 +140,37 @@ impl Multigrid {
     /// nodes that are not held (and one more node each way, for the elements
     /// around them): on a map that is mostly walled off (the Nav2 sandbox: 5 %
     /// conducts) every pass then runs over the part that conducts.
+    /// `cancelled` is asked between its passes (the whole set-up takes 0.7 s
+    /// at 4080x4080).
     pub fn new(
         rows: usize,
         cols: usize,
         held: &[bool],
         active: &[bool],
         interpolation: Interpolation,
-    ) -> Multigrid {
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> Result<Multigrid, SolverError> {
+        // The box of the nodes not held: each node column's first and last.
         let (mut r0, mut r1, mut c0, mut c1) = (usize::MAX, 0, usize::MAX, 0);
-        for c in 0..=cols {
-            for r in 0..=rows {
-                if !held[c * (rows + 1) + r] {
-                    (r0, r1, c0, c1) = (r0.min(r), r1.max(r), c0.min(c), c1.max(c));
-                }
+        for (c, column) in held.chunks(rows + 1).enumerate() {
+            if c % (CHECKED_BLOCK / (rows + 1)).max(1) == 0 {
+                ask(cancelled)?;
+            }
+            if let (Some(first), Some(last)) = (
+                column.iter().position(|&h| !h),
+                column.iter().rposition(|&h| !h),
+            ) {
+                (r0, r1, c0, c1) = (r0.min(first), r1.max(last), c0.min(c), c1.max(c));
             }
         }
+        ask(cancelled)?;
         if r0 == usize::MAX {
-            return Multigrid::new_on(rows, cols, held, active, interpolation);
+            return Multigrid::new_on(rows, cols, held, active, interpolation, cancelled);
         }
         let (r0, c0) = (r0.saturating_sub(1), c0.saturating_sub(1));
         let (r1, c1) = ((r1 + 1).min(rows), (c1 + 1).min(cols));
         if (r0, c0, r1, c1) == (0, 0, rows, cols) {
-            return Multigrid::new_on(rows, cols, held, active, interpolation);
+            return Multigrid::new_on(rows, cols, held, active, interpolation, cancelled);
         }
         // Element rows r0..r1 and columns c0..c1, nodes r0..=r1, c0..=c1.
         let (sr, sc) = (r1 - r0, c1 - c0);
@@ -167,11 +178,13 @@ impl Multigrid {
             .flat_map(|c| (0..=sr).map(move |r| (r, c)))
             .map(|(r, c)| held[(c + c0) * (rows + 1) + r + r0])
             .collect();
+        ask(cancelled)?;
         let sub_active: Vec<bool> = (0..sr)
             .flat_map(|r| (0..sc).map(move |c| (r, c)))
             .map(|(r, c)| active[(r + r0) * cols + c + c0])
             .collect();
-        let mut mg = Multigrid::new_on(sr, sc, &sub_held, &sub_active, interpolation);
+        ask(cancelled)?;
+        let mut mg = Multigrid::new_on(sr, sc, &sub_held, &sub_active, interpolation, cancelled)?;
         mg.crop = Some(Crop {
             rows,
             cols,
@@ -181,7 +194,7 @@ impl Multigrid {
             f: vec![0.0; (sr + 1) * (sc + 1)],
             u: vec![0.0; (sr + 1) * (sc + 1)],
         });
-        mg
+        Ok(mg)
     }
 
     /// The hierarchy on exactly this mesh.
@@ -191,22 +204,29 @@ impl Multigrid {
         held: &[bool],
         active: &[bool],
         interpolation: Interpolation,
-    ) -> Multigrid {
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> Result<Multigrid, SolverError> {
         // A grid small enough to be the coarsest keeps a stored stencil (its
         // dense factor is built from it); otherwise the finest level works
         // from the element conductivities.
         let single = (rows + 1) * (cols + 1) <= COARSEST_NODES;
-        let mut levels = vec![Level::new(rows, cols, !single)];
+        // Freed aside if the set-up is cancelled: its arrays are written.
+        let cells = (rows + 1) * (cols + 1);
+        let mut levels = FreedAside::new(Vec::new(), cells);
+        levels.push(Level::new(rows, cols, !single, cancelled)?);
         loop {
+            ask(cancelled)?;
             let l = &levels[levels.len() - 1];
             let (er, ec) = (l.er, l.ec);
             if (er + 1) * (ec + 1) <= COARSEST_NODES || levels.len() >= 24 {
                 break;
             }
-            let mut next = Level::new(er.div_ceil(2), ec.div_ceil(2), false);
-            next.elem = vec![[0.0; 16]; next.er * next.ec];
+            let mut next = Level::new(er.div_ceil(2), ec.div_ceil(2), false, cancelled)?;
+            ask(cancelled)?;
+            next.elem = zeroed(next.er * next.ec, cancelled)?;
             levels.push(next);
         }
+        ask(cancelled)?;
         let ke: [f64; 16] = std::array::from_fn(|s| KE[s / 4][s % 4]);
         let mut first_mats: Vec<[f64; 16]> = (0..4)
             .map(|t| {
@@ -217,12 +237,17 @@ impl Multigrid {
             .collect();
         let fine = &mut levels[0];
         let mut held_p = vec![true; fine.len()];
-        for c in 0..=cols {
-            for r in 0..=rows {
-                held_p[fine.idx(r, c)] = held[c * (rows + 1) + r];
+        ask(cancelled)?;
+        for columns in blocks(cols + 1, (CHECKED_BLOCK / (rows + 1)).max(1)) {
+            for c in columns {
+                for r in 0..=rows {
+                    held_p[fine.idx(r, c)] = held[c * (rows + 1) + r];
+                }
             }
+            ask(cancelled)?;
         }
         fine.fixed.clone_from(&held_p);
+        ask(cancelled)?;
         let mut first_terms = Vec::new();
         if interpolation == Interpolation::Operator {
             let last = levels.len() - 1;
@@ -232,7 +257,11 @@ impl Multigrid {
             }
         } else if levels.len() > 1 {
             let (fine, coarse) = (&levels[0], &levels[1]);
+            first_terms.reserve_exact(coarse.er * coarse.ec);
             for cr in 0..coarse.er {
+                if cr % (CHECKED_BLOCK / 4 / coarse.ec.max(1)).max(1) == 0 {
+                    ask(cancelled)?;
+                }
                 for cc in 0..coarse.ec {
                     let terms = std::array::from_fn(|t| {
                         let (fr, fc) = (2 * cr + t / 2, 2 * cc + t % 2);
@@ -267,7 +296,14 @@ impl Multigrid {
         let coarse = &levels[levels.len() - 1];
         let coarse_nodes: Vec<usize> = coarse.columns().flatten().collect();
         let cn = coarse_nodes.len();
-        Multigrid {
+        ask(cancelled)?;
+        let mut cg = FreedAside::new(Vectors::default(), cells);
+        let Vectors { x, r, p, q } = &mut *cg;
+        for v in [x, r, p, q] {
+            *v = zeroed(n, cancelled)?;
+        }
+        let levels = levels.into_inner();
+        Ok(Multigrid {
             rows,
             cols,
             crop: None,
@@ -279,8 +315,8 @@ impl Multigrid {
             active: active.to_vec(),
             coarse_nodes,
             coarse_l: vec![0.0; cn * cn],
-            cg: Vectors::new(n),
-        }
+            cg: cg.into_inner(),
+        })
     }
 
     /// The interpolation between its grids.
@@ -321,34 +357,40 @@ impl Multigrid {
         cancelled: &mut dyn FnMut() -> bool,
     ) -> Result<(), SolverError> {
         let (rows, cols) = (self.rows, self.cols);
-        let mut check = || {
-            if cancelled() {
-                Err(SolverError::Cancelled)
-            } else {
-                Ok(())
-            }
-        };
         if !self.levels[0].kel.is_empty() {
             let fine = &mut self.levels[0];
             let active = &self.active;
             // Column c of `kel` holds the elements of column c (the last
             // node column and row hold none: 0).
+            // Each pass in blocks of columns, a cancel asked between them
+            // (a whole pass takes 50-200 ms at 4080x4080).
+            let per_block = (CHECKED_BLOCK / (rows + 1)).max(1);
             let mut kel = std::mem::take(&mut fine.kel);
-            fine.each_column(
-                &mut kel,
-                || (),
-                #[inline(always)]
-                |_, c, col| {
-                    if c < cols {
-                        for (r, v) in col[..rows].iter_mut().enumerate() {
-                            let e = r * cols + c;
-                            *v = if active[e] { k[e] } else { 0.0 };
+            let mut stopped = false;
+            for columns in blocks(cols + 1, per_block) {
+                fine.each_column_in(
+                    columns,
+                    &mut kel,
+                    || (),
+                    #[inline(always)]
+                    |_, c, col| {
+                        if c < cols {
+                            for (r, v) in col[..rows].iter_mut().enumerate() {
+                                let e = r * cols + c;
+                                *v = if active[e] { k[e] } else { 0.0 };
+                            }
                         }
-                    }
-                },
-            );
+                    },
+                );
+                stopped = stopped || cancelled();
+                if stopped {
+                    break;
+                }
+            }
             fine.kel = kel;
-            check()?;
+            if stopped {
+                return Err(SolverError::Cancelled);
+            }
             let (d, s) = (KE[0][0], fine.stride);
             let held = &self.held;
             let diag =
@@ -356,40 +398,57 @@ impl Multigrid {
             let mut free = std::mem::take(&mut fine.free);
             let mut inv_diag = std::mem::take(&mut fine.inv_diag);
             let at = |c: usize| fine.idx(0, c);
-            fine.each_column(
-                &mut free,
-                || (),
-                #[inline(always)]
-                |_, c, col| {
-                    let s0 = at(c);
-                    for (r, v) in col.iter_mut().enumerate() {
-                        let i = s0 + r;
-                        *v = if !held[i] && diag(&fine.kel, i) > 0.0 {
-                            1.0
-                        } else {
-                            0.0
-                        };
-                    }
-                },
-            );
-            fine.each_column(
-                &mut inv_diag,
-                || (),
-                #[inline(always)]
-                |_, c, col| {
-                    let s0 = at(c);
-                    for (r, v) in col.iter_mut().enumerate() {
-                        let i = s0 + r;
-                        *v = if free[i] > 0.0 {
-                            1.0 / diag(&fine.kel, i)
-                        } else {
-                            0.0
-                        };
-                    }
-                },
-            );
+            for columns in blocks(cols + 1, per_block) {
+                fine.each_column_in(
+                    columns,
+                    &mut free,
+                    || (),
+                    #[inline(always)]
+                    |_, c, col| {
+                        let s0 = at(c);
+                        for (r, v) in col.iter_mut().enumerate() {
+                            let i = s0 + r;
+                            *v = if !held[i] && diag(&fine.kel, i) > 0.0 {
+                                1.0
+                            } else {
+                                0.0
+                            };
+                        }
+                    },
+                );
+                stopped = stopped || cancelled();
+                if stopped {
+                    break;
+                }
+            }
+            for columns in blocks(cols + 1, per_block) {
+                if stopped {
+                    break;
+                }
+                fine.each_column_in(
+                    columns,
+                    &mut inv_diag,
+                    || (),
+                    #[inline(always)]
+                    |_, c, col| {
+                        let s0 = at(c);
+                        for (r, v) in col.iter_mut().enumerate() {
+                            let i = s0 + r;
+                            *v = if free[i] > 0.0 {
+                                1.0 / diag(&fine.kel, i)
+                            } else {
+                                0.0
+                            };
+                        }
+                    },
+                );
+                stopped = cancelled();
+            }
             fine.free = free;
             fine.inv_diag = inv_diag;
+            if stopped {
+                return Err(SolverError::Cancelled);
+            }
         } else {
             // Fine stencil: each node gathers from its four elements.
             let fine = &mut self.levels[0];
@@ -435,18 +494,18 @@ impl Multigrid {
         }
         if self.interpolation == Interpolation::Operator {
             for l in 1..self.levels.len() {
-                check()?;
+                ask(cancelled)?;
                 let (fine_levels, coarse_levels) = self.levels.split_at_mut(l);
                 let (fine, coarse) = (&mut fine_levels[l - 1], &mut coarse_levels[0]);
                 fine.operator_weights();
                 galerkin_operator(fine, coarse);
-                coarse.stencil_from_elements();
+                coarse.stencil_from_elements(cancelled)?;
             }
             return self.factor_coarsest();
         }
         // Level 1 from the fine elements, then each level from the one above.
         for l in 1..self.levels.len() {
-            check()?;
+            ask(cancelled)?;
             let (fine_levels, coarse_levels) = self.levels.split_at_mut(l);
             let (fine, coarse) = (&fine_levels[l - 1], &mut coarse_levels[0]);
             if l == 1 {
@@ -472,38 +531,46 @@ impl Multigrid {
                         },
                     )
                 };
-                if fine.parallel() {
-                    coarse
-                        .elem
-                        .par_chunks_mut(4096)
-                        .zip(terms.par_chunks(4096))
-                        .for_each(|(m, t)| sum(m, t));
-                } else {
-                    sum(&mut coarse.elem, terms);
+                // In blocks, a cancel asked between them (4 million
+                // matrices at 4080x4080: 200 ms).
+                for range in blocks(terms.len(), CHECKED_BLOCK / 4) {
+                    let (m, t) = (&mut coarse.elem[range.clone()], &terms[range]);
+                    if fine.parallel() {
+                        m.par_chunks_mut(4096)
+                            .zip(t.par_chunks(4096))
+                            .for_each(|(m, t)| sum(m, t));
+                    } else {
+                        sum(m, t);
+                    }
+                    ask(cancelled)?;
                 }
             } else {
-                for cr in 0..coarse.er {
-                    for cc in 0..coarse.ec {
-                        let mut m = [0.0; 16];
-                        let (fr, fc) = (2 * cr, 2 * cc);
-                        let (down, right) = (fr + 1 < fine.er, fc + 1 < fine.ec);
-                        let at = |r: usize, c: usize| &fine.elem[r * fine.ec + c];
-                        add_galerkin_child::<0>(&mut m, at(fr, fc));
-                        if right {
-                            add_galerkin_child::<1>(&mut m, at(fr, fc + 1));
-                        }
-                        if down {
-                            add_galerkin_child::<2>(&mut m, at(fr + 1, fc));
+                let per_block = (CHECKED_BLOCK / 4 / coarse.ec.max(1)).max(1);
+                for coarse_rows in blocks(coarse.er, per_block) {
+                    for cr in coarse_rows {
+                        for cc in 0..coarse.ec {
+                            let mut m = [0.0; 16];
+                            let (fr, fc) = (2 * cr, 2 * cc);
+                            let (down, right) = (fr + 1 < fine.er, fc + 1 < fine.ec);
+                            let at = |r: usize, c: usize| &fine.elem[r * fine.ec + c];
+                            add_galerkin_child::<0>(&mut m, at(fr, fc));
                             if right {
-                                add_galerkin_child::<3>(&mut m, at(fr + 1, fc + 1));
+                                add_galerkin_child::<1>(&mut m, at(fr, fc + 1));
                             }
+                            if down {
+                                add_galerkin_child::<2>(&mut m, at(fr + 1, fc));
+                                if right {
+                                    add_galerkin_child::<3>(&mut m, at(fr + 1, fc + 1));
+                                }
+                            }
+                            coarse.elem[cr * coarse.ec + cc] = m;
                         }
-                        coarse.elem[cr * coarse.ec + cc] = m;
                     }
+                    ask(cancelled)?;
                 }
             }
-            check()?;
-            coarse.stencil_from_elements();
+            ask(cancelled)?;
+            coarse.stencil_from_elements(cancelled)?;
         }
         self.factor_coarsest()
     }
@@ -586,11 +653,27 @@ impl Multigrid {
     /// coarse levels' own smoothing removes, and the W-cycle smooths them
     /// twice. Bilinear maps gain nothing (a W-cycle cost the depot 199 CG
     /// iterations against the V-cycle's 213, at 1.5x each).
-    fn cycle(&mut self, l: usize, zero: bool) {
+    ///
+    /// `cancelled` is asked after each pass (a V-cycle on 16 million nodes
+    /// takes 200 ms); `Err(Cancelled)` leaves `x` unusable.
+    fn cycle(
+        &mut self,
+        l: usize,
+        zero: bool,
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> Result<(), SolverError> {
+        let mut check = || {
+            if cancelled() {
+                Err(SolverError::Cancelled)
+            } else {
+                Ok(())
+            }
+        };
         if l + 1 == self.levels.len() {
             self.solve_coarsest();
-            return;
+            return Ok(());
         }
+        check()?;
         {
             let lv = &mut self.levels[l];
             let mut r = std::mem::take(&mut lv.r);
@@ -606,6 +689,7 @@ impl Multigrid {
             }
             lv.r = r;
         }
+        check()?;
         let operator = self.interpolation == Interpolation::Operator;
         {
             let (fl, cl) = self.levels.split_at_mut(l + 1);
@@ -615,10 +699,10 @@ impl Multigrid {
                 restrict(&fl[l], &mut cl[0]);
             }
         }
-        self.cycle(l + 1, true);
+        self.cycle(l + 1, true, cancelled)?;
         // The coarsest grid is solved exactly: a second visit would change nothing.
         if operator && l + 2 < self.levels.len() {
-            self.cycle(l + 1, false);
+            self.cycle(l + 1, false, cancelled)?;
         }
         let (fl, cl) = self.levels.split_at_mut(l + 1);
         let fine = &mut fl[l];
@@ -627,8 +711,12 @@ impl Multigrid {
         } else {
             prolong_add(&cl[0], fine);
         }
+        if cancelled() {
+            return Err(SolverError::Cancelled);
+        }
         // Then smooth backwards.
         fine.gauss_seidel(false);
+        Ok(())
     }
 
     /// Solves `A u = f` by PCG, warm-started from `u` (node arrays over the
@@ -675,19 +763,42 @@ impl Multigrid {
         let mut v = std::mem::take(&mut self.cg);
         let fine = &self.levels[0];
         // Every vector is 0 at ghosts and held nodes: dots run over whole arrays.
-        for c in 0..=self.cols {
-            for r in 0..=rows {
-                let (i, n) = (fine.idx(r, c), c * (rows + 1) + r);
-                let held = self.held[i];
-                v.r[i] = if held { 0.0 } else { f[n] };
-                v.x[i] = if held { 0.0 } else { u[n] };
+        // In blocks of columns, a cancel asked between them.
+        let per_block = (CHECKED_BLOCK / (rows + 1)).max(1);
+        let mut stopped = false;
+        for columns in blocks(self.cols + 1, per_block) {
+            for c in columns {
+                for r in 0..=rows {
+                    let (i, n) = (fine.idx(r, c), c * (rows + 1) + r);
+                    let held = self.held[i];
+                    v.r[i] = if held { 0.0 } else { f[n] };
+                    v.x[i] = if held { 0.0 } else { u[n] };
+                }
+            }
+            if cancelled() {
+                stopped = true;
+                break;
             }
         }
-        let out = conjugate_gradient(self, &mut v, rel_tol, max_iter, cancelled);
+        let out = if stopped {
+            Err(CgError::Cancelled { iterations: 0 })
+        } else {
+            conjugate_gradient(self, &mut v, rel_tol, max_iter, cancelled)
+        };
         let fine = &self.levels[0];
-        for c in 0..=self.cols {
-            for r in 0..=rows {
-                u[c * (rows + 1) + r] = v.x[fine.idx(r, c)];
+        // A cancelled solve's vectors are unusable: the run ends anyway.
+        let mut out = out;
+        if !matches!(out, Err(CgError::Cancelled { .. })) {
+            for columns in blocks(self.cols + 1, per_block) {
+                for c in columns {
+                    for r in 0..=rows {
+                        u[c * (rows + 1) + r] = v.x[fine.idx(r, c)];
+                    }
+                }
+                if cancelled() {
+                    out = Err(CgError::Cancelled { iterations: 0 });
+                    break;
+                }
             }
         }
         self.cg = v;
@@ -701,15 +812,21 @@ impl Problem for Multigrid {
     }
 
     /// One cycle from 0 (see [`Multigrid::cycle`]).
-    fn precondition(&mut self, r: &mut Vec<f64>, z: &mut Vec<f64>) {
+    fn precondition(
+        &mut self,
+        r: &mut Vec<f64>,
+        z: &mut Vec<f64>,
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> bool {
         // The fine level reads r as its right-hand side and leaves z as its
         // solution: swapped in and out, not copied (the finest level holds
         // no vectors of its own).
         std::mem::swap(r, &mut self.levels[0].b);
         std::mem::swap(z, &mut self.levels[0].x);
-        self.cycle(0, true);
+        let out = self.cycle(0, true, cancelled);
         std::mem::swap(r, &mut self.levels[0].b);
         std::mem::swap(z, &mut self.levels[0].x);
+        out.is_ok()
     }
 }
 
@@ -787,7 +904,9 @@ mod tests {
                 let from = if shared { 0 } else { usize::MAX };
                 let mut u = vec![0.0; nodes];
                 let out = super::super::kernels::shared_from(from, || {
-                    let mut mg = Multigrid::new(rows, cols, &held, &active, interpolation);
+                    let mut mg =
+                        Multigrid::new(rows, cols, &held, &active, interpolation, &mut || false)
+                            .unwrap_or_else(|e| panic!("{e}"));
                     mg.update(&k, &mut || false).unwrap();
                     mg.solve(&f, &mut u, 1e-12, 200, &mut || false)
                 });
@@ -832,12 +951,13 @@ mod tests {
     ) -> Option<usize> {
         use crate::planner::tom::optimize::{element_nodes, insulated};
         let start = (start / cols, start % cols);
-        let (active, mut held) = insulated(rows, cols, obstacle, start);
+        let (active, mut held) = insulated(rows, cols, obstacle, start, &mut || false).ok()?;
         for n in element_nodes(rows, start) {
             held[n] = true;
         }
         let f: Vec<f64> = held.iter().map(|&h| if h { 0.0 } else { 0.01 }).collect();
-        let mut mg = Multigrid::new(rows, cols, &held, &active, interpolation);
+        let mut mg =
+            Multigrid::new(rows, cols, &held, &active, interpolation, &mut || false).ok()?;
         mg.update(k, &mut || false).ok()?;
         let mut u = vec![0.0; held.len()];
         mg.solve(&f, &mut u, 1e-8, 500, &mut || false)
