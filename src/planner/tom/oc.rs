@@ -13,14 +13,47 @@
 
 use super::solver::kernels::CHECKED_BLOCK;
 
-/// Reusable per-element buffers of the update (non-obstacle elements only).
+/// What the update counts (it keeps no per-element buffers: each pass
+/// recomputes an element's clamp and slope from its density and
+/// sensitivity, which costs a square root and saves 24 bytes a cell, 0.4 GB
+/// at 4080x4080).
 #[derive(Default)]
 pub struct OcWork {
-    lo: Vec<f64>,
-    hi: Vec<f64>,
-    b: Vec<f64>,
     /// Passes over the elements in the last update (Newton plus exact checks plus the final one).
     pub passes: usize,
+}
+
+/// `f(lo, hi, b)` for every element whose value depends on the multiplier,
+/// in element order (the sums over them add in that order).
+#[inline(always)]
+fn each_variable(
+    x: &[f64],
+    dcf: &[f64],
+    obstacle: &[bool],
+    mv: f64,
+    f: &mut impl FnMut(f64, f64, f64),
+) {
+    for e in 0..x.len() {
+        if !obstacle[e]
+            && let Some((lo, hi, b)) = variable(x[e], dcf[e], mv)
+        {
+            f(lo, hi, b);
+        }
+    }
+}
+
+/// An element whose value depends on the multiplier: its lower and upper
+/// clamp and `b = x sqrt(-dc)`; `None` for one whose value does not (or
+/// whose data is not finite: the first pass has dealt with those).
+#[inline(always)]
+fn variable(xe: f64, dce: f64, mv: f64) -> Option<(f64, f64, f64)> {
+    let lo = 0.0f64.max(xe - mv);
+    let hi = 1.0f64.min(xe + mv);
+    let b = xe * (-dce).sqrt();
+    if !b.is_finite() || !lo.is_finite() || !hi.is_finite() || b <= 0.0 || hi <= lo {
+        return None;
+    }
+    Some((lo, hi, b))
 }
 
 /// Why the update gave no field.
@@ -61,25 +94,33 @@ pub struct Limits {
     pub bound: f64,
 }
 
-/// The OC update `x -> xnew` within `limits`. Returns the multiplier used;
-/// `Err` if the bisection does not terminate (a non-finite sensitivity) or
-/// `cancelled` said so (asked between passes: each takes 20-60 ms on 16
-/// million elements).
+/// What an update did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Updated {
+    /// The multiplier used (the study's final bisection midpoint).
+    pub multiplier: f64,
+    /// The largest change of one density.
+    pub change: f64,
+}
+
+/// The OC update of the densities `x`, in place (no second field: 8 bytes a
+/// cell), within `limits`. `Err` if the bisection does not terminate (a
+/// non-finite sensitivity) or `cancelled` said so (asked between passes:
+/// each takes 20-60 ms on 16 million elements; `x` is then part updated).
 pub fn update(
-    x: &[f64],
+    x: &mut [f64],
     dcf: &[f64],
     obstacle: &[bool],
     limits: Limits,
-    xnew: &mut [f64],
     work: &mut OcWork,
     cancelled: &mut dyn FnMut() -> bool,
-) -> Result<f64, OcError> {
+) -> Result<Updated, OcError> {
     let Limits {
         move_limit: mv,
         bound,
     } = limits;
-    let (lambda_star, window) =
-        exact_multiplier(x, dcf, obstacle, mv, bound, work, cancelled).ok_or(OcError::Cancelled)?;
+    let (lambda_star, window) = exact_multiplier(&*x, dcf, obstacle, mv, bound, work, cancelled)
+        .ok_or(OcError::Cancelled)?;
     let (mut l1, mut l2) = (0.1_f64, 1e9_f64);
     let mut lmid = 0.5 * (l2 + l1);
     let mut cnt = 0;
@@ -107,17 +148,23 @@ pub fn update(
         }
     }
     work.passes += 1;
+    let mut change = 0.0f64;
     for e in 0..x.len() {
         if e % CHECKED_BLOCK == 0 && cancelled() {
             return Err(OcError::Cancelled);
         }
-        xnew[e] = if obstacle[e] {
+        let new = if obstacle[e] {
             0.0
         } else {
             oc_value(x[e], dcf[e], mv, lmid)
         };
+        change = change.max((new - x[e]).abs());
+        x[e] = new;
     }
-    Ok(lmid)
+    Ok(Updated {
+        multiplier: lmid,
+        change,
+    })
 }
 
 /// `lambda* = sup { lambda : volume(lambda) > bound }`, where
@@ -138,9 +185,6 @@ fn exact_multiplier(
     work: &mut OcWork,
     cancelled: &mut dyn FnMut() -> bool,
 ) -> Option<(f64, f64)> {
-    work.lo.clear();
-    work.hi.clear();
-    work.b.clear();
     work.passes = 0;
     let mut fixed = 0.0; // elements whose value does not depend on lambda
     for e in 0..x.len() {
@@ -165,31 +209,32 @@ fn exact_multiplier(
         }
         if b <= 0.0 || hi <= lo {
             fixed += lo.max(hi.min(0.0f64.max(b)));
-            continue;
         }
-        work.lo.push(lo);
-        work.hi.push(hi);
-        work.b.push(b);
     }
-    let (lo, hi, b) = (&work.lo, &work.hi, &work.b);
     // Volume and slope at s.
     let eval = |s: f64| -> (f64, f64) {
         let (mut f, mut g) = (0.0, 0.0);
-        for i in 0..b.len() {
-            let t = b[i] * s;
-            if t <= lo[i] {
-                f += lo[i];
-            } else if t >= hi[i] {
-                f += hi[i];
+        each_variable(x, dcf, obstacle, mv, &mut |lo, hi, b| {
+            let t = b * s;
+            if t <= lo {
+                f += lo;
+            } else if t >= hi {
+                f += hi;
             } else {
                 f += t;
-                g += b[i];
+                g += b;
             }
-        }
+        });
         (f + fixed, g)
     };
-    let f_min = fixed + lo.iter().sum::<f64>();
-    let f_max = fixed + hi.iter().sum::<f64>();
+    let (mut lo_sum, mut hi_sum, mut bsum) = (0.0, 0.0, 0.0);
+    each_variable(x, dcf, obstacle, mv, &mut |lo, hi, b| {
+        lo_sum += lo;
+        hi_sum += hi;
+        bsum += b;
+    });
+    let f_min = fixed + lo_sum;
+    let f_max = fixed + hi_sum;
     // What rounding in a sum of this size can move: far more than it does.
     let f_tol = 1e-10 * (bound.abs() + f_max.abs() + 1.0);
     if (f_min - bound).abs() <= f_tol || (f_max - bound).abs() <= f_tol {
@@ -203,7 +248,6 @@ fn exact_multiplier(
     }
     // Bracket: f(sa) <= bound < f(sb).
     let (mut sa, mut sb) = (0.0f64, f64::INFINITY);
-    let bsum: f64 = b.iter().sum();
     let mut s = (bound - fixed) / bsum.max(f64::MIN_POSITIVE);
     for _ in 0..200 {
         if cancelled() {
@@ -304,17 +348,16 @@ mod tests {
                 .collect();
             let obstacle: Vec<bool> = (0..n).map(|_| lcg(&mut st) < 0.2).collect();
             let bound = lcg(&mut st) * n as f64 * 0.9;
-            let mut xnew = vec![0.0; n];
+            let mut xnew = x.clone();
             let mut work = OcWork::default();
             update(
-                &x,
+                &mut xnew,
                 &dcf,
                 &obstacle,
                 Limits {
                     move_limit: 0.2,
                     bound,
                 },
-                &mut xnew,
                 &mut work,
                 &mut || false,
             )
@@ -331,16 +374,15 @@ mod tests {
         let obstacle = vec![false; 10];
         let mut work = OcWork::default();
         for bound in [0.0, 100.0] {
-            let mut xnew = vec![0.0; 10];
+            let mut xnew = x.clone();
             update(
-                &x,
+                &mut xnew,
                 &dcf,
                 &obstacle,
                 Limits {
                     move_limit: 0.2,
                     bound,
                 },
-                &mut xnew,
                 &mut work,
                 &mut || false,
             )

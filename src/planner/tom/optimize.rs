@@ -294,9 +294,8 @@ struct Leg {
 
 /// The fields one iteration reads and writes, allocated once per leg.
 struct Design {
-    /// Densities (row-major), and the OC update's output.
+    /// Densities (row-major), updated in place by the OC.
     x: Vec<f64>,
-    xnew: Vec<f64>,
     /// Element conductivities.
     k: Vec<f64>,
     /// Sensitivities, raw and filtered; until the filter runs, `dcf` holds
@@ -494,7 +493,6 @@ impl Leg {
         let ne = self.rows * self.cols;
         Design {
             x: vec![1.0; ne],
-            xnew: vec![0.0; ne],
             k: vec![0.0; ne],
             dc: vec![0.0; ne],
             dcf: vec![0.0; ne],
@@ -677,15 +675,14 @@ impl Leg {
 
         // Optimality criteria: the study's bisection on the multiplier, replayed.
         let t = Instant::now();
-        super::oc::update(
-            &d.x,
+        let updated = super::oc::update(
+            &mut d.x,
             &d.dcf,
             &self.obstacle,
             Limits {
                 move_limit: params.move_limit,
                 bound: mn * (rows * cols) as f64,
             },
-            &mut d.xnew,
             &mut d.oc,
             &mut || observer.cancelled(),
         )
@@ -694,11 +691,7 @@ impl Leg {
             OcError::NotConverged => PlanError::Numerical(e.to_string()),
         })?;
         timing.oc_passes += d.oc.passes;
-        let change =
-            d.x.iter()
-                .zip(&d.xnew)
-                .fold(0.0f64, |m, (a, b)| m.max((b - a).abs()));
-        std::mem::swap(&mut d.x, &mut d.xnew);
+        let change = updated.change;
         timing.oc_ms += t.elapsed().as_secs_f64() * 1e3;
         Ok(Step {
             objective: c,

@@ -172,15 +172,31 @@ impl Level {
         cancelled: &mut dyn FnMut() -> bool,
     ) -> Result<(), SolverError> {
         let per_block = (CHECKED_BLOCK / (self.er + 1)).max(1);
+        let elem = std::mem::take(&mut self.elem);
+        let ec = self.ec;
         for columns in blocks(self.ec + 1, per_block) {
             simd(
                 #[inline(always)]
-                || self.stencil_from_elements_body(columns),
+                || {
+                    for c in columns {
+                        self.stencil_column(c, |r, e| &elem[r * ec + e]);
+                    }
+                },
             );
             if cancelled() {
+                self.elem = elem;
                 return Err(SolverError::Cancelled);
             }
         }
+        self.elem = elem;
+        self.finish_in_blocks(cancelled)
+    }
+
+    /// [`Level::finish`] in blocks, `cancelled` asked between them.
+    pub(super) fn finish_in_blocks(
+        &mut self,
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> Result<(), SolverError> {
         for range in blocks(self.inv_diag.len(), CHECKED_BLOCK) {
             self.finish_range(range);
             if cancelled() {
@@ -190,13 +206,20 @@ impl Level {
         Ok(())
     }
 
-    /// The stencil at the nodes of these columns.
+    /// The stencil at the nodes of node column `c`, from the element
+    /// matrices `elem(row, column)` of element columns `c - 1` and `c` (the
+    /// first coarse grid hands them over as it makes them, two columns at a
+    /// time, rather than storing them all).
     #[inline(always)]
-    pub(super) fn stencil_from_elements_body(&mut self, columns: std::ops::Range<usize>) {
+    pub(super) fn stencil_column<'e>(
+        &mut self,
+        c: usize,
+        elem: impl Fn(usize, usize) -> &'e [f64; 16],
+    ) {
         // The elements around a node: (element row, column offset, the node's
         // local index in it).
         const AROUND: [(usize, usize, usize); 4] = [(0, 0, 2), (0, 1, 3), (1, 0, 1), (1, 1, 0)];
-        for c in columns {
+        {
             for r in 0..=self.er {
                 let mut st = [0.0; 9];
                 for &(pr, pc, i) in &AROUND {
@@ -205,7 +228,7 @@ impl Level {
                     if er >= self.er || ec >= self.ec {
                         continue;
                     }
-                    let m = &self.elem[er * self.ec + ec];
+                    let m = elem(er, ec);
                     for (j, &(rj, cj)) in LOCAL.iter().enumerate() {
                         // Offset of local node j from this node: (pr - 1 + rj, pc - 1 + cj).
                         st[(pc + cj) * 3 + (pr + rj)] += m[i * 4 + j];

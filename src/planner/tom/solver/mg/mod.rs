@@ -41,7 +41,6 @@ use super::{SolverError, ask};
 use crate::planner::tom::fe::KE;
 use galerkin::{CHILD_P, add_galerkin, add_galerkin_child, galerkin_operator};
 use level::{LOCAL, Level, element_stencil, zeroed};
-use rayon::prelude::*;
 use transfer::{prolong_add, prolong_operator, restrict, restrict_operator};
 
 /// How a coarse grid's correction is carried to the finer grid.
@@ -222,8 +221,12 @@ impl Multigrid {
                 break;
             }
             let mut next = Level::new(er.div_ceil(2), ec.div_ceil(2), false, cancelled)?;
-            ask(cancelled)?;
-            next.elem = zeroed(next.er * next.ec, cancelled)?;
+            // With bilinear weights the first coarse grid's element
+            // matrices are not stored (see `first_coarse_level`).
+            if interpolation == Interpolation::Operator || levels.len() >= 2 {
+                ask(cancelled)?;
+                next.elem = zeroed(next.er * next.ec, cancelled)?;
+            }
             levels.push(next);
         }
         ask(cancelled)?;
@@ -503,48 +506,17 @@ impl Multigrid {
             }
             return self.factor_coarsest();
         }
-        // Level 1 from the fine elements, then each level from the one above.
+        // Level 1 from the fine elements (with level 2's element matrices),
+        // then each level from the one above.
         for l in 1..self.levels.len() {
             ask(cancelled)?;
+            if l == 1 {
+                self.first_coarse_level(k, cancelled)?;
+                continue;
+            }
             let (fine_levels, coarse_levels) = self.levels.split_at_mut(l);
             let (fine, coarse) = (&fine_levels[l - 1], &mut coarse_levels[0]);
-            if l == 1 {
-                // Each child's P^T KE P (held nodes masked) was made once:
-                // only its conductivity changes between iterations.
-                let (terms, mats) = (&self.first_terms, &self.first_mats);
-                let sum = |m: &mut [[f64; 16]], terms: &[[(u32, u32); 4]]| {
-                    simd(
-                        #[inline(always)]
-                        || {
-                            for (m, terms) in m.iter_mut().zip(terms) {
-                                let mut acc = [0.0; 16];
-                                for &(e, id) in terms {
-                                    if e != u32::MAX {
-                                        let (ke, mat) = (k[e as usize], &mats[id as usize]);
-                                        for (o, v) in acc.iter_mut().zip(mat) {
-                                            *o += ke * v;
-                                        }
-                                    }
-                                }
-                                *m = acc;
-                            }
-                        },
-                    )
-                };
-                // In blocks, a cancel asked between them (4 million
-                // matrices at 4080x4080: 200 ms).
-                for range in blocks(terms.len(), CHECKED_BLOCK / 4) {
-                    let (m, t) = (&mut coarse.elem[range.clone()], &terms[range]);
-                    if fine.parallel() {
-                        m.par_chunks_mut(4096)
-                            .zip(t.par_chunks(4096))
-                            .for_each(|(m, t)| sum(m, t));
-                    } else {
-                        sum(m, t);
-                    }
-                    ask(cancelled)?;
-                }
-            } else {
+            if l > 2 {
                 let per_block = (CHECKED_BLOCK / 4 / coarse.ec.max(1)).max(1);
                 for coarse_rows in blocks(coarse.er, per_block) {
                     for cr in coarse_rows {
@@ -573,6 +545,84 @@ impl Multigrid {
             coarse.stencil_from_elements(cancelled)?;
         }
         self.factor_coarsest()
+    }
+
+    /// The first coarse grid's stencil straight from the fine conductivities
+    /// `k`, and the second coarse grid's element matrices. Each first-grid
+    /// element matrix (the sum of its children's `k P^T KE P`, held nodes
+    /// masked, made once in [`Multigrid::new`]) is made in element-column
+    /// order and used at once by the node columns on either side of it and
+    /// by its parent, so only two columns of them are held: on a 4080x4080
+    /// map 0.5 GB less than storing them all, and the same sums in the same
+    /// order. `cancelled` is asked between blocks of columns.
+    fn first_coarse_level(
+        &mut self,
+        k: &[f64],
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> Result<(), SolverError> {
+        let (terms, mats) = (&self.first_terms, &self.first_mats);
+        let (head, rest) = self.levels.split_at_mut(2);
+        let first = &mut head[1];
+        let mut second = rest.first_mut();
+        let (er, ec) = (first.er, first.ec);
+        let (mut prev, mut cur) = (vec![[0.0; 16]; er], vec![[0.0; 16]; er]);
+        let per_block = (CHECKED_BLOCK / 4 / er.max(1)).max(1);
+        for columns in blocks(ec + 1, per_block) {
+            simd(
+                #[inline(always)]
+                || {
+                    for c in columns {
+                        if c < ec {
+                            for (r, m) in cur.iter_mut().enumerate() {
+                                let mut acc = [0.0; 16];
+                                for &(e, id) in &terms[r * ec + c] {
+                                    if e != u32::MAX {
+                                        let (ke, mat) = (k[e as usize], &mats[id as usize]);
+                                        for (o, v) in acc.iter_mut().zip(mat) {
+                                            *o += ke * v;
+                                        }
+                                    }
+                                }
+                                *m = acc;
+                            }
+                        }
+                        // Node column c lies between element columns c - 1
+                        // (`prev`) and c (`cur`).
+                        first.stencil_column(c, |r, e| if e + 1 == c { &prev[r] } else { &cur[r] });
+                        // The parent column once both its children are made
+                        // (or its one child, in a last odd column).
+                        if let Some(second) = second.as_deref_mut()
+                            && c < ec
+                            && (c % 2 == 1 || c + 1 == ec)
+                        {
+                            let (left, right) = if c % 2 == 1 {
+                                (&prev, Some(&cur))
+                            } else {
+                                (&cur, None)
+                            };
+                            for cr in 0..second.er {
+                                let fr = 2 * cr;
+                                let mut m = [0.0; 16];
+                                add_galerkin_child::<0>(&mut m, &left[fr]);
+                                if let Some(right) = right {
+                                    add_galerkin_child::<1>(&mut m, &right[fr]);
+                                }
+                                if fr + 1 < er {
+                                    add_galerkin_child::<2>(&mut m, &left[fr + 1]);
+                                    if let Some(right) = right {
+                                        add_galerkin_child::<3>(&mut m, &right[fr + 1]);
+                                    }
+                                }
+                                second.elem[cr * second.ec + c / 2] = m;
+                            }
+                        }
+                        std::mem::swap(&mut prev, &mut cur);
+                    }
+                },
+            );
+            ask(cancelled)?;
+        }
+        first.finish_in_blocks(cancelled)
     }
 
     /// Dense Cholesky of the coarsest operator over its interior nodes.
