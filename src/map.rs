@@ -6,8 +6,9 @@
 //! cell `(r, c)` lives at index `r * cols + c`.
 
 mod office;
+pub(crate) mod terrain;
 
-use crate::terrain::{Terrain, TerrainError};
+use terrain::{Terrain, TerrainError};
 use thiserror::Error;
 
 /// A cell position `(row, col)`, 0-based.
@@ -217,7 +218,7 @@ impl Map {
     /// cost layer (the planners see it as uniform all the same).
     pub fn set_cost(&mut self, p: Pos, cost: f64) -> bool {
         let c = cost as f32;
-        if !(self.contains(p) && crate::terrain::valid_cost(c)) {
+        if !(self.contains(p) && terrain::valid_cost(c)) {
             return false;
         }
         let i = self.index(p);

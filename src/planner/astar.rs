@@ -24,20 +24,16 @@
 //! ```
 
 use super::Observer;
-use super::grid::Moves;
+use super::grid::{Grid, Moves};
 use super::heuristic::Heuristic;
 use super::open::{Entry, OpenSet};
 use super::record::ExpansionLog;
 pub use super::record::SearchRecord;
-
-/// A cell not yet seen by the search.
-pub const UNSEEN: u8 = 0;
-/// A cell on the open set.
-pub const OPEN: u8 = 1;
-/// A cell on the closed set (expanded).
-pub const CLOSED: u8 = 2;
+use crate::map::Pos;
 
 use super::memory::{self, NO_PARENT, Node};
+/// The marks of a cell in the search memory (defined with it).
+pub use super::memory::{CLOSED, OPEN, UNSEEN};
 
 /// Reusable search memory for one grid size.
 #[derive(Default)]
@@ -456,9 +452,9 @@ impl super::LegPlanner for AStarLegs {
         &mut self,
         _problem: &crate::map::Problem,
         grid: &super::Grid,
-        leg: super::legs::Leg,
+        leg: super::leg::Leg,
         observer: &mut O,
-    ) -> Result<super::legs::LegOutcome, super::PlanError> {
+    ) -> Result<super::leg::LegOutcome, super::PlanError> {
         let (a, b) = (grid.index(leg.from), grid.index(leg.to));
         with_state(|state| {
             let mut s = grid.search(state, a, b, self.params.heuristic);
@@ -477,14 +473,14 @@ impl super::LegPlanner for AStarLegs {
                     } else {
                         super::grid::path_length(&cells)
                     };
-                    super::legs::LegOutcome {
+                    super::leg::LegOutcome {
                         path: Some(cells),
                         length,
                         work,
                         detail: None,
                     }
                 }
-                None => super::legs::LegOutcome {
+                None => super::leg::LegOutcome {
                     path: None,
                     length: 0.0,
                     work,
@@ -497,5 +493,61 @@ impl super::LegPlanner for AStarLegs {
     fn finish(self, result: &mut super::PlanResult) {
         result.expanded = Some(self.expanded);
         result.generated = Some(self.generated);
+    }
+}
+
+/// The searches of a [`Grid`], defined with A* (the grid itself knows no
+/// search).
+impl Grid {
+    /// A search on this grid in the given memory (see [`Search`]).
+    pub fn search<'a>(
+        &'a self,
+        state: &'a mut SearchState,
+        start: usize,
+        goal: usize,
+        heuristic: Heuristic,
+    ) -> Search<'a> {
+        let costs = self.costs().map(|c| (c, self.least_cost()));
+        Search::costed(
+            state,
+            self.passable(),
+            self.moves(),
+            costs,
+            start,
+            goal,
+            heuristic,
+        )
+    }
+
+    /// A cheapest path from `a` to `b` (cells, `a` first) and its cost (on
+    /// uniform ground, a shortest path and its length), or `None` when no
+    /// path connects them or either cell is blocked or outside.
+    pub fn shortest(&self, a: Pos, b: Pos) -> Option<(Vec<Pos>, f64)> {
+        if !self.is_passable(a) || !self.is_passable(b) {
+            return None;
+        }
+        let (from, to) = (self.index(a), self.index(b));
+        with_state(|state| {
+            let mut s = self.search(state, from, to, self.heuristic());
+            s.finish();
+            s.path()
+                .map(|(cells, len)| (cells.into_iter().map(|i| self.pos(i)).collect(), len))
+        })
+    }
+
+    /// Least costs (on uniform ground: shortest distances) from `from` to
+    /// every cell, row-major (infinite where no path leads; all infinite when
+    /// `from` is blocked or outside).
+    pub fn distances_from(&self, from: Pos) -> Vec<f64> {
+        if !self.is_passable(from) {
+            return vec![f64::INFINITY; self.passable().len()];
+        }
+        let from = self.index(from);
+        with_state(|state| {
+            // An unreachable goal index makes Dijkstra expand everything it can reach.
+            let mut s = self.search(state, from, usize::MAX, Heuristic::Dijkstra);
+            s.finish();
+            (0..self.passable().len()).map(|i| s.state().g(i)).collect()
+        })
     }
 }

@@ -1,7 +1,9 @@
 //! The grid every planner searches: which cells are passable, which moves are
-//! legal (connectivity and the corner rule), what a step costs, and the two
+//! legal (connectivity and the corner rule), what a step costs. It is the
+//! bottom of the planners: the searches over it sit above, and so do the two
 //! questions most set-up code asks of it, [`Grid::shortest`] and
-//! [`Grid::distances_from`].
+//! [`Grid::distances_from`] (defined with A*, which answers them) and its
+//! consistent heuristic [`Grid::heuristic`] (defined with the heuristics).
 //!
 //! ```
 //! use tomstar::map::{Cell, Map};
@@ -17,8 +19,6 @@
 //! assert_eq!(careful.distances_from((0, 0))[8], 4.0);
 //! ```
 
-use super::astar::{self, Search, SearchState};
-use super::heuristic::Heuristic;
 use crate::map::{Map, Pos};
 use serde::{Deserialize, Serialize};
 
@@ -399,65 +399,5 @@ impl Grid {
     pub fn path_cost(&self, path: &[Pos]) -> Option<f64> {
         path.windows(2)
             .try_fold(0.0, |acc, w| Some(acc + self.step_cost(w[0], w[1])?))
-    }
-
-    /// A consistent heuristic for these moves (octile, or Manhattan when 4-connected).
-    pub fn heuristic(&self) -> Heuristic {
-        match self.connectivity() {
-            Connectivity::Eight => Heuristic::Octile,
-            Connectivity::Four => Heuristic::Manhattan,
-        }
-    }
-
-    /// A search on this grid in the given memory (see [`astar::Search`]).
-    pub fn search<'a>(
-        &'a self,
-        state: &'a mut SearchState,
-        start: usize,
-        goal: usize,
-        heuristic: Heuristic,
-    ) -> Search<'a> {
-        let costs = self.costs.as_deref().map(|c| (c, self.least));
-        Search::costed(
-            state,
-            &self.passable,
-            &self.moves,
-            costs,
-            start,
-            goal,
-            heuristic,
-        )
-    }
-
-    /// A cheapest path from `a` to `b` (cells, `a` first) and its cost (on
-    /// uniform ground, a shortest path and its length), or `None` when no
-    /// path connects them or either cell is blocked or outside.
-    pub fn shortest(&self, a: Pos, b: Pos) -> Option<(Vec<Pos>, f64)> {
-        if !self.is_passable(a) || !self.is_passable(b) {
-            return None;
-        }
-        let (from, to) = (self.index(a), self.index(b));
-        astar::with_state(|state| {
-            let mut s = self.search(state, from, to, self.heuristic());
-            s.finish();
-            s.path()
-                .map(|(cells, len)| (cells.into_iter().map(|i| self.pos(i)).collect(), len))
-        })
-    }
-
-    /// Least costs (on uniform ground: shortest distances) from `from` to
-    /// every cell, row-major (infinite where no path leads; all infinite when
-    /// `from` is blocked or outside).
-    pub fn distances_from(&self, from: Pos) -> Vec<f64> {
-        if !self.is_passable(from) {
-            return vec![f64::INFINITY; self.passable.len()];
-        }
-        let from = self.index(from);
-        astar::with_state(|state| {
-            // An unreachable goal index makes Dijkstra expand everything it can reach.
-            let mut s = self.search(state, from, usize::MAX, Heuristic::Dijkstra);
-            s.finish();
-            (0..self.passable.len()).map(|i| s.state().g(i)).collect()
-        })
     }
 }

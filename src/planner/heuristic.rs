@@ -1,6 +1,6 @@
 //! A* heuristics: estimates of the remaining distance from a cell to the goal.
 
-use super::grid::{Connectivity, SQRT2};
+use super::grid::{Connectivity, Grid, SQRT2};
 use serde::{Deserialize, Serialize};
 
 /// The study's four heuristics.
@@ -74,6 +74,17 @@ impl Heuristic {
                 let (lo, hi) = if dr < dc { (dr, dc) } else { (dc, dr) };
                 hi - lo + SQRT2 * lo
             }
+        }
+    }
+}
+
+/// The grid's own heuristic, defined here so that the grid needs no heuristic.
+impl Grid {
+    /// A consistent heuristic for these moves (octile, or Manhattan when 4-connected).
+    pub fn heuristic(&self) -> Heuristic {
+        match self.connectivity() {
+            Connectivity::Eight => Heuristic::Octile,
+            Connectivity::Four => Heuristic::Manhattan,
         }
     }
 }

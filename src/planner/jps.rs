@@ -567,9 +567,9 @@ impl super::LegPlanner for JpsLegs {
         &mut self,
         _problem: &crate::map::Problem,
         grid: &super::Grid,
-        leg: super::legs::Leg,
+        leg: super::leg::Leg,
         observer: &mut O,
-    ) -> Result<super::legs::LegOutcome, super::PlanError> {
+    ) -> Result<super::leg::LegOutcome, super::PlanError> {
         let (a, b) = (grid.index(leg.from), grid.index(leg.to));
         // Tracing (scanned cells) only for a recorded run: it costs a pass
         // over every scanned cell, so timed-only runs never trace.
@@ -581,7 +581,7 @@ impl super::LegPlanner for JpsLegs {
             self.expanded += work;
             self.generated += s.state().generated;
             let found = (end == JpsStep::Found).then(|| s.path()).flatten();
-            Ok(super::legs::LegOutcome {
+            Ok(super::leg::LegOutcome {
                 length: found.as_ref().map_or(0.0, |f| f.1),
                 path: found.map(|(cells, _)| cells.into_iter().map(|i| grid.pos(i)).collect()),
                 work,

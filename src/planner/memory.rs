@@ -3,7 +3,12 @@
 //! that visits only the cells the last run touched (a 1000x1000 map is not
 //! swept for a search that saw a hundred cells).
 
-use super::astar::UNSEEN;
+/// A cell not yet seen by the search.
+pub const UNSEEN: u8 = 0;
+/// A cell on the open set.
+pub const OPEN: u8 = 1;
+/// A cell on the closed set (expanded).
+pub const CLOSED: u8 = 2;
 
 /// No parent: the start, or a cell not reached.
 pub(crate) const NO_PARENT: u32 = u32::MAX;
@@ -16,7 +21,7 @@ pub(crate) struct Node {
     pub g: f64,
     /// The cell it was reached from ([`NO_PARENT`]: none).
     pub parent: u32,
-    /// [`super::astar::UNSEEN`], `OPEN`, `CLOSED` (JPS adds `SCANNED`).
+    /// [`UNSEEN`], [`OPEN`], [`CLOSED`] (JPS adds `SCANNED`).
     pub mark: u8,
 }
 

@@ -44,6 +44,7 @@ pub mod grid;
 pub mod heuristic;
 pub mod hybrid;
 pub mod jps;
+pub mod leg;
 pub mod legs;
 pub mod los;
 mod memory;
@@ -58,7 +59,7 @@ pub mod tom;
 pub use astar::{SearchState, Step};
 pub use grid::{Connectivity, Corners, Grid};
 pub use heuristic::Heuristic;
-pub use legs::{Failure, LegPlanner};
+pub use leg::{Failure, LegPlanner};
 pub use tom::fe::LinearSolver;
 pub use tom::{MassMode, TomParams};
 

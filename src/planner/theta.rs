@@ -289,9 +289,9 @@ impl super::LegPlanner for ThetaLegs {
         &mut self,
         _problem: &crate::map::Problem,
         _grid: &super::Grid,
-        leg: super::legs::Leg,
+        leg: super::leg::Leg,
         observer: &mut O,
-    ) -> Result<super::legs::LegOutcome, super::PlanError> {
+    ) -> Result<super::leg::LegOutcome, super::PlanError> {
         if observer.cancelled() {
             return Err(super::PlanError::Cancelled);
         }
@@ -305,7 +305,7 @@ impl super::LegPlanner for ThetaLegs {
         });
         self.expanded += work;
         self.generated += generated;
-        Ok(super::legs::LegOutcome {
+        Ok(super::leg::LegOutcome {
             length: found.as_ref().map_or(0.0, |f| f.1),
             path: found.map(|(points, _)| points),
             work,

@@ -40,7 +40,7 @@ pub mod corridor;
 
 use super::astar::{Step, with_state};
 use super::grid::{Connectivity, Corners, Grid};
-use super::legs::{Leg, LegOutcome, LegPlanner};
+use super::leg::{Leg, LegOutcome, LegPlanner};
 use super::tom::{MassMode, TomParams};
 use super::{CancelOnly, Observer, PlanError, PlanResult, PlannerKind, PlannerSpec};
 use crate::map::{Cell, Map, Problem};

@@ -1,6 +1,7 @@
 //! The finite-element heat-conduction problem of TOM: bilinear square
 //! elements with the element matrix [`KE`], and the choice of linear solver
-//! ([`LinearSolver`]; the solvers are in [`super::solver`]).
+//! ([`LinearSolver`]; the solvers are in [`super::solver`]), the node
+//! numbering and auto mode's insulated set-up of the mesh.
 //!
 //! Nodes are numbered column-major as in the study (`node(r, c) = c*(rows+1) + r`);
 //! elements row-major (`e = r*cols + c`), matching the map.
@@ -12,6 +13,10 @@ pub const KE: [[f64; 4]; 4] = [
     [-1.0 / 3.0, -1.0 / 6.0, 2.0 / 3.0, -1.0 / 6.0],
     [-1.0 / 6.0, -1.0 / 3.0, -1.0 / 6.0, 2.0 / 3.0],
 ];
+
+use super::solver::kernels::{CHECKED_BLOCK, blocks};
+use crate::map::Pos;
+use crate::planner::PlanError;
 
 /// Which linear solver to use for `K U = F`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -71,4 +76,81 @@ impl LinearSolver {
             other => other,
         }
     }
+}
+
+/// Above this many elements a map is big for TOM: `auto` first solves it
+/// coarsened by 2 and starts from its density (at 240x240: 120 and 60 first,
+/// the same path and about the same field, in ~60 % of the time), and walls
+/// one element thick make multigrid interpolate by the operator.
+pub const MULTIRES_CELLS: usize = 10_000;
+
+/// Node number of (r, c) on a `rows x cols` element mesh (column-major, as the study).
+#[inline(always)]
+pub(super) fn node(rows: usize, r: usize, c: usize) -> usize {
+    c * (rows + 1) + r
+}
+
+/// The nodes TL, TR, BR, BL of element (r, c).
+pub(super) fn element_nodes(rows: usize, (r, c): Pos) -> [usize; 4] {
+    [
+        node(rows, r, c),
+        node(rows, r, c + 1),
+        node(rows, r + 1, c + 1),
+        node(rows, r + 1, c),
+    ]
+}
+
+/// Auto mode's insulated set-up on a `rows` x `cols` element grid: only the
+/// elements joined to the start's through free elements (sharing a node)
+/// conduct, and every node none of them touches is held at 0. Returns
+/// (conducting elements, held nodes); the start element's nodes are the
+/// caller's to hold. `cancelled` is asked every quarter [`CHECKED_BLOCK`]
+/// elements (the whole fill takes ~0.4 s at 4080x4080).
+pub(super) fn insulated(
+    rows: usize,
+    cols: usize,
+    obstacle: &[bool],
+    start: Pos,
+    cancelled: &mut dyn FnMut() -> bool,
+) -> Result<(Vec<bool>, Vec<bool>), PlanError> {
+    let mut active = vec![false; rows * cols];
+    let s = start.0 * cols + start.1;
+    active[s] = true;
+    let mut queue = vec![s];
+    let mut popped = 0usize;
+    while let Some(e) = queue.pop() {
+        popped += 1;
+        if popped.is_multiple_of(CHECKED_BLOCK / 4) && cancelled() {
+            return Err(PlanError::Cancelled);
+        }
+        let (r, c) = ((e / cols) as isize, (e % cols) as isize);
+        for dr in -1..=1 {
+            for dc in -1..=1 {
+                let (nr, nc) = (r + dr, c + dc);
+                if nr < 0 || nc < 0 || nr >= rows as isize || nc >= cols as isize {
+                    continue;
+                }
+                let f = nr as usize * cols + nc as usize;
+                if !active[f] && !obstacle[f] {
+                    active[f] = true;
+                    queue.push(f);
+                }
+            }
+        }
+    }
+    if cancelled() {
+        return Err(PlanError::Cancelled);
+    }
+    let mut held = vec![true; (rows + 1) * (cols + 1)];
+    for b in blocks(rows * cols, CHECKED_BLOCK) {
+        for e in b.filter(|&e| active[e]) {
+            for n in element_nodes(rows, (e / cols, e % cols)) {
+                held[n] = false;
+            }
+        }
+        if cancelled() {
+            return Err(PlanError::Cancelled);
+        }
+    }
+    Ok((active, held))
 }

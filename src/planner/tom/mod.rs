@@ -112,7 +112,7 @@ mod presolve;
 pub mod solver;
 
 use super::grid::Grid;
-use super::legs::{Leg, LegOutcome, LegPlanner};
+use super::leg::{Leg, LegOutcome, LegPlanner};
 use super::{Observer, PlanError, PlanResult, PlannerKind, TomReport};
 use crate::map::{Pos, Problem};
 use fe::LinearSolver;

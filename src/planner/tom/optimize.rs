@@ -4,7 +4,7 @@
 //! linear solve, sensitivities and filter, the optimality-criteria update.
 
 use super::aside::FreedAside;
-use super::fe::{KE, LinearSolver};
+use super::fe::{KE, LinearSolver, MULTIRES_CELLS, element_nodes, insulated, node};
 use super::oc::{Limits, OcError, OcWork};
 use super::presolve::{self, CoarseLegPlan, UNFAITHFUL_MASS_FACTOR, shortest_path};
 use super::solver::kernels::{CHECKED_BLOCK, blocks};
@@ -188,11 +188,6 @@ fn pow(x: f64, p: f64) -> f64 {
 /// it every sum is the study's one running sum.
 const SHARED_CELLS: usize = 1 << 19;
 
-/// Above this many elements, `auto` first solves the map coarsened by 2 and
-/// starts from its density (at 240x240: 120 and 60 first, the same path and
-/// about the same field, in ~60 % of the time).
-pub const MULTIRES_CELLS: usize = 10_000;
-
 /// Above this many elements the coarse pre-solve's mass fraction is also the
 /// starting mass here, as it was before densities were carried (480x480 and
 /// 960x960 then need one round, not two and four). Below, its half (the same
@@ -312,77 +307,6 @@ struct Design {
 struct Step {
     objective: f64,
     change: f64,
-}
-
-/// Node number of (r, c) on a `rows x cols` element mesh (column-major, as the study).
-#[inline(always)]
-fn node(rows: usize, r: usize, c: usize) -> usize {
-    c * (rows + 1) + r
-}
-
-/// The nodes TL, TR, BR, BL of element (r, c).
-pub(super) fn element_nodes(rows: usize, (r, c): Pos) -> [usize; 4] {
-    [
-        node(rows, r, c),
-        node(rows, r, c + 1),
-        node(rows, r + 1, c + 1),
-        node(rows, r + 1, c),
-    ]
-}
-
-/// Auto mode's insulated set-up on a `rows` x `cols` element grid: only the
-/// elements joined to the start's through free elements (sharing a node)
-/// conduct, and every node none of them touches is held at 0. Returns
-/// (conducting elements, held nodes); the start element's nodes are the
-/// caller's to hold. `cancelled` is asked every quarter [`CHECKED_BLOCK`]
-/// elements (the whole fill takes ~0.4 s at 4080x4080).
-pub(super) fn insulated(
-    rows: usize,
-    cols: usize,
-    obstacle: &[bool],
-    start: Pos,
-    cancelled: &mut dyn FnMut() -> bool,
-) -> Result<(Vec<bool>, Vec<bool>), PlanError> {
-    let mut active = vec![false; rows * cols];
-    let s = start.0 * cols + start.1;
-    active[s] = true;
-    let mut queue = vec![s];
-    let mut popped = 0usize;
-    while let Some(e) = queue.pop() {
-        popped += 1;
-        if popped.is_multiple_of(CHECKED_BLOCK / 4) && cancelled() {
-            return Err(PlanError::Cancelled);
-        }
-        let (r, c) = ((e / cols) as isize, (e % cols) as isize);
-        for dr in -1..=1 {
-            for dc in -1..=1 {
-                let (nr, nc) = (r + dr, c + dc);
-                if nr < 0 || nc < 0 || nr >= rows as isize || nc >= cols as isize {
-                    continue;
-                }
-                let f = nr as usize * cols + nc as usize;
-                if !active[f] && !obstacle[f] {
-                    active[f] = true;
-                    queue.push(f);
-                }
-            }
-        }
-    }
-    if cancelled() {
-        return Err(PlanError::Cancelled);
-    }
-    let mut held = vec![true; (rows + 1) * (cols + 1)];
-    for b in blocks(rows * cols, CHECKED_BLOCK) {
-        for e in b.filter(|&e| active[e]) {
-            for n in element_nodes(rows, (e / cols, e % cols)) {
-                held[n] = false;
-            }
-        }
-        if cancelled() {
-            return Err(PlanError::Cancelled);
-        }
-    }
-    Ok((active, held))
 }
 
 impl Leg {

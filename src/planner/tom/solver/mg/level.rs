@@ -3,7 +3,6 @@
 
 use super::super::SolverError;
 use super::super::kernels::{CHECKED_BLOCK, blocks, parallel_len, simd};
-use super::split::Sweep;
 use crate::planner::tom::fe::KE;
 use rayon::prelude::*;
 
@@ -393,7 +392,7 @@ impl Level {
     /// sequential part is one multiply-add per two nodes.
     pub(super) fn gauss_seidel(&mut self, forward: bool) {
         if !forward && self.parallel() {
-            self.sweep_split(Sweep::Backward);
+            self.sweep_split_backward();
         } else if self.kel.is_empty() {
             simd(
                 #[inline(always)]
@@ -497,7 +496,7 @@ impl Level {
     /// node is written; ghosts stay 0).
     pub(super) fn gauss_seidel_from_zero(&mut self) {
         if self.parallel() {
-            self.sweep_split(Sweep::FromZero);
+            self.sweep_split_from_zero();
         } else if self.kel.is_empty() {
             simd(
                 #[inline(always)]

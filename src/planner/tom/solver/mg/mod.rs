@@ -67,7 +67,7 @@ impl Interpolation {
     /// (seed, euclidean) every element conducts: bilinear.
     pub fn for_leg(map: &crate::map::Map, active: &[bool], insulating: bool) -> Interpolation {
         let (rows, cols) = (map.rows(), map.cols());
-        if !insulating || rows * cols <= crate::planner::tom::optimize::MULTIRES_CELLS {
+        if !insulating || rows * cols <= crate::planner::tom::fe::MULTIRES_CELLS {
             return Interpolation::Bilinear;
         }
         let conducting = active.iter().filter(|&&a| a).count();
@@ -990,7 +990,7 @@ mod tests {
     /// CG iterations to 1e-8 from a zero start (at most 500, `None` beyond)
     /// on a `rows` x `cols` element grid with these obstacle elements and
     /// conductivities `k`, a uniform load, set up as auto mode sets up a leg
-    /// from element `start` (`optimize::insulated`; its nodes held).
+    /// from element `start` (`fe::insulated`; its nodes held).
     fn cg_iterations(
         rows: usize,
         cols: usize,
@@ -999,7 +999,7 @@ mod tests {
         start: usize,
         interpolation: Interpolation,
     ) -> Option<usize> {
-        use crate::planner::tom::optimize::{element_nodes, insulated};
+        use crate::planner::tom::fe::{element_nodes, insulated};
         let start = (start / cols, start % cols);
         let (active, mut held) = insulated(rows, cols, obstacle, start, &mut || false).ok()?;
         for n in element_nodes(rows, start) {

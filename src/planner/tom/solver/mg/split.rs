@@ -16,7 +16,7 @@ use crate::planner::tom::fe::KE;
 
 /// Which sweep.
 #[derive(Clone, Copy, PartialEq, Eq)]
-pub(super) enum Sweep {
+enum Sweep {
     /// Forward from `x = 0` (the first of a cycle).
     FromZero,
     /// Backward from the current `x` (the last of a cycle).
@@ -29,8 +29,20 @@ impl Level {
         self.ec.div_ceil(2)
     }
 
+    /// [`Level::gauss_seidel_from_zero`] with the columns shared between two
+    /// threads.
+    pub(super) fn sweep_split_from_zero(&mut self) {
+        self.sweep_split(Sweep::FromZero);
+    }
+
+    /// The backward [`Level::gauss_seidel`] with the columns shared between
+    /// two threads.
+    pub(super) fn sweep_split_backward(&mut self) {
+        self.sweep_split(Sweep::Backward);
+    }
+
     /// A sweep with the columns shared between two threads (see the module).
-    pub(super) fn sweep_split(&mut self, sweep: Sweep) {
+    fn sweep_split(&mut self, sweep: Sweep) {
         let st = self.stride;
         let m = self.cut();
         let pcm = m + PAD_LO;
