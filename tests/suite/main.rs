@@ -6,9 +6,7 @@
 
 mod common;
 
-mod bench_pathfinding;
 mod bench_replan;
-mod bench_robotics;
 mod cases;
 mod cli;
 mod cli_options;

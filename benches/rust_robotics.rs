@@ -1,11 +1,10 @@
 //! Our A*, JPS and Theta* against `rust_robotics_planning` (the Rust port of
 //! PythonRobotics) on the same grid, 8-connected without corner cutting.
-//! A benchmark, not a unit test: run it in release,
-//! `cargo test --release --test suite bench_robotics:: -- --ignored --nocapture`.
+//! A benchmark, not a test: `cargo bench --bench rust_robotics` (release).
 //!
 //! Its grid is built from obstacle points (robot radius 0, a border of obstacle
 //! points around the map); building it is slow and not timed: only searches are.
-#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a benchmark may panic
 
 use rust_robotics_planning::a_star::{AStarConfig, AStarPlanner};
 use rust_robotics_planning::jps::{JPSConfig, JPSPlanner};
@@ -173,12 +172,18 @@ fn compare(name: &str, map: &Map) {
     );
 }
 
-#[test]
-#[ignore = "benchmark: run in release with --ignored --nocapture"]
-fn against_rust_robotics_planning() {
+fn main() {
     compare(
         "ryu2_refined_240",
-        &crate::common::case("ryu2_refined_240.map"),
+        &case("ryu2_refined_240.map"),
     );
-    compare("ryu2_multipath", &crate::common::case("ryu2_multipath.map"));
+    compare("ryu2_multipath", &case("ryu2_multipath.map"));
+}
+
+/// A shipped map by file name.
+fn case(name: &str) -> Map {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("maps")
+        .join(name);
+    tomstar::io::read_map(&p, Default::default()).unwrap()
 }

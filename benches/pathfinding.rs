@@ -1,7 +1,6 @@
 //! A* against the `pathfinding` crate on the same grids, costs and heuristic.
-//! A benchmark, not a unit test: run it in release,
-//! `cargo test --release --test suite bench_pathfinding:: -- --ignored --nocapture`.
-#![allow(clippy::unwrap_used, clippy::expect_used)] // tests may panic
+//! A benchmark, not a test: `cargo bench --bench pathfinding` (release).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a benchmark may panic
 
 use std::time::Instant;
 use tomstar::map::Map;
@@ -90,12 +89,18 @@ fn compare(name: &str, map: &Map) {
     );
 }
 
-#[test]
-#[ignore = "benchmark: run in release with --ignored --nocapture"]
-fn astar_against_the_pathfinding_crate() {
+fn main() {
     compare(
         "ryu2_refined_240",
-        &crate::common::case("ryu2_refined_240.map"),
+        &case("ryu2_refined_240.map"),
     );
     compare("random 600x600, 25 %", &Map::random(600, 600, 0.25, 7));
+}
+
+/// A shipped map by file name.
+fn case(name: &str) -> Map {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("maps")
+        .join(name);
+    tomstar::io::read_map(&p, Default::default()).unwrap()
 }
