@@ -90,10 +90,7 @@ fn compare(name: &str, map: &Map) {
 }
 
 fn main() {
-    compare(
-        "ryu2_refined_240",
-        &case("ryu2_refined_240.map"),
-    );
+    compare("ryu2_refined_240", &case("ryu2_refined_240.map"));
     compare("random 600x600, 25 %", &Map::random(600, 600, 0.25, 7));
 }
 

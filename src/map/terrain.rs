@@ -6,7 +6,8 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-/// The extra cost of inflation at the edge of the cleared zone (see the module docs).
+/// The extra cost of inflation at the edge of the cleared zone (see the
+/// rules in [`crate::terrain`]).
 pub const INFLATION_PEAK: f64 = 4.0;
 
 /// The largest cell cost: a million times plain floor. Dearer cells are as

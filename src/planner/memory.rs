@@ -33,7 +33,7 @@ pub(crate) const FRESH: Node = Node {
 };
 
 /// Readies `nodes` for a run on a grid of `cells` cells as [`reset`] does,
-/// but resized in place, grown in blocks of a million nodes with `cancelled`
+/// but grown in place, in blocks of a million nodes with `cancelled`
 /// asked between them (16 million fresh nodes take 0.2 s); `false` when it
 /// said stop (the next [`reset`] then starts over).
 pub(crate) fn reset_cancellable(
@@ -43,11 +43,16 @@ pub(crate) fn reset_cancellable(
     cancelled: &dyn Fn() -> bool,
 ) -> bool {
     const BLOCK: usize = 1 << 20;
-    for &i in touched.iter() {
-        nodes[i as usize] = FRESH;
+    if nodes.len() > cells {
+        // A smaller grid gives the big one's memory back (266 MB after a
+        // 4080x4080 map), as `reset` does.
+        *nodes = Vec::new();
+    } else {
+        for &i in touched.iter() {
+            nodes[i as usize] = FRESH;
+        }
     }
     touched.clear();
-    nodes.truncate(cells);
     nodes.reserve_exact(cells - nodes.len());
     while nodes.len() < cells {
         if cancelled() {

@@ -1,5 +1,7 @@
 //! Galerkin coarse operators `P^T A P`, element by element.
 
+use super::super::SolverError;
+use super::super::kernels::CHECKED_BLOCK;
 use super::level::{LOCAL, Level};
 use crate::planner::tom::fe::KE;
 
@@ -7,9 +9,18 @@ use crate::planner::tom::fe::KE;
 /// coarse element sums its (up to) four children's matrices (on the finest
 /// level `k KE`, above it the Galerkin ones) transformed by their pieces of
 /// `P`, as with bilinear weights, but with each child's own weights.
-pub(super) fn galerkin_operator(fine: &Level, coarse: &mut Level) {
+/// `cancelled` is asked between blocks of coarse rows.
+pub(super) fn galerkin_operator(
+    fine: &Level,
+    coarse: &mut Level,
+    cancelled: &mut dyn FnMut() -> bool,
+) -> Result<(), SolverError> {
     let ke: [f64; 16] = std::array::from_fn(|s| KE[s / 4][s % 4]);
+    let per_block = (CHECKED_BLOCK / 16 / coarse.ec.max(1)).max(1);
     for cr in 0..coarse.er {
+        if cr % per_block == 0 && cancelled() {
+            return Err(SolverError::Cancelled);
+        }
         for cc in 0..coarse.ec {
             let mut m = [0.0; 16];
             for t in 0..4 {
@@ -31,6 +42,7 @@ pub(super) fn galerkin_operator(fine: &Level, coarse: &mut Level) {
             coarse.elem[cr * coarse.ec + cc] = m;
         }
     }
+    Ok(())
 }
 
 /// The pieces of `P` for the four child positions `t = 2 sr + sc` (sub-row

@@ -70,7 +70,10 @@ pub(super) struct Level {
     pub(super) coupling: Vec<f64>,
     /// Nodes held at 0 (and ghosts).
     pub(super) fixed: Vec<bool>,
-    /// Element matrices (row-major elements, 4x4 row-major), levels >= 1.
+    /// Element matrices (row-major elements, 4x4 row-major): every level
+    /// from 1 with operator-dependent weights, from 2 with bilinear ones
+    /// (the first coarse grid's are made as needed, see
+    /// `Multigrid::first_coarse_level`).
     pub(super) elem: Vec<[f64; 16]>,
     /// The finest level of a hierarchy: each element's conductivity, stored at
     /// its top-left node's padded index (0 for ghosts and insulating elements).
@@ -161,11 +164,11 @@ impl Level {
         })
     }
 
-    /// The stencil from the element matrices (levels >= 1), gathered node by
+    /// The stencil from the stored element matrices, gathered node by
     /// node from the (up to) four elements around it straight into the
     /// per-entry arrays; nodes no element couples become held nodes with an
-    /// identity row. `cancelled` is asked between blocks of columns (on the first coarse
-    /// grid of a 4080x4080 map the whole pass takes ~450 ms).
+    /// identity row. `cancelled` is asked between blocks of columns (on a grid of 4
+    /// million nodes the whole pass takes ~450 ms).
     pub(super) fn stencil_from_elements(
         &mut self,
         cancelled: &mut dyn FnMut() -> bool,

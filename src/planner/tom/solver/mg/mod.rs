@@ -500,8 +500,9 @@ impl Multigrid {
                 ask(cancelled)?;
                 let (fine_levels, coarse_levels) = self.levels.split_at_mut(l);
                 let (fine, coarse) = (&mut fine_levels[l - 1], &mut coarse_levels[0]);
-                fine.operator_weights();
-                galerkin_operator(fine, coarse);
+                fine.operator_weights(cancelled)?;
+                ask(cancelled)?;
+                galerkin_operator(fine, coarse, cancelled)?;
                 coarse.stencil_from_elements(cancelled)?;
             }
             return self.factor_coarsest();
@@ -846,7 +847,11 @@ impl Multigrid {
                     }
                 }
                 if cancelled() {
-                    out = Err(CgError::Cancelled { iterations: 0 });
+                    let iterations = match &out {
+                        Ok(info) => info.iterations,
+                        Err(e) => e.iterations(),
+                    };
+                    out = Err(CgError::Cancelled { iterations });
                     break;
                 }
             }

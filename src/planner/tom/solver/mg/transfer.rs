@@ -1,6 +1,8 @@
 //! Moving corrections between grids: operator-dependent weights (black box
 //! multigrid) and the bilinear restriction and prolongation.
 
+use super::super::SolverError;
+use super::super::kernels::CHECKED_BLOCK;
 use super::level::{LOCAL, Level, element_stencil};
 
 /// Operator-dependent interpolation (Dendy's "black box multigrid"): the
@@ -39,13 +41,24 @@ impl Level {
     /// nodes takes the 1-D weights of its stencil collapsed across the line
     /// joining them; a node between four solves its own stencil's equation
     /// with its neighbours' interpolated values.
-    pub(super) fn operator_weights(&mut self) {
+    ///
+    /// `cancelled` is asked between blocks of columns (16 million nodes take
+    /// ~0.2 s).
+    pub(super) fn operator_weights(
+        &mut self,
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> Result<(), SolverError> {
+        let per_block = (CHECKED_BLOCK / (self.er + 1)).max(1);
         let mut pw = std::mem::take(&mut self.pw);
         for w in pw.iter_mut() {
             w.fill(0.0);
         }
         let free = |lv: &Level, i: usize| !lv.fixed[i] && lv.free[i] > 0.0;
         for c in 0..=self.ec {
+            if c % per_block == 0 && cancelled() {
+                self.pw = pw;
+                return Err(SolverError::Cancelled);
+            }
             for r in 0..=self.er {
                 let i = self.idx(r, c);
                 if !free(self, i) {
@@ -77,6 +90,10 @@ impl Level {
         }
         let s = self.stride;
         for c in (1..=self.ec).step_by(2) {
+            if c % (2 * per_block) == 1 && cancelled() {
+                self.pw = pw;
+                return Err(SolverError::Cancelled);
+            }
             for r in (1..=self.er).step_by(2) {
                 let i = self.idx(r, c);
                 if !free(self, i) {
@@ -97,6 +114,7 @@ impl Level {
             }
         }
         self.pw = pw;
+        Ok(())
     }
 
     /// The piece of `P` for fine element `(fr, fc)` inside coarse element
