@@ -32,10 +32,12 @@ pub(crate) const FRESH: Node = Node {
     mark: UNSEEN,
 };
 
-/// Readies `nodes` for a run on a grid of `cells` cells as [`reset`] does,
-/// but grown in place, in blocks of a million nodes with `cancelled`
-/// asked between them (16 million fresh nodes take 0.2 s); `false` when it
-/// said stop (the next [`reset`] then starts over).
+/// Readies `nodes` for a run on a grid of `cells` cells: rebuilt when the
+/// size changed (grown in place, in blocks of a million nodes with
+/// `cancelled` asked between them: 16 million fresh nodes take 0.2 s),
+/// otherwise only the `touched` cells are reset; `touched` is emptied for
+/// the run to refill. `false` when `cancelled` said stop (the next reset
+/// then starts over).
 pub(crate) fn reset_cancellable(
     nodes: &mut Vec<Node>,
     touched: &mut Vec<u32>,
@@ -45,7 +47,7 @@ pub(crate) fn reset_cancellable(
     const BLOCK: usize = 1 << 20;
     if nodes.len() > cells {
         // A smaller grid gives the big one's memory back (266 MB after a
-        // 4080x4080 map), as `reset` does.
+        // 4080x4080 map).
         *nodes = Vec::new();
     } else {
         for &i in touched.iter() {
@@ -64,16 +66,7 @@ pub(crate) fn reset_cancellable(
     true
 }
 
-/// Readies `nodes` for a run on a grid of `cells` cells: reallocated when the
-/// size changed, otherwise only the `touched` cells are reset; `touched` is
-/// emptied for the run to refill.
+/// [`reset_cancellable`], never cancelled.
 pub(crate) fn reset(nodes: &mut Vec<Node>, touched: &mut Vec<u32>, cells: usize) {
-    if nodes.len() != cells {
-        *nodes = vec![FRESH; cells];
-    } else {
-        for &i in touched.iter() {
-            nodes[i as usize] = FRESH;
-        }
-    }
-    touched.clear();
+    reset_cancellable(nodes, touched, cells, &|| false);
 }

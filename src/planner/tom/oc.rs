@@ -320,6 +320,25 @@ mod tests {
         xnew
     }
 
+    /// The fast update of a copy of `x` (move limit 0.2).
+    fn updated(x: &[f64], dcf: &[f64], obstacle: &[bool], bound: f64) -> Vec<f64> {
+        let mut xnew = x.to_vec();
+        let limits = Limits {
+            move_limit: 0.2,
+            bound,
+        };
+        update(
+            &mut xnew,
+            dcf,
+            obstacle,
+            limits,
+            &mut OcWork::default(),
+            &mut || false,
+        )
+        .unwrap();
+        xnew
+    }
+
     /// A small deterministic generator (no dependency for a test).
     fn lcg(state: &mut u64) -> f64 {
         *state = state
@@ -348,22 +367,8 @@ mod tests {
                 .collect();
             let obstacle: Vec<bool> = (0..n).map(|_| lcg(&mut st) < 0.2).collect();
             let bound = lcg(&mut st) * n as f64 * 0.9;
-            let mut xnew = x.clone();
-            let mut work = OcWork::default();
-            update(
-                &mut xnew,
-                &dcf,
-                &obstacle,
-                Limits {
-                    move_limit: 0.2,
-                    bound,
-                },
-                &mut work,
-                &mut || false,
-            )
-            .unwrap();
             let want = study(&x, &dcf, &obstacle, 0.2, bound);
-            assert_eq!(xnew, want, "case {case}");
+            assert_eq!(updated(&x, &dcf, &obstacle, bound), want, "case {case}");
         }
     }
 
@@ -372,22 +377,11 @@ mod tests {
         let x = vec![0.5; 10];
         let dcf = vec![-1.0; 10];
         let obstacle = vec![false; 10];
-        let mut work = OcWork::default();
         for bound in [0.0, 100.0] {
-            let mut xnew = x.clone();
-            update(
-                &mut xnew,
-                &dcf,
-                &obstacle,
-                Limits {
-                    move_limit: 0.2,
-                    bound,
-                },
-                &mut work,
-                &mut || false,
-            )
-            .unwrap();
-            assert_eq!(xnew, study(&x, &dcf, &obstacle, 0.2, bound));
+            assert_eq!(
+                updated(&x, &dcf, &obstacle, bound),
+                study(&x, &dcf, &obstacle, 0.2, bound)
+            );
         }
     }
 }

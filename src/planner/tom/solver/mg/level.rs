@@ -296,6 +296,26 @@ impl Level {
         self.each_column_in(0..self.ec + 1, out, init, f);
     }
 
+    /// [`Level::each_column`] in blocks of columns (about [`CHECKED_BLOCK`]
+    /// entries), `cancelled` asked after each (a whole pass over 16 million
+    /// nodes takes 50-200 ms).
+    #[inline(always)]
+    pub(super) fn each_column_checked<S>(
+        &self,
+        out: &mut [f64],
+        init: impl Fn() -> S + Sync + Send,
+        f: impl Fn(&mut S, usize, &mut [f64]) + Sync + Send,
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> Result<(), SolverError> {
+        for columns in blocks(self.ec + 1, (CHECKED_BLOCK / (self.er + 1)).max(1)) {
+            self.each_column_in(columns, out, &init, &f);
+            if cancelled() {
+                return Err(SolverError::Cancelled);
+            }
+        }
+        Ok(())
+    }
+
     /// [`Level::each_column`] over the interior columns in `columns`.
     #[inline(always)]
     pub(super) fn each_column_in<S>(

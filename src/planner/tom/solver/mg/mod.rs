@@ -365,35 +365,25 @@ impl Multigrid {
             let active = &self.active;
             // Column c of `kel` holds the elements of column c (the last
             // node column and row hold none: 0).
-            // Each pass in blocks of columns, a cancel asked between them
-            // (a whole pass takes 50-200 ms at 4080x4080).
-            let per_block = (CHECKED_BLOCK / (rows + 1)).max(1);
+            // Each pass asks cancel between blocks of columns; the arrays
+            // taken out are put back before an `Err` is returned.
             let mut kel = std::mem::take(&mut fine.kel);
-            let mut stopped = false;
-            for columns in blocks(cols + 1, per_block) {
-                fine.each_column_in(
-                    columns,
-                    &mut kel,
-                    || (),
-                    #[inline(always)]
-                    |_, c, col| {
-                        if c < cols {
-                            for (r, v) in col[..rows].iter_mut().enumerate() {
-                                let e = r * cols + c;
-                                *v = if active[e] { k[e] } else { 0.0 };
-                            }
+            let out = fine.each_column_checked(
+                &mut kel,
+                || (),
+                #[inline(always)]
+                |_, c, col| {
+                    if c < cols {
+                        for (r, v) in col[..rows].iter_mut().enumerate() {
+                            let e = r * cols + c;
+                            *v = if active[e] { k[e] } else { 0.0 };
                         }
-                    },
-                );
-                stopped = stopped || cancelled();
-                if stopped {
-                    break;
-                }
-            }
+                    }
+                },
+                cancelled,
+            );
             fine.kel = kel;
-            if stopped {
-                return Err(SolverError::Cancelled);
-            }
+            out?;
             let (d, s) = (KE[0][0], fine.stride);
             let held = &self.held;
             let diag =
@@ -401,9 +391,8 @@ impl Multigrid {
             let mut free = std::mem::take(&mut fine.free);
             let mut inv_diag = std::mem::take(&mut fine.inv_diag);
             let at = |c: usize| fine.idx(0, c);
-            for columns in blocks(cols + 1, per_block) {
-                fine.each_column_in(
-                    columns,
+            let out = fine
+                .each_column_checked(
                     &mut free,
                     || (),
                     #[inline(always)]
@@ -418,40 +407,30 @@ impl Multigrid {
                             };
                         }
                     },
-                );
-                stopped = stopped || cancelled();
-                if stopped {
-                    break;
-                }
-            }
-            for columns in blocks(cols + 1, per_block) {
-                if stopped {
-                    break;
-                }
-                fine.each_column_in(
-                    columns,
-                    &mut inv_diag,
-                    || (),
-                    #[inline(always)]
-                    |_, c, col| {
-                        let s0 = at(c);
-                        for (r, v) in col.iter_mut().enumerate() {
-                            let i = s0 + r;
-                            *v = if free[i] > 0.0 {
-                                1.0 / diag(&fine.kel, i)
-                            } else {
-                                0.0
-                            };
-                        }
-                    },
-                );
-                stopped = cancelled();
-            }
+                    cancelled,
+                )
+                .and_then(|()| {
+                    fine.each_column_checked(
+                        &mut inv_diag,
+                        || (),
+                        #[inline(always)]
+                        |_, c, col| {
+                            let s0 = at(c);
+                            for (r, v) in col.iter_mut().enumerate() {
+                                let i = s0 + r;
+                                *v = if free[i] > 0.0 {
+                                    1.0 / diag(&fine.kel, i)
+                                } else {
+                                    0.0
+                                };
+                            }
+                        },
+                        cancelled,
+                    )
+                });
             fine.free = free;
             fine.inv_diag = inv_diag;
-            if stopped {
-                return Err(SolverError::Cancelled);
-            }
+            out?;
         } else {
             // Fine stencil: each node gathers from its four elements.
             let fine = &mut self.levels[0];
@@ -713,18 +692,11 @@ impl Multigrid {
         zero: bool,
         cancelled: &mut dyn FnMut() -> bool,
     ) -> Result<(), SolverError> {
-        let mut check = || {
-            if cancelled() {
-                Err(SolverError::Cancelled)
-            } else {
-                Ok(())
-            }
-        };
         if l + 1 == self.levels.len() {
             self.solve_coarsest();
             return Ok(());
         }
-        check()?;
+        ask(cancelled)?;
         {
             let lv = &mut self.levels[l];
             let mut r = std::mem::take(&mut lv.r);
@@ -740,7 +712,7 @@ impl Multigrid {
             }
             lv.r = r;
         }
-        check()?;
+        ask(cancelled)?;
         let operator = self.interpolation == Interpolation::Operator;
         {
             let (fl, cl) = self.levels.split_at_mut(l + 1);
@@ -762,9 +734,7 @@ impl Multigrid {
         } else {
             prolong_add(&cl[0], fine);
         }
-        if cancelled() {
-            return Err(SolverError::Cancelled);
-        }
+        ask(cancelled)?;
         // Then smooth backwards.
         fine.gauss_seidel(false);
         Ok(())
