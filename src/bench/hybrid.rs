@@ -1,8 +1,10 @@
 //! The hybrid TOM -> A* planner against A* (Diagonal) on the whole map: on
-//! the study's cases, the refinement series and the real maps, its expansions,
-//! its time in TOM, corridor and A* parts, and its gap to the optimum.
+//! the study's cases, the refinement series, office floor plans and the real
+//! maps, its expansions, its time in TOM, corridor and A* parts, its gap to
+//! the optimum and whether it proved its path optimal; and a plot of both
+//! times against the map's cells (where the hybrid starts to pay).
 
-use super::{Bench, BenchConfig, BenchError, astar, realmap, study};
+use super::{Bench, BenchConfig, BenchError, astar, plot, realmap, study};
 use crate::compare::{Row, optimal_length};
 use crate::map::{Map, Problem};
 use crate::planner::PlannerSpec;
@@ -49,7 +51,7 @@ impl HybridRow {
 
 /// The table's columns (CSV and `report.md`). The parts (TOM, corridor, A*)
 /// are those of the last run; the totals are means over the runs.
-pub const COLUMNS: [Column<HybridRow>; 16] = [
+pub const COLUMNS: [Column<HybridRow>; 17] = [
     Column::new("map", "", 0, |r| Value::Text(Some(r.map.clone()))),
     Column::new("size", "", 0, |r| Value::Text(Some(r.size.clone()))),
     Column::new("astar_expanded", "", 0, |r| {
@@ -91,7 +93,33 @@ pub const COLUMNS: [Column<HybridRow>; 16] = [
     Column::new("gap_pct", "%", 2, |r| {
         Value::Num(r.hybrid.gap().map(|g| g * 100.0))
     }),
+    Column::new("proven_optimal", "", 0, |r| {
+        Value::Bool(r.report().is_some_and(|h| h.proven_optimal))
+    }),
 ];
+
+/// The office floor plans of the section: for each side of the refinement
+/// series from this size up, one with rooms of 60 cells and one of 120
+/// (`tomstar generate office`, seed 1).
+pub const OFFICE_FROM: usize = 480;
+
+/// The rooms of the section's office plans.
+pub const OFFICE_ROOMS: [usize; 2] = [60, 120];
+
+/// The section's office plans for these sizes: `(name, map)`.
+fn offices(sizes: &[usize]) -> impl Iterator<Item = (String, Map)> + '_ {
+    sizes
+        .iter()
+        .filter(|&&side| side >= OFFICE_FROM)
+        .flat_map(|&side| {
+            OFFICE_ROOMS.iter().map(move |&room| {
+                (
+                    format!("office {side} (room {room})"),
+                    Map::office(side, side, room, 1),
+                )
+            })
+        })
+}
 
 fn measure(
     b: &mut Bench,
@@ -126,7 +154,8 @@ fn measure(
 /// The measurements this section makes for these real maps (each as scanned
 /// and blocked).
 pub fn measurements(config: &BenchConfig, real: usize) -> u64 {
-    MEASUREMENTS * (study::CASES.len() + config.sizes.len() + 2 * real) as u64
+    let offices = config.sizes.iter().filter(|&&s| s >= OFFICE_FROM).count() * OFFICE_ROOMS.len();
+    MEASUREMENTS * (study::CASES.len() + config.sizes.len() + offices + 2 * real) as u64
 }
 
 /// Runs the comparison, writes `hybrid.csv` and the report's section.
@@ -152,6 +181,12 @@ pub(super) fn section(
             .map_err(|e| BenchError::Run(format!("refined {side}: {e}")))?;
         rows.push(measure(b, &format!("refined {side}"), &problem, repeat)?);
     }
+    for (name, map) in offices(&config.sizes) {
+        let problem = map
+            .problem()
+            .map_err(|e| BenchError::Run(format!("{name}: {e}")))?;
+        rows.push(measure(b, &name, &problem, repeat)?);
+    }
     for (name, map) in real {
         let placed = realmap::place_far_apart(map);
         let side = placed
@@ -176,6 +211,7 @@ pub(super) fn section(
     }
     let csv = table::render(&COLUMNS, &rows, Format::Csv);
     b.write("hybrid.csv", csv.as_bytes())?;
+    crossover_plot(b, &rows)?;
     let d = HybridParams::default();
     let faster = rows.iter().filter(|r| r.time_ratio() < 1.0).count();
     let fewer = rows
@@ -191,7 +227,7 @@ pub(super) fn section(
         .filter(|r| r.report().is_some_and(|h| h.fallback))
         .count();
     b.report += &format!(
-        "## Hybrid TOM -> A*\n\nTOM ({} iterations, mass factor {}, on a copy coarsened to at most {} cells) marks a corridor \
+        "## Hybrid TOM -> A*\n\n![A* and the hybrid against the map's cells](hybrid.png)\n\nTOM ({} iterations, mass factor {}, on a copy coarsened to at most {} cells) marks a corridor \
          (density > {}, dilated by {} TOM cells, doubled up to {} times), A* (Diagonal, corner cutting) searches it, then the whole map. \
          Against A* on the whole map: fewer expansions on {fewer} of {n} maps, faster on {faster} of {n}, optimal length on {optimal} of {n}, \
          fell back to the whole map on {fallbacks}. Times in ms (means; the parts are the last run's); `corridor_pct` is the corridor's share of the free cells.\n\n{}\n",
@@ -205,4 +241,59 @@ pub(super) fn section(
         n = rows.len(),
     );
     Ok(())
+}
+
+/// Both planners' times against the map's cells, log-log, for the refined
+/// series and each room size of the office plans: where the hybrid's line
+/// crosses under A*'s, it starts to pay (`hybrid.png`).
+fn crossover_plot(b: &mut Bench, rows: &[HybridRow]) -> Result<(), BenchError> {
+    let cells = |r: &HybridRow| {
+        let (h, w) = r.size.split_once('x').unwrap_or(("0", "0"));
+        h.parse::<f64>().unwrap_or(0.0) * w.parse::<f64>().unwrap_or(0.0)
+    };
+    // Each family by its rows' names: (legend, start, end).
+    let mut families = vec![("case 2 refined".to_string(), "refined ", String::new())];
+    for room in OFFICE_ROOMS {
+        families.push((
+            format!("offices, rooms {room}"),
+            "office ",
+            format!("(room {room})"),
+        ));
+    }
+    let mut series = Vec::new();
+    for (family, start, end) in families {
+        for (planner, time) in [
+            (
+                "A* Diagonal",
+                (|r: &HybridRow| r.astar.mean_ms()) as fn(&HybridRow) -> f64,
+            ),
+            ("hybrid", |r: &HybridRow| r.hybrid.mean_ms()),
+        ] {
+            let mut points: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| r.map.starts_with(start) && r.map.ends_with(end.as_str()))
+                .map(|r| (cells(r), time(r)))
+                .filter(|p| p.0 > 0.0 && p.1 > 0.0)
+                .collect();
+            points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            if !points.is_empty() {
+                series.push(plot::Series {
+                    name: format!("{planner}, {family}"),
+                    points,
+                    scatter: false,
+                });
+            }
+        }
+    }
+    if series.is_empty() {
+        return Ok(());
+    }
+    let png = plot::loglog_png(
+        "A* and the hybrid against map size",
+        "cells",
+        "time [ms]",
+        &series,
+    )
+    .map_err(|e| BenchError::Run(format!("plot: {e}")))?;
+    b.write("hybrid.png", &png)
 }

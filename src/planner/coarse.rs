@@ -15,7 +15,8 @@
 //! (the hybrid then retries finer), but it never invents one through a wall.
 
 use crate::map::{Cell, Map, Pos};
-use crate::planner::grid::Grid;
+use crate::planner::grid::{Connectivity, Corners, Grid};
+use crate::planner::runs::{Pieces, Run};
 
 /// TOM's coarse map of a fine grid, and which fine cells each block stands for.
 pub struct Coarse {
@@ -43,34 +44,12 @@ pub struct Coarse {
 fn open_clutter(fine: &Grid, limit: usize) -> Vec<bool> {
     let (rows, cols) = (fine.rows(), fine.cols());
     let mut open = fine.passable().to_vec();
-    let mut seen = vec![false; rows * cols];
-    let mut queue: Vec<usize> = Vec::new();
-    for start in 0..rows * cols {
-        if open[start] || seen[start] {
-            continue;
-        }
-        seen[start] = true;
-        queue.clear();
-        queue.push(start);
-        let mut head = 0;
-        while head < queue.len() {
-            let q = queue[head];
-            head += 1;
-            let (r, c) = (q / cols, q % cols);
-            for nr in r.saturating_sub(1)..(r + 2).min(rows) {
-                for nc in c.saturating_sub(1)..(c + 2).min(cols) {
-                    let n = nr * cols + nc;
-                    if !open[n] && !seen[n] {
-                        seen[n] = true;
-                        queue.push(n);
-                    }
-                }
-            }
-        }
-        if queue.len() < limit {
-            for &q in &queue {
-                open[q] = true;
-            }
+    let mut walls = Pieces::new(&open, false, rows, cols, rows.max(cols), true);
+    let sizes = walls.sizes();
+    for i in 0..walls.runs.len() {
+        if sizes[walls.root(i)] < limit {
+            let run = walls.runs[i];
+            open[run.row * cols + run.start..run.row * cols + run.end].fill(true);
         }
     }
     open
@@ -90,92 +69,54 @@ impl Coarse {
         } else {
             fine.passable().to_vec()
         };
-        let passable = open.as_slice();
+        // The fine moves' pieces: with corner cutting a diagonal step joins
+        // any two free cells; without it (or 4-connected) only a step through
+        // a free side cell does, which joins them 4-connected anyway.
+        let diagonals =
+            fine.connectivity() == Connectivity::Eight && fine.corners() == Corners::Cut;
+        let mut pieces = Pieces::new(&open, true, rows, cols, k, diagonals);
+        let sizes = pieces.sizes();
+        let block = |run: &Run| (run.row / k) * bc + run.start / k;
+        // Per block, its largest piece (the first in row order of equal ones:
+        // roots are first runs, met in order).
+        let mut best = vec![usize::MAX; br * bc];
+        for (i, run) in pieces.runs.iter().enumerate() {
+            let b = block(run);
+            if sizes[i] > 0 && (best[b] == usize::MAX || sizes[i] > sizes[best[b]]) {
+                best[b] = i;
+            }
+        }
+        let mut size: Vec<usize> = best
+            .iter()
+            .map(|&r| if r == usize::MAX { 0 } else { sizes[r] })
+            .collect();
         let mut main = vec![false; rows * cols];
-        let mut size = vec![0usize; br * bc];
+        for i in 0..pieces.runs.len() {
+            let run = pieces.runs[i];
+            if pieces.root(i) == best[block(&run)] {
+                main[run.row * cols + run.start..run.row * cols + run.end].fill(true);
+            }
+        }
         let mut cost = vec![1.0f32; br * bc];
-        // Scratch for one block: a piece label per cell, and a queue.
-        let mut label = vec![0u32; k * k];
-        let mut queue = Vec::with_capacity(k * k);
-        for by in 0..br {
-            for bx in 0..bc {
-                let (r0, c0) = (by * k, bx * k);
-                let (r1, c1) = ((r0 + k).min(rows), (c0 + k).min(cols));
-                let w = c1 - c0;
-                let local = |i: usize| {
-                    let (r, c) = (i / cols, i % cols);
-                    (r >= r0 && r < r1 && c >= c0 && c < c1).then(|| (r - r0) * w + c - c0)
-                };
-                let mut free = 0;
-                for r in r0..r1 {
-                    free += passable[r * cols + c0..r * cols + c1]
+        if let Some(costs) = fine.costs() {
+            let mut sum = vec![0.0f64; br * bc];
+            for r in 0..rows {
+                let sums = &mut sum[(r / k) * bc..(r / k + 1) * bc];
+                let (m, c) = (
+                    &main[r * cols..(r + 1) * cols],
+                    &costs[r * cols..(r + 1) * cols],
+                );
+                for (s, (m, c)) in sums.iter_mut().zip(m.chunks(k).zip(c.chunks(k))) {
+                    *s += m
                         .iter()
-                        .filter(|&&p| p)
-                        .count();
+                        .zip(c)
+                        .filter(|(m, _)| **m)
+                        .map(|(_, &c)| f64::from(c))
+                        .sum::<f64>();
                 }
-                if free == 0 {
-                    continue;
-                }
-                let b = by * bc + bx;
-                if free == (r1 - r0) * w {
-                    // Wholly free: one piece (every fine move inside a free
-                    // rectangle is legal).
-                    size[b] = free;
-                    for r in r0..r1 {
-                        main[r * cols + c0..r * cols + c1].fill(true);
-                    }
-                } else {
-                    label[..(r1 - r0) * w].fill(0);
-                    let (mut best, mut best_size, mut next) = (0u32, 0usize, 0u32);
-                    for r in r0..r1 {
-                        for c in c0..c1 {
-                            let i = r * cols + c;
-                            let li = (r - r0) * w + c - c0;
-                            if !passable[i] || label[li] != 0 {
-                                continue;
-                            }
-                            next += 1;
-                            label[li] = next;
-                            queue.clear();
-                            queue.push(i);
-                            let mut head = 0;
-                            while head < queue.len() {
-                                let q = queue[head];
-                                head += 1;
-                                fine.moves().for_each(passable, q, |n, _| {
-                                    if let Some(ln) = local(n)
-                                        && label[ln] == 0
-                                    {
-                                        label[ln] = next;
-                                        queue.push(n);
-                                    }
-                                });
-                            }
-                            if queue.len() > best_size {
-                                best_size = queue.len();
-                                best = next;
-                            }
-                        }
-                    }
-                    size[b] = best_size;
-                    for r in r0..r1 {
-                        for c in c0..c1 {
-                            main[r * cols + c] = label[(r - r0) * w + c - c0] == best;
-                        }
-                    }
-                }
-                if let Some(costs) = fine.costs() {
-                    let (mut sum, mut n) = (0.0f64, 0usize);
-                    for r in r0..r1 {
-                        for c in c0..c1 {
-                            if main[r * cols + c] {
-                                sum += f64::from(costs[r * cols + c]);
-                                n += 1;
-                            }
-                        }
-                    }
-                    cost[b] = ((sum / n.max(1) as f64) as f32).max(1.0);
-                }
+            }
+            for ((c, &s), &n) in cost.iter_mut().zip(&sum).zip(&size) {
+                *c = ((s / n.max(1) as f64) as f32).max(1.0);
             }
         }
         let mut coarse = Coarse {
@@ -281,32 +222,19 @@ impl Coarse {
     /// Whether a fine move joins the main pieces of blocks `a` and `b`
     /// (neighbours by a side or a corner).
     fn joined(&self, fine: &Grid, a: Pos, b: Pos) -> bool {
-        let (rows, cols, k) = (fine.rows(), fine.cols(), self.k);
+        let (rows, cols) = boundary(fine, self.k, a, b);
+        let k = self.k;
+        let cols_n = fine.cols();
         let passable = self.open.as_slice();
-        // The fine cells of `a` along the side (or at the corner) it shares with `b`.
-        let (r0, r1) = match b.0.cmp(&a.0) {
-            std::cmp::Ordering::Equal => (a.0 * k, ((a.0 + 1) * k).min(rows)),
-            std::cmp::Ordering::Greater => {
-                ((((a.0 + 1) * k).min(rows)) - 1, ((a.0 + 1) * k).min(rows))
-            }
-            std::cmp::Ordering::Less => (a.0 * k, a.0 * k + 1),
-        };
-        let (c0, c1) = match b.1.cmp(&a.1) {
-            std::cmp::Ordering::Equal => (a.1 * k, ((a.1 + 1) * k).min(cols)),
-            std::cmp::Ordering::Greater => {
-                ((((a.1 + 1) * k).min(cols)) - 1, ((a.1 + 1) * k).min(cols))
-            }
-            std::cmp::Ordering::Less => (a.1 * k, a.1 * k + 1),
-        };
-        for r in r0..r1 {
-            for c in c0..c1 {
-                let i = r * cols + c;
+        for r in rows {
+            for c in cols.clone() {
+                let i = r * cols_n + c;
                 if !self.main[i] {
                     continue;
                 }
                 let mut hit = false;
                 fine.moves().for_each(passable, i, |n, _| {
-                    hit |= self.main[n] && ((n / cols) / k, (n % cols) / k) == b;
+                    hit |= self.main[n] && ((n / cols_n) / k, (n % cols_n) / k) == b;
                 });
                 if hit {
                     return true;
@@ -425,23 +353,105 @@ impl Coarse {
             self.in_main(q.0 * cols + q.1).then_some((q.0 / k, q.1 / k))
         })
     }
+
+    /// [`Coarse::end`], or, when `p` reaches no conducting block near its
+    /// own (a leg's end in a strip outside a building's wall, in a pocket of
+    /// a room that every nearby block gives to its neighbour), the block of
+    /// the first conducting block's main piece that `p` reaches at all,
+    /// breadth-first on the fine grid. `None` when `p` reaches none.
+    pub fn end_far(&self, fine: &Grid, p: Pos) -> Option<Pos> {
+        if let Some(b) = self.end(fine, p) {
+            return Some(b);
+        }
+        let (k, cols) = (self.k, fine.cols());
+        let start = fine.index(p);
+        let mut seen = vec![false; fine.passable().len()];
+        seen[start] = true;
+        let mut queue = std::collections::VecDeque::from([start]);
+        while let Some(q) = queue.pop_front() {
+            if self.in_main(q) {
+                return Some((q / cols / k, (q % cols) / k));
+            }
+            fine.moves().for_each(fine.passable(), q, |n, _| {
+                if !seen[n] {
+                    seen[n] = true;
+                    queue.push_back(n);
+                }
+            });
+        }
+        None
+    }
 }
 
-/// The coarse cell standing for the fine cell `p` on a block copy (a block
-/// with any obstacle closed, [`Map::coarsen`]): its own block when the block
-/// is free, else the nearest free block among its eight neighbours that `p`
-/// reaches inside the 3x3 blocks around it. Marking a block that holds an
-/// obstacle as the start would let TOM's channel pass a wall inside it (a
-/// start in a pocket behind a wall). `None` when no such block exists.
-pub fn block_end(fine: &Grid, coarse: &Map, p: Pos, k: usize) -> Option<Pos> {
-    let own = (p.0 / k, p.1 / k);
-    if coarse.get(own) == Some(Cell::Free) {
-        return Some(own);
+/// The block copy of `fine` by `k`: a block is an obstacle when any of its
+/// cells is impassable (partial blocks at the right and bottom edges count),
+/// and costs the mean of its cells' costs. Like [`Map::coarsen`] on the map,
+/// but from the grid the planners see (clearance applied, inflation in the
+/// costs), in one pass along the rows; `k` of 1 gives the grid as a map.
+pub fn blocks(fine: &Grid, k: usize) -> Map {
+    let k = k.max(1);
+    let (rows, cols) = (fine.rows(), fine.cols());
+    let (br, bc) = (rows.div_ceil(k), cols.div_ceil(k));
+    let passable = fine.passable();
+    let mut open = vec![true; br * bc];
+    for r in 0..rows {
+        let row = &passable[r * cols..(r + 1) * cols];
+        let out = &mut open[(r / k) * bc..(r / k + 1) * bc];
+        for (o, cells) in out.iter_mut().zip(row.chunks(k)) {
+            *o &= cells.iter().all(|&p| p);
+        }
     }
-    reach(fine, own, p, k, |q| {
-        let block = (q.0 / k, q.1 / k);
-        (block != own && coarse.get(block) == Some(Cell::Free)).then_some(block)
-    })
+    let mut map = Map::new(br, bc);
+    for (b, _) in open.iter().enumerate().filter(|(_, o)| !**o) {
+        map.set((b / bc, b % bc), Cell::Obstacle);
+    }
+    if let Some(costs) = fine.costs() {
+        let mut sum = vec![0.0f64; br * bc];
+        for r in 0..rows {
+            let row = &costs[r * cols..(r + 1) * cols];
+            for (s, cells) in sum[(r / k) * bc..(r / k + 1) * bc]
+                .iter_mut()
+                .zip(row.chunks(k))
+            {
+                *s += cells.iter().map(|&c| f64::from(c)).sum::<f64>();
+            }
+        }
+        let mut terrain = map.terrain().clone();
+        terrain.costs = Some(
+            sum.iter()
+                .enumerate()
+                .map(|(b, &s)| {
+                    let (h, w) = (
+                        ((b / bc + 1) * k).min(rows) - (b / bc) * k,
+                        ((b % bc + 1) * k).min(cols) - (b % bc) * k,
+                    );
+                    ((s / (h * w) as f64) as f32).max(1.0)
+                })
+                .collect(),
+        );
+        // Every value is at least 1 and the layer has the map's size.
+        let _ = map.set_terrain(terrain);
+    }
+    map
+}
+
+/// The fine cells of block `a` (by `k`) along the side, or at the corner, it
+/// shares with its neighbour block `b`: rows and columns.
+fn boundary(
+    fine: &Grid,
+    k: usize,
+    a: Pos,
+    b: Pos,
+) -> (std::ops::Range<usize>, std::ops::Range<usize>) {
+    let span = |a: usize, b: usize, len: usize| {
+        let (lo, hi) = (a * k, ((a + 1) * k).min(len));
+        match b.cmp(&a) {
+            std::cmp::Ordering::Equal => lo..hi,
+            std::cmp::Ordering::Greater => hi - 1..hi,
+            std::cmp::Ordering::Less => lo..lo + 1,
+        }
+    };
+    (span(a.0, b.0, fine.rows()), span(a.1, b.1, fine.cols()))
 }
 
 /// Breadth-first from `p` over the fine cells of the 3x3 blocks around block

@@ -52,6 +52,7 @@ pub mod open;
 pub mod options;
 pub mod record;
 pub mod replan;
+pub mod runs;
 pub mod stopover;
 pub mod theta;
 pub mod tom;

@@ -105,6 +105,9 @@ proptest! {
                 .map_err(TestCaseError::fail)?;
             prop_assert!((len - r.length.unwrap()).abs() < 1e-9);
             prop_assert!(len >= best - 1e-9, "{} shorter than the optimum {}", len, best);
+            // TOM's chain joins every leg's ends: the first corridor holds a
+            // path, whatever the settings.
+            prop_assert_eq!(report.widenings, 0);
             // Every A* expansion counted, the legs' included.
             let legs: u64 = r.segments.iter().map(|s| s.work).sum();
             prop_assert_eq!(Some(legs), r.expanded);
@@ -212,11 +215,44 @@ fn the_study_cases_through_the_hybrid() {
 }
 
 #[test]
-fn an_empty_corridor_widens_then_falls_back() {
-    // A threshold no density exceeds, however often it is halved: the
-    // corridor is the endpoints and their margin, too small for the 40x40
-    // case; it widens twice, then A* searches the whole map and still finds
-    // the optimum.
+fn the_depot_far_apart_gets_a_corridor_at_the_first_try() {
+    // The shipped depot with its ends far apart: both lie in strips outside
+    // the building's walls, thinner than a block, which the coarse copy
+    // gives to the blocks beside them. TOM's ends are found farther on, and
+    // the chain over the pieces joins the real ends: no widening, no
+    // fallback, a path no shorter than A*'s.
+    let m = tomstar::io::read_map(
+        std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/maps/nav2_depot.map")),
+        Default::default(),
+    )
+    .unwrap();
+    let m = tomstar::bench::realmap::place_far_apart(&m).unwrap();
+    let p = m.problem().unwrap();
+    let r = plan(
+        &p,
+        &PlannerSpec::Hybrid(HybridParams::default()),
+        &mut NoObserver,
+    )
+    .unwrap();
+    let report = r.hybrid.as_ref().unwrap();
+    assert!(!report.fallback);
+    assert_eq!(report.widenings, 0);
+    let astar = plan(
+        &p,
+        &PlannerSpec::AStar(tomstar::planner::AStarParams::default()),
+        &mut NoObserver,
+    )
+    .unwrap();
+    let (h, a) = (r.length.unwrap(), astar.length.unwrap());
+    assert!(h >= a - 1e-9, "{h} below A*'s {a}");
+    assert!(report.corridor_cells < p.map.cells().iter().filter(|c| c.passable()).count() / 4);
+}
+
+#[test]
+fn the_chain_joins_the_ends_when_no_cell_is_dense() {
+    // A threshold no density exceeds: the corridor is TOM's chain, its ends
+    // and their margin, and that already joins them on case 2: A* finds
+    // its path at the first try, no wider than the chain's blocks allow.
     let m = case("ryu2_multipath.map");
     let p = m.problem().unwrap();
     let params = HybridParams {
@@ -227,9 +263,14 @@ fn an_empty_corridor_widens_then_falls_back() {
     };
     let r = plan(&p, &PlannerSpec::Hybrid(params), &mut NoObserver).unwrap();
     let report = r.hybrid.as_ref().unwrap();
-    assert!(report.fallback);
-    assert_eq!(report.widenings, 2);
-    assert!((r.length.unwrap() - 61.213203).abs() < 1e-5);
+    assert!(!report.fallback);
+    assert_eq!(report.widenings, 0);
+    assert!(r.length.unwrap() >= 61.213203 - 1e-9);
+    assert!(
+        report.corridor_cells < 40 * 40 / 2,
+        "{}",
+        report.corridor_cells
+    );
 }
 
 /// One README office row, planned afresh: `(size, room, seed)` and the

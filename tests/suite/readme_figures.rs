@@ -361,23 +361,19 @@ fn the_terrain_figures_hold() {
     }
 }
 
-/// "On the real maps with start and goal far apart, the depot, brsu_c069 and
-/// rwc2019 still fall back": the hybrid falls back to A* on the whole map on
-/// exactly the real maps the README names (the shipped ones, and the ROS
-/// maps when they are here), and finds A*'s length there.
+/// "On the real maps with start and goal far apart, no map falls back": the
+/// hybrid's first corridor holds a path on every real map (the shipped ones,
+/// and the ROS maps when they are here), never shorter than A*'s.
 #[test]
-fn the_hybrid_falls_back_on_the_real_maps_the_readme_names() {
+fn the_hybrid_does_not_fall_back_on_the_real_maps() {
+    // The README says so, with each map's gap to A*'s length.
     let text = readme().split_whitespace().collect::<Vec<_>>().join(" ");
-    let said = text
-        .split("On the real maps with start and goal far apart (`--far-apart`), the ")
-        .nth(1)
-        .and_then(|s| s.split(" still fall back").next())
-        .expect("the README's sentence on the real maps");
-    let named: Vec<&str> = said
-        .split([',', ' '])
-        .filter(|w| !w.is_empty() && *w != "and")
-        .collect();
-    assert_eq!(named, ["depot", "brsu_c069", "rwc2019"], "{said}");
+    assert!(
+        text.contains(
+            "On the real maps with start and goal far apart (`--far-apart`), no map falls back"
+        ),
+        "the README's sentence on the real maps"
+    );
     let mut maps: Vec<PathBuf> = ["maps/nav2_depot.map", "maps/nav2_tb3_sandbox.map"]
         .iter()
         .map(PathBuf::from)
@@ -400,10 +396,12 @@ fn the_hybrid_falls_back_on_the_real_maps_the_readme_names() {
             serde_json::from_str(&out).unwrap()
         };
         let (hybrid, astar) = (run("hybrid"), run("astar"));
-        let falls_back = named.iter().any(|n| name.contains(n));
-        assert_eq!(hybrid["fallback"], falls_back, "{name}");
-        if falls_back {
-            assert_eq!(hybrid["length"], astar["length"], "{name}");
-        }
+        assert_eq!(hybrid["fallback"], false, "{name}");
+        assert_eq!(hybrid["widenings"], 0, "{name}");
+        let (h, a) = (
+            hybrid["length"].as_f64().unwrap(),
+            astar["length"].as_f64().unwrap(),
+        );
+        assert!(h >= a - 1e-9, "{name}: {h} below A*'s {a}");
     }
 }

@@ -2,8 +2,11 @@
 //! inside it proves about the whole map.
 
 use super::Leg;
-use crate::planner::astar::SearchState;
-use crate::planner::grid::{Corners, Grid};
+use crate::planner::astar::{CLOSED, SearchState};
+use crate::planner::grid::{Connectivity, Corners, Grid};
+use crate::planner::runs::Pieces;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 
 /// Dilates `mask` (`rows x cols`, row-major) by a Chebyshev radius: a cell is
 /// set when any cell within `radius` rows and columns is. Two passes of
@@ -54,34 +57,244 @@ pub fn dilate(mask: &[bool], rows: usize, cols: usize, radius: usize) -> Vec<boo
     out
 }
 
-/// The leg's corridor seed on the full map: the cells whose TOM cell's density
-/// exceeds the threshold, and the leg's endpoints.
-pub fn seed(
-    rows: usize,
-    cols: usize,
-    density: Option<&[f64]>,
+/// A leg's corridor: a set of TOM's blocks (`k x k` fine cells each, TOM's
+/// cells), and the map's passable cells inside them.
+///
+/// Kept by block so that building and widening it cost passes over TOM's few
+/// thousand cells, not over the map's millions: only [`Corridor::mask`] is
+/// per fine cell, and the way out of it ([`Corridor::rim`]) lies along the
+/// edges of the blocks that border the outside.
+pub struct Corridor {
+    /// TOM's coarsening factor.
     k: usize,
-    threshold: f64,
-    leg: Leg,
-) -> Vec<bool> {
-    let mut seed = vec![false; rows * cols];
-    if let Some(d) = density {
-        let tcols = cols.div_ceil(k);
+    /// Blocks down and across.
+    brows: usize,
+    bcols: usize,
+    /// Per block: in the corridor.
+    blocks: Vec<bool>,
+    /// Per fine cell, row-major: passable and in a corridor block.
+    pub mask: Vec<bool>,
+    /// How many fine cells `mask` holds.
+    pub cells: usize,
+}
+
+impl Corridor {
+    /// The corridor of a leg on `grid`: the blocks whose TOM density exceeds
+    /// `threshold` (none without a density), the blocks of `chain` and of the
+    /// leg's two ends, dilated by `margin` blocks (a Chebyshev radius).
+    pub fn new(
+        grid: &Grid,
+        density: Option<&[f64]>,
+        chain: &[usize],
+        k: usize,
+        threshold: f64,
+        margin: usize,
+        leg: Leg,
+    ) -> Corridor {
+        let k = k.max(1);
+        let (rows, cols) = (grid.rows(), grid.cols());
+        let (brows, bcols) = (rows.div_ceil(k), cols.div_ceil(k));
+        let mut seed = match density {
+            Some(d) if d.len() == brows * bcols => d.iter().map(|&x| x > threshold).collect(),
+            _ => vec![false; brows * bcols],
+        };
+        for end in [leg.from, leg.to] {
+            seed[(end.0 / k) * bcols + end.1 / k] = true;
+        }
+        for &b in chain {
+            if let Some(s) = seed.get_mut(b) {
+                *s = true;
+            }
+        }
+        let blocks = dilate(&seed, brows, bcols, margin);
+        let passable = grid.passable();
+        let mut mask = vec![false; rows * cols];
+        let mut cells = 0;
         for r in 0..rows {
-            for c in 0..cols {
-                seed[r * cols + c] = d[(r / k) * tcols + c / k] > threshold;
+            let row = &blocks[(r / k) * bcols..(r / k + 1) * bcols];
+            for (bx, _) in row.iter().enumerate().filter(|(_, b)| **b) {
+                let (a, b) = (r * cols + bx * k, r * cols + ((bx + 1) * k).min(cols));
+                mask[a..b].copy_from_slice(&passable[a..b]);
+                cells += passable[a..b].iter().filter(|&&p| p).count();
+            }
+        }
+        Corridor {
+            k,
+            brows,
+            bcols,
+            blocks,
+            mask,
+            cells,
+        }
+    }
+
+    /// The fine cells a move out of the corridor can start from: the edge
+    /// cells of corridor blocks facing a block outside it (any cell farther
+    /// in has every neighbour in a corridor block, where the corridor holds
+    /// every passable cell). In no particular order, corners possibly twice.
+    pub fn rim(&self, rows: usize, cols: usize) -> Vec<usize> {
+        let (k, br, bc) = (self.k, self.brows, self.bcols);
+        let outside = |y: isize, x: isize| {
+            y >= 0
+                && x >= 0
+                && (y as usize) < br
+                && (x as usize) < bc
+                && !self.blocks[y as usize * bc + x as usize]
+        };
+        let mut rim = Vec::new();
+        for by in 0..br {
+            for bx in 0..bc {
+                if !self.blocks[by * bc + bx] {
+                    continue;
+                }
+                let (y, x) = (by as isize, bx as isize);
+                let (r0, r1) = (by * k, ((by + 1) * k).min(rows));
+                let (c0, c1) = (bx * k, ((bx + 1) * k).min(cols));
+                let any = |cells: [(isize, isize); 3]| cells.iter().any(|&(y, x)| outside(y, x));
+                if any([(y - 1, x - 1), (y - 1, x), (y - 1, x + 1)]) {
+                    rim.extend((c0..c1).map(|c| r0 * cols + c));
+                }
+                if any([(y + 1, x - 1), (y + 1, x), (y + 1, x + 1)]) {
+                    rim.extend((c0..c1).map(|c| (r1 - 1) * cols + c));
+                }
+                if any([(y - 1, x - 1), (y, x - 1), (y + 1, x - 1)]) {
+                    rim.extend((r0..r1).map(|r| r * cols + c0));
+                }
+                if any([(y - 1, x + 1), (y, x + 1), (y + 1, x + 1)]) {
+                    rim.extend((r0..r1).map(|r| r * cols + c1 - 1));
+                }
+            }
+        }
+        rim
+    }
+}
+
+/// TOM's channel made whole: the cheapest chain of pieces from `leg.from` to
+/// `leg.to`, where a piece is a connected set of `grid`'s passable cells
+/// inside one block of `k x k` cells (TOM's own, `tom_k`, or finer: on the
+/// offices finer blocks gave no shorter paths), two pieces are linked when one
+/// fine step joins them, and a link costs the distance between their centres
+/// times `1 + bias * (1 - density)` of TOM's cell under the centre of the
+/// piece it enters (no density: 1,
+/// the shortest chain). It keeps to TOM's dense blocks and crosses the grey
+/// ones where the field, a few iterations in, has not joined up yet. Each
+/// piece is connected and each link is a step, so a corridor holding the
+/// chain's blocks joins the leg's ends by construction. The chain's blocks
+/// (row-major indices of TOM's cells), or `None` when the ends do not join.
+pub fn chain(
+    grid: &Grid,
+    (k, tom_k): (usize, usize),
+    density: Option<&[f64]>,
+    bias: f64,
+    leg: Leg,
+) -> Option<Vec<usize>> {
+    let (k, tom_k) = (k.max(1), tom_k.max(1));
+    let (rows, cols) = (grid.rows(), grid.cols());
+    let bcols = cols.div_ceil(k);
+    let tom_cols = cols.div_ceil(tom_k);
+    let diagonals = grid.connectivity() == Connectivity::Eight && grid.corners() == Corners::Cut;
+    let mut pieces = Pieces::new(grid.passable(), true, rows, cols, k, diagonals);
+    // A node per piece, at its root run.
+    let n_runs = pieces.runs.len();
+    let mut node = vec![u32::MAX; n_runs];
+    let mut block = Vec::new();
+    // Per piece: its cells and the sums of their rows and columns (its
+    // centre: a link costs the distance between centres, so that a strip
+    // along a block's edge and the room beside it are not one point).
+    let mut mass: Vec<(f64, f64, f64)> = Vec::new();
+    for i in 0..n_runs {
+        let r = pieces.root(i);
+        if node[r] == u32::MAX {
+            node[r] = block.len() as u32;
+            let run = pieces.runs[r];
+            block.push((run.row / k) * bcols + run.start / k);
+            mass.push((0.0, 0.0, 0.0));
+        }
+        node[i] = node[r];
+        let run = pieces.runs[i];
+        let m = &mut mass[node[i] as usize];
+        let len = run.len() as f64;
+        m.0 += len;
+        m.1 += len * run.row as f64;
+        m.2 += len * (run.start + run.end - 1) as f64 / 2.0;
+    }
+    let centre: Vec<(f64, f64)> = mass.iter().map(|&(n, r, c)| (r / n, c / n)).collect();
+    let links = pieces.links(diagonals);
+    // The links as adjacency lists, both ways (compressed rows).
+    let n = block.len();
+    let mut first = vec![0u32; n + 1];
+    for &(a, b) in &links {
+        first[node[a] as usize + 1] += 1;
+        first[node[b] as usize + 1] += 1;
+    }
+    for i in 0..n {
+        first[i + 1] += first[i];
+    }
+    let mut next = first.clone();
+    let mut to = vec![0u32; first[n] as usize];
+    for &(a, b) in &links {
+        let (a, b) = (node[a], node[b]);
+        to[next[a as usize] as usize] = b;
+        next[a as usize] += 1;
+        to[next[b as usize] as usize] = a;
+        next[b as usize] += 1;
+    }
+    let from = node[pieces.run_at(leg.from.0, leg.from.1)?] as usize;
+    let goal = node[pieces.run_at(leg.to.0, leg.to.1)?] as usize;
+    let density = density.filter(|d| d.len() == rows.div_ceil(tom_k) * tom_cols);
+    // TOM's cell under each piece's centre.
+    let under: Vec<usize> = centre
+        .iter()
+        .map(|&(r, c)| (r as usize / tom_k) * tom_cols + c as usize / tom_k)
+        .collect();
+    let mut cost = vec![f64::INFINITY; n];
+    let mut parent = vec![u32::MAX; n];
+    // Costs are positive, so their bits order like the costs.
+    let mut open = BinaryHeap::from([Reverse((0u64, from))]);
+    cost[from] = 0.0;
+    while let Some(Reverse((bits, i))) = open.pop() {
+        if f64::from_bits(bits) > cost[i] {
+            continue;
+        }
+        if i == goal {
+            // TOM's cells covering each piece's block.
+            let mut chain = Vec::new();
+            let mut at = goal;
+            loop {
+                let (by, bx) = (block[at] / bcols, block[at] % bcols);
+                let (r0, r1) = (by * k, ((by + 1) * k).min(rows) - 1);
+                let (c0, c1) = (bx * k, ((bx + 1) * k).min(cols) - 1);
+                for ty in r0 / tom_k..=r1 / tom_k {
+                    for tx in c0 / tom_k..=c1 / tom_k {
+                        chain.push(ty * tom_cols + tx);
+                    }
+                }
+                if parent[at] == u32::MAX {
+                    return Some(chain);
+                }
+                at = parent[at] as usize;
+            }
+        }
+        for &j in &to[first[i] as usize..first[i + 1] as usize] {
+            let j = j as usize;
+            let length = (centre[i].0 - centre[j].0).hypot(centre[i].1 - centre[j].1);
+            let grey = density.map_or(0.0, |d| 1.0 - d[under[j]].clamp(0.0, 1.0));
+            let g = cost[i] + length * (1.0 + bias * grey);
+            if g < cost[j] {
+                cost[j] = g;
+                parent[j] = i as u32;
+                open.push(Reverse((g.to_bits(), j)));
             }
         }
     }
-    seed[leg.from.0 * cols + leg.from.1] = true;
-    seed[leg.to.0 * cols + leg.to.1] = true;
-    seed
+    None
 }
 
 /// A lower bound on the cost of any path from `leg.from` to `leg.to` on the
 /// whole map `full` that leaves the corridor, after A* in the `corridor`
 /// (a grid of some of `full`'s cells, with their costs) found a path of cost `found` and left its
-/// memory in `state`.
+/// memory in `state`. `rim` holds every corridor cell with a move out of
+/// the corridor ([`Corridor::rim`]; more cells only cost time).
 ///
 /// Such a path leaves the corridor first by a move from a corridor cell `u`
 /// to a cell `x` outside it (or, without corner cutting, by a diagonal step
@@ -93,7 +306,13 @@ pub fn seed(
 /// The minimum over the closed cells' exits (infinite when none leads out)
 /// bounds every path through the outside: at or above `found`, the path found
 /// is optimal on the whole map.
-pub fn exit_bound(full: &Grid, corridor: &Grid, state: &SearchState, leg: Leg) -> f64 {
+pub fn exit_bound(
+    full: &Grid,
+    corridor: &Grid,
+    state: &SearchState,
+    leg: Leg,
+    rim: &[usize],
+) -> f64 {
     let heuristic = full.heuristic();
     let least = full.least_cost();
     let cols = full.cols();
@@ -113,7 +332,10 @@ pub fn exit_bound(full: &Grid, corridor: &Grid, state: &SearchState, leg: Leg) -
     // map allows it: such a step leaves the corridor's graph as surely as a
     // step onto an outside cell, so it counts as a way out.
     let no_cut = full.corners() == Corners::NoCut;
-    for u in state.closed() {
+    for &u in rim {
+        if state.mark(u) != CLOSED {
+            continue;
+        }
         let g = state.g(u);
         let (ur, uc) = (u / cols, u % cols);
         full.moves().for_each(full.passable(), u, |x, length| {

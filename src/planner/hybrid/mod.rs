@@ -4,21 +4,27 @@
 //! Per leg: TOM runs a few iterations with a generous mass on the map (on
 //! maps above [`HybridParams::tom_cells`] cells, on a copy coarsened by the
 //! smallest factor `k` that brings it under, or at half that factor when the
-//! coarse copy closes the way). The copy keeps doors narrower than a block
-//! open and never joins two rooms through a wall ([`coarse`]); the cells
-//! whose density exceeds [`HybridParams::threshold`] (each TOM cell standing
-//! for its `k x k` block), plus the leg's endpoints, dilated by
-//! [`HybridParams::margin`] TOM cells, are the corridor. A* searches only the
-//! corridor's free cells. When it finds no path there the threshold is halved
-//! and the margin doubled, and A* tries again, at most [`HybridParams::max_widenings`] times; then A*
-//! searches the whole map. So the hybrid is complete: it reports "no path"
-//! only when the whole-map A* finds none, i.e. exactly when none exists. Its
-//! paths are legal on the map (the corridor grid allows a subset of the map's
-//! moves under the same rules) but may be longer than the optimum when the
-//! corridor misses the shortest way. Each result says whether it is proven
-//! optimal: when every move out of the corridor, from the cells A* closed,
-//! costs at least the path found ([`corridor::exit_bound`]), no path through
-//! the rest of the map can be cheaper.
+//! coarse copy does not hold the leg). The copy keeps doors narrower than a
+//! block open and never joins two rooms through a wall ([`coarse`]). The
+//! corridor ([`corridor::Corridor`]) is, in TOM's cells (each standing for
+//! its `k x k` block): those whose density exceeds
+//! [`HybridParams::threshold`], TOM's channel made whole (the cheapest chain
+//! of cells through its field from one end to the other, by steps the fine
+//! grid takes too: [`corridor::chain`]), the leg's ends and the fine way
+//! from each to its coarse cell, dilated by [`HybridParams::margin`] cells.
+//! So it joins the leg's ends by construction, and A* searches only its
+//! free cells. Should it still find no path there (TOM had nothing to say,
+//! or clutter the copy opened blocks the chain), the threshold is halved and
+//! the margin doubled, and A* tries again, at most
+//! [`HybridParams::max_widenings`] times; then A* searches the whole map. So
+//! the hybrid is complete: it reports "no path" only when the whole-map A*
+//! finds none, i.e. exactly when none exists. Its paths are legal on the map
+//! (the corridor grid allows a subset of the map's moves under the same
+//! rules) but may be longer than the optimum when the corridor misses the
+//! shortest way. Each result says whether it is proven optimal: when every
+//! move out of the corridor, from the cells A* closed, costs at least the
+//! path found ([`corridor::exit_bound`]), no path through the rest of the map
+//! can be cheaper.
 //!
 //! ```
 //! use tomstar::planner::hybrid::HybridParams;
@@ -45,6 +51,7 @@ use super::tom::{MassMode, TomParams};
 use super::{CancelOnly, Observer, PlanError, PlanResult, PlannerKind, PlannerSpec};
 use crate::map::{Cell, Map, Problem};
 use crate::planner::coarse::{self, Coarse};
+use corridor::Corridor;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -52,6 +59,10 @@ use std::time::Instant;
 /// [`super::astar::OPEN`] and [`super::astar::CLOSED`] (the editor draws the
 /// corridor under A*'s sets, see [`crate::palette::CORRIDOR_CELL`]).
 pub const CORRIDOR: u8 = 4;
+
+/// How strongly TOM's chain ([`corridor::chain`]) keeps to dense cells: a
+/// step into an empty cell costs twice one into a full cell.
+const CHAIN_BIAS: f64 = 1.0;
 
 /// The hybrid's settings. The defaults were chosen on the study's maps: a
 /// field that has only started to condense already marks the channels worth
@@ -66,7 +77,10 @@ pub struct HybridParams {
     pub mass_factor: f64,
     /// A cell is in the corridor when its density exceeds this (default 0.3).
     pub threshold: f64,
-    /// The corridor's dilation in TOM cells (Chebyshev radius; default 2).
+    /// The corridor's dilation in TOM cells (Chebyshev radius; default 2:
+    /// with TOM's chain in it the corridor already joins the leg's ends, and
+    /// the margin lets A* straighten the way; 1 lost 0.6 % on a MovingAI
+    /// random map).
     pub margin: usize,
     /// How often the corridor is widened (threshold halved, margin doubled)
     /// before A* searches the whole map
@@ -148,8 +162,8 @@ pub struct HybridReport {
     pub coarsening: usize,
     /// TOM's iterations, summed over the legs.
     pub tom_iterations: u64,
-    /// The coarse copy TOM last ran on: `pieces` when on some leg the block
-    /// copy closed the way.
+    /// The copy TOM ran on: `pieces` when some leg's TOM ran coarsened,
+    /// `blocks` when every leg's ran on the map itself.
     pub coarse_copy: CoarseCopy,
     /// Whether the path is proven a cheapest one for its order of stops: on
     /// every leg, each way out of the corridor A* searched costs at least the
@@ -193,49 +207,30 @@ impl HybridLegs {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum CoarseCopy {
-    /// The map itself (no coarsening), or blocks with any obstacle closed
-    /// ([`Map::coarsen`]): the first try, right on open maps.
+    /// The map itself (no coarsening).
     #[default]
     Blocks,
     /// Blocks standing for their main piece of free cells, doors kept
-    /// ([`coarse`]): when the first copy closed the way.
+    /// ([`coarse`]): every map TOM runs coarsened on.
     Pieces,
 }
 
-/// TOM's map for a leg: the map (or its block copy by `k`) with the leg's
-/// ends marked, or `None` when that copy does not hold them both.
-fn blocks_map(map: &Map, leg: Leg, k: usize) -> Option<Map> {
-    let mut leg_map = map.clone();
-    leg_map.clear_special();
-    if k == 1 {
-        leg_map.set(leg.from, Cell::Start);
-        leg_map.set(leg.to, Cell::Goal);
-        return Some(leg_map);
-    }
-    let mut coarse = leg_map.coarsen(k).ok()?;
-    let grid = Grid::new(&leg_map, Connectivity::Eight, Corners::Cut);
-    let s = coarse::block_end(&grid, &coarse, leg.from, k)?;
-    let g = coarse::block_end(&grid, &coarse, leg.to, k)?;
-    coarse.set(s, Cell::Start);
-    coarse.set(g, Cell::Goal);
-    Some(coarse)
-}
-
 /// TOM's map for a leg on the piece copy of `grid` by `k` (see [`coarse`]),
-/// with closed doorways reopened until the leg's ends join, or `None` when
-/// that copy does not hold them.
+/// with closed doorways reopened until the leg's ends join and its ends
+/// marked ([`Coarse::end_far`]), or `None` when that copy does not hold them.
 fn pieces_map(grid: &Grid, leg: Leg, k: usize) -> Option<Map> {
     let mut coarse = Coarse::new(grid, k);
-    let s = coarse.end(grid, leg.from)?;
-    let g = coarse.end(grid, leg.to)?;
+    let s = coarse.end_far(grid, leg.from)?;
+    let g = coarse.end_far(grid, leg.to)?;
     coarse.reconnect(grid, s, g);
     coarse.map.set(s, Cell::Start);
     coarse.map.set(g, Cell::Goal);
     Some(coarse.map)
 }
 
-/// TOM's density on `tom_map`, or `None` when TOM had nothing to say (its
-/// map does not connect the leg's ends, its numerics failed).
+/// TOM's density on `tom_map` and its iterations, or `None` when TOM had
+/// nothing to say (its map does not join the leg's ends, its numerics
+/// failed).
 fn tom_density<O: Observer + ?Sized>(
     tom_map: Option<Map>,
     params: &HybridParams,
@@ -250,7 +245,12 @@ fn tom_density<O: Observer + ?Sized>(
     };
     let check = || observer.cancelled();
     let spec = PlannerSpec::Tom(params.tom_params());
-    match super::plan(&problem, &spec, &mut CancelOnly(&check)) {
+    // TOM reads its path off its small map with A*: on fresh memory, while
+    // this thread's is held, so that the thread's keeps the whole map's size
+    // for the A* that follows (a smaller grid gives the memory back, and
+    // taking 266 MB again cost 0.1 s a leg at 4080x4080).
+    let planned = with_state(|_held| super::plan(&problem, &spec, &mut CancelOnly(&check)));
+    match planned {
         Ok(r) => {
             let iterations = r.iterations.unwrap_or(0);
             Ok(r.tom
@@ -279,6 +279,7 @@ struct Found {
 fn search<O: Observer + ?Sized>(
     grid: &Grid,
     full: &Grid,
+    rim: &[usize],
     leg: Leg,
     observer: &mut O,
     counts: (&mut u64, &mut u64),
@@ -303,7 +304,7 @@ fn search<O: Observer + ?Sized>(
         let bound = if whole {
             cost
         } else {
-            corridor::exit_bound(full, grid, s.state(), leg).min(cost)
+            corridor::exit_bound(full, grid, s.state(), leg, rim).min(cost)
         };
         Ok(Some(Found {
             path: cells,
@@ -325,7 +326,7 @@ impl LegPlanner for HybridLegs {
 
     fn plan_leg<O: Observer + ?Sized>(
         &mut self,
-        problem: &Problem,
+        _problem: &Problem,
         grid: &Grid,
         leg: Leg,
         observer: &mut O,
@@ -339,17 +340,38 @@ impl LegPlanner for HybridLegs {
 
         let t = Instant::now();
         let mut copy = CoarseCopy::Blocks;
-        let mut tom = tom_density(blocks_map(&problem.map, leg, k), &p, observer)?;
-        if tom.is_none() && k > 1 {
-            // The block copy closed the way (a door narrower than a block):
-            // the piece copy, which keeps doors, then at half the factor.
+        let mut tom = None;
+        if k == 1 {
+            let mut map = coarse::blocks(grid, 1);
+            map.set(leg.from, Cell::Start);
+            map.set(leg.to, Cell::Goal);
+            tom = tom_density(Some(map), &p, observer)?;
+        } else {
+            // The piece copy, which keeps doors narrower than a block (the
+            // block copy, "a block with any obstacle is an obstacle", closes
+            // them, and erodes open space by up to a block, so that on case 2
+            // refined its channel took the longer way round: +1.2 %); at
+            // half the factor when it does not hold the leg.
             copy = CoarseCopy::Pieces;
-            tom = tom_density(pieces_map(grid, leg, k), &p, observer)?;
-            if tom.is_none() {
-                k = k.div_ceil(2);
+            for factor in [k, k.div_ceil(2)] {
+                k = factor;
                 tom = tom_density(pieces_map(grid, leg, k), &p, observer)?;
+                if tom.is_some() {
+                    break;
+                }
             }
         }
+        // The chain joins the leg's ends whatever TOM said: through its
+        // field, or, where it had nothing to say, the shortest way over the
+        // pieces.
+        let chain = corridor::chain(
+            grid,
+            (k, k),
+            tom.as_ref().map(|t| t.0.as_slice()),
+            CHAIN_BIAS,
+            leg,
+        )
+        .unwrap_or_default();
         if copy == CoarseCopy::Pieces {
             self.report.coarse_copy = copy;
         }
@@ -364,46 +386,46 @@ impl LegPlanner for HybridLegs {
             let t = Instant::now();
             // Widening: half the threshold (a grey, broken channel joins up)
             // and twice the margin.
-            let seed = corridor::seed(
-                rows,
-                cols,
+            let corridor = Corridor::new(
+                grid,
                 tom.as_ref().map(|t| t.0.as_slice()),
+                &chain,
                 k,
                 p.threshold / f64::from(1u32 << attempt.min(31)),
+                p.margin << attempt.min(16),
                 leg,
             );
-            let margin = (p.margin << attempt) * k;
-            let mut mask = corridor::dilate(&seed, rows, cols, margin);
-            for (m, &free) in mask.iter_mut().zip(grid.passable()) {
-                *m &= free;
-            }
-            let cells = mask.iter().filter(|&&x| x).count();
-            self.report.corridor_ms += t.elapsed().as_secs_f64() * 1e3;
+            let cells = corridor.cells;
             // A corridor as large as the map, or no larger than the last one,
             // would repeat a search: go on to the next step at once.
             if cells == free {
+                self.report.corridor_ms += t.elapsed().as_secs_f64() * 1e3;
                 break;
             }
             if attempt > 0 {
                 self.report.widenings += 1;
             }
             if cells == previous_cells {
+                self.report.corridor_ms += t.elapsed().as_secs_f64() * 1e3;
                 continue;
             }
             previous_cells = cells;
+            let rim = corridor.rim(rows, cols);
             // The corridor keeps the map's cell costs: A* in it plans cost, not length.
             let corridor = Grid::from_mask_costs(
                 rows,
                 cols,
-                mask,
+                corridor.mask,
                 grid.costs().map(<[f32]>::to_vec),
                 grid.connectivity(),
                 grid.corners(),
             );
+            self.report.corridor_ms += t.elapsed().as_secs_f64() * 1e3;
             let t = Instant::now();
             let found = search(
                 &corridor,
                 grid,
+                &rim,
                 leg,
                 observer,
                 (&mut self.expanded, &mut self.generated),
@@ -440,6 +462,7 @@ impl LegPlanner for HybridLegs {
         let found = search(
             grid,
             grid,
+            &[],
             leg,
             observer,
             (&mut self.expanded, &mut self.generated),

@@ -1,0 +1,288 @@
+//! Connected pieces of a grid's cells, found run by run: each row is cut into
+//! runs of equal cells, and a union-find joins the runs of neighbouring rows
+//! that touch. A map of millions of cells has a few hundred thousand runs, so
+//! this does a small fraction of the work of a flood fill per cell (the
+//! hybrid's coarse copy labels every block's pieces and every obstacle's
+//! piece of a 3000x3000 map in milliseconds).
+//!
+//! ```
+//! use tomstar::planner::runs::Pieces;
+//! // Two pieces of free cells (true): the left column and the right column,
+//! // which meet only at a corner step.
+//! let cells = [true, false, false,
+//!              true, false, false,
+//!              false, true, true];
+//! let mut four = Pieces::new(&cells, true, 3, 3, 3, false);
+//! let mut eight = Pieces::new(&cells, true, 3, 3, 3, true);
+//! assert_eq!(four.sizes().iter().filter(|&&s| s > 0).count(), 2);
+//! assert_eq!(eight.sizes().iter().filter(|&&s| s > 0).count(), 1);
+//! ```
+
+/// Cells `start..end` of one row, all equal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Run {
+    /// The row.
+    pub row: usize,
+    /// The first column.
+    pub start: usize,
+    /// One past the last column.
+    pub end: usize,
+}
+
+impl Run {
+    /// Its cells.
+    pub fn len(&self) -> usize {
+        self.end - self.start
+    }
+
+    /// Whether it has no cells (never, for a run of [`Pieces`]).
+    pub fn is_empty(&self) -> bool {
+        self.end == self.start
+    }
+}
+
+/// The pieces of the cells equal to some value, as runs and a forest over
+/// them: two runs are in one piece when a chain of side steps (and, with
+/// diagonals, corner steps) inside one block joins them.
+pub struct Pieces {
+    /// The runs in row-major order (within a block too).
+    pub runs: Vec<Run>,
+    /// Union-find parents, one per run; a piece's root is its first run.
+    forest: Vec<u32>,
+}
+
+impl Pieces {
+    /// The pieces of the cells of `cells` (`rows x cols`, row-major) equal to
+    /// `want`, inside each `block x block` square (pass the map's larger side
+    /// for pieces over the whole map), joined by side steps, and by corner
+    /// steps too when `diagonals`.
+    pub fn new(
+        cells: &[bool],
+        want: bool,
+        rows: usize,
+        cols: usize,
+        block: usize,
+        diagonals: bool,
+    ) -> Pieces {
+        let block = block.max(1);
+        let segments = cols.div_ceil(block);
+        let mut runs = Vec::new();
+        let mut forest: Vec<u32> = Vec::new();
+        // Per segment of the row above and of this row: its runs' range.
+        let mut above = vec![(0usize, 0usize); segments];
+        let mut here = vec![(0usize, 0usize); segments];
+        let reach = usize::from(diagonals);
+        for r in 0..rows {
+            let row = &cells[r * cols..(r + 1) * cols];
+            for (s, range) in here.iter_mut().enumerate() {
+                let (c0, c1) = (s * block, ((s + 1) * block).min(cols));
+                let first = runs.len();
+                let mut c = c0;
+                while c < c1 {
+                    let Some(a) = row[c..c1].iter().position(|&x| x == want) else {
+                        break;
+                    };
+                    let start = c + a;
+                    let end = row[start..c1]
+                        .iter()
+                        .position(|&x| x != want)
+                        .map_or(c1, |b| start + b);
+                    forest.push(runs.len() as u32);
+                    runs.push(Run { row: r, start, end });
+                    c = end;
+                }
+                *range = (first, runs.len());
+            }
+            if r % block != 0 {
+                for (&(mut i, i_end), &(mut j, j_end)) in above.iter().zip(&here) {
+                    while i < i_end && j < j_end {
+                        let (a, b) = (runs[i], runs[j]);
+                        if a.start < b.end + reach && b.start < a.end + reach {
+                            join(&mut forest, i as u32, j as u32);
+                        }
+                        if a.end < b.end {
+                            i += 1;
+                        } else {
+                            j += 1;
+                        }
+                    }
+                }
+            }
+            std::mem::swap(&mut above, &mut here);
+        }
+        Pieces { runs, forest }
+    }
+
+    /// The piece (its root run) of run `i`.
+    pub fn root(&mut self, i: usize) -> usize {
+        root(&mut self.forest, i as u32) as usize
+    }
+
+    /// The pairs of runs in different pieces that one step joins: a side
+    /// step, or a corner step when `diagonals`; inside a block such runs
+    /// are one piece, so these are the steps across the blocks' boundaries.
+    /// A pair may come more than once.
+    pub fn links(&mut self, diagonals: bool) -> Vec<(usize, usize)> {
+        let reach = usize::from(diagonals);
+        let mut links = Vec::new();
+        let mut row_start = 0;
+        let mut above = 0..0;
+        while row_start < self.runs.len() {
+            let row = self.runs[row_start].row;
+            let row_end = row_start
+                + self.runs[row_start..]
+                    .iter()
+                    .take_while(|r| r.row == row)
+                    .count();
+            // Along the row: a run cut at a block's side.
+            for i in row_start..row_end.saturating_sub(1) {
+                if self.runs[i].end == self.runs[i + 1].start && self.root(i) != self.root(i + 1) {
+                    links.push((i, i + 1));
+                }
+            }
+            // With the row above, when it is the next row up.
+            if above.start < above.end && self.runs[above.start].row + 1 == row {
+                let (mut i, mut j) = (above.start, row_start);
+                while i < above.end && j < row_end {
+                    let (a, b) = (self.runs[i], self.runs[j]);
+                    if a.start < b.end + reach
+                        && b.start < a.end + reach
+                        && self.root(i) != self.root(j)
+                    {
+                        links.push((i, j));
+                    }
+                    if a.end < b.end {
+                        i += 1;
+                    } else {
+                        j += 1;
+                    }
+                }
+            }
+            above = row_start..row_end;
+            row_start = row_end;
+        }
+        links
+    }
+
+    /// The run holding cell `(row, col)`, if that cell is one of the pieces'.
+    pub fn run_at(&self, row: usize, col: usize) -> Option<usize> {
+        let i = self.runs.partition_point(|r| (r.row, r.end) <= (row, col));
+        self.runs
+            .get(i)
+            .filter(|r| r.row == row && r.start <= col && col < r.end)
+            .map(|_| i)
+    }
+
+    /// Per run: its piece's cell count when it is the piece's root, else 0.
+    pub fn sizes(&mut self) -> Vec<usize> {
+        let mut size = vec![0usize; self.runs.len()];
+        for i in 0..self.runs.len() {
+            let r = self.root(i);
+            size[r] += self.runs[i].len();
+        }
+        size
+    }
+}
+
+/// The root of `i`, halving the path on the way (the trees stay flat).
+fn root(forest: &mut [u32], mut i: u32) -> u32 {
+    while forest[i as usize] != i {
+        let up = forest[forest[i as usize] as usize];
+        forest[i as usize] = up;
+        i = up;
+    }
+    i
+}
+
+/// Joins the pieces of `a` and `b`; the smaller root stays (a piece's root is
+/// its first run in row order).
+fn join(forest: &mut [u32], a: u32, b: u32) {
+    let (ra, rb) = (root(forest, a), root(forest, b));
+    if ra < rb {
+        forest[rb as usize] = ra;
+    } else if rb < ra {
+        forest[ra as usize] = rb;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The pieces by a flood fill per cell, as labels per cell (0: not wanted).
+    fn flood(cells: &[bool], rows: usize, cols: usize, block: usize, diagonals: bool) -> Vec<u32> {
+        let mut label = vec![0u32; cells.len()];
+        let mut next = 0;
+        for s in 0..cells.len() {
+            if !cells[s] || label[s] != 0 {
+                continue;
+            }
+            next += 1;
+            label[s] = next;
+            let mut stack = vec![s];
+            while let Some(q) = stack.pop() {
+                let (r, c) = (q / cols, q % cols);
+                for nr in r.saturating_sub(1)..(r + 2).min(rows) {
+                    for nc in c.saturating_sub(1)..(c + 2).min(cols) {
+                        let n = nr * cols + nc;
+                        let corner = nr != r && nc != c;
+                        let same_block = nr / block == r / block && nc / block == c / block;
+                        if cells[n] && label[n] == 0 && same_block && (diagonals || !corner) {
+                            label[n] = next;
+                            stack.push(n);
+                        }
+                    }
+                }
+            }
+        }
+        label
+    }
+
+    #[test]
+    fn runs_give_the_pieces_a_flood_fill_gives() {
+        let (rows, cols) = (23, 31);
+        for seed in 0..20u64 {
+            let mut x = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let cells: Vec<bool> = (0..rows * cols)
+                .map(|_| {
+                    x = x
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    (x >> 33) % 100 < 55
+                })
+                .collect();
+            for block in [1, 4, 7, 31] {
+                for diagonals in [false, true] {
+                    let flooded = flood(&cells, rows, cols, block, diagonals);
+                    let mut p = Pieces::new(&cells, true, rows, cols, block, diagonals);
+                    // Same partition: cells share a flood label exactly when
+                    // their runs share a root.
+                    let mut run_of = vec![usize::MAX; cells.len()];
+                    for (i, run) in p.runs.clone().iter().enumerate() {
+                        for c in run.start..run.end {
+                            run_of[run.row * cols + c] = i;
+                        }
+                    }
+                    let mut root_of_label = std::collections::HashMap::new();
+                    let mut label_of_root = std::collections::HashMap::new();
+                    for i in 0..cells.len() {
+                        assert_eq!(cells[i], run_of[i] != usize::MAX);
+                        if !cells[i] {
+                            continue;
+                        }
+                        let root = p.root(run_of[i]);
+                        assert_eq!(*root_of_label.entry(flooded[i]).or_insert(root), root);
+                        assert_eq!(*label_of_root.entry(root).or_insert(flooded[i]), flooded[i]);
+                    }
+                    let sizes = p.sizes();
+                    assert_eq!(
+                        sizes.iter().sum::<usize>(),
+                        cells.iter().filter(|&&c| c).count()
+                    );
+                }
+            }
+        }
+    }
+}
