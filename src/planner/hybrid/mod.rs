@@ -64,6 +64,23 @@ pub const CORRIDOR: u8 = 4;
 /// step into an empty cell costs twice one into a full cell.
 const CHAIN_BIAS: f64 = 1.0;
 
+/// The corridor's margin in TOM's cells for a margin of `margin` and a
+/// coarsening by `k`: at least [`MIN_MARGIN_CELLS`] fine cells on a
+/// coarsened map, so that a door a few blocks from the chain's stays in
+/// reach where blocks are small.
+fn margin_blocks(margin: usize, k: usize) -> usize {
+    if k > 1 {
+        margin.max(MIN_MARGIN_CELLS.div_ceil(k))
+    } else {
+        margin
+    }
+}
+
+/// The least margin, in fine cells, of a corridor on a coarsened map: 32
+/// found the optimum on the depot and the small offices, where 2 blocks of
+/// 4 or 8 cells were 1.5-3.6 % short of it (a door farther from the chain's).
+pub const MIN_MARGIN_CELLS: usize = 32;
+
 /// The hybrid's settings. The defaults were chosen on the study's maps: a
 /// field that has only started to condense already marks the channels worth
 /// searching, and a wide margin costs A* little.
@@ -80,7 +97,8 @@ pub struct HybridParams {
     /// The corridor's dilation in TOM cells (Chebyshev radius; default 2:
     /// with TOM's chain in it the corridor already joins the leg's ends, and
     /// the margin lets A* straighten the way; 1 lost 0.6 % on a MovingAI
-    /// random map).
+    /// random map and up to 1 % on offices). On a coarsened map at least
+    /// [`MIN_MARGIN_CELLS`] fine cells.
     pub margin: usize,
     /// How often the corridor is widened (threshold halved, margin doubled)
     /// before A* searches the whole map
@@ -154,7 +172,9 @@ pub struct HybridReport {
     pub corridor_cells: usize,
     /// Times a corridor was widened, summed over the legs.
     pub widenings: usize,
-    /// Whether some leg fell back to A* on the whole map.
+    /// Whether some leg fell back to A* on the whole map after its corridors
+    /// found no path (a first corridor that is already the whole map, on a
+    /// small map or a maze, is searched as the corridor: no fallback).
     pub fallback: bool,
     /// The coarsening factor of TOM's map, the largest over the legs (1: TOM
     /// ran on the map itself). When the coarse copy does not connect a leg's
@@ -382,6 +402,7 @@ impl LegPlanner for HybridLegs {
         let free = grid.passable().iter().filter(|&&x| x).count();
         let before = self.expanded;
         let mut previous_cells = 0;
+        let mut whole_at_once = false;
         for attempt in 0..=p.max_widenings {
             let t = Instant::now();
             // Widening: half the threshold (a grey, broken channel joins up)
@@ -392,13 +413,17 @@ impl LegPlanner for HybridLegs {
                 &chain,
                 k,
                 p.threshold / f64::from(1u32 << attempt.min(31)),
-                p.margin << attempt.min(16),
+                margin_blocks(p.margin, k) << attempt.min(16),
                 leg,
             );
             let cells = corridor.cells;
             // A corridor as large as the map, or no larger than the last one,
             // would repeat a search: go on to the next step at once.
             if cells == free {
+                // The first corridor already holds the whole map (a small
+                // map, a maze): A* on the whole map is the corridor's
+                // search, not a fallback from it.
+                whole_at_once = attempt == 0;
                 self.report.corridor_ms += t.elapsed().as_secs_f64() * 1e3;
                 break;
             }
@@ -453,7 +478,7 @@ impl LegPlanner for HybridLegs {
             }
         }
         // The whole map: what decides, exactly, whether a path exists.
-        self.report.fallback = true;
+        self.report.fallback |= !whole_at_once;
         self.report.corridor_cells += free;
         for (all, &m) in self.report.corridor.iter_mut().zip(grid.passable()) {
             *all |= m;
