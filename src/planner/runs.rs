@@ -142,19 +142,21 @@ impl Pieces {
             }
             // With the row above, when it is the next row up.
             if above.start < above.end && self.runs[above.start].row + 1 == row {
-                let (mut i, mut j) = (above.start, row_start);
-                while i < above.end && j < row_end {
-                    let (a, b) = (self.runs[i], self.runs[j]);
-                    if a.start < b.end + reach
-                        && b.start < a.end + reach
-                        && self.root(i) != self.root(j)
-                    {
-                        links.push((i, j));
+                // Runs here may touch end to end where a block's side cut
+                // them, so each run of this row is tried against every run
+                // above that it reaches, not by one merge step.
+                let mut first = above.start;
+                for j in row_start..row_end {
+                    let b = self.runs[j];
+                    while first < above.end && self.runs[first].end + reach <= b.start {
+                        first += 1;
                     }
-                    if a.end < b.end {
+                    let mut i = first;
+                    while i < above.end && self.runs[i].start < b.end + reach {
+                        if self.root(i) != self.root(j) {
+                            links.push((i, j));
+                        }
                         i += 1;
-                    } else {
-                        j += 1;
                     }
                 }
             }
@@ -236,6 +238,71 @@ mod tests {
             }
         }
         label
+    }
+
+    #[test]
+    fn links_are_exactly_the_steps_between_pieces() {
+        let (rows, cols) = (17, 23);
+        for seed in 0..20u64 {
+            let mut x = seed
+                .wrapping_mul(2862933555777941757)
+                .wrapping_add(3037000493);
+            let cells: Vec<bool> = (0..rows * cols)
+                .map(|_| {
+                    x = x
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    (x >> 33) % 100 < 60
+                })
+                .collect();
+            for block in [1, 2, 3, 5, 23] {
+                for diagonals in [false, true] {
+                    let mut p = Pieces::new(&cells, true, rows, cols, block, diagonals);
+                    let mut run_of = vec![usize::MAX; cells.len()];
+                    for (i, run) in p.runs.clone().iter().enumerate() {
+                        for c in run.start..run.end {
+                            run_of[run.row * cols + c] = i;
+                        }
+                    }
+                    let linked: std::collections::HashSet<(usize, usize)> = p
+                        .links(diagonals)
+                        .into_iter()
+                        .map(|(a, b)| (a.min(b), a.max(b)))
+                        .collect();
+                    // Every step between runs of two pieces is a link, and
+                    // every link is such a step.
+                    let mut stepped = std::collections::HashSet::new();
+                    for r in 0..rows {
+                        for c in 0..cols {
+                            if !cells[r * cols + c] {
+                                continue;
+                            }
+                            for (dr, dc) in [(0isize, 1isize), (1, 0), (1, 1), (1, -1)] {
+                                if dr != 0 && dc != 0 && !diagonals {
+                                    continue;
+                                }
+                                let (Some(nr), Some(nc)) =
+                                    (r.checked_add_signed(dr), c.checked_add_signed(dc))
+                                else {
+                                    continue;
+                                };
+                                if nr >= rows || nc >= cols || !cells[nr * cols + nc] {
+                                    continue;
+                                }
+                                let (a, b) = (run_of[r * cols + c], run_of[nr * cols + nc]);
+                                if p.root(a) != p.root(b) {
+                                    stepped.insert((a.min(b), a.max(b)));
+                                }
+                            }
+                        }
+                    }
+                    assert_eq!(
+                        linked, stepped,
+                        "seed {seed}, block {block}, diagonals {diagonals}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

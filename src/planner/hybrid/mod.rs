@@ -10,8 +10,8 @@
 //! its `k x k` block): those whose density exceeds
 //! [`HybridParams::threshold`], TOM's channel made whole (the cheapest chain
 //! of cells through its field from one end to the other, by steps the fine
-//! grid takes too: [`corridor::chain`]), the leg's ends and the fine way
-//! from each to its coarse cell, dilated by [`HybridParams::margin`] cells.
+//! grid takes too: [`corridor::chain`]) and the leg's ends, dilated by
+//! [`HybridParams::margin`] cells (at least [`MIN_MARGIN_CELLS`] fine cells).
 //! So it joins the leg's ends by construction, and A* searches only its
 //! free cells. Should it still find no path there (TOM had nothing to say,
 //! or clutter the copy opened blocks the chain), the threshold is halved and
