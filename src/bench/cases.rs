@@ -188,14 +188,15 @@ pub(super) fn plot(b: &mut Bench, s: &Summary) -> Result<(), BenchError> {
             scatter: true,
         },
     ];
-    let png = plot::loglog_png(
-        "Our time vs the study's (cases 4.1-4.6)",
-        "study [s]",
-        "ours [s]",
+    b.write_plot(
+        "cases_vs_study.png",
+        (
+            "Our time vs the study's (cases 4.1-4.6)",
+            "study [s]",
+            "ours [s]",
+        ),
         &series,
-    )
-    .map_err(|e| BenchError::Run(format!("plot: {e}")))?;
-    b.write("cases_vs_study.png", &png)?;
+    )?;
     b.report += "## Our times against the study's
 
 ![per case, log-log](cases_vs_study.png)

@@ -288,12 +288,9 @@ fn crossover_plot(b: &mut Bench, rows: &[HybridRow]) -> Result<(), BenchError> {
     if series.is_empty() {
         return Ok(());
     }
-    let png = plot::loglog_png(
-        "A* and the hybrid against map size",
-        "cells",
-        "time [ms]",
+    b.write_plot(
+        "hybrid.png",
+        ("A* and the hybrid against map size", "cells", "time [ms]"),
         &series,
     )
-    .map_err(|e| BenchError::Run(format!("plot: {e}")))?;
-    b.write("hybrid.png", &png)
 }

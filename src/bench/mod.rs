@@ -221,6 +221,19 @@ impl Bench<'_> {
         self.files.push(path);
         Ok(())
     }
+
+    /// Draws `series` as a log-log PNG ([`plot::loglog_png`]) and writes it
+    /// as `name`.
+    fn write_plot(
+        &mut self,
+        name: &str,
+        (title, x_label, y_label): (&str, &str, &str),
+        series: &[plot::Series],
+    ) -> Result<(), BenchError> {
+        let png = plot::loglog_png(title, x_label, y_label, series)
+            .map_err(|e| BenchError::Run(format!("plot: {e}")))?;
+        self.write(name, &png)
+    }
 }
 
 /// The maps JPS and Theta* are compared on: the study's cases, case 2 refined

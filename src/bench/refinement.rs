@@ -262,14 +262,11 @@ pub(super) fn series(
         named("our TOM seed (default)", ours_s),
         named("our TOM seed (direct)", ours_s_direct),
     ];
-    let png = plot::loglog_png(
-        "Time vs cells (refined case 2)",
-        "cells",
-        "time [s]",
+    b.write_plot(
+        "refinement_loglog.png",
+        ("Time vs cells (refined case 2)", "cells", "time [s]"),
         &series,
-    )
-    .map_err(|e| BenchError::Run(format!("plot: {e}")))?;
-    b.write("refinement_loglog.png", &png)?;
+    )?;
     b.report += &format!(
         "## Table 4.7: mesh refinement of case 2, extended\n\nCase 2 refined by side/40 (the study's editor rule). Times in ms here, in s for the study. \
          TOM with each linear solver: the default (`auto`: multigrid CG where at least half the map conducts, as on all of these maps; the direct Cholesky where most of it is walled off) and `direct`. \

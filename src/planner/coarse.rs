@@ -383,58 +383,6 @@ impl Coarse {
     }
 }
 
-/// The block copy of `fine` by `k`: a block is an obstacle when any of its
-/// cells is impassable (partial blocks at the right and bottom edges count),
-/// and costs the mean of its cells' costs. Like [`Map::coarsen`] on the map,
-/// but from the grid the planners see (clearance applied, inflation in the
-/// costs), in one pass along the rows; `k` of 1 gives the grid as a map.
-pub fn blocks(fine: &Grid, k: usize) -> Map {
-    let k = k.max(1);
-    let (rows, cols) = (fine.rows(), fine.cols());
-    let (br, bc) = (rows.div_ceil(k), cols.div_ceil(k));
-    let passable = fine.passable();
-    let mut open = vec![true; br * bc];
-    for r in 0..rows {
-        let row = &passable[r * cols..(r + 1) * cols];
-        let out = &mut open[(r / k) * bc..(r / k + 1) * bc];
-        for (o, cells) in out.iter_mut().zip(row.chunks(k)) {
-            *o &= cells.iter().all(|&p| p);
-        }
-    }
-    let mut map = Map::new(br, bc);
-    for (b, _) in open.iter().enumerate().filter(|(_, o)| !**o) {
-        map.set((b / bc, b % bc), Cell::Obstacle);
-    }
-    if let Some(costs) = fine.costs() {
-        let mut sum = vec![0.0f64; br * bc];
-        for r in 0..rows {
-            let row = &costs[r * cols..(r + 1) * cols];
-            for (s, cells) in sum[(r / k) * bc..(r / k + 1) * bc]
-                .iter_mut()
-                .zip(row.chunks(k))
-            {
-                *s += cells.iter().map(|&c| f64::from(c)).sum::<f64>();
-            }
-        }
-        let mut terrain = map.terrain().clone();
-        terrain.costs = Some(
-            sum.iter()
-                .enumerate()
-                .map(|(b, &s)| {
-                    let (h, w) = (
-                        ((b / bc + 1) * k).min(rows) - (b / bc) * k,
-                        ((b % bc + 1) * k).min(cols) - (b % bc) * k,
-                    );
-                    ((s / (h * w) as f64) as f32).max(1.0)
-                })
-                .collect(),
-        );
-        // Every value is at least 1 and the layer has the map's size.
-        let _ = map.set_terrain(terrain);
-    }
-    map
-}
-
 /// The fine cells of block `a` (by `k`) along the side, or at the corner, it
 /// shares with its neighbour block `b`: rows and columns.
 fn boundary(

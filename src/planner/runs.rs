@@ -211,6 +211,30 @@ fn join(forest: &mut [u32], a: u32, b: u32) {
 mod tests {
     use super::*;
 
+    /// `len` cells from a linear congruential generator started at `state`,
+    /// each wanted with a chance of `percent` %.
+    fn random_cells(len: usize, mut state: u64, percent: u64) -> Vec<bool> {
+        (0..len)
+            .map(|_| {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (state >> 33) % 100 < percent
+            })
+            .collect()
+    }
+
+    /// Per cell: the run of `p` holding it (`usize::MAX`: none).
+    fn run_of(p: &Pieces, len: usize, cols: usize) -> Vec<usize> {
+        let mut run_of = vec![usize::MAX; len];
+        for (i, run) in p.runs.iter().enumerate() {
+            for c in run.start..run.end {
+                run_of[run.row * cols + c] = i;
+            }
+        }
+        run_of
+    }
+
     /// The pieces by a flood fill per cell, as labels per cell (0: not wanted).
     fn flood(cells: &[bool], rows: usize, cols: usize, block: usize, diagonals: bool) -> Vec<u32> {
         let mut label = vec![0u32; cells.len()];
@@ -244,26 +268,14 @@ mod tests {
     fn links_are_exactly_the_steps_between_pieces() {
         let (rows, cols) = (17, 23);
         for seed in 0..20u64 {
-            let mut x = seed
+            let state = seed
                 .wrapping_mul(2862933555777941757)
                 .wrapping_add(3037000493);
-            let cells: Vec<bool> = (0..rows * cols)
-                .map(|_| {
-                    x = x
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    (x >> 33) % 100 < 60
-                })
-                .collect();
+            let cells = random_cells(rows * cols, state, 60);
             for block in [1, 2, 3, 5, 23] {
                 for diagonals in [false, true] {
                     let mut p = Pieces::new(&cells, true, rows, cols, block, diagonals);
-                    let mut run_of = vec![usize::MAX; cells.len()];
-                    for (i, run) in p.runs.clone().iter().enumerate() {
-                        for c in run.start..run.end {
-                            run_of[run.row * cols + c] = i;
-                        }
-                    }
+                    let run_of = run_of(&p, cells.len(), cols);
                     let linked: std::collections::HashSet<(usize, usize)> = p
                         .links(diagonals)
                         .into_iter()
@@ -309,29 +321,17 @@ mod tests {
     fn runs_give_the_pieces_a_flood_fill_gives() {
         let (rows, cols) = (23, 31);
         for seed in 0..20u64 {
-            let mut x = seed
+            let state = seed
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
-            let cells: Vec<bool> = (0..rows * cols)
-                .map(|_| {
-                    x = x
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    (x >> 33) % 100 < 55
-                })
-                .collect();
+            let cells = random_cells(rows * cols, state, 55);
             for block in [1, 4, 7, 31] {
                 for diagonals in [false, true] {
                     let flooded = flood(&cells, rows, cols, block, diagonals);
                     let mut p = Pieces::new(&cells, true, rows, cols, block, diagonals);
                     // Same partition: cells share a flood label exactly when
                     // their runs share a root.
-                    let mut run_of = vec![usize::MAX; cells.len()];
-                    for (i, run) in p.runs.clone().iter().enumerate() {
-                        for c in run.start..run.end {
-                            run_of[run.row * cols + c] = i;
-                        }
-                    }
+                    let run_of = run_of(&p, cells.len(), cols);
                     let mut root_of_label = std::collections::HashMap::new();
                     let mut label_of_root = std::collections::HashMap::new();
                     for i in 0..cells.len() {

@@ -171,27 +171,25 @@ impl Corridor {
 
 /// TOM's channel made whole: the cheapest chain of pieces from `leg.from` to
 /// `leg.to`, where a piece is a connected set of `grid`'s passable cells
-/// inside one block of `k x k` cells (TOM's own, `tom_k`, or finer: on the
-/// offices finer blocks gave no shorter paths), two pieces are linked when one
-/// fine step joins them, and a link costs the distance between their centres
-/// times `1 + bias * (1 - density)` of TOM's cell under the centre of the
-/// piece it enters (no density: 1,
-/// the shortest chain). It keeps to TOM's dense blocks and crosses the grey
+/// inside one of TOM's blocks (`k x k` cells; finer blocks gave no shorter
+/// paths on the offices), two pieces are linked when one fine step joins
+/// them, and a link costs the distance between their centres times
+/// `1 + bias * (1 - density)` of the block it enters (no density: 1, the
+/// shortest chain). It keeps to TOM's dense blocks and crosses the grey
 /// ones where the field, a few iterations in, has not joined up yet. Each
 /// piece is connected and each link is a step, so a corridor holding the
 /// chain's blocks joins the leg's ends by construction. The chain's blocks
 /// (row-major indices of TOM's cells), or `None` when the ends do not join.
 pub fn chain(
     grid: &Grid,
-    (k, tom_k): (usize, usize),
+    k: usize,
     density: Option<&[f64]>,
     bias: f64,
     leg: Leg,
 ) -> Option<Vec<usize>> {
-    let (k, tom_k) = (k.max(1), tom_k.max(1));
+    let k = k.max(1);
     let (rows, cols) = (grid.rows(), grid.cols());
     let bcols = cols.div_ceil(k);
-    let tom_cols = cols.div_ceil(tom_k);
     let diagonals = grid.connectivity() == Connectivity::Eight && grid.corners() == Corners::Cut;
     let mut pieces = Pieces::new(grid.passable(), true, rows, cols, k, diagonals);
     // A node per piece, at its root run.
@@ -241,12 +239,7 @@ pub fn chain(
     }
     let from = node[pieces.run_at(leg.from.0, leg.from.1)?] as usize;
     let goal = node[pieces.run_at(leg.to.0, leg.to.1)?] as usize;
-    let density = density.filter(|d| d.len() == rows.div_ceil(tom_k) * tom_cols);
-    // TOM's cell under each piece's centre.
-    let under: Vec<usize> = centre
-        .iter()
-        .map(|&(r, c)| (r as usize / tom_k) * tom_cols + c as usize / tom_k)
-        .collect();
+    let density = density.filter(|d| d.len() == rows.div_ceil(k) * bcols);
     let mut cost = vec![f64::INFINITY; n];
     let mut parent = vec![u32::MAX; n];
     // Costs are positive, so their bits order like the costs.
@@ -257,28 +250,18 @@ pub fn chain(
             continue;
         }
         if i == goal {
-            // TOM's cells covering each piece's block.
-            let mut chain = Vec::new();
+            let mut chain = vec![block[goal]];
             let mut at = goal;
-            loop {
-                let (by, bx) = (block[at] / bcols, block[at] % bcols);
-                let (r0, r1) = (by * k, ((by + 1) * k).min(rows) - 1);
-                let (c0, c1) = (bx * k, ((bx + 1) * k).min(cols) - 1);
-                for ty in r0 / tom_k..=r1 / tom_k {
-                    for tx in c0 / tom_k..=c1 / tom_k {
-                        chain.push(ty * tom_cols + tx);
-                    }
-                }
-                if parent[at] == u32::MAX {
-                    return Some(chain);
-                }
+            while parent[at] != u32::MAX {
                 at = parent[at] as usize;
+                chain.push(block[at]);
             }
+            return Some(chain);
         }
         for &j in &to[first[i] as usize..first[i + 1] as usize] {
             let j = j as usize;
             let length = (centre[i].0 - centre[j].0).hypot(centre[i].1 - centre[j].1);
-            let grey = density.map_or(0.0, |d| 1.0 - d[under[j]].clamp(0.0, 1.0));
+            let grey = density.map_or(0.0, |d| 1.0 - d[block[j]].clamp(0.0, 1.0));
             let g = cost[i] + length * (1.0 + bias * grey);
             if g < cost[j] {
                 cost[j] = g;

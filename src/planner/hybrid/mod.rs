@@ -5,7 +5,7 @@
 //! maps above [`HybridParams::tom_cells`] cells, on a copy coarsened by the
 //! smallest factor `k` that brings it under, or at half that factor when the
 //! coarse copy does not hold the leg). The copy keeps doors narrower than a
-//! block open and never joins two rooms through a wall ([`coarse`]). The
+//! block open and never joins two rooms through a wall ([`crate::planner::coarse`]). The
 //! corridor ([`corridor::Corridor`]) is, in TOM's cells (each standing for
 //! its `k x k` block): those whose density exceeds
 //! [`HybridParams::threshold`], TOM's channel made whole (the cheapest chain
@@ -50,7 +50,7 @@ use super::leg::{Leg, LegOutcome, LegPlanner};
 use super::tom::{MassMode, TomParams};
 use super::{CancelOnly, Observer, PlanError, PlanResult, PlannerKind, PlannerSpec};
 use crate::map::{Cell, Map, Problem};
-use crate::planner::coarse::{self, Coarse};
+use crate::planner::coarse::Coarse;
 use corridor::Corridor;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -231,11 +231,11 @@ pub enum CoarseCopy {
     #[default]
     Blocks,
     /// Blocks standing for their main piece of free cells, doors kept
-    /// ([`coarse`]): every map TOM runs coarsened on.
+    /// ([`crate::planner::coarse`]): every map TOM runs coarsened on.
     Pieces,
 }
 
-/// TOM's map for a leg on the piece copy of `grid` by `k` (see [`coarse`]),
+/// TOM's map for a leg on the piece copy of `grid` by `k` (see [`crate::planner::coarse`]),
 /// with closed doorways reopened until the leg's ends join and its ends
 /// marked ([`Coarse::end_far`]), or `None` when that copy does not hold them.
 fn pieces_map(grid: &Grid, leg: Leg, k: usize) -> Option<Map> {
@@ -346,7 +346,7 @@ impl LegPlanner for HybridLegs {
 
     fn plan_leg<O: Observer + ?Sized>(
         &mut self,
-        _problem: &Problem,
+        problem: &Problem,
         grid: &Grid,
         leg: Leg,
         observer: &mut O,
@@ -362,7 +362,9 @@ impl LegPlanner for HybridLegs {
         let mut copy = CoarseCopy::Blocks;
         let mut tom = None;
         if k == 1 {
-            let mut map = coarse::blocks(grid, 1);
+            // The map as the grid sees it (clearance blocked, costs the grid's).
+            let mut map = super::tom::as_seen(&problem.map, grid);
+            map.clear_special();
             map.set(leg.from, Cell::Start);
             map.set(leg.to, Cell::Goal);
             tom = tom_density(Some(map), &p, observer)?;
@@ -386,7 +388,7 @@ impl LegPlanner for HybridLegs {
         // pieces.
         let chain = corridor::chain(
             grid,
-            (k, k),
+            k,
             tom.as_ref().map(|t| t.0.as_slice()),
             CHAIN_BIAS,
             leg,

@@ -334,7 +334,7 @@ pub fn seed_mmin(rows: usize, cols: usize, start: Pos, goal: Pos) -> f64 {
 /// The map as TOM plans on it: the cells the clearance blocks become
 /// obstacles, and the costs are the grid's (terrain and inflation), with no
 /// clearance or inflation left to apply again.
-fn as_seen(map: &crate::map::Map, grid: &Grid) -> crate::map::Map {
+pub(crate) fn as_seen(map: &crate::map::Map, grid: &Grid) -> crate::map::Map {
     let mut seen = map.clone();
     for (i, &p) in grid.passable().iter().enumerate() {
         if !p {
