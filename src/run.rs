@@ -16,9 +16,7 @@
 
 use crate::compare::Optima;
 use crate::map::Problem;
-use crate::planner::astar::SearchState;
-use crate::planner::jps::JpsState;
-use crate::planner::theta::ThetaState;
+use crate::planner::record::SearchRecord;
 use crate::planner::tom::TomIteration;
 use crate::planner::{
     CancelOnly, Flow, Observer, PlanError, PlanResult, PlannerKind, PlannerSpec, plan,
@@ -55,7 +53,7 @@ pub struct SearchLeg {
 }
 
 impl SearchLeg {
-    fn of(r: crate::planner::astar::SearchRecord<'_>) -> SearchLeg {
+    fn of(r: SearchRecord<'_>) -> SearchLeg {
         SearchLeg {
             expanded: r.expanded.to_vec(),
             generated: r.generated.to_vec(),
@@ -207,7 +205,7 @@ struct Recorder<'a> {
 
 impl Recorder<'_> {
     /// Sends a search leg's record (A*, JPS, Theta*), its copying booked as overhead.
-    fn send_leg(&mut self, record: crate::planner::astar::SearchRecord<'_>) {
+    fn send_leg(&mut self, record: SearchRecord<'_>) {
         let t = Instant::now();
         let leg = SearchLeg::of(record);
         let job = self.job;
@@ -224,40 +222,16 @@ impl Recorder<'_> {
 }
 
 impl Observer for Recorder<'_> {
-    fn astar_every(&self) -> Option<u64> {
-        Some(4096)
+    fn cancelled(&self) -> bool {
+        self.control.is_cancelled()
     }
 
-    fn astar_snapshot(&mut self, _: &SearchState) -> Flow {
-        if self.control.is_cancelled() {
-            Flow::Stop
-        } else {
-            Flow::Continue
-        }
-    }
-
-    fn astar_record_limit(&self) -> usize {
+    fn record_limit(&self) -> usize {
         RECORD_BUDGET / 16
     }
 
-    fn astar_finished(&mut self, state: &SearchState) {
-        self.send_leg(state.record());
-    }
-
-    fn jps_snapshot(&mut self, _: &JpsState) -> Flow {
-        if self.control.is_cancelled() {
-            Flow::Stop
-        } else {
-            Flow::Continue
-        }
-    }
-
-    fn jps_finished(&mut self, state: &JpsState) {
-        self.send_leg(state.record());
-    }
-
-    fn theta_finished(&mut self, state: &ThetaState) {
-        self.send_leg(state.record());
+    fn search_finished(&mut self, record: SearchRecord<'_>) {
+        self.send_leg(record);
     }
 
     fn tom_iteration(&mut self, it: &TomIteration<'_>) -> Flow {
@@ -283,10 +257,6 @@ impl Observer for Recorder<'_> {
         self.send(Event::TomFrame { job, frame });
         self.overhead += t.elapsed();
         Flow::Continue
-    }
-
-    fn cancelled(&self) -> bool {
-        self.control.is_cancelled()
     }
 }
 

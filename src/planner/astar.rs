@@ -26,9 +26,12 @@
 use super::Observer;
 use super::grid::{Grid, Moves};
 use super::heuristic::Heuristic;
+use super::leg::Leg;
 use super::open::{Entry, OpenSet};
 use super::record::ExpansionLog;
 pub use super::record::SearchRecord;
+pub use super::search::Step;
+use super::search::{Expand, Family};
 use crate::map::Pos;
 
 use super::memory::{self, NO_PARENT, Node};
@@ -117,17 +120,6 @@ thread_local! {
 /// thread's is already in use, e.g. a planner started from an observer).
 pub fn with_state<R>(f: impl FnOnce(&mut SearchState) -> R) -> R {
     super::with_thread_state(&STATE, f)
-}
-
-/// What one step of the search did.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Step {
-    /// A node was expanded.
-    Expanded(usize),
-    /// The goal was taken off the open set: the path is optimal (for an admissible heuristic).
-    Found,
-    /// The open set is empty: the goal cannot be reached.
-    Exhausted,
 }
 
 /// One A* search from `start` to `goal`, steppable one expansion at a time.
@@ -346,48 +338,24 @@ impl<'a> Search<'a> {
 
     /// Runs to the end unobserved: [`Step::Found`] or [`Step::Exhausted`].
     pub fn finish(&mut self) -> Step {
-        // The loop is chosen once, not per expansion.
-        if self.costs.is_some() {
-            self.finish_with::<true>()
-        } else {
-            self.finish_with::<false>()
-        }
+        Expand::finish(self)
     }
 
-    fn finish_with<const COSTED: bool>(&mut self) -> Step {
-        loop {
+    /// Up to `n` expansions in the uniform or the costed loop, chosen once.
+    fn steps_with<const COSTED: bool>(&mut self, n: u64) -> Option<Step> {
+        for _ in 0..n {
             match self.step_with::<COSTED>() {
                 Step::Expanded(_) => {}
-                end => return end,
+                end => return Some(end),
             }
         }
+        None
     }
 
-    /// Runs to the end, giving the observer a snapshot every `observer.astar_every()`
-    /// expansions. Returns `None` if the observer cancelled.
+    /// Runs to the end under `observer` ([`super::search::observe`]): `None`
+    /// if it said stop.
     pub fn run<O: Observer + ?Sized>(&mut self, observer: &mut O) -> Option<Step> {
-        self.state.log.set_limit(observer.astar_record_limit());
-        match observer.astar_every() {
-            None => Some(self.finish()),
-            Some(every) => {
-                let every = every.max(1);
-                loop {
-                    match self.step() {
-                        Step::Expanded(_) => {
-                            if self.state.expanded.is_multiple_of(every)
-                                && observer.astar_snapshot(self.state) == super::Flow::Stop
-                            {
-                                return None;
-                            }
-                        }
-                        end => {
-                            observer.astar_finished(self.state);
-                            return Some(end);
-                        }
-                    }
-                }
-            }
-        }
+        super::search::observe(self, observer)
     }
 
     /// The search memory (marks, counters).
@@ -412,87 +380,84 @@ impl<'a> Search<'a> {
     }
 }
 
-/// A* (and Dijkstra) under the multi-leg driver: one search per leg, in this
-/// thread's reusable memory.
-pub struct AStarLegs {
-    params: super::AStarParams,
-    expanded: u64,
-    generated: u64,
-}
+impl Expand for Search<'_> {
+    fn step(&mut self) -> Step {
+        Search::step(self)
+    }
 
-impl AStarLegs {
-    /// A* with these settings.
-    pub fn new(params: super::AStarParams) -> AStarLegs {
-        AStarLegs {
-            params,
-            expanded: 0,
-            generated: 0,
+    fn steps(&mut self, n: u64) -> Option<Step> {
+        // The loop is chosen once per batch, not per expansion.
+        if self.costs.is_some() {
+            self.steps_with::<true>(n)
+        } else {
+            self.steps_with::<false>(n)
         }
+    }
+
+    fn expanded(&self) -> u64 {
+        self.state.expanded
+    }
+
+    fn generated(&self) -> u64 {
+        self.state.generated
+    }
+
+    fn record_limit(&mut self, limit: usize) {
+        self.state.log.set_limit(limit);
+    }
+
+    fn record(&self) -> SearchRecord<'_> {
+        self.state.record()
+    }
+
+    fn route(&self, grid: &Grid) -> Option<(Vec<Pos>, f64)> {
+        let (cells, cost) = self.path()?;
+        let cells: Vec<Pos> = cells.into_iter().map(|i| grid.pos(i)).collect();
+        // On uniform ground the search's cost is the length, summed in the
+        // same order as path_length would; over costs it is the cost.
+        let length = if grid.uniform() {
+            cost
+        } else {
+            super::grid::path_length(&cells)
+        };
+        Some((cells, length))
     }
 }
 
-impl super::LegPlanner for AStarLegs {
-    fn kind(&self) -> super::PlannerKind {
-        super::PlannerKind::AStar
+/// A* (and Dijkstra, its zero heuristic) with its settings, as the leg
+/// planner ([`super::search::SearchLegs`]) starts it.
+pub struct AStar(pub super::AStarParams);
+
+impl Family for AStar {
+    type State = SearchState;
+    type Search<'a> = Search<'a>;
+    const KIND: super::PlannerKind = super::PlannerKind::AStar;
+
+    fn memory() -> &'static std::thread::LocalKey<std::cell::RefCell<SearchState>> {
+        &STATE
+    }
+
+    fn begin<'a>(
+        &'a self,
+        grid: &'a Grid,
+        state: &'a mut SearchState,
+        leg: Leg,
+        _trace: bool,
+    ) -> Search<'a> {
+        grid.search(
+            state,
+            grid.index(leg.from),
+            grid.index(leg.to),
+            self.0.heuristic,
+        )
     }
 
     fn heuristic(&self) -> Option<Heuristic> {
-        Some(self.params.heuristic)
+        Some(self.0.heuristic)
     }
 
     fn admissible(&self) -> bool {
-        self.params.heuristic.admissible(self.params.connectivity)
-    }
-
-    fn complete(&self) -> bool {
-        true
-    }
-
-    fn plan_leg<O: Observer + ?Sized>(
-        &mut self,
-        _problem: &crate::map::Problem,
-        grid: &super::Grid,
-        leg: super::leg::Leg,
-        observer: &mut O,
-    ) -> Result<super::leg::LegOutcome, super::PlanError> {
-        let (a, b) = (grid.index(leg.from), grid.index(leg.to));
-        with_state(|state| {
-            let mut s = grid.search(state, a, b, self.params.heuristic);
-            let end = s.run(observer).ok_or(super::PlanError::Cancelled)?;
-            let work = s.state().expanded;
-            self.expanded += work;
-            self.generated += s.state().generated;
-            let found = (end == Step::Found).then(|| s.path()).flatten();
-            Ok(match found {
-                Some((cells, cost)) => {
-                    let cells: Vec<_> = cells.into_iter().map(|i| grid.pos(i)).collect();
-                    // On uniform ground the search's cost is the length, summed
-                    // in the same order as path_length would.
-                    let length = if grid.uniform() {
-                        cost
-                    } else {
-                        super::grid::path_length(&cells)
-                    };
-                    super::leg::LegOutcome {
-                        path: Some(cells),
-                        length,
-                        work,
-                        detail: None,
-                    }
-                }
-                None => super::leg::LegOutcome {
-                    path: None,
-                    length: 0.0,
-                    work,
-                    detail: None,
-                },
-            })
-        })
-    }
-
-    fn finish(self, result: &mut super::PlanResult) {
-        result.expanded = Some(self.expanded);
-        result.generated = Some(self.generated);
+        self.0.heuristic.admissible(self.0.connectivity)
     }
 }
 

@@ -38,12 +38,17 @@
 //! assert_eq!((path[0], path[4]), (0, 8));
 //! ```
 
+use super::Observer;
 use super::astar::{CLOSED, OPEN, UNSEEN};
 use super::bitgrid::{BitGrid, EAST, NORTH, SOUTH, WEST};
+use super::grid::Grid;
 use super::grid::SQRT2;
+use super::leg::Leg;
 use super::open::Entry;
 use super::record::{ExpansionLog, SearchRecord};
-use super::{Flow, Observer};
+pub use super::search::Step;
+use super::search::{Expand, Family};
+use crate::map::Pos;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -142,17 +147,6 @@ impl JpsState {
     }
 }
 
-/// How a search ended, or what one step did.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum JpsStep {
-    /// A jump point was expanded.
-    Expanded(usize),
-    /// The goal was taken off the open set: the path is optimal.
-    Found,
-    /// The open set is empty: the goal cannot be reached.
-    Exhausted,
-}
-
 /// One JPS search, steppable one jump point at a time.
 pub struct JpsSearch<'a> {
     grid: &'a BitGrid,
@@ -160,7 +154,7 @@ pub struct JpsSearch<'a> {
     start: usize,
     goal: usize,
     goal_rc: (usize, usize),
-    done: Option<JpsStep>,
+    done: Option<Step>,
 }
 
 #[inline(always)]
@@ -191,7 +185,7 @@ impl<'a> JpsSearch<'a> {
             done: None,
         };
         if !grid.passable(start) || !grid.passable(goal) {
-            s.done = Some(JpsStep::Exhausted);
+            s.done = Some(Step::Exhausted);
             return s;
         }
         let h = s.h(start / cols, start % cols);
@@ -347,14 +341,14 @@ impl<'a> JpsSearch<'a> {
     }
 
     /// Expands the best open jump point (or reports that the search has ended).
-    pub fn step(&mut self) -> JpsStep {
+    pub fn step(&mut self) -> Step {
         if let Some(done) = self.done {
             return done;
         }
         let cell = loop {
             let Some(Reverse(e)) = self.state.heap.pop() else {
-                self.done = Some(JpsStep::Exhausted);
-                return JpsStep::Exhausted;
+                self.done = Some(Step::Exhausted);
+                return Step::Exhausted;
             };
             // Lazy deletion: a cheaper push of the same cell was closed first.
             if self.state.nodes[e.cell()].mark != CLOSED {
@@ -365,8 +359,8 @@ impl<'a> JpsSearch<'a> {
         self.state.expanded += 1;
         if cell == self.goal {
             self.state.record_expansion(cell);
-            self.done = Some(JpsStep::Found);
-            return JpsStep::Found;
+            self.done = Some(Step::Found);
+            return Step::Found;
         }
         let cols = self.grid.cols();
         let (r, c) = (cell / cols, cell % cols);
@@ -387,7 +381,7 @@ impl<'a> JpsSearch<'a> {
                 self.jump_and_relax(cell, r, c, g, dr, dc);
             }
             self.state.record_expansion(cell);
-            return JpsStep::Expanded(cell);
+            return Step::Expanded(cell);
         }
         // The direction of the last move: from the parent the path runs
         // diagonally, then straight along the longer difference.
@@ -409,42 +403,18 @@ impl<'a> JpsSearch<'a> {
             }
         }
         self.state.record_expansion(cell);
-        JpsStep::Expanded(cell)
+        Step::Expanded(cell)
     }
 
-    /// Runs to the end unobserved: [`JpsStep::Found`] or [`JpsStep::Exhausted`].
-    pub fn finish(&mut self) -> JpsStep {
-        loop {
-            match self.step() {
-                JpsStep::Expanded(_) => {}
-                end => return end,
-            }
-        }
+    /// Runs to the end unobserved: [`Step::Found`] or [`Step::Exhausted`].
+    pub fn finish(&mut self) -> Step {
+        Expand::finish(self)
     }
 
-    /// Runs to the end, giving the observer a snapshot every
-    /// `observer.astar_every()` expansions. `None` if the observer cancelled.
-    pub fn run<O: Observer + ?Sized>(&mut self, observer: &mut O) -> Option<JpsStep> {
-        self.state.log.set_limit(observer.astar_record_limit());
-        let Some(every) = observer.astar_every() else {
-            return Some(self.finish());
-        };
-        let every = every.max(1);
-        loop {
-            match self.step() {
-                JpsStep::Expanded(_) => {
-                    if self.state.expanded.is_multiple_of(every)
-                        && observer.jps_snapshot(self.state) == Flow::Stop
-                    {
-                        return None;
-                    }
-                }
-                end => {
-                    observer.jps_finished(self.state);
-                    return Some(end);
-                }
-            }
-        }
+    /// Runs to the end under `observer` ([`super::search::observe`]): `None`
+    /// if it said stop.
+    pub fn run<O: Observer + ?Sized>(&mut self, observer: &mut O) -> Option<Step> {
+        super::search::observe(self, observer)
     }
 
     /// The search memory (marks, counters).
@@ -454,7 +424,7 @@ impl<'a> JpsSearch<'a> {
 
     /// The jump points of the path, start first, once the goal has been found.
     pub fn jump_points(&self) -> Option<Vec<usize>> {
-        if self.done != Some(JpsStep::Found) {
+        if self.done != Some(Step::Found) {
             return None;
         }
         let mut points = vec![self.goal];
@@ -518,81 +488,79 @@ pub fn jps(
     s.path()
 }
 
+impl Expand for JpsSearch<'_> {
+    fn step(&mut self) -> Step {
+        JpsSearch::step(self)
+    }
+
+    fn expanded(&self) -> u64 {
+        self.state.expanded
+    }
+
+    fn generated(&self) -> u64 {
+        self.state.generated
+    }
+
+    fn record_limit(&mut self, limit: usize) {
+        self.state.log.set_limit(limit);
+    }
+
+    fn record(&self) -> SearchRecord<'_> {
+        self.state.record()
+    }
+
+    fn route(&self, grid: &Grid) -> Option<(Vec<Pos>, f64)> {
+        let (cells, length) = self.path()?;
+        Some((cells.into_iter().map(|i| grid.pos(i)).collect(), length))
+    }
+}
+
 thread_local! {
     /// Search memory kept per thread between runs (repeats, legs, benchmark
     /// loops): a new run only resets the cells the last one touched.
     static STATE: std::cell::RefCell<JpsState> = std::cell::RefCell::new(JpsState::default());
 }
 
-/// Runs `f` with this thread's reusable search memory (fresh memory when
-/// re-entered from an observer).
-fn with_state<R>(f: impl FnOnce(&mut JpsState) -> R) -> R {
-    super::with_thread_state(&STATE, f)
-}
-
-/// JPS as the leg driver ([`super::legs::drive`]) runs it: the bit planes are
-/// built once per plan, each leg is one search. The grid must be 8-connected
-/// without corner cutting ([`super::plan`] builds it so).
-pub struct JpsLegs {
+/// JPS as the leg planner ([`super::search::SearchLegs`]) starts it: the
+/// bit planes are built once per plan, each leg is one search. The grid must
+/// be 8-connected without corner cutting ([`super::plan`] builds it so).
+pub struct Jps {
     bits: BitGrid,
-    expanded: u64,
-    generated: u64,
 }
 
-impl JpsLegs {
+impl Jps {
     /// JPS on `grid`'s passable cells.
-    pub fn new(grid: &super::Grid) -> JpsLegs {
-        JpsLegs {
+    pub fn new(grid: &Grid) -> Jps {
+        Jps {
             bits: BitGrid::new(grid.rows(), grid.cols(), grid.passable()),
-            expanded: 0,
-            generated: 0,
         }
     }
 }
 
-impl super::LegPlanner for JpsLegs {
-    fn kind(&self) -> super::PlannerKind {
-        super::PlannerKind::Jps
+impl Family for Jps {
+    type State = JpsState;
+    type Search<'a> = JpsSearch<'a>;
+    const KIND: super::PlannerKind = super::PlannerKind::Jps;
+
+    fn memory() -> &'static std::thread::LocalKey<std::cell::RefCell<JpsState>> {
+        &STATE
+    }
+
+    /// Tracing (scanned cells) only for a recorded run: it costs a pass over
+    /// every scanned cell, so timed-only runs never trace.
+    fn begin<'a>(
+        &'a self,
+        grid: &'a Grid,
+        state: &'a mut JpsState,
+        leg: Leg,
+        trace: bool,
+    ) -> JpsSearch<'a> {
+        let (a, b) = (grid.index(leg.from), grid.index(leg.to));
+        JpsSearch::new(&self.bits, state, a, b, trace)
     }
 
     fn admissible(&self) -> bool {
         true
-    }
-
-    fn complete(&self) -> bool {
-        true
-    }
-
-    fn plan_leg<O: Observer + ?Sized>(
-        &mut self,
-        _problem: &crate::map::Problem,
-        grid: &super::Grid,
-        leg: super::leg::Leg,
-        observer: &mut O,
-    ) -> Result<super::leg::LegOutcome, super::PlanError> {
-        let (a, b) = (grid.index(leg.from), grid.index(leg.to));
-        // Tracing (scanned cells) only for a recorded run: it costs a pass
-        // over every scanned cell, so timed-only runs never trace.
-        let trace = observer.astar_record_limit() > 0;
-        with_state(|state| {
-            let mut s = JpsSearch::new(&self.bits, state, a, b, trace);
-            let end = s.run(observer).ok_or(super::PlanError::Cancelled)?;
-            let work = s.state().expanded;
-            self.expanded += work;
-            self.generated += s.state().generated;
-            let found = (end == JpsStep::Found).then(|| s.path()).flatten();
-            Ok(super::leg::LegOutcome {
-                length: found.as_ref().map_or(0.0, |f| f.1),
-                path: found.map(|(cells, _)| cells.into_iter().map(|i| grid.pos(i)).collect()),
-                work,
-                detail: None,
-            })
-        })
-    }
-
-    fn finish(self, result: &mut super::PlanResult) {
-        result.expanded = Some(self.expanded);
-        result.generated = Some(self.generated);
     }
 }
 
@@ -667,7 +635,7 @@ mod tests {
         let mut st = JpsState::default();
         let goal = 3 * cols + 7;
         let mut s = JpsSearch::new(&g, &mut st, 0, goal, true);
-        assert_eq!(s.finish(), JpsStep::Found);
+        assert_eq!(s.finish(), Step::Found);
         let mut marks = Vec::new();
         s.state().marks_into(&mut marks);
         assert!(marks.contains(&SCANNED));

@@ -53,18 +53,21 @@ pub mod options;
 pub mod record;
 pub mod replan;
 pub mod runs;
+pub mod search;
 pub mod stopover;
 pub mod theta;
 pub mod tom;
 
-pub use astar::{SearchState, Step};
+pub use astar::SearchState;
 pub use grid::{Connectivity, Corners, Grid};
 pub use heuristic::Heuristic;
 pub use leg::{Failure, LegPlanner};
+pub use search::Step;
 pub use tom::fe::LinearSolver;
 pub use tom::{MassMode, TomParams};
 
 use crate::map::{Pos, Problem};
+use search::SearchLegs;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 use thiserror::Error;
@@ -79,44 +82,28 @@ pub enum Flow {
 }
 
 /// Receives progress from a running planner. Every method has a no-op default,
-/// and [`NoObserver`] compiles to nothing in the search loop.
+/// and [`NoObserver`] compiles to nothing in the search loop. The searches of
+/// the A* family (A*, JPS, Theta*) are all observed by one loop,
+/// [`search::observe`]; TOM reports each iteration.
 pub trait Observer {
-    /// How many A* expansions between snapshots; `None` means never.
-    fn astar_every(&self) -> Option<u64> {
-        None
+    /// Whether to stop now. Polled every [`search::POLL`] expansions of a
+    /// search, every TOM iteration and between TOM's expensive phases
+    /// (factorisation, solve); a run that sees `true` ends with
+    /// [`PlanError::Cancelled`].
+    fn cancelled(&self) -> bool {
+        false
     }
-    /// A snapshot of the search: read its marks (see [`astar::OPEN`],
-    /// [`astar::CLOSED`]) with [`astar::SearchState::marks_into`] when drawing.
-    fn astar_snapshot(&mut self, _state: &SearchState) -> Flow {
-        Flow::Continue
-    }
-    /// The final A* marks of a search (always called once when snapshots are on);
-    /// with recording on, [`astar::SearchState::record`] holds what it did.
-    fn astar_finished(&mut self, _state: &SearchState) {}
-    /// Record up to this many expansions of each search for a replay (0: none).
-    /// Recording costs two pushes per expansion; nothing else changes.
-    fn astar_record_limit(&self) -> usize {
+    /// Record up to this many expansions of each search for a replay (0:
+    /// none). Recording costs two pushes per expansion; nothing else changes.
+    fn record_limit(&self) -> usize {
         0
     }
-    /// A snapshot of a Jump Point Search (every `astar_every()` jump points):
-    /// its marks tell jump points ([`astar::OPEN`], [`astar::CLOSED`]) from the
-    /// cells its jumps scanned ([`jps::SCANNED`]), see [`jps::JpsState::marks_into`].
-    fn jps_snapshot(&mut self, _state: &jps::JpsState) -> Flow {
-        Flow::Continue
-    }
-    /// The final JPS marks of a search (always called once when snapshots are on).
-    fn jps_finished(&mut self, _state: &jps::JpsState) {}
-    /// A Theta* leg has ended (called only when recording, see
-    /// [`Observer::astar_record_limit`]); [`theta::ThetaState::record`] holds
-    /// what it did.
-    fn theta_finished(&mut self, _state: &theta::ThetaState) {}
+    /// A search leg (A*, JPS, Theta*, the hybrid's A*) has ended: what it
+    /// did, in order. Called only when [`Observer::record_limit`] is above 0.
+    fn search_finished(&mut self, _record: record::SearchRecord<'_>) {}
     /// One TOM iteration has finished.
     fn tom_iteration(&mut self, _it: &tom::TomIteration<'_>) -> Flow {
         Flow::Continue
-    }
-    /// Polled between expensive phases (TOM factorisation and solve).
-    fn cancelled(&self) -> bool {
-        false
     }
 }
 
@@ -138,35 +125,11 @@ pub struct NoObserver;
 impl Observer for NoObserver {}
 
 /// An observer that draws nothing and only asks whether to stop (polled every
-/// 4096 A* expansions, every TOM iteration and between TOM phases). A trait
-/// object, so that recursive planners instantiate one type.
+/// [`search::POLL`] expansions, every TOM iteration and between TOM phases).
+/// A trait object, so that recursive planners instantiate one type.
 pub struct CancelOnly<'a>(pub &'a dyn Fn() -> bool);
 
 impl Observer for CancelOnly<'_> {
-    fn astar_every(&self) -> Option<u64> {
-        Some(4096)
-    }
-    fn astar_snapshot(&mut self, _: &SearchState) -> Flow {
-        if (self.0)() {
-            Flow::Stop
-        } else {
-            Flow::Continue
-        }
-    }
-    fn jps_snapshot(&mut self, _: &jps::JpsState) -> Flow {
-        if (self.0)() {
-            Flow::Stop
-        } else {
-            Flow::Continue
-        }
-    }
-    fn tom_iteration(&mut self, _: &tom::TomIteration<'_>) -> Flow {
-        if (self.0)() {
-            Flow::Stop
-        } else {
-            Flow::Continue
-        }
-    }
     fn cancelled(&self) -> bool {
         (self.0)()
     }
@@ -461,7 +424,13 @@ pub fn plan<O: Observer + ?Sized>(
     match spec {
         PlannerSpec::AStar(p) => {
             let grid = Grid::new(&problem.map, p.connectivity, p.corners);
-            legs::drive(problem, &grid, astar::AStarLegs::new(*p), observer, t0)
+            legs::drive(
+                problem,
+                &grid,
+                SearchLegs::new(astar::AStar(*p)),
+                observer,
+                t0,
+            )
         }
         PlannerSpec::Tom(p) => {
             // TOM's field is 8-connected with corner cutting (the study's rule).
@@ -471,12 +440,24 @@ pub fn plan<O: Observer + ?Sized>(
         PlannerSpec::Jps => {
             let grid = Grid::new(&problem.map, Connectivity::Eight, Corners::NoCut);
             uniform_only(&grid, "JPS")?;
-            legs::drive(problem, &grid, jps::JpsLegs::new(&grid), observer, t0)
+            legs::drive(
+                problem,
+                &grid,
+                SearchLegs::new(jps::Jps::new(&grid)),
+                observer,
+                t0,
+            )
         }
         PlannerSpec::Theta => {
             let grid = Grid::new(&problem.map, Connectivity::Eight, Corners::NoCut);
             uniform_only(&grid, "Theta*")?;
-            legs::drive(problem, &grid, theta::ThetaLegs::new(&grid), observer, t0)
+            legs::drive(
+                problem,
+                &grid,
+                SearchLegs::new(theta::Theta::new(&grid)),
+                observer,
+                t0,
+            )
         }
         PlannerSpec::Hybrid(p) => {
             let grid = Grid::new(&problem.map, p.connectivity, p.corners);

@@ -29,10 +29,13 @@
 
 use super::astar::{CLOSED, OPEN, UNSEEN};
 use super::bitgrid::BitGrid;
+use super::grid::Grid;
 use super::grid::SQRT2;
+use super::leg::Leg;
 use super::los::distance;
 use super::open::{Entry, OpenSet};
 use super::record::{ExpansionLog, SearchRecord};
+use super::search::{Expand, Family, Step};
 use crate::map::Pos;
 
 use super::memory::{self, Node};
@@ -87,129 +90,215 @@ pub fn theta_star(
     start: Pos,
     goal: Pos,
 ) -> Option<(Vec<Pos>, f64)> {
-    search(grid, state, start, goal, 0)
+    let mut search = ThetaSearch::new(grid, state, start, goal);
+    search.finish();
+    search.waypoints()
 }
 
-/// [`theta_star`], recording up to `record_limit` expansions in `state`.
-fn search(
-    grid: &BitGrid,
-    state: &mut ThetaState,
-    start: Pos,
-    goal: Pos,
-    record_limit: usize,
-) -> Option<(Vec<Pos>, f64)> {
-    let (rows, cols) = (grid.rows(), grid.cols());
-    let cells = rows * cols;
-    if start.0 >= rows || start.1 >= cols || goal.0 >= rows || goal.1 >= cols {
-        return None;
+/// One Lazy Theta* search, steppable one expansion at a time.
+pub struct ThetaSearch<'a> {
+    grid: &'a BitGrid,
+    state: &'a mut ThetaState,
+    start: usize,
+    goal: usize,
+    goal_pos: Pos,
+    done: Option<Step>,
+}
+
+impl<'a> ThetaSearch<'a> {
+    /// Starts a search from `start` to `goal`; one that cannot succeed (an
+    /// end blocked or off the grid) is exhausted at once.
+    pub fn new(
+        grid: &'a BitGrid,
+        state: &'a mut ThetaState,
+        start: Pos,
+        goal: Pos,
+    ) -> ThetaSearch<'a> {
+        let (rows, cols) = (grid.rows(), grid.cols());
+        memory::reset(&mut state.nodes, &mut state.touched, rows * cols);
+        state.log.start(0, false);
+        state.expanded = 0;
+        state.generated = 0;
+        state.los_checks = 0;
+        let inside = |p: Pos| p.0 < rows && p.1 < cols;
+        let index = |p: Pos| p.0 * cols + p.1;
+        let mut search = ThetaSearch {
+            grid,
+            state,
+            start: index(start),
+            goal: index(goal),
+            goal_pos: goal,
+            done: None,
+        };
+        if !inside(start)
+            || !inside(goal)
+            || !grid.passable(index(start))
+            || !grid.passable(index(goal))
+        {
+            search.done = Some(Step::Exhausted);
+            return search;
+        }
+        let (s, h) = (search.start, distance(start, goal));
+        let state = &mut *search.state;
+        state.nodes[s] = Node {
+            g: 0.0,
+            parent: s as u32,
+            mark: OPEN,
+        };
+        state.touched.push(s as u32);
+        state
+            .heap
+            .reset(h, 1.0 / 16.0, 2.0 * std::f64::consts::SQRT_2);
+        state.heap.push(Entry::new(h, 0.0, s));
+        state.generated = 1;
+        search
     }
-    memory::reset(&mut state.nodes, &mut state.touched, cells);
-    state.log.start(record_limit, false);
-    state.expanded = 0;
-    state.generated = 0;
-    state.los_checks = 0;
-    let index = |p: Pos| p.0 * cols + p.1;
-    let pos = |i: usize| (i / cols, i % cols);
-    let (s, g) = (index(start), index(goal));
-    if !grid.passable(s) || !grid.passable(g) {
-        return None;
-    }
-    let h = |p: Pos| distance(p, goal);
-    state.nodes[s] = Node {
-        g: 0.0,
-        parent: s as u32,
-        mark: OPEN,
-    };
-    state.touched.push(s as u32);
-    state
-        .heap
-        .reset(h(start), 1.0 / 16.0, 2.0 * std::f64::consts::SQRT_2);
-    state.heap.push(Entry::new(h(start), 0.0, s));
-    state.generated = 1;
-    while let Some(e) = state.heap.pop() {
-        let cell = e.cell();
-        let node = state.nodes[cell];
-        let p = pos(cell);
-        // Skip closed nodes and entries whose key is no longer the node's own
-        // (its cost went down, or up after a failed check).
-        if node.mark == CLOSED || e.f_bits() != (node.g + h(p)).to_bits() {
-            continue;
+
+    /// Expands the best open node (or says that the search has ended).
+    pub fn step(&mut self) -> Step {
+        if let Some(done) = self.done {
+            return done;
         }
-        let parent = node.parent as usize;
-        if parent != cell {
-            state.los_checks += 1;
-        }
-        if parent != cell && !grid.line_of_sight(pos(parent), p) {
-            // The assumed shortcut is blocked: the best expanded neighbour
-            // becomes the parent, and the node waits for its corrected key.
-            let mut best = (f64::INFINITY, u32::MAX);
-            grid_steps(grid, p, |n, _, cost| {
-                let nn = state.nodes[n];
-                if nn.mark == CLOSED && nn.g + cost < best.0 {
-                    best = (nn.g + cost, n as u32);
+        let (grid, goal) = (self.grid, self.goal_pos);
+        let cols = grid.cols();
+        let pos = |i: usize| (i / cols, i % cols);
+        let h = |p: Pos| distance(p, goal);
+        let state = &mut *self.state;
+        while let Some(e) = state.heap.pop() {
+            let cell = e.cell();
+            let node = state.nodes[cell];
+            let p = pos(cell);
+            // Skip closed nodes and entries whose key is no longer the node's own
+            // (its cost went down, or up after a failed check).
+            if node.mark == CLOSED || e.f_bits() != (node.g + h(p)).to_bits() {
+                continue;
+            }
+            let parent = node.parent as usize;
+            if parent != cell {
+                state.los_checks += 1;
+            }
+            if parent != cell && !grid.line_of_sight(pos(parent), p) {
+                // The assumed shortcut is blocked: the best expanded neighbour
+                // becomes the parent, and the node waits for its corrected key.
+                let mut best = (f64::INFINITY, u32::MAX);
+                grid_steps(grid, p, |n, _, cost| {
+                    let nn = state.nodes[n];
+                    if nn.mark == CLOSED && nn.g + cost < best.0 {
+                        best = (nn.g + cost, n as u32);
+                    }
+                });
+                if best.1 == u32::MAX {
+                    // Unreachable: a generated node always has an expanded neighbour.
+                    continue;
                 }
-            });
-            if best.1 == u32::MAX {
-                // Unreachable: a generated node always has an expanded neighbour.
-                continue;
-            }
-            state.nodes[cell].g = best.0;
-            state.nodes[cell].parent = best.1;
-            state.heap.push(Entry::new(best.0 + h(p), best.0, cell));
-            state.generated += 1;
-            continue;
-        }
-        state.nodes[cell].mark = CLOSED;
-        state.expanded += 1;
-        if cell == g {
-            state.record_expansion(cell);
-            let mut points = vec![goal];
-            let mut c = g;
-            while c != s {
-                c = state.nodes[c].parent as usize;
-                points.push(pos(c));
-            }
-            points.reverse();
-            return Some((points, node.g));
-        }
-        // Every neighbour is offered the parent's straight line; the check
-        // waits until it is expanded.
-        let (pg, pp) = (state.nodes[parent].g, pos(parent));
-        // The legal steps into a buffer first, then one loop over them (as A*).
-        let mut next = [(0usize, (0usize, 0usize)); 8];
-        let mut count = 0;
-        grid_steps(grid, p, |n, np, _| {
-            next[count] = (n, np);
-            count += 1;
-        });
-        for &(n, np) in &next[..count] {
-            let nn = state.nodes[n];
-            if nn.mark == CLOSED {
-                continue;
-            }
-            // The straight line is at least the larger coordinate difference:
-            // when even that does not improve the node, skip the square root.
-            let cheb = pp.0.abs_diff(np.0).max(pp.1.abs_diff(np.1)) as f64;
-            if pg + cheb >= nn.g {
-                continue;
-            }
-            let ng = pg + distance(pp, np);
-            if ng < nn.g {
-                if nn.mark == UNSEEN {
-                    state.touched.push(n as u32);
-                }
-                state.nodes[n] = Node {
-                    g: ng,
-                    parent: parent as u32,
-                    mark: OPEN,
-                };
+                state.nodes[cell].g = best.0;
+                state.nodes[cell].parent = best.1;
+                state.heap.push(Entry::new(best.0 + h(p), best.0, cell));
                 state.generated += 1;
-                state.heap.push(Entry::new(ng + h(np), ng, n));
+                continue;
             }
+            state.nodes[cell].mark = CLOSED;
+            state.expanded += 1;
+            if cell == self.goal {
+                state.record_expansion(cell);
+                self.done = Some(Step::Found);
+                return Step::Found;
+            }
+            // Every neighbour is offered the parent's straight line; the check
+            // waits until it is expanded.
+            let (pg, pp) = (state.nodes[parent].g, pos(parent));
+            // The legal steps into a buffer first, then one loop over them (as A*).
+            let mut next = [(0usize, (0usize, 0usize)); 8];
+            let mut count = 0;
+            grid_steps(grid, p, |n, np, _| {
+                next[count] = (n, np);
+                count += 1;
+            });
+            for &(n, np) in &next[..count] {
+                let nn = state.nodes[n];
+                if nn.mark == CLOSED {
+                    continue;
+                }
+                // The straight line is at least the larger coordinate difference:
+                // when even that does not improve the node, skip the square root.
+                let cheb = pp.0.abs_diff(np.0).max(pp.1.abs_diff(np.1)) as f64;
+                if pg + cheb >= nn.g {
+                    continue;
+                }
+                let ng = pg + distance(pp, np);
+                if ng < nn.g {
+                    if nn.mark == UNSEEN {
+                        state.touched.push(n as u32);
+                    }
+                    state.nodes[n] = Node {
+                        g: ng,
+                        parent: parent as u32,
+                        mark: OPEN,
+                    };
+                    state.generated += 1;
+                    state.heap.push(Entry::new(ng + h(np), ng, n));
+                }
+            }
+            state.record_expansion(cell);
+            return Step::Expanded(cell);
         }
-        state.record_expansion(cell);
+        self.done = Some(Step::Exhausted);
+        Step::Exhausted
     }
-    None
+
+    /// Runs to the end unobserved: [`Step::Found`] or [`Step::Exhausted`].
+    pub fn finish(&mut self) -> Step {
+        Expand::finish(self)
+    }
+
+    /// The search memory (marks, counters).
+    pub fn state(&self) -> &ThetaState {
+        self.state
+    }
+
+    /// The waypoints (start first) and the path's length, once the goal has
+    /// been found.
+    pub fn waypoints(&self) -> Option<(Vec<Pos>, f64)> {
+        if self.done != Some(Step::Found) {
+            return None;
+        }
+        let cols = self.grid.cols();
+        let pos = |i: usize| (i / cols, i % cols);
+        let mut points = vec![self.goal_pos];
+        let mut c = self.goal;
+        while c != self.start {
+            c = self.state.nodes[c].parent as usize;
+            points.push(pos(c));
+        }
+        points.reverse();
+        Some((points, self.state.nodes[self.goal].g))
+    }
+}
+
+impl Expand for ThetaSearch<'_> {
+    fn step(&mut self) -> Step {
+        ThetaSearch::step(self)
+    }
+
+    fn expanded(&self) -> u64 {
+        self.state.expanded
+    }
+
+    fn generated(&self) -> u64 {
+        self.state.generated
+    }
+
+    fn record_limit(&mut self, limit: usize) {
+        self.state.log.set_limit(limit);
+    }
+
+    fn record(&self) -> SearchRecord<'_> {
+        self.state.record()
+    }
+
+    fn route(&self, _grid: &Grid) -> Option<(Vec<Pos>, f64)> {
+        self.waypoints()
+    }
 }
 
 /// Calls `f(neighbour, its position, cost)` for each legal 8-connected step
@@ -255,67 +344,44 @@ thread_local! {
     static STATE: std::cell::RefCell<ThetaState> = std::cell::RefCell::new(ThetaState::default());
 }
 
-/// Lazy Theta* as the leg driver ([`super::legs::drive`]) runs it: the bit
-/// planes are built once per plan, each leg's path is its waypoints. Its
-/// lengths are not grid-optimal (shorter: `admissible` is false) and the path
-/// is not a chain of grid steps.
-pub struct ThetaLegs {
+/// Lazy Theta* as the leg planner ([`super::search::SearchLegs`]) starts
+/// it: the bit planes (with their line-of-sight table) are built once per
+/// plan, each leg's path is its waypoints. Its lengths are not grid-optimal
+/// (shorter: `admissible` is false) and the path is not a chain of grid steps.
+pub struct Theta {
     bits: BitGrid,
-    expanded: u64,
-    generated: u64,
 }
 
-impl ThetaLegs {
+impl Theta {
     /// Theta* on `grid`'s passable cells.
-    pub fn new(grid: &super::Grid) -> ThetaLegs {
-        ThetaLegs {
+    pub fn new(grid: &Grid) -> Theta {
+        Theta {
             bits: BitGrid::new(grid.rows(), grid.cols(), grid.passable()).with_sight(),
-            expanded: 0,
-            generated: 0,
         }
     }
 }
 
-impl super::LegPlanner for ThetaLegs {
-    fn kind(&self) -> super::PlannerKind {
-        super::PlannerKind::Theta
+impl Family for Theta {
+    type State = ThetaState;
+    type Search<'a> = ThetaSearch<'a>;
+    const KIND: super::PlannerKind = super::PlannerKind::Theta;
+
+    fn memory() -> &'static std::thread::LocalKey<std::cell::RefCell<ThetaState>> {
+        &STATE
     }
 
-    fn complete(&self) -> bool {
-        true
+    fn begin<'a>(
+        &'a self,
+        _grid: &'a Grid,
+        state: &'a mut ThetaState,
+        leg: Leg,
+        _trace: bool,
+    ) -> ThetaSearch<'a> {
+        ThetaSearch::new(&self.bits, state, leg.from, leg.to)
     }
 
-    fn plan_leg<O: super::Observer + ?Sized>(
-        &mut self,
-        _problem: &crate::map::Problem,
-        _grid: &super::Grid,
-        leg: super::leg::Leg,
-        observer: &mut O,
-    ) -> Result<super::leg::LegOutcome, super::PlanError> {
-        if observer.cancelled() {
-            return Err(super::PlanError::Cancelled);
-        }
-        let limit = observer.astar_record_limit();
-        let (found, work, generated) = super::with_thread_state(&STATE, |state| {
-            let found = search(&self.bits, state, leg.from, leg.to, limit);
-            if limit > 0 {
-                observer.theta_finished(state);
-            }
-            (found, state.expanded, state.generated)
-        });
-        self.expanded += work;
-        self.generated += generated;
-        Ok(super::leg::LegOutcome {
-            length: found.as_ref().map_or(0.0, |f| f.1),
-            path: found.map(|(points, _)| points),
-            work,
-            detail: None,
-        })
-    }
-
-    fn finish(self, result: &mut super::PlanResult) {
-        result.expanded = Some(self.expanded);
-        result.generated = Some(self.generated);
+    fn admissible(&self) -> bool {
+        false
     }
 }
 
