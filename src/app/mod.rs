@@ -37,6 +37,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 use tomstar::map::Map;
+use tomstar::planner::PlannerKind;
 use ui::canvas::Canvas;
 use ui::dialogs::Dialogs;
 use ui::results::Tab;
@@ -498,9 +499,9 @@ pub fn run(args: GuiArgs) -> anyhow::Result<u8> {
                 let _ = settings.select_planners(list);
             } else if args.go {
                 // The study's pair.
-                settings.astar = true;
+                settings.select(PlannerKind::AStar, true);
                 settings.heuristics = [false, false, false, true];
-                settings.topopt = true;
+                settings.select(PlannerKind::Tom, true);
             }
             let launched = settings.clone();
             let mut app = TomstarApp::new(settings);

@@ -12,6 +12,7 @@
 //! its final corridor ([`CORRIDOR`]).
 //! TOM is replayed iteration by iteration, one density picture each.
 
+use tomstar::planner::PlannerKind;
 use tomstar::planner::astar::{CLOSED, OPEN, UNSEEN};
 use tomstar::planner::hybrid::CORRIDOR;
 use tomstar::planner::jps::SCANNED;
@@ -295,6 +296,20 @@ pub struct Playback {
     pub astar_pace: f64,
     /// TOM iterations per second.
     pub tom_pace: f64,
+}
+
+impl Playback {
+    /// Record steps per second for a planner's replay: TOM's iterations at
+    /// its own pace, the searches' expansions at A*'s. A jump point stands
+    /// for a whole scan: a tenth of A*'s pace keeps JPS's few expansions
+    /// watchable.
+    pub fn pace(&self, kind: PlannerKind) -> f64 {
+        match kind {
+            PlannerKind::Tom => self.tom_pace,
+            PlannerKind::Jps => self.astar_pace / 10.0,
+            PlannerKind::AStar | PlannerKind::Theta | PlannerKind::Hybrid => self.astar_pace,
+        }
+    }
 }
 
 #[cfg(test)]

@@ -148,13 +148,7 @@ impl JobState {
     }
 
     fn pace(&self, playback: &Playback) -> f64 {
-        match self.spec {
-            PlannerSpec::Tom(_) => playback.tom_pace,
-            // A jump point stands for a whole scan: a tenth of A*'s pace keeps
-            // JPS's few expansions watchable.
-            PlannerSpec::Jps => playback.astar_pace / 10.0,
-            _ => playback.astar_pace,
-        }
+        playback.pace(self.spec.kind())
     }
 }
 

@@ -3,30 +3,24 @@
 
 use super::editor::Brush;
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeSet;
 use std::path::PathBuf;
 use tomstar::planner::grid::{Connectivity, Corners};
 use tomstar::planner::heuristic::Heuristic;
 use tomstar::planner::hybrid::HybridParams;
 use tomstar::planner::tom::TomParams;
-use tomstar::planner::{AStarParams, PlannerSpec};
+use tomstar::planner::{AStarParams, PlannerKind, PlannerSpec};
 
 /// Settings kept between sessions.
 #[derive(Clone, Serialize, Deserialize)]
 #[serde(default)]
 pub struct Settings {
-    /// A* selected.
-    pub astar: bool,
+    /// The planners ticked (A* runs once per ticked heuristic). Stored as
+    /// their JSON names, so a planner added later leaves old settings valid.
+    pub planners: BTreeSet<PlannerKind>,
     /// Which heuristics are ticked, in [`Heuristic::ALL`] order (Dijkstra,
     /// Straight line, Manhattan, Diagonal).
     pub heuristics: [bool; 4],
-    /// Jump Point Search selected (8-connected, no corner cutting).
-    pub jps: bool,
-    /// Lazy Theta* selected (any-angle, no corner cutting).
-    pub theta: bool,
-    /// The hybrid TOM -> A* planner selected.
-    pub hybrid: bool,
-    /// TopOpt selected.
-    pub topopt: bool,
     /// TOM's parameters (mass mode, Mmin, nc, rmin, ...).
     pub tom: TomParams,
     /// A*'s diagonal rule (the study cuts corners).
@@ -55,6 +49,19 @@ pub struct Settings {
     pub refine_factor: usize,
 }
 
+/// The study's planners, ticked by default: A* (with Diagonal) and TOM.
+pub const STUDY_PAIR: [PlannerKind; 2] = [PlannerKind::AStar, PlannerKind::Tom];
+
+/// The order in which ticked planners run and are shown: the study's A*
+/// heuristics first, TOM last, the planners it did not have between them.
+pub const RUN_ORDER: [PlannerKind; 5] = [
+    PlannerKind::AStar,
+    PlannerKind::Jps,
+    PlannerKind::Theta,
+    PlannerKind::Hybrid,
+    PlannerKind::Tom,
+];
+
 /// Replay paces that make the study's 40x40 cases take 2 to 4 seconds
 /// (A* Diagonal expands 773 cells on case 2, TOM iterates about 35 times).
 pub const DEFAULT_ASTAR_PACE: f64 = 300.0;
@@ -64,12 +71,8 @@ pub const DEFAULT_TOM_PACE: f64 = 12.0;
 impl Default for Settings {
     fn default() -> Self {
         Settings {
-            astar: true,
+            planners: STUDY_PAIR.into(),
             heuristics: [false, false, false, true],
-            jps: false,
-            theta: false,
-            hybrid: false,
-            topopt: true,
             tom: TomParams::default(),
             corners: Corners::Cut,
             iterations: 1,
@@ -88,33 +91,44 @@ impl Default for Settings {
 }
 
 impl Settings {
-    /// The selected planners, in the study's order (A* heuristics, then TOM),
-    /// JPS, Theta* and the hybrid between them.
+    /// The selected planners in [`RUN_ORDER`], A* once per ticked heuristic.
     pub fn planners(&self) -> Vec<PlannerSpec> {
         let mut v = Vec::new();
-        if self.astar {
-            for (i, h) in Heuristic::ALL.iter().enumerate() {
-                if self.heuristics[i] {
-                    v.push(PlannerSpec::AStar(self.astar_params(*h)));
+        for kind in RUN_ORDER.into_iter().filter(|k| self.planners.contains(k)) {
+            match kind {
+                PlannerKind::AStar => {
+                    for (h, _) in Heuristic::ALL
+                        .iter()
+                        .zip(self.heuristics)
+                        .filter(|(_, on)| *on)
+                    {
+                        v.push(PlannerSpec::AStar(self.astar_params(*h)));
+                    }
                 }
+                PlannerKind::Jps => v.push(PlannerSpec::Jps),
+                PlannerKind::Theta => v.push(PlannerSpec::Theta),
+                PlannerKind::Hybrid => v.push(PlannerSpec::Hybrid(HybridParams {
+                    corners: self.corners,
+                    ..HybridParams::default()
+                })),
+                PlannerKind::Tom => v.push(PlannerSpec::Tom(self.tom.clone())),
             }
         }
-        if self.jps {
-            v.push(PlannerSpec::Jps);
-        }
-        if self.theta {
-            v.push(PlannerSpec::Theta);
-        }
-        if self.hybrid {
-            v.push(PlannerSpec::Hybrid(HybridParams {
-                corners: self.corners,
-                ..HybridParams::default()
-            }));
-        }
-        if self.topopt {
-            v.push(PlannerSpec::Tom(self.tom.clone()));
-        }
         v
+    }
+
+    /// Whether `kind` is ticked.
+    pub fn selected(&self, kind: PlannerKind) -> bool {
+        self.planners.contains(&kind)
+    }
+
+    /// Ticks or unticks `kind`.
+    pub fn select(&mut self, kind: PlannerKind, on: bool) {
+        if on {
+            self.planners.insert(kind);
+        } else {
+            self.planners.remove(&kind);
+        }
     }
 
     /// A*'s rules with a heuristic: 8-connected, the chosen corner rule.
@@ -143,12 +157,8 @@ impl Settings {
         keep!(subplot);
         keep!(quick);
         keep!(iterations);
-        keep!(astar);
+        keep!(planners);
         keep!(heuristics);
-        keep!(jps);
-        keep!(theta);
-        keep!(hybrid);
-        keep!(topopt);
         keep!(tom.mass);
         out
     }
@@ -157,27 +167,18 @@ impl Settings {
     pub fn select_planners(&mut self, list: &str) -> Result<(), String> {
         let specs = tomstar::compare::parse_planners(list, AStarParams::default(), &self.tom)
             .map_err(|e| e.to_string())?;
-        self.astar = false;
-        self.jps = false;
-        self.theta = false;
-        self.hybrid = false;
-        self.topopt = false;
+        self.planners.clear();
         self.heuristics = [false; 4];
         for s in specs {
+            self.planners.insert(s.kind());
             match s {
                 PlannerSpec::AStar(a) => {
-                    self.astar = true;
                     if let Some(i) = Heuristic::ALL.iter().position(|h| *h == a.heuristic) {
                         self.heuristics[i] = true;
                     }
                 }
-                PlannerSpec::Tom(t) => {
-                    self.topopt = true;
-                    self.tom.mass = t.mass;
-                }
-                PlannerSpec::Jps => self.jps = true,
-                PlannerSpec::Theta => self.theta = true,
-                PlannerSpec::Hybrid(_) => self.hybrid = true,
+                PlannerSpec::Tom(t) => self.tom.mass = t.mass,
+                PlannerSpec::Jps | PlannerSpec::Theta | PlannerSpec::Hybrid(_) => {}
             }
         }
         Ok(())
@@ -201,7 +202,7 @@ mod tests {
         let saved = launched.persisted(&stored, &launched);
         assert!(!saved.quick);
         assert_eq!(saved.iterations, stored.iterations);
-        assert!(saved.astar && !saved.jps && saved.topopt);
+        assert_eq!(saved.planners, STUDY_PAIR.into());
         assert_eq!(saved.heuristics, stored.heuristics);
         assert_eq!(saved.tom.mass, stored.tom.mass);
         // What the user changed during the session is kept, also a setting
@@ -209,12 +210,37 @@ mod tests {
         let mut now = launched.clone();
         now.subplot = false;
         now.quick = false;
-        now.theta = true;
-        now.jps = false;
+        now.select(PlannerKind::Theta, true);
+        now.select(PlannerKind::Jps, false);
         let saved = now.persisted(&stored, &launched);
-        assert!(!saved.subplot && !saved.quick && saved.theta && !saved.jps);
+        assert!(!saved.subplot && !saved.quick);
+        assert!(saved.selected(PlannerKind::Theta) && !saved.selected(PlannerKind::Jps));
         // Without command-line options, everything is the user's.
         let saved = now.persisted(&now, &now);
-        assert_eq!(saved.theta, now.theta);
+        assert_eq!(saved.planners, now.planners);
+    }
+
+    #[test]
+    fn planners_run_in_the_study_order_and_are_stored_by_name() {
+        let mut s = Settings::default();
+        s.select(PlannerKind::Hybrid, true);
+        s.select(PlannerKind::Jps, true);
+        s.heuristics = [true, false, false, true];
+        let kinds: Vec<PlannerKind> = s.planners().iter().map(|p| p.kind()).collect();
+        use PlannerKind::*;
+        assert_eq!(kinds, [AStar, AStar, Jps, Hybrid, Tom]);
+        let json = serde_json::to_string(&s).unwrap_or_default();
+        assert!(
+            json.contains(r#""planners":["astar","tom","jps","hybrid"]"#),
+            "{json}"
+        );
+        let back: Settings = serde_json::from_str(&json).unwrap_or_default();
+        assert_eq!(back.planners, s.planners);
+        // Settings stored before the planner set (a bool per planner) load
+        // with the study's pair, the rest of them kept.
+        let old: Settings = serde_json::from_str(r#"{"astar":false,"jps":true,"iterations":3}"#)
+            .unwrap_or_default();
+        assert_eq!(old.planners, STUDY_PAIR.into());
+        assert_eq!(old.iterations, 3);
     }
 }

@@ -8,6 +8,7 @@ use egui::{Key, Modifiers, Pos2, Vec2};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use tomstar::map::{Cell, Map};
+use tomstar::planner::PlannerKind;
 
 fn harness(app: TomstarApp) -> Harness<'static, TomstarApp> {
     Harness::builder()
@@ -140,7 +141,7 @@ fn shortcuts_in_a_text_field_edit_the_text_and_never_freeze() {
 #[test]
 fn enter_runs_and_esc_cancels_and_the_replay_plays_pauses_and_steps() {
     let mut app = TomstarApp::new(Settings::default());
-    app.settings.topopt = false;
+    app.settings.select(PlannerKind::Tom, false);
     let mut h = harness(app);
     h.run();
     h.key_press(Key::Enter);
@@ -169,7 +170,7 @@ fn enter_runs_and_esc_cancels_and_the_replay_plays_pauses_and_steps() {
 
     // Esc cancels a long run.
     let mut app = quick_app();
-    app.settings.astar = false;
+    app.settings.select(PlannerKind::AStar, false);
     app.doc.editor.replace(Map::random(400, 400, 0.2, 3), true);
     let mut h = harness(app);
     h.run();
@@ -386,7 +387,7 @@ fn go_without_a_goal_is_a_message_not_a_crash() {
 #[test]
 fn editing_during_a_run_keeps_the_gap_against_the_snapshot() {
     let mut app = quick_app();
-    app.settings.topopt = false;
+    app.settings.select(PlannerKind::Tom, false);
     let mut h = harness(app);
     h.run();
     h.get_by_label("Go").click();
@@ -443,7 +444,7 @@ fn file_and_run_shortcuts_work_with_the_focus_in_a_text_field() {
     assert!(h.state().files.is_pending() || h.state().message.is_some());
     // Esc cancels a run from anywhere.
     let mut app = quick_app();
-    app.settings.astar = false;
+    app.settings.select(PlannerKind::AStar, false);
     app.doc.editor.replace(Map::random(400, 400, 0.2, 3), true);
     let mut h = harness(app);
     h.run();
@@ -549,7 +550,7 @@ fn the_hybrid_runs_beside_a_star_over_its_corridor() {
     // The --planners list names it too.
     let mut settings = Settings::default();
     settings.select_planners("octile,hybrid").unwrap();
-    assert!(settings.hybrid && !settings.topopt);
+    assert!(settings.selected(PlannerKind::Hybrid) && !settings.selected(PlannerKind::Tom));
 }
 
 #[test]
@@ -725,7 +726,7 @@ fn far_apart_in_the_menu_follows_the_planners_ticked() {
         [m.find(Cell::Start)[0], m.find(Cell::Goal)[0]]
     };
     let mut app = quick_app();
-    app.settings.topopt = false;
+    app.settings.select(PlannerKind::Tom, false);
     app.doc.editor.replace(map, true);
     let mut h = harness(app);
     h.run();
@@ -753,7 +754,7 @@ fn far_apart_in_the_menu_follows_the_planners_ticked() {
 fn quick_runs_show_their_own_tom_field_and_say_they_kept_no_curves() {
     use super::replay::Layer;
     let mut app = quick_app();
-    app.settings.astar = false;
+    app.settings.select(PlannerKind::AStar, false);
     let mut h = harness(app);
     h.run();
     h.get_by_label("Go").click();
@@ -816,8 +817,8 @@ fn far_apart_keeps_the_stopovers() {
 #[test]
 fn theta_stars_gap_is_labelled_by_what_it_is_against() {
     let mut app = quick_app();
-    app.settings.topopt = false;
-    app.settings.theta = true;
+    app.settings.select(PlannerKind::Tom, false);
+    app.settings.select(PlannerKind::Theta, true);
     let mut h = harness(app);
     h.run();
     h.get_by_label("Go").click();

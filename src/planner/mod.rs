@@ -243,7 +243,7 @@ pub struct Segment {
 }
 
 /// Which planner produced a result; serialised as the JSON `planner` string.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum PlannerKind {
     /// A* and its zero-heuristic case, Dijkstra.
     #[serde(rename = "astar")]

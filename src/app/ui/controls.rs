@@ -13,6 +13,7 @@ use crate::app::ui::dialogs::Dialog;
 use crate::app::ui::menu::refine_dialog;
 use egui::Color32;
 use tomstar::map::{Cell, Map};
+use tomstar::planner::PlannerKind;
 use tomstar::planner::grid::Corners;
 use tomstar::planner::heuristic::Heuristic;
 use tomstar::planner::tom::MassMode;
@@ -99,8 +100,14 @@ pub fn ui(
         .on_hover_text("Plan through the stopovers (the Stop brush places them)");
     ui.separator();
     ui.heading("Planners");
-    ui.checkbox(&mut settings.astar, "A*");
-    ui.add_enabled_ui(settings.astar, |ui| {
+    planner(
+        ui,
+        settings,
+        PlannerKind::AStar,
+        "A*",
+        "The A* family's search on the grid: one run per ticked heuristic",
+    );
+    ui.add_enabled_ui(settings.selected(PlannerKind::AStar), |ui| {
         ui.indent("heuristics", |ui| {
             let tips = [
                 "No heuristic: Dijkstra's algorithm, optimal",
@@ -123,23 +130,39 @@ pub fn ui(
             });
         });
     });
-    ui.checkbox(&mut settings.jps, "JPS").on_hover_text(
+    planner(
+        ui,
+        settings,
+        PlannerKind::Jps,
+        "JPS",
         "Jump Point Search: A*'s optimal length, jumping over straight runs; \
          8-connected without corner cutting whatever the corners setting",
     );
-    ui.checkbox(&mut settings.theta, "Theta*").on_hover_text(
+    planner(
+        ui,
+        settings,
+        PlannerKind::Theta,
+        "Theta*",
         "Lazy Theta*: any-angle paths of straight segments between cell centres, \
          never longer than the no-cut 8-connected optimum",
     );
-    ui.checkbox(&mut settings.hybrid, "Hybrid").on_hover_text(
+    planner(
+        ui,
+        settings,
+        PlannerKind::Hybrid,
+        "Hybrid",
         "Hybrid TOM->A*: a short TOM run marks a corridor (drawn light green), A* searches it, \
          widening it and finally the whole map when it holds no path; complete, not always optimal; \
          A*'s corner rule",
     );
-    ui.checkbox(&mut settings.topopt, "TopOpt").on_hover_text(
+    planner(
+        ui,
+        settings,
+        PlannerKind::Tom,
+        "TopOpt",
         "The Topology Optimization Method: a heat-conduction layout whose material forms the path",
     );
-    ui.add_enabled_ui(settings.topopt, |ui| {
+    ui.add_enabled_ui(settings.selected(PlannerKind::Tom), |ui| {
         ui.indent("tom", |ui| {
             let t = &mut settings.tom;
             ui.horizontal(|ui| {
@@ -187,6 +210,14 @@ pub fn ui(
 
 /// The robot: clearance (hard) and inflation (soft), the map's own settings
 /// (kept by Save; each change is one undo step).
+/// A planner's checkbox: ticks `kind` in the settings' planner set.
+fn planner(ui: &mut egui::Ui, settings: &mut Settings, kind: PlannerKind, label: &str, tip: &str) {
+    let mut on = settings.selected(kind);
+    if ui.checkbox(&mut on, label).on_hover_text(tip).changed() {
+        settings.select(kind, on);
+    }
+}
+
 fn robot(ui: &mut egui::Ui, map: &Map, actions: &mut Vec<Action>) {
     let t = map.terrain();
     let mut clearance = t.clearance;
