@@ -28,85 +28,39 @@ use super::grid::{Grid, Moves};
 use super::heuristic::Heuristic;
 use super::leg::Leg;
 use super::open::{Entry, OpenSet};
-use super::record::ExpansionLog;
 pub use super::record::SearchRecord;
 pub use super::search::Step;
 use super::search::{Expand, Family};
 use crate::map::Pos;
 
-use super::memory::{self, NO_PARENT, Node};
+use super::memory::{self, Memory, NO_PARENT, Node};
 /// The marks of a cell in the search memory (defined with it).
 pub use super::memory::{CLOSED, OPEN, UNSEEN};
 
-/// Reusable search memory for one grid size.
+/// Reusable search memory for one grid size: the family's [`Memory`] (it
+/// derefs to it: `state.expanded`, `state.marks()`) and A*'s open set.
 #[derive(Default)]
 pub struct SearchState {
-    nodes: Vec<Node>,
-    touched: Vec<u32>,
+    memory: Memory,
     heap: OpenSet,
     stack: Vec<u32>,
     current_f: u64,
-    /// Nodes expanded (moved to the closed set) in the current run.
-    pub expanded: u64,
-    /// Nodes generated (pushed onto the open set) in the current run.
-    pub generated: u64,
-    /// The expansions recorded for replay (`touched` lists the cells in the
-    /// order they were first generated).
-    log: ExpansionLog,
 }
 
-impl SearchState {
-    /// Readies this memory for searches on a grid of `cells` cells, its node
-    /// array resized in blocks with `cancelled` asked between them (16
-    /// million cells: 266 MB, 0.2 s); `false` when it said stop.
-    pub fn ready(&mut self, cells: usize, cancelled: &dyn Fn() -> bool) -> bool {
-        memory::reset_cancellable(&mut self.nodes, &mut self.touched, cells, cancelled)
-    }
+memory::derefs_to_memory!(SearchState);
 
+impl SearchState {
     fn prepare(&mut self, cells: usize) {
-        memory::reset(&mut self.nodes, &mut self.touched, cells);
+        self.memory.prepare(cells, false);
         self.stack.clear();
         self.current_f = 0;
-        self.expanded = 0;
-        self.generated = 0;
-        // Recording is asked for per search, by the observer of `Search::run`.
-        self.log.start(0, false);
     }
 
-    /// The record of the current search (empty unless recording was on).
+    /// The record of the current search (empty unless recording was on):
+    /// `touched` lists the cells in the order they were first generated.
     pub fn record(&self) -> SearchRecord<'_> {
-        self.log.record(&self.touched, &[], self.expanded)
-    }
-
-    /// The mark of one cell: [`UNSEEN`], [`OPEN`] or [`CLOSED`].
-    pub fn mark(&self, cell: usize) -> u8 {
-        self.nodes.get(cell).map_or(UNSEEN, |n| n.mark)
-    }
-
-    /// Writes the mark of every cell into `out` (for drawing snapshots).
-    pub fn marks_into(&self, out: &mut Vec<u8>) {
-        out.clear();
-        out.extend(self.nodes.iter().map(|n| n.mark));
-    }
-
-    /// The marks of every cell, as a new vector.
-    pub fn marks(&self) -> Vec<u8> {
-        let mut v = Vec::new();
-        self.marks_into(&mut v);
-        v
-    }
-
-    /// The cells the current run closed (expanded), in no particular order.
-    pub fn closed(&self) -> impl Iterator<Item = usize> + '_ {
-        self.touched
-            .iter()
-            .map(|&i| i as usize)
-            .filter(|&i| self.nodes[i].mark == CLOSED)
-    }
-
-    /// Cost from the start to a cell found so far (infinite if unseen).
-    pub fn g(&self, cell: usize) -> f64 {
-        self.nodes.get(cell).map_or(f64::INFINITY, |n| n.g)
+        let m = &self.memory;
+        m.log.record(&m.touched, &[], m.expanded)
     }
 }
 
@@ -202,9 +156,9 @@ impl<'a> Search<'a> {
         };
         let h = s.h(start);
         let st = &mut s.state;
-        st.nodes[start].g = 0.0;
-        st.nodes[start].mark = OPEN;
-        st.touched.push(start as u32);
+        st.memory.nodes[start].g = 0.0;
+        st.memory.nodes[start].mark = OPEN;
+        st.memory.touched.push(start as u32);
         // Buckets 1/16 of the cheapest step wide. On uniform ground a push
         // rises at most two diagonal steps above the last pop; over costs the
         // dearest step is unknown here: the ring takes its largest size, and
@@ -217,7 +171,7 @@ impl<'a> Search<'a> {
         };
         st.heap.reset(h, unit / 16.0, span);
         st.heap.push(Entry::new(h, 0.0, start));
-        st.generated = 1;
+        st.memory.generated = 1;
         s
     }
 
@@ -256,7 +210,7 @@ impl<'a> Search<'a> {
             let cell = match self.state.stack.pop() {
                 Some(c) => c as usize,
                 None => {
-                    let nodes = &self.state.nodes;
+                    let nodes = &self.state.memory.nodes;
                     let popped = self
                         .state
                         .heap
@@ -274,18 +228,18 @@ impl<'a> Search<'a> {
             };
             // Lazy deletion: a cheaper push of the same cell has a smaller f
             // (same h), so it was popped first and closed the cell.
-            if self.state.nodes[cell].mark == CLOSED {
+            if self.state.memory.nodes[cell].mark == CLOSED {
                 continue;
             }
-            self.state.nodes[cell].mark = CLOSED;
-            self.state.expanded += 1;
+            self.state.memory.nodes[cell].mark = CLOSED;
+            self.state.memory.expanded += 1;
             if cell == self.goal {
                 let st = &mut *self.state;
-                st.log.expansion(cell, st.touched.len(), 0);
+                st.memory.log.expansion(cell, st.memory.touched.len(), 0);
                 self.done = Some(Step::Found);
                 return Step::Found;
             }
-            let g = self.state.nodes[cell].g;
+            let g = self.state.memory.nodes[cell].g;
             let (passable, moves) = (self.passable, self.moves);
             let (heuristic, goal_rc, use_stack) = (self.heuristic, self.goal_rc, self.use_stack);
             let (costs, least, here): (&[f32], f64, f64) = match self.costs {
@@ -302,7 +256,7 @@ impl<'a> Search<'a> {
                 count += 1;
             });
             for &(n, nr, nc, length) in &next[..count] {
-                let node = &mut st.nodes[n];
+                let node = &mut st.memory.nodes[n];
                 if node.mark == CLOSED {
                     continue;
                 }
@@ -314,14 +268,14 @@ impl<'a> Search<'a> {
                 };
                 if ng < node.g {
                     if node.mark == UNSEEN {
-                        st.touched.push(n as u32);
+                        st.memory.touched.push(n as u32);
                     }
                     *node = Node {
                         g: ng,
                         parent: cell as u32,
                         mark: OPEN,
                     };
-                    st.generated += 1;
+                    st.memory.generated += 1;
                     let h = heuristic.estimate(nr.abs_diff(goal_rc.0), nc.abs_diff(goal_rc.1));
                     let f = if COSTED { ng + least * h } else { ng + h };
                     if use_stack && f.to_bits() <= st.current_f {
@@ -331,7 +285,7 @@ impl<'a> Search<'a> {
                     }
                 }
             }
-            st.log.expansion(cell, st.touched.len(), 0);
+            st.memory.log.expansion(cell, st.memory.touched.len(), 0);
             return Step::Expanded(cell);
         }
     }
@@ -371,12 +325,12 @@ impl<'a> Search<'a> {
         }
         let mut path = vec![self.goal];
         let mut c = self.goal;
-        while self.state.nodes[c].parent != NO_PARENT {
-            c = self.state.nodes[c].parent as usize;
+        while self.state.memory.nodes[c].parent != NO_PARENT {
+            c = self.state.memory.nodes[c].parent as usize;
             path.push(c);
         }
         path.reverse();
-        Some((path, self.state.nodes[self.goal].g))
+        Some((path, self.state.memory.nodes[self.goal].g))
     }
 }
 
@@ -394,16 +348,12 @@ impl Expand for Search<'_> {
         }
     }
 
-    fn expanded(&self) -> u64 {
-        self.state.expanded
+    fn memory(&self) -> &Memory {
+        self.state
     }
 
-    fn generated(&self) -> u64 {
-        self.state.generated
-    }
-
-    fn record_limit(&mut self, limit: usize) {
-        self.state.log.set_limit(limit);
+    fn memory_mut(&mut self) -> &mut Memory {
+        self.state
     }
 
     fn record(&self) -> SearchRecord<'_> {

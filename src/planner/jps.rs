@@ -45,7 +45,7 @@ use super::grid::Grid;
 use super::grid::SQRT2;
 use super::leg::Leg;
 use super::open::Entry;
-use super::record::{ExpansionLog, SearchRecord};
+use super::record::SearchRecord;
 pub use super::search::Step;
 use super::search::{Expand, Family};
 use crate::map::Pos;
@@ -55,52 +55,50 @@ use std::collections::BinaryHeap;
 /// A cell a jump scanned over without stopping (recorded only when traced).
 pub const SCANNED: u8 = 3;
 
-use super::memory::{self, NO_PARENT, Node};
+use super::memory::{self, Memory, NO_PARENT, Node};
 
-/// Reusable search memory for one grid size: only the cells a run touched are
-/// reset by the next run.
+/// Reusable search memory for one grid size: the family's [`Memory`] (it
+/// derefs to it) and JPS's open set and traces. Only the cells a run touched
+/// are reset by the next run.
 #[derive(Default)]
 pub struct JpsState {
-    nodes: Vec<Node>,
-    touched: Vec<u32>,
+    memory: Memory,
     /// A plain binary heap, not A*'s bucketed [`super::open::OpenSet`]: jumps
     /// land far beyond its ring, and it cost JPS 4-14 % more instructions
     /// (callgrind, `scen` on den520d and maze-128).
     heap: BinaryHeap<Reverse<Entry>>,
-    /// Jump points expanded (closed) in the current run.
-    pub expanded: u64,
-    /// Jump points pushed onto the open set in the current run.
-    pub generated: u64,
     /// Cells the jumps stepped over in the current run (each time it was scanned).
     pub scanned: u64,
     trace: bool,
-    /// The expansions recorded for replay (traced runs).
-    log: ExpansionLog,
     /// Jump points in the order they were first put on the open set (traced runs).
     generated_order: Vec<u32>,
     /// Cells in the order a jump first scanned them (traced runs).
     scanned_order: Vec<u32>,
 }
 
+memory::derefs_to_memory!(JpsState);
+
 impl JpsState {
     fn prepare(&mut self, cells: usize, trace: bool) {
-        memory::reset(&mut self.nodes, &mut self.touched, cells);
+        self.memory.prepare(cells, true);
         self.heap.clear();
-        self.expanded = 0;
-        self.generated = 0;
         self.scanned = 0;
         self.trace = trace;
-        self.log.start(0, true);
         self.generated_order.clear();
         self.scanned_order.clear();
     }
 
     /// What a recorded run did, in order (empty unless it was traced and
     /// recorded): the jump points as A*'s record has its cells, and the cells
-    /// the jumps scanned, in the order they were first scanned.
+    /// the jumps scanned, in the order they were first scanned. The marks
+    /// ([`Memory::mark`]) tell jump points ([`OPEN`], [`CLOSED`]) from
+    /// scanned cells ([`SCANNED`], traced runs only).
     pub fn record(&self) -> SearchRecord<'_> {
-        self.log
-            .record(&self.generated_order, &self.scanned_order, self.expanded)
+        self.memory.log.record(
+            &self.generated_order,
+            &self.scanned_order,
+            self.memory.expanded,
+        )
     }
 
     /// Notes an expansion in the record (traced runs, up to the limit).
@@ -108,41 +106,18 @@ impl JpsState {
     fn record_expansion(&mut self, cell: usize) {
         if self.trace {
             let (g, s) = (self.generated_order.len(), self.scanned_order.len());
-            self.log.expansion(cell, g, s);
+            self.memory.log.expansion(cell, g, s);
         }
     }
 
     /// Marks a passable cell as scanned over, if nothing marked it before.
     #[inline(always)]
     fn mark_scanned(&mut self, cell: usize) {
-        if self.nodes[cell].mark == UNSEEN {
-            self.touched.push(cell as u32);
-            self.nodes[cell].mark = SCANNED;
+        let m = &mut self.memory;
+        if m.nodes[cell].mark == UNSEEN {
+            m.touched.push(cell as u32);
+            m.nodes[cell].mark = SCANNED;
             self.scanned_order.push(cell as u32);
-        }
-    }
-
-    /// The mark of one cell: [`UNSEEN`], [`OPEN`] or [`CLOSED`] for jump
-    /// points, [`SCANNED`] for cells a jump passed over (traced runs only).
-    pub fn mark(&self, cell: usize) -> u8 {
-        self.nodes.get(cell).map_or(UNSEEN, |n| n.mark)
-    }
-
-    /// Writes the mark of every cell into `out` (for drawing snapshots).
-    pub fn marks_into(&self, out: &mut Vec<u8>) {
-        out.clear();
-        out.extend(self.nodes.iter().map(|n| n.mark));
-    }
-
-    /// Cost from the start to a jump point found so far (infinite if unseen).
-    pub fn g(&self, cell: usize) -> f64 {
-        self.nodes.get(cell).map_or(f64::INFINITY, |n| n.g)
-    }
-
-    #[inline(always)]
-    fn touch(&mut self, cell: usize) {
-        if self.nodes[cell].mark == UNSEEN {
-            self.touched.push(cell as u32);
         }
     }
 }
@@ -190,14 +165,14 @@ impl<'a> JpsSearch<'a> {
         }
         let h = s.h(start / cols, start % cols);
         let st = &mut s.state;
-        st.touched.push(start as u32);
-        st.nodes[start] = Node {
+        st.memory.touched.push(start as u32);
+        st.memory.nodes[start] = Node {
             g: 0.0,
             parent: NO_PARENT,
             mark: OPEN,
         };
         st.heap.push(Reverse(Entry::new(h, 0.0, start)));
-        st.generated = 1;
+        st.memory.generated = 1;
         if trace {
             st.generated_order.push(start as u32);
         }
@@ -323,7 +298,7 @@ impl<'a> JpsSearch<'a> {
         let ng = g + octile(jr.abs_diff(r), jc.abs_diff(c));
         let h = self.h(jr, jc);
         let st = &mut *self.state;
-        let node = st.nodes[cell];
+        let node = st.memory.nodes[cell];
         if node.mark == CLOSED || ng >= node.g {
             return;
         }
@@ -331,12 +306,12 @@ impl<'a> JpsSearch<'a> {
         if st.trace && node.mark != OPEN {
             st.generated_order.push(cell as u32);
         }
-        st.nodes[cell] = Node {
+        st.memory.nodes[cell] = Node {
             g: ng,
             parent: from as u32,
             mark: OPEN,
         };
-        st.generated += 1;
+        st.memory.generated += 1;
         st.heap.push(Reverse(Entry::new(ng + h, ng, cell)));
     }
 
@@ -351,12 +326,12 @@ impl<'a> JpsSearch<'a> {
                 return Step::Exhausted;
             };
             // Lazy deletion: a cheaper push of the same cell was closed first.
-            if self.state.nodes[e.cell()].mark != CLOSED {
+            if self.state.memory.nodes[e.cell()].mark != CLOSED {
                 break e.cell();
             }
         };
-        self.state.nodes[cell].mark = CLOSED;
-        self.state.expanded += 1;
+        self.state.memory.nodes[cell].mark = CLOSED;
+        self.state.memory.expanded += 1;
         if cell == self.goal {
             self.state.record_expansion(cell);
             self.done = Some(Step::Found);
@@ -364,7 +339,7 @@ impl<'a> JpsSearch<'a> {
         }
         let cols = self.grid.cols();
         let (r, c) = (cell / cols, cell % cols);
-        let node = self.state.nodes[cell];
+        let node = self.state.memory.nodes[cell];
         let g = node.g;
         let (ri, ci) = (r as isize, c as isize);
         if node.parent == NO_PARENT {
@@ -430,7 +405,7 @@ impl<'a> JpsSearch<'a> {
         let mut points = vec![self.goal];
         let mut c = self.goal;
         while c != self.start {
-            c = self.state.nodes[c].parent as usize;
+            c = self.state.memory.nodes[c].parent as usize;
             points.push(c);
         }
         points.reverse();
@@ -460,7 +435,7 @@ impl<'a> JpsSearch<'a> {
                 cells.push((r * cols as isize + c) as usize);
             }
         }
-        Some((cells, self.state.nodes[self.goal].g))
+        Some((cells, self.state.memory.nodes[self.goal].g))
     }
 }
 
@@ -493,16 +468,12 @@ impl Expand for JpsSearch<'_> {
         JpsSearch::step(self)
     }
 
-    fn expanded(&self) -> u64 {
-        self.state.expanded
+    fn memory(&self) -> &Memory {
+        self.state
     }
 
-    fn generated(&self) -> u64 {
-        self.state.generated
-    }
-
-    fn record_limit(&mut self, limit: usize) {
-        self.state.log.set_limit(limit);
+    fn memory_mut(&mut self) -> &mut Memory {
+        self.state
     }
 
     fn record(&self) -> SearchRecord<'_> {

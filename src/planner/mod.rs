@@ -47,7 +47,7 @@ pub mod jps;
 pub mod leg;
 pub mod legs;
 pub mod los;
-mod memory;
+pub mod memory;
 pub mod open;
 pub mod options;
 pub mod record;

@@ -30,6 +30,7 @@
 use super::grid::Grid;
 use super::heuristic::Heuristic;
 use super::leg::{Leg, LegOutcome, LegPlanner};
+use super::memory::Memory;
 use super::record::SearchRecord;
 use super::{Observer, PlanError, PlanResult, PlannerKind};
 use crate::map::{Pos, Problem};
@@ -81,14 +82,26 @@ pub trait Expand {
         }
     }
 
+    /// The search's memory: its nodes, counters and expansion log.
+    fn memory(&self) -> &Memory;
+
+    /// The same, to change.
+    fn memory_mut(&mut self) -> &mut Memory;
+
     /// Nodes expanded so far.
-    fn expanded(&self) -> u64;
+    fn expanded(&self) -> u64 {
+        self.memory().expanded
+    }
 
     /// Nodes put on the open set so far.
-    fn generated(&self) -> u64;
+    fn generated(&self) -> u64 {
+        self.memory().generated
+    }
 
     /// Records up to `limit` expansions from now on (0: none), for a replay.
-    fn record_limit(&mut self, limit: usize);
+    fn record_limit(&mut self, limit: usize) {
+        self.memory_mut().log.set_limit(limit);
+    }
 
     /// What the search did, in order (empty unless recorded).
     fn record(&self) -> SearchRecord<'_>;

@@ -34,50 +34,36 @@ use super::grid::SQRT2;
 use super::leg::Leg;
 use super::los::distance;
 use super::open::{Entry, OpenSet};
-use super::record::{ExpansionLog, SearchRecord};
+use super::record::SearchRecord;
 use super::search::{Expand, Family, Step};
 use crate::map::Pos;
 
-use super::memory::{self, Node};
+use super::memory::{self, Memory, Node};
 
-/// Reusable search memory: only the cells a run touched are reset by the next.
+/// Reusable search memory: the family's [`Memory`] (it derefs to it) and
+/// Theta*'s open set; only the cells a run touched are reset by the next.
 #[derive(Default)]
 pub struct ThetaState {
-    nodes: Vec<Node>,
-    touched: Vec<u32>,
+    memory: Memory,
     heap: OpenSet,
-    /// Nodes expanded in the current run.
-    pub expanded: u64,
-    /// Nodes pushed onto the open set (including re-pushes after a failed check).
-    pub generated: u64,
     /// Line-of-sight checks made.
     pub los_checks: u64,
-    /// The expansions recorded for replay (`touched` lists the cells in the
-    /// order they were first generated).
-    log: ExpansionLog,
 }
 
+memory::derefs_to_memory!(ThetaState);
+
 impl ThetaState {
-    /// The mark of one cell: [`UNSEEN`], [`OPEN`] or [`CLOSED`].
-    pub fn mark(&self, cell: usize) -> u8 {
-        self.nodes.get(cell).map_or(UNSEEN, |n| n.mark)
-    }
-
-    /// Writes the mark of every cell into `out` (for drawing).
-    pub fn marks_into(&self, out: &mut Vec<u8>) {
-        out.clear();
-        out.extend(self.nodes.iter().map(|n| n.mark));
-    }
-
     /// What a recorded run did, in order (as A*'s record: expansions, and
     /// the cells in the order they were first generated).
     pub fn record(&self) -> SearchRecord<'_> {
-        self.log.record(&self.touched, &[], self.expanded)
+        let m = &self.memory;
+        m.log.record(&m.touched, &[], m.expanded)
     }
 
     #[inline(always)]
     fn record_expansion(&mut self, cell: usize) {
-        self.log.expansion(cell, self.touched.len(), 0);
+        let m = &mut self.memory;
+        m.log.expansion(cell, m.touched.len(), 0);
     }
 }
 
@@ -115,10 +101,7 @@ impl<'a> ThetaSearch<'a> {
         goal: Pos,
     ) -> ThetaSearch<'a> {
         let (rows, cols) = (grid.rows(), grid.cols());
-        memory::reset(&mut state.nodes, &mut state.touched, rows * cols);
-        state.log.start(0, false);
-        state.expanded = 0;
-        state.generated = 0;
+        state.memory.prepare(rows * cols, false);
         state.los_checks = 0;
         let inside = |p: Pos| p.0 < rows && p.1 < cols;
         let index = |p: Pos| p.0 * cols + p.1;
@@ -140,17 +123,17 @@ impl<'a> ThetaSearch<'a> {
         }
         let (s, h) = (search.start, distance(start, goal));
         let state = &mut *search.state;
-        state.nodes[s] = Node {
+        state.memory.nodes[s] = Node {
             g: 0.0,
             parent: s as u32,
             mark: OPEN,
         };
-        state.touched.push(s as u32);
+        state.memory.touched.push(s as u32);
         state
             .heap
             .reset(h, 1.0 / 16.0, 2.0 * std::f64::consts::SQRT_2);
         state.heap.push(Entry::new(h, 0.0, s));
-        state.generated = 1;
+        state.memory.generated = 1;
         search
     }
 
@@ -166,7 +149,7 @@ impl<'a> ThetaSearch<'a> {
         let state = &mut *self.state;
         while let Some(e) = state.heap.pop() {
             let cell = e.cell();
-            let node = state.nodes[cell];
+            let node = state.memory.nodes[cell];
             let p = pos(cell);
             // Skip closed nodes and entries whose key is no longer the node's own
             // (its cost went down, or up after a failed check).
@@ -182,7 +165,7 @@ impl<'a> ThetaSearch<'a> {
                 // becomes the parent, and the node waits for its corrected key.
                 let mut best = (f64::INFINITY, u32::MAX);
                 grid_steps(grid, p, |n, _, cost| {
-                    let nn = state.nodes[n];
+                    let nn = state.memory.nodes[n];
                     if nn.mark == CLOSED && nn.g + cost < best.0 {
                         best = (nn.g + cost, n as u32);
                     }
@@ -191,14 +174,14 @@ impl<'a> ThetaSearch<'a> {
                     // Unreachable: a generated node always has an expanded neighbour.
                     continue;
                 }
-                state.nodes[cell].g = best.0;
-                state.nodes[cell].parent = best.1;
+                state.memory.nodes[cell].g = best.0;
+                state.memory.nodes[cell].parent = best.1;
                 state.heap.push(Entry::new(best.0 + h(p), best.0, cell));
-                state.generated += 1;
+                state.memory.generated += 1;
                 continue;
             }
-            state.nodes[cell].mark = CLOSED;
-            state.expanded += 1;
+            state.memory.nodes[cell].mark = CLOSED;
+            state.memory.expanded += 1;
             if cell == self.goal {
                 state.record_expansion(cell);
                 self.done = Some(Step::Found);
@@ -206,7 +189,7 @@ impl<'a> ThetaSearch<'a> {
             }
             // Every neighbour is offered the parent's straight line; the check
             // waits until it is expanded.
-            let (pg, pp) = (state.nodes[parent].g, pos(parent));
+            let (pg, pp) = (state.memory.nodes[parent].g, pos(parent));
             // The legal steps into a buffer first, then one loop over them (as A*).
             let mut next = [(0usize, (0usize, 0usize)); 8];
             let mut count = 0;
@@ -215,7 +198,7 @@ impl<'a> ThetaSearch<'a> {
                 count += 1;
             });
             for &(n, np) in &next[..count] {
-                let nn = state.nodes[n];
+                let nn = state.memory.nodes[n];
                 if nn.mark == CLOSED {
                     continue;
                 }
@@ -228,14 +211,14 @@ impl<'a> ThetaSearch<'a> {
                 let ng = pg + distance(pp, np);
                 if ng < nn.g {
                     if nn.mark == UNSEEN {
-                        state.touched.push(n as u32);
+                        state.memory.touched.push(n as u32);
                     }
-                    state.nodes[n] = Node {
+                    state.memory.nodes[n] = Node {
                         g: ng,
                         parent: parent as u32,
                         mark: OPEN,
                     };
-                    state.generated += 1;
+                    state.memory.generated += 1;
                     state.heap.push(Entry::new(ng + h(np), ng, n));
                 }
             }
@@ -267,11 +250,11 @@ impl<'a> ThetaSearch<'a> {
         let mut points = vec![self.goal_pos];
         let mut c = self.goal;
         while c != self.start {
-            c = self.state.nodes[c].parent as usize;
+            c = self.state.memory.nodes[c].parent as usize;
             points.push(pos(c));
         }
         points.reverse();
-        Some((points, self.state.nodes[self.goal].g))
+        Some((points, self.state.memory.nodes[self.goal].g))
     }
 }
 
@@ -280,16 +263,12 @@ impl Expand for ThetaSearch<'_> {
         ThetaSearch::step(self)
     }
 
-    fn expanded(&self) -> u64 {
-        self.state.expanded
+    fn memory(&self) -> &Memory {
+        self.state
     }
 
-    fn generated(&self) -> u64 {
-        self.state.generated
-    }
-
-    fn record_limit(&mut self, limit: usize) {
-        self.state.log.set_limit(limit);
+    fn memory_mut(&mut self) -> &mut Memory {
+        self.state
     }
 
     fn record(&self) -> SearchRecord<'_> {
