@@ -23,17 +23,24 @@
 //!
 //! 1. Write it in its own file under `planner/` with one clear public function
 //!    for a single start-goal search on a [`grid::Grid`].
-//! 2. Implement [`legs::LegPlanner`] for a small struct holding its settings
-//!    and counters: `plan_leg` plans one leg, `complete` says whether it finds
-//!    every existing path, `finish` adds its own numbers to the result. The
-//!    driver ([`legs::drive`]) does the rest: visiting order of the stops,
-//!    joining legs, failure wording, timing, the result.
+//! 2. A search of the A* family (a steppable best-first search) implements
+//!    [`search::Expand`] (its step, its memory, its path) and
+//!    [`search::Family`] (how a leg starts it, its thread's kept memory);
+//!    [`search::SearchLegs`] is then its leg planner, observed, cancelled and
+//!    counted like A*'s. Any other planner implements [`legs::LegPlanner`]
+//!    for a small struct holding its settings and counters: `plan_leg` plans
+//!    one leg, `complete` says whether it finds every existing path, `finish`
+//!    adds its own numbers to the result. The driver ([`legs::drive`]) does
+//!    the rest: visiting order of the stops, joining legs, failure wording,
+//!    timing, the result.
 //! 3. Add a variant to [`PlannerKind`] (its serde name is the JSON `planner`
 //!    string) and to [`PlannerSpec`], and one arm in [`plan`] that builds the
 //!    [`grid::Grid`] with the planner's rules and calls [`legs::drive`].
 //! 4. Give it a name in `compare::parse_planner` and the CLI's planner list;
 //!    the tests in `tests/suite/cases.rs` check every planner against an independent
-//!    Dijkstra and [`check::check_path`].
+//!    Dijkstra and [`check::check_path`]. The editor keeps its choice as
+//!    a set of [`PlannerKind`]: a planner needs a checkbox there
+//!    (`app/ui/controls.rs`) and a place in its run order (`app/settings.rs`).
 
 pub mod astar;
 pub mod bitgrid;
