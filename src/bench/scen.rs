@@ -7,6 +7,7 @@ use crate::planner::bitgrid::BitGrid;
 use crate::planner::grid::{Connectivity, Corners, Grid};
 use crate::planner::heuristic::Heuristic;
 use crate::planner::jps::{JpsSearch, JpsState};
+use crate::planner::jumps::JumpTable;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -203,7 +204,15 @@ impl ScenSummary {
 struct Prepared {
     name: String,
     grid: Grid,
-    bits: Option<BitGrid>,
+    /// JPS's reading of the map: the jump table (made once, read by every
+    /// problem), or the bit planes on a map too wide for it.
+    jumps: Option<Jumper>,
+}
+
+/// Where JPS's jumps on a prepared map stop.
+enum Jumper {
+    Table(JumpTable),
+    Planes(BitGrid),
 }
 
 /// Per-thread search memory.
@@ -261,13 +270,18 @@ pub fn run_scen(
                     Connectivity::Eight,
                     Corners::NoCut,
                 );
-                let bits = (options.planner == ScenPlanner::Jps)
-                    .then(|| BitGrid::new(map.rows(), map.cols(), grid.passable()));
+                let jumps = (options.planner == ScenPlanner::Jps).then(|| {
+                    let bits = BitGrid::new(map.rows(), map.cols(), grid.passable());
+                    match JumpTable::new(bits) {
+                        Ok(table) => Jumper::Table(table),
+                        Err(bits) => Jumper::Planes(*bits),
+                    }
+                });
                 summary.precompute_s += t.elapsed().as_secs_f64();
                 maps.push(Prepared {
                     name: p.map.clone(),
                     grid,
-                    bits,
+                    jumps,
                 });
                 maps.len() - 1
             }
@@ -305,14 +319,18 @@ pub fn run_scen(
         // Both ends were checked passable above.
         let (got, expanded) = {
             let (s, g) = (m.grid.index(p.start), m.grid.index(p.goal));
-            if let Some(bits) = &m.bits {
+            if let Some(Jumper::Table(table)) = &m.jumps {
+                let mut search = JpsSearch::new(table, &mut memory.jps, s, g, false);
+                search.finish();
+                (search.length(), search.state().expanded)
+            } else if let Some(Jumper::Planes(bits)) = &m.jumps {
                 let mut search = JpsSearch::new(bits, &mut memory.jps, s, g, false);
                 search.finish();
-                (search.path().map(|(_, l)| l), search.state().expanded)
+                (search.length(), search.state().expanded)
             } else {
                 let mut search = m.grid.search(&mut memory.astar, s, g, Heuristic::Octile);
                 search.finish();
-                (search.path().map(|(_, l)| l), search.state().expanded)
+                (search.cost(), search.state().expanded)
             }
         };
         Solved {

@@ -317,6 +317,12 @@ impl<'a> Search<'a> {
         self.state
     }
 
+    /// The cost of the path (its length on uniform ground) once the goal has
+    /// been found, without building the path (a scenario checks lengths only).
+    pub fn cost(&self) -> Option<f64> {
+        (self.done == Some(Step::Found)).then(|| self.state.memory.nodes[self.goal].g)
+    }
+
     /// The path (start first) and its cost (its length on uniform ground),
     /// once the goal has been found.
     pub fn path(&self) -> Option<(Vec<usize>, f64)> {

@@ -43,6 +43,7 @@ use super::astar::{CLOSED, OPEN, UNSEEN};
 use super::bitgrid::{BitGrid, EAST, NORTH, SOUTH, WEST};
 use super::grid::Grid;
 use super::grid::SQRT2;
+use super::jumps::Jumps;
 use super::leg::Leg;
 use super::open::Entry;
 use super::record::SearchRecord;
@@ -123,7 +124,9 @@ impl JpsState {
 }
 
 /// One JPS search, steppable one jump point at a time.
-pub struct JpsSearch<'a> {
+pub struct JpsSearch<'a, J: Jumps = BitGrid> {
+    /// Where the jumps stop: scanned on the bit planes, or looked up.
+    jumps: &'a J,
     grid: &'a BitGrid,
     state: &'a mut JpsState,
     start: usize,
@@ -138,20 +141,22 @@ fn octile(dr: usize, dc: usize) -> f64 {
     (hi - lo) as f64 + SQRT2 * lo as f64
 }
 
-impl<'a> JpsSearch<'a> {
+impl<'a, J: Jumps> JpsSearch<'a, J> {
     /// Starts a search from cell `start` to cell `goal` (row-major indices).
     /// With `trace`, the cells the jumps scan are marked [`SCANNED`] (slower;
     /// for drawing).
     pub fn new(
-        grid: &'a BitGrid,
+        jumps: &'a J,
         state: &'a mut JpsState,
         start: usize,
         goal: usize,
         trace: bool,
-    ) -> JpsSearch<'a> {
+    ) -> JpsSearch<'a, J> {
+        let grid = jumps.bits();
         let cols = grid.cols().max(1);
         state.prepare(grid.rows() * grid.cols(), trace);
         let mut s = JpsSearch {
+            jumps,
             grid,
             state,
             start,
@@ -206,7 +211,7 @@ impl<'a> JpsSearch<'a> {
     /// the goal) it reaches, if any.
     #[inline(always)]
     fn jump_straight(&mut self, r: usize, c: usize, dir: usize) -> Option<(usize, usize)> {
-        let (q, jump_point) = self.grid.scan(r, c, dir);
+        let (q, jump_point) = self.jumps.straight(r, c, dir);
         let (gr, gc) = (self.goal_rc.0 as isize, self.goal_rc.1 as isize);
         let (ri, ci) = (r as isize, c as isize);
         let horizontal = dir == EAST || dir == WEST;
@@ -249,15 +254,13 @@ impl<'a> JpsSearch<'a> {
             if dc > 0 { EAST } else { WEST },
             if dr > 0 { SOUTH } else { NORTH },
         );
-        let (mut dr_at, mut dc_at) = (r as isize, c as isize);
         let grid = self.grid;
-        loop {
-            let (nr, nc) = (dr_at + dr, dc_at + dc);
-            if !(grid.open(nr, dc_at) && grid.open(dr_at, nc) && grid.open(nr, nc)) {
-                return;
-            }
-            (dr_at, dc_at) = (nr, nc);
-            let (ur, uc) = (dr_at as usize, dc_at as usize);
+        let run = self.jumps.diagonal_run(r, c, dr, dc) as isize;
+        for k in 1..=run {
+            let (ur, uc) = (
+                (r as isize + k * dr) as usize,
+                (c as isize + k * dc) as usize,
+            );
             self.state.scanned += 1;
             if self.state.trace {
                 self.state.mark_scanned(ur * grid.cols() + uc);
@@ -397,6 +400,12 @@ impl<'a> JpsSearch<'a> {
         self.state
     }
 
+    /// The path's length once the goal has been found, without building the
+    /// path (a scenario checks lengths only).
+    pub fn length(&self) -> Option<f64> {
+        (self.done == Some(Step::Found)).then(|| self.state.memory.nodes[self.goal].g)
+    }
+
     /// The jump points of the path, start first, once the goal has been found.
     pub fn jump_points(&self) -> Option<Vec<usize>> {
         if self.done != Some(Step::Found) {
@@ -463,7 +472,7 @@ pub fn jps(
     s.path()
 }
 
-impl Expand for JpsSearch<'_> {
+impl<J: Jumps> Expand for JpsSearch<'_, J> {
     fn step(&mut self) -> Step {
         JpsSearch::step(self)
     }

@@ -51,6 +51,7 @@ pub mod grid;
 pub mod heuristic;
 pub mod hybrid;
 pub mod jps;
+pub mod jumps;
 pub mod leg;
 pub mod legs;
 pub mod los;

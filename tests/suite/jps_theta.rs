@@ -11,7 +11,8 @@ use tomstar::map::{Map, Pos};
 use tomstar::planner::bitgrid::BitGrid;
 use tomstar::planner::check::check_path;
 use tomstar::planner::grid::{Connectivity, Corners};
-use tomstar::planner::jps::{JpsState, jps};
+use tomstar::planner::jps::{JpsSearch, JpsState, jps};
+use tomstar::planner::jumps::JumpTable;
 use tomstar::planner::theta::{ThetaState, theta_star};
 
 /// Whether the closed square of cell `(r, c)` and the segment between the
@@ -112,6 +113,24 @@ proptest! {
                 prop_assert!((checked - len).abs() < 1e-9);
             }
         }
+    }
+
+    /// JPS reading its jumps from the table made once per map (as `scen`
+    /// does) finds the same jump points, path and length as on the bit planes.
+    #[test]
+    fn jps_on_the_jump_table_is_jps_on_the_planes((m, a, b) in arb_case()) {
+        let planes = BitGrid::new(m.rows(), m.cols(), &passable(&m));
+        let table = JumpTable::new(planes.clone()).map_err(|_| TestCaseError::fail("no table"))?;
+        let (mut st1, mut st2) = (JpsState::default(), JpsState::default());
+        let (s, g) = (m.index(a), m.index(b));
+        let mut on_planes = JpsSearch::new(&planes, &mut st1, s, g, false);
+        let mut on_table = JpsSearch::new(&table, &mut st2, s, g, false);
+        prop_assert_eq!(on_planes.finish(), on_table.finish());
+        prop_assert_eq!(on_planes.jump_points(), on_table.jump_points());
+        prop_assert_eq!(on_planes.path(), on_table.path());
+        prop_assert_eq!(on_planes.length(), on_table.length());
+        prop_assert_eq!(on_planes.state().expanded, on_table.state().expanded);
+        prop_assert_eq!(on_planes.state().scanned, on_table.state().scanned);
     }
 
     #[test]
