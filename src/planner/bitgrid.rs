@@ -200,6 +200,12 @@ impl BitGrid {
         self.free[((r + 1) as usize) * (self.cols + 2) + (c + 1) as usize]
     }
 
+    /// Passability with a blocked one-cell border, row-major, and its row
+    /// width (`cols + 2`): cell `(r, c)` is at `(r + 1) * width + c + 1`.
+    pub(crate) fn padded(&self) -> (&[bool], usize) {
+        (&self.free, self.cols + 2)
+    }
+
     /// Whether cell `i` (row-major, unpadded) is passable.
     pub fn passable(&self, i: usize) -> bool {
         i < self.rows * self.cols

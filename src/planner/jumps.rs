@@ -97,63 +97,73 @@ impl JumpTable {
         if rows.max(cols) >= usize::from(JUMP_POINT) - 1 {
             return Err(Box::new(bits));
         }
-        let open = |r: isize, c: isize| bits.open(r, c);
+        let (free, w) = bits.padded();
+        // Cell (r, c) of the table and its padded index.
+        let at = |r: usize, c: usize| (r * cols + c, (r + 1) * w + c + 1);
         let mut straight = vec![[0u16; 4]; rows * cols];
-        // A jump moving along (dr, dc) stops at a blocked cell, or at a free
-        // cell whose side cell is free while the side cell just behind it is
-        // blocked (the pruning rule of `jps`). Each line is swept against the
-        // move, so a cell's entry is its next cell's, one further.
-        let mut sweep = |dir: usize, (dr, dc): (isize, isize), r: isize, c: isize| {
-            let (nr, nc) = (r + dr, c + dc);
-            let (sr, sc) = (dc, dr); // a side, perpendicular to the move
-            let entry = if !open(nr, nc) {
+        // A jump along `step` (a padded offset) stops at a blocked cell, or at
+        // a free cell whose side cell (`side`, either way) is free while the
+        // side cell just behind it is blocked (the pruning rule of `jps`).
+        // Each line is swept against the move, so a cell's entry is the next
+        // cell's, one further; every sweep runs along rows (cache order).
+        let entry = |p: usize, step: usize, side: usize, next: Option<u16>| -> u16 {
+            let back = p.wrapping_sub(step);
+            if !free[p] {
                 1
-            } else if (open(nr + sr, nc + sc) && !open(nr + sr - dr, nc + sc - dc))
-                || (open(nr - sr, nc - sc) && !open(nr - sr - dr, nc - sc - dc))
+            } else if (free[p + side] && !free[back + side])
+                || (free[p - side] && !free[back - side])
             {
                 1 | JUMP_POINT
             } else {
-                // The next cell is inside the map (it is open).
-                let next = straight[nr as usize * cols + nc as usize][dir];
-                next + 1
-            };
-            straight[r as usize * cols + c as usize][dir] = entry;
-        };
-        let (ri, ci) = (rows as isize, cols as isize);
-        for r in 0..ri {
-            for c in (0..ci).rev() {
-                sweep(EAST, (0, 1), r, c);
+                // A free next cell is inside the map: its entry is known.
+                next.map_or(1, |n| n + 1)
             }
-            for c in 0..ci {
-                sweep(WEST, (0, -1), r, c);
+        };
+        for r in 0..rows {
+            for c in (0..cols).rev() {
+                let (i, p) = at(r, c);
+                let next = (c + 1 < cols).then(|| straight[i + 1][EAST]);
+                straight[i][EAST] = entry(p + 1, 1, w, next);
+            }
+            for c in 0..cols {
+                let (i, p) = at(r, c);
+                let next = (c > 0).then(|| straight[i - 1][WEST]);
+                straight[i][WEST] = entry(p - 1, 1usize.wrapping_neg(), w, next);
             }
         }
-        for c in 0..ci {
-            for r in (0..ri).rev() {
-                sweep(SOUTH, (1, 0), r, c);
+        for r in (0..rows).rev() {
+            for c in 0..cols {
+                let (i, p) = at(r, c);
+                let next = (r + 1 < rows).then(|| straight[i + cols][SOUTH]);
+                straight[i][SOUTH] = entry(p + w, w, 1, next);
             }
-            for r in 0..ri {
-                sweep(NORTH, (-1, 0), r, c);
+        }
+        for r in 0..rows {
+            for c in 0..cols {
+                let (i, p) = at(r, c);
+                let next = (r > 0).then(|| straight[i - cols][NORTH]);
+                straight[i][NORTH] = entry(p - w, w.wrapping_neg(), 1, next);
             }
         }
         let mut diagonal = vec![[0u16; 4]; rows * cols];
-        for (dr, dc) in [(1, 1), (1, -1), (-1, 1), (-1, -1)] {
+        for (dr, dc) in [(1isize, 1isize), (1, -1), (-1, 1), (-1, -1)] {
             let slot = diagonal_slot(dr, dc);
+            let (vertical, horizontal) = (dr * w as isize, dc);
             // Swept against the move's rows: the next cell's run is known.
-            let order: Vec<isize> = if dr > 0 {
-                (0..ri).rev().collect()
-            } else {
-                (0..ri).collect()
-            };
-            for r in order {
-                for c in 0..ci {
-                    let (nr, nc) = (r + dr, c + dc);
-                    let run = if open(nr, c) && open(r, nc) && open(nr, nc) {
-                        diagonal[nr as usize * cols + nc as usize][slot] + 1
+            for k in 0..rows {
+                let r = if dr > 0 { rows - 1 - k } else { k };
+                for c in 0..cols {
+                    let (i, p) = at(r, c);
+                    let p = p as isize;
+                    let legal = free[(p + vertical) as usize]
+                        && free[(p + horizontal) as usize]
+                        && free[(p + vertical + horizontal) as usize];
+                    diagonal[i][slot] = if legal {
+                        let n = (i as isize + dr * cols as isize + dc) as usize;
+                        diagonal[n][slot] + 1
                     } else {
                         0
                     };
-                    diagonal[r as usize * cols + c as usize][slot] = run;
                 }
             }
         }
