@@ -3,11 +3,11 @@
 use crate::map::Problem;
 use crate::planner::grid::{Connectivity, Corners};
 use crate::planner::heuristic::Heuristic;
-use crate::planner::hybrid::HybridParams;
 use crate::planner::options::{Chosen, PlanOption};
 use crate::planner::tom::{MassMode, TomParams};
 use crate::planner::{
-    AStarParams, NoObserver, Observer, Outcome, PlanError, PlanResult, PlannerSpec, plan,
+    AStarParams, NoObserver, Observer, Outcome, PlanError, PlanResult, PlannerKind, PlannerSpec,
+    plan,
 };
 use crate::table::{self, Column, Value};
 use serde::Serialize;
@@ -39,17 +39,10 @@ pub fn parse_chosen(name: &str, astar: AStarParams, tom: &TomParams) -> Option<C
             named: &[PlanOption::Heuristic],
         });
     }
-    match n {
-        "jps" => return Some(Chosen::new(PlannerSpec::Jps)),
-        "theta" | "theta*" => return Some(Chosen::new(PlannerSpec::Theta)),
-        "hybrid" => {
-            return Some(Chosen::new(PlannerSpec::Hybrid(HybridParams {
-                connectivity: astar.connectivity,
-                corners: astar.corners,
-                ..HybridParams::default()
-            })));
-        }
-        _ => {}
+    match PlannerKind::parse(n) {
+        // TOM's name may carry its mass mode, below.
+        Some(PlannerKind::Tom) | None => {}
+        Some(kind) => return Some(Chosen::new(PlannerSpec::of(kind, astar, tom))),
     }
     let (mass, named): (MassMode, &'static [PlanOption]) = match n {
         "tom" | "topopt" => (tom.mass, &[]),
@@ -65,6 +58,26 @@ pub fn parse_chosen(name: &str, astar: AStarParams, tom: &TomParams) -> Option<C
         }),
         named,
     })
+}
+
+/// Every name [`parse_planner`] takes, comma-separated: the heuristics (A*
+/// with each), every planner's own name, TOM's mass modes.
+pub fn planner_names() -> String {
+    let mut names: Vec<String> = Heuristic::ALL
+        .iter()
+        .map(|h| h.name().to_string())
+        .collect();
+    for kind in PlannerKind::ALL {
+        names.push(kind.name().to_string());
+        if kind == PlannerKind::Tom {
+            names.extend(
+                [MassMode::Seed, MassMode::Euclidean]
+                    .iter()
+                    .map(|m| format!("tom-{}", m.name())),
+            );
+        }
+    }
+    names.join(", ")
 }
 
 /// Parses a comma-separated planner list.
@@ -91,8 +104,9 @@ pub fn parse_chosen_list(
     for s in list.split(',').filter(|s| !s.trim().is_empty()) {
         let c = parse_chosen(s, astar, tom).ok_or_else(|| {
             format!(
-                "unknown planner '{}' (expected dijkstra, euclidean, manhattan, octile, astar, tom, tom-seed, tom-euclidean, jps, theta, hybrid)",
-                s.trim()
+                "unknown planner '{}' (expected {})",
+                s.trim(),
+                planner_names()
             )
         })?;
         if let Some((first, _)) = chosen.iter().find(|(_, o)| o.spec == c.spec) {

@@ -7,7 +7,6 @@ use std::collections::BTreeSet;
 use std::path::PathBuf;
 use tomstar::planner::grid::{Connectivity, Corners};
 use tomstar::planner::heuristic::Heuristic;
-use tomstar::planner::hybrid::HybridParams;
 use tomstar::planner::tom::TomParams;
 use tomstar::planner::{AStarParams, PlannerKind, PlannerSpec};
 
@@ -52,16 +51,6 @@ pub struct Settings {
 /// The study's planners, ticked by default: A* (with Diagonal) and TOM.
 pub const STUDY_PAIR: [PlannerKind; 2] = [PlannerKind::AStar, PlannerKind::Tom];
 
-/// The order in which ticked planners run and are shown: the study's A*
-/// heuristics first, TOM last, the planners it did not have between them.
-pub const RUN_ORDER: [PlannerKind; 5] = [
-    PlannerKind::AStar,
-    PlannerKind::Jps,
-    PlannerKind::Theta,
-    PlannerKind::Hybrid,
-    PlannerKind::Tom,
-];
-
 /// Replay paces that make the study's 40x40 cases take 2 to 4 seconds
 /// (A* Diagonal expands 773 cells on case 2, TOM iterates about 35 times).
 pub const DEFAULT_ASTAR_PACE: f64 = 300.0;
@@ -91,27 +80,25 @@ impl Default for Settings {
 }
 
 impl Settings {
-    /// The selected planners in [`RUN_ORDER`], A* once per ticked heuristic.
+    /// The selected planners in [`PlannerKind::ALL`]'s order, A* once per
+    /// ticked heuristic, under the chosen corner rule.
     pub fn planners(&self) -> Vec<PlannerSpec> {
         let mut v = Vec::new();
-        for kind in RUN_ORDER.into_iter().filter(|k| self.planners.contains(k)) {
-            match kind {
-                PlannerKind::AStar => {
-                    for (h, _) in Heuristic::ALL
-                        .iter()
-                        .zip(self.heuristics)
-                        .filter(|(_, on)| *on)
-                    {
-                        v.push(PlannerSpec::AStar(self.astar_params(*h)));
-                    }
+        for kind in PlannerKind::ALL
+            .into_iter()
+            .filter(|k| self.planners.contains(k))
+        {
+            if kind == PlannerKind::AStar {
+                for (h, _) in Heuristic::ALL
+                    .iter()
+                    .zip(self.heuristics)
+                    .filter(|(_, on)| *on)
+                {
+                    v.push(PlannerSpec::AStar(self.astar_params(*h)));
                 }
-                PlannerKind::Jps => v.push(PlannerSpec::Jps),
-                PlannerKind::Theta => v.push(PlannerSpec::Theta),
-                PlannerKind::Hybrid => v.push(PlannerSpec::Hybrid(HybridParams {
-                    corners: self.corners,
-                    ..HybridParams::default()
-                })),
-                PlannerKind::Tom => v.push(PlannerSpec::Tom(self.tom.clone())),
+            } else {
+                let rules = self.astar_params(Heuristic::Octile);
+                v.push(PlannerSpec::of(kind, rules, &self.tom));
             }
         }
         v

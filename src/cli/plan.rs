@@ -7,7 +7,6 @@ use std::path::{Path, PathBuf};
 use tomstar::compare;
 use tomstar::io;
 use tomstar::planner::heuristic::Heuristic;
-use tomstar::planner::hybrid::HybridParams;
 use tomstar::planner::options::Chosen;
 use tomstar::planner::{Outcome, PlannerKind, PlannerSpec};
 use tomstar::schema::PlanRecord;
@@ -67,20 +66,7 @@ fn cmd_plan(
         path_out_format(p)?;
     }
     let h = heuristic.map_or(Heuristic::Octile, |h| h.0);
-    let spec = match planner {
-        PlannerKind::AStar => PlannerSpec::AStar(astar_params(opts, h)),
-        PlannerKind::Tom => PlannerSpec::Tom(tom_params(opts)),
-        PlannerKind::Jps => PlannerSpec::Jps,
-        PlannerKind::Theta => PlannerSpec::Theta,
-        PlannerKind::Hybrid => {
-            let a = astar_params(opts, h);
-            PlannerSpec::Hybrid(HybridParams {
-                connectivity: a.connectivity,
-                corners: a.corners,
-                ..HybridParams::default()
-            })
-        }
-    };
+    let spec = PlannerSpec::of(planner, astar_params(opts, h), &tom_params(opts));
     opts.refuse_unread(&[Chosen::new(spec.clone())], heuristic)?;
     let (problem, frame) = load_problem(path, opts, std::slice::from_ref(&spec))?;
     let (result, times) = compare::run_repeated(&problem, &spec, opts.repeat)

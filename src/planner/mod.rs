@@ -33,14 +33,16 @@
 //!    adds its own numbers to the result. The driver ([`legs::drive`]) does
 //!    the rest: visiting order of the stops, joining legs, failure wording,
 //!    timing, the result.
-//! 3. Add a variant to [`PlannerKind`] (its serde name is the JSON `planner`
-//!    string) and to [`PlannerSpec`], and one arm in [`plan`] that builds the
-//!    [`grid::Grid`] with the planner's rules and calls [`legs::drive`].
-//! 4. Give it a name in `compare::parse_planner` and the CLI's planner list;
-//!    the tests in `tests/suite/cases.rs` check every planner against an independent
-//!    Dijkstra and [`check::check_path`]. The editor keeps its choice as
-//!    a set of [`PlannerKind`]: a planner needs a checkbox there
-//!    (`app/ui/controls.rs`) and a place in its run order (`app/settings.rs`).
+//! 3. Register it here: a variant of [`PlannerKind`] (in [`PlannerKind::ALL`],
+//!    with its [`PlannerKind::name`], the JSON `planner` string and the CLI's
+//!    name) and of [`PlannerSpec`] (its settings, [`PlannerSpec::of`]'s
+//!    defaults), and one arm in [`plan`] that builds the [`grid::Grid`] with
+//!    the planner's rules and calls [`legs::drive`]. The matches are
+//!    exhaustive: the compiler lists every place that must know it, the
+//!    editor's checkbox text among them (`app/ui/controls.rs`).
+//! 4. `compare`, the CLI's `--planner`/`--planners` and the editor take it
+//!    from the registry; the tests in `tests/suite/cases.rs` check every
+//!    planner against an independent Dijkstra and [`check::check_path`].
 
 pub mod astar;
 pub mod bitgrid;
@@ -197,6 +199,22 @@ pub enum PlannerSpec {
 }
 
 impl PlannerSpec {
+    /// The planner `kind` with its default settings, under A*'s rules and
+    /// heuristic from `astar` (A*, the hybrid) and TOM's parameters from `tom`.
+    pub fn of(kind: PlannerKind, astar: AStarParams, tom: &tom::TomParams) -> PlannerSpec {
+        match kind {
+            PlannerKind::AStar => PlannerSpec::AStar(astar),
+            PlannerKind::Tom => PlannerSpec::Tom(tom.clone()),
+            PlannerKind::Jps => PlannerSpec::Jps,
+            PlannerKind::Theta => PlannerSpec::Theta,
+            PlannerKind::Hybrid => PlannerSpec::Hybrid(hybrid::HybridParams {
+                connectivity: astar.connectivity,
+                corners: astar.corners,
+                ..hybrid::HybridParams::default()
+            }),
+        }
+    }
+
     /// Which planner this is.
     pub fn kind(&self) -> PlannerKind {
         match self {
@@ -271,6 +289,16 @@ pub enum PlannerKind {
 }
 
 impl PlannerKind {
+    /// Every planner, in the order tables and the editor run them: the
+    /// study's A* first, its TOM last, the planners it did not have between.
+    pub const ALL: [PlannerKind; 5] = [
+        PlannerKind::AStar,
+        PlannerKind::Jps,
+        PlannerKind::Theta,
+        PlannerKind::Hybrid,
+        PlannerKind::Tom,
+    ];
+
     /// The name used on the command line and in JSON.
     pub fn name(self) -> &'static str {
         match self {
@@ -279,6 +307,24 @@ impl PlannerKind {
             PlannerKind::Jps => "jps",
             PlannerKind::Theta => "theta",
             PlannerKind::Hybrid => "hybrid",
+        }
+    }
+
+    /// The planner a name stands for: its [`PlannerKind::name`], or the
+    /// study's and the paper's spellings (`topopt`, `theta*`); any case.
+    ///
+    /// ```
+    /// use tomstar::planner::PlannerKind;
+    /// assert_eq!(PlannerKind::parse("Theta*"), Some(PlannerKind::Theta));
+    /// assert_eq!(PlannerKind::parse("topopt"), Some(PlannerKind::Tom));
+    /// assert_eq!(PlannerKind::parse("rrt"), None);
+    /// ```
+    pub fn parse(name: &str) -> Option<PlannerKind> {
+        let n = name.trim().to_ascii_lowercase();
+        match n.as_str() {
+            "topopt" => Some(PlannerKind::Tom),
+            "theta*" => Some(PlannerKind::Theta),
+            _ => PlannerKind::ALL.into_iter().find(|k| k.name() == n),
         }
     }
 }

@@ -100,13 +100,64 @@ pub fn ui(
         .on_hover_text("Plan through the stopovers (the Stop brush places them)");
     ui.separator();
     ui.heading("Planners");
-    planner(
-        ui,
-        settings,
-        PlannerKind::AStar,
-        "A*",
-        "The A* family's search on the grid: one run per ticked heuristic",
-    );
+    // Every planner, in the order they run; A* and TOM with their settings.
+    for kind in PlannerKind::ALL {
+        let (label, tip) = planner_text(kind);
+        planner(ui, settings, kind, label, tip);
+        match kind {
+            PlannerKind::AStar => astar_options(ui, settings),
+            PlannerKind::Tom => tom_options(ui, settings),
+            PlannerKind::Jps | PlannerKind::Theta | PlannerKind::Hybrid => {}
+        }
+    }
+    ui.separator();
+    ui.add(egui::Slider::new(&mut settings.iterations, 1..=50).text("Iterations"))
+        .on_hover_text("Runs per planner: the table shows mean, min and max time, as the study averaged ten runs");
+    ui.checkbox(&mut settings.quick, "Quick")
+        .on_hover_text("Show results at once; off: replay how each planner worked");
+    ui.checkbox(&mut settings.subplot, "Subplot")
+        .on_hover_text("One panel per planner, side by side; off: one panel and a selector");
+    ui.separator();
+    legend(ui);
+}
+
+/// A planner's checkbox label (the study's names: TopOpt) and tooltip.
+fn planner_text(kind: PlannerKind) -> (&'static str, &'static str) {
+    match kind {
+        PlannerKind::AStar => ("A*", "A* on the grid: one run per ticked heuristic"),
+        PlannerKind::Jps => (
+            "JPS",
+            "Jump Point Search: A*'s optimal length, jumping over straight runs; \
+             8-connected without corner cutting whatever the corners setting",
+        ),
+        PlannerKind::Theta => (
+            "Theta*",
+            "Lazy Theta*: any-angle paths of straight segments between cell centres, \
+             never longer than the no-cut 8-connected optimum",
+        ),
+        PlannerKind::Hybrid => (
+            "Hybrid",
+            "Hybrid TOM->A*: a short TOM run marks a corridor (drawn light green), A* searches it, \
+             widening it and finally the whole map when it holds no path; complete, not always optimal; \
+             A*'s corner rule",
+        ),
+        PlannerKind::Tom => (
+            "TopOpt",
+            "The Topology Optimization Method: a heat-conduction layout whose material forms the path",
+        ),
+    }
+}
+
+/// A planner's checkbox: ticks `kind` in the settings' planner set.
+fn planner(ui: &mut egui::Ui, settings: &mut Settings, kind: PlannerKind, label: &str, tip: &str) {
+    let mut on = settings.selected(kind);
+    if ui.checkbox(&mut on, label).on_hover_text(tip).changed() {
+        settings.select(kind, on);
+    }
+}
+
+/// A*'s heuristics and corner rule, under its checkbox.
+fn astar_options(ui: &mut egui::Ui, settings: &mut Settings) {
     ui.add_enabled_ui(settings.selected(PlannerKind::AStar), |ui| {
         ui.indent("heuristics", |ui| {
             let tips = [
@@ -130,38 +181,10 @@ pub fn ui(
             });
         });
     });
-    planner(
-        ui,
-        settings,
-        PlannerKind::Jps,
-        "JPS",
-        "Jump Point Search: A*'s optimal length, jumping over straight runs; \
-         8-connected without corner cutting whatever the corners setting",
-    );
-    planner(
-        ui,
-        settings,
-        PlannerKind::Theta,
-        "Theta*",
-        "Lazy Theta*: any-angle paths of straight segments between cell centres, \
-         never longer than the no-cut 8-connected optimum",
-    );
-    planner(
-        ui,
-        settings,
-        PlannerKind::Hybrid,
-        "Hybrid",
-        "Hybrid TOM->A*: a short TOM run marks a corridor (drawn light green), A* searches it, \
-         widening it and finally the whole map when it holds no path; complete, not always optimal; \
-         A*'s corner rule",
-    );
-    planner(
-        ui,
-        settings,
-        PlannerKind::Tom,
-        "TopOpt",
-        "The Topology Optimization Method: a heat-conduction layout whose material forms the path",
-    );
+}
+
+/// TOM's mass mode and parameters, under its checkbox.
+fn tom_options(ui: &mut egui::Ui, settings: &mut Settings) {
     ui.add_enabled_ui(settings.selected(PlannerKind::Tom), |ui| {
         ui.indent("tom", |ui| {
             let t = &mut settings.tom;
@@ -197,27 +220,10 @@ pub fn ui(
                 .on_hover_text("Filter radius in cells: smooths the sensitivities");
         });
     });
-    ui.separator();
-    ui.add(egui::Slider::new(&mut settings.iterations, 1..=50).text("Iterations"))
-        .on_hover_text("Runs per planner: the table shows mean, min and max time, as the study averaged ten runs");
-    ui.checkbox(&mut settings.quick, "Quick")
-        .on_hover_text("Show results at once; off: replay how each planner worked");
-    ui.checkbox(&mut settings.subplot, "Subplot")
-        .on_hover_text("One panel per planner, side by side; off: one panel and a selector");
-    ui.separator();
-    legend(ui);
 }
 
 /// The robot: clearance (hard) and inflation (soft), the map's own settings
 /// (kept by Save; each change is one undo step).
-/// A planner's checkbox: ticks `kind` in the settings' planner set.
-fn planner(ui: &mut egui::Ui, settings: &mut Settings, kind: PlannerKind, label: &str, tip: &str) {
-    let mut on = settings.selected(kind);
-    if ui.checkbox(&mut on, label).on_hover_text(tip).changed() {
-        settings.select(kind, on);
-    }
-}
-
 fn robot(ui: &mut egui::Ui, map: &Map, actions: &mut Vec<Action>) {
     let t = map.terrain();
     let mut clearance = t.clearance;
