@@ -232,3 +232,71 @@ fn jps_matches_every_optimum_of_the_shared_benchmark_when_present() {
     }
     assert_eq!(total, 10_435, "every problem of the shared set");
 }
+
+/// An observer that says stop from its `after`-th question on, counting them.
+struct StopAfter {
+    asked: std::cell::Cell<u32>,
+    after: u32,
+}
+
+impl tomstar::planner::Observer for StopAfter {
+    fn cancelled(&self) -> bool {
+        self.asked.set(self.asked.get() + 1);
+        self.asked.get() >= self.after
+    }
+}
+
+#[test]
+fn every_search_of_the_family_stops_mid_leg_when_told() {
+    use tomstar::map::Cell;
+    use tomstar::planner::{NoObserver, PlanError, PlannerSpec, plan};
+    // 300x300, a fifth of the cells blocked at random, the goal walled in: a
+    // search exhausts what it can reach (tens of thousands of expansions, far
+    // more than one poll's worth) and finds no path.
+    let n = 300;
+    let mut map = Map::new(n, n);
+    let mut x = 12345u64;
+    for r in 0..n {
+        for c in 0..n {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            if (x >> 33) % 5 == 0 {
+                map.set((r, c), Cell::Obstacle);
+            }
+        }
+    }
+    for (r, c) in [
+        (n - 3, n - 3),
+        (n - 3, n - 2),
+        (n - 3, n - 1),
+        (n - 2, n - 3),
+        (n - 1, n - 3),
+    ] {
+        map.set((r, c), Cell::Obstacle);
+    }
+    map.set((0, 0), Cell::Start);
+    map.set((n - 1, n - 1), Cell::Goal);
+    let problem = map.problem().unwrap();
+    for spec in [
+        PlannerSpec::AStar(Default::default()),
+        PlannerSpec::Jps,
+        PlannerSpec::Theta,
+    ] {
+        let unobserved = plan(&problem, &spec, &mut NoObserver).unwrap();
+        assert!(!unobserved.found, "{}", spec.label());
+        let mut stop = StopAfter {
+            asked: std::cell::Cell::new(0),
+            after: 2,
+        };
+        let told = plan(&problem, &spec, &mut stop);
+        assert!(
+            matches!(told, Err(PlanError::Cancelled)),
+            "{}: {:?}",
+            spec.label(),
+            told.map(|r| r.expanded)
+        );
+        // Stopped at the second poll, not at the end of the leg.
+        assert_eq!(stop.asked.get(), 2, "{}", spec.label());
+    }
+}
