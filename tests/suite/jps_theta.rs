@@ -261,7 +261,7 @@ fn every_search_of_the_family_stops_mid_leg_when_told() {
             x = x
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
-            if (x >> 33) % 5 == 0 {
+            if (x >> 33).is_multiple_of(5) {
                 map.set((r, c), Cell::Obstacle);
             }
         }
