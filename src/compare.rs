@@ -60,8 +60,10 @@ pub fn parse_chosen(name: &str, astar: AStarParams, tom: &TomParams) -> Option<C
     })
 }
 
-/// Every name [`parse_planner`] takes, comma-separated: the heuristics (A*
-/// with each), every planner's own name, TOM's mass modes.
+/// The names a planner list takes, comma-separated, for messages: the
+/// heuristics (A* with each), every planner's own name and TOM's mass modes
+/// (the aliases [`parse_planner`] also reads, `diagonal`, `topopt`, `theta*`,
+/// `astar-<heuristic>`, left out).
 pub fn planner_names() -> String {
     let mut names: Vec<String> = Heuristic::ALL
         .iter()

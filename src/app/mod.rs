@@ -482,7 +482,8 @@ pub fn run(args: GuiArgs) -> anyhow::Result<u8> {
         Box::new(move |cc| {
             let mut settings: Settings = cc
                 .storage
-                .and_then(|s| eframe::get_value(s, eframe::APP_KEY))
+                .and_then(|s| eframe::get_value::<Settings>(s, eframe::APP_KEY))
+                .map(Settings::migrated)
                 .unwrap_or_default();
             let stored = settings.clone();
             if args.subplot {

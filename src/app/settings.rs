@@ -14,9 +14,21 @@ use tomstar::planner::{AStarParams, PlannerKind, PlannerSpec};
 #[derive(Clone, Serialize, Deserialize)]
 #[serde(default)]
 pub struct Settings {
-    /// The planners ticked (A* runs once per ticked heuristic). Stored as
-    /// their JSON names, so a planner added later leaves old settings valid.
+    /// The planners ticked (A* runs once per ticked heuristic), stored by
+    /// their JSON names.
     pub planners: BTreeSet<PlannerKind>,
+    /// Settings stored before the planner set kept a bool per planner
+    /// (these names): read once by [`Settings::migrated`], never written.
+    #[serde(skip_serializing, deserialize_with = "old_bool")]
+    pub(crate) astar: Option<bool>,
+    #[serde(skip_serializing, deserialize_with = "old_bool")]
+    pub(crate) jps: Option<bool>,
+    #[serde(skip_serializing, deserialize_with = "old_bool")]
+    pub(crate) theta: Option<bool>,
+    #[serde(skip_serializing, deserialize_with = "old_bool")]
+    pub(crate) hybrid: Option<bool>,
+    #[serde(skip_serializing, deserialize_with = "old_bool")]
+    pub(crate) topopt: Option<bool>,
     /// Which heuristics are ticked, in [`Heuristic::ALL`] order (Dijkstra,
     /// Straight line, Manhattan, Diagonal).
     pub heuristics: [bool; 4],
@@ -48,6 +60,11 @@ pub struct Settings {
     pub refine_factor: usize,
 }
 
+/// An old planner bool, stored plainly (`false`, not RON's `Some(false)`).
+fn old_bool<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<bool>, D::Error> {
+    bool::deserialize(d).map(Some)
+}
+
 /// The study's planners, ticked by default: A* (with Diagonal) and TOM.
 pub const STUDY_PAIR: [PlannerKind; 2] = [PlannerKind::AStar, PlannerKind::Tom];
 
@@ -61,6 +78,11 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             planners: STUDY_PAIR.into(),
+            astar: None,
+            jps: None,
+            theta: None,
+            hybrid: None,
+            topopt: None,
             heuristics: [false, false, false, true],
             tom: TomParams::default(),
             corners: Corners::Cut,
@@ -104,6 +126,27 @@ impl Settings {
         v
     }
 
+    /// The settings as stored, with a planner choice stored before the
+    /// planner set (a bool per planner) turned into the set.
+    pub fn migrated(mut self) -> Settings {
+        let old = [
+            (PlannerKind::AStar, self.astar.take(), true),
+            (PlannerKind::Jps, self.jps.take(), false),
+            (PlannerKind::Theta, self.theta.take(), false),
+            (PlannerKind::Hybrid, self.hybrid.take(), false),
+            (PlannerKind::Tom, self.topopt.take(), true),
+        ];
+        if old.iter().any(|(_, on, _)| on.is_some()) {
+            // A bool missing from the old file had its default.
+            self.planners = old
+                .into_iter()
+                .filter(|&(_, on, default)| on.unwrap_or(default))
+                .map(|(kind, _, _)| kind)
+                .collect();
+        }
+        self
+    }
+
     /// Whether `kind` is ticked.
     pub fn selected(&self, kind: PlannerKind) -> bool {
         self.planners.contains(&kind)
@@ -144,7 +187,13 @@ impl Settings {
         keep!(subplot);
         keep!(quick);
         keep!(iterations);
-        keep!(planners);
+        // Per planner: ticking one planner keeps the others' stored choice.
+        for kind in PlannerKind::ALL {
+            let (was, set) = (stored.selected(kind), launched.selected(kind));
+            if set != was && self.selected(kind) == set {
+                out.select(kind, was);
+            }
+        }
         keep!(heuristics);
         keep!(tom.mass);
         out
@@ -202,6 +251,9 @@ mod tests {
         let saved = now.persisted(&stored, &launched);
         assert!(!saved.subplot && !saved.quick);
         assert!(saved.selected(PlannerKind::Theta) && !saved.selected(PlannerKind::Jps));
+        // The planners the user never touched keep their stored choice: A*
+        // (the command line left it out) and TOM.
+        assert!(saved.selected(PlannerKind::AStar) && saved.selected(PlannerKind::Tom));
         // Without command-line options, everything is the user's.
         let saved = now.persisted(&now, &now);
         assert_eq!(saved.planners, now.planners);
@@ -223,11 +275,28 @@ mod tests {
         );
         let back: Settings = serde_json::from_str(&json).unwrap_or_default();
         assert_eq!(back.planners, s.planners);
-        // Settings stored before the planner set (a bool per planner) load
-        // with the study's pair, the rest of them kept.
+        // Settings stored before the planner set (a bool per planner) keep
+        // their choice, a missing bool its default (TopOpt on here).
         let old: Settings = serde_json::from_str(r#"{"astar":false,"jps":true,"iterations":3}"#)
             .unwrap_or_default();
-        assert_eq!(old.planners, STUDY_PAIR.into());
+        let old = old.migrated();
+        let want: BTreeSet<PlannerKind> = [PlannerKind::Jps, PlannerKind::Tom].into();
+        assert_eq!(old.planners, want);
         assert_eq!(old.iterations, 3);
+        assert!(
+            !serde_json::to_string(&old)
+                .unwrap_or_default()
+                .contains("\"jps\":")
+        );
+        // In RON, eframe's storage format: the set round-trips, and the old
+        // bools are read.
+        let ron_text = ron::to_string(&s).unwrap_or_default();
+        let back: Settings = ron::from_str(&ron_text).unwrap_or_default();
+        assert_eq!(back.planners, s.planners, "{ron_text}");
+        let old: Settings =
+            ron::from_str("(astar: false, theta: true, topopt: false, iterations: 5)")
+                .unwrap_or_default();
+        assert_eq!(old.iterations, 5);
+        assert_eq!(old.migrated().planners, [PlannerKind::Theta].into());
     }
 }

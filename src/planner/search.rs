@@ -1,7 +1,7 @@
 //! What the three searches of the A* family (A*, JPS, Theta*) share: one
 //! step type ([`Step`]), one trait a steppable search implements
-//! ([`Expand`]), one observed loop ([`observe`]: cancellation polled every
-//! [`POLL`] expansions, the record handed to the observer at the end) and one
+//! ([`Expand`]), one observed loop ([`observe`]: cancellation asked first and
+//! every [`POLL`] expansions, the record handed to the observer at the end) and one
 //! leg planner for all three ([`SearchLegs`] over a [`Family`]).
 //!
 //! A search of the family is written once, as a step: expand the best open
@@ -112,7 +112,7 @@ pub trait Expand {
 }
 
 /// Runs `search` to its end under `observer`: asks [`Observer::cancelled`]
-/// every [`POLL`] expansions, records as [`Observer::record_limit`] says and
+/// before it starts and every [`POLL`] expansions, records as [`Observer::record_limit`] says and
 /// hands the record to [`Observer::search_finished`] at the end. `None` when
 /// the observer said stop.
 pub fn observe<S: Expand + ?Sized, O: Observer + ?Sized>(
@@ -121,6 +121,11 @@ pub fn observe<S: Expand + ?Sized, O: Observer + ?Sized>(
 ) -> Option<Step> {
     let limit = observer.record_limit();
     search.record_limit(limit);
+    // Asked first too: a leg of a few hundred expansions (stopovers) would
+    // otherwise never ask, and a plan of many such legs could not be stopped.
+    if observer.cancelled() {
+        return None;
+    }
     loop {
         if let Some(end) = search.steps(POLL) {
             if limit > 0 {

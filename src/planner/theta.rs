@@ -103,21 +103,19 @@ impl<'a> ThetaSearch<'a> {
         let (rows, cols) = (grid.rows(), grid.cols());
         state.memory.prepare(rows * cols, false);
         state.los_checks = 0;
-        let inside = |p: Pos| p.0 < rows && p.1 < cols;
-        let index = |p: Pos| p.0 * cols + p.1;
+        // An end off the grid has no index: the search is over before it starts.
+        let index = |p: Pos| (p.0 < rows && p.1 < cols).then(|| p.0 * cols + p.1);
+        let ends = index(start).zip(index(goal));
+        let (s, g) = ends.unwrap_or((0, 0));
         let mut search = ThetaSearch {
             grid,
             state,
-            start: index(start),
-            goal: index(goal),
+            start: s,
+            goal: g,
             goal_pos: goal,
             done: None,
         };
-        if !inside(start)
-            || !inside(goal)
-            || !grid.passable(index(start))
-            || !grid.passable(index(goal))
-        {
+        if ends.is_none() || !grid.passable(s) || !grid.passable(g) {
             search.done = Some(Step::Exhausted);
             return search;
         }
