@@ -174,6 +174,7 @@ fn compare(name: &str, map: &Map) {
 
 fn main() {
     compare("ryu2_refined_240", &case("ryu2_refined_240.map"));
+    compare("ryu2_refined_120", &case("ryu2_refined_120.map"));
     compare("ryu2_multipath", &case("ryu2_multipath.map"));
 }
 
