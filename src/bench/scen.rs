@@ -256,7 +256,15 @@ pub fn run_scen(
         let k = match maps.iter().position(|m| m.name == p.map) {
             Some(k) => k,
             None => {
-                let map = crate::io::read_map(&dir.join(&p.map), Default::default())?;
+                // A map that cannot be read is this line's error: the
+                // scenario file and line say which problem named it.
+                let map =
+                    crate::io::read_map(&dir.join(&p.map), Default::default()).map_err(|e| {
+                        FileError::Parse {
+                            path: scen.to_path_buf(),
+                            error: ParseError::at(p.line, p.columns[1], format!("its map: {e}")),
+                        }
+                    })?;
                 let t = Instant::now();
                 // MovingAI's optimal lengths are octile distances over the
                 // passable cells whatever their terrain (swamp `S` included),
@@ -287,28 +295,38 @@ pub fn run_scen(
             }
         };
         let (rows, cols) = (maps[k].grid.rows(), maps[k].grid.cols());
-        let bad_line = |message: String| FileError::Parse {
+        let bad_field = |field: usize, message: String| FileError::Parse {
             path: scen.to_path_buf(),
-            error: ParseError::at(p.line, 1, message),
+            error: ParseError::at(p.line, p.columns[field], message),
         };
         if (p.width, p.height) != (cols, rows) {
-            return Err(bad_line(format!(
-                "the line says {} is {}x{} (width x height), but it is {cols}x{rows}",
-                p.map, p.width, p.height
-            )));
+            return Err(bad_field(
+                2,
+                format!(
+                    "the line says {} is {}x{} (width x height), but it is {cols}x{rows}",
+                    p.map, p.width, p.height
+                ),
+            ));
         }
-        let bad = |q: (usize, usize)| q.0 >= rows || q.1 >= cols;
-        if bad(p.start) || bad(p.goal) {
-            return Err(bad_line(format!(
-                "start or goal outside the {rows}x{cols} map"
-            )));
-        }
-        for (what, q) in [("start", p.start), ("goal", p.goal)] {
+        // The start's x is field 5, the goal's field 7.
+        for (what, q, field) in [("start", p.start, 4), ("goal", p.goal, 6)] {
+            if q.0 >= rows || q.1 >= cols {
+                return Err(bad_field(
+                    field,
+                    format!(
+                        "the {what} (x {}, y {}) is outside {} (width {cols}, height {rows})",
+                        q.1, q.0, p.map
+                    ),
+                ));
+            }
             if !maps[k].grid.is_passable(q) {
-                return Err(bad_line(format!(
-                    "the {what} (row {}, column {}; x {}, y {}) is on a blocked cell of {}",
-                    q.0, q.1, q.1, q.0, p.map
-                )));
+                return Err(bad_field(
+                    field,
+                    format!(
+                        "the {what} (x {}, y {}; row {}, column {}) is on a blocked cell of {}",
+                        q.1, q.0, q.0, q.1, p.map
+                    ),
+                ));
             }
         }
         which.push(k);

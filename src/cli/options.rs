@@ -328,7 +328,8 @@ pub(super) struct TerrainArgs {
     #[arg(long, value_name = "COSTS.csv")]
     pub(super) costs: Option<PathBuf>,
     /// The robot's radius in cells (a real >= 0): cells whose centre is within
-    /// it of an obstacle cell's centre are blocked. Replaces the map file's.
+    /// it of an obstacle cell's centre are blocked. Replaces the map file's
+    /// clearance.
     #[arg(long, value_name = "R", value_parser = parse_clearance, allow_hyphen_values = true)]
     pub(super) clearance: Option<f64>,
     /// Soft costs near obstacles, as Nav2's inflation layer: a cell whose

@@ -67,7 +67,23 @@ pub struct ScenProblem {
     pub goal: Pos,
     /// Optimal length (8-connected, sqrt 2 diagonals, no corner cutting).
     pub optimal: f64,
+    /// Where each of the line's nine fields starts (1-based column), for
+    /// messages about one of them.
+    pub columns: [usize; 9],
 }
+
+/// What the nine fields of a scenario line hold, for messages.
+const SCEN_FIELDS: [&str; 9] = [
+    "bucket",
+    "map",
+    "map width",
+    "map height",
+    "start x",
+    "start y",
+    "goal x",
+    "goal y",
+    "optimal length",
+];
 
 /// Whether bytes look like a MovingAI map.
 pub fn looks_like_map(bytes: &[u8]) -> bool {
@@ -202,22 +218,34 @@ pub fn parse_scen(bytes: &[u8]) -> Result<Vec<ScenProblem>, ParseError> {
                 format!("expected 9 tab-separated fields, found {}", f.len()),
             ));
         }
-        let num = |k: usize| -> Result<usize, ParseError> {
-            f[k].trim().parse::<usize>().map_err(|_| {
-                ParseError::at(
-                    i + 1,
-                    1,
-                    format!("field {} '{}' is not a number", k + 1, f[k]),
-                )
-            })
-        };
-        let optimal = f[8].trim().parse::<f64>().map_err(|_| {
+        // 1-based column of each field: the fields before it and their tabs.
+        let mut columns = [1usize; 9];
+        for k in 1..9 {
+            columns[k] = columns[k - 1] + f[k - 1].chars().count() + 1;
+        }
+        let bad = |k: usize, what: &str| {
             ParseError::at(
                 i + 1,
-                1,
-                format!("optimal length '{}' is not a number", f[8]),
+                columns[k],
+                format!(
+                    "field {} ({}) '{}' is not {what}",
+                    k + 1,
+                    SCEN_FIELDS[k],
+                    f[k].trim()
+                ),
             )
-        })?;
+        };
+        let num = |k: usize| -> Result<usize, ParseError> {
+            f[k].trim()
+                .parse::<usize>()
+                .map_err(|_| bad(k, "a whole number >= 0"))
+        };
+        let optimal = f[8]
+            .trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite() && *x >= 0.0)
+            .ok_or_else(|| bad(8, "a number >= 0"))?;
         out.push(ScenProblem {
             line: i + 1,
             bucket: num(0)? as u32,
@@ -227,6 +255,7 @@ pub fn parse_scen(bytes: &[u8]) -> Result<Vec<ScenProblem>, ParseError> {
             start: (num(5)?, num(4)?),
             goal: (num(7)?, num(6)?),
             optimal,
+            columns,
         });
     }
     if text.trim().is_empty() {

@@ -392,6 +392,47 @@ fn scen_lines_are_checked_against_their_map() {
         err.contains("s.scen:2:") && err.contains("blocked"),
         "{err}"
     );
+    // The column points at the field: the goal's x, outside the map.
+    let (code, out, err) =
+        run("version 1\n0\tmaze-32-32-4.map\t32\t32\t28\t13\t99\t15\t2.41421356\n");
+    assert_eq!(code, 2, "{out}");
+    assert!(
+        err.contains(
+            "s.scen:2:32: the goal (x 99, y 15) is outside maze-32-32-4.map (width 32, height 32)"
+        ),
+        "{err}"
+    );
+    // An optimal length that is no length, and a negative coordinate.
+    for (field, want) in [
+        (
+            "nan",
+            "s.scen:2:38: field 9 (optimal length) 'nan' is not a number >= 0",
+        ),
+        (
+            "-1",
+            "s.scen:2:38: field 9 (optimal length) '-1' is not a number >= 0",
+        ),
+    ] {
+        let (code, _, err) = run(&format!(
+            "version 1\n0\tmaze-32-32-4.map\t32\t32\t28\t13\t27\t15\t{field}\n"
+        ));
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(want), "{err}");
+    }
+    let (code, _, err) =
+        run("version 1\n0\tmaze-32-32-4.map\t32\t32\t-3\t13\t27\t15\t2.41421356\n");
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("s.scen:2:26: field 5 (start x) '-3' is not a whole number >= 0"),
+        "{err}"
+    );
+    // A map that is not there is the line's error.
+    let (code, _, err) = run("version 1\n0\tnowhere.map\t32\t32\t28\t13\t27\t15\t2.41421356\n");
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("s.scen:2:3: its map: ") && err.contains("nowhere.map"),
+        "{err}"
+    );
     // A BOM is skipped.
     let (code, _, err) =
         run("\u{feff}version 1\n0\tmaze-32-32-4.map\t32\t32\t28\t13\t27\t15\t2.41421356\n");
