@@ -430,6 +430,20 @@ fn runs_free(
     true
 }
 
+/// `cells` random cells, each blocked with probability `density`, from a
+/// xorshift `seed` (advanced): the tests' random grids.
+#[cfg(test)]
+pub(crate) fn random_mask(cells: usize, seed: &mut u64, density: f64) -> Vec<bool> {
+    (0..cells)
+        .map(|_| {
+            *seed ^= *seed << 13;
+            *seed ^= *seed >> 7;
+            *seed ^= *seed << 17;
+            (*seed % 1000) as f64 >= density * 1000.0
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -448,14 +462,7 @@ mod tests {
             (1, 66, 0.05),
             (23, 26, 0.04),
         ] {
-            let passable: Vec<bool> = (0..rows * cols)
-                .map(|_| {
-                    seed ^= seed << 13;
-                    seed ^= seed >> 7;
-                    seed ^= seed << 17;
-                    (seed % 1000) as f64 >= density * 1000.0
-                })
-                .collect();
+            let passable = random_mask(rows * cols, &mut seed, density);
             let grid = BitGrid::new(rows, cols, &passable);
             let boxed = grid.clone().with_sight();
             let free = |r: usize, c: usize| passable[r * cols + c];

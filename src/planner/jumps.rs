@@ -216,15 +216,7 @@ mod tests {
             seed in any::<u64>(),
             density in 0.0f64..0.6,
         ) {
-            let mut x = seed | 1;
-            let passable: Vec<bool> = (0..rows * cols)
-                .map(|_| {
-                    x ^= x << 13;
-                    x ^= x >> 7;
-                    x ^= x << 17;
-                    (x % 1000) as f64 >= density * 1000.0
-                })
-                .collect();
+            let passable = crate::planner::bitgrid::random_mask(rows * cols, &mut (seed | 1), density);
             let bits = BitGrid::new(rows, cols, &passable);
             let Ok(table) = JumpTable::new(bits.clone()) else {
                 return Err(TestCaseError::fail("no table"));
