@@ -55,13 +55,6 @@ impl SearchState {
         self.stack.clear();
         self.current_f = 0;
     }
-
-    /// The record of the current search (empty unless recording was on):
-    /// `touched` lists the cells in the order they were first generated.
-    pub fn record(&self) -> SearchRecord<'_> {
-        let m = &self.memory;
-        m.log.record(&m.touched, &[], m.expanded)
-    }
 }
 
 thread_local! {
@@ -235,7 +228,7 @@ impl<'a> Search<'a> {
             self.state.memory.expanded += 1;
             if cell == self.goal {
                 let st = &mut *self.state;
-                st.memory.log.expansion(cell, st.memory.touched.len(), 0);
+                st.memory.note_expansion(cell);
                 self.done = Some(Step::Found);
                 return Step::Found;
             }
@@ -285,7 +278,7 @@ impl<'a> Search<'a> {
                     }
                 }
             }
-            st.memory.log.expansion(cell, st.memory.touched.len(), 0);
+            st.memory.note_expansion(cell);
             return Step::Expanded(cell);
         }
     }
@@ -360,10 +353,6 @@ impl Expand for Search<'_> {
 
     fn memory_mut(&mut self) -> &mut Memory {
         self.state
-    }
-
-    fn record(&self) -> SearchRecord<'_> {
-        self.state.record()
     }
 
     fn route(&self, grid: &Grid) -> Option<(Vec<Pos>, f64)> {

@@ -5,7 +5,7 @@
 //! (a 1000x1000 map is not swept for a search that saw a hundred cells).
 //! Each search's state is a `Memory` and its own open set.
 
-use super::record::ExpansionLog;
+use super::record::{ExpansionLog, SearchRecord};
 
 /// A cell not yet seen by the search.
 pub const UNSEEN: u8 = 0;
@@ -139,6 +139,20 @@ impl Memory {
     /// Cost from the start to a cell found so far (infinite if unseen).
     pub fn g(&self, cell: usize) -> f64 {
         self.nodes.get(cell).map_or(f64::INFINITY, |n| n.g)
+    }
+
+    /// What the run did, in order, for a search whose generated cells are
+    /// its touched cells in the order first touched (A*, Theta*; empty unless
+    /// recorded). JPS, which also touches cells it only scans, keeps its own.
+    pub fn record(&self) -> SearchRecord<'_> {
+        self.log.record(&self.touched, &[], self.expanded)
+    }
+
+    /// Logs the expansion of `cell` with the touched count ([`Memory::record`]'s
+    /// searches).
+    #[inline(always)]
+    pub(crate) fn note_expansion(&mut self, cell: usize) {
+        self.log.expansion(cell, self.touched.len(), 0);
     }
 
     /// Marks `cell` as touched if no run touched it yet (its node is fresh).

@@ -103,8 +103,11 @@ pub trait Expand {
         self.memory_mut().log.set_limit(limit);
     }
 
-    /// What the search did, in order (empty unless recorded).
-    fn record(&self) -> SearchRecord<'_>;
+    /// What the search did, in order (empty unless recorded); by default
+    /// its memory's record ([`Memory::record`]).
+    fn record(&self) -> SearchRecord<'_> {
+        self.memory().record()
+    }
 
     /// The path found (cells, or Theta*'s waypoints, `from` first) and its
     /// length, once the search has ended with [`Step::Found`].

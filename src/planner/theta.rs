@@ -34,7 +34,7 @@ use super::grid::SQRT2;
 use super::leg::Leg;
 use super::los::distance;
 use super::open::{Entry, OpenSet};
-use super::record::SearchRecord;
+
 use super::search::{Expand, Family, Step};
 use crate::map::Pos;
 
@@ -51,21 +51,6 @@ pub struct ThetaState {
 }
 
 memory::derefs_to_memory!(ThetaState);
-
-impl ThetaState {
-    /// What a recorded run did, in order (as A*'s record: expansions, and
-    /// the cells in the order they were first generated).
-    pub fn record(&self) -> SearchRecord<'_> {
-        let m = &self.memory;
-        m.log.record(&m.touched, &[], m.expanded)
-    }
-
-    #[inline(always)]
-    fn record_expansion(&mut self, cell: usize) {
-        let m = &mut self.memory;
-        m.log.expansion(cell, m.touched.len(), 0);
-    }
-}
 
 /// The any-angle path from `start` to `goal` on `grid`: its waypoints (cell centres, start first, goal last;
 /// consecutive waypoints in line of sight) and its length, the sum of the
@@ -181,7 +166,7 @@ impl<'a> ThetaSearch<'a> {
             state.memory.nodes[cell].mark = CLOSED;
             state.memory.expanded += 1;
             if cell == self.goal {
-                state.record_expansion(cell);
+                state.memory.note_expansion(cell);
                 self.done = Some(Step::Found);
                 return Step::Found;
             }
@@ -220,7 +205,7 @@ impl<'a> ThetaSearch<'a> {
                     state.heap.push(Entry::new(ng + h(np), ng, n));
                 }
             }
-            state.record_expansion(cell);
+            state.memory.note_expansion(cell);
             return Step::Expanded(cell);
         }
         self.done = Some(Step::Exhausted);
@@ -267,10 +252,6 @@ impl Expand for ThetaSearch<'_> {
 
     fn memory_mut(&mut self) -> &mut Memory {
         self.state
-    }
-
-    fn record(&self) -> SearchRecord<'_> {
-        self.state.record()
     }
 
     fn route(&self, _grid: &Grid) -> Option<(Vec<Pos>, f64)> {

@@ -47,6 +47,7 @@ pub mod corridor;
 use super::astar::{Step, with_state};
 use super::grid::{Connectivity, Corners, Grid};
 use super::leg::{Leg, LegOutcome, LegPlanner};
+use super::search::Expand;
 use super::tom::{MassMode, TomParams};
 use super::{CancelOnly, Observer, PlanError, PlanResult, PlannerKind, PlannerSpec};
 use crate::map::{Cell, Map, Problem};
@@ -311,15 +312,11 @@ fn search<O: Observer + ?Sized>(
         let end = s.run(observer).ok_or(PlanError::Cancelled)?;
         *counts.0 += s.state().expanded;
         *counts.1 += s.state().generated;
-        let Some((cells, cost)) = (end == Step::Found).then(|| s.path()).flatten() else {
+        // The path and its length as every A* leg has them; the search's g
+        // is the cost.
+        let found = (end == Step::Found).then(|| s.route(grid).zip(s.cost()));
+        let Some(((cells, length), cost)) = found.flatten() else {
             return Ok(None);
-        };
-        let cells: Vec<_> = cells.into_iter().map(|i| grid.pos(i)).collect();
-        // The search's g is the cost; on uniform ground, the length.
-        let length = if grid.uniform() {
-            cost
-        } else {
-            super::grid::path_length(&cells)
         };
         let bound = if whole {
             cost
