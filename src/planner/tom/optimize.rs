@@ -291,11 +291,10 @@ struct Leg {
 struct Design {
     /// Densities (row-major), updated in place by the OC.
     x: Vec<f64>,
-    /// Element conductivities.
-    k: Vec<f64>,
-    /// Sensitivities, raw and filtered; until the filter runs, `dcf` holds
-    /// each density to the power `p - 1` (for `k` and `dc`: one array less
-    /// on a million cells).
+    /// Sensitivities, raw and filtered. Until the sensitivities are written,
+    /// `dc` holds each element's conductivity (the solver reads it, and each
+    /// element's own sensitivity replaces it) and `dcf` each density to the
+    /// power `p - 1`: two arrays less (16 bytes a cell).
     dc: Vec<f64>,
     dcf: Vec<f64>,
     /// Node temperatures (column-major nodes).
@@ -417,7 +416,6 @@ impl Leg {
         let ne = self.rows * self.cols;
         Design {
             x: vec![1.0; ne],
-            k: vec![0.0; ne],
             dc: vec![0.0; ne],
             dcf: vec![0.0; ne],
             u: vec![0.0; (self.rows + 1) * (self.cols + 1)],
@@ -465,7 +463,7 @@ impl Leg {
             *ke = EMIN + 0.001 + 0.999 * (*xq * xe) * (E0 - EMIN);
         };
         for b in blocks(rows * cols, CHECKED_BLOCK) {
-            let (k, xq, x) = (&mut d.k[b.clone()], &mut d.dcf[b.clone()], &d.x[b]);
+            let (k, xq, x) = (&mut d.dc[b.clone()], &mut d.dcf[b.clone()], &d.x[b]);
             if shared {
                 k.par_iter_mut()
                     .zip(xq.par_iter_mut())
@@ -481,7 +479,7 @@ impl Leg {
             }
         }
         if let Some(w) = &self.inv_cost {
-            for (ke, &we) in d.k.iter_mut().zip(w) {
+            for (ke, &we) in d.dc.iter_mut().zip(w) {
                 *ke *= we;
             }
         }
@@ -491,14 +489,14 @@ impl Leg {
         }
         let cg_iterations = match self
             .solver
-            .solve(&d.k, &self.load, &mut d.u, observer, timing)
+            .solve(&d.dc, &self.load, &mut d.u, observer, timing)
         {
             Err(PlanError::Numerical(_)) if matches!(self.solver, FeSolver::Multigrid { .. }) => {
                 // Geometric coarsening can fail on intricate insulated layouts:
                 // the rest of this leg goes to the direct solver.
                 self.fall_back_to_direct(timing, &mut || observer.cancelled())?;
                 self.solver
-                    .solve(&d.k, &self.load, &mut d.u, observer, timing)?
+                    .solve(&d.dc, &self.load, &mut d.u, observer, timing)?
             }
             other => other?,
         };
@@ -527,7 +525,7 @@ impl Leg {
 
         // Objective, sensitivities, filter.
         let t = Instant::now();
-        let (active, u, k, xq) = (&self.active, &d.u, &d.k, &d.dcf);
+        let (active, u, xq) = (&self.active, &d.u, &d.dcf);
         // One row of elements: its sensitivities, its share of the objective
         // added to `c`.
         let row = |r: usize, dc: &mut [f64], mut c: f64| {
@@ -553,7 +551,8 @@ impl Leg {
                 // a full +move step: which solver's rounding it was then decided
                 // the field (direct 0.6, multigrid 1.0 on such a cell).
                 let s = s.max(0.0);
-                c += k[e] * s;
+                // `dc` held the element's conductivity until now.
+                c += *dce * s;
                 *dce = -0.999 * penal * (E0 - EMIN) * xq[e] * s;
             }
             c

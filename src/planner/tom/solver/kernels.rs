@@ -167,3 +167,47 @@ pub(super) fn direction(beta: f64, z: &[f64], p: &mut [f64]) {
             .for_each(|(p, z)| body(z, p));
     }
 }
+
+/// `out = v` rounded to single precision (CG's residual into the
+/// multigrid hierarchy), shared between threads on big grids.
+pub(super) fn narrow(v: &[f64], out: &mut [f32]) {
+    let body = |v: &[f64], out: &mut [f32]| {
+        simd(
+            #[inline(always)]
+            || {
+                for (o, &x) in out.iter_mut().zip(v) {
+                    *o = x as f32;
+                }
+            },
+        )
+    };
+    if v.len() < parallel_len() {
+        body(v, out);
+    } else {
+        out.par_chunks_mut(CHUNK)
+            .zip(v.par_chunks(CHUNK))
+            .for_each(|(o, v)| body(v, o));
+    }
+}
+
+/// `out = v` widened to double precision (the hierarchy's solution into
+/// CG's preconditioned residual), shared between threads on big grids.
+pub(super) fn widen(v: &[f32], out: &mut [f64]) {
+    let body = |v: &[f32], out: &mut [f64]| {
+        simd(
+            #[inline(always)]
+            || {
+                for (o, &x) in out.iter_mut().zip(v) {
+                    *o = f64::from(x);
+                }
+            },
+        )
+    };
+    if v.len() < parallel_len() {
+        body(v, out);
+    } else {
+        out.par_chunks_mut(CHUNK)
+            .zip(v.par_chunks(CHUNK))
+            .for_each(|(o, v)| body(v, o));
+    }
+}

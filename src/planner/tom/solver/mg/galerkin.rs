@@ -2,8 +2,7 @@
 
 use super::super::SolverError;
 use super::super::kernels::CHECKED_BLOCK;
-use super::level::{LOCAL, Level};
-use crate::planner::tom::fe::KE;
+use super::level::{LOCAL, Level, Real, ke};
 
 /// The coarse element matrices `P^T A P` for operator-dependent `P`: each
 /// coarse element sums its (up to) four children's matrices (on the finest
@@ -15,7 +14,7 @@ pub(super) fn galerkin_operator(
     coarse: &mut Level,
     cancelled: &mut dyn FnMut() -> bool,
 ) -> Result<(), SolverError> {
-    let ke: [f64; 16] = std::array::from_fn(|s| KE[s / 4][s % 4]);
+    let ke: [Real; 16] = std::array::from_fn(|s| ke(s / 4, s % 4));
     let per_block = (CHECKED_BLOCK / 16 / coarse.ec.max(1)).max(1);
     for cr in 0..coarse.er {
         if cr % per_block == 0 && cancelled() {
@@ -31,7 +30,7 @@ pub(super) fn galerkin_operator(
                 let child = if fine.kel.is_empty() {
                     fine.elem[fr * fine.ec + fc]
                 } else {
-                    let k = fine.kel[fine.idx(fr, fc)];
+                    let k = fine.kel[fine.idx(fr, fc)] as Real;
                     if k == 0.0 {
                         continue;
                     }
@@ -49,14 +48,14 @@ pub(super) fn galerkin_operator(
 /// and sub-column in the coarse element): `CHILD_P[t][a][I]` = weight of
 /// coarse-element node `I` in child node `a`. Constants, so that
 /// [`add_galerkin_child`] multiplies by known 0, 1/4, 1/2 and 1.
-pub(super) const CHILD_P: [[[f64; 4]; 4]; 4] = {
+pub(super) const CHILD_P: [[[Real; 4]; 4]; 4] = {
     let mut p = [[[0.0; 4]; 4]; 4];
     let mut t = 0;
     while t < 4 {
         let mut a = 0;
         while a < 4 {
-            let y = (t / 2 + LOCAL[a].0) as f64 / 2.0;
-            let x = (t % 2 + LOCAL[a].1) as f64 / 2.0;
+            let y = (t / 2 + LOCAL[a].0) as Real / 2.0;
+            let x = (t % 2 + LOCAL[a].1) as Real / 2.0;
             p[t][a] = [(1.0 - y) * (1.0 - x), (1.0 - y) * x, y * x, y * (1.0 - x)];
             a += 1;
         }
@@ -68,7 +67,7 @@ pub(super) const CHILD_P: [[[f64; 4]; 4]; 4] = {
 /// `out += P^T m P` for child position `T` (see [`CHILD_P`]): the same sum
 /// as [`add_galerkin`], with the prolongation known at compile time.
 #[inline(always)]
-pub(super) fn add_galerkin_child<const T: usize>(out: &mut [f64; 16], m: &[f64; 16]) {
+pub(super) fn add_galerkin_child<const T: usize>(out: &mut [Real; 16], m: &[Real; 16]) {
     let p = &CHILD_P[T];
     let mut mp = [[0.0; 4]; 4];
     for a in 0..4 {
@@ -90,7 +89,7 @@ pub(super) fn add_galerkin_child<const T: usize>(out: &mut [f64; 16], m: &[f64; 
 }
 
 /// `out += P^T m P` for 4x4 `m`, `P` a child piece.
-pub(super) fn add_galerkin(out: &mut [f64; 16], m: &[f64; 16], p: &[[f64; 4]; 4]) {
+pub(super) fn add_galerkin(out: &mut [Real; 16], m: &[Real; 16], p: &[[Real; 4]; 4]) {
     // mp[a][J] = sum_b m[a][b] p[b][J]
     let mut mp = [[0.0; 4]; 4];
     for a in 0..4 {

@@ -6,6 +6,19 @@ use super::super::kernels::{CHECKED_BLOCK, blocks, parallel_len, simd};
 use crate::planner::tom::fe::KE;
 use rayon::prelude::*;
 
+/// The hierarchy's number type: single precision. The hierarchy is only
+/// CG's preconditioner (CG's vectors, its products `A p` and its stopping
+/// rule stay in double precision, see [`Level::apply_wide`]), and its
+/// passes are bound by memory traffic: half the bytes a value halves the
+/// hierarchy's memory and the time of its passes.
+pub(super) type Real = f32;
+
+/// The element conduction matrix's entry `(a, b)` in [`Real`].
+#[inline(always)]
+pub(super) fn ke(a: usize, b: usize) -> Real {
+    KE[a][b] as Real
+}
+
 /// Low-side ghost layers of every padded grid (one), high side two (so the
 /// restriction's 3x3 gather never leaves the array for odd sizes).
 pub(super) const PAD_LO: usize = 1;
@@ -52,29 +65,29 @@ pub(super) struct Level {
     /// The 9-point stencil, one array per entry `(dc+1)*3 + (dr+1)` over the
     /// padded nodes (for the sweeps), and the inverse diagonal (0 at held
     /// nodes, which so stay 0).
-    pub(super) soa: [Vec<f64>; 9],
-    pub(super) inv_diag: Vec<f64>,
+    pub(super) soa: [Vec<Real>; 9],
+    pub(super) inv_diag: Vec<Real>,
     /// The couplings along a column scaled by the inverse diagonal (up: entry 3,
     /// down: entry 5), so the sweeps' sequential part is one multiply-add a node.
-    pub(super) up_scaled: Vec<f64>,
-    pub(super) down_scaled: Vec<f64>,
+    pub(super) up_scaled: Vec<Real>,
+    pub(super) down_scaled: Vec<Real>,
     /// 1 at free nodes, 0 at held nodes and ghosts.
-    pub(super) free: Vec<f64>,
+    pub(super) free: Vec<Real>,
     /// One column's worth of scratch for the sweeps and the transfers.
-    pub(super) tmp: Vec<f64>,
+    pub(super) tmp: Vec<Real>,
     /// Two more for the sweeps' two-node steps.
-    pub(super) pair_b: Vec<f64>,
-    pub(super) pair_m: Vec<f64>,
+    pub(super) pair_b: Vec<Real>,
+    pub(super) pair_m: Vec<Real>,
     /// Element-wise sweeps: one column's coupling to the node just updated,
     /// scaled by the inverse diagonal.
-    pub(super) coupling: Vec<f64>,
+    pub(super) coupling: Vec<Real>,
     /// Nodes held at 0 (and ghosts).
     pub(super) fixed: Vec<bool>,
     /// Element matrices (row-major elements, 4x4 row-major): every level
     /// from 1 with operator-dependent weights, from 2 with bilinear ones
     /// (the first coarse grid's are made as needed, see
     /// `Multigrid::first_coarse_level`).
-    pub(super) elem: Vec<[f64; 16]>,
+    pub(super) elem: Vec<[Real; 16]>,
     /// The finest level of a hierarchy: each element's conductivity, stored at
     /// its top-left node's padded index (0 for ghosts and insulating elements).
     /// Its sweeps build the 9-point stencil from these on the fly, reading one
@@ -87,12 +100,12 @@ pub(super) struct Level {
     /// `(R + 1, C)`, `(R + 1, C + 1)` with `R = r / 2`, `C = c / 2`; 0 at
     /// held nodes and ghosts. Empty on the coarsest level and with bilinear
     /// interpolation.
-    pub(super) pw: [Vec<f64>; 4],
+    pub(super) pw: [Vec<Real>; 4],
     /// Solution, right-hand side and residual of this level's correction
     /// (on the finest level the first two are empty but during a cycle).
-    pub(super) x: Vec<f64>,
-    pub(super) b: Vec<f64>,
-    pub(super) r: Vec<f64>,
+    pub(super) x: Vec<Real>,
+    pub(super) b: Vec<Real>,
+    pub(super) r: Vec<Real>,
 }
 
 impl Level {
@@ -108,20 +121,23 @@ impl Level {
         let stride = er + 1 + PAD_LO + PAD_HI;
         let len = stride * (ec + 1 + PAD_LO + PAD_HI);
         let stored = if elementwise { 0 } else { len };
+        // Double precision: CG's products are made from them (`apply_wide`).
+        let kel = zeroed::<f64>(if elementwise { len } else { 0 }, cancelled)?;
         let mut zeros = |n: usize| zeroed(n, cancelled);
-        let mut soa: [Vec<f64>; 9] = Default::default();
+        let mut soa: [Vec<Real>; 9] = Default::default();
         for entry in &mut soa {
             *entry = zeros(stored)?;
         }
-        // The finest level's solution and right-hand side are the CG's
-        // vectors, swapped in for each cycle.
-        let own_vectors = if elementwise { 0 } else { len };
+        // Every level has its own solution and right-hand side (the finest
+        // level's are CG's residual and preconditioned residual, narrowed
+        // and widened around each cycle).
+        let own_vectors = len;
         Ok(Level {
             er,
             ec,
             stride,
             soa,
-            kel: zeros(if elementwise { len } else { 0 })?,
+            kel,
             inv_diag: zeros(len)?,
             up_scaled: zeros(stored)?,
             down_scaled: zeros(stored)?,
@@ -137,6 +153,46 @@ impl Level {
             b: zeros(own_vectors)?,
             r: zeros(len)?,
         })
+    }
+
+    /// Node `i`'s 9-point stencil row in double precision, for the coarsest
+    /// grid's dense factor: the stored one, or on the finest level the one
+    /// from its conductivities (couplings to nodes that are not free left
+    /// out, an identity row at such a node).
+    pub(super) fn wide_stencil(&self, i: usize) -> [f64; 9] {
+        if self.kel.is_empty() {
+            return std::array::from_fn(|j| f64::from(self.soa[j][i]));
+        }
+        let mut row = [0.0; 9];
+        if self.free[i] <= 0.0 {
+            row[4] = 1.0;
+            return row;
+        }
+        let s = self.stride;
+        let (nw, sw, ne, se) = (
+            self.kel[i - s - 1],
+            self.kel[i - s],
+            self.kel[i - 1],
+            self.kel[i],
+        );
+        let (d, h, g) = (KE[0][0], KE[0][1], KE[0][2]);
+        row = [
+            g * nw,
+            h * (nw + sw),
+            g * sw,
+            h * (nw + ne),
+            d * (nw + ne + sw + se),
+            h * (sw + se),
+            g * ne,
+            h * (ne + se),
+            g * se,
+        ];
+        for (j, o) in self.offsets().into_iter().enumerate() {
+            if j != 4 && self.free[(i as isize + o) as usize] <= 0.0 {
+                row[j] = 0.0;
+            }
+        }
+        row
     }
 
     /// Length of every padded array of this grid.
@@ -216,7 +272,7 @@ impl Level {
     pub(super) fn stencil_column<'e>(
         &mut self,
         c: usize,
-        elem: impl Fn(usize, usize) -> &'e [f64; 16],
+        elem: impl Fn(usize, usize) -> &'e [Real; 16],
     ) {
         // The elements around a node: (element row, column offset, the node's
         // local index in it).
@@ -247,12 +303,6 @@ impl Level {
                 }
             }
         }
-    }
-
-    /// The inverse diagonal, the scaled column couplings and the free mask
-    /// from the stencil.
-    pub(super) fn finish(&mut self) {
-        self.finish_range(0..self.inv_diag.len());
     }
 
     /// [`Level::finish`] over these padded entries.
@@ -287,11 +337,11 @@ impl Level {
     /// big grids the columns are shared between threads, each with its own
     /// `scratch` from `init`. Each column's values are the same either way.
     #[inline(always)]
-    pub(super) fn each_column<S>(
+    pub(super) fn each_column<S, T: Send>(
         &self,
-        out: &mut [f64],
+        out: &mut [T],
         init: impl Fn() -> S + Sync + Send,
-        f: impl Fn(&mut S, usize, &mut [f64]) + Sync + Send,
+        f: impl Fn(&mut S, usize, &mut [T]) + Sync + Send,
     ) {
         self.each_column_in(0..self.ec + 1, out, init, f);
     }
@@ -300,11 +350,11 @@ impl Level {
     /// entries), `cancelled` asked after each (a whole pass over 16 million
     /// nodes takes 50-200 ms).
     #[inline(always)]
-    pub(super) fn each_column_checked<S>(
+    pub(super) fn each_column_checked<S, T: Send>(
         &self,
-        out: &mut [f64],
+        out: &mut [T],
         init: impl Fn() -> S + Sync + Send,
-        f: impl Fn(&mut S, usize, &mut [f64]) + Sync + Send,
+        f: impl Fn(&mut S, usize, &mut [T]) + Sync + Send,
         cancelled: &mut dyn FnMut() -> bool,
     ) -> Result<(), SolverError> {
         for columns in blocks(self.ec + 1, (CHECKED_BLOCK / (self.er + 1)).max(1)) {
@@ -318,12 +368,12 @@ impl Level {
 
     /// [`Level::each_column`] over the interior columns in `columns`.
     #[inline(always)]
-    pub(super) fn each_column_in<S>(
+    pub(super) fn each_column_in<S, T: Send>(
         &self,
         columns: std::ops::Range<usize>,
-        out: &mut [f64],
+        out: &mut [T],
         init: impl Fn() -> S + Sync + Send,
-        f: impl Fn(&mut S, usize, &mut [f64]) + Sync + Send,
+        f: impl Fn(&mut S, usize, &mut [T]) + Sync + Send,
     ) {
         let n = self.er + 1;
         if self.parallel() {
@@ -352,8 +402,36 @@ impl Level {
         }
     }
 
+    /// CG's product `y = A x` on the finest level, in double precision
+    /// from its double-precision conductivities, on CG's vectors: CG solves
+    /// the leg's system as exactly as with a double-precision hierarchy.
+    pub(super) fn apply_wide(&self, x: &[f64], y: &mut [f64]) {
+        let (d, h, g) = (KE[0][0], KE[0][1], KE[0][2]);
+        self.each_column(
+            y,
+            || (),
+            #[inline(always)]
+            |_, c, y| {
+                let (s, n) = (self.idx(0, c), y.len());
+                let w = Window::new(x, s, n, self.stride);
+                let e = Elements::new(&self.kel, s, n, self.stride);
+                let free = &self.free[s..s + n];
+                for k in 0..n {
+                    let (nw, sw, ne, se) = (e.nw[k], e.sw[k], e.ne[k], e.se[k]);
+                    let sides = g * (nw * w.l0[k] + sw * w.l2[k] + ne * w.r0[k] + se * w.r2[k])
+                        + h * ((nw + sw) * w.l1[k] + (ne + se) * w.r1[k]);
+                    let v = sides
+                        + h * (nw + ne) * w.c0[k]
+                        + h * (sw + se) * w.c2[k]
+                        + d * (nw + ne + sw + se) * w.c1[k];
+                    y[k] = v * f64::from(free[k]);
+                }
+            },
+        );
+    }
+
     /// y = A x over the interior (held rows give x there, which is 0).
-    pub(super) fn apply(&self, x: &[f64], y: &mut [f64]) {
+    pub(super) fn apply(&self, x: &[Real], y: &mut [Real]) {
         if self.kel.is_empty() {
             self.apply_body(x, y);
         } else {
@@ -362,7 +440,7 @@ impl Level {
     }
 
     #[inline(always)]
-    pub(super) fn apply_body(&self, x: &[f64], y: &mut [f64]) {
+    pub(super) fn apply_body(&self, x: &[Real], y: &mut [Real]) {
         let a = &self.soa;
         self.each_column(
             y,
@@ -371,7 +449,7 @@ impl Level {
             |_, c, y| {
                 let (s, n) = (self.idx(0, c), y.len());
                 let w = Window::new(x, s, n, self.stride);
-                let a: [&[f64]; 9] = std::array::from_fn(|j| &a[j][s..s + n]);
+                let a: [&[Real]; 9] = std::array::from_fn(|j| &a[j][s..s + n]);
                 for k in 0..n {
                     y[k] = a[0][k] * w.l0[k]
                         + a[1][k] * w.l1[k]
@@ -390,7 +468,7 @@ impl Level {
     /// `apply` from the element conductivities: y = A x, 0 at held nodes
     /// (whose x is 0, so no coupling to them needs zeroing).
     #[inline(always)]
-    pub(super) fn apply_elementwise_body(&self, x: &[f64], y: &mut [f64]) {
+    pub(super) fn apply_elementwise_body(&self, x: &[Real], y: &mut [Real]) {
         self.each_column(
             y,
             || (),
@@ -439,7 +517,7 @@ impl Level {
             let (s, n) = (rg.start, rg.len());
             {
                 let w = Window::new(&self.x, s, n, self.stride);
-                let a: [&[f64]; 9] = std::array::from_fn(|j| &a[j][s..s + n]);
+                let a: [&[Real]; 9] = std::array::from_fn(|j| &a[j][s..s + n]);
                 let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
                 let side = &mut side[..n];
                 // The old value of the node not yet updated in this column.
@@ -568,7 +646,7 @@ impl Level {
 
     #[inline(always)]
     pub(super) fn gauss_seidel_from_zero_elementwise_body(&mut self) {
-        let (d, h, g) = (KE[0][0], KE[0][1], KE[0][2]);
+        let (d, h, g) = (ke(0, 0), ke(0, 1), ke(0, 2));
         let _ = d;
         let mut side = std::mem::take(&mut self.tmp);
         let mut coupling = std::mem::take(&mut self.coupling);
@@ -587,7 +665,7 @@ impl Level {
                 let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
                 let (side, coupling) = (&mut side[..n], &mut coupling[..n]);
                 for k in 0..n {
-                    let (nw, sw, ne) = (e.nw[k], e.sw[k], e.ne[k]);
+                    let (nw, sw, ne) = (e.nw[k] as Real, e.sw[k] as Real, e.ne[k] as Real);
                     let left = g * (nw * l0[k] + sw * l2[k]) + h * (nw + sw) * l1[k];
                     side[k] = (b[k] - left) * inv[k];
                     coupling[k] = h * (nw + ne) * inv[k];
@@ -610,7 +688,7 @@ impl Level {
     /// left `(D + L) x = b` (L: the couplings to the nodes updated before), so
     /// `r = -U x`, the couplings to the node below and the column to the
     /// right only (0 at held nodes).
-    pub(super) fn residual_after_forward(&self, r: &mut [f64]) {
+    pub(super) fn residual_after_forward(&self, r: &mut [Real]) {
         if self.kel.is_empty() {
             self.residual_after_forward_body(r);
         } else {
@@ -622,7 +700,7 @@ impl Level {
     }
 
     #[inline(always)]
-    pub(super) fn residual_after_forward_body(&self, r: &mut [f64]) {
+    pub(super) fn residual_after_forward_body(&self, r: &mut [Real]) {
         let a = &self.soa;
         let st = self.stride;
         self.each_column(
@@ -646,8 +724,8 @@ impl Level {
     }
 
     #[inline(always)]
-    pub(super) fn residual_after_forward_elementwise_body(&self, r: &mut [f64]) {
-        let (h, g) = (KE[0][1], KE[0][2]);
+    pub(super) fn residual_after_forward_elementwise_body(&self, r: &mut [Real]) {
+        let (h, g) = (ke(0, 1), ke(0, 2));
         let st = self.stride;
         self.each_column(
             r,
@@ -659,7 +737,7 @@ impl Level {
                 let e = Elements::new(&self.kel, s, n, st);
                 let free = &self.free[s..s + n];
                 for k in 0..n {
-                    let (sw, ne, se) = (e.sw[k], e.ne[k], e.se[k]);
+                    let (sw, ne, se) = (e.sw[k] as Real, e.ne[k] as Real, e.se[k] as Real);
                     let u = g * (ne * w.r0[k] + se * w.r2[k])
                         + h * ((ne + se) * w.r1[k] + (sw + se) * w.c2[k]);
                     r[k] = -u * free[k];
@@ -672,8 +750,8 @@ impl Level {
 /// A node's 9-point stencil (order `(dc+1)*3 + (dr+1)`) from the
 /// conductivities of its four elements, each contributing `k KE`.
 #[inline(always)]
-pub(super) fn element_stencil(nw: f64, ne: f64, sw: f64, se: f64) -> [f64; 9] {
-    let (d, h, g) = (KE[0][0], KE[0][1], KE[0][2]);
+pub(super) fn element_stencil(nw: Real, ne: Real, sw: Real, se: Real) -> [Real; 9] {
+    let (d, h, g) = (ke(0, 0), ke(0, 1), ke(0, 2));
     [
         g * nw,
         h * (nw + sw),
@@ -696,11 +774,11 @@ pub(super) fn element_stencil(nw: f64, ne: f64, sw: f64, se: f64) -> [f64; 9] {
 #[inline(always)]
 pub(super) fn sweep_column(
     forward: bool,
-    side: &[f64],
-    coupling: &[f64],
-    pb: &mut [f64],
-    pm: &mut [f64],
-    mid: &mut [f64],
+    side: &[Real],
+    coupling: &[Real],
+    pb: &mut [Real],
+    pm: &mut [Real],
+    mid: &mut [Real],
 ) {
     let n = side.len();
     // mid[k + 1] is node k of this column; mid[0], mid[n + 1] its ghosts (0).
@@ -767,9 +845,14 @@ impl<'a> Elements<'a> {
     /// six neighbours left and right of it, times `x` (`w`), and its
     /// couplings up, down and to itself.
     #[inline(always)]
-    pub(super) fn couplings(&self, w: &Window<'_>, k: usize) -> (f64, f64, f64, f64) {
-        let (d, h, g) = (KE[0][0], KE[0][1], KE[0][2]);
-        let (nw, sw, ne, se) = (self.nw[k], self.sw[k], self.ne[k], self.se[k]);
+    pub(super) fn couplings(&self, w: &Window<'_>, k: usize) -> (Real, Real, Real, Real) {
+        let (d, h, g) = (ke(0, 0), ke(0, 1), ke(0, 2));
+        let (nw, sw, ne, se) = (
+            self.nw[k] as Real,
+            self.sw[k] as Real,
+            self.ne[k] as Real,
+            self.se[k] as Real,
+        );
         let sides = g * (nw * w.l0[k] + sw * w.l2[k] + ne * w.r0[k] + se * w.r2[k])
             + h * ((nw + sw) * w.l1[k] + (ne + se) * w.r1[k]);
         (sides, h * (nw + ne), h * (sw + se), d * (nw + ne + sw + se))
@@ -777,30 +860,26 @@ impl<'a> Elements<'a> {
 }
 
 /// The 3x3 neighbourhood of a column of `n` nodes starting at padded index `s`:
-/// nine slices of length `n` (left, centre, right column; above, at, below).
-pub(super) struct Window<'a> {
-    pub(super) l0: &'a [f64],
-    pub(super) l1: &'a [f64],
-    pub(super) l2: &'a [f64],
-    pub(super) c0: &'a [f64],
-    pub(super) c1: &'a [f64],
-    pub(super) c2: &'a [f64],
-    pub(super) r0: &'a [f64],
-    pub(super) r1: &'a [f64],
-    pub(super) r2: &'a [f64],
+/// nine slices of length `n` (left, centre, right column; above, at, below),
+/// of the hierarchy's values or (for CG's products) of CG's.
+pub(super) struct Window<'a, T = Real> {
+    pub(super) l0: &'a [T],
+    pub(super) l1: &'a [T],
+    pub(super) l2: &'a [T],
+    pub(super) c0: &'a [T],
+    pub(super) c1: &'a [T],
+    pub(super) c2: &'a [T],
+    pub(super) r0: &'a [T],
+    pub(super) r1: &'a [T],
+    pub(super) r2: &'a [T],
 }
 
-impl<'a> Window<'a> {
+impl<'a, T> Window<'a, T> {
     /// The window of a column's `n` interior nodes from the three padded
     /// columns around it (each a whole column, ghosts included).
     #[inline(always)]
-    pub(super) fn of_columns(
-        left: &'a [f64],
-        mid: &'a [f64],
-        right: &'a [f64],
-        n: usize,
-    ) -> Window<'a> {
-        let at = |col: &'a [f64], o: usize| &col[PAD_LO + o - 1..PAD_LO + o - 1 + n];
+    pub(super) fn of_columns(left: &'a [T], mid: &'a [T], right: &'a [T], n: usize) -> Self {
+        let at = |col: &'a [T], o: usize| &col[PAD_LO + o - 1..PAD_LO + o - 1 + n];
         Window {
             l0: at(left, 0),
             l1: at(left, 1),
@@ -815,7 +894,7 @@ impl<'a> Window<'a> {
     }
 
     #[inline(always)]
-    pub(super) fn new(x: &'a [f64], s: usize, n: usize, stride: usize) -> Window<'a> {
+    pub(super) fn new(x: &'a [T], s: usize, n: usize, stride: usize) -> Self {
         let at = |o: usize| &x[o..o + n];
         let (l, c, r) = (s - stride - 1, s - 1, s + stride - 1);
         Window {

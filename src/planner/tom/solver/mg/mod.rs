@@ -25,6 +25,12 @@
 //! between two threads); this file holds the hierarchy and the cycle, and
 //! [`super::cg`] the CG it preconditions.
 //!
+//! The hierarchy stores and computes in single precision (`level::Real`):
+//! it is only the preconditioner, and its passes are bound by memory
+//! traffic. CG, its products `A p` (from the finest level's double-precision
+//! conductivities) and the coarsest grid's dense factor stay in double
+//! precision, so CG solves the leg's system as exactly as before.
+//!
 //! Node numbering as [`super::direct::System`]: column-major, `node(r, c) = c*(rows+1) + r`;
 //! elements row-major. Held nodes are 0 on input and output.
 
@@ -36,11 +42,11 @@ mod transfer;
 use super::super::aside::FreedAside;
 use super::cg::{CgError, CgInfo, Problem, Vectors, conjugate_gradient};
 use super::kernels::simd;
-use super::kernels::{CHECKED_BLOCK, blocks};
+use super::kernels::{CHECKED_BLOCK, blocks, narrow, widen};
 use super::{SolverError, ask};
 use crate::planner::tom::fe::KE;
 use galerkin::{CHILD_P, add_galerkin, add_galerkin_child, galerkin_operator};
-use level::{LOCAL, Level, element_stencil, zeroed};
+use level::{LOCAL, Level, Real, zeroed};
 use transfer::{prolong_add, prolong_operator, restrict, restrict_operator};
 
 /// How a coarse grid's correction is carried to the finer grid.
@@ -118,7 +124,7 @@ pub struct Multigrid {
     /// and its `P^T KE P` in `first_mats` (the child position's, or one with
     /// the child's held nodes masked), to be scaled by its conductivity.
     first_terms: Vec<[(u32, u32); 4]>,
-    first_mats: Vec<[f64; 16]>,
+    first_mats: Vec<[Real; 16]>,
     /// Fine-level held nodes, padded.
     held: Vec<bool>,
     /// Conducting elements (row-major).
@@ -205,14 +211,12 @@ impl Multigrid {
         interpolation: Interpolation,
         cancelled: &mut dyn FnMut() -> bool,
     ) -> Result<Multigrid, SolverError> {
-        // A grid small enough to be the coarsest keeps a stored stencil (its
-        // dense factor is built from it); otherwise the finest level works
-        // from the element conductivities.
-        let single = (rows + 1) * (cols + 1) <= COARSEST_NODES;
+        // The finest level works from the element conductivities, even when
+        // it is also the coarsest (its dense factor is then made from them).
         // Freed aside if the set-up is cancelled: its arrays are written.
         let cells = (rows + 1) * (cols + 1);
         let mut levels = FreedAside::new(Vec::new(), cells);
-        levels.push(Level::new(rows, cols, !single, cancelled)?);
+        levels.push(Level::new(rows, cols, true, cancelled)?);
         loop {
             ask(cancelled)?;
             let l = &levels[levels.len() - 1];
@@ -230,8 +234,8 @@ impl Multigrid {
             levels.push(next);
         }
         ask(cancelled)?;
-        let ke: [f64; 16] = std::array::from_fn(|s| KE[s / 4][s % 4]);
-        let mut first_mats: Vec<[f64; 16]> = (0..4)
+        let ke: [Real; 16] = std::array::from_fn(|s| KE[s / 4][s % 4] as Real);
+        let mut first_mats: Vec<[Real; 16]> = (0..4)
             .map(|t| {
                 let mut m = [0.0; 16];
                 add_galerkin(&mut m, &ke, &CHILD_P[t]);
@@ -360,7 +364,7 @@ impl Multigrid {
         cancelled: &mut dyn FnMut() -> bool,
     ) -> Result<(), SolverError> {
         let (rows, cols) = (self.rows, self.cols);
-        if !self.levels[0].kel.is_empty() {
+        {
             let fine = &mut self.levels[0];
             let active = &self.active;
             // Column c of `kel` holds the elements of column c (the last
@@ -419,7 +423,7 @@ impl Multigrid {
                             for (r, v) in col.iter_mut().enumerate() {
                                 let i = s0 + r;
                                 *v = if free[i] > 0.0 {
-                                    1.0 / diag(&fine.kel, i)
+                                    (1.0 / diag(&fine.kel, i)) as Real
                                 } else {
                                     0.0
                                 };
@@ -431,48 +435,6 @@ impl Multigrid {
             fine.free = free;
             fine.inv_diag = inv_diag;
             out?;
-        } else {
-            // Fine stencil: each node gathers from its four elements.
-            let fine = &mut self.levels[0];
-            let ke = |r: isize, c: isize| -> f64 {
-                if r < 0 || c < 0 || r >= rows as isize || c >= cols as isize {
-                    return 0.0;
-                }
-                let e = r as usize * cols + c as usize;
-                if self.active[e] { k[e] } else { 0.0 }
-            };
-            for c in 0..=cols {
-                for r in 0..=rows {
-                    let i = fine.idx(r, c);
-                    if self.held[i] {
-                        for (j, soa) in fine.soa.iter_mut().enumerate() {
-                            soa[i] = if j == 4 { 1.0 } else { 0.0 };
-                        }
-                        continue;
-                    }
-                    let (ri, ci) = (r as isize, c as isize);
-                    let (nw, ne, sw, se) = (
-                        ke(ri - 1, ci - 1),
-                        ke(ri - 1, ci),
-                        ke(ri, ci - 1),
-                        ke(ri, ci),
-                    );
-                    let mut s = element_stencil(nw, ne, sw, se);
-                    let off = fine.offsets();
-                    for j in 0..9 {
-                        if j != 4 && self.held[(i as isize + off[j]) as usize] {
-                            s[j] = 0.0;
-                        }
-                    }
-                    if s[4] <= 0.0 {
-                        s = [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
-                    }
-                    for (soa, &v) in fine.soa.iter_mut().zip(&s) {
-                        soa[i] = v;
-                    }
-                }
-            }
-            fine.finish();
         }
         if self.interpolation == Interpolation::Operator {
             for l in 1..self.levels.len() {
@@ -557,7 +519,7 @@ impl Multigrid {
                                 let mut acc = [0.0; 16];
                                 for &(e, id) in &terms[r * ec + c] {
                                     if e != u32::MAX {
-                                        let (ke, mat) = (k[e as usize], &mats[id as usize]);
+                                        let (ke, mat) = (k[e as usize] as Real, &mats[id as usize]);
                                         for (o, v) in acc.iter_mut().zip(mat) {
                                             *o += ke * v;
                                         }
@@ -617,10 +579,11 @@ impl Multigrid {
         l.fill(0.0);
         let off = lv.offsets();
         for (row, &i) in self.coarse_nodes.iter().enumerate() {
+            let stencil = lv.wide_stencil(i);
             for (j, &o) in off.iter().enumerate() {
                 let nb = (i as isize + o) as usize;
                 if pos[nb] != usize::MAX {
-                    l[row * n + pos[nb]] += lv.soa[j][i];
+                    l[row * n + pos[nb]] += stencil[j];
                 }
             }
         }
@@ -650,7 +613,11 @@ impl Multigrid {
         let n = self.coarse_nodes.len();
         let l = &self.coarse_l;
         let lv = &mut self.levels[last];
-        let mut y: Vec<f64> = self.coarse_nodes.iter().map(|&i| lv.b[i]).collect();
+        let mut y: Vec<f64> = self
+            .coarse_nodes
+            .iter()
+            .map(|&i| f64::from(lv.b[i]))
+            .collect();
         for i in 0..n {
             let mut s = y[i];
             for k in 0..i {
@@ -666,7 +633,7 @@ impl Multigrid {
             y[i] = s / l[i * n + i];
         }
         for (k, &i) in self.coarse_nodes.iter().enumerate() {
-            lv.x[i] = if lv.fixed[i] { 0.0 } else { y[k] };
+            lv.x[i] = if lv.fixed[i] { 0.0 } else { y[k] as Real };
         }
     }
 
@@ -833,7 +800,7 @@ impl Multigrid {
 
 impl Problem for Multigrid {
     fn apply(&mut self, x: &[f64], y: &mut [f64]) {
-        self.levels[0].apply(x, y);
+        self.levels[0].apply_wide(x, y);
     }
 
     /// One cycle from 0 (see [`Multigrid::cycle`]).
@@ -843,14 +810,12 @@ impl Problem for Multigrid {
         z: &mut Vec<f64>,
         cancelled: &mut dyn FnMut() -> bool,
     ) -> bool {
-        // The fine level reads r as its right-hand side and leaves z as its
-        // solution: swapped in and out, not copied (the finest level holds
-        // no vectors of its own).
-        std::mem::swap(r, &mut self.levels[0].b);
-        std::mem::swap(z, &mut self.levels[0].x);
+        // The cycle runs in the hierarchy's precision: r narrowed into the
+        // finest level's right-hand side, its solution widened into z.
+        let fine = &mut self.levels[0];
+        narrow(r, &mut fine.b);
         let out = self.cycle(0, true, cancelled);
-        std::mem::swap(r, &mut self.levels[0].b);
-        std::mem::swap(z, &mut self.levels[0].x);
+        widen(&self.levels[0].x, z);
         out.is_ok()
     }
 }

@@ -11,8 +11,7 @@
 //! takes the same number of iterations as with the one-thread sweep.
 
 use super::super::kernels::simd;
-use super::level::{Elements, Level, PAD_LO, Window, sweep_column};
-use crate::planner::tom::fe::KE;
+use super::level::{Elements, Level, PAD_LO, Real, Window, ke, sweep_column};
 
 /// Which sweep.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -70,11 +69,11 @@ impl Level {
     fn sweep_half(
         &self,
         sweep: Sweep,
-        x: &mut [f64],
+        x: &mut [Real],
         base: usize,
         cols: std::ops::Range<usize>,
-        left: Option<&[f64]>,
-        right: Option<&[f64]>,
+        left: Option<&[Real]>,
+        right: Option<&[Real]>,
     ) {
         let (st, n) = (self.stride, self.er + 1);
         let mut side = vec![0.0; n];
@@ -95,11 +94,11 @@ impl Level {
                     let at = (pc - base) * st;
                     let (before, rest) = x.split_at_mut(at);
                     let (mid, after) = rest.split_at_mut(st);
-                    let l: &[f64] = match left {
+                    let l: &[Real] = match left {
                         Some(l) if pc == base => l,
                         _ => &before[at - st..],
                     };
-                    let r: &[f64] = match right {
+                    let r: &[Real] = match right {
                         Some(r) if after.is_empty() => r,
                         _ => &after[..st],
                     };
@@ -134,12 +133,12 @@ impl Level {
         sweep: Sweep,
         w: &Window<'_>,
         s: usize,
-        side: &mut [f64],
-        coupling: &mut [f64],
+        side: &mut [Real],
+        coupling: &mut [Real],
     ) {
         let n = side.len();
         let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
-        let a: [&[f64]; 9] = std::array::from_fn(|j| &self.soa[j][s..s + n]);
+        let a: [&[Real]; 9] = std::array::from_fn(|j| &self.soa[j][s..s + n]);
         match sweep {
             Sweep::FromZero => {
                 for k in 0..n {
@@ -169,7 +168,7 @@ impl Level {
     /// misses, at the first column of the second half, the coupling to the
     /// column before the cut (read as 0 by the sweep, updated since): `r`
     /// gets it here.
-    pub(super) fn residual_at_cut(&self, r: &mut [f64]) {
+    pub(super) fn residual_at_cut(&self, r: &mut [Real]) {
         let (st, n) = (self.stride, self.er + 1);
         let s = (self.cut() + PAD_LO) * st + PAD_LO;
         let w = Window::new(&self.x, s, n, st);
@@ -181,11 +180,11 @@ impl Level {
                 r[k] -= a0[k] * l0[k] + a1[k] * l1[k] + a2[k] * l2[k];
             }
         } else {
-            let (h, g) = (KE[0][1], KE[0][2]);
+            let (h, g) = (ke(0, 1), ke(0, 2));
             let e = Elements::new(&self.kel, s, n, st);
             let free = &self.free[s..s + n];
             for k in 0..n {
-                let (nw, sw) = (e.nw[k], e.sw[k]);
+                let (nw, sw) = (e.nw[k] as Real, e.sw[k] as Real);
                 r[k] -= (g * (nw * l0[k] + sw * l2[k]) + h * (nw + sw) * l1[k]) * free[k];
             }
         }
@@ -198,17 +197,17 @@ impl Level {
         sweep: Sweep,
         w: &Window<'_>,
         s: usize,
-        side: &mut [f64],
-        coupling: &mut [f64],
+        side: &mut [Real],
+        coupling: &mut [Real],
     ) {
-        let (h, g) = (KE[0][1], KE[0][2]);
+        let (h, g) = (ke(0, 1), ke(0, 2));
         let n = side.len();
         let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
         let e = Elements::new(&self.kel, s, n, self.stride);
         match sweep {
             Sweep::FromZero => {
                 for k in 0..n {
-                    let (nw, sw, ne) = (e.nw[k], e.sw[k], e.ne[k]);
+                    let (nw, sw, ne) = (e.nw[k] as Real, e.sw[k] as Real, e.ne[k] as Real);
                     let left = g * (nw * w.l0[k] + sw * w.l2[k]) + h * (nw + sw) * w.l1[k];
                     side[k] = (b[k] - left) * inv[k];
                     coupling[k] = h * (nw + ne) * inv[k];

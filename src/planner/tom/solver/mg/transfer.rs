@@ -3,7 +3,7 @@
 
 use super::super::SolverError;
 use super::super::kernels::CHECKED_BLOCK;
-use super::level::{LOCAL, Level, element_stencil};
+use super::level::{LOCAL, Level, Real, element_stencil};
 
 /// Operator-dependent interpolation (Dendy's "black box multigrid"): the
 /// weights follow the fine operator, so a correction reaches a fine node only
@@ -16,16 +16,16 @@ impl Level {
     /// Node `i`'s 9-point stencil (order `(dc+1)*3 + (dr+1)`), with the
     /// couplings to held nodes left out (they are 0 in every correction).
     #[inline(always)]
-    pub(super) fn stencil_at(&self, i: usize) -> [f64; 9] {
+    pub(super) fn stencil_at(&self, i: usize) -> [Real; 9] {
         if self.kel.is_empty() {
             return std::array::from_fn(|j| self.soa[j][i]);
         }
         let s = self.stride;
         let (nw, sw, ne, se) = (
-            self.kel[i - s - 1],
-            self.kel[i - s],
-            self.kel[i - 1],
-            self.kel[i],
+            self.kel[i - s - 1] as Real,
+            self.kel[i - s] as Real,
+            self.kel[i - 1] as Real,
+            self.kel[i] as Real,
         );
         let mut st = element_stencil(nw, ne, sw, se);
         for (j, o) in self.offsets().into_iter().enumerate() {
@@ -125,7 +125,7 @@ impl Level {
         &self,
         (fr, fc): (usize, usize),
         (cr, cc): (usize, usize),
-    ) -> [[f64; 4]; 4] {
+    ) -> [[Real; 4]; 4] {
         // LOCAL index of (row, column) in {0, 1}^2.
         const AT: [[usize; 2]; 2] = [[0, 1], [3, 2]];
         let mut p = [[0.0; 4]; 4];
@@ -197,7 +197,7 @@ pub(super) fn restrict(fine: &Level, coarse: &mut Level) {
         &mut b,
         || vec![0.0; fs],
         #[inline(always)]
-        |t: &mut Vec<f64>, cc, b| {
+        |t: &mut Vec<Real>, cc, b| {
             // Fine column 2cc - 1 is padded column 2cc.
             let o = 2 * cc * fs;
             let (left, mid, right) = (
@@ -230,7 +230,7 @@ pub(super) fn prolong_add(coarse: &Level, fine: &mut Level) {
         &mut x,
         || vec![0.0; nc],
         #[inline(always)]
-        |t: &mut Vec<f64>, c, x| {
+        |t: &mut Vec<Real>, c, x| {
             let s0 = coarse.idx(0, c / 2);
             if c % 2 == 0 {
                 t[..nc].copy_from_slice(&coarse.x[s0..s0 + nc]);
