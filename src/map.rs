@@ -102,7 +102,9 @@ pub enum MapError {
     },
     /// A position given from outside (flag, UI) is not on the map.
     #[error(
-        "the {what} {pos:?} is outside the {rows}x{cols} map (rows 0..{rows}, columns 0..{cols})"
+        "the {what} {pos:?} is outside the {rows}x{cols} map (rows 0 to {}, columns 0 to {})",
+        rows.saturating_sub(1),
+        cols.saturating_sub(1)
     )]
     OutOfBounds {
         /// "start" or "goal".

@@ -31,7 +31,7 @@ use action::Action;
 use files::{Document, FileDialogs};
 use replay::Playback;
 use screenshot::{FrameStats, Shot};
-use session::{Message, Session};
+use session::{Level, Message, Session};
 use settings::Settings;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -56,7 +56,7 @@ const GO_AT_START_DELAY: std::time::Duration = std::time::Duration::from_millis(
 pub struct GuiArgs {
     /// A map to open.
     pub map: Option<PathBuf>,
-    /// Press Go at start.
+    /// Press Go at start. A scripted run (--go, --screenshot, --results, --figure) starts from the default settings, not the window's saved ones, and saves none; a map that cannot be opened or planned ends it with the error and exit status 2.
     #[arg(long)]
     pub go: bool,
     /// Planners for --go: comma-separated (dijkstra, euclidean, manhattan, octile, jps, theta, hybrid, tom, tom-seed, tom-euclidean).
@@ -108,6 +108,11 @@ pub struct TomstarApp {
     frames: FrameStats,
     shot: Option<Shot>,
     go_at_start: bool,
+    /// A scripted run (`gui --go`, `--results`, `--screenshot`, `--figure`):
+    /// where its map cannot be opened or Go cannot start, the reason goes
+    /// here and the window closes, and `run` reports it with exit status 2
+    /// (a script must not get the default map's results, or wait forever).
+    scripted: Option<std::sync::Arc<std::sync::Mutex<Option<String>>>>,
     /// Set when the window may close.
     allow_close: bool,
     shown_title: Option<String>,
@@ -152,6 +157,7 @@ impl TomstarApp {
             frames: FrameStats::default(),
             shot: None,
             go_at_start: false,
+            scripted: None,
             allow_close: false,
             shown_title: None,
             last_tick: None,
@@ -164,9 +170,29 @@ impl TomstarApp {
         }
     }
 
-    /// Opens a file at start (`tomstar gui MAP`); on error the default map stays.
+    /// Opens a file at start (`tomstar gui MAP`); on error the default map
+    /// stays (a scripted run ends with the error instead).
     pub fn open_at_start(&mut self, path: PathBuf) {
         self.load(path, 1);
+        if let Some(m) = &self.message
+            && m.level == Level::Error
+        {
+            let text = m.text.clone();
+            self.fail_script(text);
+        }
+    }
+
+    /// In a scripted run: records why it cannot go on and closes the window
+    /// (the next frame); otherwise nothing (the message is in the status bar).
+    fn fail_script(&mut self, reason: String) {
+        if let Some(failure) = &self.scripted {
+            if let Ok(mut f) = failure.lock() {
+                f.get_or_insert(reason);
+            }
+            self.go_at_start = false;
+            self.shot = None;
+            self.allow_close = true;
+        }
     }
 
     /// Whether planners are computing.
@@ -186,16 +212,25 @@ impl TomstarApp {
         }
         let specs = self.settings.planners();
         if specs.is_empty() {
-            self.message = Some(Message::warning(
-                "select at least one planner (A* with a heuristic, or TopOpt)",
-            ));
+            let text = "select at least one planner (A* with a heuristic, or TopOpt)";
+            self.message = Some(Message::warning(text));
+            self.fail_script(text.to_string());
             return;
         }
         let problem = match self.doc.editor.map.problem() {
             Ok(p) if self.settings.stopover => p,
             Ok(p) => p.without_stops(),
             Err(e) => {
-                self.message = Some(Message::error(format!("cannot plan: {e}")));
+                let text = format!("cannot plan: {e}");
+                self.message = Some(Message::error(text.clone()));
+                let file = self
+                    .doc
+                    .path
+                    .as_ref()
+                    .map_or_else(|| "the map".to_string(), |f| f.display().to_string());
+                self.fail_script(format!(
+                    "{file}: {text} (give a map with a start and a goal, or use tomstar plan --far-apart)"
+                ));
                 return;
             }
         };
@@ -447,6 +482,9 @@ impl eframe::App for TomstarApp {
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        if self.scripted.is_some() {
+            return;
+        }
         let settings = match &self.launched_from {
             Some((stored, launched)) => self.settings.persisted(stored, launched),
             None => self.settings.clone(),
@@ -476,15 +514,25 @@ pub fn run(args: GuiArgs) -> anyhow::Result<u8> {
             .with_title("tomstar"),
         ..Default::default()
     };
+    let scripted =
+        (args.go || args.screenshot.is_some() || args.results.is_some() || args.figure.is_some())
+            .then(|| std::sync::Arc::new(std::sync::Mutex::new(None::<String>)));
+    let failure = scripted.clone();
     let result = eframe::run_native(
         "tomstar",
         options,
         Box::new(move |cc| {
-            let mut settings: Settings = cc
-                .storage
-                .and_then(|s| eframe::get_value::<Settings>(s, eframe::APP_KEY))
-                .map(Settings::migrated)
-                .unwrap_or_default();
+            // A scripted run starts from the defaults, as `tomstar compare`
+            // does, not from what the window last saved (a corner rule
+            // chosen there would change its table), and saves nothing.
+            let mut settings: Settings = if scripted.is_some() {
+                Settings::default()
+            } else {
+                cc.storage
+                    .and_then(|s| eframe::get_value::<Settings>(s, eframe::APP_KEY))
+                    .map(Settings::migrated)
+                    .unwrap_or_default()
+            };
             let stored = settings.clone();
             if args.subplot {
                 settings.subplot = true;
@@ -507,10 +555,12 @@ pub fn run(args: GuiArgs) -> anyhow::Result<u8> {
             let launched = settings.clone();
             let mut app = TomstarApp::new(settings);
             app.launched_from = Some((stored, launched));
+            app.scripted = scripted;
             if let Some(p) = &args.map {
                 app.open_at_start(p.clone());
             }
-            app.go_at_start = args.go;
+            // The pictures and the table are of a run: they imply --go.
+            app.go_at_start = args.go || app.scripted.is_some();
             if args.screenshot.is_some() || args.results.is_some() || args.figure.is_some() {
                 app.shot = Some(Shot {
                     image: args.screenshot.clone(),
@@ -531,5 +581,8 @@ pub fn run(args: GuiArgs) -> anyhow::Result<u8> {
             "could not open the editor window on display '{display}' (an X11 display with OpenGL is needed): {reason}"
         )
     })?;
+    if let Some(reason) = failure.and_then(|f| f.lock().ok().and_then(|mut f| f.take())) {
+        anyhow::bail!(reason);
+    }
     Ok(0)
 }

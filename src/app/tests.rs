@@ -384,6 +384,78 @@ fn go_without_a_goal_is_a_message_not_a_crash() {
     assert!(!h.state().running());
 }
 
+/// A scripted run (`gui --go`, `--results`...) whose map cannot be opened,
+/// or has no goal, ends with that error (exit status 2 from `run`) instead
+/// of running on the default map or waiting for a run that never starts.
+#[test]
+fn a_scripted_run_on_a_bad_map_ends_with_its_error() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let bad = dir.path().join("bad.map");
+    std::fs::write(&bad, "0,0\n0,x\n").unwrap_or_else(|e| panic!("{e}"));
+    let failure = || std::sync::Arc::new(std::sync::Mutex::new(None::<String>));
+    let said = |f: &std::sync::Arc<std::sync::Mutex<Option<String>>>| {
+        f.lock()
+            .map(|f| f.clone())
+            .unwrap_or_else(|e| panic!("{e}"))
+    };
+    for path in [bad.clone(), dir.path().join("missing.map")] {
+        let f = failure();
+        let mut app = quick_app();
+        app.scripted = Some(f.clone());
+        app.go_at_start = true;
+        app.open_at_start(path.clone());
+        let text = said(&f).unwrap_or_else(|| panic!("{}: no failure", path.display()));
+        assert!(text.contains(&path.display().to_string()), "{text}");
+        assert!(app.allow_close && !app.go_at_start, "{text}");
+    }
+    // A map without a goal: Go cannot start.
+    let f = failure();
+    let mut app = quick_app();
+    app.scripted = Some(f.clone());
+    let g = app.doc.editor.map.find(Cell::Goal)[0];
+    let mut m = app.doc.editor.map.clone();
+    m.set(g, Cell::Free);
+    app.doc.editor.replace(m, true);
+    app.go();
+    let text = said(&f).unwrap_or_else(|| panic!("no failure"));
+    assert!(text.contains("the map has no goal"), "{text}");
+    assert!(!app.running() && app.allow_close);
+    // Not scripted: the message only, the window stays.
+    let mut app = quick_app();
+    app.open_at_start(bad);
+    assert!(!app.allow_close);
+}
+
+/// A stroke whose pointer runs off the map (a fast drag past its edge) is
+/// painted up to the edge, not cut at the last position over the map.
+#[test]
+fn a_stroke_that_runs_off_the_map_is_painted_to_its_edge() {
+    let mut h = harness(quick_app());
+    h.run();
+    let before = h.state().doc.editor.map.clone();
+    let map = h
+        .state()
+        .canvas
+        .last_map_rect
+        .unwrap_or(egui::Rect::NOTHING);
+    let start = cell_pos(&h, (34, 11));
+    h.hover_at(start);
+    h.drag_at(start);
+    h.run();
+    // Straight down, well past the bottom edge, in one move.
+    let below = Pos2::new(start.x, map.max.y + 40.0);
+    h.hover_at(below);
+    h.drop_at(below);
+    h.run();
+    let after = &h.state().doc.editor.map;
+    for r in 34..40 {
+        if before.get((r, 11)) == Some(Cell::Free) {
+            assert_eq!(after.get((r, 11)), Some(Cell::Obstacle), "row {r}");
+        }
+    }
+    assert_eq!(before.get((39, 11)), Some(Cell::Free), "the test's column");
+}
+
 #[test]
 fn editing_during_a_run_keeps_the_gap_against_the_snapshot() {
     let mut app = quick_app();

@@ -3,7 +3,7 @@
 //! arguments and calls the library; the option groups several commands share
 //! live in [`options`].
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::process::ExitCode;
 use tomstar::io;
 
@@ -133,12 +133,40 @@ impl From<anyhow::Error> for Failure {
 
 /// Runs the CLI; never panics on user input.
 pub fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    // A value that looks like a negative number is a value (`--repeat -3`
+    // is then told it is not a whole number of at least 1, not that `-3`
+    // is an unknown flag).
+    let command = Cli::command().mut_subcommands(|sub| {
+        sub.mut_args(|a| {
+            if a.get_action().takes_values() {
+                a.allow_negative_numbers(true)
+            } else {
+                a
+            }
+        })
+    });
+    let parsed = command
+        .try_get_matches()
+        .and_then(|m| Cli::from_arg_matches(&m));
+    let cli = match parsed {
         Ok(c) => c,
         Err(e) => {
-            let code = if e.use_stderr() { 2 } else { 0 };
-            let _ = e.print();
-            return ExitCode::from(code);
+            if !e.use_stderr() {
+                // --help, --version.
+                let _ = e.print();
+                return ExitCode::from(0);
+            }
+            // The subcommand given, for where to read more.
+            let sub = std::env::args().nth(1).filter(|a| {
+                Cli::command()
+                    .get_subcommands()
+                    .any(|c| c.get_name() == a.as_str())
+            });
+            eprintln!(
+                "tomstar: {}",
+                usage_line(&e.render().to_string(), sub.as_deref())
+            );
+            return ExitCode::from(2);
         }
     };
     match run(cli) {
@@ -148,6 +176,37 @@ pub fn main() -> ExitCode {
             ExitCode::from(f.status)
         }
     }
+}
+
+/// A command-line error as one line: clap's message with its list of
+/// possible values (or the missing arguments), without its usage block, and
+/// where to read more.
+fn usage_line(rendered: &str, sub: Option<&str>) -> String {
+    let mut parts: Vec<&str> = Vec::new();
+    let named = sub.map(|s| format!("tomstar {s}"));
+    let mut more = named.as_deref().unwrap_or("tomstar");
+    for line in rendered.lines().map(str::trim) {
+        if line.is_empty() || line.starts_with("tip:") {
+            continue;
+        }
+        if let Some(usage) = line.strip_prefix("Usage: ") {
+            // "tomstar plan [OPTIONS] <MAP>": the subcommand's help.
+            let words: Vec<&str> = usage.split_whitespace().take(2).collect();
+            if words.len() == 2 && !words[1].starts_with(['[', '<', '-']) {
+                more = &usage[..words[0].len() + 1 + words[1].len()];
+            }
+            continue;
+        }
+        if line.starts_with("For more information") {
+            continue;
+        }
+        parts.push(line.strip_prefix("error: ").unwrap_or(line));
+    }
+    let mut text = parts.join(" ");
+    if text.ends_with(':') {
+        text.pop();
+    }
+    format!("{text} (see {more} --help)")
 }
 
 /// The error and its causes on one line, each cause once (a file error's

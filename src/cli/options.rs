@@ -293,11 +293,11 @@ impl MapInput {
             match m.get(*p) {
                 None => {
                     return bad(format!(
-                        "is outside the {}x{} map (rows 0..{}, columns 0..{})",
+                        "is outside the {}x{} map (rows 0 to {}, columns 0 to {})",
                         m.rows(),
                         m.cols(),
-                        m.rows(),
-                        m.cols()
+                        m.rows().saturating_sub(1),
+                        m.cols().saturating_sub(1)
                     ));
                 }
                 Some(tomstar::map::Cell::Obstacle) => return bad("is on an obstacle".into()),

@@ -25,6 +25,12 @@ pub(super) struct RefineArgs {
 }
 
 pub(super) fn exec(a: &RefineArgs) -> Result<u8, Failure> {
+    // A bad factor is the option's fault, not the map's: said before reading it.
+    for (flag, k) in [("--factor", a.factor), ("--coarsen", a.coarsen)] {
+        if k == Some(0) {
+            return Err(anyhow!("{flag} 0: the factor must be at least 1").into());
+        }
+    }
     let m = io::read_map(&a.input, ReadOptions::default())?;
     let out = match (a.factor, a.coarsen) {
         (Some(k), _) => m.refine(k),

@@ -148,6 +148,22 @@ pub fn detect(bytes: &[u8]) -> Format {
     }
 }
 
+/// [`detect`] for the file `path`: text that is no other format but sits in
+/// a `.yaml` or `.yml` file is a ROS map YAML (whose errors then say which
+/// key is missing), not the study's format.
+pub fn detect_for(path: &Path, bytes: &[u8]) -> Format {
+    match detect(bytes) {
+        Format::Study
+            if path.extension().and_then(|e| e.to_str()).is_some_and(|e| {
+                e.eq_ignore_ascii_case("yaml") || e.eq_ignore_ascii_case("yml")
+            }) =>
+        {
+            Format::RosYaml
+        }
+        f => f,
+    }
+}
+
 /// Reads a map file of any supported format.
 pub fn read_map(path: &Path, opts: ReadOptions) -> Result<Map, FileError> {
     parse_map(path, &read_bytes(path)?, opts)
@@ -169,7 +185,7 @@ pub fn parse_map(path: &Path, bytes: &[u8], opts: ReadOptions) -> Result<Map, Fi
     // A UTF-8 byte order mark (as some Windows editors write) starts a text
     // file, not its first line.
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
-    match detect(bytes) {
+    match detect_for(path, bytes) {
         Format::Study => study::parse(bytes).map_err(|e| FileError::parse(path, e)),
         Format::Terrain => terrain::parse(bytes).map_err(|e| FileError::parse(path, e)),
         Format::MovingAi => movingai::parse_map(bytes).map_err(|e| FileError::parse(path, e)),

@@ -602,3 +602,57 @@ fn a_failing_planner_is_its_rows_failure() {
         "{out} {err}"
     );
 }
+
+/// A command-line mistake is one line on stderr naming what is wrong and
+/// where to read more, with exit status 2: clap's usage block and tips are
+/// not printed, a negative number reads as a bad value (not an unknown
+/// flag), a bad factor blames the option, a broken YAML is read as the ROS
+/// YAML it claims to be, and an off-map start names the last row and column.
+#[test]
+fn usage_errors_are_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let yaml = dir.path().join("broken.yaml");
+    std::fs::write(&yaml, "not: [valid\n").unwrap();
+    let out = dir.path().join("out.map");
+    let yaml = yaml.display().to_string();
+    let out = out.display().to_string();
+    for (args, says) in [
+        (
+            vec!["plan", MAP, "--planner", "foo"],
+            "invalid value 'foo' for '--planner <PLANNER>' [possible values: astar, tom, jps, theta, hybrid] (see tomstar plan --help)",
+        ),
+        (
+            vec!["plan", MAP, "--repeat", "-3"],
+            "'-3' is not a whole number of at least 1",
+        ),
+        (
+            vec!["frobnicate"],
+            "unrecognized subcommand 'frobnicate' (see tomstar --help)",
+        ),
+        (
+            vec!["plan"],
+            "not provided: <MAP> (see tomstar plan --help)",
+        ),
+        (
+            vec!["plan", MAP, "--json", "--format", "text"],
+            "cannot be used with",
+        ),
+        (
+            vec!["plan", MAP, "--start", "100,100", "--goal", "1,1"],
+            "(rows 0 to 39, columns 0 to 39)",
+        ),
+        (
+            vec!["refine", MAP, &out, "--factor", "0"],
+            "tomstar: --factor 0: the factor must be at least 1",
+        ),
+        (vec!["plan", &yaml], "map_server requires image"),
+    ] {
+        let (code, stdout, stderr) = tomstar(&args);
+        assert_eq!(code, 2, "{args:?}: {stderr}");
+        assert!(stdout.is_empty(), "{args:?}: {stdout}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{args:?}: {stderr}");
+        assert!(stderr.starts_with("tomstar: "), "{args:?}: {stderr}");
+        assert!(stderr.contains(says), "{args:?}: {stderr}");
+    }
+    assert!(!std::path::Path::new(&out).exists());
+}

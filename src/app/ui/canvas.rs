@@ -308,6 +308,16 @@ impl Canvas {
                 .find(|(_, prect)| prect.contains(p))
                 .and_then(|(_, prect)| self.view.cell_at(*prect, rows, cols, p))
         };
+        // A stroke goes on where the pointer leaves the map: to the edge
+        // cell nearest to it, in the panel nearest to it.
+        let cell_near = |p: Pos2| {
+            rects
+                .iter()
+                .min_by(|(_, a), (_, b)| {
+                    a.distance_sq_to_pos(p).total_cmp(&b.distance_sq_to_pos(p))
+                })
+                .and_then(|(_, prect)| self.view.cell_clamped(*prect, rows, cols, p))
+        };
         let begin = |at, erase: bool| {
             if brush == Brush::Terrain {
                 Action::TerrainStrokeBegin {
@@ -339,7 +349,7 @@ impl Canvas {
                     }
                 }
                 egui::Event::PointerMoved(pos) if stroking => {
-                    if let Some(at) = cell_under(pos) {
+                    if let Some(at) = cell_near(pos) {
                         actions.push(Action::StrokeTo(at));
                     }
                 }
@@ -349,7 +359,7 @@ impl Canvas {
                     pressed: false,
                     ..
                 } if stroking => {
-                    if let Some(at) = cell_under(pos) {
+                    if let Some(at) = cell_near(pos) {
                         actions.push(Action::StrokeTo(at));
                     }
                     actions.push(Action::StrokeEnd);

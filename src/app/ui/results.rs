@@ -64,10 +64,20 @@ pub fn ui(ui: &mut egui::Ui, session: &Session, live: &Live, tab: &mut Tab) {
         Tab::Table => {
             // Bars always shown: in a narrow window the right columns are off
             // screen, and a bar that appears only on hover does not say so.
-            egui::ScrollArea::both()
+            let out = egui::ScrollArea::both()
                 .auto_shrink([false, false])
                 .scroll_bar_visibility(egui::scroll_area::ScrollBarVisibility::AlwaysVisible)
                 .show(ui, |ui| table(ui, session));
+            // A scroll area sizes its bars from the content of the frame
+            // before: when a run's rows arrive in an idle window, one more
+            // frame draws the bars they need (otherwise they appear only
+            // once the pointer moves).
+            let id = egui::Id::unique("results table content size");
+            let size = out.content_size;
+            if ui.data(|d| d.get_temp::<egui::Vec2>(id)) != Some(size) {
+                ui.data_mut(|d| d.insert_temp(id, size));
+                ui.ctx().request_repaint();
+            }
         }
         Tab::Times => plots::times(ui, &rows),
         Tab::Convergence => plots::convergence(ui, session),

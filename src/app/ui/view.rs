@@ -65,6 +65,18 @@ impl View {
             .then_some((m.y as usize, m.x as usize))
     }
 
+    /// The cell under `p`, or where `p` lies off the map the cell of the
+    /// map's edge nearest to it (a stroke that runs off the map is painted
+    /// up to the edge).
+    pub fn cell_clamped(&self, panel: Rect, rows: usize, cols: usize, p: Pos2) -> Option<Pos> {
+        if rows == 0 || cols == 0 {
+            return None;
+        }
+        let m = self.map_point(panel, rows, cols, p);
+        let clamp = |v: f32, n: usize| (v.max(0.0) as usize).min(n - 1);
+        Some((clamp(m.y, rows), clamp(m.x, cols)))
+    }
+
     /// The screen position of a cell's centre.
     pub fn cell_center(&self, panel: Rect, rows: usize, cols: usize, (r, c): Pos) -> Pos2 {
         let rect = self.map_rect(panel, rows, cols);
