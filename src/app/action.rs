@@ -176,6 +176,21 @@ pub enum Action {
 }
 
 impl Action {
+    /// What a map-discarding action is about to do, for the unsaved-changes
+    /// dialog ("Opening maps/x.map throws them away").
+    pub fn what_discards(&self) -> String {
+        match self {
+            Action::Open { path, factor } if *factor > 1 => {
+                format!("Opening {} refined by {factor}", path.display())
+            }
+            Action::Open { path, .. } => format!("Opening {}", path.display()),
+            Action::Replace { path: Some(p), .. } => format!("Opening {}", p.display()),
+            Action::Replace { .. } => "Replacing the map".to_string(),
+            Action::Close => "Closing the window".to_string(),
+            _ => "This".to_string(),
+        }
+    }
+
     /// Whether the action throws the current map away.
     fn discards_map(&self) -> bool {
         matches!(

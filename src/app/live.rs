@@ -129,6 +129,13 @@ pub struct DStarPart {
     pending: Option<Instant>,
 }
 
+impl DStarPart {
+    /// Whether its moves may cut obstacle corners (TOM's path always may).
+    pub fn cuts_corners(&self) -> bool {
+        self.rules.1 == Corners::Cut
+    }
+}
+
 /// The path before the last change that blocked it, so that the canvas shows
 /// which detour each planner found.
 #[derive(Debug, Clone, Default)]

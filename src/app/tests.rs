@@ -456,6 +456,37 @@ fn a_stroke_that_runs_off_the_map_is_painted_to_its_edge() {
     assert_eq!(before.get((39, 11)), Some(Cell::Free), "the test's column");
 }
 
+/// Enter in the Path field opens the file typed there (no Go), and the
+/// unsaved-changes dialog says what it guards.
+#[test]
+fn enter_in_the_path_field_opens_the_file() {
+    let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));
+    let file = dir.path().join("other.map");
+    let other = Map::reset(12, 9);
+    tomstar::io::save_map(&file, &other).unwrap_or_else(|e| panic!("{e}"));
+    let mut h = harness(quick_app());
+    h.run();
+    h.get_by_role(Role::TextInput).click();
+    h.run();
+    h.get_by_role(Role::TextInput)
+        .type_text(&file.display().to_string());
+    h.run();
+    h.key_press(Key::Enter);
+    h.run();
+    assert_eq!(h.state().doc.editor.map.rows(), 12, "Enter did not open it");
+    assert!(!h.state().running(), "Enter in the field pressed Go");
+    // With unsaved changes, the dialog names the file about to replace them.
+    paint_cell(&mut h, (5, 5));
+    h.get_by_role(Role::TextInput).click();
+    h.run();
+    h.key_press(Key::Enter);
+    h.run();
+    assert!(
+        h.query_by_label_contains(&format!("Opening {} throws them away", file.display()))
+            .is_some()
+    );
+}
+
 #[test]
 fn editing_during_a_run_keeps_the_gap_against_the_snapshot() {
     let mut app = quick_app();

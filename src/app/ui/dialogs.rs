@@ -164,7 +164,10 @@ impl Dialogs {
                 }
                 Dialog::Unsaved { pending, titled } => {
                     ui.heading("Unsaved changes");
-                    ui.label("The map has changes that are not saved.");
+                    ui.label(format!(
+                        "The map has changes that are not saved. {} throws them away.",
+                        pending.what_discards()
+                    ));
                     ui.horizontal(|ui| {
                         let save = if *titled { "Save" } else { "Save as..." };
                         if ui.button(save).clicked() {

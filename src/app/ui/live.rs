@@ -64,7 +64,14 @@ impl Overlay {
         legend.push(LegendLine {
             colour: LIVE_PATH_COLOUR,
             text: format!(
-                "D* Lite (= A*){}: {}",
+                "D* Lite (= A*{}){}: {}",
+                // TOM's path may cut corners: without that rule D* Lite's
+                // optimum can be the longer one.
+                if live.dstar.cuts_corners() {
+                    ""
+                } else {
+                    ", no corner cutting"
+                },
                 if detour { " detour" } else { "" },
                 length(d_length)
             ),
@@ -80,7 +87,12 @@ impl Overlay {
                     .as_ref()
                     .map_or(String::new(), |t| format!(" ({} it)", t.iterations));
                 format!(
-                    "TOM{}: {}{it}",
+                    "TOM{}{}: {}{it}",
+                    if live.dstar.cuts_corners() {
+                        ""
+                    } else {
+                        " (cuts corners)"
+                    },
                     if detour { " detour" } else { "" },
                     length(l)
                 )

@@ -127,16 +127,22 @@ pub fn ui(
         });
         ui.separator();
         ui.label("Path:");
-        ui.add(
-            egui::TextEdit::singleline(path_field)
-                .desired_width(220.0)
-                .hint_text("type a file path"),
-        )
-        .on_hover_text("Open or save a file by its path (where no file dialog can open)");
+        let field = ui
+            .add(
+                egui::TextEdit::singleline(path_field)
+                    .desired_width(220.0)
+                    .hint_text("type a file path"),
+            )
+            .on_hover_text(
+                "Open or save a file by its path (where no file dialog can open); Enter opens it",
+            );
+        // Enter in the field opens the file typed, as its Open button does.
+        let entered = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
         let typed = path_field.trim();
         if ui
             .add_enabled(!typed.is_empty(), egui::Button::new("Open"))
             .clicked()
+            || (entered && !typed.is_empty())
         {
             actions.push(Action::Open {
                 path: PathBuf::from(typed),
