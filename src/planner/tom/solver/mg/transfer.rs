@@ -146,43 +146,89 @@ impl Level {
 
 /// `P^T` with operator-dependent weights: `b_c(R, C)` sums the fine residuals
 /// of the 3x3 nodes around `(2R, 2C)`, each by its weight towards `(R, C)`.
+/// Column by column, as the bilinear [`restrict`]: the three fine columns'
+/// weighted residuals towards their parent row above (`up`) and below
+/// (`down`) are summed first (vectorisable passes; a node on a coarse row has
+/// no weight below), then gathered per coarse row.
 pub(super) fn restrict_operator(fine: &Level, coarse: &mut Level) {
     let fs = fine.stride;
-    for cc in 0..=coarse.ec {
-        let cs = coarse.idx(0, cc);
-        for cr in 0..=coarse.er {
-            let mut b = 0.0;
-            for dc in 0..3 {
-                // Fine column 2cc - 1 + dc is padded column 2cc + dc; the
-                // left one sees (R, C) as its right-hand parent.
-                let colbit = usize::from(dc == 0);
-                let base = (2 * cc + dc) * fs + 2 * cr;
-                for dr in 0..3 {
-                    let rowbit = usize::from(dr == 0);
-                    let i = base + dr;
-                    b += fine.pw[2 * rowbit + colbit][i] * fine.r[i];
-                }
+    let mut b = std::mem::take(&mut coarse.b);
+    let free = &coarse.free;
+    let at = |cc: usize| coarse.idx(0, cc);
+    coarse.each_column(
+        &mut b,
+        || (vec![0.0 as Real; fs], vec![0.0 as Real; fs]),
+        #[inline(always)]
+        |(up, down): &mut (Vec<Real>, Vec<Real>), cc, b| {
+            // Fine column 2cc - 1 is padded column 2cc: it sees (R, C) as its
+            // right-hand parent (weights 1 and 3), the other two as their
+            // left-hand one (weights 0 and 2).
+            let col = |dc: usize| 2 * cc * fs + dc * fs..(2 * cc + dc + 1) * fs;
+            let (r0, r1, r2) = (&fine.r[col(0)], &fine.r[col(1)], &fine.r[col(2)]);
+            let w = |q: usize, dc: usize| &fine.pw[q][col(dc)];
+            let (u0, u1, u2) = (w(1, 0), w(0, 1), w(0, 2));
+            let (d0, d1, d2) = (w(3, 0), w(2, 1), w(2, 2));
+            for k in 0..fs {
+                up[k] = u0[k] * r0[k] + u1[k] * r1[k] + u2[k] * r2[k];
+                down[k] = d0[k] * r0[k] + d1[k] * r1[k] + d2[k] * r2[k];
             }
-            coarse.b[cs + cr] = b * coarse.free[cs + cr];
-        }
-    }
+            let cs = at(cc);
+            let free = &free[cs..cs + b.len()];
+            // Fine row 2R - 1 is padded row 2R: its weight below is towards
+            // (R, C); rows 2R and 2R + 1 (padded 2R + 1, 2R + 2) weigh
+            // towards it from below.
+            for (cr, (b, &m)) in b.iter_mut().zip(free).enumerate() {
+                *b = (down[2 * cr] + up[2 * cr + 1] + up[2 * cr + 2]) * m;
+            }
+        },
+    );
+    coarse.b = b;
 }
 
-/// `P` with operator-dependent weights, added to the fine solution.
+/// `P` with operator-dependent weights, added to the fine solution: a node
+/// on a coarse column has weights towards that column only (0 and 2), and a
+/// node on a coarse row towards that row only (0 and 1), so each column
+/// reads the weights it has, two fine rows (one coarse row) a step.
 pub(super) fn prolong_operator(coarse: &Level, fine: &mut Level) {
+    let mut x = std::mem::take(&mut fine.x);
     let [w0, w1, w2, w3] = &fine.pw;
-    for c in 0..=fine.ec {
-        let (c0, c1) = (coarse.idx(0, c / 2), coarse.idx(0, c / 2 + 1));
-        let s = fine.idx(0, c);
-        for r in 0..=fine.er {
-            let (i, rr) = (s + r, r / 2);
-            let e = w0[i] * coarse.x[c0 + rr]
-                + w1[i] * coarse.x[c1 + rr]
-                + w2[i] * coarse.x[c0 + rr + 1]
-                + w3[i] * coarse.x[c1 + rr + 1];
-            fine.x[i] += e;
-        }
-    }
+    let nc = coarse.er + 2;
+    let at = |c: usize| fine.idx(0, c);
+    fine.each_column(
+        &mut x,
+        || (),
+        #[inline(always)]
+        |_, c, x| {
+            let s = at(c);
+            let n = x.len();
+            let a = &coarse.x[coarse.idx(0, c / 2)..][..nc];
+            let (w0, w2) = (&w0[s..s + n], &w2[s..s + n]);
+            let pairs = n / 2;
+            if c % 2 == 0 {
+                for k in 0..pairs {
+                    x[2 * k] += w0[2 * k] * a[k];
+                    x[2 * k + 1] += w0[2 * k + 1] * a[k] + w2[2 * k + 1] * a[k + 1];
+                }
+                if n % 2 == 1 {
+                    x[n - 1] += w0[n - 1] * a[pairs];
+                }
+            } else {
+                let b = &coarse.x[coarse.idx(0, c / 2 + 1)..][..nc];
+                let (w1, w3) = (&w1[s..s + n], &w3[s..s + n]);
+                for k in 0..pairs {
+                    x[2 * k] += w0[2 * k] * a[k] + w1[2 * k] * b[k];
+                    x[2 * k + 1] += w0[2 * k + 1] * a[k]
+                        + w1[2 * k + 1] * b[k]
+                        + w2[2 * k + 1] * a[k + 1]
+                        + w3[2 * k + 1] * b[k + 1];
+                }
+                if n % 2 == 1 {
+                    x[n - 1] += w0[n - 1] * a[pairs] + w1[n - 1] * b[pairs];
+                }
+            }
+        },
+    );
+    fine.x = x;
 }
 
 /// The restriction (`P^T`): `b_c(R, C)` = the fine residuals of the 3x3 nodes
