@@ -15,7 +15,9 @@ use tomstar::planner::{AStarParams, PlannerKind, PlannerSpec};
 #[serde(default)]
 pub struct Settings {
     /// The planners ticked (A* runs once per ticked heuristic), stored by
-    /// their JSON names.
+    /// their JSON names; a name this build does not know (a newer build's
+    /// planner) is dropped, not a reason to lose every other setting.
+    #[serde(deserialize_with = "known_planners")]
     pub planners: BTreeSet<PlannerKind>,
     /// Settings stored before the planner set kept a bool per planner
     /// (these names): read once by [`Settings::migrated`], never written.
@@ -61,6 +63,26 @@ pub struct Settings {
 }
 
 /// An old planner bool, stored plainly (`false`, not RON's `Some(false)`).
+fn known_planners<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<BTreeSet<PlannerKind>, D::Error> {
+    /// One stored name: a planner, or one this build does not know.
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Stored {
+        Known(PlannerKind),
+        Unknown(serde::de::IgnoredAny),
+    }
+    let names = Vec::<Stored>::deserialize(d)?;
+    Ok(names
+        .into_iter()
+        .filter_map(|n| match n {
+            Stored::Known(k) => Some(k),
+            Stored::Unknown(_) => None,
+        })
+        .collect())
+}
+
 fn old_bool<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<bool>, D::Error> {
     bool::deserialize(d).map(Some)
 }
@@ -298,5 +320,26 @@ mod tests {
                 .unwrap_or_default();
         assert_eq!(old.iterations, 5);
         assert_eq!(old.migrated().planners, [PlannerKind::Theta].into());
+        // A planner name this build does not know (a newer build's) is
+        // dropped; the other settings stay (they fell back to defaults).
+        for (text, parse) in [
+            (
+                r#"{"planners":["astar","warp-drive","jps"],"iterations":7}"#,
+                (|t: &str| serde_json::from_str::<Settings>(t).ok())
+                    as fn(&str) -> Option<Settings>,
+            ),
+            (
+                r#"(planners: ["astar", "warp-drive", "jps"], iterations: 7)"#,
+                |t: &str| ron::from_str::<Settings>(t).ok(),
+            ),
+        ] {
+            let s = parse(text).unwrap_or_else(|| panic!("{text}: not read"));
+            assert_eq!(s.iterations, 7, "{text}");
+            assert_eq!(
+                s.planners,
+                [PlannerKind::AStar, PlannerKind::Jps].into(),
+                "{text}"
+            );
+        }
     }
 }
