@@ -123,7 +123,9 @@ pub struct PlanRecord {
     pub length_m: Option<f64>,
     /// One per leg.
     pub segments: Vec<Segment>,
-    /// Whether the length is guaranteed optimal.
+    /// Whether the length is guaranteed optimal: by the planner (A* with an
+    /// admissible heuristic, JPS), or for the hybrid by this run's
+    /// certificate (`proven_optimal`).
     pub admissible: bool,
     /// Why there is no path.
     pub message: Option<String>,

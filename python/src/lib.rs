@@ -562,7 +562,7 @@ fn read_map<'py>(
         ];
         if let Some((_, name)) = ros_only.iter().find(|(given, _)| *given)
             && !matches!(
-                tomstar::io::detect(&bytes),
+                tomstar::io::detect_for(&path, &bytes),
                 tomstar::io::Format::RosYaml | tomstar::io::Format::Pgm
             )
         {

@@ -113,6 +113,10 @@ pub struct TomstarApp {
     /// here and the window closes, and `run` reports it with exit status 2
     /// (a script must not get the default map's results, or wait forever).
     scripted: Option<std::sync::Arc<std::sync::Mutex<Option<String>>>>,
+    /// A scripted run's start is still pending: its map being opened, or
+    /// its first Go. Only then does a failure end it; later the user is
+    /// editing in the window, and a Go that cannot start is a message.
+    script_pending: bool,
     /// Set when the window may close.
     allow_close: bool,
     shown_title: Option<String>,
@@ -158,6 +162,7 @@ impl TomstarApp {
             shot: None,
             go_at_start: false,
             scripted: None,
+            script_pending: false,
             allow_close: false,
             shown_title: None,
             last_tick: None,
@@ -185,6 +190,9 @@ impl TomstarApp {
     /// In a scripted run: records why it cannot go on and closes the window
     /// (the next frame); otherwise nothing (the message is in the status bar).
     fn fail_script(&mut self, reason: String) {
+        if !self.script_pending {
+            return;
+        }
         if let Some(failure) = &self.scripted {
             if let Ok(mut f) = failure.lock() {
                 f.get_or_insert(reason);
@@ -210,6 +218,14 @@ impl TomstarApp {
         if self.running() {
             return;
         }
+        self.start_run();
+        // The scripted start (if any) is over: from now on a failed Go is
+        // the user's, a message in the status bar.
+        self.script_pending = false;
+    }
+
+    /// [`TomstarApp::go`]'s work.
+    fn start_run(&mut self) {
         let specs = self.settings.planners();
         if specs.is_empty() {
             let text = "select at least one planner (A* with a heuristic, or TopOpt)";
@@ -555,11 +571,10 @@ pub fn run(args: GuiArgs) -> anyhow::Result<u8> {
             let launched = settings.clone();
             let mut app = TomstarApp::new(settings);
             app.launched_from = Some((stored, launched));
+            app.script_pending = scripted.is_some();
             app.scripted = scripted;
-            if let Some(p) = &args.map {
-                app.open_at_start(p.clone());
-            }
-            // The pictures and the table are of a run: they imply --go.
+            // The pictures and the table are of a run: they imply --go. Set
+            // before the map is opened, so that a failed open clears them.
             app.go_at_start = args.go || app.scripted.is_some();
             if args.screenshot.is_some() || args.results.is_some() || args.figure.is_some() {
                 app.shot = Some(Shot {
@@ -568,6 +583,9 @@ pub fn run(args: GuiArgs) -> anyhow::Result<u8> {
                     figure: args.figure.clone().map(|f| (f, args.figure_scale)),
                     frames_after: 0,
                 });
+            }
+            if let Some(p) = &args.map {
+                app.open_at_start(p.clone());
             }
             Ok(Box::new(app))
         }),

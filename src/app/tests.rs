@@ -402,6 +402,7 @@ fn a_scripted_run_on_a_bad_map_ends_with_its_error() {
         let f = failure();
         let mut app = quick_app();
         app.scripted = Some(f.clone());
+        app.script_pending = true;
         app.go_at_start = true;
         app.open_at_start(path.clone());
         let text = said(&f).unwrap_or_else(|| panic!("{}: no failure", path.display()));
@@ -409,17 +410,39 @@ fn a_scripted_run_on_a_bad_map_ends_with_its_error() {
         assert!(app.allow_close && !app.go_at_start, "{text}");
     }
     // A map without a goal: Go cannot start.
+    let no_goal = |app: &mut TomstarApp| {
+        let g = app.doc.editor.map.find(Cell::Goal)[0];
+        let mut m = app.doc.editor.map.clone();
+        m.set(g, Cell::Free);
+        app.doc.editor.replace(m, true);
+    };
     let f = failure();
     let mut app = quick_app();
     app.scripted = Some(f.clone());
-    let g = app.doc.editor.map.find(Cell::Goal)[0];
-    let mut m = app.doc.editor.map.clone();
-    m.set(g, Cell::Free);
-    app.doc.editor.replace(m, true);
+    app.script_pending = true;
+    no_goal(&mut app);
     app.go();
     let text = said(&f).unwrap_or_else(|| panic!("no failure"));
     assert!(text.contains("the map has no goal"), "{text}");
     assert!(!app.running() && app.allow_close);
+    // Once the scripted Go has run, the user edits in the window: a Go that
+    // cannot start is a message, the window stays.
+    let f = failure();
+    let mut app = quick_app();
+    app.scripted = Some(f.clone());
+    app.script_pending = true;
+    let mut h = harness(app);
+    h.run();
+    h.state_mut().go();
+    wait_done(&mut h);
+    no_goal(h.state_mut());
+    h.state_mut().go();
+    h.run();
+    assert!(said(&f).is_none() && !h.state().allow_close);
+    assert!(
+        h.query_by_label_contains("cannot plan: the map has no goal")
+            .is_some()
+    );
     // Not scripted: the message only, the window stays.
     let mut app = quick_app();
     app.open_at_start(bad);

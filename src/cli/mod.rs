@@ -186,7 +186,8 @@ fn usage_line(rendered: &str, sub: Option<&str>) -> String {
     let named = sub.map(|s| format!("tomstar {s}"));
     let mut more = named.as_deref().unwrap_or("tomstar");
     for line in rendered.lines().map(str::trim) {
-        if line.is_empty() || line.starts_with("tip:") {
+        // clap's tips but one ("a similar argument exists: '--factor'").
+        if line.is_empty() || (line.starts_with("tip:") && !line.contains("similar")) {
             continue;
         }
         if let Some(usage) = line.strip_prefix("Usage: ") {

@@ -134,7 +134,10 @@ impl MapInput {
         ];
         let bytes = io::read_bytes(path)?;
         if let Some((_, name)) = ros_only.iter().find(|(given, _)| *given)
-            && !matches!(io::detect(&bytes), io::Format::RosYaml | io::Format::Pgm)
+            && !matches!(
+                io::detect_for(path, &bytes),
+                io::Format::RosYaml | io::Format::Pgm
+            )
         {
             return Err(anyhow!(
                 "{}: {name} applies to ROS maps (YAML + PGM) and PGM images only",

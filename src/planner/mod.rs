@@ -414,7 +414,9 @@ pub struct PlanResult {
     pub iterations: Option<u64>,
     /// Planning time in milliseconds (search only, not parsing).
     pub time_ms: f64,
-    /// Whether the result is guaranteed optimal.
+    /// Whether the result is guaranteed optimal: by the planner (A* with an
+    /// admissible heuristic, JPS), or for the hybrid by this run's
+    /// certificate ([`hybrid::HybridReport::proven_optimal`]).
     pub admissible: bool,
     /// Why no path was found, or other notes.
     pub message: Option<String>,

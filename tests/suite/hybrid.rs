@@ -114,6 +114,9 @@ proptest! {
             // The certificate holds: with one order of stops, the bound is at
             // most the optimum, and a proven path is an optimal one.
             prop_assert!(report.lower_bound <= len + 1e-9);
+            // `admissible` (the length is guaranteed optimal) says what the
+            // certificate says.
+            prop_assert_eq!(r.admissible, report.proven_optimal);
             if p.stops.len() <= 1 {
                 prop_assert!(report.lower_bound <= best + 1e-9, "bound {} above the optimum {}", report.lower_bound, best);
                 if report.proven_optimal {

@@ -316,7 +316,11 @@ impl Canvas {
                 .min_by(|(_, a), (_, b)| {
                     a.distance_sq_to_pos(p).total_cmp(&b.distance_sq_to_pos(p))
                 })
-                .and_then(|(_, prect)| self.view.cell_clamped(*prect, rows, cols, p))
+                .and_then(|(_, prect)| {
+                    // Clamped to the panel first: zoomed in, the map runs
+                    // past it, and cells out of sight are not painted.
+                    self.view.cell_clamped(*prect, rows, cols, prect.clamp(p))
+                })
         };
         let begin = |at, erase: bool| {
             if brush == Brush::Terrain {

@@ -511,6 +511,9 @@ impl LegPlanner for HybridLegs {
         result.expanded = Some(self.expanded);
         result.generated = Some(self.generated);
         result.iterations = Some(self.report.tom_iterations);
+        // The hybrid guarantees nothing by itself; a run whose certificate
+        // holds is optimal all the same, and says so where every planner does.
+        result.admissible = result.found && self.report.proven_optimal;
         result.hybrid = Some(self.report);
     }
 }

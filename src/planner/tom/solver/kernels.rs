@@ -171,6 +171,7 @@ pub(super) fn direction(beta: f64, z: &[f64], p: &mut [f64]) {
 /// `out = v` rounded to single precision (CG's residual into the
 /// multigrid hierarchy), shared between threads on big grids.
 pub(super) fn narrow(v: &[f64], out: &mut [f32]) {
+    debug_assert_eq!(v.len(), out.len());
     let body = |v: &[f64], out: &mut [f32]| {
         simd(
             #[inline(always)]
@@ -193,6 +194,7 @@ pub(super) fn narrow(v: &[f64], out: &mut [f32]) {
 /// `out = v` widened to double precision (the hierarchy's solution into
 /// CG's preconditioned residual), shared between threads on big grids.
 pub(super) fn widen(v: &[f32], out: &mut [f64]) {
+    debug_assert_eq!(v.len(), out.len());
     let body = |v: &[f32], out: &mut [f64]| {
         simd(
             #[inline(always)]

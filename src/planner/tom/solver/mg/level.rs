@@ -101,8 +101,10 @@ pub(super) struct Level {
     /// held nodes and ghosts. Empty on the coarsest level and with bilinear
     /// interpolation.
     pub(super) pw: [Vec<Real>; 4],
-    /// Solution, right-hand side and residual of this level's correction
-    /// (on the finest level the first two are empty but during a cycle).
+    /// Solution, right-hand side and residual of this level's correction (on
+    /// the finest level the solution and right-hand side are CG's
+    /// preconditioned residual and residual, narrowed into them and widened
+    /// back around each cycle).
     pub(super) x: Vec<Real>,
     pub(super) b: Vec<Real>,
     pub(super) r: Vec<Real>,
@@ -250,11 +252,20 @@ impl Level {
         self.finish_in_blocks(cancelled)
     }
 
-    /// [`Level::finish`] in blocks, `cancelled` asked between them.
+    /// Once the stencil is made: each coupling between two free nodes made
+    /// equal both ways ([`Level::symmetrize_range`]), then the inverse
+    /// diagonal, the scaled column couplings and the free mask
+    /// ([`Level::finish_range`]); in blocks, `cancelled` asked between them.
     pub(super) fn finish_in_blocks(
         &mut self,
         cancelled: &mut dyn FnMut() -> bool,
     ) -> Result<(), SolverError> {
+        for range in blocks(self.inv_diag.len(), CHECKED_BLOCK) {
+            self.symmetrize_range(range);
+            if cancelled() {
+                return Err(SolverError::Cancelled);
+            }
+        }
         for range in blocks(self.inv_diag.len(), CHECKED_BLOCK) {
             self.finish_range(range);
             if cancelled() {
@@ -262,6 +273,33 @@ impl Level {
             }
         }
         Ok(())
+    }
+
+    /// The couplings of the nodes in `range` to their neighbours before them
+    /// (left column, node above), each with its mirror entry at the
+    /// neighbour: both set to their mean where both nodes are free. A
+    /// Galerkin product sums `(I, J)` and `(J, I)` in different orders, which
+    /// in single precision leaves them about 1e-7 apart; CG needs the
+    /// preconditioner symmetric. (A coupling to a node that is not free
+    /// multiplies its 0: left as it is.)
+    pub(super) fn symmetrize_range(&mut self, range: std::ops::Range<usize>) {
+        let offsets = self.offsets();
+        for i in range {
+            if self.fixed[i] {
+                continue;
+            }
+            for (j, &o) in offsets.iter().enumerate().take(4) {
+                let Some(nb) = i.checked_add_signed(o) else {
+                    continue;
+                };
+                if nb >= self.fixed.len() || self.fixed[nb] {
+                    continue;
+                }
+                let mean = 0.5 * (self.soa[j][i] + self.soa[8 - j][nb]);
+                self.soa[j][i] = mean;
+                self.soa[8 - j][nb] = mean;
+            }
+        }
     }
 
     /// The stencil at the nodes of node column `c`, from the element
@@ -305,7 +343,8 @@ impl Level {
         }
     }
 
-    /// [`Level::finish`] over these padded entries.
+    /// The inverse diagonal, the scaled column couplings and the free mask
+    /// over these padded entries, from the stencil.
     pub(super) fn finish_range(&mut self, range: std::ops::Range<usize>) {
         for i in range {
             self.inv_diag[i] = if self.fixed[i] {
@@ -430,17 +469,11 @@ impl Level {
         );
     }
 
-    /// y = A x over the interior (held rows give x there, which is 0).
+    /// y = A x over the interior from the stored stencil (held rows give x
+    /// there, which is 0): a coarse level's residual on a W-cycle's second
+    /// visit (the finest level's residuals are `-U x` after its first
+    /// sweep, and CG's products are [`Level::apply_wide`]).
     pub(super) fn apply(&self, x: &[Real], y: &mut [Real]) {
-        if self.kel.is_empty() {
-            self.apply_body(x, y);
-        } else {
-            self.apply_elementwise_body(x, y);
-        }
-    }
-
-    #[inline(always)]
-    pub(super) fn apply_body(&self, x: &[Real], y: &mut [Real]) {
         let a = &self.soa;
         self.each_column(
             y,
@@ -460,27 +493,6 @@ impl Level {
                         + a[6][k] * w.r0[k]
                         + a[7][k] * w.r1[k]
                         + a[8][k] * w.r2[k];
-                }
-            },
-        );
-    }
-
-    /// `apply` from the element conductivities: y = A x, 0 at held nodes
-    /// (whose x is 0, so no coupling to them needs zeroing).
-    #[inline(always)]
-    pub(super) fn apply_elementwise_body(&self, x: &[Real], y: &mut [Real]) {
-        self.each_column(
-            y,
-            || (),
-            #[inline(always)]
-            |_, c, y| {
-                let (s, n) = (self.idx(0, c), y.len());
-                let w = Window::new(x, s, n, self.stride);
-                let e = Elements::new(&self.kel, s, n, self.stride);
-                let free = &self.free[s..s + n];
-                for k in 0..n {
-                    let (t, up, down, diag) = e.couplings(&w, k);
-                    y[k] = (t + up * w.c0[k] + down * w.c2[k] + diag * w.c1[k]) * free[k];
                 }
             },
         );

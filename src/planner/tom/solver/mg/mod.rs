@@ -633,7 +633,9 @@ impl Multigrid {
             y[i] = s / l[i * n + i];
         }
         for (k, &i) in self.coarse_nodes.iter().enumerate() {
-            lv.x[i] = if lv.fixed[i] { 0.0 } else { y[k] as Real };
+            // `free`, not `fixed`: on a finest level that is also the
+            // coarsest, a node no conducting element touches is not free.
+            lv.x[i] = if lv.free[i] > 0.0 { y[k] as Real } else { 0.0 };
         }
     }
 
