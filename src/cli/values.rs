@@ -63,9 +63,9 @@ lib_value_enum!(LinearSolver {
 
 lib_value_enum!(PlannerKind {
     PlannerKind::AStar => PlannerKind::AStar.name(); "A* (Dijkstra with --heuristic dijkstra)"
-    PlannerKind::Tom => PlannerKind::Tom.name(); "The Topology Optimization Method"
+    PlannerKind::Tom => PlannerKind::Tom.name(), alias "topopt"; "The Topology Optimization Method (also: topopt, the study's name)"
     PlannerKind::Jps => PlannerKind::Jps.name(); "Jump Point Search (8-connected, no corner cutting; A*'s optimal lengths)"
-    PlannerKind::Theta => PlannerKind::Theta.name(); "Lazy Theta*: any-angle waypoints (8-connected, no corner cutting)"
+    PlannerKind::Theta => PlannerKind::Theta.name(), alias "theta*"; "Lazy Theta*: any-angle waypoints (8-connected, no corner cutting; also: theta*)"
     PlannerKind::Hybrid => PlannerKind::Hybrid.name(); "TOM's corridor, then A* in it (complete; --connectivity and --corners apply)"
 });
 
