@@ -33,27 +33,50 @@ pub(super) struct GenerateArgs {
     /// Seed of the generator (the same seed gives the same map).
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Office: the smallest room side in cells (rooms are up to about twice it).
-    #[arg(long, default_value_t = 60)]
-    room: usize,
-    /// Random: the share of obstacle cells, in [0, 1).
-    #[arg(long, default_value_t = 0.2)]
-    density: f64,
+    /// Office: the smallest room side in cells (rooms are up to about twice it) [default: 60].
+    #[arg(long)]
+    room: Option<usize>,
+    /// Random: the share of obstacle cells, in [0, 1) [default: 0.2].
+    #[arg(long)]
+    density: Option<f64>,
 }
 
 pub(super) fn exec(a: &GenerateArgs) -> Result<u8, Failure> {
     let (rows, cols) = a.size;
     Map::validate_size(rows, cols).map_err(|e| anyhow!("--size: {e}"))?;
+    super::options::refuse_other_pictures(&a.output)?;
+    // An option this kind does not read is refused, not ignored.
+    let name = match a.kind {
+        Kind::Office => "an office",
+        Kind::Random => "a random map",
+        Kind::Maze => "a maze",
+    };
+    let unread = match a.kind {
+        Kind::Office => a.density.map(|_| "--density"),
+        Kind::Random => a.room.map(|_| "--room"),
+        Kind::Maze => a.room.map(|_| "--room").or(a.density.map(|_| "--density")),
+    };
+    if let Some(flag) = unread {
+        return Err(anyhow!("{flag} does not apply to {name}").into());
+    }
     let map = match a.kind {
-        Kind::Office => Map::office(rows, cols, a.room, a.seed),
+        Kind::Office => Map::office(rows, cols, a.room.unwrap_or(60), a.seed),
         Kind::Random => {
-            if !(0.0..1.0).contains(&a.density) {
-                return Err(anyhow!("--density {}: give a share in [0, 1)", a.density).into());
+            let density = a.density.unwrap_or(0.2);
+            if !(0.0..1.0).contains(&density) {
+                return Err(anyhow!("--density {density}: give a share in [0, 1)").into());
             }
-            Map::random(rows, cols, a.density, a.seed)
+            Map::random(rows, cols, density, a.seed)
         }
         Kind::Maze => Map::maze(rows, cols, a.seed),
     };
+    // The help promises a start and a goal: a size too small for both is refused.
+    if let Err(e) = map.problem() {
+        return Err(anyhow!(
+            "--size {rows}x{cols} is too small for {name} with a start and a goal ({e}): give a bigger size"
+        )
+        .into());
+    }
     io::save_map(&a.output, &map)?;
     statusln!("wrote {} ({rows}x{cols})", a.output.display());
     Ok(0)

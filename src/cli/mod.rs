@@ -184,18 +184,15 @@ pub fn main() -> ExitCode {
 fn usage_line(rendered: &str, sub: Option<&str>) -> String {
     let mut parts: Vec<&str> = Vec::new();
     let named = sub.map(|s| format!("tomstar {s}"));
-    let mut more = named.as_deref().unwrap_or("tomstar");
+    let more = named.as_deref().unwrap_or("tomstar");
     for line in rendered.lines().map(str::trim) {
         // clap's tips but one ("a similar argument exists: '--factor'").
         if line.is_empty() || (line.starts_with("tip:") && !line.contains("similar")) {
             continue;
         }
-        if let Some(usage) = line.strip_prefix("Usage: ") {
-            // "tomstar plan [OPTIONS] <MAP>": the subcommand's help.
-            let words: Vec<&str> = usage.split_whitespace().take(2).collect();
-            if words.len() == 2 && !words[1].starts_with(['[', '<', '-']) {
-                more = &usage[..words[0].len() + 1 + words[1].len()];
-            }
+        if line.starts_with("Usage: ") {
+            // The subcommand's help comes from the arguments (the binary
+            // may go by another name).
             continue;
         }
         if line.starts_with("For more information") {

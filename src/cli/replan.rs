@@ -83,7 +83,9 @@ pub(super) fn exec(a: &ReplanArgs) -> Result<u8, Failure> {
     if let Some(k) = a.corners {
         given.push((PlanOption::Corners, value_name(&k)));
     }
-    options::refuse_unread(&[dstar], &given).map_err(|e| anyhow!(e))?;
+    // D* Lite is checked as the A* it repairs; the message names it.
+    let label = dstar.spec.label();
+    options::refuse_unread(&[dstar], &given).map_err(|e| anyhow!(e.replace(&label, "D* Lite")))?;
     let m = a
         .input
         .place(m, map, (connectivity, corners), frame.as_ref())?;

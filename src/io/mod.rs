@@ -319,17 +319,19 @@ pub fn read_costs(path: &Path, map: &Map) -> Result<Vec<f32>, FileError> {
 /// format, or the terrain map format when the map has costs, clearance or
 /// inflation (which the study's format cannot hold).
 pub fn save_map(path: &Path, map: &Map) -> Result<(), FileError> {
-    let is_png = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
-    let bytes = if is_png {
+    let is = |ext: &str| {
+        path.extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case(ext))
+    };
+    let bytes = if is("png") {
         image::write_map_png(map).map_err(|e| FileError::Io {
             path: path.to_path_buf(),
             source: std::io::Error::other(e),
         })?
-    } else if map.terrain().is_plain() {
+    } else if map.terrain().is_plain() && !is("tmap") {
         study::write(map)
     } else {
+        // A `.tmap` name asks for the terrain format even on plain ground.
         terrain::write(map)
     };
     write_atomic(path, &bytes)

@@ -656,3 +656,55 @@ fn usage_errors_are_one_line() {
     }
     assert!(!std::path::Path::new(&out).exists());
 }
+
+/// `generate` keeps what its help promises: a start and a goal (a size too
+/// small for both is refused), no option it does not read, no picture
+/// format but PNG; a `.tmap` name gives the terrain format, in `generate`
+/// and `convert` alike, and it reads back as the same map.
+#[test]
+fn generate_refuses_what_it_cannot_keep_and_tmap_names_give_tmap() {
+    let dir = tempfile::tempdir().unwrap();
+    let at = |name: &str| dir.path().join(name).display().to_string();
+    for (args, says) in [
+        (vec!["office", "--size", "5x5"], "too small for an office"),
+        (vec!["maze", "--size", "2x2"], "too small for a maze"),
+        (
+            vec!["maze", "--size", "50x50", "--room", "5"],
+            "--room does not apply to a maze",
+        ),
+        (
+            vec!["office", "--size", "99x99", "--density", "0.3"],
+            "--density does not apply",
+        ),
+    ] {
+        let out = at("x.map");
+        let mut full = vec!["generate", args[0], &out];
+        full.extend(&args[1..]);
+        let (code, _, stderr) = tomstar(&full);
+        assert_eq!(code, 2, "{full:?}: {stderr}");
+        assert!(stderr.contains(says), "{full:?}: {stderr}");
+        assert!(!std::path::Path::new(&out).exists(), "{full:?} wrote a map");
+    }
+    let jpg = at("x.jpg");
+    let (code, _, stderr) = tomstar(&["generate", "office", &jpg, "--size", "99x99"]);
+    assert_eq!(code, 2, "{stderr}");
+    let (tmap, plain) = (at("r.tmap"), at("r.map"));
+    for out in [&tmap, &plain] {
+        let (code, _, stderr) = tomstar(&["generate", "random", out, "--size", "30x30"]);
+        assert_eq!(code, 0, "{stderr}");
+    }
+    let text = std::fs::read_to_string(&tmap).unwrap();
+    assert!(text.starts_with("tomstar terrain"), "{text:.40}");
+    let converted = at("c.tmap");
+    let (code, _, _) = tomstar(&["convert", &plain, &converted]);
+    assert_eq!(code, 0);
+    assert!(
+        std::fs::read_to_string(&converted)
+            .unwrap()
+            .starts_with("tomstar terrain")
+    );
+    let plan = |m: &str| tomstar(&["plan", m, "--json"]).1;
+    let length = |json: String| serde_json::from_str::<Value>(&json).unwrap()["length"].clone();
+    assert_eq!(length(plan(&tmap)), length(plan(&plain)));
+    assert_eq!(length(plan(&converted)), length(plan(&plain)));
+}
