@@ -138,18 +138,22 @@ pub(super) fn exec(a: &ReplanArgs) -> Result<u8, Failure> {
             "{}",
             tomstar::table::render(&replan::STEP_COLUMNS, &rows, format)
         );
-        // The table says "no" for a step without a path; the text format
-        // says why under it (JSON: `message`), each reason once for the
-        // steps in a row that share it.
-        if format == tomstar::table::Format::Table {
-            let mut last: Option<&str> = None;
-            for r in &rows {
-                let why = r.repair.message.as_deref().filter(|_| !r.repair.found);
-                if why.is_some() && why != last {
-                    outln!("step {}: {}", r.step, why.unwrap_or_default());
+        // The table says "no" for a step without a path; the text and
+        // Markdown formats say why under it, CSV on stderr (its stdout stays
+        // one table; JSON: `message`), each reason once for the steps in a
+        // row that share it.
+        let mut last: Option<&str> = None;
+        for r in &rows {
+            let why = r.repair.message.as_deref().filter(|_| !r.repair.found);
+            if why.is_some() && why != last {
+                let why = why.unwrap_or_default();
+                if format == tomstar::table::Format::Csv {
+                    eprintln!("tomstar: note: step {}: {why}", r.step);
+                } else {
+                    outln!("step {}: {why}", r.step);
                 }
-                last = why;
             }
+            last = why;
         }
     }
     if let Some(p) = &a.path_out {
