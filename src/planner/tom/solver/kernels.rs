@@ -171,36 +171,24 @@ pub(super) fn direction(beta: f64, z: &[f64], p: &mut [f64]) {
 /// `out = v` rounded to single precision (CG's residual into the
 /// multigrid hierarchy), shared between threads on big grids.
 pub(super) fn narrow(v: &[f64], out: &mut [f32]) {
-    debug_assert_eq!(v.len(), out.len());
-    let body = |v: &[f64], out: &mut [f32]| {
-        simd(
-            #[inline(always)]
-            || {
-                for (o, &x) in out.iter_mut().zip(v) {
-                    *o = x as f32;
-                }
-            },
-        )
-    };
-    if v.len() < parallel_len() {
-        body(v, out);
-    } else {
-        out.par_chunks_mut(CHUNK)
-            .zip(v.par_chunks(CHUNK))
-            .for_each(|(o, v)| body(v, o));
-    }
+    convert(v, out, |x| x as f32);
 }
 
 /// `out = v` widened to double precision (the hierarchy's solution into
 /// CG's preconditioned residual), shared between threads on big grids.
 pub(super) fn widen(v: &[f32], out: &mut [f64]) {
+    convert(v, out, f64::from);
+}
+
+/// `out[i] = f(v[i])`, shared between threads on big grids.
+fn convert<A: Copy + Sync, B: Send>(v: &[A], out: &mut [B], f: impl Fn(A) -> B + Sync + Copy) {
     debug_assert_eq!(v.len(), out.len());
-    let body = |v: &[f32], out: &mut [f64]| {
+    let body = |v: &[A], out: &mut [B]| {
         simd(
             #[inline(always)]
             || {
                 for (o, &x) in out.iter_mut().zip(v) {
-                    *o = f64::from(x);
+                    *o = f(x);
                 }
             },
         )

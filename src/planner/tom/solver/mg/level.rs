@@ -19,6 +19,27 @@ pub(super) fn ke(a: usize, b: usize) -> Real {
     KE[a][b] as Real
 }
 
+/// The two precisions the element arithmetic below runs in: the hierarchy's
+/// ([`Real`]) and CG's (`f64`), with the same operations in the same order.
+pub(super) trait Value:
+    Copy + std::ops::Add<Output = Self> + std::ops::Mul<Output = Self>
+{
+    /// `KE`'s diagonal, edge and corner entries `(d, h, g)` in this precision.
+    fn ke_entries() -> (Self, Self, Self);
+}
+
+impl Value for f32 {
+    fn ke_entries() -> (f32, f32, f32) {
+        (KE[0][0] as f32, KE[0][1] as f32, KE[0][2] as f32)
+    }
+}
+
+impl Value for f64 {
+    fn ke_entries() -> (f64, f64, f64) {
+        (KE[0][0], KE[0][1], KE[0][2])
+    }
+}
+
 /// Low-side ghost layers of every padded grid (one), high side two (so the
 /// restriction's 3x3 gather never leaves the array for odd sizes).
 pub(super) const PAD_LO: usize = 1;
@@ -177,18 +198,7 @@ impl Level {
             self.kel[i - 1],
             self.kel[i],
         );
-        let (d, h, g) = (KE[0][0], KE[0][1], KE[0][2]);
-        row = [
-            g * nw,
-            h * (nw + sw),
-            g * sw,
-            h * (nw + ne),
-            d * (nw + ne + sw + se),
-            h * (sw + se),
-            g * ne,
-            h * (ne + se),
-            g * se,
-        ];
+        row = element_stencil(nw, ne, sw, se);
         for (j, o) in self.offsets().into_iter().enumerate() {
             if j != 4 && self.free[(i as isize + o) as usize] <= 0.0 {
                 row[j] = 0.0;
@@ -445,7 +455,6 @@ impl Level {
     /// from its double-precision conductivities, on CG's vectors: CG solves
     /// the leg's system as exactly as with a double-precision hierarchy.
     pub(super) fn apply_wide(&self, x: &[f64], y: &mut [f64]) {
-        let (d, h, g) = (KE[0][0], KE[0][1], KE[0][2]);
         self.each_column(
             y,
             || (),
@@ -456,14 +465,9 @@ impl Level {
                 let e = Elements::new(&self.kel, s, n, self.stride);
                 let free = &self.free[s..s + n];
                 for k in 0..n {
-                    let (nw, sw, ne, se) = (e.nw[k], e.sw[k], e.ne[k], e.se[k]);
-                    let sides = g * (nw * w.l0[k] + sw * w.l2[k] + ne * w.r0[k] + se * w.r2[k])
-                        + h * ((nw + sw) * w.l1[k] + (ne + se) * w.r1[k]);
-                    let v = sides
-                        + h * (nw + ne) * w.c0[k]
-                        + h * (sw + se) * w.c2[k]
-                        + d * (nw + ne + sw + se) * w.c1[k];
-                    y[k] = v * f64::from(free[k]);
+                    let (t, up, down, diag) = e.couplings_wide(&w, k);
+                    y[k] =
+                        (t + up * w.c0[k] + down * w.c2[k] + diag * w.c1[k]) * f64::from(free[k]);
                 }
             },
         );
@@ -762,8 +766,8 @@ impl Level {
 /// A node's 9-point stencil (order `(dc+1)*3 + (dr+1)`) from the
 /// conductivities of its four elements, each contributing `k KE`.
 #[inline(always)]
-pub(super) fn element_stencil(nw: Real, ne: Real, sw: Real, se: Real) -> [Real; 9] {
-    let (d, h, g) = (ke(0, 0), ke(0, 1), ke(0, 2));
+pub(super) fn element_stencil<T: Value>(nw: T, ne: T, sw: T, se: T) -> [T; 9] {
+    let (d, h, g) = T::ke_entries();
     [
         g * nw,
         h * (nw + sw),
@@ -858,17 +862,29 @@ impl<'a> Elements<'a> {
     /// couplings up, down and to itself.
     #[inline(always)]
     pub(super) fn couplings(&self, w: &Window<'_>, k: usize) -> (Real, Real, Real, Real) {
-        let (d, h, g) = (ke(0, 0), ke(0, 1), ke(0, 2));
-        let (nw, sw, ne, se) = (
-            self.nw[k] as Real,
-            self.sw[k] as Real,
-            self.ne[k] as Real,
-            self.se[k] as Real,
-        );
-        let sides = g * (nw * w.l0[k] + sw * w.l2[k] + ne * w.r0[k] + se * w.r2[k])
-            + h * ((nw + sw) * w.l1[k] + (ne + se) * w.r1[k]);
-        (sides, h * (nw + ne), h * (sw + se), d * (nw + ne + sw + se))
+        let at = |v: &[f64]| v[k] as Real;
+        couplings_of((at(self.nw), at(self.sw), at(self.ne), at(self.se)), w, k)
     }
+
+    /// [`Elements::couplings`] in double precision (CG's products).
+    #[inline(always)]
+    pub(super) fn couplings_wide(&self, w: &Window<'_, f64>, k: usize) -> (f64, f64, f64, f64) {
+        couplings_of((self.nw[k], self.sw[k], self.ne[k], self.se[k]), w, k)
+    }
+}
+
+/// [`Elements::couplings`] in either precision: from the four element
+/// conductivities `(nw, sw, ne, se)` around node `k` of the window.
+#[inline(always)]
+fn couplings_of<T: Value>(
+    (nw, sw, ne, se): (T, T, T, T),
+    w: &Window<'_, T>,
+    k: usize,
+) -> (T, T, T, T) {
+    let (d, h, g) = T::ke_entries();
+    let sides = g * (nw * w.l0[k] + sw * w.l2[k] + ne * w.r0[k] + se * w.r2[k])
+        + h * ((nw + sw) * w.l1[k] + (ne + se) * w.r1[k]);
+    (sides, h * (nw + ne), h * (sw + se), d * (nw + ne + sw + se))
 }
 
 /// The 3x3 neighbourhood of a column of `n` nodes starting at padded index `s`:
