@@ -24,9 +24,17 @@ fn quick_app() -> TomstarApp {
     })
 }
 
+/// Where the first panel drew the map in the last frame.
+fn map_rect(h: &Harness<'_, TomstarApp>) -> egui::Rect {
+    h.state()
+        .canvas
+        .last_map_rect
+        .unwrap_or(egui::Rect::NOTHING)
+}
+
 fn cell_pos(h: &Harness<'_, TomstarApp>, (r, c): (usize, usize)) -> Pos2 {
     let app = h.state();
-    let rect = app.canvas.last_map_rect.unwrap_or(egui::Rect::NOTHING);
+    let rect = map_rect(h);
     let (rows, cols) = (
         app.doc.editor.map.rows() as f32,
         app.doc.editor.map.cols() as f32,
@@ -456,11 +464,7 @@ fn a_stroke_that_runs_off_the_map_is_painted_to_its_edge() {
     let mut h = harness(quick_app());
     h.run();
     let before = h.state().doc.editor.map.clone();
-    let map = h
-        .state()
-        .canvas
-        .last_map_rect
-        .unwrap_or(egui::Rect::NOTHING);
+    let map = map_rect(&h);
     let start = cell_pos(&h, (34, 11));
     h.hover_at(start);
     h.drag_at(start);
@@ -1103,11 +1107,7 @@ fn a_press_that_starts_off_the_map_never_paints() {
     let mut h = harness(quick_app());
     h.run();
     let before = h.state().doc.editor.map.clone();
-    let map = h
-        .state()
-        .canvas
-        .last_map_rect
-        .unwrap_or(egui::Rect::NOTHING);
+    let map = map_rect(&h);
     let inside = cell_pos(&h, (20, 5));
     let drag = |h: &mut Harness<'_, TomstarApp>, from: Pos2| {
         h.hover_at(from);

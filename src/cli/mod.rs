@@ -146,6 +146,7 @@ pub fn main() -> ExitCode {
         })
     });
     let parsed = command
+        .clone()
         .try_get_matches()
         .and_then(|m| Cli::from_arg_matches(&m));
     let cli = match parsed {
@@ -158,7 +159,7 @@ pub fn main() -> ExitCode {
             }
             // The subcommand given, for where to read more.
             let sub = std::env::args().nth(1).filter(|a| {
-                Cli::command()
+                command
                     .get_subcommands()
                     .any(|c| c.get_name() == a.as_str())
             });
@@ -186,16 +187,15 @@ fn usage_line(rendered: &str, sub: Option<&str>) -> String {
     let named = sub.map(|s| format!("tomstar {s}"));
     let more = named.as_deref().unwrap_or("tomstar");
     for line in rendered.lines().map(str::trim) {
-        // clap's tips but one ("a similar argument exists: '--factor'").
-        if line.is_empty() || (line.starts_with("tip:") && !line.contains("similar")) {
-            continue;
-        }
-        if line.starts_with("Usage: ") {
-            // The subcommand's help comes from the arguments (the binary
-            // may go by another name).
-            continue;
-        }
-        if line.starts_with("For more information") {
+        // Left out: clap's tips but one ("a similar argument exists:
+        // '--factor'"), and its usage block and pointer to --help (`more`
+        // comes from the arguments: the binary may go by another name).
+        let tip = line.starts_with("tip:") && !line.contains("similar");
+        if line.is_empty()
+            || tip
+            || line.starts_with("Usage: ")
+            || line.starts_with("For more information")
+        {
             continue;
         }
         parts.push(line.strip_prefix("error: ").unwrap_or(line));
