@@ -120,7 +120,7 @@ pub(super) fn exec(args: &BenchArgs) -> Result<u8, Failure> {
     bar.finish_and_clear();
     let outcome = outcome.map_err(|e| anyhow!(e))?;
     for s in &outcome.skipped {
-        eprintln!("tomstar: skipped: {s}");
+        statusln!("tomstar: skipped: {s}");
     }
     outln!("wrote {}", outcome.report.display());
     Ok(0)

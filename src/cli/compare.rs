@@ -103,7 +103,7 @@ fn cmd_compare(
                 (Connectivity::Eight, k) => format!("{}: 8-connected {}", s.label(), k.name()),
             })
             .collect();
-        eprintln!(
+        statusln!(
             "tomstar: note: the planners move under different rules ({}); see the connectivity and corners columns",
             rules.join(", ")
         );

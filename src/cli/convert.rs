@@ -81,7 +81,7 @@ pub(super) fn exec(a: &ConvertArgs) -> Result<u8, Failure> {
                 .filter(|c| !matches!(c, Cell::Free | Cell::Obstacle))
                 .count();
             if lost > 0 {
-                eprintln!(
+                statusln!(
                     "tomstar: note: a MovingAI map holds no start, goal or stops: their {lost} cells are written passable ('.'); a .scen names the problems"
                 );
             }

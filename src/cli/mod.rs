@@ -14,8 +14,10 @@ macro_rules! outln {
         let _ = writeln!(std::io::stdout(), $($t)*);
     }};
 }
-/// Status lines (what was written where) go to stderr, so that a map written
-/// to `/dev/stdout` stays clean for the next program in a pipe.
+/// Status lines (what was written where), notes and errors go to stderr, so
+/// that a map written to `/dev/stdout` stays clean for the next program in a
+/// pipe; a closed stderr (`2>&1 | head -n 1`) is not a panic, as it would be
+/// with `eprintln!`.
 macro_rules! statusln {
     ($($t:tt)*) => {{
         use std::io::Write as _;
@@ -163,7 +165,7 @@ pub fn main() -> ExitCode {
                     .get_subcommands()
                     .any(|c| c.get_name() == a.as_str())
             });
-            eprintln!(
+            statusln!(
                 "tomstar: {}",
                 usage_line(&e.render().to_string(), sub.as_deref())
             );
@@ -173,7 +175,7 @@ pub fn main() -> ExitCode {
     match run(cli) {
         Ok(code) => ExitCode::from(code),
         Err(f) => {
-            eprintln!("tomstar: {}", one_line(&f.error));
+            statusln!("tomstar: {}", one_line(&f.error));
             ExitCode::from(f.status)
         }
     }

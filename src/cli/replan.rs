@@ -148,7 +148,7 @@ pub(super) fn exec(a: &ReplanArgs) -> Result<u8, Failure> {
             if why.is_some() && why != last {
                 let why = why.unwrap_or_default();
                 if format == tomstar::table::Format::Csv {
-                    eprintln!("tomstar: note: step {}: {why}", r.step);
+                    statusln!("tomstar: note: step {}: {why}", r.step);
                 } else {
                     outln!("step {}: {why}", r.step);
                 }
