@@ -256,6 +256,29 @@ fn the_depot_far_apart_gets_a_corridor_at_the_first_try() {
     assert!(report.corridor_cells < p.map.cells().iter().filter(|c| c.passable()).count() / 2);
 }
 
+/// An office of 1440x1440 with rooms of 120 and its ends far apart: 15
+/// iterations in, TOM's field favours doors that are not the optimum's, and
+/// a corridor round TOM's chain alone led A* 1.8 % past the optimum (7.4 % on
+/// the 3000x3000 office). The corridor holds the shortest chain over the
+/// pieces too, and the path is the optimum.
+#[test]
+fn far_apart_on_an_office_the_shortest_chain_keeps_the_optimal_doors() {
+    let m = Map::office(1440, 1440, 120, 2);
+    let m = tomstar::bench::realmap::place_far_apart(&m).unwrap();
+    let p = m.problem().unwrap();
+    let r = plan(
+        &p,
+        &PlannerSpec::Hybrid(HybridParams::default()),
+        &mut NoObserver,
+    )
+    .unwrap();
+    let report = r.hybrid.as_ref().unwrap();
+    assert!(!report.fallback && report.widenings == 0, "{report:?}");
+    let best = plain_dijkstra(&m, p.start, p.goal, true, true).unwrap();
+    let len = check_path(&p, &r.path, Connectivity::Eight, Corners::Cut).unwrap();
+    assert!(len <= best * 1.0005, "{len} against the optimum {best}");
+}
+
 #[test]
 fn the_chain_joins_the_ends_when_no_cell_is_dense() {
     // A threshold no density exceeds: the corridor is TOM's chain, its ends

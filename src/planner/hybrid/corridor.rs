@@ -169,108 +169,171 @@ impl Corridor {
     }
 }
 
-/// TOM's channel made whole: the cheapest chain of pieces from `leg.from` to
-/// `leg.to`, where a piece is a connected set of `grid`'s passable cells
-/// inside one of TOM's blocks (`k x k` cells; finer blocks gave no shorter
-/// paths on the offices), two pieces are linked when one fine step joins
-/// them, and a link costs the distance between their centres times
-/// `1 + bias * (1 - density)` of the block it enters (no density: 1, the
-/// shortest chain). It keeps to TOM's dense blocks and crosses the grey
-/// ones where the field, a few iterations in, has not joined up yet. Each
-/// piece is connected and each link is a step, so a corridor holding the
-/// chain's blocks joins the leg's ends by construction. The chain's blocks
-/// (row-major indices of TOM's cells), or `None` when the ends do not join.
-pub fn chain(
-    grid: &Grid,
-    k: usize,
-    density: Option<&[f64]>,
-    bias: f64,
-    leg: Leg,
-) -> Option<Vec<usize>> {
-    let k = k.max(1);
-    let (rows, cols) = (grid.rows(), grid.cols());
-    let bcols = cols.div_ceil(k);
-    let diagonals = grid.connectivity() == Connectivity::Eight && grid.corners() == Corners::Cut;
-    let mut pieces = Pieces::new(grid.passable(), true, rows, cols, k, diagonals);
-    // A node per piece, at its root run.
-    let n_runs = pieces.runs.len();
-    let mut node = vec![u32::MAX; n_runs];
-    let mut block = Vec::new();
-    // Per piece: its cells and the sums of their rows and columns (its
-    // centre: a link costs the distance between centres, so that a strip
-    // along a block's edge and the room beside it are not one point).
-    let mut mass: Vec<(f64, f64, f64)> = Vec::new();
-    for i in 0..n_runs {
-        let r = pieces.root(i);
-        if node[r] == u32::MAX {
-            node[r] = block.len() as u32;
-            let run = pieces.runs[r];
-            block.push((run.row / k) * bcols + run.start / k);
-            mass.push((0.0, 0.0, 0.0));
-        }
-        node[i] = node[r];
-        let run = pieces.runs[i];
-        let m = &mut mass[node[i] as usize];
-        let len = run.len() as f64;
-        m.0 += len;
-        m.1 += len * run.row as f64;
-        m.2 += len * (run.start + run.end - 1) as f64 / 2.0;
-    }
-    let centre: Vec<(f64, f64)> = mass.iter().map(|&(n, r, c)| (r / n, c / n)).collect();
-    let links = pieces.links(diagonals);
-    // The links as adjacency lists, both ways (compressed rows).
-    let n = block.len();
-    let mut first = vec![0u32; n + 1];
-    for &(a, b) in &links {
-        first[node[a] as usize + 1] += 1;
-        first[node[b] as usize + 1] += 1;
-    }
-    for i in 0..n {
-        first[i + 1] += first[i];
-    }
-    let mut next = first.clone();
-    let mut to = vec![0u32; first[n] as usize];
-    for &(a, b) in &links {
-        let (a, b) = (node[a], node[b]);
-        to[next[a as usize] as usize] = b;
-        next[a as usize] += 1;
-        to[next[b as usize] as usize] = a;
-        next[b as usize] += 1;
-    }
-    let from = node[pieces.run_at(leg.from.0, leg.from.1)?] as usize;
-    let goal = node[pieces.run_at(leg.to.0, leg.to.1)?] as usize;
-    let density = density.filter(|d| d.len() == rows.div_ceil(k) * bcols);
-    let mut cost = vec![f64::INFINITY; n];
-    let mut parent = vec![u32::MAX; n];
-    // Costs are positive, so their bits order like the costs.
-    let mut open = BinaryHeap::from([Reverse((0u64, from))]);
-    cost[from] = 0.0;
-    while let Some(Reverse((bits, i))) = open.pop() {
-        if f64::from_bits(bits) > cost[i] {
-            continue;
-        }
-        if i == goal {
-            let mut chain = vec![block[goal]];
-            let mut at = goal;
-            while parent[at] != u32::MAX {
-                at = parent[at] as usize;
-                chain.push(block[at]);
+/// The pieces of a map under TOM's blocks, as a graph: a piece is a
+/// connected set of `grid`'s passable cells inside one of TOM's blocks
+/// (`k x k` cells; finer blocks gave no shorter paths on the offices), and
+/// two pieces are linked when one fine step joins them. Built once a leg,
+/// searched once per chain ([`PieceGraph::chain`]).
+pub struct PieceGraph {
+    /// Per piece: its block (a row-major index of TOM's cells).
+    block: Vec<usize>,
+    /// Per piece: the mean row and column of its cells.
+    centre: Vec<(f64, f64)>,
+    /// The links as adjacency lists, both ways (compressed rows): piece
+    /// `i`'s neighbours are `to[first[i]..first[i + 1]]`, at the distances
+    /// in `length` between the pieces' centres (so that a strip along a
+    /// block's edge and the room beside it are not one point), made once for
+    /// every chain.
+    first: Vec<u32>,
+    to: Vec<u32>,
+    length: Vec<f64>,
+    /// The pieces of the leg's start and goal (`None` on a blocked end).
+    ends: Option<(usize, usize)>,
+    /// TOM's blocks down and across.
+    blocks: usize,
+}
+
+impl PieceGraph {
+    /// The piece graph of `grid` under blocks of `k x k` cells, with the
+    /// pieces of `leg`'s two ends.
+    pub fn new(grid: &Grid, k: usize, leg: Leg) -> PieceGraph {
+        let k = k.max(1);
+        let (rows, cols) = (grid.rows(), grid.cols());
+        let bcols = cols.div_ceil(k);
+        let diagonals =
+            grid.connectivity() == Connectivity::Eight && grid.corners() == Corners::Cut;
+        let mut pieces = Pieces::new(grid.passable(), true, rows, cols, k, diagonals);
+        // A node per piece, at its root run.
+        let n_runs = pieces.runs.len();
+        let mut node = vec![u32::MAX; n_runs];
+        let mut block = Vec::new();
+        let mut mass: Vec<(f64, f64, f64)> = Vec::new();
+        for i in 0..n_runs {
+            let r = pieces.root(i);
+            if node[r] == u32::MAX {
+                node[r] = block.len() as u32;
+                let run = pieces.runs[r];
+                block.push((run.row / k) * bcols + run.start / k);
+                mass.push((0.0, 0.0, 0.0));
             }
-            return Some(chain);
+            node[i] = node[r];
+            let run = pieces.runs[i];
+            let m = &mut mass[node[i] as usize];
+            let len = run.len() as f64;
+            m.0 += len;
+            m.1 += len * run.row as f64;
+            m.2 += len * (run.start + run.end - 1) as f64 / 2.0;
         }
-        for &j in &to[first[i] as usize..first[i + 1] as usize] {
-            let j = j as usize;
-            let length = (centre[i].0 - centre[j].0).hypot(centre[i].1 - centre[j].1);
-            let grey = density.map_or(0.0, |d| 1.0 - d[block[j]].clamp(0.0, 1.0));
-            let g = cost[i] + length * (1.0 + bias * grey);
-            if g < cost[j] {
-                cost[j] = g;
-                parent[j] = i as u32;
-                open.push(Reverse((g.to_bits(), j)));
+        let centre: Vec<(f64, f64)> = mass.iter().map(|&(n, r, c)| (r / n, c / n)).collect();
+        let links = pieces.links(diagonals);
+        let n = block.len();
+        // The links as adjacency lists, both ways; a pair of pieces meets
+        // once a row or column of their shared side, so each list is made
+        // unique (a stamp per piece) before the lengths are taken.
+        let mut first = vec![0u32; n + 1];
+        for &(a, b) in &links {
+            first[node[a] as usize + 1] += 1;
+            first[node[b] as usize + 1] += 1;
+        }
+        for i in 0..n {
+            first[i + 1] += first[i];
+        }
+        let mut next = first.clone();
+        let mut to = vec![0u32; first[n] as usize];
+        for &(a, b) in &links {
+            let (a, b) = (node[a], node[b]);
+            to[next[a as usize] as usize] = b;
+            next[a as usize] += 1;
+            to[next[b as usize] as usize] = a;
+            next[b as usize] += 1;
+        }
+        drop(links);
+        let mut stamp = vec![u32::MAX; n];
+        let mut kept = 0;
+        let mut length = Vec::new();
+        for i in 0..n {
+            let (lo, hi) = (first[i] as usize, first[i + 1] as usize);
+            first[i] = kept as u32;
+            for e in lo..hi {
+                let j = to[e] as usize;
+                if stamp[j] != i as u32 {
+                    stamp[j] = i as u32;
+                    to[kept] = j as u32;
+                    kept += 1;
+                    let (a, b) = (centre[i], centre[j]);
+                    length.push((a.0 - b.0).hypot(a.1 - b.1));
+                }
             }
         }
+        first[n] = kept as u32;
+        to.truncate(kept);
+        let end = |(r, c): (usize, usize)| pieces.run_at(r, c).map(|i| node[i] as usize);
+        let ends = end(leg.from).zip(end(leg.to));
+        PieceGraph {
+            block,
+            centre,
+            first,
+            to,
+            length,
+            ends,
+            blocks: rows.div_ceil(k) * bcols,
+        }
     }
-    None
+
+    /// The cheapest chain of pieces from the leg's start to its goal, where
+    /// a link costs the distance between the pieces' centres times
+    /// `1 + bias * (1 - density)` of the block it enters (no density, or a
+    /// bias of 0: the shortest chain). With TOM's field it keeps to TOM's
+    /// dense blocks and crosses the grey ones where the field, a few
+    /// iterations in, has not joined up yet. Each piece is connected and
+    /// each link is a step, so a corridor holding the chain's blocks joins
+    /// the leg's ends by construction. The chain's blocks (row-major indices
+    /// of TOM's cells), or `None` when the ends do not join.
+    pub fn chain(&self, density: Option<&[f64]>, bias: f64) -> Option<Vec<usize>> {
+        let (from, goal) = self.ends?;
+        let density = density.filter(|d| d.len() == self.blocks);
+        let bias = bias.max(0.0);
+        let block = &self.block;
+        let n = block.len();
+        // A* over the pieces: a link costs at least the distance between
+        // the centres, so the straight line to the goal's centre is a
+        // consistent estimate (the triangle inequality), and the chain is
+        // the cheapest, found after a fraction of the pieces.
+        let target = self.centre[goal];
+        let h = |i: usize| (self.centre[i].0 - target.0).hypot(self.centre[i].1 - target.1);
+        let mut cost = vec![f64::INFINITY; n];
+        let mut parent = vec![u32::MAX; n];
+        let mut closed = vec![false; n];
+        // Estimates are positive, so their bits order like them.
+        let mut open = BinaryHeap::from([Reverse((h(from).to_bits(), from))]);
+        cost[from] = 0.0;
+        while let Some(Reverse((_, i))) = open.pop() {
+            if std::mem::replace(&mut closed[i], true) {
+                continue;
+            }
+            if i == goal {
+                let mut chain = vec![block[goal]];
+                let mut at = goal;
+                while parent[at] != u32::MAX {
+                    at = parent[at] as usize;
+                    chain.push(block[at]);
+                }
+                return Some(chain);
+            }
+            let links = self.first[i] as usize..self.first[i + 1] as usize;
+            for (&j, &length) in self.to[links.clone()].iter().zip(&self.length[links]) {
+                let j = j as usize;
+                let grey = density.map_or(0.0, |d| 1.0 - d[block[j]].clamp(0.0, 1.0));
+                let g = cost[i] + length * (1.0 + bias * grey);
+                if g < cost[j] {
+                    cost[j] = g;
+                    parent[j] = i as u32;
+                    open.push(Reverse(((g + h(j)).to_bits(), j)));
+                }
+            }
+        }
+        None
+    }
 }
 
 /// A lower bound on the cost of any path from `leg.from` to `leg.to` on the

@@ -380,17 +380,17 @@ impl LegPlanner for HybridLegs {
                 }
             }
         }
-        // The chain joins the leg's ends whatever TOM said: through its
-        // field, or, where it had nothing to say, the shortest way over the
-        // pieces.
-        let chain = corridor::chain(
-            grid,
-            k,
-            tom.as_ref().map(|t| t.0.as_slice()),
-            CHAIN_BIAS,
-            leg,
-        )
-        .unwrap_or_default();
+        // The chains join the leg's ends whatever TOM said: TOM's, through
+        // its field, and the shortest over the pieces. Both, because a field
+        // 15 iterations in can favour the wrong doors: on an office of
+        // 3000x3000 with rooms of 120 and its ends far apart TOM's chain
+        // alone led A* 7.4 % past the optimum, the shortest chain to it.
+        let graph = corridor::PieceGraph::new(grid, k, leg);
+        let density = tom.as_ref().map(|t| t.0.as_slice());
+        let mut chain = graph.chain(density, CHAIN_BIAS).unwrap_or_default();
+        if density.is_some() {
+            chain.extend(graph.chain(None, 0.0).unwrap_or_default());
+        }
         if copy == CoarseCopy::Pieces {
             self.report.coarse_copy = copy;
         }
