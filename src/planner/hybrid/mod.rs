@@ -10,8 +10,10 @@
 //! its `k x k` block): those whose density exceeds
 //! [`HybridParams::threshold`], TOM's channel made whole (the cheapest chain
 //! of cells through its field from one end to the other, by steps the fine
-//! grid takes too: [`corridor::chain`]) and the leg's ends, dilated by
-//! [`HybridParams::margin`] cells (at least [`MIN_MARGIN_CELLS`] fine cells).
+//! grid takes too: [`corridor::PieceGraph::chain`]), the shortest such chain
+//! whatever the field says, and the leg's ends, dilated by
+//! [`HybridParams::margin`] cells (on a coarsened map, the fewest blocks
+//! that cover [`MIN_MARGIN_CELLS`] fine cells).
 //! So it joins the leg's ends by construction, and A* searches only its
 //! free cells. Should it still find no path there (TOM had nothing to say,
 //! or clutter the copy opened blocks the chain), the threshold is halved and
@@ -61,7 +63,7 @@ use std::time::Instant;
 /// corridor under A*'s sets, see [`crate::palette::CORRIDOR_CELL`]).
 pub const CORRIDOR: u8 = 4;
 
-/// How strongly TOM's chain ([`corridor::chain`]) keeps to dense cells: a
+/// How strongly TOM's chain ([`corridor::PieceGraph::chain`]) keeps to dense cells: a
 /// step into an empty cell costs twice one into a full cell.
 const CHAIN_BIAS: f64 = 1.0;
 
@@ -71,15 +73,20 @@ const CHAIN_BIAS: f64 = 1.0;
 /// reach where blocks are small.
 fn margin_blocks(margin: usize, k: usize) -> usize {
     if k > 1 {
-        margin.max(MIN_MARGIN_CELLS.div_ceil(k))
+        MIN_MARGIN_CELLS.div_ceil(k)
     } else {
         margin
     }
 }
 
-/// The least margin, in fine cells, of a corridor on a coarsened map: 32
-/// found the optimum on the depot and the small offices, where 2 blocks of
-/// 4 or 8 cells were 1.5-3.6 % short of it (a door farther from the chain's).
+/// The margin, in fine cells, of a corridor on a coarsened map, rounded up
+/// to whole blocks: 32 found the optimum on the depot and the small offices,
+/// where 2 blocks of 4 or 8 cells were 1.5-3.6 % short of it (a door farther
+/// from the chain's). Where blocks are 32 cells or more, one block: two
+/// (64-128 cells) made A* expand 1-63 % more (median 30 %) on the 27 such
+/// legs of 2400x2400 to 4080x4080 that were tried (offices; case 2 and three
+/// other study cases refined; ends as given and far apart) for paths at
+/// most 0.023 % shorter.
 pub const MIN_MARGIN_CELLS: usize = 32;
 
 /// The hybrid's settings. The defaults were chosen on the study's maps: a
@@ -95,11 +102,12 @@ pub struct HybridParams {
     pub mass_factor: f64,
     /// A cell is in the corridor when its density exceeds this (default 0.3).
     pub threshold: f64,
-    /// The corridor's dilation in TOM cells (Chebyshev radius; default 2:
-    /// with TOM's chain in it the corridor already joins the leg's ends, and
-    /// the margin lets A* straighten the way; 1 lost 0.6 % on a MovingAI
-    /// random map and up to 1 % on offices). On a coarsened map at least
-    /// [`MIN_MARGIN_CELLS`] fine cells.
+    /// The corridor's dilation in TOM cells on a map TOM sees whole
+    /// (Chebyshev radius; default 2: with TOM's chain in it the corridor
+    /// already joins the leg's ends, and the margin lets A* straighten the
+    /// way; 1 lost 0.6 % on a MovingAI random map and up to 1 % on offices).
+    /// On a coarsened map the fewest blocks that cover [`MIN_MARGIN_CELLS`]
+    /// fine cells, whatever this says.
     pub margin: usize,
     /// How often the corridor is widened (threshold halved, margin doubled)
     /// before A* searches the whole map
