@@ -276,7 +276,7 @@ fn far_apart_on_an_office_the_shortest_chain_keeps_the_optimal_doors() {
     assert!(!report.fallback && report.widenings == 0, "{report:?}");
     let best = plain_dijkstra(&m, p.start, p.goal, true, true).unwrap();
     let len = check_path(&p, &r.path, Connectivity::Eight, Corners::Cut).unwrap();
-    assert!(len <= best * 1.0005, "{len} against the optimum {best}");
+    assert!(len <= best + 1e-6, "{len} against the optimum {best}");
 }
 
 #[test]

@@ -1,5 +1,7 @@
-//! The corridor A* searches: TOM's dense blocks, dilated; and what a search
-//! inside it proves about the whole map.
+//! The corridor A* searches: TOM's dense blocks and the chains over the
+//! map's pieces ([`PieceGraph`]: connected free cells inside TOM's blocks)
+//! that join the leg's ends, dilated; and what a search inside it proves
+//! about the whole map.
 
 use super::Leg;
 use crate::planner::astar::{CLOSED, SearchState};
@@ -189,8 +191,15 @@ pub struct PieceGraph {
     length: Vec<f64>,
     /// The pieces of the leg's start and goal (`None` on a blocked end).
     ends: Option<(usize, usize)>,
-    /// TOM's blocks down and across.
+    /// How many blocks TOM's map has (the length a density must have).
     blocks: usize,
+}
+
+/// The straight-line distance between two pieces' centres: a link's length,
+/// and A*'s estimate to the goal's centre ([`PieceGraph::chain`]), one
+/// formula so that the estimate stays consistent with the lengths.
+fn distance(a: (f64, f64), b: (f64, f64)) -> f64 {
+    (a.0 - b.0).hypot(a.1 - b.1)
 }
 
 impl PieceGraph {
@@ -260,8 +269,7 @@ impl PieceGraph {
                     stamp[j] = i as u32;
                     to[kept] = j as u32;
                     kept += 1;
-                    let (a, b) = (centre[i], centre[j]);
-                    length.push((a.0 - b.0).hypot(a.1 - b.1));
+                    length.push(distance(centre[i], centre[j]));
                 }
             }
         }
@@ -280,19 +288,34 @@ impl PieceGraph {
         }
     }
 
+    /// Whether `density` is a field over this graph's blocks (TOM's map),
+    /// which [`PieceGraph::chain`] reads; any other is left out.
+    pub fn takes(&self, density: Option<&[f64]>) -> bool {
+        density.is_some_and(|d| d.len() == self.blocks)
+    }
+
     /// The cheapest chain of pieces from the leg's start to its goal, where
     /// a link costs the distance between the pieces' centres times
     /// `1 + bias * (1 - density)` of the block it enters (no density, or a
-    /// bias of 0: the shortest chain). With TOM's field it keeps to TOM's
-    /// dense blocks and crosses the grey ones where the field, a few
-    /// iterations in, has not joined up yet. Each piece is connected and
-    /// each link is a step, so a corridor holding the chain's blocks joins
-    /// the leg's ends by construction. The chain's blocks (row-major indices
-    /// of TOM's cells), or `None` when the ends do not join.
+    /// bias of 0: the shortest chain; a density that is not a number counts
+    /// as empty). With TOM's field it keeps to TOM's dense blocks and crosses
+    /// the grey ones where the field, a few iterations in, has not joined up
+    /// yet. Each piece is connected and each link is a step, so a corridor
+    /// holding the chain's blocks joins the leg's ends by construction. The
+    /// chain's blocks (row-major indices of TOM's cells), or `None` when the
+    /// ends do not join.
     pub fn chain(&self, density: Option<&[f64]>, bias: f64) -> Option<Vec<usize>> {
+        let (pieces, _) = self.cheapest(density, bias)?;
+        Some(pieces.into_iter().map(|i| self.block[i]).collect())
+    }
+
+    /// [`PieceGraph::chain`]'s pieces, goal first, and its cost.
+    fn cheapest(&self, density: Option<&[f64]>, bias: f64) -> Option<(Vec<usize>, f64)> {
         let (from, goal) = self.ends?;
-        let density = density.filter(|d| d.len() == self.blocks);
-        let bias = bias.max(0.0);
+        let density = density.filter(|_| self.takes(density));
+        // Every link then costs at least its length (a bias of infinity
+        // would make an empty block's link cost infinite times 0 = NaN).
+        let bias = if bias.is_finite() { bias.max(0.0) } else { 0.0 };
         let block = &self.block;
         let n = block.len();
         // A* over the pieces: a link costs at least the distance between
@@ -300,11 +323,11 @@ impl PieceGraph {
         // consistent estimate (the triangle inequality), and the chain is
         // the cheapest, found after a fraction of the pieces.
         let target = self.centre[goal];
-        let h = |i: usize| (self.centre[i].0 - target.0).hypot(self.centre[i].1 - target.1);
+        let h = |i: usize| distance(self.centre[i], target);
         let mut cost = vec![f64::INFINITY; n];
         let mut parent = vec![u32::MAX; n];
         let mut closed = vec![false; n];
-        // Estimates are positive, so their bits order like them.
+        // Estimates are non-negative, so their bits order like them.
         let mut open = BinaryHeap::from([Reverse((h(from).to_bits(), from))]);
         cost[from] = 0.0;
         while let Some(Reverse((_, i))) = open.pop() {
@@ -312,18 +335,25 @@ impl PieceGraph {
                 continue;
             }
             if i == goal {
-                let mut chain = vec![block[goal]];
+                let mut chain = vec![goal];
                 let mut at = goal;
                 while parent[at] != u32::MAX {
                     at = parent[at] as usize;
-                    chain.push(block[at]);
+                    chain.push(at);
                 }
-                return Some(chain);
+                return Some((chain, cost[goal]));
             }
             let links = self.first[i] as usize..self.first[i + 1] as usize;
             for (&j, &length) in self.to[links.clone()].iter().zip(&self.length[links]) {
                 let j = j as usize;
-                let grey = density.map_or(0.0, |d| 1.0 - d[block[j]].clamp(0.0, 1.0));
+                let grey = density.map_or(0.0, |d| {
+                    let x = d[block[j]];
+                    if x.is_nan() {
+                        1.0
+                    } else {
+                        1.0 - x.clamp(0.0, 1.0)
+                    }
+                });
                 let g = cost[i] + length * (1.0 + bias * grey);
                 if g < cost[j] {
                     cost[j] = g;
@@ -408,6 +438,75 @@ pub fn exit_bound(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::map::{Cell, Map};
+
+    /// The piece graph of a scattered map: unique, symmetric adjacency
+    /// lists with a length per entry, and chains whose cost is a plain
+    /// Dijkstra's over the same links, with and without a field.
+    #[test]
+    fn the_piece_graph_is_unique_and_its_chains_are_the_cheapest() {
+        let (rows, cols, k) = (37, 45, 4);
+        let mut m = Map::new(rows, cols);
+        for i in 0..rows * cols {
+            if (i as u64).wrapping_mul(2_654_435_761) % 97 < 20 {
+                m.set((i / cols, i % cols), Cell::Obstacle);
+            }
+        }
+        let leg = Leg {
+            index: 0,
+            from: (0, 0),
+            to: (rows - 1, cols - 1),
+        };
+        m.set(leg.from, Cell::Free);
+        m.set(leg.to, Cell::Free);
+        let grid = Grid::new(&m, Connectivity::Eight, Corners::Cut);
+        let g = PieceGraph::new(&grid, k, leg);
+        let n = g.block.len();
+        assert_eq!(g.length.len(), g.to.len());
+        let list = |i: usize| &g.to[g.first[i] as usize..g.first[i + 1] as usize];
+        for i in 0..n {
+            let mut seen = list(i).to_vec();
+            seen.sort_unstable();
+            seen.dedup();
+            assert_eq!(seen.len(), list(i).len(), "piece {i} lists a link twice");
+            for &j in list(i) {
+                assert!(list(j as usize).contains(&(i as u32)), "{i} -> {j} one way");
+            }
+        }
+        let density: Vec<f64> = (0..g.blocks)
+            .map(|b| ((b * 37) % 11) as f64 / 10.0)
+            .collect();
+        for (field, bias) in [(None, 0.0), (Some(density.as_slice()), 1.0)] {
+            let (chain, cost) = g.cheapest(field, bias).unwrap();
+            // Dijkstra over the same links and costs.
+            let (from, goal) = g.ends.unwrap();
+            let mut best = vec![f64::INFINITY; n];
+            let mut done = vec![false; n];
+            best[from] = 0.0;
+            while let Some(i) = (0..n)
+                .filter(|&i| !done[i] && best[i].is_finite())
+                .min_by(|&a, &b| best[a].total_cmp(&best[b]))
+            {
+                done[i] = true;
+                let links = g.first[i] as usize..g.first[i + 1] as usize;
+                for (&j, &l) in g.to[links.clone()].iter().zip(&g.length[links]) {
+                    let j = j as usize;
+                    let grey = field.map_or(0.0, |d| 1.0 - d[g.block[j]]);
+                    best[j] = best[j].min(best[i] + l * (1.0 + bias * grey));
+                }
+            }
+            assert!(
+                (cost - best[goal]).abs() < 1e-9,
+                "{cost} against {}",
+                best[goal]
+            );
+            assert_eq!((chain[0], *chain.last().unwrap()), (goal, from));
+            assert!(chain.len() > 10, "{} pieces", chain.len());
+            for w in chain.windows(2) {
+                assert!(list(w[1]).contains(&(w[0] as u32)), "not a link: {w:?}");
+            }
+        }
+    }
 
     #[test]
     fn dilation_is_a_chebyshev_square() {

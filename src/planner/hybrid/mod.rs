@@ -9,11 +9,12 @@
 //! corridor ([`corridor::Corridor`]) is, in TOM's cells (each standing for
 //! its `k x k` block): those whose density exceeds
 //! [`HybridParams::threshold`], TOM's channel made whole (the cheapest chain
-//! of cells through its field from one end to the other, by steps the fine
-//! grid takes too: [`corridor::PieceGraph::chain`]), the shortest such chain
-//! whatever the field says, and the leg's ends, dilated by
-//! [`HybridParams::margin`] cells (on a coarsened map, the fewest blocks
-//! that cover [`MIN_MARGIN_CELLS`] fine cells).
+//! of pieces, connected free cells inside one block, through its field from
+//! one end to the other, by steps the fine grid takes too:
+//! [`corridor::PieceGraph::chain`]), the shortest such chain whatever the
+//! field says, and the leg's ends, dilated by [`HybridParams::margin`] TOM
+//! cells (on a coarsened map, the fewest blocks that cover
+//! [`COARSE_MARGIN_CELLS`] fine cells).
 //! So it joins the leg's ends by construction, and A* searches only its
 //! free cells. Should it still find no path there (TOM had nothing to say,
 //! or clutter the copy opened blocks the chain), the threshold is halved and
@@ -68,12 +69,13 @@ pub const CORRIDOR: u8 = 4;
 const CHAIN_BIAS: f64 = 1.0;
 
 /// The corridor's margin in TOM's cells for a margin of `margin` and a
-/// coarsening by `k`: at least [`MIN_MARGIN_CELLS`] fine cells on a
-/// coarsened map, so that a door a few blocks from the chain's stays in
-/// reach where blocks are small.
+/// coarsening by `k`: `margin` on a map TOM sees whole; on a coarsened map
+/// exactly the fewest blocks that cover [`COARSE_MARGIN_CELLS`] fine cells,
+/// whatever `margin` says (a door a few blocks from the chain's stays in
+/// reach where blocks are small, and big blocks are not doubled).
 fn margin_blocks(margin: usize, k: usize) -> usize {
     if k > 1 {
-        MIN_MARGIN_CELLS.div_ceil(k)
+        COARSE_MARGIN_CELLS.div_ceil(k)
     } else {
         margin
     }
@@ -86,8 +88,9 @@ fn margin_blocks(margin: usize, k: usize) -> usize {
 /// (64-128 cells) made A* expand 1-63 % more (median 30 %) on the 27 such
 /// legs of 2400x2400 to 4080x4080 that were tried (offices; case 2 and three
 /// other study cases refined; ends as given and far apart) for paths at
-/// most 0.023 % shorter.
-pub const MIN_MARGIN_CELLS: usize = 32;
+/// most 0.023 % shorter; of the bench's rows, the 2040x2040 office with
+/// rooms of 60 (blocks of 32) lost 0.12 % by it.
+pub const COARSE_MARGIN_CELLS: usize = 32;
 
 /// The hybrid's settings. The defaults were chosen on the study's maps: a
 /// field that has only started to condense already marks the channels worth
@@ -102,12 +105,12 @@ pub struct HybridParams {
     pub mass_factor: f64,
     /// A cell is in the corridor when its density exceeds this (default 0.3).
     pub threshold: f64,
-    /// The corridor's dilation in TOM cells on a map TOM sees whole
-    /// (Chebyshev radius; default 2: with TOM's chain in it the corridor
-    /// already joins the leg's ends, and the margin lets A* straighten the
-    /// way; 1 lost 0.6 % on a MovingAI random map and up to 1 % on offices).
-    /// On a coarsened map the fewest blocks that cover [`MIN_MARGIN_CELLS`]
-    /// fine cells, whatever this says.
+    /// The corridor's dilation in TOM cells on a map TOM sees whole (at most
+    /// [`HybridParams::tom_cells`] cells; Chebyshev radius; default 2: with
+    /// TOM's chain in it the corridor already joins the leg's ends, and the
+    /// margin lets A* straighten the way; 1 lost 0.6 % on a MovingAI random
+    /// map). On a coarsened map the fewest blocks that cover
+    /// [`COARSE_MARGIN_CELLS`] fine cells, whatever this says.
     pub margin: usize,
     /// How often the corridor is widened (threshold halved, margin doubled)
     /// before A* searches the whole map
@@ -170,7 +173,8 @@ impl HybridParams {
 /// `widenings`, `fallback`, `coarsening`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct HybridReport {
-    /// Time in TOM (building its map included), summed over the legs.
+    /// Time in TOM (building its map, and the piece graph and the chains
+    /// over it, included), summed over the legs.
     pub tom_ms: f64,
     /// Time building corridors, summed over the legs.
     pub corridor_ms: f64,
@@ -396,7 +400,7 @@ impl LegPlanner for HybridLegs {
         let graph = corridor::PieceGraph::new(grid, k, leg);
         let density = tom.as_ref().map(|t| t.0.as_slice());
         let mut chain = graph.chain(density, CHAIN_BIAS).unwrap_or_default();
-        if density.is_some() {
+        if graph.takes(density) {
             chain.extend(graph.chain(None, 0.0).unwrap_or_default());
         }
         if copy == CoarseCopy::Pieces {
@@ -416,7 +420,7 @@ impl LegPlanner for HybridLegs {
             // and twice the margin.
             let corridor = Corridor::new(
                 grid,
-                tom.as_ref().map(|t| t.0.as_slice()),
+                density,
                 &chain,
                 k,
                 p.threshold / f64::from(1u32 << attempt.min(31)),
