@@ -114,7 +114,7 @@ impl<'a> ThetaSearch<'a> {
         state.memory.touched.push(s as u32);
         state
             .heap
-            .reset(h, 1.0 / 16.0, 2.0 * std::f64::consts::SQRT_2);
+            .reset(h, 1.0 / 64.0, 2.0 * std::f64::consts::SQRT_2);
         state.heap.push(Entry::new(h, 0.0, s));
         state.memory.generated = 1;
         search
@@ -182,7 +182,8 @@ impl<'a> ThetaSearch<'a> {
             });
             for &(n, np) in &next[..count] {
                 let nn = state.memory.nodes[n];
-                if nn.mark == CLOSED {
+                // Closed, or already offered this parent's line (the same g).
+                if nn.mark == CLOSED || nn.parent == parent as u32 {
                     continue;
                 }
                 // The straight line is at least the larger coordinate difference:
