@@ -69,6 +69,29 @@ pub fn with_state<R>(f: impl FnOnce(&mut SearchState) -> R) -> R {
     super::with_thread_state(&STATE, f)
 }
 
+/// Grids of at least this many cells are searched with memory of their own
+/// by [`with_state_for`].
+pub const FRESH_SEARCH_CELLS: usize = 1 << 22;
+
+/// Runs `f` with search memory readied for `cells` cells: the thread's
+/// ([`with_state`]) on smaller grids; on grids of [`FRESH_SEARCH_CELLS`] or
+/// more a memory of its own, freed when `f` returns, so a big map's 16
+/// bytes a cell (266 MB at 4080x4080) are not kept beside whatever runs
+/// next (TOM's solver, between its path read-offs). `None` when `cancelled`
+/// said stop while the memory was readied.
+pub fn with_state_for<R>(
+    cells: usize,
+    cancelled: &dyn Fn() -> bool,
+    f: impl FnOnce(&mut SearchState) -> R,
+) -> Option<R> {
+    let run = |state: &mut SearchState| state.ready(cells, cancelled).then(|| f(state));
+    if cells >= FRESH_SEARCH_CELLS {
+        run(&mut SearchState::default())
+    } else {
+        with_state(run)
+    }
+}
+
 /// One A* search from `start` to `goal`, steppable one expansion at a time.
 pub struct Search<'a> {
     state: &'a mut SearchState,

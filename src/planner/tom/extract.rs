@@ -3,7 +3,7 @@
 //! 0.5), or a report that there is none.
 
 use crate::map::{Map, Pos};
-use crate::planner::astar::with_state;
+use crate::planner::astar::with_state_for;
 use crate::planner::grid::{Connectivity, Corners, Grid};
 use crate::planner::heuristic::Heuristic;
 use crate::planner::{CancelOnly, PlanError};
@@ -61,10 +61,9 @@ pub fn extract(
     stop()?;
     let (from, to) = (grid.index(start), grid.index(goal));
     let mut observer = CancelOnly(cancelled);
-    with_state(|state| {
-        if !state.ready(map.rows() * map.cols(), cancelled) {
-            return Err(PlanError::Cancelled);
-        }
+    // On big maps with memory of its own, freed when done (see
+    // `with_state_for`): the leg's solver and design stay beside it.
+    let found = with_state_for(map.rows() * map.cols(), cancelled, |state| {
         let mut search = grid.search(state, from, to, grid.heuristic());
         search.run(&mut observer).ok_or(PlanError::Cancelled)?;
         if let Some((cells, _)) = search.path() {
@@ -96,5 +95,6 @@ pub fn extract(
             side_cells: material_cells,
             reached: reached.saturating_sub(1),
         })
-    })
+    });
+    found.unwrap_or(Err(PlanError::Cancelled))
 }

@@ -12,6 +12,7 @@ use super::solver::mg::{Interpolation, Multigrid};
 use super::solver::{AUTO_MG_SLOW_CG, FeSolver, solver_error};
 use super::{MassMode, Timing, TomIteration, TomParams, seed_mmin};
 use crate::map::{Cell, Map, Pos};
+use crate::planner::astar::FRESH_SEARCH_CELLS;
 use crate::planner::grid::path_length;
 use crate::planner::{CancelOnly, Flow, Observer, PlanError};
 use rayon::prelude::*;
@@ -300,6 +301,33 @@ struct Design {
     /// Node temperatures (column-major nodes).
     u: Vec<f64>,
     oc: OcWork,
+}
+
+/// Reads the path off the design's field ([`super::extract::extract`]). On
+/// maps the read-off searches with memory of its own
+/// ([`FRESH_SEARCH_CELLS`] cells or more), the sensitivity arrays are given
+/// back while it runs and made anew after it: between iterations they are
+/// scratch (the next iteration rewrites both whole before reading them), so
+/// their 16 bytes a cell make room for the search's 16 and the read-offs do
+/// not raise the leg's peak (4080x4080: 266 MB less). Their new pages are
+/// zeroed by the kernel as the next iteration first writes them.
+fn read_off(
+    map: &Map,
+    d: &mut Design,
+    start: Pos,
+    goal: Pos,
+    cancelled: &dyn Fn() -> bool,
+) -> Result<super::extract::Extracted, PlanError> {
+    let ne = d.x.len();
+    if ne < FRESH_SEARCH_CELLS {
+        return super::extract::extract(map, &d.x, start, goal, cancelled);
+    }
+    d.dc = Vec::new();
+    d.dcf = Vec::new();
+    let out = super::extract::extract(map, &d.x, start, goal, cancelled);
+    d.dc = vec![0.0; ne];
+    d.dcf = vec![0.0; ne];
+    out
 }
 
 /// What one iteration measured.
@@ -1005,10 +1033,9 @@ fn optimize_from<O: Observer + ?Sized>(
         paint_ends(&leg, &mut d.x, c);
         run.ends_painted = true;
         let t = Instant::now();
-        run.last_length =
-            super::extract::extract(map, &d.x, start, goal, &|| observer.cancelled())?
-                .path
-                .map(|p| path_length(&p));
+        run.last_length = read_off(map, &mut d, start, goal, &|| observer.cancelled())?
+            .path
+            .map(|p| path_length(&p));
         timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
         check(observer)?;
     }
@@ -1028,7 +1055,7 @@ fn optimize_from<O: Observer + ?Sized>(
             // same path; the objective test would wait for a 1 % plateau while
             // the channel's sides thin out).
             let t = Instant::now();
-            let length = super::extract::extract(map, &d.x, start, goal, &|| observer.cancelled())?
+            let length = read_off(map, &mut d, start, goal, &|| observer.cancelled())?
                 .path
                 .map(|p| path_length(&p));
             timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
@@ -1071,7 +1098,7 @@ fn optimize_from<O: Observer + ?Sized>(
             if insulating && run.rounds < params.max_rounds && done < params.max_iterations {
                 let t = Instant::now();
                 let connected = connects
-                    || super::extract::extract(map, &d.x, start, goal, &|| observer.cancelled())?
+                    || read_off(map, &mut d, start, goal, &|| observer.cancelled())?
                         .path
                         .is_some();
                 timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;

@@ -4,7 +4,7 @@
 //! map. [`super::optimize`] runs the coarse leg and carries its field.
 
 use crate::map::{Cell, Map, Pos};
-use crate::planner::astar::SearchState;
+use crate::planner::astar::{SearchState, with_state_for};
 use crate::planner::grid::{Connectivity, Corners, Grid, path_length};
 use crate::planner::{CancelOnly, Observer, PlanError};
 
@@ -27,24 +27,17 @@ pub(super) fn shortest_path<O: Observer + ?Sized>(
         return Err(PlanError::Cancelled);
     }
     let check = || observer.cancelled();
-    let run = |state: &mut SearchState| {
-        let mut search = grid.search(state, grid.index(a), grid.index(b), grid.heuristic());
-        search.run(&mut CancelOnly(&check)).map(|_| search.path())
-    };
-    // On big maps the search's memory (16 bytes a cell) goes when it is done
-    // instead of staying with the thread for its next search: the leg's
-    // solver is set up next (4080x4080: 266 MB less at the peak).
-    let cells = map.rows() * map.cols();
-    let found = if cells >= FRESH_SEARCH_CELLS {
-        let mut state = SearchState::default();
-        if !state.ready(cells, &check) {
-            return Err(PlanError::Cancelled);
-        }
-        run(&mut state)
-    } else {
-        crate::planner::astar::with_state(run)
-    };
-    let Some(found) = found else {
+    // On big maps the search's memory goes when it is done instead of
+    // staying with the thread: the leg's solver is set up next.
+    let found = with_state_for(
+        map.rows() * map.cols(),
+        &check,
+        |state: &mut SearchState| {
+            let mut search = grid.search(state, grid.index(a), grid.index(b), grid.heuristic());
+            search.run(&mut CancelOnly(&check)).map(|_| search.path())
+        },
+    );
+    let Some(Some(found)) = found else {
         return Err(PlanError::Cancelled);
     };
     Ok(found.map(|(cells, l)| {
@@ -57,9 +50,6 @@ pub(super) fn shortest_path<O: Observer + ?Sized>(
         (cells, l)
     }))
 }
-
-/// Cells from which [`shortest_path`] searches with memory of its own.
-const FRESH_SEARCH_CELLS: usize = 1 << 22;
 
 /// The coarse map keeps the leg's way when its geodesic (in fine elements)
 /// is within this share of the fine one's.

@@ -120,10 +120,14 @@ pub struct Multigrid {
     interpolation: Interpolation,
     levels: Vec<Level>,
     /// Level 1's element matrices as sums over their children: per coarse
-    /// element, each child's fine element (`u32::MAX`: none, or insulating)
-    /// and its `P^T KE P` in `first_mats` (the child position's, or one with
-    /// the child's held nodes masked), to be scaled by its conductivity.
-    first_terms: Vec<[(u32, u32); 4]>,
+    /// element, each child's `P^T KE P` as an index into `first_mats`
+    /// ([`child_matrix`]: its position and which of its nodes are held), or
+    /// [`NO_CHILD`] (outside the mesh, or insulating), to be scaled by the
+    /// child's conductivity. The child's element follows from its position:
+    /// 4 bytes a coarse element where an element index and a matrix index per
+    /// child took 32 (on a 4080x4080 map 116 MB less).
+    first_terms: Vec<[u8; 4]>,
+    /// Every child position's `P^T KE P` with every pattern of held nodes.
     first_mats: Vec<[Real; 16]>,
     /// Fine-level held nodes, padded.
     held: Vec<bool>,
@@ -138,6 +142,26 @@ pub struct Multigrid {
 
 /// Stop coarsening when a grid has at most this many nodes.
 const COARSEST_NODES: usize = 100;
+
+/// A first-grid element's child that is outside the mesh or insulating.
+const NO_CHILD: u8 = u8::MAX;
+
+/// The fine element of child `t` (0 top-left, 1 top-right, 2 bottom-left,
+/// 3 bottom-right) of coarse element `(cr, cc)`.
+#[inline(always)]
+fn child_element(cr: usize, cc: usize, t: usize) -> (usize, usize) {
+    (2 * cr + t / 2, 2 * cc + t % 2)
+}
+
+/// The index in `Multigrid::first_mats` of child position `t`'s matrix with
+/// the local nodes `held` (in [`LOCAL`] order) held.
+fn child_matrix(t: usize, held: [bool; 4]) -> u8 {
+    let pattern = held
+        .iter()
+        .enumerate()
+        .fold(0, |p, (a, &h)| p | (usize::from(h) << a));
+    (t * 16 + pattern) as u8
+}
 
 impl Multigrid {
     /// The hierarchy for a `rows x cols` element mesh; `held[node]` marks nodes held
@@ -235,10 +259,20 @@ impl Multigrid {
         }
         ask(cancelled)?;
         let ke: [Real; 16] = std::array::from_fn(|s| KE[s / 4][s % 4] as Real);
-        let mut first_mats: Vec<[Real; 16]> = (0..4)
-            .map(|t| {
+        // Child position t with held-node pattern `held` (bit a: local node a,
+        // see LOCAL): KE without the held nodes' rows and columns, P^T . P.
+        let first_mats: Vec<[Real; 16]> = (0..4 * 16)
+            .map(|id| {
+                let (t, held) = (id / 16, id % 16);
+                let mut child = ke;
+                for a in (0..4).filter(|a| held >> a & 1 == 1) {
+                    for b in 0..4 {
+                        child[a * 4 + b] = 0.0;
+                        child[b * 4 + a] = 0.0;
+                    }
+                }
                 let mut m = [0.0; 16];
-                add_galerkin(&mut m, &ke, &CHILD_P[t]);
+                add_galerkin(&mut m, &child, &CHILD_P[t]);
                 m
             })
             .collect();
@@ -270,32 +304,14 @@ impl Multigrid {
                     ask(cancelled)?;
                 }
                 for cc in 0..coarse.ec {
-                    let terms = std::array::from_fn(|t| {
-                        let (fr, fc) = (2 * cr + t / 2, 2 * cc + t % 2);
+                    first_terms.push(std::array::from_fn(|t| {
+                        let (fr, fc) = child_element(cr, cc, t);
                         if fr >= rows || fc >= cols || !active[fr * cols + fc] {
-                            return (u32::MAX, 0);
+                            return NO_CHILD;
                         }
-                        let e = (fr * cols + fc) as u32;
                         let held = LOCAL.map(|(dr, dc)| fine.fixed[fine.idx(fr + dr, fc + dc)]);
-                        if !held.contains(&true) {
-                            return (e, t as u32);
-                        }
-                        // KE without the held nodes' rows and columns.
-                        let mut child = ke;
-                        for (a, &ha) in held.iter().enumerate() {
-                            if ha {
-                                for b in 0..4 {
-                                    child[a * 4 + b] = 0.0;
-                                    child[b * 4 + a] = 0.0;
-                                }
-                            }
-                        }
-                        let mut m = [0.0; 16];
-                        add_galerkin(&mut m, &child, &CHILD_P[t]);
-                        first_mats.push(m);
-                        (e, (first_mats.len() - 1) as u32)
-                    });
-                    first_terms.push(terms);
+                        child_matrix(t, held)
+                    }));
                 }
             }
         }
@@ -503,6 +519,7 @@ impl Multigrid {
         cancelled: &mut dyn FnMut() -> bool,
     ) -> Result<(), SolverError> {
         let (terms, mats) = (&self.first_terms, &self.first_mats);
+        let fine_cols = self.cols;
         let (head, rest) = self.levels.split_at_mut(2);
         let first = &mut head[1];
         let mut second = rest.first_mut();
@@ -517,9 +534,11 @@ impl Multigrid {
                         if c < ec {
                             for (r, m) in cur.iter_mut().enumerate() {
                                 let mut acc = [0.0; 16];
-                                for &(e, id) in &terms[r * ec + c] {
-                                    if e != u32::MAX {
-                                        let (ke, mat) = (k[e as usize] as Real, &mats[id as usize]);
+                                for (t, &id) in terms[r * ec + c].iter().enumerate() {
+                                    if id != NO_CHILD {
+                                        let (fr, fc) = child_element(r, c, t);
+                                        let e = fr * fine_cols + fc;
+                                        let (ke, mat) = (k[e] as Real, &mats[usize::from(id)]);
                                         for (o, v) in acc.iter_mut().zip(mat) {
                                             *o += ke * v;
                                         }
