@@ -84,6 +84,45 @@ impl LinearSolver {
 /// one element thick make multigrid interpolate by the operator.
 pub const MULTIRES_CELLS: usize = 10_000;
 
+/// A leg's heat load at each node, read from the rule that makes it rather
+/// than stored (8 bytes a node less; the solvers read it once a solve):
+/// `distributed` everywhere, 0 at the top-left node of each obstacle
+/// element, `distributed + sink` at the goal element's four nodes (over an
+/// obstacle's 0), and 0 at held nodes (over everything).
+#[derive(Clone, Copy)]
+pub(super) struct Load<'a> {
+    /// Element rows and columns of the mesh.
+    pub rows: usize,
+    pub cols: usize,
+    /// The load every node carries (auto: per unit area of the study's maps).
+    pub distributed: f64,
+    /// The goal element's nodes' extra load.
+    pub sink: f64,
+    /// The goal element.
+    pub goal: Pos,
+    /// Nodes held at 0 (column-major) and obstacle elements (row-major).
+    pub held: &'a [bool],
+    pub obstacle: &'a [bool],
+}
+
+impl Load<'_> {
+    /// The load of node (r, c).
+    #[inline(always)]
+    pub fn at(&self, r: usize, c: usize) -> f64 {
+        if self.held[node(self.rows, r, c)] {
+            return 0.0;
+        }
+        let (gr, gc) = self.goal;
+        if (r == gr || r == gr + 1) && (c == gc || c == gc + 1) {
+            return self.distributed + self.sink;
+        }
+        if r < self.rows && c < self.cols && self.obstacle[r * self.cols + c] {
+            return 0.0;
+        }
+        self.distributed
+    }
+}
+
 /// Node number of (r, c) on a `rows x cols` element mesh (column-major, as the study).
 #[inline(always)]
 pub(super) fn node(rows: usize, r: usize, c: usize) -> usize {
@@ -153,4 +192,59 @@ pub(super) fn insulated(
         }
     }
     Ok((active, held))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The load rule gives, node for node, the array a leg used to store:
+    /// distributed everywhere, 0 at obstacles' top-left nodes, the sink at
+    /// the goal element's nodes over them, 0 at held nodes over everything.
+    #[test]
+    fn the_load_rule_is_the_stored_load() {
+        let (rows, cols) = (7, 9);
+        let obstacle: Vec<bool> = (0..rows * cols).map(|e| e % 5 == 2 || e % 7 == 3).collect();
+        let held: Vec<bool> = (0..(rows + 1) * (cols + 1)).map(|n| n % 11 == 4).collect();
+        // The goal element beside obstacles, so its nodes meet their zeros.
+        let goal = (3, 4);
+        let (distributed, sink) = (0.01, 0.7);
+        let mut stored = vec![distributed; (rows + 1) * (cols + 1)];
+        for e in (0..rows * cols).filter(|&e| obstacle[e]) {
+            stored[node(rows, e / cols, e % cols)] = 0.0;
+        }
+        for n in element_nodes(rows, goal) {
+            stored[n] = distributed + sink;
+        }
+        for (l, &h) in stored.iter_mut().zip(&held) {
+            if h {
+                *l = 0.0;
+            }
+        }
+        let load = Load {
+            rows,
+            cols,
+            distributed,
+            sink,
+            goal,
+            held: &held,
+            obstacle: &obstacle,
+        };
+        let mut seen = [0usize; 3];
+        for c in 0..=cols {
+            for r in 0..=rows {
+                let want = stored[node(rows, r, c)];
+                assert_eq!(load.at(r, c).to_bits(), want.to_bits(), "node ({r}, {c})");
+                seen[if want == 0.0 {
+                    0
+                } else if want == distributed {
+                    1
+                } else {
+                    2
+                }] += 1;
+            }
+        }
+        // Every kind of node occurs.
+        assert!(seen.iter().all(|&k| k > 0), "{seen:?}");
+    }
 }

@@ -4,7 +4,7 @@
 //! linear solve, sensitivities and filter, the optimality-criteria update.
 
 use super::aside::FreedAside;
-use super::fe::{KE, LinearSolver, MULTIRES_CELLS, element_nodes, insulated, node};
+use super::fe::{KE, LinearSolver, Load, MULTIRES_CELLS, element_nodes, insulated};
 use super::oc::{Limits, OcError, OcWork};
 use super::presolve::{self, CoarseLegPlan, UNFAITHFUL_MASS_FACTOR, shortest_path};
 use super::solver::kernels::{CHECKED_BLOCK, blocks};
@@ -279,13 +279,42 @@ struct Leg {
     active: Vec<bool>,
     /// Nodes held at 0 (the start element's; in auto those no conducting element touches).
     held: Vec<bool>,
-    /// Heat load per node (0 at held nodes).
-    load: Vec<f64>,
+    /// The heat load's distributed part and the goal's sink (see [`Load`]).
+    load: LoadRule,
     /// Terrain: each element's conductivity is divided by its cell's cost
     /// (heat prefers cheap ground); `None` on uniform ground.
     inv_cost: Option<Vec<f64>>,
     solver: FeSolver,
     filter: Filter,
+}
+
+/// A leg's heat load without its masks: see [`Load`].
+#[derive(Clone, Copy)]
+struct LoadRule {
+    distributed: f64,
+    sink: f64,
+    goal: Pos,
+}
+
+impl LoadRule {
+    /// The load on a `rows x cols` mesh with these held nodes and obstacles.
+    fn over<'a>(
+        self,
+        rows: usize,
+        cols: usize,
+        held: &'a [bool],
+        obstacle: &'a [bool],
+    ) -> Load<'a> {
+        Load {
+            rows,
+            cols,
+            distributed: self.distributed,
+            sink: self.sink,
+            goal: self.goal,
+            held,
+            obstacle,
+        }
+    }
 }
 
 /// The fields one iteration reads and writes, allocated once per leg.
@@ -373,23 +402,7 @@ impl Leg {
         } else {
             LOAD
         };
-        ask(cancelled)?;
-        let mut load = vec![distributed; nodes];
-        ask(cancelled)?;
-        for e in (0..ne).filter(|&e| obstacle[e]) {
-            load[node(rows, e / cols, e % cols)] = 0.0;
-        }
-        ask(cancelled)?;
-        let qv = (ne as f64).sqrt() / 10.0;
-        for n in element_nodes(rows, goal) {
-            load[n] = distributed + qv;
-        }
-        for (l, &h) in load.iter_mut().zip(&held) {
-            if h {
-                *l = 0.0;
-            }
-        }
-
+        let sink = (ne as f64).sqrt() / 10.0;
         ask(cancelled)?;
         let conducting = active.iter().filter(|&&a| a).count();
         ask(cancelled)?;
@@ -402,7 +415,15 @@ impl Leg {
                 cols,
                 &held,
                 &active,
-                &load,
+                &Load {
+                    rows,
+                    cols,
+                    distributed,
+                    sink,
+                    goal,
+                    held: &held,
+                    obstacle: &obstacle,
+                },
                 chosen == LinearSolver::Recycled,
                 cancelled,
             )?,
@@ -435,7 +456,11 @@ impl Leg {
             obstacle,
             active,
             held,
-            load,
+            load: LoadRule {
+                distributed,
+                sink,
+                goal,
+            },
             solver,
         })
     }
@@ -463,7 +488,9 @@ impl Leg {
             self.cols,
             &self.held,
             &self.active,
-            &self.load,
+            &self
+                .load
+                .over(self.rows, self.cols, &self.held, &self.obstacle),
             false,
             cancelled,
         )?;
@@ -515,16 +542,15 @@ impl Leg {
         if observer.cancelled() {
             return Err(PlanError::Cancelled);
         }
-        let cg_iterations = match self
-            .solver
-            .solve(&d.dc, &self.load, &mut d.u, observer, timing)
-        {
+        let load = self.load.over(rows, cols, &self.held, &self.obstacle);
+        let cg_iterations = match self.solver.solve(&d.dc, &load, &mut d.u, observer, timing) {
             Err(PlanError::Numerical(_)) if matches!(self.solver, FeSolver::Multigrid { .. }) => {
                 // Geometric coarsening can fail on intricate insulated layouts:
                 // the rest of this leg goes to the direct solver.
                 self.fall_back_to_direct(timing, &mut || observer.cancelled())?;
+                let load = self.load.over(rows, cols, &self.held, &self.obstacle);
                 self.solver
-                    .solve(&d.dc, &self.load, &mut d.u, observer, timing)?
+                    .solve(&d.dc, &load, &mut d.u, observer, timing)?
             }
             other => other?,
         };

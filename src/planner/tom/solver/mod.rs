@@ -10,6 +10,7 @@ pub(super) mod kernels;
 pub mod mg;
 
 use super::Timing;
+use super::fe::Load;
 use crate::planner::{Observer, PlanError};
 use cg::CgError;
 use direct::{Stopped, System, factorize_cancellable};
@@ -111,16 +112,18 @@ impl FeSolver {
         cols: usize,
         held: &[bool],
         active: &[bool],
-        load: &[f64],
+        load: &Load<'_>,
         recycled: bool,
         cancelled: &mut dyn FnMut() -> bool,
     ) -> Result<FeSolver, PlanError> {
         let system =
             System::new_cancellable(rows, cols, held, active, cancelled).map_err(plan_error)?;
         let mut f = vec![0.0; system.n];
-        for (n, &l) in load.iter().enumerate() {
-            if let Some(i) = system.free(n) {
-                f[i] = l;
+        for c in 0..=cols {
+            for r in 0..=rows {
+                if let Some(i) = system.free(c * (rows + 1) + r) {
+                    f[i] = load.at(r, c);
+                }
             }
         }
         Ok(FeSolver::Direct {
@@ -136,7 +139,7 @@ impl FeSolver {
     pub(super) fn solve<O: Observer + ?Sized>(
         &mut self,
         k: &[f64],
-        load: &[f64],
+        load: &Load<'_>,
         u: &mut [f64],
         observer: &mut O,
         timing: &mut Timing,
@@ -193,7 +196,9 @@ impl FeSolver {
                 timing.hierarchy_ms += t.elapsed().as_secs_f64() * 1e3;
                 timing.mg_levels = timing.mg_levels.max(mg.level_count());
                 let t = Instant::now();
-                let out = mg.solve(load, u, MG_REL_TOL, MG_MAX_CG, &mut || observer.cancelled());
+                let out = mg.solve(|r, c| load.at(r, c), u, MG_REL_TOL, MG_MAX_CG, &mut || {
+                    observer.cancelled()
+                });
                 timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
                 iterations = out.map_or_else(|e| e.iterations(), |info| info.iterations);
                 if let Err(e) = out {

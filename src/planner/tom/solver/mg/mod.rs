@@ -104,9 +104,8 @@ struct Crop {
     /// The first element row and column covered.
     r0: usize,
     c0: usize,
-    /// Conductivities, loads and temperatures on the covered part.
+    /// Conductivities and temperatures on the covered part.
     k: Vec<f64>,
-    f: Vec<f64>,
     u: Vec<f64>,
 }
 
@@ -220,7 +219,6 @@ impl Multigrid {
             r0,
             c0,
             k: vec![0.0; sr * sc],
-            f: vec![0.0; (sr + 1) * (sc + 1)],
             u: vec![0.0; (sr + 1) * (sc + 1)],
         });
         Ok(mg)
@@ -728,12 +726,13 @@ impl Multigrid {
         Ok(())
     }
 
-    /// Solves `A u = f` by PCG, warm-started from `u` (node arrays over the
-    /// leg's mesh, held nodes 0), until `|r| <= rel_tol |f|` or `max_iter`.
+    /// Solves `A u = f` by PCG, warm-started from `u` (a node array over the
+    /// leg's mesh, held nodes 0; `f(r, c)` the load of node (r, c), read once),
+    /// until `|r| <= rel_tol |f|` or `max_iter`.
     /// `cancelled` is asked between iterations.
     pub fn solve(
         &mut self,
-        f: &[f64],
+        f: impl Fn(usize, usize) -> f64,
         u: &mut [f64],
         rel_tol: f64,
         max_iter: usize,
@@ -746,10 +745,16 @@ impl Multigrid {
         let full = crop.rows + 1;
         for c in 0..=sc {
             let s = (c + crop.c0) * full + crop.r0;
-            crop.f[c * (sr + 1)..(c + 1) * (sr + 1)].copy_from_slice(&f[s..s + sr + 1]);
             crop.u[c * (sr + 1)..(c + 1) * (sr + 1)].copy_from_slice(&u[s..s + sr + 1]);
         }
-        let out = self.solve_on(&crop.f, &mut crop.u, rel_tol, max_iter, cancelled);
+        let (r0, c0) = (crop.r0, crop.c0);
+        let out = self.solve_on(
+            |r, c| f(r + r0, c + c0),
+            &mut crop.u,
+            rel_tol,
+            max_iter,
+            cancelled,
+        );
         // Outside the box every node is held: 0.
         u.fill(0.0);
         for c in 0..=sc {
@@ -762,7 +767,7 @@ impl Multigrid {
 
     fn solve_on(
         &mut self,
-        f: &[f64],
+        f: impl Fn(usize, usize) -> f64,
         u: &mut [f64],
         rel_tol: f64,
         max_iter: usize,
@@ -780,7 +785,7 @@ impl Multigrid {
                 for r in 0..=rows {
                     let (i, n) = (fine.idx(r, c), c * (rows + 1) + r);
                     let held = self.held[i];
-                    v.r[i] = if held { 0.0 } else { f[n] };
+                    v.r[i] = if held { 0.0 } else { f(r, c) };
                     v.x[i] = if held { 0.0 } else { u[n] };
                 }
             }
@@ -919,7 +924,13 @@ mod tests {
                         Multigrid::new(rows, cols, &held, &active, interpolation, &mut || false)
                             .unwrap_or_else(|e| panic!("{e}"));
                     mg.update(&k, &mut || false).unwrap();
-                    mg.solve(&f, &mut u, 1e-12, 200, &mut || false)
+                    mg.solve(
+                        |r, c| f[c * (rows + 1) + r],
+                        &mut u,
+                        1e-12,
+                        200,
+                        &mut || false,
+                    )
                 });
                 let its = out
                     .unwrap_or_else(|e| {
@@ -971,9 +982,11 @@ mod tests {
             Multigrid::new(rows, cols, &held, &active, interpolation, &mut || false).ok()?;
         mg.update(k, &mut || false).ok()?;
         let mut u = vec![0.0; held.len()];
-        mg.solve(&f, &mut u, 1e-8, 500, &mut || false)
-            .ok()
-            .map(|info| info.iterations)
+        mg.solve(|r, c| f[c * (rows + 1) + r], &mut u, 1e-8, 500, &mut || {
+            false
+        })
+        .ok()
+        .map(|info| info.iterations)
     }
 
     /// Bilinear and operator-dependent interpolation's CG iterations.
