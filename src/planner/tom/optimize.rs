@@ -327,8 +327,6 @@ struct Design {
     /// power `p - 1`: two arrays less (16 bytes a cell).
     dc: Vec<f64>,
     dcf: Vec<f64>,
-    /// Node temperatures (column-major nodes).
-    u: Vec<f64>,
     oc: OcWork,
 }
 
@@ -471,7 +469,6 @@ impl Leg {
             x: vec![1.0; ne],
             dc: vec![0.0; ne],
             dcf: vec![0.0; ne],
-            u: vec![0.0; (self.rows + 1) * (self.cols + 1)],
             oc: OcWork::default(),
         }
     }
@@ -543,14 +540,13 @@ impl Leg {
             return Err(PlanError::Cancelled);
         }
         let load = self.load.over(rows, cols, &self.held, &self.obstacle);
-        let cg_iterations = match self.solver.solve(&d.dc, &load, &mut d.u, observer, timing) {
+        let cg_iterations = match self.solver.solve(&d.dc, &load, observer, timing) {
             Err(PlanError::Numerical(_)) if matches!(self.solver, FeSolver::Multigrid { .. }) => {
                 // Geometric coarsening can fail on intricate insulated layouts:
                 // the rest of this leg goes to the direct solver.
                 self.fall_back_to_direct(timing, &mut || observer.cancelled())?;
                 let load = self.load.over(rows, cols, &self.held, &self.obstacle);
-                self.solver
-                    .solve(&d.dc, &load, &mut d.u, observer, timing)?
+                self.solver.solve(&d.dc, &load, observer, timing)?
             }
             other => other?,
         };
@@ -562,24 +558,33 @@ impl Leg {
             // Bilinear interpolation is poor on this layout (the solve
             // converged, slowly): the rest of the leg interpolates by the operator.
             timing.mg_fallbacks += 1;
+            let mut operator = Multigrid::new(
+                self.rows,
+                self.cols,
+                &self.held,
+                &self.active,
+                Interpolation::Operator,
+                &mut || observer.cancelled(),
+            )
+            .map_err(solver_error)?;
+            // This iteration's sensitivities, and the next solve's start,
+            // are the solution just found.
+            if let FeSolver::Multigrid { mg } = &self.solver {
+                operator.start_from(mg.solution());
+            }
             self.solver = FeSolver::Multigrid {
-                mg: Box::new(
-                    Multigrid::new(
-                        self.rows,
-                        self.cols,
-                        &self.held,
-                        &self.active,
-                        Interpolation::Operator,
-                        &mut || observer.cancelled(),
-                    )
-                    .map_err(solver_error)?,
-                ),
+                mg: Box::new(operator),
             };
         }
 
         // Objective, sensitivities, filter.
         let t = Instant::now();
-        let (active, u, xq) = (&self.active, &d.u, &d.dcf);
+        let (active, xq) = (&self.active, &d.dcf);
+        // The temperatures are read where the solver left them.
+        let u = self
+            .solver
+            .temperatures()
+            .ok_or_else(|| PlanError::Numerical("the direct solver lost its system".into()))?;
         // One row of elements: its sensitivities, its share of the objective
         // added to `c`.
         let row = |r: usize, dc: &mut [f64], mut c: f64| {
@@ -589,8 +594,13 @@ impl Leg {
                     *dce = 0.0;
                     continue;
                 }
-                let en = element_nodes(rows, (r, col));
-                let ue = en.map(|n| u[n]);
+                // Nodes TL, TR, BR, BL (as `element_nodes`).
+                let ue = [
+                    u.at(r, col),
+                    u.at(r, col + 1),
+                    u.at(r + 1, col + 1),
+                    u.at(r + 1, col),
+                ];
                 let mut s = 0.0;
                 for a in 0..4 {
                     let mut row = 0.0;

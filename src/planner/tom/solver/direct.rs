@@ -319,6 +319,11 @@ impl System {
         out
     }
 
+    /// Free-dof number of every node (`u32::MAX`: eliminated).
+    pub fn free_of_node(&self) -> &[u32] {
+        &self.free_of_node
+    }
+
     /// Free-dof number of a node, if it is free.
     pub fn free(&self, node: usize) -> Option<usize> {
         let f = self.free_of_node[node];

@@ -134,13 +134,14 @@ impl FeSolver {
         })
     }
 
-    /// Solves `K(k) u = load` (node arrays; held nodes give 0); returns the
-    /// CG iterations it took (0 for a direct solve).
+    /// Solves `K(k) u = load` (held nodes give 0), warm-started from the last
+    /// solve where the solver iterates; returns the CG iterations it took (0
+    /// for a direct solve). The solution stays in the solver's own vectors:
+    /// [`FeSolver::temperatures`].
     pub(super) fn solve<O: Observer + ?Sized>(
         &mut self,
         k: &[f64],
         load: &Load<'_>,
-        u: &mut [f64],
         observer: &mut O,
         timing: &mut Timing,
     ) -> Result<usize, PlanError> {
@@ -184,9 +185,6 @@ impl FeSolver {
                     sys.solve_direct(u_free);
                     timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
                 }
-                for (n, un) in u.iter_mut().enumerate() {
-                    *un = sys.free(n).map_or(0.0, |i| u_free[i]);
-                }
                 *system = Some(sys);
             }
             FeSolver::Multigrid { mg } => {
@@ -196,7 +194,7 @@ impl FeSolver {
                 timing.hierarchy_ms += t.elapsed().as_secs_f64() * 1e3;
                 timing.mg_levels = timing.mg_levels.max(mg.level_count());
                 let t = Instant::now();
-                let out = mg.solve(|r, c| load.at(r, c), u, MG_REL_TOL, MG_MAX_CG, &mut || {
+                let out = mg.solve(|r, c| load.at(r, c), MG_REL_TOL, MG_MAX_CG, &mut || {
                     observer.cancelled()
                 });
                 timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;
@@ -210,5 +208,56 @@ impl FeSolver {
         }
         timing.cg_iterations += iterations;
         Ok(iterations)
+    }
+
+    /// The last solve's node temperatures (`None` only if the direct solver
+    /// lost its system to a failed factorisation).
+    pub(super) fn temperatures(&self) -> Option<Temperatures<'_>> {
+        match self {
+            FeSolver::Direct { system, u_free, .. } => {
+                system.as_ref().map(|sys| Temperatures::Free {
+                    values: u_free,
+                    free_of_node: sys.free_of_node(),
+                    rows: sys.rows,
+                })
+            }
+            FeSolver::Multigrid { mg } => Some(Temperatures::Grid(mg.solution())),
+        }
+    }
+}
+
+/// A solve's node temperatures, read from the solver's own vectors.
+#[derive(Clone, Copy)]
+pub(super) enum Temperatures<'a> {
+    /// Multigrid's CG solution.
+    Grid(mg::Solution<'a>),
+    /// The direct solver's free unknowns and each node's number among them
+    /// (`u32::MAX`: held, 0).
+    Free {
+        values: &'a [f64],
+        free_of_node: &'a [u32],
+        rows: usize,
+    },
+}
+
+impl Temperatures<'_> {
+    /// The temperature of node (r, c).
+    #[inline(always)]
+    pub(super) fn at(&self, r: usize, c: usize) -> f64 {
+        match self {
+            Temperatures::Grid(x) => x.at(r, c),
+            Temperatures::Free {
+                values,
+                free_of_node,
+                rows,
+            } => {
+                let f = free_of_node[c * (rows + 1) + r];
+                if f == u32::MAX {
+                    0.0
+                } else {
+                    values[f as usize]
+                }
+            }
+        }
     }
 }

@@ -46,7 +46,7 @@ use super::kernels::{CHECKED_BLOCK, blocks, narrow, widen};
 use super::{SolverError, ask};
 use crate::planner::tom::fe::KE;
 use galerkin::{CHILD_P, add_galerkin, add_galerkin_child, galerkin_operator};
-use level::{LOCAL, Level, Real, zeroed};
+use level::{LOCAL, Level, PAD_LO, Real, zeroed};
 use transfer::{prolong_add, prolong_operator, restrict, restrict_operator};
 
 /// How a coarse grid's correction is carried to the finer grid.
@@ -96,17 +96,15 @@ impl Interpolation {
 }
 
 /// Where a hierarchy's mesh lies in the leg's mesh when it covers only part
-/// of it, and the values copied in and out.
+/// of it, and the conductivities copied in.
 struct Crop {
-    /// The leg's element rows and columns.
-    rows: usize,
+    /// The leg's element columns.
     cols: usize,
     /// The first element row and column covered.
     r0: usize,
     c0: usize,
-    /// Conductivities and temperatures on the covered part.
+    /// Conductivities on the covered part.
     k: Vec<f64>,
-    u: Vec<f64>,
 }
 
 /// Multigrid-preconditioned CG for one mesh and one set of held nodes.
@@ -214,12 +212,10 @@ impl Multigrid {
         ask(cancelled)?;
         let mut mg = Multigrid::new_on(sr, sc, &sub_held, &sub_active, interpolation, cancelled)?;
         mg.crop = Some(Crop {
-            rows,
             cols,
             r0,
             c0,
             k: vec![0.0; sr * sc],
-            u: vec![0.0; (sr + 1) * (sc + 1)],
         });
         Ok(mg)
     }
@@ -726,53 +722,20 @@ impl Multigrid {
         Ok(())
     }
 
-    /// Solves `A u = f` by PCG, warm-started from `u` (a node array over the
-    /// leg's mesh, held nodes 0; `f(r, c)` the load of node (r, c), read once),
-    /// until `|r| <= rel_tol |f|` or `max_iter`.
+    /// Solves `A u = f` by PCG, warm-started from the last solve's solution
+    /// (zero at first; held nodes stay 0), until `|r| <= rel_tol |f|` or
+    /// `max_iter`; `f(r, c)` is the load of node (r, c) of the leg's mesh,
+    /// read once. The solution stays in CG's vector, read through
+    /// [`Multigrid::solution`] (no copy over the mesh: 8 bytes a node less).
     /// `cancelled` is asked between iterations.
     pub fn solve(
         &mut self,
         f: impl Fn(usize, usize) -> f64,
-        u: &mut [f64],
         rel_tol: f64,
         max_iter: usize,
         cancelled: &mut dyn FnMut() -> bool,
     ) -> Result<CgInfo, CgError> {
-        let Some(mut crop) = self.crop.take() else {
-            return self.solve_on(f, u, rel_tol, max_iter, cancelled);
-        };
-        let (sr, sc) = (self.rows, self.cols);
-        let full = crop.rows + 1;
-        for c in 0..=sc {
-            let s = (c + crop.c0) * full + crop.r0;
-            crop.u[c * (sr + 1)..(c + 1) * (sr + 1)].copy_from_slice(&u[s..s + sr + 1]);
-        }
-        let (r0, c0) = (crop.r0, crop.c0);
-        let out = self.solve_on(
-            |r, c| f(r + r0, c + c0),
-            &mut crop.u,
-            rel_tol,
-            max_iter,
-            cancelled,
-        );
-        // Outside the box every node is held: 0.
-        u.fill(0.0);
-        for c in 0..=sc {
-            let s = (c + crop.c0) * full + crop.r0;
-            u[s..s + sr + 1].copy_from_slice(&crop.u[c * (sr + 1)..(c + 1) * (sr + 1)]);
-        }
-        self.crop = Some(crop);
-        out
-    }
-
-    fn solve_on(
-        &mut self,
-        f: impl Fn(usize, usize) -> f64,
-        u: &mut [f64],
-        rel_tol: f64,
-        max_iter: usize,
-        cancelled: &mut dyn FnMut() -> bool,
-    ) -> Result<CgInfo, CgError> {
+        let (r0, c0) = self.crop.as_ref().map_or((0, 0), |crop| (crop.r0, crop.c0));
         let rows = self.rows;
         let mut v = std::mem::take(&mut self.cg);
         let fine = &self.levels[0];
@@ -783,10 +746,8 @@ impl Multigrid {
         for columns in blocks(self.cols + 1, per_block) {
             for c in columns {
                 for r in 0..=rows {
-                    let (i, n) = (fine.idx(r, c), c * (rows + 1) + r);
-                    let held = self.held[i];
-                    v.r[i] = if held { 0.0 } else { f(r, c) };
-                    v.x[i] = if held { 0.0 } else { u[n] };
+                    let i = fine.idx(r, c);
+                    v.r[i] = if self.held[i] { 0.0 } else { f(r + r0, c + c0) };
                 }
             }
             if cancelled() {
@@ -799,28 +760,65 @@ impl Multigrid {
         } else {
             conjugate_gradient(self, &mut v, rel_tol, max_iter, cancelled)
         };
-        let fine = &self.levels[0];
-        // A cancelled solve's vectors are unusable: the run ends anyway.
-        let mut out = out;
-        if !matches!(out, Err(CgError::Cancelled { .. })) {
-            for columns in blocks(self.cols + 1, per_block) {
-                for c in columns {
-                    for r in 0..=rows {
-                        u[c * (rows + 1) + r] = v.x[fine.idx(r, c)];
-                    }
-                }
-                if cancelled() {
-                    let iterations = match &out {
-                        Ok(info) => info.iterations,
-                        Err(e) => e.iterations(),
-                    };
-                    out = Err(CgError::Cancelled { iterations });
-                    break;
-                }
-            }
-        }
         self.cg = v;
         out
+    }
+
+    /// Takes `from` (another hierarchy's solution on the same leg) as this
+    /// one's solution, so the next solve starts from it.
+    pub fn start_from(&mut self, from: Solution<'_>) {
+        let (r0, c0) = self.crop.as_ref().map_or((0, 0), |crop| (crop.r0, crop.c0));
+        let fine = &self.levels[0];
+        for c in 0..=self.cols {
+            for r in 0..=self.rows {
+                let i = fine.idx(r, c);
+                self.cg.x[i] = if self.held[i] {
+                    0.0
+                } else {
+                    from.at(r + r0, c + c0)
+                };
+            }
+        }
+    }
+
+    /// The last solve's solution, node by node over the leg's mesh.
+    pub fn solution(&self) -> Solution<'_> {
+        let fine = &self.levels[0];
+        let (r0, c0) = self.crop.as_ref().map_or((0, 0), |crop| (crop.r0, crop.c0));
+        Solution {
+            x: &self.cg.x,
+            stride: fine.stride,
+            r0,
+            c0,
+            rows: self.rows,
+            cols: self.cols,
+        }
+    }
+}
+
+/// A multigrid solve's solution in CG's vector on the padded grid of the
+/// box of nodes the hierarchy covers (every node outside it is held: 0).
+#[derive(Clone, Copy)]
+pub struct Solution<'a> {
+    x: &'a [f64],
+    stride: usize,
+    /// The box's first node row and column in the leg's mesh, and its size
+    /// in elements.
+    r0: usize,
+    c0: usize,
+    rows: usize,
+    cols: usize,
+}
+
+impl Solution<'_> {
+    /// The temperature of node (r, c) of the leg's mesh.
+    #[inline(always)]
+    pub fn at(&self, r: usize, c: usize) -> f64 {
+        let (r, c) = (r.wrapping_sub(self.r0), c.wrapping_sub(self.c0));
+        if r > self.rows || c > self.cols {
+            return 0.0;
+        }
+        self.x[(c + PAD_LO) * self.stride + r + PAD_LO]
     }
 }
 
@@ -924,13 +922,12 @@ mod tests {
                         Multigrid::new(rows, cols, &held, &active, interpolation, &mut || false)
                             .unwrap_or_else(|e| panic!("{e}"));
                     mg.update(&k, &mut || false).unwrap();
-                    mg.solve(
-                        |r, c| f[c * (rows + 1) + r],
-                        &mut u,
-                        1e-12,
-                        200,
-                        &mut || false,
-                    )
+                    let out = mg.solve(|r, c| f[c * (rows + 1) + r], 1e-12, 200, &mut || false);
+                    let solution = mg.solution();
+                    for (n, un) in u.iter_mut().enumerate() {
+                        *un = solution.at(n % (rows + 1), n / (rows + 1));
+                    }
+                    out
                 });
                 let its = out
                     .unwrap_or_else(|e| {
@@ -981,12 +978,9 @@ mod tests {
         let mut mg =
             Multigrid::new(rows, cols, &held, &active, interpolation, &mut || false).ok()?;
         mg.update(k, &mut || false).ok()?;
-        let mut u = vec![0.0; held.len()];
-        mg.solve(|r, c| f[c * (rows + 1) + r], &mut u, 1e-8, 500, &mut || {
-            false
-        })
-        .ok()
-        .map(|info| info.iterations)
+        mg.solve(|r, c| f[c * (rows + 1) + r], 1e-8, 500, &mut || false)
+            .ok()
+            .map(|info| info.iterations)
     }
 
     /// Bilinear and operator-dependent interpolation's CG iterations.
