@@ -86,10 +86,24 @@ pub fn with_state_for<R>(
 ) -> Option<R> {
     let run = |state: &mut SearchState| state.ready(cells, cancelled).then(|| f(state));
     if cells >= FRESH_SEARCH_CELLS {
+        release_thread_state();
         run(&mut SearchState::default())
     } else {
         with_state(run)
     }
+}
+
+/// Gives back the memory this thread's searches keep between runs (a
+/// smaller grid's nodes and open set: after TOM's coarse pre-solve of a
+/// 4080x4080 map, those of its 2040x2040 copy, 8 bytes a fine cell), so a
+/// big run does not carry it beside its own. The next small search makes it
+/// anew.
+pub fn release_thread_state() {
+    STATE.with(|cell| {
+        if let Ok(mut state) = cell.try_borrow_mut() {
+            *state = SearchState::default();
+        }
+    });
 }
 
 /// One A* search from `start` to `goal`, steppable one expansion at a time.

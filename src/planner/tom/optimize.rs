@@ -332,15 +332,18 @@ struct Design {
 
 /// Reads the path off the design's field ([`super::extract::extract`]). On
 /// maps the read-off searches with memory of its own
-/// ([`FRESH_SEARCH_CELLS`] cells or more), the sensitivity arrays are given
-/// back while it runs and made anew after it: between iterations they are
-/// scratch (the next iteration rewrites both whole before reading them), so
-/// their 16 bytes a cell make room for the search's 16 and the read-offs do
-/// not raise the leg's peak (4080x4080: 266 MB less). Their new pages are
-/// zeroed by the kernel as the next iteration first writes them.
+/// ([`FRESH_SEARCH_CELLS`] cells or more), the sensitivity arrays and the
+/// solver's scratch vectors are given back while it runs and made anew
+/// after it: between iterations they are scratch (the next iteration
+/// rewrites them whole before reading them), so their 16 + 24 bytes a cell
+/// make room for the search's ~25 and the read-offs do not raise the leg's
+/// peak (4080x4080: 0.5 GB less). The sensitivity arrays' new pages are
+/// zeroed by the kernel as the next iteration first writes them; the
+/// solver's, by the next solve (see `Multigrid::solve`).
 fn read_off(
     map: &Map,
     d: &mut Design,
+    solver: &mut FeSolver,
     start: Pos,
     goal: Pos,
     cancelled: &dyn Fn() -> bool,
@@ -349,6 +352,7 @@ fn read_off(
     if ne < FRESH_SEARCH_CELLS {
         return super::extract::extract(map, &d.x, start, goal, cancelled);
     }
+    solver.release_scratch();
     d.dc = Vec::new();
     d.dcf = Vec::new();
     let out = super::extract::extract(map, &d.x, start, goal, cancelled);
@@ -375,6 +379,11 @@ impl Leg {
     ) -> Result<Leg, PlanError> {
         let (rows, cols) = (map.rows(), map.cols());
         let ne = rows * cols;
+        if ne >= FRESH_SEARCH_CELLS {
+            // The coarse pre-solve's searches left their memory with the
+            // thread; this leg's own searches bring theirs.
+            crate::planner::astar::release_thread_state();
+        }
         let nodes = (rows + 1) * (cols + 1);
         let obstacle: Vec<bool> = map.cells().iter().map(|&c| c == Cell::Obstacle).collect();
         let insulating = params.mass == MassMode::Auto;
@@ -1069,9 +1078,11 @@ fn optimize_from<O: Observer + ?Sized>(
         paint_ends(&leg, &mut d.x, c);
         run.ends_painted = true;
         let t = Instant::now();
-        run.last_length = read_off(map, &mut d, start, goal, &|| observer.cancelled())?
-            .path
-            .map(|p| path_length(&p));
+        run.last_length = read_off(map, &mut d, &mut leg.solver, start, goal, &|| {
+            observer.cancelled()
+        })?
+        .path
+        .map(|p| path_length(&p));
         timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
         check(observer)?;
     }
@@ -1091,9 +1102,11 @@ fn optimize_from<O: Observer + ?Sized>(
             // same path; the objective test would wait for a 1 % plateau while
             // the channel's sides thin out).
             let t = Instant::now();
-            let length = read_off(map, &mut d, start, goal, &|| observer.cancelled())?
-                .path
-                .map(|p| path_length(&p));
+            let length = read_off(map, &mut d, &mut leg.solver, start, goal, &|| {
+                observer.cancelled()
+            })?
+            .path
+            .map(|p| path_length(&p));
             timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
             converged = run.length_repeats(length);
             connects = length.is_some();
@@ -1134,9 +1147,11 @@ fn optimize_from<O: Observer + ?Sized>(
             if insulating && run.rounds < params.max_rounds && done < params.max_iterations {
                 let t = Instant::now();
                 let connected = connects
-                    || read_off(map, &mut d, start, goal, &|| observer.cancelled())?
-                        .path
-                        .is_some();
+                    || read_off(map, &mut d, &mut leg.solver, start, goal, &|| {
+                        observer.cancelled()
+                    })?
+                    .path
+                    .is_some();
                 timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
                 if !connected
                     && run.carried()

@@ -210,6 +210,15 @@ impl FeSolver {
         Ok(iterations)
     }
 
+    /// Gives back the vectors a solve only uses inside itself (multigrid's
+    /// CG residual, direction and product: 24 bytes a node), to be made anew
+    /// by the next solve. The direct solver keeps its own.
+    pub(super) fn release_scratch(&mut self) {
+        if let FeSolver::Multigrid { mg } = self {
+            mg.release_scratch();
+        }
+    }
+
     /// The last solve's node temperatures (`None` only if the direct solver
     /// lost its system to a failed factorisation).
     pub(super) fn temperatures(&self) -> Option<Temperatures<'_>> {

@@ -737,6 +737,16 @@ impl Multigrid {
     ) -> Result<CgInfo, CgError> {
         let (r0, c0) = self.crop.as_ref().map_or((0, 0), |crop| (crop.r0, crop.c0));
         let rows = self.rows;
+        // Scratch given back between solves (`release_scratch`) is made anew,
+        // zero (ghosts included), its pages touched where a cancel is heard
+        // (the one error `zeroed` has).
+        let n = self.cg.x.len();
+        let cg = &mut self.cg;
+        for w in [&mut cg.r, &mut cg.p, &mut cg.q] {
+            if w.len() != n {
+                *w = zeroed(n, cancelled).map_err(|_| CgError::Cancelled { iterations: 0 })?;
+            }
+        }
         let mut v = std::mem::take(&mut self.cg);
         let fine = &self.levels[0];
         // Every vector is 0 at ghosts and held nodes: dots run over whole arrays.
@@ -762,6 +772,13 @@ impl Multigrid {
         };
         self.cg = v;
         out
+    }
+
+    /// Gives back CG's residual, direction and product (only used inside a
+    /// solve; the solution stays): the next solve makes them anew.
+    pub fn release_scratch(&mut self) {
+        let v = &mut self.cg;
+        (v.r, v.p, v.q) = (Vec::new(), Vec::new(), Vec::new());
     }
 
     /// Takes `from` (another hierarchy's solution on the same leg) as this
