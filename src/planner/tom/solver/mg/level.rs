@@ -40,6 +40,14 @@ impl Value for f64 {
     }
 }
 
+/// 1 at a free node, 0 elsewhere, from its inverse diagonal (see
+/// [`Level::is_free`]): the factor that keeps a pass's output 0 off the
+/// free nodes.
+#[inline(always)]
+pub(super) fn free_mask(inv_diag: Real) -> Real {
+    if inv_diag > 0.0 { 1.0 } else { 0.0 }
+}
+
 /// Low-side ghost layers of every padded grid (one), high side two (so the
 /// restriction's 3x3 gather never leaves the array for odd sizes).
 pub(super) const PAD_LO: usize = 1;
@@ -92,8 +100,6 @@ pub(super) struct Level {
     /// down: entry 5), so the sweeps' sequential part is one multiply-add a node.
     pub(super) up_scaled: Vec<Real>,
     pub(super) down_scaled: Vec<Real>,
-    /// 1 at free nodes, 0 at held nodes and ghosts.
-    pub(super) free: Vec<Real>,
     /// One column's worth of scratch for the sweeps and the transfers.
     pub(super) tmp: Vec<Real>,
     /// Two more for the sweeps' two-node steps.
@@ -164,7 +170,6 @@ impl Level {
             inv_diag: zeros(len)?,
             up_scaled: zeros(stored)?,
             down_scaled: zeros(stored)?,
-            free: zeros(len)?,
             tmp: zeros(stride.max(er + 2))?,
             pair_b: zeros(stride)?,
             pair_m: zeros(stride)?,
@@ -187,7 +192,7 @@ impl Level {
             return std::array::from_fn(|j| f64::from(self.soa[j][i]));
         }
         let mut row = [0.0; 9];
-        if self.free[i] <= 0.0 {
+        if !self.is_free(i) {
             row[4] = 1.0;
             return row;
         }
@@ -200,11 +205,19 @@ impl Level {
         );
         row = element_stencil(nw, ne, sw, se);
         for (j, o) in self.offsets().into_iter().enumerate() {
-            if j != 4 && self.free[(i as isize + o) as usize] <= 0.0 {
+            if j != 4 && !self.is_free((i as isize + o) as usize) {
                 row[j] = 0.0;
             }
         }
         row
+    }
+
+    /// Whether node `i` is free: its inverse diagonal is positive (0 at
+    /// held nodes, ghosts and nodes no conducting element touches), so no
+    /// mask of its own is stored (4 bytes a node).
+    #[inline(always)]
+    pub(super) fn is_free(&self, i: usize) -> bool {
+        self.inv_diag[i] > 0.0
     }
 
     /// Length of every padded array of this grid.
@@ -364,7 +377,6 @@ impl Level {
             };
             self.up_scaled[i] = self.soa[3][i] * self.inv_diag[i];
             self.down_scaled[i] = self.soa[5][i] * self.inv_diag[i];
-            self.free[i] = if self.fixed[i] { 0.0 } else { 1.0 };
         }
     }
 
@@ -463,11 +475,11 @@ impl Level {
                 let (s, n) = (self.idx(0, c), y.len());
                 let w = Window::new(x, s, n, self.stride);
                 let e = Elements::new(&self.kel, s, n, self.stride);
-                let free = &self.free[s..s + n];
+                let inv_diag = &self.inv_diag[s..s + n];
                 for k in 0..n {
                     let (t, up, down, diag) = e.couplings_wide(&w, k);
-                    y[k] =
-                        (t + up * w.c0[k] + down * w.c2[k] + diag * w.c1[k]) * f64::from(free[k]);
+                    y[k] = (t + up * w.c0[k] + down * w.c2[k] + diag * w.c1[k])
+                        * f64::from(free_mask(inv_diag[k]));
                 }
             },
         );
@@ -751,12 +763,12 @@ impl Level {
                 let (s, n) = (self.idx(0, c), r.len());
                 let w = Window::new(&self.x, s, n, st);
                 let e = Elements::new(&self.kel, s, n, st);
-                let free = &self.free[s..s + n];
+                let inv_diag = &self.inv_diag[s..s + n];
                 for k in 0..n {
                     let (sw, ne, se) = (e.sw[k] as Real, e.ne[k] as Real, e.se[k] as Real);
                     let u = g * (ne * w.r0[k] + se * w.r2[k])
                         + h * ((ne + se) * w.r1[k] + (sw + se) * w.c2[k]);
-                    r[k] = -u * free[k];
+                    r[k] = -u * free_mask(inv_diag[k]);
                 }
             },
         );

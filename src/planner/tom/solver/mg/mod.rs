@@ -402,47 +402,28 @@ impl Multigrid {
             let held = &self.held;
             let diag =
                 |kel: &[f64], i: usize| d * (kel[i - s - 1] + kel[i - s] + kel[i - 1] + kel[i]);
-            let mut free = std::mem::take(&mut fine.free);
+            // 0 off the free nodes (held, or touched by no conducting
+            // element): the mark of a free node (`Level::is_free`).
             let mut inv_diag = std::mem::take(&mut fine.inv_diag);
             let at = |c: usize| fine.idx(0, c);
-            let out = fine
-                .each_column_checked(
-                    &mut free,
-                    || (),
-                    #[inline(always)]
-                    |_, c, col| {
-                        let s0 = at(c);
-                        for (r, v) in col.iter_mut().enumerate() {
-                            let i = s0 + r;
-                            *v = if !held[i] && diag(&fine.kel, i) > 0.0 {
-                                1.0
-                            } else {
-                                0.0
-                            };
-                        }
-                    },
-                    cancelled,
-                )
-                .and_then(|()| {
-                    fine.each_column_checked(
-                        &mut inv_diag,
-                        || (),
-                        #[inline(always)]
-                        |_, c, col| {
-                            let s0 = at(c);
-                            for (r, v) in col.iter_mut().enumerate() {
-                                let i = s0 + r;
-                                *v = if free[i] > 0.0 {
-                                    (1.0 / diag(&fine.kel, i)) as Real
-                                } else {
-                                    0.0
-                                };
-                            }
-                        },
-                        cancelled,
-                    )
-                });
-            fine.free = free;
+            let out = fine.each_column_checked(
+                &mut inv_diag,
+                || (),
+                #[inline(always)]
+                |_, c, col| {
+                    let s0 = at(c);
+                    for (r, v) in col.iter_mut().enumerate() {
+                        let i = s0 + r;
+                        let di = diag(&fine.kel, i);
+                        *v = if !held[i] && di > 0.0 {
+                            (1.0 / di) as Real
+                        } else {
+                            0.0
+                        };
+                    }
+                },
+                cancelled,
+            );
             fine.inv_diag = inv_diag;
             out?;
         }
@@ -648,7 +629,7 @@ impl Multigrid {
         for (k, &i) in self.coarse_nodes.iter().enumerate() {
             // `free`, not `fixed`: on a finest level that is also the
             // coarsest, a node no conducting element touches is not free.
-            lv.x[i] = if lv.free[i] > 0.0 { y[k] as Real } else { 0.0 };
+            lv.x[i] = if lv.is_free(i) { y[k] as Real } else { 0.0 };
         }
     }
 

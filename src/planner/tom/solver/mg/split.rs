@@ -11,7 +11,7 @@
 //! takes the same number of iterations as with the one-thread sweep.
 
 use super::super::kernels::simd;
-use super::level::{Elements, Level, PAD_LO, Real, Window, ke, sweep_column};
+use super::level::{Elements, Level, PAD_LO, Real, Window, free_mask, ke, sweep_column};
 
 /// Which sweep.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -182,10 +182,11 @@ impl Level {
         } else {
             let (h, g) = (ke(0, 1), ke(0, 2));
             let e = Elements::new(&self.kel, s, n, st);
-            let free = &self.free[s..s + n];
+            let inv_diag = &self.inv_diag[s..s + n];
             for k in 0..n {
                 let (nw, sw) = (e.nw[k] as Real, e.sw[k] as Real);
-                r[k] -= (g * (nw * l0[k] + sw * l2[k]) + h * (nw + sw) * l1[k]) * free[k];
+                r[k] -= (g * (nw * l0[k] + sw * l2[k]) + h * (nw + sw) * l1[k])
+                    * free_mask(inv_diag[k]);
             }
         }
     }

@@ -3,7 +3,7 @@
 
 use super::super::SolverError;
 use super::super::kernels::CHECKED_BLOCK;
-use super::level::{LOCAL, Level, Real, element_stencil};
+use super::level::{LOCAL, Level, Real, element_stencil, free_mask};
 
 /// Operator-dependent interpolation (Dendy's "black box multigrid"): the
 /// weights follow the fine operator, so a correction reaches a fine node only
@@ -53,7 +53,7 @@ impl Level {
         for w in pw.iter_mut() {
             w.fill(0.0);
         }
-        let free = |lv: &Level, i: usize| !lv.fixed[i] && lv.free[i] > 0.0;
+        let free = |lv: &Level, i: usize| !lv.fixed[i] && lv.is_free(i);
         for c in 0..=self.ec {
             if c % per_block == 0 && cancelled() {
                 self.pw = pw;
@@ -153,7 +153,7 @@ impl Level {
 pub(super) fn restrict_operator(fine: &Level, coarse: &mut Level) {
     let fs = fine.stride;
     let mut b = std::mem::take(&mut coarse.b);
-    let free = &coarse.free;
+    let inv_diag = &coarse.inv_diag;
     let at = |cc: usize| coarse.idx(0, cc);
     coarse.each_column(
         &mut b,
@@ -173,12 +173,12 @@ pub(super) fn restrict_operator(fine: &Level, coarse: &mut Level) {
                 down[k] = d0[k] * r0[k] + d1[k] * r1[k] + d2[k] * r2[k];
             }
             let cs = at(cc);
-            let free = &free[cs..cs + b.len()];
+            let inv_diag = &inv_diag[cs..cs + b.len()];
             // Fine row 2R - 1 is padded row 2R: its weight below is towards
             // (R, C); rows 2R and 2R + 1 (padded 2R + 1, 2R + 2) weigh
             // towards it from below.
-            for (cr, (b, &m)) in b.iter_mut().zip(free).enumerate() {
-                *b = (down[2 * cr] + up[2 * cr + 1] + up[2 * cr + 2]) * m;
+            for (cr, (b, &d)) in b.iter_mut().zip(inv_diag).enumerate() {
+                *b = (down[2 * cr] + up[2 * cr + 1] + up[2 * cr + 2]) * free_mask(d);
             }
         },
     );
@@ -237,7 +237,7 @@ pub(super) fn prolong_operator(coarse: &Level, fine: &mut Level) {
 pub(super) fn restrict(fine: &Level, coarse: &mut Level) {
     let fs = fine.stride;
     let mut b = std::mem::take(&mut coarse.b);
-    let free = &coarse.free;
+    let inv_diag = &coarse.inv_diag;
     let at = |cc: usize| coarse.idx(0, cc);
     coarse.each_column(
         &mut b,
@@ -255,10 +255,10 @@ pub(super) fn restrict(fine: &Level, coarse: &mut Level) {
                 t[i] = 0.5 * (left[i] + right[i]) + mid[i];
             }
             let cs = at(cc);
-            let free = &free[cs..cs + b.len()];
+            let inv_diag = &inv_diag[cs..cs + b.len()];
             // Fine row 2R - 1 is padded row 2R.
-            for (cr, (b, &m)) in b.iter_mut().zip(free).enumerate() {
-                *b = (0.5 * (t[2 * cr] + t[2 * cr + 2]) + t[2 * cr + 1]) * m;
+            for (cr, (b, &d)) in b.iter_mut().zip(inv_diag).enumerate() {
+                *b = (0.5 * (t[2 * cr] + t[2 * cr + 2]) + t[2 * cr + 1]) * free_mask(d);
             }
         },
     );
@@ -270,7 +270,7 @@ pub(super) fn restrict(fine: &Level, coarse: &mut Level) {
 pub(super) fn prolong_add(coarse: &Level, fine: &mut Level) {
     let nc = coarse.er + 1;
     let mut x = std::mem::take(&mut fine.x);
-    let free = &fine.free;
+    let inv_diag = &fine.inv_diag;
     let at = |c: usize| fine.idx(0, c);
     fine.each_column(
         &mut x,
@@ -288,14 +288,14 @@ pub(super) fn prolong_add(coarse: &Level, fine: &mut Level) {
                 }
             }
             let fsr = at(c);
-            let free = &free[fsr..fsr + x.len()];
+            let inv_diag = &inv_diag[fsr..fsr + x.len()];
             for r in 0..x.len() {
                 let e = if r % 2 == 0 {
                     t[r / 2]
                 } else {
                     0.5 * (t[r / 2] + t[r / 2 + 1])
                 };
-                x[r] += e * free[r];
+                x[r] += e * free_mask(inv_diag[r]);
             }
         },
     );
