@@ -549,13 +549,17 @@ impl Leg {
             return Err(PlanError::Cancelled);
         }
         let load = self.load.over(rows, cols, &self.held, &self.obstacle);
-        let cg_iterations = match self.solver.solve(&d.dc, &load, observer, timing) {
+        let cg_iterations = match self
+            .solver
+            .solve(&d.dc, &self.active, &load, observer, timing)
+        {
             Err(PlanError::Numerical(_)) if matches!(self.solver, FeSolver::Multigrid { .. }) => {
                 // Geometric coarsening can fail on intricate insulated layouts:
                 // the rest of this leg goes to the direct solver.
                 self.fall_back_to_direct(timing, &mut || observer.cancelled())?;
                 let load = self.load.over(rows, cols, &self.held, &self.obstacle);
-                self.solver.solve(&d.dc, &load, observer, timing)?
+                self.solver
+                    .solve(&d.dc, &self.active, &load, observer, timing)?
             }
             other => other?,
         };

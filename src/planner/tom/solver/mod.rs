@@ -134,13 +134,15 @@ impl FeSolver {
         })
     }
 
-    /// Solves `K(k) u = load` (held nodes give 0), warm-started from the last
+    /// Solves `K(k) u = load` (conductivities `k` of the `active` elements;
+    /// held nodes give 0), warm-started from the last
     /// solve where the solver iterates; returns the CG iterations it took (0
     /// for a direct solve). The solution stays in the solver's own vectors:
     /// [`FeSolver::temperatures`].
     pub(super) fn solve<O: Observer + ?Sized>(
         &mut self,
         k: &[f64],
+        active: &[bool],
         load: &Load<'_>,
         observer: &mut O,
         timing: &mut Timing,
@@ -189,7 +191,7 @@ impl FeSolver {
             }
             FeSolver::Multigrid { mg } => {
                 let t = Instant::now();
-                mg.update(k, &mut || observer.cancelled())
+                mg.update(k, active, &mut || observer.cancelled())
                     .map_err(solver_error)?;
                 timing.hierarchy_ms += t.elapsed().as_secs_f64() * 1e3;
                 timing.mg_levels = timing.mg_levels.max(mg.level_count());

@@ -103,8 +103,6 @@ struct Crop {
     /// The first element row and column covered.
     r0: usize,
     c0: usize,
-    /// Conductivities on the covered part.
-    k: Vec<f64>,
 }
 
 /// Multigrid-preconditioned CG for one mesh and one set of held nodes.
@@ -126,10 +124,6 @@ pub struct Multigrid {
     first_terms: Vec<[u8; 4]>,
     /// Every child position's `P^T KE P` with every pattern of held nodes.
     first_mats: Vec<[Real; 16]>,
-    /// Fine-level held nodes, padded.
-    held: Vec<bool>,
-    /// Conducting elements (row-major).
-    active: Vec<bool>,
     /// Coarsest grid: interior padded indices and the dense Cholesky factor.
     coarse_nodes: Vec<usize>,
     coarse_l: Vec<f64>,
@@ -211,12 +205,7 @@ impl Multigrid {
             .collect();
         ask(cancelled)?;
         let mut mg = Multigrid::new_on(sr, sc, &sub_held, &sub_active, interpolation, cancelled)?;
-        mg.crop = Some(Crop {
-            cols,
-            r0,
-            c0,
-            k: vec![0.0; sr * sc],
-        });
+        mg.crop = Some(Crop { cols, r0, c0 });
         Ok(mg)
     }
 
@@ -281,7 +270,7 @@ impl Multigrid {
             }
             ask(cancelled)?;
         }
-        fine.fixed.clone_from(&held_p);
+        fine.fixed = held_p;
         ask(cancelled)?;
         let mut first_terms = Vec::new();
         if interpolation == Interpolation::Operator {
@@ -328,8 +317,6 @@ impl Multigrid {
             levels,
             first_terms,
             first_mats,
-            held: held_p,
-            active: active.to_vec(),
             coarse_nodes,
             coarse_l: vec![0.0; cn * cn],
             cg: cg.into_inner(),
@@ -347,36 +334,34 @@ impl Multigrid {
     }
 
     /// Rebuilds every level's operator for element conductivities `k`
-    /// (row-major over the leg's mesh; inactive elements are ignored).
+    /// (row-major over the leg's mesh; elements not `active` are ignored).
     /// `cancelled` is asked between its passes (each well under 100 ms up to
     /// 2040x2040; the whole update takes 1.2 s at 4080x4080).
     pub fn update(
         &mut self,
         k: &[f64],
+        active: &[bool],
         cancelled: &mut dyn FnMut() -> bool,
     ) -> Result<(), SolverError> {
-        let Some(mut crop) = self.crop.take() else {
-            return self.update_on(k, cancelled);
+        let (r0, c0, leg_cols) = self
+            .crop
+            .as_ref()
+            .map_or((0, 0, self.cols), |crop| (crop.r0, crop.c0, crop.cols));
+        let conductivity = |r: usize, c: usize| {
+            let e = (r + r0) * leg_cols + c + c0;
+            if active[e] { k[e] } else { 0.0 }
         };
-        let (sr, sc) = (self.rows, self.cols);
-        for r in 0..sr {
-            let s = (r + crop.r0) * crop.cols + crop.c0;
-            crop.k[r * sc..(r + 1) * sc].copy_from_slice(&k[s..s + sc]);
-        }
-        let out = self.update_on(&crop.k, cancelled);
-        self.crop = Some(crop);
-        out
+        self.update_on(&conductivity, cancelled)
     }
 
     fn update_on(
         &mut self,
-        k: &[f64],
+        conductivity: &(impl Fn(usize, usize) -> f64 + Sync),
         cancelled: &mut dyn FnMut() -> bool,
     ) -> Result<(), SolverError> {
         let (rows, cols) = (self.rows, self.cols);
         {
             let fine = &mut self.levels[0];
-            let active = &self.active;
             // Column c of `kel` holds the elements of column c (the last
             // node column and row hold none: 0).
             // Each pass asks cancel between blocks of columns; the arrays
@@ -389,8 +374,7 @@ impl Multigrid {
                 |_, c, col| {
                     if c < cols {
                         for (r, v) in col[..rows].iter_mut().enumerate() {
-                            let e = r * cols + c;
-                            *v = if active[e] { k[e] } else { 0.0 };
+                            *v = conductivity(r, c);
                         }
                     }
                 },
@@ -399,7 +383,7 @@ impl Multigrid {
             fine.kel = kel;
             out?;
             let (d, s) = (KE[0][0], fine.stride);
-            let held = &self.held;
+            let held = &fine.fixed;
             let diag =
                 |kel: &[f64], i: usize| d * (kel[i - s - 1] + kel[i - s] + kel[i - 1] + kel[i]);
             // 0 off the free nodes (held, or touched by no conducting
@@ -444,7 +428,7 @@ impl Multigrid {
         for l in 1..self.levels.len() {
             ask(cancelled)?;
             if l == 1 {
-                self.first_coarse_level(k, cancelled)?;
+                self.first_coarse_level(cancelled)?;
                 continue;
             }
             let (fine_levels, coarse_levels) = self.levels.split_at_mut(l);
@@ -481,7 +465,7 @@ impl Multigrid {
     }
 
     /// The first coarse grid's stencil straight from the fine conductivities
-    /// `k`, and the second coarse grid's element matrices. Each first-grid
+    /// (the finest level's `kel`), and the second coarse grid's element matrices. Each first-grid
     /// element matrix (the sum of its children's `k P^T KE P`, held nodes
     /// masked, made once in [`Multigrid::new`]) is made in element-column
     /// order and used at once by the node columns on either side of it and
@@ -490,13 +474,12 @@ impl Multigrid {
     /// order. `cancelled` is asked between blocks of columns.
     fn first_coarse_level(
         &mut self,
-        k: &[f64],
         cancelled: &mut dyn FnMut() -> bool,
     ) -> Result<(), SolverError> {
         let (terms, mats) = (&self.first_terms, &self.first_mats);
-        let fine_cols = self.cols;
         let (head, rest) = self.levels.split_at_mut(2);
-        let first = &mut head[1];
+        let (fine, first) = head.split_at_mut(1);
+        let (fine, first) = (&fine[0], &mut first[0]);
         let mut second = rest.first_mut();
         let (er, ec) = (first.er, first.ec);
         let (mut prev, mut cur) = (vec![[0.0; 16]; er], vec![[0.0; 16]; er]);
@@ -512,8 +495,8 @@ impl Multigrid {
                                 for (t, &id) in terms[r * ec + c].iter().enumerate() {
                                     if id != NO_CHILD {
                                         let (fr, fc) = child_element(r, c, t);
-                                        let e = fr * fine_cols + fc;
-                                        let (ke, mat) = (k[e] as Real, &mats[usize::from(id)]);
+                                        let ke = fine.kel[fine.idx(fr, fc)] as Real;
+                                        let mat = &mats[usize::from(id)];
                                         for (o, v) in acc.iter_mut().zip(mat) {
                                             *o += ke * v;
                                         }
@@ -738,7 +721,11 @@ impl Multigrid {
             for c in columns {
                 for r in 0..=rows {
                     let i = fine.idx(r, c);
-                    v.r[i] = if self.held[i] { 0.0 } else { f(r + r0, c + c0) };
+                    v.r[i] = if fine.fixed[i] {
+                        0.0
+                    } else {
+                        f(r + r0, c + c0)
+                    };
                 }
             }
             if cancelled() {
@@ -770,7 +757,7 @@ impl Multigrid {
         for c in 0..=self.cols {
             for r in 0..=self.rows {
                 let i = fine.idx(r, c);
-                self.cg.x[i] = if self.held[i] {
+                self.cg.x[i] = if fine.fixed[i] {
                     0.0
                 } else {
                     from.at(r + r0, c + c0)
@@ -919,7 +906,7 @@ mod tests {
                     let mut mg =
                         Multigrid::new(rows, cols, &held, &active, interpolation, &mut || false)
                             .unwrap_or_else(|e| panic!("{e}"));
-                    mg.update(&k, &mut || false).unwrap();
+                    mg.update(&k, &active, &mut || false).unwrap();
                     let out = mg.solve(|r, c| f[c * (rows + 1) + r], 1e-12, 200, &mut || false);
                     let solution = mg.solution();
                     for (n, un) in u.iter_mut().enumerate() {
@@ -975,7 +962,7 @@ mod tests {
         let f: Vec<f64> = held.iter().map(|&h| if h { 0.0 } else { 0.01 }).collect();
         let mut mg =
             Multigrid::new(rows, cols, &held, &active, interpolation, &mut || false).ok()?;
-        mg.update(k, &mut || false).ok()?;
+        mg.update(k, &active, &mut || false).ok()?;
         mg.solve(|r, c| f[c * (rows + 1) + r], 1e-8, 500, &mut || false)
             .ok()
             .map(|info| info.iterations)
