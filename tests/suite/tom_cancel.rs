@@ -133,13 +133,15 @@ impl Observer for Stretches {
 }
 
 /// Case 2 refined to 2040x2040 and 4080x4080 (4 GB): the longest stretch
-/// between two cancel checks over a whole run, and cancels at a quarter, a
+/// between two cancel checks over a whole run (at most 100 ms; run it
+/// alone, as a loaded machine doubles it), and cancels at a quarter, a
 /// half and three quarters of the run, timed until `plan` returns (the
 /// leg's memory is freed aside, so its unmapping is not waited for).
 #[test]
 #[ignore = "benchmark: 4 GB, ~1 minute; run in release with --nocapture"]
 fn cancel_is_honoured_within_100_ms_on_the_biggest_maps() {
     let mut worst = Duration::ZERO;
+    let mut longest_anywhere = Duration::ZERO;
     for side in [2040, 4080] {
         let map = refined(side);
         let problem = map.problem().unwrap();
@@ -179,7 +181,14 @@ fn cancel_is_honoured_within_100_ms_on_the_biggest_maps() {
             at.as_secs_f64(),
             line.join(", ")
         );
+        // A cancel that comes in the longest stretch waits for its end (a
+        // design's first page faults once made one of 0.4 s at 4080x4080).
+        longest_anywhere = longest_anywhere.max(longest);
     }
+    assert!(
+        longest_anywhere <= Duration::from_millis(100),
+        "a stretch of {longest_anywhere:?} without a cancel check"
+    );
     println!("worst cancel latency {:.1} ms", worst.as_secs_f64() * 1e3);
     assert!(worst <= Duration::from_millis(100), "{worst:?}");
 }

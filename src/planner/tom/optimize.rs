@@ -472,14 +472,24 @@ impl Leg {
         })
     }
 
-    fn design(&self) -> Design {
+    /// The design's arrays, full material. Filled in blocks with `cancelled`
+    /// asked between them: the densities' first-touch page faults take
+    /// 0.1-0.4 s at 4080x4080 (more while the coarse pre-solve's memory is
+    /// unmapped beside them). The sensitivity arrays' pages are touched by
+    /// the first iteration, whose passes ask as they go.
+    fn design(&self, cancelled: &mut dyn FnMut() -> bool) -> Result<Design, PlanError> {
         let ne = self.rows * self.cols;
-        Design {
-            x: vec![1.0; ne],
+        let mut x = vec![0.0; ne];
+        for b in blocks(ne, CHECKED_BLOCK) {
+            x[b].fill(1.0);
+            ask(cancelled)?;
+        }
+        Ok(Design {
+            x,
             dc: vec![0.0; ne],
             dcf: vec![0.0; ne],
             oc: OcWork::default(),
-        }
+        })
     }
 
     /// Hands the rest of the leg to the direct solver (counted in `mg_fallbacks`).
@@ -1053,7 +1063,7 @@ fn optimize_from<O: Observer + ?Sized>(
     );
     timing.solver = Some(leg.chosen);
     check(observer)?;
-    let mut d = FreedAside::new(leg.design(), ne);
+    let mut d = FreedAside::new(leg.design(&mut || observer.cancelled())?, ne);
     let coarse_iterations = coarse.as_ref().map_or(0, |c| c.iterations);
     if let Some(c) = &coarse {
         let carried = if ne > MASS_CARRY_CELLS { 1.0 } else { 0.5 };
