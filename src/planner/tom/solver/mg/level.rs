@@ -96,17 +96,14 @@ pub(super) struct Level {
     /// nodes, which so stay 0).
     pub(super) soa: [Vec<Real>; 9],
     pub(super) inv_diag: Vec<Real>,
-    /// The couplings along a column scaled by the inverse diagonal (up: entry 3,
-    /// down: entry 5), so the sweeps' sequential part is one multiply-add a node.
-    pub(super) up_scaled: Vec<Real>,
-    pub(super) down_scaled: Vec<Real>,
     /// One column's worth of scratch for the sweeps and the transfers.
     pub(super) tmp: Vec<Real>,
     /// Two more for the sweeps' two-node steps.
     pub(super) pair_b: Vec<Real>,
     pub(super) pair_m: Vec<Real>,
-    /// Element-wise sweeps: one column's coupling to the node just updated,
-    /// scaled by the inverse diagonal.
+    /// The sweeps' scratch: one column's coupling to the node just updated,
+    /// scaled by the inverse diagonal (made as the column is swept rather
+    /// than stored for the whole grid: 8 bytes a coarse node less).
     pub(super) coupling: Vec<Real>,
     /// Nodes held at 0 (and ghosts).
     pub(super) fixed: Vec<bool>,
@@ -168,8 +165,6 @@ impl Level {
             soa,
             kel,
             inv_diag: zeros(len)?,
-            up_scaled: zeros(stored)?,
-            down_scaled: zeros(stored)?,
             tmp: zeros(stride.max(er + 2))?,
             pair_b: zeros(stride)?,
             pair_m: zeros(stride)?,
@@ -277,8 +272,7 @@ impl Level {
 
     /// Once the stencil is made: each coupling between two free nodes made
     /// equal both ways ([`Level::symmetrize_range`]), then the inverse
-    /// diagonal, the scaled column couplings and the free mask
-    /// ([`Level::finish_range`]); in blocks, `cancelled` asked between them.
+    /// diagonal ([`Level::finish_range`]); in blocks, `cancelled` asked between them.
     pub(super) fn finish_in_blocks(
         &mut self,
         cancelled: &mut dyn FnMut() -> bool,
@@ -366,7 +360,7 @@ impl Level {
         }
     }
 
-    /// The inverse diagonal, the scaled column couplings and the free mask
+    /// The inverse diagonal (0 off the free nodes, see [`Level::is_free`])
     /// over these padded entries, from the stencil.
     pub(super) fn finish_range(&mut self, range: std::ops::Range<usize>) {
         for i in range {
@@ -375,8 +369,6 @@ impl Level {
             } else {
                 1.0 / self.soa[4][i]
             };
-            self.up_scaled[i] = self.soa[3][i] * self.inv_diag[i];
-            self.down_scaled[i] = self.soa[5][i] * self.inv_diag[i];
         }
     }
 
@@ -539,6 +531,7 @@ impl Level {
     pub(super) fn gauss_seidel_body(&mut self, forward: bool) {
         let a = &self.soa;
         let mut side = std::mem::take(&mut self.tmp);
+        let mut coupling = std::mem::take(&mut self.coupling);
         for cc in 0..=self.ec {
             let c = if forward { cc } else { self.ec - cc };
             let rg = self.col_range(c);
@@ -547,10 +540,16 @@ impl Level {
                 let w = Window::new(&self.x, s, n, self.stride);
                 let a: [&[Real]; 9] = std::array::from_fn(|j| &a[j][s..s + n]);
                 let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
-                let side = &mut side[..n];
-                // The old value of the node not yet updated in this column.
-                let (a_old, x_old) = if forward { (a[5], w.c2) } else { (a[3], w.c0) };
+                let (side, coupling) = (&mut side[..n], &mut coupling[..n]);
+                // The old value of the node not yet updated in this column,
+                // and the coupling to the one just updated.
+                let (a_old, x_old, a_new) = if forward {
+                    (a[5], w.c2, a[3])
+                } else {
+                    (a[3], w.c0, a[5])
+                };
                 for k in 0..n {
+                    coupling[k] = a_new[k] * inv[k];
                     side[k] = (b[k]
                         - (a[0][k] * w.l0[k]
                             + a[1][k] * w.l1[k]
@@ -562,21 +561,17 @@ impl Level {
                         * inv[k];
                 }
             }
-            let coupling = if forward {
-                &self.up_scaled[s..s + n]
-            } else {
-                &self.down_scaled[s..s + n]
-            };
             sweep_column(
                 forward,
                 &side[..n],
-                coupling,
+                &coupling[..n],
                 &mut self.pair_b[..n],
                 &mut self.pair_m[..n],
                 &mut self.x[s - 1..s + n + 1],
             );
         }
         self.tmp = side;
+        self.coupling = coupling;
     }
 
     /// `gauss_seidel` from the element conductivities.
@@ -643,6 +638,7 @@ impl Level {
     pub(super) fn gauss_seidel_from_zero_body(&mut self) {
         let a = &self.soa;
         let mut side = std::mem::take(&mut self.tmp);
+        let mut coupling = std::mem::take(&mut self.coupling);
         for c in 0..=self.ec {
             let rg = self.col_range(c);
             let (s, n) = (rg.start, rg.len());
@@ -654,22 +650,25 @@ impl Level {
                     &x[s - self.stride + 1..s - self.stride + 1 + n],
                 );
                 let (a0, a1, a2) = (&a[0][s..s + n], &a[1][s..s + n], &a[2][s..s + n]);
+                let a3 = &a[3][s..s + n];
                 let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
-                let side = &mut side[..n];
+                let (side, coupling) = (&mut side[..n], &mut coupling[..n]);
                 for k in 0..n {
                     side[k] = (b[k] - (a0[k] * l0[k] + a1[k] * l1[k] + a2[k] * l2[k])) * inv[k];
+                    coupling[k] = a3[k] * inv[k];
                 }
             }
             sweep_column(
                 true,
                 &side[..n],
-                &self.up_scaled[s..s + n],
+                &coupling[..n],
                 &mut self.pair_b[..n],
                 &mut self.pair_m[..n],
                 &mut self.x[s - 1..s + n + 1],
             );
         }
         self.tmp = side;
+        self.coupling = coupling;
     }
 
     #[inline(always)]

@@ -145,7 +145,9 @@ impl Level {
                     side[k] = (b[k] - (a[0][k] * w.l0[k] + a[1][k] * w.l1[k] + a[2][k] * w.l2[k]))
                         * inv[k];
                 }
-                coupling.copy_from_slice(&self.up_scaled[s..s + n]);
+                for k in 0..n {
+                    coupling[k] = a[3][k] * inv[k];
+                }
             }
             Sweep::Backward => {
                 for k in 0..n {
@@ -159,7 +161,9 @@ impl Level {
                             + a[8][k] * w.r2[k]))
                         * inv[k];
                 }
-                coupling.copy_from_slice(&self.down_scaled[s..s + n]);
+                for k in 0..n {
+                    coupling[k] = a[5][k] * inv[k];
+                }
             }
         }
     }
