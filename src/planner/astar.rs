@@ -69,9 +69,10 @@ pub fn with_state<R>(f: impl FnOnce(&mut SearchState) -> R) -> R {
     super::with_thread_state(&STATE, f)
 }
 
-/// Grids of at least this many cells are searched with memory of their own
-/// by [`with_state_for`].
-pub const FRESH_SEARCH_CELLS: usize = 1 << 22;
+/// Grids of at least this many cells (about 1450x1450) are searched with
+/// memory of their own by [`with_state_for`]. At 2040x2040 TOM's peak is
+/// then 0.47 GB instead of 0.59 (its path read-offs: 46 -> 128 ms).
+pub const FRESH_SEARCH_CELLS: usize = 1 << 21;
 
 /// Runs `f` with search memory readied for `cells` cells: the thread's
 /// ([`with_state`]) on smaller grids; on grids of [`FRESH_SEARCH_CELLS`] or
