@@ -40,6 +40,9 @@ impl Value for f64 {
     }
 }
 
+/// The first stencil entry stored (see [`Level::soa`]).
+pub(super) const KEPT: usize = 4;
+
 /// 1 at a free node, 0 elsewhere, from its inverse diagonal (see
 /// [`Level::is_free`]): the factor that keeps a pass's output 0 off the
 /// free nodes.
@@ -93,7 +96,13 @@ pub(super) struct Level {
     pub(super) stride: usize,
     /// The 9-point stencil, one array per entry `(dc+1)*3 + (dr+1)` over the
     /// padded nodes (for the sweeps), and the inverse diagonal (0 at held
-    /// nodes, which so stay 0).
+    /// nodes, which so stay 0). The stencil is symmetric, so only the centre
+    /// and the couplings to the nodes after a node (below it, and the column
+    /// to its right: entries 4 to 8) are stored; entry `j < 4` of node `i` is
+    /// entry `8 - j` of the node before it ([`Level::stencil_slices`]): 16
+    /// bytes a coarse node less. Entries 0 to 3 are empty. A held node's
+    /// row is the identity, whatever its shared entries hold (see
+    /// [`Level::stencil_column`]).
     pub(super) soa: [Vec<Real>; 9],
     pub(super) inv_diag: Vec<Real>,
     /// One column's worth of scratch for the sweeps and the transfers.
@@ -151,7 +160,7 @@ impl Level {
         let kel = zeroed::<f64>(if elementwise { len } else { 0 }, cancelled)?;
         let mut zeros = |n: usize| zeroed(n, cancelled);
         let mut soa: [Vec<Real>; 9] = Default::default();
-        for entry in &mut soa {
+        for entry in &mut soa[KEPT..] {
             *entry = zeros(stored)?;
         }
         // Every level has its own solution and right-hand side (the finest
@@ -184,7 +193,7 @@ impl Level {
     /// out, an identity row at such a node).
     pub(super) fn wide_stencil(&self, i: usize) -> [f64; 9] {
         if self.kel.is_empty() {
-            return std::array::from_fn(|j| f64::from(self.soa[j][i]));
+            return self.stencil_row(i).map(f64::from);
         }
         let mut row = [0.0; 9];
         if !self.is_free(i) {
@@ -205,6 +214,39 @@ impl Level {
             }
         }
         row
+    }
+
+    /// The stored stencil's entries for the `n` nodes from padded index `s`:
+    /// entries 4 to 8 as stored, entry `j < 4` (the coupling to the node
+    /// before) as entry `8 - j` of that node. A held node's slices may hold
+    /// its free neighbours' couplings: a pass that writes held rows masks
+    /// them ([`free_mask`]).
+    #[inline(always)]
+    pub(super) fn stencil_slices(&self, s: usize, n: usize) -> [&[Real]; 9] {
+        let st = self.stride;
+        let before = [s - st - 1, s - st, s - st + 1, s - 1];
+        std::array::from_fn(|j| {
+            if j < KEPT {
+                &self.soa[8 - j][before[j]..before[j] + n]
+            } else {
+                &self.soa[j][s..s + n]
+            }
+        })
+    }
+
+    /// Node `i`'s row of the stored stencil (the identity at a held node).
+    pub(super) fn stencil_row(&self, i: usize) -> [Real; 9] {
+        if self.fixed[i] {
+            return [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+        }
+        let offsets = self.offsets();
+        std::array::from_fn(|j| {
+            if j < KEPT {
+                self.soa[8 - j][i.wrapping_add_signed(offsets[j])]
+            } else {
+                self.soa[j][i]
+            }
+        })
     }
 
     /// Whether node `i` is free: its inverse diagonal is positive (0 at
@@ -270,19 +312,12 @@ impl Level {
         self.finish_in_blocks(cancelled)
     }
 
-    /// Once the stencil is made: each coupling between two free nodes made
-    /// equal both ways ([`Level::symmetrize_range`]), then the inverse
-    /// diagonal ([`Level::finish_range`]); in blocks, `cancelled` asked between them.
+    /// Once the stencil is made: the inverse diagonal
+    /// ([`Level::finish_range`]); in blocks, `cancelled` asked between them.
     pub(super) fn finish_in_blocks(
         &mut self,
         cancelled: &mut dyn FnMut() -> bool,
     ) -> Result<(), SolverError> {
-        for range in blocks(self.inv_diag.len(), CHECKED_BLOCK) {
-            self.symmetrize_range(range);
-            if cancelled() {
-                return Err(SolverError::Cancelled);
-            }
-        }
         for range in blocks(self.inv_diag.len(), CHECKED_BLOCK) {
             self.finish_range(range);
             if cancelled() {
@@ -290,33 +325,6 @@ impl Level {
             }
         }
         Ok(())
-    }
-
-    /// The couplings of the nodes in `range` to their neighbours before them
-    /// (left column, node above), each with its mirror entry at the
-    /// neighbour: both set to their mean where both nodes are free. A
-    /// Galerkin product sums `(I, J)` and `(J, I)` in different orders, which
-    /// in single precision leaves them about 1e-7 apart; CG needs the
-    /// preconditioner symmetric. (A coupling to a node that is not free
-    /// multiplies its 0: left as it is.)
-    pub(super) fn symmetrize_range(&mut self, range: std::ops::Range<usize>) {
-        let offsets = self.offsets();
-        for i in range {
-            if self.fixed[i] {
-                continue;
-            }
-            for (j, &o) in offsets.iter().enumerate().take(4) {
-                let Some(nb) = i.checked_add_signed(o) else {
-                    continue;
-                };
-                if nb >= self.fixed.len() || self.fixed[nb] {
-                    continue;
-                }
-                let mean = 0.5 * (self.soa[j][i] + self.soa[8 - j][nb]);
-                self.soa[j][i] = mean;
-                self.soa[8 - j][nb] = mean;
-            }
-        }
     }
 
     /// The stencil at the nodes of node column `c`, from the element
@@ -332,6 +340,7 @@ impl Level {
         // The elements around a node: (element row, column offset, the node's
         // local index in it).
         const AROUND: [(usize, usize, usize); 4] = [(0, 0, 2), (0, 1, 3), (1, 0, 1), (1, 1, 0)];
+        let offsets = self.offsets();
         {
             for r in 0..=self.er {
                 let mut st = [0.0; 9];
@@ -353,8 +362,26 @@ impl Level {
                     st = [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
                 }
                 self.fixed[node] = !free;
-                for (soa, &v) in self.soa.iter_mut().zip(&st) {
-                    soa[node] = v;
+                for j in KEPT..9 {
+                    self.soa[j][node] = st[j];
+                }
+                // The couplings to the nodes before this one (made already)
+                // share their entries: where both nodes are free, the mean of
+                // the two ways (a Galerkin product sums (I, J) and (J, I) in
+                // different orders, ~1e-7 apart in single precision, and CG
+                // needs a symmetric preconditioner); where only this one is,
+                // its own (a held node's row is the identity, and readers
+                // mask it so).
+                if free {
+                    for (j, o) in offsets.into_iter().enumerate().take(KEPT) {
+                        let nb = node.wrapping_add_signed(o);
+                        let shared = &mut self.soa[8 - j][nb];
+                        *shared = if self.fixed[nb] {
+                            st[j]
+                        } else {
+                            0.5 * (st[j] + *shared)
+                        };
+                    }
                 }
             }
         }
@@ -482,7 +509,6 @@ impl Level {
     /// visit (the finest level's residuals are `-U x` after its first
     /// sweep, and CG's products are [`Level::apply_wide`]).
     pub(super) fn apply(&self, x: &[Real], y: &mut [Real]) {
-        let a = &self.soa;
         self.each_column(
             y,
             || (),
@@ -490,9 +516,10 @@ impl Level {
             |_, c, y| {
                 let (s, n) = (self.idx(0, c), y.len());
                 let w = Window::new(x, s, n, self.stride);
-                let a: [&[Real]; 9] = std::array::from_fn(|j| &a[j][s..s + n]);
+                let a = self.stencil_slices(s, n);
+                let inv = &self.inv_diag[s..s + n];
                 for k in 0..n {
-                    y[k] = a[0][k] * w.l0[k]
+                    y[k] = (a[0][k] * w.l0[k]
                         + a[1][k] * w.l1[k]
                         + a[2][k] * w.l2[k]
                         + a[3][k] * w.c0[k]
@@ -500,7 +527,8 @@ impl Level {
                         + a[5][k] * w.c2[k]
                         + a[6][k] * w.r0[k]
                         + a[7][k] * w.r1[k]
-                        + a[8][k] * w.r2[k];
+                        + a[8][k] * w.r2[k])
+                        * free_mask(inv[k]);
                 }
             },
         );
@@ -529,7 +557,6 @@ impl Level {
 
     #[inline(always)]
     pub(super) fn gauss_seidel_body(&mut self, forward: bool) {
-        let a = &self.soa;
         let mut side = std::mem::take(&mut self.tmp);
         let mut coupling = std::mem::take(&mut self.coupling);
         for cc in 0..=self.ec {
@@ -538,7 +565,7 @@ impl Level {
             let (s, n) = (rg.start, rg.len());
             {
                 let w = Window::new(&self.x, s, n, self.stride);
-                let a: [&[Real]; 9] = std::array::from_fn(|j| &a[j][s..s + n]);
+                let a = self.stencil_slices(s, n);
                 let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
                 let (side, coupling) = (&mut side[..n], &mut coupling[..n]);
                 // The old value of the node not yet updated in this column,
@@ -636,7 +663,6 @@ impl Level {
 
     #[inline(always)]
     pub(super) fn gauss_seidel_from_zero_body(&mut self) {
-        let a = &self.soa;
         let mut side = std::mem::take(&mut self.tmp);
         let mut coupling = std::mem::take(&mut self.coupling);
         for c in 0..=self.ec {
@@ -649,8 +675,8 @@ impl Level {
                     &x[s - self.stride..s - self.stride + n],
                     &x[s - self.stride + 1..s - self.stride + 1 + n],
                 );
-                let (a0, a1, a2) = (&a[0][s..s + n], &a[1][s..s + n], &a[2][s..s + n]);
-                let a3 = &a[3][s..s + n];
+                let a = self.stencil_slices(s, n);
+                let (a0, a1, a2, a3) = (a[0], a[1], a[2], a[3]);
                 let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
                 let (side, coupling) = (&mut side[..n], &mut coupling[..n]);
                 for k in 0..n {
@@ -728,7 +754,6 @@ impl Level {
 
     #[inline(always)]
     pub(super) fn residual_after_forward_body(&self, r: &mut [Real]) {
-        let a = &self.soa;
         let st = self.stride;
         self.each_column(
             r,
@@ -737,14 +762,12 @@ impl Level {
             |_, c, r| {
                 let (s, n) = (self.idx(0, c), r.len());
                 let w = Window::new(&self.x, s, n, st);
-                let (a5, a6, a7, a8) = (
-                    &a[5][s..s + n],
-                    &a[6][s..s + n],
-                    &a[7][s..s + n],
-                    &a[8][s..s + n],
-                );
+                let a = self.stencil_slices(s, n);
+                let (a5, a6, a7, a8) = (a[5], a[6], a[7], a[8]);
+                let inv = &self.inv_diag[s..s + n];
                 for k in 0..n {
-                    r[k] = -(a5[k] * w.c2[k] + a6[k] * w.r0[k] + a7[k] * w.r1[k] + a8[k] * w.r2[k]);
+                    r[k] = -(a5[k] * w.c2[k] + a6[k] * w.r0[k] + a7[k] * w.r1[k] + a8[k] * w.r2[k])
+                        * free_mask(inv[k]);
                 }
             },
         );

@@ -138,7 +138,7 @@ impl Level {
     ) {
         let n = side.len();
         let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
-        let a: [&[Real]; 9] = std::array::from_fn(|j| &self.soa[j][s..s + n]);
+        let a = self.stencil_slices(s, n);
         match sweep {
             Sweep::FromZero => {
                 for k in 0..n {
@@ -179,9 +179,11 @@ impl Level {
         let (l0, l1, l2) = (w.l0, w.l1, w.l2);
         let r = &mut r[s..s + n];
         if self.kel.is_empty() {
-            let (a0, a1, a2) = (&self.soa[0][s..], &self.soa[1][s..], &self.soa[2][s..]);
+            let a = self.stencil_slices(s, n);
+            let (a0, a1, a2) = (a[0], a[1], a[2]);
+            let inv = &self.inv_diag[s..s + n];
             for k in 0..n {
-                r[k] -= a0[k] * l0[k] + a1[k] * l1[k] + a2[k] * l2[k];
+                r[k] -= (a0[k] * l0[k] + a1[k] * l1[k] + a2[k] * l2[k]) * free_mask(inv[k]);
             }
         } else {
             let (h, g) = (ke(0, 1), ke(0, 2));

@@ -18,7 +18,7 @@ impl Level {
     #[inline(always)]
     pub(super) fn stencil_at(&self, i: usize) -> [Real; 9] {
         if self.kel.is_empty() {
-            return std::array::from_fn(|j| self.soa[j][i]);
+            return self.stencil_row(i);
         }
         let s = self.stride;
         let (nw, sw, ne, se) = (
