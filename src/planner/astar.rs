@@ -96,7 +96,7 @@ pub fn with_state_for<R>(
 
 /// Gives back the memory this thread's searches keep between runs (a
 /// smaller grid's nodes and open set: after TOM's coarse pre-solve of a
-/// 4080x4080 map, those of its 2040x2040 copy, 8 bytes a fine cell), so a
+/// 4080x4080 map, those of its copies under [`FRESH_SEARCH_CELLS`]), so a
 /// big run does not carry it beside its own. The next small search makes it
 /// anew.
 pub fn release_thread_state() {

@@ -85,7 +85,8 @@ impl LinearSolver {
 pub const MULTIRES_CELLS: usize = 10_000;
 
 /// A leg's heat load at each node, read from the rule that makes it rather
-/// than stored (8 bytes a node less; the solvers read it once a solve):
+/// than stored (8 bytes a node less; multigrid reads it once a solve, the
+/// direct solver once, into its own right-hand side):
 /// `distributed` everywhere, 0 at the top-left node of each obstacle
 /// element, `distributed + sink` at the goal element's four nodes (over an
 /// obstacle's 0), and 0 at held nodes (over everything).

@@ -317,7 +317,9 @@ impl LoadRule {
     }
 }
 
-/// The fields one iteration reads and writes, allocated once per leg.
+/// The fields one iteration reads and writes, allocated once per leg (on
+/// big maps the sensitivity arrays are remade after each path read-off, see
+/// [`read_off`]).
 struct Design {
     /// Densities (row-major), updated in place by the OC.
     x: Vec<f64>,
@@ -331,7 +333,7 @@ struct Design {
 }
 
 /// Reads the path off the design's field ([`super::extract::extract`]). On
-/// maps the read-off searches with memory of its own
+/// maps where the read-off searches with memory of its own
 /// ([`FRESH_SEARCH_CELLS`] cells or more), the sensitivity arrays and the
 /// solver's scratch vectors are given back while it runs and made anew
 /// after it: between iterations they are scratch (the next iteration
@@ -380,8 +382,9 @@ impl Leg {
         let (rows, cols) = (map.rows(), map.cols());
         let ne = rows * cols;
         if ne >= FRESH_SEARCH_CELLS {
-            // The coarse pre-solve's searches left their memory with the
-            // thread; this leg's own searches bring theirs.
+            // The coarse pre-solve's smaller searches (its copies under
+            // FRESH_SEARCH_CELLS) left their memory with the thread; this
+            // leg's own searches bring theirs.
             crate::planner::astar::release_thread_state();
         }
         let nodes = (rows + 1) * (cols + 1);
@@ -593,7 +596,9 @@ impl Leg {
             // This iteration's sensitivities, and the next solve's start,
             // are the solution just found.
             if let FeSolver::Multigrid { mg } = &self.solver {
-                operator.start_from(mg.solution());
+                operator
+                    .start_from(mg.solution(), &mut || observer.cancelled())
+                    .map_err(solver_error)?;
             }
             self.solver = FeSolver::Multigrid {
                 mg: Box::new(operator),

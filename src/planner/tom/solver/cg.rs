@@ -24,7 +24,8 @@ pub(super) trait Problem {
     ) -> bool;
 }
 
-/// CG's vectors, allocated once per system.
+/// CG's vectors, allocated once per system (multigrid's scratch ones may be
+/// given back between solves and remade, `Multigrid::release_scratch`).
 #[derive(Default)]
 pub(super) struct Vectors {
     /// The solution: the initial guess on entry.

@@ -222,7 +222,8 @@ impl FeSolver {
     }
 
     /// The last solve's node temperatures (`None` only if the direct solver
-    /// lost its system to a failed factorisation).
+    /// lost its system: to a failed or cancelled factorisation, or to a
+    /// cancel after its assembly).
     pub(super) fn temperatures(&self) -> Option<Temperatures<'_>> {
         match self {
             FeSolver::Direct { system, u_free, .. } => {

@@ -362,8 +362,8 @@ impl Level {
                     st = [0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
                 }
                 self.fixed[node] = !free;
-                for j in KEPT..9 {
-                    self.soa[j][node] = st[j];
+                for (entry, &v) in self.soa[KEPT..].iter_mut().zip(&st[KEPT..]) {
+                    entry[node] = v;
                 }
                 // The couplings to the nodes before this one (made already)
                 // share their entries: where both nodes are free, the mean of

@@ -32,7 +32,7 @@
 //! precision, so CG solves the leg's system as exactly as before.
 //!
 //! Node numbering as [`super::direct::System`]: column-major, `node(r, c) = c*(rows+1) + r`;
-//! elements row-major. Held nodes are 0 on input and output.
+//! elements row-major. Held nodes are 0 in the solution.
 
 mod galerkin;
 mod level;
@@ -96,7 +96,8 @@ impl Interpolation {
 }
 
 /// Where a hierarchy's mesh lies in the leg's mesh when it covers only part
-/// of it, and the conductivities copied in.
+/// of it (its conductivities and solution are read and written through these
+/// offsets).
 struct Crop {
     /// The leg's element columns.
     cols: usize,
@@ -610,7 +611,7 @@ impl Multigrid {
             y[i] = s / l[i * n + i];
         }
         for (k, &i) in self.coarse_nodes.iter().enumerate() {
-            // `free`, not `fixed`: on a finest level that is also the
+            // `is_free`, not `fixed`: on a finest level that is also the
             // coarsest, a node no conducting element touches is not free.
             lv.x[i] = if lv.is_free(i) { y[k] as Real } else { 0.0 };
         }
@@ -750,20 +751,29 @@ impl Multigrid {
     }
 
     /// Takes `from` (another hierarchy's solution on the same leg) as this
-    /// one's solution, so the next solve starts from it.
-    pub fn start_from(&mut self, from: Solution<'_>) {
+    /// one's solution, so the next solve starts from it;
+    /// `cancelled` is asked between blocks of columns.
+    pub fn start_from(
+        &mut self,
+        from: Solution<'_>,
+        cancelled: &mut dyn FnMut() -> bool,
+    ) -> Result<(), SolverError> {
         let (r0, c0) = self.crop.as_ref().map_or((0, 0), |crop| (crop.r0, crop.c0));
         let fine = &self.levels[0];
-        for c in 0..=self.cols {
-            for r in 0..=self.rows {
-                let i = fine.idx(r, c);
-                self.cg.x[i] = if fine.fixed[i] {
-                    0.0
-                } else {
-                    from.at(r + r0, c + c0)
-                };
+        for columns in blocks(self.cols + 1, (CHECKED_BLOCK / (self.rows + 1)).max(1)) {
+            for c in columns {
+                for r in 0..=self.rows {
+                    let i = fine.idx(r, c);
+                    self.cg.x[i] = if fine.fixed[i] {
+                        0.0
+                    } else {
+                        from.at(r + r0, c + c0)
+                    };
+                }
             }
+            ask(cancelled)?;
         }
+        Ok(())
     }
 
     /// The last solve's solution, node by node over the leg's mesh.
