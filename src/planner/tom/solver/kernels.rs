@@ -168,12 +168,6 @@ pub(super) fn direction(beta: f64, z: &[f64], p: &mut [f64]) {
     }
 }
 
-/// `out = v` rounded to single precision (CG's residual into the
-/// multigrid hierarchy), shared between threads on big grids.
-pub(super) fn narrow(v: &[f64], out: &mut [f32]) {
-    convert(v, out, |x| x as f32);
-}
-
 /// `out = v` widened to double precision (the hierarchy's solution into
 /// CG's preconditioned residual), shared between threads on big grids.
 pub(super) fn widen(v: &[f32], out: &mut [f64]) {

@@ -135,11 +135,15 @@ pub(super) struct Level {
     /// interpolation.
     pub(super) pw: [Vec<Real>; 4],
     /// Solution, right-hand side and residual of this level's correction (on
-    /// the finest level the solution and right-hand side are CG's
-    /// preconditioned residual and residual, narrowed into them and widened
-    /// back around each cycle).
+    /// the finest level the solution is CG's preconditioned residual, widened
+    /// into it after each cycle, and the right-hand side is `b_wide`).
     pub(super) x: Vec<Real>,
     pub(super) b: Vec<Real>,
+    /// The finest level's right-hand side: CG's residual itself (double
+    /// precision, read rounded to single), lent for each cycle
+    /// (`Problem::precondition`), so that level stores no `b` (4 bytes a node
+    /// less) and no pass copies it. Empty on coarse levels.
+    pub(super) b_wide: Vec<f64>,
     pub(super) r: Vec<Real>,
 }
 
@@ -163,9 +167,8 @@ impl Level {
         for entry in &mut soa[KEPT..] {
             *entry = zeros(stored)?;
         }
-        // Every level has its own solution and right-hand side (the finest
-        // level's are CG's residual and preconditioned residual, narrowed
-        // and widened around each cycle).
+        // Every level has its own solution; the coarse levels their own
+        // right-hand side (the finest level's is CG's residual, lent).
         let own_vectors = len;
         Ok(Level {
             er,
@@ -182,7 +185,8 @@ impl Level {
             elem: Vec::new(),
             pw: std::array::from_fn(|_| Vec::new()),
             x: zeros(own_vectors)?,
-            b: zeros(own_vectors)?,
+            b: zeros(if elementwise { 0 } else { own_vectors })?,
+            b_wide: Vec::new(),
             r: zeros(len)?,
         })
     }
@@ -613,7 +617,7 @@ impl Level {
             {
                 let w = Window::new(&self.x, s, n, self.stride);
                 let e = Elements::new(&self.kel, s, n, self.stride);
-                let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
+                let (b, inv) = (&self.b_wide[s..s + n], &self.inv_diag[s..s + n]);
                 let (side, coupling) = (&mut side[..n], &mut coupling[..n]);
                 for k in 0..n {
                     let (t, up, down, _) = e.couplings(&w, k);
@@ -623,7 +627,7 @@ impl Level {
                     } else {
                         (up * w.c0[k], down)
                     };
-                    side[k] = (b[k] - (t + old)) * inv[k];
+                    side[k] = (b[k] as Real - (t + old)) * inv[k];
                     coupling[k] = new * inv[k];
                 }
             }
@@ -715,12 +719,12 @@ impl Level {
                     &x[s - st + 1..s - st + 1 + n],
                 );
                 let e = Elements::new(&self.kel, s, n, st);
-                let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
+                let (b, inv) = (&self.b_wide[s..s + n], &self.inv_diag[s..s + n]);
                 let (side, coupling) = (&mut side[..n], &mut coupling[..n]);
                 for k in 0..n {
                     let (nw, sw, ne) = (e.nw[k] as Real, e.sw[k] as Real, e.ne[k] as Real);
                     let left = g * (nw * l0[k] + sw * l2[k]) + h * (nw + sw) * l1[k];
-                    side[k] = (b[k] - left) * inv[k];
+                    side[k] = (b[k] as Real - left) * inv[k];
                     coupling[k] = h * (nw + ne) * inv[k];
                 }
             }

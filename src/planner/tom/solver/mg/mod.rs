@@ -42,7 +42,7 @@ mod transfer;
 use super::super::aside::FreedAside;
 use super::cg::{CgError, CgInfo, Problem, Vectors, conjugate_gradient};
 use super::kernels::simd;
-use super::kernels::{CHECKED_BLOCK, blocks, narrow, widen};
+use super::kernels::{CHECKED_BLOCK, blocks, widen};
 use super::{SolverError, ask};
 use crate::planner::tom::fe::KE;
 use galerkin::{CHILD_P, add_galerkin, add_galerkin_child, galerkin_operator};
@@ -594,7 +594,15 @@ impl Multigrid {
         let mut y: Vec<f64> = self
             .coarse_nodes
             .iter()
-            .map(|&i| f64::from(lv.b[i]))
+            .map(|&i| {
+                // The finest level's right-hand side is CG's residual, read
+                // narrowed (it is the coarsest on tiny grids).
+                f64::from(if lv.b.is_empty() {
+                    lv.b_wide[i] as Real
+                } else {
+                    lv.b[i]
+                })
+            })
             .collect();
         for i in 0..n {
             let mut s = y[i];
@@ -829,11 +837,12 @@ impl Problem for Multigrid {
         z: &mut Vec<f64>,
         cancelled: &mut dyn FnMut() -> bool,
     ) -> bool {
-        // The cycle runs in the hierarchy's precision: r narrowed into the
-        // finest level's right-hand side, its solution widened into z.
-        let fine = &mut self.levels[0];
-        narrow(r, &mut fine.b);
+        // The cycle runs in the hierarchy's precision: r is the finest
+        // level's right-hand side, read narrowed (lent, not copied), and its
+        // solution is widened into z.
+        std::mem::swap(r, &mut self.levels[0].b_wide);
         let out = self.cycle(0, true, cancelled);
+        std::mem::swap(r, &mut self.levels[0].b_wide);
         widen(&self.levels[0].x, z);
         out.is_ok()
     }

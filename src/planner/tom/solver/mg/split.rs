@@ -209,21 +209,21 @@ impl Level {
     ) {
         let (h, g) = (ke(0, 1), ke(0, 2));
         let n = side.len();
-        let (b, inv) = (&self.b[s..s + n], &self.inv_diag[s..s + n]);
+        let (b, inv) = (&self.b_wide[s..s + n], &self.inv_diag[s..s + n]);
         let e = Elements::new(&self.kel, s, n, self.stride);
         match sweep {
             Sweep::FromZero => {
                 for k in 0..n {
                     let (nw, sw, ne) = (e.nw[k] as Real, e.sw[k] as Real, e.ne[k] as Real);
                     let left = g * (nw * w.l0[k] + sw * w.l2[k]) + h * (nw + sw) * w.l1[k];
-                    side[k] = (b[k] - left) * inv[k];
+                    side[k] = (b[k] as Real - left) * inv[k];
                     coupling[k] = h * (nw + ne) * inv[k];
                 }
             }
             Sweep::Backward => {
                 for k in 0..n {
                     let (t, up, down, _) = e.couplings(w, k);
-                    side[k] = (b[k] - (t + up * w.c0[k])) * inv[k];
+                    side[k] = (b[k] as Real - (t + up * w.c0[k])) * inv[k];
                     coupling[k] = down * inv[k];
                 }
             }
