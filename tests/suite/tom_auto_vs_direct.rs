@@ -111,10 +111,10 @@ fn run_with_peak(cmd: &mut std::process::Command) -> (std::process::Output, Opti
 /// measured 39.6 s and 4.49 GB (270 bytes a cell) before this test, 13.3 s
 /// and 4.02 GB (242 bytes a cell) after the fifth session of that work, 3.43
 /// GB (206 bytes a cell) since the sixth, 2.72 GB (167 bytes a cell) with
-/// the single-precision hierarchy, 1.81 GB (108 bytes a cell) after the
-/// eighth round (no stored load, temperatures, masks or scaled couplings;
-/// half stencils; the path read-off in the iteration's idle scratch), so it
-/// holds the line at 115 bytes a cell.
+/// the single-precision hierarchy, 1.74 GB (104 bytes a cell) after the
+/// eighth round (no stored load, temperatures, masks, scaled couplings or
+/// finest right-hand side; half stencils; the path read-off in the
+/// iteration's idle scratch), so it holds the line at 110 bytes a cell.
 #[test]
 #[ignore = "release, 16.6 M cells: about a minute and 4.5 GB"]
 fn case_2_at_4080_memory_and_time() {
@@ -156,6 +156,6 @@ fn case_2_at_4080_memory_and_time() {
     );
     assert!(t >= a - 1e-6 && t <= a * 1.01, "TOM {t} against A* {a}");
     if let Some(b) = per_cell {
-        assert!(b <= 115.0, "{b:.0} bytes a cell");
+        assert!(b <= 110.0, "{b:.0} bytes a cell");
     }
 }
