@@ -38,12 +38,14 @@ pub fn extract(
             Ok(())
         }
     };
-    let mut material: Vec<bool> = map
-        .cells()
-        .iter()
-        .zip(density)
-        .map(|(c, &x)| c.passable() && x >= 0.5)
-        .collect();
+    // In blocks of a million cells with a cancel asked between them (16
+    // million cells take ~40 ms).
+    let cells = map.cells();
+    let mut material: Vec<bool> = Vec::with_capacity(cells.len());
+    for (c, x) in cells.chunks(1 << 20).zip(density.chunks(1 << 20)) {
+        material.extend(c.iter().zip(x).map(|(c, &x)| c.passable() && x >= 0.5));
+        stop()?;
+    }
     let material_cells = material.iter().filter(|&&m| m).count();
     let (s, g) = (map.index(start), map.index(goal));
     material[s] = true;

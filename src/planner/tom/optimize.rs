@@ -354,9 +354,12 @@ fn read_off(
     if ne < FRESH_SEARCH_CELLS {
         return super::extract::extract(map, &d.x, start, goal, cancelled);
     }
-    solver.release_scratch();
-    d.dc = Vec::new();
-    d.dcf = Vec::new();
+    // Freed on a thread of their own: unmapping 0.67 GB at 4080x4080 takes
+    // ~60 ms, which would come before the read-off's first cancel check.
+    let mut idle = solver.take_scratch();
+    idle.push(std::mem::take(&mut d.dc));
+    idle.push(std::mem::take(&mut d.dcf));
+    drop(FreedAside::new(idle, ne));
     let out = super::extract::extract(map, &d.x, start, goal, cancelled);
     d.dc = vec![0.0; ne];
     d.dcf = vec![0.0; ne];

@@ -25,7 +25,7 @@ pub(super) trait Problem {
 }
 
 /// CG's vectors, allocated once per system (multigrid's scratch ones may be
-/// given back between solves and remade, `Multigrid::release_scratch`).
+/// given back between solves and remade, `Multigrid::take_scratch`).
 #[derive(Default)]
 pub(super) struct Vectors {
     /// The solution: the initial guess on entry.

@@ -212,12 +212,14 @@ impl FeSolver {
         Ok(iterations)
     }
 
-    /// Gives back the vectors a solve only uses inside itself (multigrid's
-    /// CG residual, direction and product: 24 bytes a node), to be made anew
-    /// by the next solve. The direct solver keeps its own.
-    pub(super) fn release_scratch(&mut self) {
-        if let FeSolver::Multigrid { mg } = self {
-            mg.release_scratch();
+    /// Hands over, for the caller to free, the vectors a solve only uses
+    /// inside itself (multigrid's CG residual, direction and product: 24
+    /// bytes a node), to be made anew by the next solve. The direct solver
+    /// keeps its own.
+    pub(super) fn take_scratch(&mut self) -> Vec<Vec<f64>> {
+        match self {
+            FeSolver::Multigrid { mg } => mg.take_scratch().into(),
+            FeSolver::Direct { .. } => Vec::new(),
         }
     }
 

@@ -710,7 +710,7 @@ impl Multigrid {
     ) -> Result<CgInfo, CgError> {
         let (r0, c0) = self.crop.as_ref().map_or((0, 0), |crop| (crop.r0, crop.c0));
         let rows = self.rows;
-        // Scratch given back between solves (`release_scratch`) is made anew,
+        // Scratch given back between solves (`take_scratch`) is made anew,
         // zero (ghosts included), its pages touched where a cancel is heard
         // (the one error `zeroed` has).
         let n = self.cg.x.len();
@@ -751,11 +751,16 @@ impl Multigrid {
         out
     }
 
-    /// Gives back CG's residual, direction and product (only used inside a
-    /// solve; the solution stays): the next solve makes them anew.
-    pub fn release_scratch(&mut self) {
+    /// Hands over CG's residual, direction and product (only used inside a
+    /// solve; the solution stays), for the caller to free: the next solve
+    /// makes them anew.
+    pub fn take_scratch(&mut self) -> [Vec<f64>; 3] {
         let v = &mut self.cg;
-        (v.r, v.p, v.q) = (Vec::new(), Vec::new(), Vec::new());
+        [
+            std::mem::take(&mut v.r),
+            std::mem::take(&mut v.p),
+            std::mem::take(&mut v.q),
+        ]
     }
 
     /// Takes `from` (another hierarchy's solution on the same leg) as this
