@@ -12,7 +12,17 @@ use tomstar::map::{Cell, Map, Pos, Problem};
 use tomstar::planner::check::check_path;
 use tomstar::planner::grid::{Connectivity, Corners};
 use tomstar::planner::hybrid::HybridParams;
-use tomstar::planner::{NoObserver, Outcome, PlannerSpec, plan};
+use tomstar::planner::{NoObserver, Outcome, PlanResult, PlannerSpec, plan};
+
+/// The hybrid with its default settings on `p` (it must not fail).
+fn hybrid_plan(p: &Problem) -> PlanResult {
+    plan(
+        p,
+        &PlannerSpec::Hybrid(HybridParams::default()),
+        &mut NoObserver,
+    )
+    .unwrap()
+}
 
 /// The independent optimum through the stops: the best visiting order of at
 /// most two stops, each leg by the plain Dijkstra.
@@ -147,12 +157,7 @@ proptest! {
 fn on_an_office_floor_the_first_corridor_connects() {
     let m = Map::office(720, 720, 60, 1);
     let p = m.problem().unwrap();
-    let r = plan(
-        &p,
-        &PlannerSpec::Hybrid(HybridParams::default()),
-        &mut NoObserver,
-    )
-    .unwrap();
+    let r = hybrid_plan(&p);
     let h = r.hybrid.as_ref().unwrap();
     assert_eq!(h.coarsening, 12);
     assert_eq!(h.coarse_copy, tomstar::planner::hybrid::CoarseCopy::Pieces);
@@ -199,12 +204,7 @@ fn the_study_cases_through_the_hybrid() {
     // expands fewer cells than on the whole map.
     let m = case("ryu2_multipath.map");
     let p = m.problem().unwrap();
-    let r = plan(
-        &p,
-        &PlannerSpec::Hybrid(HybridParams::default()),
-        &mut NoObserver,
-    )
-    .unwrap();
+    let r = hybrid_plan(&p);
     let report = r.hybrid.as_ref().unwrap();
     let free = m.cells().iter().filter(|c| c.passable()).count();
     assert!(!report.fallback);
@@ -236,12 +236,7 @@ fn the_depot_far_apart_gets_a_corridor_at_the_first_try() {
     .unwrap();
     let m = tomstar::bench::realmap::place_far_apart(&m).unwrap();
     let p = m.problem().unwrap();
-    let r = plan(
-        &p,
-        &PlannerSpec::Hybrid(HybridParams::default()),
-        &mut NoObserver,
-    )
-    .unwrap();
+    let r = hybrid_plan(&p);
     let report = r.hybrid.as_ref().unwrap();
     assert!(!report.fallback);
     assert_eq!(report.widenings, 0);
@@ -266,12 +261,7 @@ fn far_apart_on_an_office_the_shortest_chain_keeps_the_optimal_doors() {
     let m = Map::office(1440, 1440, 120, 2);
     let m = tomstar::bench::realmap::place_far_apart(&m).unwrap();
     let p = m.problem().unwrap();
-    let r = plan(
-        &p,
-        &PlannerSpec::Hybrid(HybridParams::default()),
-        &mut NoObserver,
-    )
-    .unwrap();
+    let r = hybrid_plan(&p);
     let report = r.hybrid.as_ref().unwrap();
     assert!(!report.fallback && report.widenings == 0, "{report:?}");
     let best = plain_dijkstra(&m, p.start, p.goal, true, true).unwrap();
@@ -316,12 +306,7 @@ fn office_row(size: usize, room: usize, seed: u64) -> [String; 5] {
         &mut NoObserver,
     )
     .unwrap();
-    let h = plan(
-        &p,
-        &PlannerSpec::Hybrid(HybridParams::default()),
-        &mut NoObserver,
-    )
-    .unwrap();
+    let h = hybrid_plan(&p);
     let report = h.hybrid.as_ref().unwrap();
     let (al, hl) = (a.length.unwrap(), h.length.unwrap());
     let gap = 100.0 * (hl - al) / al;

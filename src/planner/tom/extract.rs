@@ -2,6 +2,7 @@
 //! the cheapest) 8-connected path that stays inside the material (density >=
 //! 0.5), or a report that there is none.
 
+use super::solver::kernels::CHECKED_BLOCK;
 use crate::map::{Map, Pos};
 use crate::planner::astar::with_state_for;
 use crate::planner::grid::{Connectivity, Corners, Grid};
@@ -38,11 +39,14 @@ pub fn extract(
             Ok(())
         }
     };
-    // In blocks of a million cells with a cancel asked between them (16
-    // million cells take ~40 ms).
+    // In blocks with a cancel asked between them (16 million cells take
+    // ~40 ms).
     let cells = map.cells();
     let mut material: Vec<bool> = Vec::with_capacity(cells.len());
-    for (c, x) in cells.chunks(1 << 20).zip(density.chunks(1 << 20)) {
+    for (c, x) in cells
+        .chunks(CHECKED_BLOCK)
+        .zip(density.chunks(CHECKED_BLOCK))
+    {
         material.extend(c.iter().zip(x).map(|(c, &x)| c.passable() && x >= 0.5));
         stop()?;
     }

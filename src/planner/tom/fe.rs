@@ -84,6 +84,35 @@ impl LinearSolver {
 /// one element thick make multigrid interpolate by the operator.
 pub const MULTIRES_CELLS: usize = 10_000;
 
+/// A leg's heat load without its masks: the load every node carries (auto:
+/// per unit area of the study's maps), the goal element's nodes' extra
+/// load, and the goal element. See [`Load`].
+#[derive(Clone, Copy)]
+pub(super) struct LoadRule {
+    pub distributed: f64,
+    pub sink: f64,
+    pub goal: Pos,
+}
+
+impl LoadRule {
+    /// The load on a `rows x cols` mesh with these held nodes and obstacles.
+    pub fn over<'a>(
+        self,
+        rows: usize,
+        cols: usize,
+        held: &'a [bool],
+        obstacle: &'a [bool],
+    ) -> Load<'a> {
+        Load {
+            rows,
+            cols,
+            rule: self,
+            held,
+            obstacle,
+        }
+    }
+}
+
 /// A leg's heat load at each node, read from the rule that makes it rather
 /// than stored (8 bytes a node less; multigrid reads it once a solve, the
 /// direct solver once, into its own right-hand side):
@@ -95,12 +124,7 @@ pub(super) struct Load<'a> {
     /// Element rows and columns of the mesh.
     pub rows: usize,
     pub cols: usize,
-    /// The load every node carries (auto: per unit area of the study's maps).
-    pub distributed: f64,
-    /// The goal element's nodes' extra load.
-    pub sink: f64,
-    /// The goal element.
-    pub goal: Pos,
+    pub rule: LoadRule,
     /// Nodes held at 0 (column-major) and obstacle elements (row-major).
     pub held: &'a [bool],
     pub obstacle: &'a [bool],
@@ -113,14 +137,18 @@ impl Load<'_> {
         if self.held[node(self.rows, r, c)] {
             return 0.0;
         }
-        let (gr, gc) = self.goal;
+        let LoadRule {
+            distributed,
+            sink,
+            goal: (gr, gc),
+        } = self.rule;
         if (r == gr || r == gr + 1) && (c == gc || c == gc + 1) {
-            return self.distributed + self.sink;
+            return distributed + sink;
         }
         if r < self.rows && c < self.cols && self.obstacle[r * self.cols + c] {
             return 0.0;
         }
-        self.distributed
+        distributed
     }
 }
 
@@ -222,15 +250,12 @@ mod tests {
                 *l = 0.0;
             }
         }
-        let load = Load {
-            rows,
-            cols,
+        let rule = LoadRule {
             distributed,
             sink,
             goal,
-            held: &held,
-            obstacle: &obstacle,
         };
+        let load = rule.over(rows, cols, &held, &obstacle);
         let mut seen = [0usize; 3];
         for c in 0..=cols {
             for r in 0..=rows {

@@ -4,7 +4,7 @@
 //! linear solve, sensitivities and filter, the optimality-criteria update.
 
 use super::aside::FreedAside;
-use super::fe::{KE, LinearSolver, Load, MULTIRES_CELLS, element_nodes, insulated};
+use super::fe::{KE, LinearSolver, LoadRule, MULTIRES_CELLS, element_nodes, insulated};
 use super::oc::{Limits, OcError, OcWork};
 use super::presolve::{self, CoarseLegPlan, UNFAITHFUL_MASS_FACTOR, shortest_path};
 use super::solver::kernels::{CHECKED_BLOCK, blocks};
@@ -279,42 +279,14 @@ struct Leg {
     active: Vec<bool>,
     /// Nodes held at 0 (the start element's; in auto those no conducting element touches).
     held: Vec<bool>,
-    /// The heat load's distributed part and the goal's sink (see [`Load`]).
+    /// The heat load's distributed part and the goal's sink (see
+    /// [`super::fe::Load`]).
     load: LoadRule,
     /// Terrain: each element's conductivity is divided by its cell's cost
     /// (heat prefers cheap ground); `None` on uniform ground.
     inv_cost: Option<Vec<f64>>,
     solver: FeSolver,
     filter: Filter,
-}
-
-/// A leg's heat load without its masks: see [`Load`].
-#[derive(Clone, Copy)]
-struct LoadRule {
-    distributed: f64,
-    sink: f64,
-    goal: Pos,
-}
-
-impl LoadRule {
-    /// The load on a `rows x cols` mesh with these held nodes and obstacles.
-    fn over<'a>(
-        self,
-        rows: usize,
-        cols: usize,
-        held: &'a [bool],
-        obstacle: &'a [bool],
-    ) -> Load<'a> {
-        Load {
-            rows,
-            cols,
-            distributed: self.distributed,
-            sink: self.sink,
-            goal: self.goal,
-            held,
-            obstacle,
-        }
-    }
 }
 
 /// The fields one iteration reads and writes, allocated once per leg (on
@@ -415,7 +387,11 @@ impl Leg {
         } else {
             LOAD
         };
-        let sink = (ne as f64).sqrt() / 10.0;
+        let load = LoadRule {
+            distributed,
+            sink: (ne as f64).sqrt() / 10.0,
+            goal,
+        };
         ask(cancelled)?;
         let conducting = active.iter().filter(|&&a| a).count();
         ask(cancelled)?;
@@ -428,15 +404,7 @@ impl Leg {
                 cols,
                 &held,
                 &active,
-                &Load {
-                    rows,
-                    cols,
-                    distributed,
-                    sink,
-                    goal,
-                    held: &held,
-                    obstacle: &obstacle,
-                },
+                &load.over(rows, cols, &held, &obstacle),
                 chosen == LinearSolver::Recycled,
                 cancelled,
             )?,
@@ -469,11 +437,7 @@ impl Leg {
             obstacle,
             active,
             held,
-            load: LoadRule {
-                distributed,
-                sink,
-                goal,
-            },
+            load,
             solver,
         })
     }

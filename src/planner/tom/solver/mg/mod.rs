@@ -708,7 +708,7 @@ impl Multigrid {
         max_iter: usize,
         cancelled: &mut dyn FnMut() -> bool,
     ) -> Result<CgInfo, CgError> {
-        let (r0, c0) = self.crop.as_ref().map_or((0, 0), |crop| (crop.r0, crop.c0));
+        let (r0, c0) = self.origin();
         let rows = self.rows;
         // Scratch given back between solves (`take_scratch`) is made anew,
         // zero (ghosts included), its pages touched where a cancel is heard
@@ -771,7 +771,7 @@ impl Multigrid {
         from: Solution<'_>,
         cancelled: &mut dyn FnMut() -> bool,
     ) -> Result<(), SolverError> {
-        let (r0, c0) = self.crop.as_ref().map_or((0, 0), |crop| (crop.r0, crop.c0));
+        let (r0, c0) = self.origin();
         let fine = &self.levels[0];
         for columns in blocks(self.cols + 1, (CHECKED_BLOCK / (self.rows + 1)).max(1)) {
             for c in columns {
@@ -789,10 +789,16 @@ impl Multigrid {
         Ok(())
     }
 
+    /// The first node row and column of the hierarchy's mesh in the leg's
+    /// ((0, 0) unless it is cropped).
+    fn origin(&self) -> (usize, usize) {
+        self.crop.as_ref().map_or((0, 0), |crop| (crop.r0, crop.c0))
+    }
+
     /// The last solve's solution, node by node over the leg's mesh.
     pub fn solution(&self) -> Solution<'_> {
         let fine = &self.levels[0];
-        let (r0, c0) = self.crop.as_ref().map_or((0, 0), |crop| (crop.r0, crop.c0));
+        let (r0, c0) = self.origin();
         Solution {
             x: &self.cg.x,
             stride: fine.stride,
