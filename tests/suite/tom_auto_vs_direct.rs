@@ -114,9 +114,11 @@ fn run_with_peak(cmd: &mut std::process::Command) -> (std::process::Output, Opti
 /// the single-precision hierarchy, 1.74 GB (104 bytes a cell) after the
 /// eighth round (no stored load, temperatures, masks, scaled couplings or
 /// finest right-hand side; half stencils; the path read-off in the
-/// iteration's idle scratch), so it holds the line at 110 bytes a cell.
+/// iteration's idle scratch) and 1.47 GB (88 bytes a cell) after the ninth
+/// (CG keeps no product vector, the raw sensitivities are a band of rows),
+/// so it holds the target: 90 bytes a cell and 15 s.
 #[test]
-#[ignore = "release, 16.6 M cells: about a minute and 4.5 GB"]
+#[ignore = "release, 16.6 M cells: about 20 s and 1.5 GB"]
 fn case_2_at_4080_memory_and_time() {
     let bin = env!("CARGO_BIN_EXE_tomstar");
     let tmp = tempfile::tempdir().unwrap();
@@ -156,6 +158,7 @@ fn case_2_at_4080_memory_and_time() {
     );
     assert!(t >= a - 1e-6 && t <= a * 1.01, "TOM {t} against A* {a}");
     if let Some(b) = per_cell {
-        assert!(b <= 110.0, "{b:.0} bytes a cell");
+        assert!(b <= 90.0, "{b:.1} bytes a cell");
     }
+    assert!(seconds <= 15.0, "{seconds:.1} s");
 }

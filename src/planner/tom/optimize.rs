@@ -47,6 +47,8 @@ pub struct Optimized {
 /// The sensitivity filter as a stencil: offsets with weight `max(0, rmin - dist)`.
 struct Filter {
     stencil: Vec<(isize, isize, f64)>,
+    /// The farthest row (or column) offset in the stencil.
+    reach: usize,
 }
 
 impl Filter {
@@ -61,28 +63,31 @@ impl Filter {
                 }
             }
         }
-        Filter { stencil }
-    }
-
-    /// `out_e = sum_f H_ef x_f dc_f / (Hs_e max(1e-3, x_e))`, `Hs_e` the sum
-    /// of the weights inside the map (summed here, in the same pass: no
-    /// per-element arrays beyond the output).
-    /// `cancelled` is asked between blocks of rows.
-    fn apply(
-        &self,
-        rows: usize,
-        cols: usize,
-        x: &[f64],
-        dc: &[f64],
-        out: &mut [f64],
-        cancelled: &mut dyn FnMut() -> bool,
-    ) -> Result<(), PlanError> {
-        let reach = self
-            .stencil
+        let reach = stencil
             .iter()
             .map(|&(dr, dc, _)| dr.unsigned_abs().max(dc.unsigned_abs()))
             .max()
             .unwrap_or(0);
+        Filter { stencil, reach }
+    }
+
+    /// Rows `first..` of `out_e = sum_f H_ef x_f dc_f / (Hs_e max(1e-3,
+    /// x_e))` (as many as `out` holds), `Hs_e` the sum of the weights inside
+    /// the map (summed here, in the same pass: no per-element arrays beyond
+    /// the output). `dc` holds the sensitivities of the rows from `dc_first`
+    /// on: those rows and [`Filter::reach`] rows either side of them, as far
+    /// as the map goes.
+    #[allow(clippy::too_many_arguments)]
+    fn apply_rows(
+        &self,
+        (rows, cols): (usize, usize),
+        x: &[f64],
+        (dc, dc_first): (&[f64], usize),
+        first: usize,
+        out: &mut [f64],
+        shared: bool,
+    ) {
+        let reach = self.reach;
         // Away from the border every offset is inside the map: the same sums
         // in the same order without the bounds tests (the weight sum there is
         // the same for every element, summed once in the stencil's order).
@@ -92,6 +97,7 @@ impl Filter {
             .iter()
             .map(|&(dr, dc, w)| (dr * cols as isize + dc, w))
             .collect();
+        let shift = dc_first * cols;
         let row = |r: usize, out: &mut [f64]| {
             for (c, o) in out.iter_mut().enumerate() {
                 let e = r * cols + c;
@@ -100,52 +106,44 @@ impl Filter {
                     let mut s = 0.0;
                     for &(o, w) in &offsets {
                         let f = (e as isize + o) as usize;
-                        s += w * (x[f] * dc[f]);
+                        s += w * (x[f] * dc[f - shift]);
                     }
                     (s, hs_inner)
                 } else {
-                    self.border_sums(rows, cols, r as isize, c as isize, x, dc)
+                    self.border_sums((rows, cols), r as isize, c as isize, x, (dc, shift))
                 };
                 *o = s / hs / x[e].max(1e-3);
             }
         };
         // Rows are independent: the same values on any number of threads.
-        for block in blocks(rows, row_block(cols)) {
-            let first = block.start;
-            let out = &mut out[block.start * cols..block.end * cols];
-            if rows * cols >= SHARED_CELLS {
-                out.par_chunks_mut(cols)
-                    .enumerate()
-                    .for_each(|(r, out)| row(first + r, out));
-            } else {
-                for (r, out) in out.chunks_mut(cols).enumerate() {
-                    row(first + r, out);
-                }
-            }
-            if cancelled() {
-                return Err(PlanError::Cancelled);
+        if shared {
+            out.par_chunks_mut(cols)
+                .enumerate()
+                .for_each(|(r, out)| row(first + r, out));
+        } else {
+            for (r, out) in out.chunks_mut(cols).enumerate() {
+                row(first + r, out);
             }
         }
-        Ok(())
     }
 
     /// The filter's sums at an element near the border: only the offsets
-    /// inside the map count, in its weight sum too.
+    /// inside the map count, in its weight sum too (`dc` from element
+    /// `shift` on).
     fn border_sums(
         &self,
-        rows: usize,
-        cols: usize,
+        (rows, cols): (usize, usize),
         r: isize,
         c: isize,
         x: &[f64],
-        dc: &[f64],
+        (dc, shift): (&[f64], usize),
     ) -> (f64, f64) {
         let (mut s, mut hs) = (0.0, 0.0);
         for &(dr, dc_, w) in &self.stencil {
             let (nr, nc) = (r + dr, c + dc_);
             if nr >= 0 && nc >= 0 && nr < rows as isize && nc < cols as isize {
                 let f = nr as usize * cols + nc as usize;
-                s += w * (x[f] * dc[f]);
+                s += w * (x[f] * dc[f - shift]);
                 hs += w;
             }
         }
@@ -290,18 +288,42 @@ struct Leg {
 }
 
 /// The fields one iteration reads and writes, allocated once per leg (on
-/// big maps the sensitivity arrays are remade after each path read-off, see
-/// [`read_off`]).
+/// big maps the filtered sensitivities are remade after each path
+/// read-off, see [`read_off`]).
 struct Design {
     /// Densities (row-major), updated in place by the OC.
     x: Vec<f64>,
-    /// Sensitivities, raw and filtered. Until the sensitivities are written,
-    /// `dc` holds each element's conductivity (the solver reads it, and each
-    /// element's own sensitivity replaces it) and `dcf` each density to the
-    /// power `p - 1`: two arrays less (16 bytes a cell).
-    dc: Vec<f64>,
+    /// The filtered sensitivities. Until they are written it holds each
+    /// density to the power `p - 1`, from which the conductivities are made
+    /// where they are read ([`Conductivities`]): no array for them.
     dcf: Vec<f64>,
+    /// The raw sensitivities of a band of rows: those the filter is writing
+    /// and [`Filter::reach`] rows either side (a few megabytes on any map,
+    /// where a whole array took 8 bytes a cell).
+    band: Vec<f64>,
     oc: OcWork,
+}
+
+/// Each element's conductivity `k_e = Emin + 0.001 + 0.999 x_e^p (E0 -
+/// Emin)`, divided by its cell's cost on terrain, made from the density
+/// and its `x^(p-1)` (which the sensitivities need as well) where a solver
+/// or the objective reads it.
+#[derive(Clone, Copy)]
+struct Conductivities<'a> {
+    x: &'a [f64],
+    xq: &'a [f64],
+    inv_cost: Option<&'a [f64]>,
+}
+
+impl Conductivities<'_> {
+    #[inline(always)]
+    fn at(&self, e: usize) -> f64 {
+        let k = EMIN + 0.001 + 0.999 * (self.xq[e] * self.x[e]) * (E0 - EMIN);
+        match self.inv_cost {
+            Some(w) => k * w[e],
+            None => k,
+        }
+    }
 }
 
 /// Reads the path off the design's field ([`super::extract::extract`]). On
@@ -329,11 +351,9 @@ fn read_off(
     // Freed on a thread of their own: unmapping 0.67 GB at 4080x4080 takes
     // ~60 ms, which would come before the read-off's first cancel check.
     let mut idle = solver.take_scratch();
-    idle.push(std::mem::take(&mut d.dc));
     idle.push(std::mem::take(&mut d.dcf));
     drop(FreedAside::new(idle, ne));
     let out = super::extract::extract(map, &d.x, start, goal, cancelled);
-    d.dc = vec![0.0; ne];
     d.dcf = vec![0.0; ne];
     out
 }
@@ -456,31 +476,10 @@ impl Leg {
         }
         Ok(Design {
             x,
-            dc: vec![0.0; ne],
             dcf: vec![0.0; ne],
+            band: Vec::new(),
             oc: OcWork::default(),
         })
-    }
-
-    /// Hands the rest of the leg to the direct solver (counted in `mg_fallbacks`).
-    fn fall_back_to_direct(
-        &mut self,
-        timing: &mut Timing,
-        cancelled: &mut dyn FnMut() -> bool,
-    ) -> Result<(), PlanError> {
-        timing.mg_fallbacks += 1;
-        self.solver = FeSolver::direct(
-            self.rows,
-            self.cols,
-            &self.held,
-            &self.active,
-            &self
-                .load
-                .over(self.rows, self.cols, &self.held, &self.obstacle),
-            false,
-            cancelled,
-        )?;
-        Ok(())
     }
 
     /// One iteration at penalty `penal` and mass bound `mn`: solve, sensitivities,
@@ -497,49 +496,49 @@ impl Leg {
         let t = Instant::now();
         let (rows, cols) = (self.rows, self.cols);
         let shared = rows * cols >= SHARED_CELLS;
-        // x^p as x^(p-1) x: one `powf` per element for the conductivity and
-        // the sensitivity (which needs x^(p-1)), not two.
-        let conductivity = |(ke, xq): (&mut f64, &mut f64), xe: &f64| {
-            *xq = pow(*xe, penal - 1.0);
-            *ke = EMIN + 0.001 + 0.999 * (*xq * xe) * (E0 - EMIN);
-        };
+        // x^(p-1), from which the conductivities (x^p as x^(p-1) x) and the
+        // sensitivities are made: one `powf` per element for both.
         for b in blocks(rows * cols, CHECKED_BLOCK) {
-            let (k, xq, x) = (&mut d.dc[b.clone()], &mut d.dcf[b.clone()], &d.x[b]);
+            let (xq, x) = (&mut d.dcf[b.clone()], &d.x[b]);
             if shared {
-                k.par_iter_mut()
-                    .zip(xq.par_iter_mut())
+                xq.par_iter_mut()
                     .zip(x.par_iter())
-                    .for_each(|(kq, xe)| conductivity(kq, xe));
+                    .for_each(|(xq, &xe)| *xq = pow(xe, penal - 1.0));
             } else {
-                for (kq, xe) in k.iter_mut().zip(xq.iter_mut()).zip(x) {
-                    conductivity(kq, xe);
+                for (xq, &xe) in xq.iter_mut().zip(x) {
+                    *xq = pow(xe, penal - 1.0);
                 }
             }
             if observer.cancelled() {
                 return Err(PlanError::Cancelled);
             }
         }
-        if let Some(w) = &self.inv_cost {
-            for (ke, &we) in d.dc.iter_mut().zip(w) {
-                *ke *= we;
-            }
-        }
         timing.assembly_ms += t.elapsed().as_secs_f64() * 1e3;
-        if observer.cancelled() {
-            return Err(PlanError::Cancelled);
-        }
+        let inv_cost = self.inv_cost.as_deref();
+        let k = Conductivities {
+            x: &d.x,
+            xq: &d.dcf,
+            inv_cost,
+        };
+        let k = &|e| k.at(e);
         let load = self.load.over(rows, cols, &self.held, &self.obstacle);
-        let cg_iterations = match self
-            .solver
-            .solve(&d.dc, &self.active, &load, observer, timing)
-        {
+        let cg_iterations = match self.solver.solve(k, &self.active, &load, observer, timing) {
             Err(PlanError::Numerical(_)) if matches!(self.solver, FeSolver::Multigrid { .. }) => {
                 // Geometric coarsening can fail on intricate insulated layouts:
-                // the rest of this leg goes to the direct solver.
-                self.fall_back_to_direct(timing, &mut || observer.cancelled())?;
-                let load = self.load.over(rows, cols, &self.held, &self.obstacle);
+                // the rest of this leg goes to the direct solver (counted in
+                // `mg_fallbacks`).
+                timing.mg_fallbacks += 1;
+                self.solver = FeSolver::direct(
+                    rows,
+                    cols,
+                    &self.held,
+                    &self.active,
+                    &load,
+                    false,
+                    &mut || observer.cancelled(),
+                )?;
                 self.solver
-                    .solve(&d.dc, &self.active, &load, observer, timing)?
+                    .solve(k, &self.active, &load, observer, timing)?
             }
             other => other?,
         };
@@ -572,17 +571,20 @@ impl Leg {
             };
         }
 
-        // Objective, sensitivities, filter.
+        // Objective, sensitivities, filter: a band of rows at a time, the
+        // raw sensitivities of each row made once, as the filter first needs
+        // them, and the filtered ones written over its x^(p-1) once no row
+        // still to be made reads it.
         let t = Instant::now();
-        let (active, xq) = (&self.active, &d.dcf);
+        let active = &self.active;
         // The temperatures are read where the solver left them.
         let u = self
             .solver
             .temperatures()
             .ok_or_else(|| PlanError::Numerical("the direct solver lost its system".into()))?;
-        // One row of elements: its sensitivities, its share of the objective
+        // Row `r`'s sensitivities into `dc`, its share of the objective
         // added to `c`.
-        let row = |r: usize, dc: &mut [f64], mut c: f64| {
+        let row = |k: &Conductivities<'_>, r: usize, dc: &mut [f64], mut c: f64| {
             for (col, dce) in dc.iter_mut().enumerate() {
                 let e = r * cols + col;
                 if !active[e] {
@@ -610,49 +612,69 @@ impl Leg {
                 // a full +move step: which solver's rounding it was then decided
                 // the field (direct 0.6, multigrid 1.0 on such a cell).
                 let s = s.max(0.0);
-                // `dc` held the element's conductivity until now.
-                c += *dce * s;
-                *dce = -0.999 * penal * (E0 - EMIN) * xq[e] * s;
+                c += k.at(e) * s;
+                // d(k_e)/d(x_e) carries the same terrain factor as k_e.
+                let dce_raw = -0.999 * penal * (E0 - EMIN) * k.xq[e] * s;
+                *dce = match k.inv_cost {
+                    Some(w) => dce_raw * w[e],
+                    None => dce_raw,
+                };
             }
             c
         };
-        let c = if shared {
-            // The rows' shares added in row order: the same on any number of threads.
-            let mut shares: Vec<f64> = Vec::with_capacity(rows);
-            for b in blocks(rows, row_block(cols)) {
-                let first = b.start;
-                let block: Vec<f64> = d.dc[b.start * cols..b.end * cols]
+        let reach = self.filter.reach;
+        let per_block = row_block(cols);
+        let band_rows = (per_block + 2 * reach).min(rows);
+        d.band.resize(band_rows * cols, 0.0);
+        // The band holds rows `first..made`; the rows' shares of the
+        // objective are added in row order (one running sum over the
+        // elements, as the study's loop, on one thread).
+        let (mut first, mut made) = (0, 0);
+        let mut c = 0.0;
+        let mut shares: Vec<f64> = Vec::new();
+        for b in blocks(rows, per_block) {
+            let (lo, hi) = (b.start.saturating_sub(reach), (b.end + reach).min(rows));
+            d.band
+                .copy_within((lo - first) * cols..(made - first) * cols, 0);
+            first = lo;
+            let k = Conductivities {
+                x: &d.x,
+                xq: &d.dcf,
+                inv_cost,
+            };
+            let new = &mut d.band[(made - lo) * cols..(hi - lo) * cols];
+            if shared {
+                let from = made;
+                let block: Vec<f64> = new
                     .par_chunks_mut(cols)
                     .enumerate()
-                    .map(|(r, dc)| row(first + r, dc, 0.0))
+                    .map(|(r, dc)| row(&k, from + r, dc, 0.0))
                     .collect();
                 shares.extend(block);
-                if observer.cancelled() {
-                    return Err(PlanError::Cancelled);
+            } else {
+                for (r, dc) in new.chunks_mut(cols).enumerate() {
+                    c = row(&k, made + r, dc, c);
                 }
             }
-            shares.iter().sum()
-        } else {
-            // One running sum over the elements, as the study's loop.
-            let mut c = 0.0;
-            for (r, dc) in d.dc.chunks_mut(cols).enumerate() {
-                c = row(r, dc, c);
+            made = hi;
+            self.filter.apply_rows(
+                (rows, cols),
+                &d.x,
+                (&d.band[..(hi - lo) * cols], lo),
+                b.start,
+                &mut d.dcf[b.start * cols..b.end * cols],
+                shared,
+            );
+            if observer.cancelled() {
+                return Err(PlanError::Cancelled);
             }
-            c
-        };
-        if let Some(w) = &self.inv_cost {
-            // d(k_e)/d(x_e) carries the same factor as k_e.
-            for (dce, &we) in d.dc.iter_mut().zip(w) {
-                *dce *= we;
-            }
+        }
+        if shared {
+            c = shares.iter().sum();
         }
         if !c.is_finite() {
             return Err(PlanError::Numerical(format!("the objective became {c}")));
         }
-        self.filter
-            .apply(rows, cols, &d.x, &d.dc, &mut d.dcf, &mut || {
-                observer.cancelled()
-            })?;
         timing.filter_ms += t.elapsed().as_secs_f64() * 1e3;
 
         // Optimality criteria: the study's bisection on the multiplier, replayed.

@@ -4,24 +4,45 @@
 //! its matrix and its preconditioner; the iteration, the stopping rule and
 //! the vectors are here.
 
-use super::kernels::{direction, dot, step};
+use super::kernels::{
+    Wide, curvature_streamed, direction, dot, step, step_streamed, streams, subtract_streamed,
+    widen,
+};
+
+/// Where a preconditioner left `z = M^-1 r`: in CG's vector, or in arrays
+/// of its own (multigrid's finest level, single precision, read widened:
+/// the same values as a double-precision copy, without the copy).
+pub(super) enum Preconditioned<'a> {
+    /// In double precision.
+    Wide(&'a [f64]),
+    /// In single precision.
+    Narrow(&'a [f32]),
+}
 
 /// A symmetric positive definite system and a symmetric preconditioner for it.
-pub(super) trait Problem {
-    /// `y = A x`.
-    fn apply(&mut self, x: &[f64], y: &mut [f64]);
-    /// `z = M^-1 r`. Both are lent whole, so a preconditioner working on
-    /// arrays of its own (multigrid's finest level) may swap them in rather
-    /// than copy them; it hands both back. A preconditioner whose one
+pub(super) trait Problem: Sync {
+    /// `y = A x` from index `start` on: the whole product (`start` 0, `y`
+    /// as long as `x`), or, when [`Problem::stretches`], any stretch of it.
+    fn apply(&self, x: &[f64], start: usize, y: &mut [f64]);
+    /// Whether [`Problem::apply`] makes any stretch of the product. On big
+    /// systems CG then makes `A p` a chunk at a time where it is read, twice
+    /// an iteration, and keeps no vector for it (8 bytes a node: 133 MB on a
+    /// 16-million-node grid), with the same values.
+    fn stretches(&self) -> bool {
+        false
+    }
+    /// `z = M^-1 r`, into `z` or into arrays of the preconditioner's own
+    /// (the answer says where). `r` is lent whole, so a preconditioner working
+    /// on arrays of its own (multigrid's finest level) may swap it in rather
+    /// than copy it; it hands it back. A preconditioner whose one
     /// application takes long (a V-cycle on 16 million nodes: 200 ms) asks
-    /// `cancelled` between its passes and returns `false` when told to stop
-    /// (`z` is then unusable).
-    fn precondition(
-        &mut self,
+    /// `cancelled` between its passes and returns `None` when told to stop.
+    fn precondition<'a>(
+        &'a mut self,
         r: &mut Vec<f64>,
-        z: &mut Vec<f64>,
+        z: &'a mut [f64],
         cancelled: &mut dyn FnMut() -> bool,
-    ) -> bool;
+    ) -> Option<Preconditioned<'a>>;
 }
 
 /// CG's vectors, allocated once per system (multigrid's scratch ones may be
@@ -34,8 +55,9 @@ pub(super) struct Vectors {
     pub(super) r: Vec<f64>,
     /// The search direction.
     pub(super) p: Vec<f64>,
-    /// `A p`, and once `r` is updated, the preconditioned residual (a vector
-    /// less on a 16-million-node grid).
+    /// `A p`, and once `r` is updated, the preconditioned residual where the
+    /// preconditioner writes it here. Empty for a problem whose product CG
+    /// streams ([`Vectors::for_problem`]).
     pub(super) q: Vec<f64>,
 }
 
@@ -48,6 +70,12 @@ impl Vectors {
             p: vec![0.0; n],
             q: vec![0.0; n],
         }
+    }
+
+    /// Whether CG on a system of `n` unknowns of `problem` keeps the product
+    /// in [`Vectors::q`] (it streams it otherwise, and `q` may stay empty).
+    pub(super) fn keeps_product(problem: &impl Problem, n: usize) -> bool {
+        !(problem.stretches() && streams(n))
     }
 }
 
@@ -93,7 +121,8 @@ impl CgError {
 /// Preconditioned CG on `problem` from `v.x` for the right-hand side in
 /// `v.r`, until `|r| <= rel_tol |f|` or `max_iter` iterations; `v.x` holds
 /// the solution after. `cancelled` is asked before each iteration (and by
-/// the preconditioner, between its passes).
+/// the preconditioner, between its passes). `v.q` is read only where
+/// [`Vectors::keeps_product`] says so.
 pub(super) fn conjugate_gradient(
     problem: &mut impl Problem,
     v: &mut Vectors,
@@ -101,45 +130,165 @@ pub(super) fn conjugate_gradient(
     max_iter: usize,
     cancelled: &mut dyn FnMut() -> bool,
 ) -> Result<CgInfo, CgError> {
-    let fnorm = dot(&v.r, &v.r).sqrt().max(f64::MIN_POSITIVE);
-    problem.apply(&v.x, &mut v.q);
-    for (r, q) in v.r.iter_mut().zip(&v.q) {
-        *r -= q;
+    let kept = Vectors::keeps_product(problem, v.x.len());
+    let Vectors { x, r, p, q } = v;
+    let fnorm = dot(r, r).sqrt().max(f64::MIN_POSITIVE);
+    if kept {
+        problem.apply(x, 0, q);
+        for (r, q) in r.iter_mut().zip(q.iter()) {
+            *r -= q;
+        }
+    } else {
+        let problem = &*problem;
+        subtract_streamed(|start, out| problem.apply(x, start, out), r);
     }
-    if dot(&v.r, &v.r).sqrt() <= rel_tol * fnorm {
+    if dot(r, r).sqrt() <= rel_tol * fnorm {
         return Ok(CgInfo { iterations: 0 });
     }
-    if cancelled() || !problem.precondition(&mut v.r, &mut v.q, cancelled) {
+    if cancelled() {
         return Err(CgError::Cancelled { iterations: 0 });
     }
-    v.p.copy_from_slice(&v.q);
-    let mut rz = dot(&v.r, &v.q);
+    let mut rz = match problem.precondition(r, q, cancelled) {
+        None => return Err(CgError::Cancelled { iterations: 0 }),
+        Some(Preconditioned::Wide(z)) => first_direction(r, z, p),
+        Some(Preconditioned::Narrow(z)) => first_direction(r, z, p),
+    };
     let mut it = 0;
     while it < max_iter {
         if cancelled() {
             return Err(CgError::Cancelled { iterations: it });
         }
         it += 1;
-        problem.apply(&v.p, &mut v.q);
-        let pq = dot(&v.p, &v.q);
+        let pq = if kept {
+            problem.apply(p, 0, q);
+            dot(p, q)
+        } else {
+            let problem = &*problem;
+            curvature_streamed(p, |start, out| problem.apply(p, start, out))
+        };
         if pq.is_nan() || pq <= 0.0 {
             break;
         }
         let alpha = rz / pq;
-        let rr = step(alpha, &v.p, &v.q, &mut v.x, &mut v.r);
+        let rr = if kept {
+            step(alpha, p, q, x, r)
+        } else {
+            let problem = &*problem;
+            let pp = &*p;
+            step_streamed(alpha, pp, |start, out| problem.apply(pp, start, out), x, r)
+        };
         if rr.sqrt() <= rel_tol * fnorm {
             return Ok(CgInfo { iterations: it });
         }
-        if !problem.precondition(&mut v.r, &mut v.q, cancelled) {
-            return Err(CgError::Cancelled { iterations: it });
-        }
-        let rz_new = dot(&v.r, &v.q);
-        let beta = rz_new / rz;
+        let rz_new = match problem.precondition(r, q, cancelled) {
+            None => return Err(CgError::Cancelled { iterations: it }),
+            Some(Preconditioned::Wide(z)) => next_direction(r, z, rz, p),
+            Some(Preconditioned::Narrow(z)) => next_direction(r, z, rz, p),
+        };
         rz = rz_new;
-        direction(beta, &v.q, &mut v.p);
     }
     Err(CgError::NotConverged {
         iterations: it,
         tolerance: rel_tol,
     })
+}
+
+/// `p = z`; returns `r . z`.
+fn first_direction<T: Wide>(r: &[f64], z: &[T], p: &mut [f64]) -> f64 {
+    widen(z, p);
+    dot(r, z)
+}
+
+/// `p = z + beta p` with `beta = r . z / rz`; returns `r . z`.
+fn next_direction<T: Wide>(r: &[f64], z: &[T], rz: f64, p: &mut [f64]) -> f64 {
+    let rz_new = dot(r, z);
+    direction(rz_new / rz, z, p);
+    rz_new
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::kernels::shared_from;
+    use super::*;
+
+    /// A 1-D Laplacian with varying conductances and a leak to ground
+    /// (well conditioned), Jacobi-preconditioned;
+    /// it may or may not offer its product a stretch at a time.
+    const LEAK: f64 = 0.5;
+
+    struct Chain {
+        k: Vec<f64>,
+        stretches: bool,
+    }
+
+    impl Problem for Chain {
+        fn apply(&self, x: &[f64], start: usize, y: &mut [f64]) {
+            let n = x.len();
+            for (o, y) in y.iter_mut().enumerate() {
+                let i = start + o;
+                let left = if i > 0 {
+                    self.k[i] * (x[i] - x[i - 1])
+                } else {
+                    self.k[0] * x[0]
+                };
+                let right = if i + 1 < n {
+                    self.k[i + 1] * (x[i] - x[i + 1])
+                } else {
+                    0.0
+                };
+                *y = left + right + LEAK * x[i];
+            }
+        }
+
+        fn stretches(&self) -> bool {
+            self.stretches
+        }
+
+        fn precondition<'a>(
+            &'a mut self,
+            r: &mut Vec<f64>,
+            z: &'a mut [f64],
+            _: &mut dyn FnMut() -> bool,
+        ) -> Option<Preconditioned<'a>> {
+            let n = r.len();
+            for (i, z) in z.iter_mut().enumerate() {
+                let d = self.k[i] + if i + 1 < n { self.k[i + 1] } else { 0.0 } + LEAK;
+                *z = r[i] / d;
+            }
+            Some(Preconditioned::Wide(z))
+        }
+    }
+
+    /// CG that makes `A p` a chunk at a time where it reads it gives the
+    /// values, bit for bit, and the iterations of CG that keeps it whole.
+    #[test]
+    fn a_streamed_product_gives_the_kept_products_values() {
+        let n = 100_003;
+        let k: Vec<f64> = (0..=n)
+            .map(|i| 1.0 + ((i * 7919) % 101) as f64 / 10.0)
+            .collect();
+        let solve = |stretches: bool| {
+            let mut problem = Chain {
+                k: k.clone(),
+                stretches,
+            };
+            let mut v = Vectors::new(n);
+            for (i, r) in v.r.iter_mut().enumerate() {
+                *r = ((i % 13) as f64 - 6.0) / 7.0;
+            }
+            assert_eq!(Vectors::keeps_product(&problem, n), !stretches);
+            let info = conjugate_gradient(&mut problem, &mut v, 1e-10, 5000, &mut || false)
+                .unwrap_or_else(|e| panic!("{e}"));
+            (info.iterations, v.x)
+        };
+        let (kept, streamed) = shared_from(0, || (solve(false), solve(true)));
+        assert!(kept.0 > 10, "{} iterations", kept.0);
+        assert_eq!(kept.0, streamed.0);
+        assert!(
+            kept.1
+                .iter()
+                .zip(&streamed.1)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
+    }
 }

@@ -15,7 +15,7 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side, Spec};
 
 use super::SolverError;
-use super::cg::{CgError, CgInfo, Problem, Vectors, conjugate_gradient};
+use super::cg::{CgError, CgInfo, Preconditioned, Problem, Vectors, conjugate_gradient};
 use crate::planner::tom::fe::KE;
 
 const FIXED: u32 = u32::MAX;
@@ -207,8 +207,8 @@ impl System {
         self.l_values.len()
     }
 
-    /// Rewrites the values of K for element conductivities `k` (one per element).
-    pub fn assemble(&mut self, k: &[f64]) {
+    /// Rewrites the values of K for element conductivities `k(e)`.
+    pub fn assemble(&mut self, k: &impl Fn(usize) -> f64) {
         let ke_flat: [f64; 16] = std::array::from_fn(|s| KE[s / 4][s % 4]);
         for (j, v) in self.values.iter_mut().enumerate() {
             let (a, b) = (
@@ -223,7 +223,7 @@ impl System {
             }
             let mut sum = 0.0;
             for i in a..b {
-                sum += ke_flat[self.contrib_ke[i] as usize] * k[self.contrib_elem[i] as usize];
+                sum += ke_flat[self.contrib_ke[i] as usize] * k(self.contrib_elem[i] as usize);
             }
             *v = sum;
         }
@@ -479,20 +479,22 @@ fn nested_dissection(ny: usize, nx: usize, free_of_node: &[u32], n: usize) -> (V
 }
 
 impl Problem for System {
-    fn apply(&mut self, x: &[f64], y: &mut [f64]) {
+    /// The whole product only (the matrix is stored as its upper triangle).
+    fn apply(&self, x: &[f64], start: usize, y: &mut [f64]) {
+        debug_assert_eq!((start, y.len()), (0, x.len()));
         Self::spmv(&self.col_ptr, &self.row_idx, &self.values, x, y);
     }
 
     /// Two triangular solves: not interrupted (this solver serves maps
     /// whose factor is small enough to recycle).
-    fn precondition(
-        &mut self,
+    fn precondition<'a>(
+        &'a mut self,
         r: &mut Vec<f64>,
-        z: &mut Vec<f64>,
+        z: &'a mut [f64],
         _: &mut dyn FnMut() -> bool,
-    ) -> bool {
+    ) -> Option<Preconditioned<'a>> {
         z.copy_from_slice(r);
         self.apply_factor(z);
-        true
+        Some(Preconditioned::Wide(z))
     }
 }

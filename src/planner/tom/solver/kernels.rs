@@ -66,9 +66,16 @@ pub(super) fn simd<R>(f: impl FnOnce() -> R) -> R {
     pulp::Arch::new().dispatch(f)
 }
 
+/// A vector entry CG reads in double precision: its own (f64) or the
+/// hierarchy's (f32, widened exactly), so that a product with either gives
+/// the same value.
+pub(super) trait Wide: Copy + Into<f64> + Sync {}
+impl Wide for f64 {}
+impl Wide for f32 {}
+
 /// `a . b`, summed in eight interleaved partial sums so that it vectorises
 /// (a single running sum is one long chain of dependent additions).
-fn dot_serial(a: &[f64], b: &[f64]) -> f64 {
+fn dot_serial<T: Wide>(a: &[f64], b: &[T]) -> f64 {
     simd(
         #[inline(always)]
         || {
@@ -78,11 +85,11 @@ fn dot_serial(a: &[f64], b: &[f64]) -> f64 {
                 .remainder()
                 .iter()
                 .zip(cb.remainder())
-                .map(|(x, y)| x * y)
+                .map(|(&x, &y)| x * y.into())
                 .sum();
             for (x, y) in ca.zip(cb) {
                 for i in 0..8 {
-                    acc[i] += x[i] * y[i];
+                    acc[i] += x[i] * y[i].into();
                 }
             }
             acc.iter().sum::<f64>() + tail
@@ -121,7 +128,7 @@ fn step_serial(alpha: f64, p: &[f64], q: &[f64], u: &mut [f64], r: &mut [f64]) -
 }
 
 /// `a . b` (see [`dot_serial`]), shared between threads on big grids.
-pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+pub(super) fn dot<T: Wide>(a: &[f64], b: &[T]) -> f64 {
     if a.len() < parallel_len() {
         return dot_serial(a, b);
     }
@@ -147,14 +154,83 @@ pub(super) fn step(alpha: f64, p: &[f64], q: &[f64], u: &mut [f64], r: &mut [f64
     parts.iter().sum()
 }
 
+/// Whether a product made a chunk at a time ([`curvature_streamed`],
+/// [`step_streamed`], [`subtract_streamed`]) gives the values of one kept
+/// whole ([`dot`], [`step`]): on arrays that long the kept product's passes
+/// are cut into the same chunks.
+pub(super) fn streams(len: usize) -> bool {
+    len >= parallel_len()
+}
+
+/// `p . A p` with `A p` made a chunk at a time (`product(start, out)`
+/// writes `(A p)[start..start + out.len()]`) and never kept: each chunk's
+/// partial sum and their total are [`dot`]'s on the whole product (see
+/// [`streams`]).
+pub(super) fn curvature_streamed(p: &[f64], product: impl Fn(usize, &mut [f64]) + Sync) -> f64 {
+    let parts: Vec<f64> = p
+        .par_chunks(CHUNK)
+        .enumerate()
+        .map_init(
+            || vec![0.0; CHUNK],
+            |q, (i, p)| {
+                let q = &mut q[..p.len()];
+                product(i * CHUNK, q);
+                dot_serial(p, q)
+            },
+        )
+        .collect();
+    parts.iter().sum()
+}
+
+/// [`step`] with `q = A p` made a chunk at a time, as in
+/// [`curvature_streamed`]: the same values.
+pub(super) fn step_streamed(
+    alpha: f64,
+    p: &[f64],
+    product: impl Fn(usize, &mut [f64]) + Sync,
+    u: &mut [f64],
+    r: &mut [f64],
+) -> f64 {
+    let parts: Vec<f64> = u
+        .par_chunks_mut(CHUNK)
+        .zip(r.par_chunks_mut(CHUNK))
+        .zip(p.par_chunks(CHUNK))
+        .enumerate()
+        .map_init(
+            || vec![0.0; CHUNK],
+            |q, (i, ((u, r), pc))| {
+                let q = &mut q[..pc.len()];
+                product(i * CHUNK, q);
+                step_serial(alpha, pc, q, u, r)
+            },
+        )
+        .collect();
+    parts.iter().sum()
+}
+
+/// `r -= A x`, the product made a chunk at a time (see
+/// [`curvature_streamed`]).
+pub(super) fn subtract_streamed(product: impl Fn(usize, &mut [f64]) + Sync, r: &mut [f64]) {
+    r.par_chunks_mut(CHUNK).enumerate().for_each_init(
+        || vec![0.0; CHUNK],
+        |q, (i, r)| {
+            let q = &mut q[..r.len()];
+            product(i * CHUNK, q);
+            for (r, q) in r.iter_mut().zip(q.iter()) {
+                *r -= q;
+            }
+        },
+    );
+}
+
 /// `p = z + beta p`, shared between threads on big grids.
-pub(super) fn direction(beta: f64, z: &[f64], p: &mut [f64]) {
-    let body = |z: &[f64], p: &mut [f64]| {
+pub(super) fn direction<T: Wide>(beta: f64, z: &[T], p: &mut [f64]) {
+    let body = |z: &[T], p: &mut [f64]| {
         simd(
             #[inline(always)]
             || {
-                for (p, z) in p.iter_mut().zip(z) {
-                    *p = z + beta * *p;
+                for (p, &z) in p.iter_mut().zip(z) {
+                    *p = z.into() + beta * *p;
                 }
             },
         )
@@ -168,10 +244,10 @@ pub(super) fn direction(beta: f64, z: &[f64], p: &mut [f64]) {
     }
 }
 
-/// `out = v` widened to double precision (the hierarchy's solution into
-/// CG's preconditioned residual), shared between threads on big grids.
-pub(super) fn widen(v: &[f32], out: &mut [f64]) {
-    convert(v, out, f64::from);
+/// `out = v` in double precision (the preconditioned residual as CG's
+/// first search direction), shared between threads on big grids.
+pub(super) fn widen<T: Wide>(v: &[T], out: &mut [f64]) {
+    convert(v, out, Into::into);
 }
 
 /// `out[i] = f(v[i])`, shared between threads on big grids.

@@ -134,14 +134,14 @@ impl FeSolver {
         })
     }
 
-    /// Solves `K(k) u = load` (conductivities `k` of the `active` elements;
+    /// Solves `K(k) u = load` (conductivities `k(e)` of the `active` elements;
     /// held nodes give 0), warm-started from the last
     /// solve where the solver iterates; returns the CG iterations it took (0
     /// for a direct solve). The solution stays in the solver's own vectors:
     /// [`FeSolver::temperatures`].
     pub(super) fn solve<O: Observer + ?Sized>(
         &mut self,
-        k: &[f64],
+        k: &(impl Fn(usize) -> f64 + Sync),
         active: &[bool],
         load: &Load<'_>,
         observer: &mut O,

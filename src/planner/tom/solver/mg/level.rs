@@ -135,8 +135,8 @@ pub(super) struct Level {
     /// interpolation.
     pub(super) pw: [Vec<Real>; 4],
     /// Solution, right-hand side and residual of this level's correction (on
-    /// the finest level the solution is CG's preconditioned residual, widened
-    /// into it after each cycle, and the right-hand side is `b_wide`).
+    /// the finest level the solution is CG's preconditioned residual, which
+    /// CG reads from here, widened, and the right-hand side is `b_wide`).
     pub(super) x: Vec<Real>,
     pub(super) b: Vec<Real>,
     /// The finest level's right-hand side: CG's residual itself (double
@@ -494,18 +494,43 @@ impl Level {
             y,
             || (),
             #[inline(always)]
-            |_, c, y| {
-                let (s, n) = (self.idx(0, c), y.len());
-                let w = Window::new(x, s, n, self.stride);
-                let e = Elements::new(&self.kel, s, n, self.stride);
-                let inv_diag = &self.inv_diag[s..s + n];
-                for k in 0..n {
-                    let (t, up, down, diag) = e.couplings_wide(&w, k);
-                    y[k] = (t + up * w.c0[k] + down * w.c2[k] + diag * w.c1[k])
-                        * f64::from(free_mask(inv_diag[k]));
+            |_, c, y| self.product_wide(x, self.idx(0, c), y),
+        );
+    }
+
+    /// [`Level::apply_wide`] on the stretch `y` of the padded product that
+    /// starts at index `start` (ghosts 0): node for node the same values.
+    pub(super) fn apply_wide_from(&self, x: &[f64], start: usize, y: &mut [f64]) {
+        y.fill(0.0);
+        let (n, end) = (self.er + 1, start + y.len());
+        let first = (start / self.stride).saturating_sub(PAD_LO);
+        let last = (end.div_ceil(self.stride)).min(self.ec + 1);
+        simd(
+            #[inline(always)]
+            || {
+                for c in first..last {
+                    let s = self.idx(0, c);
+                    let (a, b) = (s.max(start), (s + n).min(end));
+                    if a < b {
+                        self.product_wide(x, a, &mut y[a - start..b - start]);
+                    }
                 }
             },
         );
+    }
+
+    /// `y = (A x)[s..s + y.len()]` for a stretch of one column's interior.
+    #[inline(always)]
+    fn product_wide(&self, x: &[f64], s: usize, y: &mut [f64]) {
+        let n = y.len();
+        let w = Window::new(x, s, n, self.stride);
+        let e = Elements::new(&self.kel, s, n, self.stride);
+        let inv_diag = &self.inv_diag[s..s + n];
+        for k in 0..n {
+            let (t, up, down, diag) = e.couplings_wide(&w, k);
+            y[k] = (t + up * w.c0[k] + down * w.c2[k] + diag * w.c1[k])
+                * f64::from(free_mask(inv_diag[k]));
+        }
     }
 
     /// y = A x over the interior from the stored stencil (held rows give x

@@ -40,9 +40,9 @@ mod split;
 mod transfer;
 
 use super::super::aside::FreedAside;
-use super::cg::{CgError, CgInfo, Problem, Vectors, conjugate_gradient};
+use super::cg::{CgError, CgInfo, Preconditioned, Problem, Vectors, conjugate_gradient};
 use super::kernels::simd;
-use super::kernels::{CHECKED_BLOCK, blocks, widen};
+use super::kernels::{CHECKED_BLOCK, blocks};
 use super::{SolverError, ask};
 use crate::planner::tom::fe::KE;
 use galerkin::{CHILD_P, add_galerkin, add_galerkin_child, galerkin_operator};
@@ -304,13 +304,8 @@ impl Multigrid {
         let coarse_nodes: Vec<usize> = coarse.columns().flatten().collect();
         let cn = coarse_nodes.len();
         ask(cancelled)?;
-        let mut cg = FreedAside::new(Vectors::default(), cells);
-        let Vectors { x, r, p, q } = &mut *cg;
-        for v in [x, r, p, q] {
-            *v = zeroed(n, cancelled)?;
-        }
         let levels = levels.into_inner();
-        Ok(Multigrid {
+        let mut mg = Multigrid {
             rows,
             cols,
             crop: None,
@@ -320,8 +315,19 @@ impl Multigrid {
             first_mats,
             coarse_nodes,
             coarse_l: vec![0.0; cn * cn],
-            cg: cg.into_inner(),
-        })
+            cg: Vectors::default(),
+        };
+        let mut cg = FreedAside::new(Vectors::default(), cells);
+        let kept = Vectors::keeps_product(&mg, n);
+        let Vectors { x, r, p, q } = &mut *cg;
+        for v in [x, r, p] {
+            *v = zeroed(n, cancelled)?;
+        }
+        if kept {
+            *q = zeroed(n, cancelled)?;
+        }
+        mg.cg = cg.into_inner();
+        Ok(mg)
     }
 
     /// The interpolation between its grids.
@@ -334,13 +340,13 @@ impl Multigrid {
         self.levels.len()
     }
 
-    /// Rebuilds every level's operator for element conductivities `k`
-    /// (row-major over the leg's mesh; elements not `active` are ignored).
+    /// Rebuilds every level's operator for element conductivities `k(e)`
+    /// (`e` row-major over the leg's mesh; elements not `active` are ignored).
     /// `cancelled` is asked between its passes (each well under 100 ms up to
     /// 2040x2040; the whole update takes 1.2 s at 4080x4080).
     pub fn update(
         &mut self,
-        k: &[f64],
+        k: &(impl Fn(usize) -> f64 + Sync),
         active: &[bool],
         cancelled: &mut dyn FnMut() -> bool,
     ) -> Result<(), SolverError> {
@@ -350,7 +356,7 @@ impl Multigrid {
             .map_or((0, 0, self.cols), |crop| (crop.r0, crop.c0, crop.cols));
         let conductivity = |r: usize, c: usize| {
             let e = (r + r0) * leg_cols + c + c0;
-            if active[e] { k[e] } else { 0.0 }
+            if active[e] { k(e) } else { 0.0 }
         };
         self.update_on(&conductivity, cancelled)
     }
@@ -714,8 +720,9 @@ impl Multigrid {
         // zero (ghosts included), its pages touched where a cancel is heard
         // (the one error `zeroed` has).
         let n = self.cg.x.len();
-        let cg = &mut self.cg;
-        for w in [&mut cg.r, &mut cg.p, &mut cg.q] {
+        let kept = Vectors::keeps_product(self, n);
+        let Vectors { r, p, q, .. } = &mut self.cg;
+        for w in [Some(r), Some(p), kept.then_some(q)].into_iter().flatten() {
             if w.len() != n {
                 *w = zeroed(n, cancelled).map_err(|_| CgError::Cancelled { iterations: 0 })?;
             }
@@ -837,25 +844,32 @@ impl Solution<'_> {
 }
 
 impl Problem for Multigrid {
-    fn apply(&mut self, x: &[f64], y: &mut [f64]) {
-        self.levels[0].apply_wide(x, y);
+    fn apply(&self, x: &[f64], start: usize, y: &mut [f64]) {
+        if start == 0 && y.len() == x.len() {
+            self.levels[0].apply_wide(x, y);
+        } else {
+            self.levels[0].apply_wide_from(x, start, y);
+        }
     }
 
-    /// One cycle from 0 (see [`Multigrid::cycle`]).
-    fn precondition(
-        &mut self,
+    fn stretches(&self) -> bool {
+        true
+    }
+
+    /// One cycle from 0 (see [`Multigrid::cycle`]). The cycle runs in the
+    /// hierarchy's precision: `r` is the finest level's right-hand side,
+    /// read narrowed (lent, not copied), and `z` is its solution.
+    fn precondition<'a>(
+        &'a mut self,
         r: &mut Vec<f64>,
-        z: &mut Vec<f64>,
+        _: &'a mut [f64],
         cancelled: &mut dyn FnMut() -> bool,
-    ) -> bool {
-        // The cycle runs in the hierarchy's precision: r is the finest
-        // level's right-hand side, read narrowed (lent, not copied), and its
-        // solution is widened into z.
+    ) -> Option<Preconditioned<'a>> {
         std::mem::swap(r, &mut self.levels[0].b_wide);
         let out = self.cycle(0, true, cancelled);
         std::mem::swap(r, &mut self.levels[0].b_wide);
-        widen(&self.levels[0].x, z);
-        out.is_ok()
+        out.ok()?;
+        Some(Preconditioned::Narrow(&self.levels[0].x))
     }
 }
 
@@ -912,7 +926,7 @@ mod tests {
                 .map(|n| if held[n] { 0.0 } else { 0.01 + lcg(&mut st) })
                 .collect();
             let mut sys = System::new(rows, cols, &held, &active).unwrap();
-            sys.assemble(&k);
+            sys.assemble(&|e| k[e]);
             sys.factorize().unwrap();
             let mut uf: Vec<f64> = (0..sys.n).map(|_| 0.0).collect();
             for (n, &fv) in f.iter().enumerate() {
@@ -936,7 +950,7 @@ mod tests {
                     let mut mg =
                         Multigrid::new(rows, cols, &held, &active, interpolation, &mut || false)
                             .unwrap_or_else(|e| panic!("{e}"));
-                    mg.update(&k, &active, &mut || false).unwrap();
+                    mg.update(&|e| k[e], &active, &mut || false).unwrap();
                     let out = mg.solve(|r, c| f[c * (rows + 1) + r], 1e-12, 200, &mut || false);
                     let solution = mg.solution();
                     for (n, un) in u.iter_mut().enumerate() {
@@ -992,7 +1006,7 @@ mod tests {
         let f: Vec<f64> = held.iter().map(|&h| if h { 0.0 } else { 0.01 }).collect();
         let mut mg =
             Multigrid::new(rows, cols, &held, &active, interpolation, &mut || false).ok()?;
-        mg.update(k, &active, &mut || false).ok()?;
+        mg.update(&|e| k[e], &active, &mut || false).ok()?;
         mg.solve(|r, c| f[c * (rows + 1) + r], 1e-8, 500, &mut || false)
             .ok()
             .map(|info| info.iterations)
