@@ -18,6 +18,9 @@ use crate::map::{Cell, Map, Pos};
 use crate::planner::grid::{Connectivity, Corners, Grid};
 use crate::planner::runs::{Pieces, Run};
 
+/// A piece (or block) the path of [`Coarse::along`] does not take.
+const NOT_TAKEN: u32 = u32::MAX;
+
 /// TOM's coarse map of a fine grid, and which fine cells each block stands for.
 pub struct Coarse {
     /// The coarsening factor: a block is `k x k` fine cells (the last row
@@ -59,6 +62,16 @@ impl Coarse {
     /// The coarse copy of `fine` by `k` (see the module). Costs: a block costs
     /// the mean of its main piece's cell costs.
     pub fn new(fine: &Grid, k: usize) -> Coarse {
+        Coarse::along(fine, k, &[])
+    }
+
+    /// [`Coarse::new`], where a block that `path` (fine cell indices, a
+    /// path on `fine`) runs through stands for the piece the path takes,
+    /// largest or not, and is kept open before a neighbour off the path
+    /// when the two leak into each other: a strip the path follows outside
+    /// a wall survives, though the room behind the wall holds more of the
+    /// block's cells (TOM's pre-solve on a walled map).
+    pub fn along(fine: &Grid, k: usize, path: &[usize]) -> Coarse {
         let k = k.max(1);
         let (rows, cols) = (fine.rows(), fine.cols());
         let (br, bc) = (rows.div_ceil(k), cols.div_ceil(k));
@@ -77,15 +90,42 @@ impl Coarse {
         let mut pieces = Pieces::new(&open, true, rows, cols, k, diagonals);
         let sizes = pieces.sizes();
         let block = |run: &Run| (run.row / k) * bc + run.start / k;
-        // Per block, its largest piece (the first in row order of equal ones:
-        // roots are first runs, met in order).
+        // The pieces the path takes, each with the first step of the path
+        // in it (`NOT_TAKEN` for the others).
+        let mut taken = vec![NOT_TAKEN; pieces.runs.len()];
+        if !path.is_empty() {
+            let mut step = vec![NOT_TAKEN; rows * cols];
+            for (n, &i) in path.iter().enumerate().rev() {
+                step[i] = n as u32;
+            }
+            for i in 0..pieces.runs.len() {
+                let run = pieces.runs[i];
+                let row = run.row * cols;
+                let first = step[row + run.start..row + run.end].iter().min();
+                if let Some(&n) = first.filter(|&&n| n != NOT_TAKEN) {
+                    let root = pieces.root(i);
+                    taken[root] = taken[root].min(n);
+                }
+            }
+        }
+        let is_taken = |i: usize| taken[i] != NOT_TAKEN;
+        // Per block, the piece the path takes, else its largest piece (the
+        // first in row order of equal ones: roots are first runs, met in
+        // order).
         let mut best = vec![usize::MAX; br * bc];
         for (i, run) in pieces.runs.iter().enumerate() {
             let b = block(run);
-            if sizes[i] > 0 && (best[b] == usize::MAX || sizes[i] > sizes[best[b]]) {
+            if sizes[i] > 0
+                && (best[b] == usize::MAX
+                    || (is_taken(i), sizes[i]) > (is_taken(best[b]), sizes[best[b]]))
+            {
                 best[b] = i;
             }
         }
+        let on_path: Vec<u32> = best
+            .iter()
+            .map(|&r| if r == usize::MAX { NOT_TAKEN } else { taken[r] })
+            .collect();
         let mut size: Vec<usize> = best
             .iter()
             .map(|&r| if r == usize::MAX { 0 } else { sizes[r] })
@@ -127,7 +167,7 @@ impl Coarse {
             cols,
             open,
         };
-        coarse.close_leaks(fine, &mut size);
+        coarse.close_leaks(fine, &mut size, &on_path);
         for (b, &s) in size.iter().enumerate() {
             if s == 0 {
                 coarse.map.set((b / bc, b % bc), Cell::Obstacle);
@@ -144,10 +184,15 @@ impl Coarse {
     }
 
     /// Closes, of each pair of conducting neighbour blocks whose main pieces
-    /// no fine move joins, the one with the smaller piece (`size` 0 = closed).
+    /// no fine move joins, the one off the path, else the one that joins
+    /// fewer neighbours, else the one with the smaller piece (`size` 0 =
+    /// closed). Two blocks the path takes at most `k + 1` steps apart stay
+    /// open (`on_path`: per block, the path's first step in its main piece,
+    /// or `NOT_TAKEN`): their leak is the path's own way, round a wall's
+    /// corner or through a diagonal gap.
     /// Side neighbours first, then corner neighbours that no open side
     /// neighbour joins already.
-    fn close_leaks(&mut self, fine: &Grid, size: &mut [usize]) {
+    fn close_leaks(&mut self, fine: &Grid, size: &mut [usize], on_path: &[u32]) {
         let (br, bc) = (self.map.rows(), self.map.cols());
         // How many side neighbours each block's main piece joins, before any
         // closing: a block that joins more (a doorway joins both rooms) is
@@ -169,8 +214,16 @@ impl Coarse {
                 }
             }
         }
+        // A block's width and a step: the path goes straight from one block
+        // to the other (round a corner, through a diagonal gap), not round
+        // the end of a wall between them.
+        let near = self.k as u32 + 1;
         let close = |size: &mut [usize], a: usize, b: usize| {
-            let shut = if (degree[a], size[a]) < (degree[b], size[b]) {
+            let (pa, pb) = (on_path[a] != NOT_TAKEN, on_path[b] != NOT_TAKEN);
+            if pa && pb && on_path[a].abs_diff(on_path[b]) <= near {
+                return;
+            }
+            let shut = if (pa, degree[a], size[a]) < (pb, degree[b], size[b]) {
                 a
             } else {
                 b
@@ -510,6 +563,25 @@ mod tests {
         let desk = ["........", "........", ".##.....", "........"];
         let c = Coarse::new(&grid(&desk), 4);
         assert!(c.in_main(2 * 8 + 1));
+    }
+
+    #[test]
+    fn a_strip_the_path_follows_outside_a_wall_survives() {
+        // A one-cell strip along the top, a wall under it, a room below:
+        // each top block holds 4 strip cells and 8 room cells.
+        let mut rows = ["................"; 8];
+        rows[1] = "################";
+        let g = grid(&rows);
+        let strip: Vec<usize> = (0..16).collect();
+        // By size, the top blocks stand for the room: the strip is lost.
+        let c = Coarse::new(&g, 4);
+        assert_eq!(free(&c), vec!["....", "...."]);
+        assert!(strip.iter().all(|&i| !c.in_main(i)));
+        // Along a path on the strip they stand for the strip, and the room
+        // blocks below, which the wall parts from it, close.
+        let c = Coarse::along(&g, 4, &strip);
+        assert_eq!(free(&c), vec!["....", "####"]);
+        assert!(strip.iter().all(|&i| c.in_main(i)));
     }
 
     #[test]

@@ -221,6 +221,9 @@ struct CoarseStart {
     paint: Vec<Pos>,
     /// The coarse leg's start and goal cells.
     ends: (Pos, Pos),
+    /// Whether the coarse map was the leak-free copy
+    /// ([`presolve::CoarseLeg::leak_free`]).
+    leak_free: bool,
 }
 
 /// An `auto` run on the map coarsened by 2 ([`presolve::coarse_leg`] says
@@ -260,6 +263,7 @@ fn coarse_start<O: Observer + ?Sized>(
         cols: coarse.cols(),
         paint: leg.paint,
         ends: (leg.start, leg.goal),
+        leak_free: leg.leak_free,
     }))
 }
 
@@ -870,6 +874,22 @@ fn paint_ends(leg: &Leg, x: &mut [f64], c: &CoarseStart) {
     }
 }
 
+/// Makes the cells of the leg's fine shortest path that the field leaves
+/// empty (density under 0.5: where the read-off cannot pass) material. A
+/// field carried from a leak-free copy and broken with its ends painted in
+/// is broken where that copy joined two blocks that the fine grid joins only
+/// round a corner or through a diagonal gap (the shipped depot's strip
+/// outside its wall): the path bridges the gaps, and the fine iterations go
+/// on from the carried channel instead of a full field.
+fn paint_gaps(leg: &Leg, x: &mut [f64], path: &[Pos]) {
+    for &(r, c) in path {
+        let e = r * leg.cols + c;
+        if !leg.obstacle[e] && x[e] < 0.5 {
+            x[e] = 1.0;
+        }
+    }
+}
+
 /// Where one leg's continuation stands: its iteration in the schedule (the
 /// mass bound `max(1/n^exp, Mmin)` and the penalty follow from it), the
 /// convergence tests' memory, and the mass restarts (rounds) so far.
@@ -1078,10 +1098,15 @@ fn optimize_from<O: Observer + ?Sized>(
     // it ends the leg. From 510x510 up the carried channel is already this
     // grid's (case 2 refined: the same length before the first iteration and
     // after it), so each grid solves once instead of twice (4080x4080: 28.9
-    // -> 16.9 s). Below, the series' runs are as before.
+    // -> 16.9 s). Below, the series' runs are as before. A field carried
+    // from a leak-free copy is checked so at any size: where it is broken
+    // (the copy joined two blocks the fine grid joins only round a corner),
+    // the fine shortest path bridges the gaps at once ([`paint_gaps`]; the
+    // depot's legs at 154x302 and 307x604 then take 2 iterations each
+    // instead of 34 from a full field and 1).
     if let Some(c) = &coarse
         && run.carried()
-        && ne > MASS_CARRY_CELLS
+        && (ne > MASS_CARRY_CELLS || c.leak_free)
     {
         paint_ends(&leg, &mut d.x, c);
         run.ends_painted = true;
@@ -1091,6 +1116,12 @@ fn optimize_from<O: Observer + ?Sized>(
         })?
         .path
         .map(|p| path_length(&p));
+        if run.last_length.is_none()
+            && c.leak_free
+            && let Some((path, _)) = &fine
+        {
+            paint_gaps(&leg, &mut d.x, path);
+        }
         timing.extract_ms += t.elapsed().as_secs_f64() * 1e3;
         check(observer)?;
     }
@@ -1171,6 +1202,7 @@ fn optimize_from<O: Observer + ?Sized>(
                     run.repainted();
                     continue;
                 }
+
                 if !connected {
                     // Continuing from a broken field leaves it broken (its branches
                     // starve); the study's remedy was more mass from the start, so

@@ -109,6 +109,7 @@ pub(super) fn coarse_leg<O: Observer + ?Sized>(
         goal: cg,
         paint: Vec::new(),
         fine_length,
+        leak_free: false,
     };
     // The coarse leg's shortest path, handed down: the coarse leg would
     // search it again.
@@ -173,6 +174,10 @@ pub(super) struct CoarseLeg {
     pub(super) goal: Pos,
     pub(super) paint: Vec<Pos>,
     pub(super) fine_length: f64,
+    /// Whether the coarse map is the leak-free copy: one whose blocks join
+    /// where the fine grid does only round a corner, so that its field,
+    /// carried, may be broken there ([`leak_free`]).
+    pub(super) leak_free: bool,
 }
 
 /// The coarse leg anchored on the fine shortest path (`coarse`, the block
@@ -218,6 +223,7 @@ fn anchored<O: Observer + ?Sized>(
         goal,
         paint,
         fine_length: path_length(&path[first..=last]),
+        leak_free: false,
     }))
 }
 
@@ -240,7 +246,8 @@ fn beyond(path: &[Pos], joins: impl Fn(&Pos) -> bool) -> Option<(usize, usize, V
 /// when an end has no block or both share one.
 fn leak_free(map: &Map, start: Pos, goal: Pos, path: &[Pos]) -> Option<(Map, CoarseLeg)> {
     let grid = Grid::new(map, Connectivity::Eight, Corners::Cut);
-    let mut coarse = crate::planner::coarse::Coarse::new(&grid, 2);
+    let along: Vec<usize> = path.iter().map(|&p| grid.index(p)).collect();
+    let mut coarse = crate::planner::coarse::Coarse::along(&grid, 2, &along);
     let (s, g) = (coarse.end(&grid, start)?, coarse.end(&grid, goal)?);
     if s == g {
         return None;
@@ -252,6 +259,7 @@ fn leak_free(map: &Map, start: Pos, goal: Pos, path: &[Pos]) -> Option<(Map, Coa
         goal: g,
         paint,
         fine_length: path_length(path),
+        leak_free: true,
     };
     Some((coarse.map, leg))
 }
