@@ -187,7 +187,7 @@ impl<'a> Search<'a> {
         };
         let h = s.h(start);
         let st = &mut s.state;
-        st.memory.nodes[start].g = 0.0;
+        st.memory.nodes[start].set_g(0.0);
         st.memory.nodes[start].mark = OPEN;
         st.memory.touched.push(start as u32);
         // Buckets 1/16 of the cheapest step wide. On uniform ground a push
@@ -270,7 +270,7 @@ impl<'a> Search<'a> {
                 self.done = Some(Step::Found);
                 return Step::Found;
             }
-            let g = self.state.memory.nodes[cell].g;
+            let g = self.state.memory.nodes[cell].g();
             let (passable, moves) = (self.passable, self.moves);
             let (heuristic, goal_rc, use_stack) = (self.heuristic, self.goal_rc, self.use_stack);
             let (costs, least, here): (&[f32], f64, f64) = match self.costs {
@@ -297,15 +297,11 @@ impl<'a> Search<'a> {
                 } else {
                     g + length
                 };
-                if ng < node.g {
+                if ng < node.g() {
                     if node.mark == UNSEEN {
                         st.memory.touched.push(n as u32);
                     }
-                    *node = Node {
-                        g: ng,
-                        parent: cell as u32,
-                        mark: OPEN,
-                    };
+                    *node = Node::new(ng, cell as u32, OPEN);
                     st.memory.generated += 1;
                     let h = heuristic.estimate(nr.abs_diff(goal_rc.0), nc.abs_diff(goal_rc.1));
                     let f = if COSTED { ng + least * h } else { ng + h };
@@ -351,7 +347,7 @@ impl<'a> Search<'a> {
     /// The cost of the path (its length on uniform ground) once the goal has
     /// been found, without building the path (a scenario checks lengths only).
     pub fn cost(&self) -> Option<f64> {
-        (self.done == Some(Step::Found)).then(|| self.state.memory.nodes[self.goal].g)
+        (self.done == Some(Step::Found)).then(|| self.state.memory.nodes[self.goal].g())
     }
 
     /// The path (start first) and its cost (its length on uniform ground),
@@ -362,12 +358,12 @@ impl<'a> Search<'a> {
         }
         let mut path = vec![self.goal];
         let mut c = self.goal;
-        while self.state.memory.nodes[c].parent != NO_PARENT {
-            c = self.state.memory.nodes[c].parent as usize;
+        while self.state.memory.nodes[c].parent() != NO_PARENT {
+            c = self.state.memory.nodes[c].parent() as usize;
             path.push(c);
         }
         path.reverse();
-        Some((path, self.state.memory.nodes[self.goal].g))
+        Some((path, self.state.memory.nodes[self.goal].g()))
     }
 }
 

@@ -171,11 +171,7 @@ impl<'a, J: Jumps> JpsSearch<'a, J> {
         let h = s.h(start / cols, start % cols);
         let st = &mut s.state;
         st.memory.touched.push(start as u32);
-        st.memory.nodes[start] = Node {
-            g: 0.0,
-            parent: NO_PARENT,
-            mark: OPEN,
-        };
+        st.memory.nodes[start] = Node::new(0.0, NO_PARENT, OPEN);
         st.heap.push(Reverse(Entry::new(h, 0.0, start)));
         st.memory.generated = 1;
         if trace {
@@ -302,18 +298,14 @@ impl<'a, J: Jumps> JpsSearch<'a, J> {
         let h = self.h(jr, jc);
         let st = &mut *self.state;
         let node = st.memory.nodes[cell];
-        if node.mark == CLOSED || ng >= node.g {
+        if node.mark == CLOSED || ng >= node.g() {
             return;
         }
         st.touch(cell);
         if st.trace && node.mark != OPEN {
             st.generated_order.push(cell as u32);
         }
-        st.memory.nodes[cell] = Node {
-            g: ng,
-            parent: from as u32,
-            mark: OPEN,
-        };
+        st.memory.nodes[cell] = Node::new(ng, from as u32, OPEN);
         st.memory.generated += 1;
         st.heap.push(Reverse(Entry::new(ng + h, ng, cell)));
     }
@@ -343,9 +335,9 @@ impl<'a, J: Jumps> JpsSearch<'a, J> {
         let cols = self.grid.cols();
         let (r, c) = (cell / cols, cell % cols);
         let node = self.state.memory.nodes[cell];
-        let g = node.g;
+        let g = node.g();
         let (ri, ci) = (r as isize, c as isize);
-        if node.parent == NO_PARENT {
+        if node.parent() == NO_PARENT {
             for (dr, dc) in [
                 (0, 1),
                 (0, -1),
@@ -363,7 +355,7 @@ impl<'a, J: Jumps> JpsSearch<'a, J> {
         }
         // The direction of the last move: from the parent the path runs
         // diagonally, then straight along the longer difference.
-        let p = node.parent as usize;
+        let p = node.parent() as usize;
         let (dr, dc) = last_move(((p / cols) as isize, (p % cols) as isize), (ri, ci));
         let grid = self.grid;
         if dr != 0 && dc != 0 {
@@ -403,7 +395,7 @@ impl<'a, J: Jumps> JpsSearch<'a, J> {
     /// The path's length once the goal has been found, without building the
     /// path (a scenario checks lengths only).
     pub fn length(&self) -> Option<f64> {
-        (self.done == Some(Step::Found)).then(|| self.state.memory.nodes[self.goal].g)
+        (self.done == Some(Step::Found)).then(|| self.state.memory.nodes[self.goal].g())
     }
 
     /// The jump points of the path, start first, once the goal has been found.
@@ -414,7 +406,7 @@ impl<'a, J: Jumps> JpsSearch<'a, J> {
         let mut points = vec![self.goal];
         let mut c = self.goal;
         while c != self.start {
-            c = self.state.memory.nodes[c].parent as usize;
+            c = self.state.memory.nodes[c].parent() as usize;
             points.push(c);
         }
         points.reverse();
@@ -444,7 +436,7 @@ impl<'a, J: Jumps> JpsSearch<'a, J> {
                 cells.push((r * cols as isize + c) as usize);
             }
         }
-        Some((cells, self.state.memory.nodes[self.goal].g))
+        Some((cells, self.state.memory.nodes[self.goal].g()))
     }
 }
 

@@ -133,8 +133,6 @@ fn run_legs<P: LegPlanner, O: Observer + ?Sized>(
         let check = || observer.cancelled();
         for w in points.windows(2) {
             let reachable = super::astar::with_state(|state| {
-                // The memory of a new size (16 million cells: 266 MB, 0.2 s)
-                // is made in blocks a cancel can stop between.
                 if !state.ready(grid.passable().len(), &check) {
                     return None;
                 }

@@ -18,61 +18,78 @@ pub const CLOSED: u8 = 2;
 pub(crate) const NO_PARENT: u32 = u32::MAX;
 
 /// Cost so far, parent and open/closed mark of one cell, kept together so that
-/// one cache line serves a neighbour's whole update.
-#[derive(Clone, Copy)]
+/// one cache line serves a neighbour's whole update. Stored so that all-zero
+/// bytes are [`FRESH`]: the cost and the parent are kept XOR the values a
+/// cell no run has reached holds (infinite cost, [`NO_PARENT`]), so a fresh
+/// array is zeroed memory, which the kernel maps page by page as a search
+/// first touches it, instead of 16 bytes a cell written before the first
+/// expansion (4080x4080: 266 MB, of which the hybrid's corridor search
+/// touches a sixteenth).
+#[derive(Clone, Copy, bytemuck::Zeroable)]
 pub(crate) struct Node {
-    /// Cost from the start (infinite: not reached).
-    pub g: f64,
-    /// The cell it was reached from ([`NO_PARENT`]: none).
-    pub parent: u32,
+    /// The bits of the cost from the start, XOR infinity's.
+    g_bits: u64,
+    /// The cell it was reached from, XOR [`NO_PARENT`].
+    parent_bits: u32,
     /// [`UNSEEN`], [`OPEN`], [`CLOSED`] (JPS adds `SCANNED`).
     pub mark: u8,
 }
 
-/// A cell no run has reached.
-pub(crate) const FRESH: Node = Node {
-    g: f64::INFINITY,
-    parent: NO_PARENT,
-    mark: UNSEEN,
-};
+const INFINITY_BITS: u64 = f64::INFINITY.to_bits();
 
-/// Readies `nodes` for a run on a grid of `cells` cells: rebuilt when the
-/// size changed (grown in place, in blocks of a million nodes with
-/// `cancelled` asked between them: 16 million fresh nodes take 0.2 s),
-/// otherwise only the `touched` cells are reset; `touched` is emptied for
-/// the run to refill. `false` when `cancelled` said stop (the next reset
-/// then starts over).
-pub(crate) fn reset_cancellable(
-    nodes: &mut Vec<Node>,
-    touched: &mut Vec<u32>,
-    cells: usize,
-    cancelled: &dyn Fn() -> bool,
-) -> bool {
-    const BLOCK: usize = 1 << 20;
-    if nodes.len() > cells {
-        // A smaller grid gives the big one's memory back (266 MB after a
-        // 4080x4080 map).
-        *nodes = Vec::new();
-    } else {
+impl Node {
+    /// The node of a cell reached at cost `g` from `parent`.
+    #[inline(always)]
+    pub(crate) const fn new(g: f64, parent: u32, mark: u8) -> Node {
+        Node {
+            g_bits: g.to_bits() ^ INFINITY_BITS,
+            parent_bits: parent ^ NO_PARENT,
+            mark,
+        }
+    }
+
+    /// Cost from the start (infinite: not reached).
+    #[inline(always)]
+    pub(crate) fn g(&self) -> f64 {
+        f64::from_bits(self.g_bits ^ INFINITY_BITS)
+    }
+
+    /// The cell it was reached from ([`NO_PARENT`]: none).
+    #[inline(always)]
+    pub(crate) fn parent(&self) -> u32 {
+        self.parent_bits ^ NO_PARENT
+    }
+
+    #[inline(always)]
+    pub(crate) fn set_g(&mut self, g: f64) {
+        self.g_bits = g.to_bits() ^ INFINITY_BITS;
+    }
+
+    #[inline(always)]
+    pub(crate) fn set_parent(&mut self, parent: u32) {
+        self.parent_bits = parent ^ NO_PARENT;
+    }
+}
+
+/// A cell no run has reached: all zero bytes.
+pub(crate) const FRESH: Node = Node::new(f64::INFINITY, NO_PARENT, UNSEEN);
+
+/// Readies `nodes` for a run on a grid of `cells` cells: made anew, zeroed
+/// (fresh, and no page of it touched yet), when the size changed, otherwise
+/// only the `touched` cells are reset; `touched` is emptied for the run to
+/// refill.
+pub(crate) fn reset(nodes: &mut Vec<Node>, touched: &mut Vec<u32>, cells: usize) {
+    if nodes.len() == cells {
         for &i in touched.iter() {
             nodes[i as usize] = FRESH;
         }
+    } else {
+        // The old array goes first: a smaller grid gives the big one's
+        // memory back (266 MB after a 4080x4080 map).
+        *nodes = Vec::new();
+        *nodes = bytemuck::zeroed_vec(cells);
     }
     touched.clear();
-    nodes.reserve_exact(cells - nodes.len());
-    while nodes.len() < cells {
-        if cancelled() {
-            return false;
-        }
-        let n = (cells - nodes.len()).min(BLOCK);
-        nodes.extend(std::iter::repeat_n(FRESH, n));
-    }
-    true
-}
-
-/// [`reset_cancellable`], never cancelled.
-pub(crate) fn reset(nodes: &mut Vec<Node>, touched: &mut Vec<u32>, cells: usize) {
-    reset_cancellable(nodes, touched, cells, &|| false);
 }
 
 /// What every search of the family keeps per run: a node per cell, the cells
@@ -102,11 +119,16 @@ impl Memory {
         self.log.start(0, scans);
     }
 
-    /// Readies this memory for runs on a grid of `cells` cells, its node
-    /// array resized in blocks with `cancelled` asked between them (16
-    /// million cells: 266 MB, 0.2 s); `false` when it said stop.
+    /// Readies this memory for runs on a grid of `cells` cells (see
+    /// [`reset`]: a new size costs no time, its pages are mapped as the
+    /// search touches them); `false`, and nothing readied, when `cancelled`
+    /// says stop first.
     pub fn ready(&mut self, cells: usize, cancelled: &dyn Fn() -> bool) -> bool {
-        reset_cancellable(&mut self.nodes, &mut self.touched, cells, cancelled)
+        if cancelled() {
+            return false;
+        }
+        reset(&mut self.nodes, &mut self.touched, cells);
+        true
     }
 
     /// The mark of one cell: [`UNSEEN`], [`OPEN`] or [`CLOSED`] (JPS: also
@@ -138,7 +160,7 @@ impl Memory {
 
     /// Cost from the start to a cell found so far (infinite if unseen).
     pub fn g(&self, cell: usize) -> f64 {
-        self.nodes.get(cell).map_or(f64::INFINITY, |n| n.g)
+        self.nodes.get(cell).map_or(f64::INFINITY, |n| n.g())
     }
 
     /// What the run did, in order, for a search whose generated cells are

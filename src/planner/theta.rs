@@ -106,11 +106,7 @@ impl<'a> ThetaSearch<'a> {
         }
         let (s, h) = (search.start, distance(start, goal));
         let state = &mut *search.state;
-        state.memory.nodes[s] = Node {
-            g: 0.0,
-            parent: s as u32,
-            mark: OPEN,
-        };
+        state.memory.nodes[s] = Node::new(0.0, s as u32, OPEN);
         state.memory.touched.push(s as u32);
         state
             .heap
@@ -136,10 +132,10 @@ impl<'a> ThetaSearch<'a> {
             let p = pos(cell);
             // Skip closed nodes and entries whose key is no longer the node's own
             // (its cost went down, or up after a failed check).
-            if node.mark == CLOSED || e.f_bits() != (node.g + h(p)).to_bits() {
+            if node.mark == CLOSED || e.f_bits() != (node.g() + h(p)).to_bits() {
                 continue;
             }
-            let parent = node.parent as usize;
+            let parent = node.parent() as usize;
             if parent != cell {
                 state.los_checks += 1;
             }
@@ -149,16 +145,16 @@ impl<'a> ThetaSearch<'a> {
                 let mut best = (f64::INFINITY, u32::MAX);
                 grid_steps(grid, p, |n, _, cost| {
                     let nn = state.memory.nodes[n];
-                    if nn.mark == CLOSED && nn.g + cost < best.0 {
-                        best = (nn.g + cost, n as u32);
+                    if nn.mark == CLOSED && nn.g() + cost < best.0 {
+                        best = (nn.g() + cost, n as u32);
                     }
                 });
                 if best.1 == u32::MAX {
                     // Unreachable: a generated node always has an expanded neighbour.
                     continue;
                 }
-                state.memory.nodes[cell].g = best.0;
-                state.memory.nodes[cell].parent = best.1;
+                state.memory.nodes[cell].set_g(best.0);
+                state.memory.nodes[cell].set_parent(best.1);
                 state.heap.push(Entry::new(best.0 + h(p), best.0, cell));
                 state.memory.generated += 1;
                 continue;
@@ -172,7 +168,7 @@ impl<'a> ThetaSearch<'a> {
             }
             // Every neighbour is offered the parent's straight line; the check
             // waits until it is expanded.
-            let (pg, pp) = (state.memory.nodes[parent].g, pos(parent));
+            let (pg, pp) = (state.memory.nodes[parent].g(), pos(parent));
             // The legal steps into a buffer first, then one loop over them (as A*).
             let mut next = [(0usize, (0usize, 0usize)); 8];
             let mut count = 0;
@@ -183,25 +179,21 @@ impl<'a> ThetaSearch<'a> {
             for &(n, np) in &next[..count] {
                 let nn = state.memory.nodes[n];
                 // Closed, or already offered this parent's line (the same g).
-                if nn.mark == CLOSED || nn.parent == parent as u32 {
+                if nn.mark == CLOSED || nn.parent() == parent as u32 {
                     continue;
                 }
                 // The straight line is at least the larger coordinate difference:
                 // when even that does not improve the node, skip the square root.
                 let cheb = pp.0.abs_diff(np.0).max(pp.1.abs_diff(np.1)) as f64;
-                if pg + cheb >= nn.g {
+                if pg + cheb >= nn.g() {
                     continue;
                 }
                 let ng = pg + distance(pp, np);
-                if ng < nn.g {
+                if ng < nn.g() {
                     if nn.mark == UNSEEN {
                         state.memory.touched.push(n as u32);
                     }
-                    state.memory.nodes[n] = Node {
-                        g: ng,
-                        parent: parent as u32,
-                        mark: OPEN,
-                    };
+                    state.memory.nodes[n] = Node::new(ng, parent as u32, OPEN);
                     state.memory.generated += 1;
                     state.heap.push(Entry::new(ng + h(np), ng, n));
                 }
@@ -234,11 +226,11 @@ impl<'a> ThetaSearch<'a> {
         let mut points = vec![self.goal_pos];
         let mut c = self.goal;
         while c != self.start {
-            c = self.state.memory.nodes[c].parent as usize;
+            c = self.state.memory.nodes[c].parent() as usize;
             points.push(pos(c));
         }
         points.reverse();
-        Some((points, self.state.memory.nodes[self.goal].g))
+        Some((points, self.state.memory.nodes[self.goal].g()))
     }
 }
 
