@@ -119,10 +119,9 @@ impl Memory {
         self.log.start(0, scans);
     }
 
-    /// Readies this memory for runs on a grid of `cells` cells (see
-    /// [`reset`]: a new size costs no time, its pages are mapped as the
-    /// search touches them); `false`, and nothing readied, when `cancelled`
-    /// says stop first.
+    /// Readies this memory for runs on a grid of `cells` cells (a new size
+    /// costs no time: its zeroed pages are mapped as the search touches
+    /// them); `false`, and nothing readied, when `cancelled` says stop first.
     pub fn ready(&mut self, cells: usize, cancelled: &dyn Fn() -> bool) -> bool {
         if cancelled() {
             return false;

@@ -77,7 +77,6 @@ impl Filter {
     /// the output). `dc` holds the sensitivities of the rows from `dc_first`
     /// on: those rows and [`Filter::reach`] rows either side of them, as far
     /// as the map goes.
-    #[allow(clippy::too_many_arguments)]
     fn apply_rows(
         &self,
         (rows, cols): (usize, usize),
