@@ -79,7 +79,7 @@ pub const FRESH_SEARCH_CELLS: usize = 1 << 21;
 /// more a memory of its own, freed when `f` returns, so a big map's 16
 /// bytes a cell (266 MB at 4080x4080) are not kept beside whatever runs
 /// next (TOM's solver, between its path read-offs). `None` when `cancelled`
-/// said stop while the memory was readied.
+/// said stop before the memory was readied.
 pub fn with_state_for<R>(
     cells: usize,
     cancelled: &dyn Fn() -> bool,

@@ -13,6 +13,16 @@
 //! corner). Where a pair is not (a wall along the block boundary), the block
 //! with the smaller main piece is closed: the coarse map may lose a passage
 //! (the hybrid then retries finer), but it never invents one through a wall.
+//!
+//! TOM's pre-solve builds the copy along the leg's shortest path
+//! ([`Coarse::along`]): a block the path runs through stands for the piece
+//! the path takes, largest or not, and of two leaking blocks the one off
+//! the path closes. Two blocks the path itself goes between within a
+//! block's width and a step (round a wall's corner, through a diagonal gap)
+//! both stay open: that copy lets them conduct into each other across their
+//! shared side although no fine move crosses it there, a leak of a few
+//! cells that the path makes anyway. The fine grid's read-off still goes
+//! only through free cells, so no path through a wall is ever reported.
 
 use crate::map::{Cell, Map, Pos};
 use crate::planner::grid::{Connectivity, Corners, Grid};
@@ -93,19 +103,10 @@ impl Coarse {
         // The pieces the path takes, each with the first step of the path
         // in it (`NOT_TAKEN` for the others).
         let mut taken = vec![NOT_TAKEN; pieces.runs.len()];
-        if !path.is_empty() {
-            let mut step = vec![NOT_TAKEN; rows * cols];
-            for (n, &i) in path.iter().enumerate().rev() {
-                step[i] = n as u32;
-            }
-            for i in 0..pieces.runs.len() {
-                let run = pieces.runs[i];
-                let row = run.row * cols;
-                let first = step[row + run.start..row + run.end].iter().min();
-                if let Some(&n) = first.filter(|&&n| n != NOT_TAKEN) {
-                    let root = pieces.root(i);
-                    taken[root] = taken[root].min(n);
-                }
+        for (n, &i) in path.iter().enumerate() {
+            if let Some(run) = pieces.run_at(i / cols, i % cols) {
+                let root = pieces.root(run);
+                taken[root] = taken[root].min(n as u32);
             }
         }
         let is_taken = |i: usize| taken[i] != NOT_TAKEN;

@@ -87,7 +87,14 @@ pub(crate) fn reset(nodes: &mut Vec<Node>, touched: &mut Vec<u32>, cells: usize)
         // The old array goes first: a smaller grid gives the big one's
         // memory back (266 MB after a 4080x4080 map).
         *nodes = Vec::new();
-        *nodes = bytemuck::zeroed_vec(cells);
+        *nodes = match bytemuck::allocation::try_zeroed_vec(cells) {
+            Ok(fresh) => fresh,
+            // As a `Vec` that cannot grow: the process stops, saying why.
+            Err(()) => match std::alloc::Layout::array::<Node>(cells) {
+                Ok(layout) => std::alloc::handle_alloc_error(layout),
+                Err(_) => panic!("{cells} search nodes overflow the address space"),
+            },
+        };
     }
     touched.clear();
 }

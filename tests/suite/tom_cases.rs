@@ -150,3 +150,29 @@ fn a_start_in_a_pocket_still_gets_the_coarse_pre_solve() {
     // A cold fine grid needs 30 iterations for the penalty continuation alone.
     assert!(fine.0 < 20, "{} fine iterations: no carried start", fine.0);
 }
+
+/// The shipped depot with its ends far apart: its leg runs along a strip
+/// outside the outer wall, one cell wide in places, and enters the building
+/// through a diagonal gap. The pre-solve's copies follow the leg's shortest
+/// path, so the strip survives coarsening down to 39x76 and every finer grid
+/// starts from a carried field (its gaps round the wall's corners bridged):
+/// no mass restart, a valid path within 0.5 % of A*'s, and few CG
+/// iterations (561 when the 154x302 grid started from a full field).
+#[test]
+fn the_depot_far_apart_carries_its_field_through_the_strip() {
+    let m = tomstar::bench::realmap::place_far_apart(&case("nav2_depot.map")).unwrap();
+    let p = m.problem().unwrap();
+    let r = plan(&p, &PlannerSpec::Tom(TomParams::default()), &mut NoObserver).unwrap();
+    assert_valid(&p, &r, "depot");
+    assert!(r.found, "{:?}", r.message);
+    let tom = r.tom.as_ref().unwrap();
+    assert_eq!(tom.rounds, 0, "no mass restart");
+    assert!(
+        tom.timing.cg_iterations < 200,
+        "{} CG iterations",
+        tom.timing.cg_iterations
+    );
+    let astar = plan(&p, &PlannerSpec::AStar(Default::default()), &mut NoObserver).unwrap();
+    let (t, a) = (r.length.unwrap(), astar.length.unwrap());
+    assert!(t >= a - 1e-9 && t <= 1.005 * a, "TOM {t} against A* {a}");
+}

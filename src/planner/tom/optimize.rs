@@ -331,12 +331,13 @@ impl Conductivities<'_> {
 
 /// Reads the path off the design's field ([`super::extract::extract`]). On
 /// maps where the read-off searches with memory of its own
-/// ([`FRESH_SEARCH_CELLS`] cells or more), the sensitivity arrays and the
-/// solver's scratch vectors are given back while it runs and made anew
+/// ([`FRESH_SEARCH_CELLS`] cells or more), the filtered sensitivities and
+/// the solver's scratch vectors are given back while it runs and made anew
 /// after it: between iterations they are scratch (the next iteration
-/// rewrites them whole before reading them), so their 16 + 24 bytes a cell
-/// make room for the search's ~25 and the read-offs do not raise the leg's
-/// peak (4080x4080: 0.5 GB less). The sensitivity arrays' new pages are
+/// rewrites them whole before reading them), so their 8 + 16 bytes a cell
+/// (CG's residual and direction; 24 where it keeps its product) make room
+/// for the search's and the read-offs do not raise the leg's peak. The
+/// filtered sensitivities' new pages are
 /// zeroed by the kernel as the next iteration first writes them; the
 /// solver's, by the next solve (see `Multigrid::solve`).
 fn read_off(
@@ -873,19 +874,38 @@ fn paint_ends(leg: &Leg, x: &mut [f64], c: &CoarseStart) {
     }
 }
 
-/// Makes the cells of the leg's fine shortest path that the field leaves
-/// empty (density under 0.5: where the read-off cannot pass) material. A
-/// field carried from a leak-free copy and broken with its ends painted in
-/// is broken where that copy joined two blocks that the fine grid joins only
-/// round a corner or through a diagonal gap (the shipped depot's strip
-/// outside its wall): the path bridges the gaps, and the fine iterations go
-/// on from the carried channel instead of a full field.
+/// The longest stretch of the fine shortest path outside the carried
+/// field's material that [`paint_gaps`] bridges: the few cells a coarse
+/// leak round a corner skips (a leak-free copy by 2 keeps two blocks open
+/// that the path joins within three coarse steps).
+const GAP_CELLS: usize = 8;
+
+/// Makes material the stretches of the leg's fine shortest path, at most
+/// [`GAP_CELLS`] long, that the field leaves empty (density under 0.5:
+/// where the read-off cannot pass). A field carried from a leak-free copy
+/// and broken with its ends painted in is broken where that copy joined two
+/// blocks that the fine grid joins only round a corner or through a
+/// diagonal gap (the shipped depot's strip outside its wall): the path
+/// bridges those gaps, and the fine iterations go on from the carried
+/// channel instead of a full field. Longer stretches, where the channel
+/// runs another way than the path, are left alone: the field is not seeded
+/// with the shortest path.
 fn paint_gaps(leg: &Leg, x: &mut [f64], path: &[Pos]) {
-    for &(r, c) in path {
-        let e = r * leg.cols + c;
-        if !leg.obstacle[e] && x[e] < 0.5 {
-            x[e] = 1.0;
+    let cell = |&(r, c): &Pos| r * leg.cols + c;
+    let empty = |x: &[f64], p: &Pos| !leg.obstacle[cell(p)] && x[cell(p)] < 0.5;
+    let mut from = 0;
+    while from < path.len() {
+        if !empty(x, &path[from]) {
+            from += 1;
+            continue;
         }
+        let to = from + path[from..].iter().take_while(|p| empty(x, p)).count();
+        if to - from <= GAP_CELLS {
+            for p in &path[from..to] {
+                x[cell(p)] = 1.0;
+            }
+        }
+        from = to;
     }
 }
 

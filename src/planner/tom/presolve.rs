@@ -238,9 +238,11 @@ fn beyond(path: &[Pos], joins: impl Fn(&Pos) -> bool) -> Option<(usize, usize, V
     Some((first, last, paint))
 }
 
-/// The leg on the leak-free coarse copy of `map` ([`crate::planner::coarse`]):
-/// a block conducts for the largest piece of its free cells, and two blocks
-/// touch only where the fine grid joins them. Its ends are the blocks
+/// The leg on the leak-free coarse copy of `map` built along the leg's
+/// shortest path `path` ([`crate::planner::coarse::Coarse::along`]): a block
+/// conducts for the piece of its free cells the path takes (else its
+/// largest), and two blocks touch only where the fine grid joins them or the
+/// path steps from one to the other round a corner. Its ends are the blocks
 /// standing for the leg's ends; the fine path's cells up to the first (and
 /// from the last) that a conducting block stands for are painted in. `None`
 /// when an end has no block or both share one.

@@ -57,7 +57,7 @@ pub(super) struct Vectors {
     pub(super) p: Vec<f64>,
     /// `A p`, and once `r` is updated, the preconditioned residual where the
     /// preconditioner writes it here. Empty for a problem whose product CG
-    /// streams ([`Vectors::for_problem`]).
+    /// streams ([`Vectors::keeps_product`]).
     pub(super) q: Vec<f64>,
 }
 

@@ -213,8 +213,9 @@ impl FeSolver {
     }
 
     /// Hands over, for the caller to free, the vectors a solve only uses
-    /// inside itself (multigrid's CG residual, direction and product: 24
-    /// bytes a node), to be made anew by the next solve. The direct solver
+    /// inside itself (multigrid's CG residual and direction, and on grids
+    /// where CG keeps it its product: 16 or 24 bytes a node), to be made
+    /// anew by the next solve. The direct solver
     /// keeps its own.
     pub(super) fn take_scratch(&mut self) -> Vec<Vec<f64>> {
         match self {

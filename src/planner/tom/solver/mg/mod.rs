@@ -758,9 +758,9 @@ impl Multigrid {
         out
     }
 
-    /// Hands over CG's residual, direction and product (only used inside a
-    /// solve; the solution stays), for the caller to free: the next solve
-    /// makes them anew.
+    /// Hands over CG's residual, direction and product (the last empty
+    /// where CG streams it; only used inside a solve; the solution stays),
+    /// for the caller to free: the next solve makes them anew.
     pub fn take_scratch(&mut self) -> [Vec<f64>; 3] {
         let v = &mut self.cg;
         [
