@@ -176,3 +176,20 @@ fn the_depot_far_apart_carries_its_field_through_the_strip() {
     let (t, a) = (r.length.unwrap(), astar.length.unwrap());
     assert!(t >= a - 1e-9 && t <= 1.005 * a, "TOM {t} against A* {a}");
 }
+
+/// Office plans big enough for the coarse pre-solve (its copies, leak-free
+/// where a block copy would join the ends through a wall, and the gaps of a
+/// carried field bridged), their ends far apart: every reported path is
+/// valid, and each leg finds one.
+#[test]
+fn offices_far_apart_give_valid_paths_through_the_pre_solve() {
+    for (side, room, seed) in [(120, 30, 1), (120, 30, 2), (144, 36, 3), (160, 40, 4)] {
+        let office = tomstar::map::Map::office(side, side, room, seed);
+        let m = tomstar::bench::realmap::place_far_apart(&office).unwrap();
+        let p = m.problem().unwrap();
+        let r = plan(&p, &PlannerSpec::Tom(TomParams::default()), &mut NoObserver).unwrap();
+        let name = format!("office {side}/{room}/{seed}");
+        assert_valid(&p, &r, &name);
+        assert!(r.found, "{name}: {:?}", r.message);
+    }
+}

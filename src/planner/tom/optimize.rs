@@ -1130,12 +1130,19 @@ fn optimize_from<O: Observer + ?Sized>(
         paint_ends(&leg, &mut d.x, c);
         run.ends_painted = true;
         let t = Instant::now();
-        run.last_length = read_off(map, &mut d, &mut leg.solver, start, goal, &|| {
+        let length = read_off(map, &mut d, &mut leg.solver, start, goal, &|| {
             observer.cancelled()
         })?
         .path
         .map(|p| path_length(&p));
-        if run.last_length.is_none()
+        // Below MASS_CARRY_CELLS the carried mass is half the coarse one and
+        // the schedule needs its iterations to come down to it: the length
+        // read here must not end the leg before then (an office of 144x144
+        // ended with its field never formed under the real bound).
+        if ne > MASS_CARRY_CELLS {
+            run.last_length = length;
+        }
+        if length.is_none()
             && c.leak_free
             && let Some((path, _)) = &fine
         {
