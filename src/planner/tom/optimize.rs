@@ -1228,7 +1228,6 @@ fn optimize_from<O: Observer + ?Sized>(
                     run.repainted();
                     continue;
                 }
-
                 if !connected {
                     // Continuing from a broken field leaves it broken (its branches
                     // starve); the study's remedy was more mass from the start, so

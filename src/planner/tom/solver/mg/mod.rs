@@ -304,30 +304,24 @@ impl Multigrid {
         let coarse_nodes: Vec<usize> = coarse.columns().flatten().collect();
         let cn = coarse_nodes.len();
         ask(cancelled)?;
-        let levels = levels.into_inner();
-        let mut mg = Multigrid {
+        // CG's solution; its scratch vectors are made by the first solve,
+        // as after a `take_scratch`.
+        let x = zeroed(n, cancelled)?;
+        Ok(Multigrid {
             rows,
             cols,
             crop: None,
             interpolation,
-            levels,
+            levels: levels.into_inner(),
             first_terms,
             first_mats,
             coarse_nodes,
             coarse_l: vec![0.0; cn * cn],
-            cg: Vectors::default(),
-        };
-        let mut cg = FreedAside::new(Vectors::default(), cells);
-        let kept = Vectors::keeps_product(&mg, n);
-        let Vectors { x, r, p, q } = &mut *cg;
-        for v in [x, r, p] {
-            *v = zeroed(n, cancelled)?;
-        }
-        if kept {
-            *q = zeroed(n, cancelled)?;
-        }
-        mg.cg = cg.into_inner();
-        Ok(mg)
+            cg: Vectors {
+                x,
+                ..Vectors::default()
+            },
+        })
     }
 
     /// The interpolation between its grids.
@@ -716,9 +710,9 @@ impl Multigrid {
     ) -> Result<CgInfo, CgError> {
         let (r0, c0) = self.origin();
         let rows = self.rows;
-        // Scratch given back between solves (`take_scratch`) is made anew,
-        // zero (ghosts included), its pages touched where a cancel is heard
-        // (the one error `zeroed` has).
+        // Scratch not made yet (the first solve) or given back between
+        // solves (`take_scratch`) is made anew, zero (ghosts included), its
+        // pages touched where a cancel is heard (the one error `zeroed` has).
         let n = self.cg.x.len();
         let kept = Vectors::keeps_product(self, n);
         let Vectors { r, p, q, .. } = &mut self.cg;
