@@ -24,7 +24,9 @@ pub struct OcWork {
 }
 
 /// `f(lo, hi, b)` for every element whose value depends on the multiplier,
-/// in element order (the sums over them add in that order).
+/// in element order (the sums over them add in that order); `false` when
+/// `cancelled`, asked every [`CHECKED_BLOCK`] elements, said stop (a pass
+/// over 16 million elements takes 20-60 ms, more on a slow hour).
 #[inline(always)]
 fn each_variable(
     x: &[f64],
@@ -32,14 +34,19 @@ fn each_variable(
     obstacle: &[bool],
     mv: f64,
     f: &mut impl FnMut(f64, f64, f64),
-) {
+    cancelled: &mut dyn FnMut() -> bool,
+) -> bool {
     for e in 0..x.len() {
+        if e % CHECKED_BLOCK == 0 && cancelled() {
+            return false;
+        }
         if !obstacle[e]
             && let Some((lo, hi, b)) = variable(x[e], dcf[e], mv)
         {
             f(lo, hi, b);
         }
     }
+    true
 }
 
 /// An element whose value depends on the multiplier: its lower and upper
@@ -74,15 +81,27 @@ fn oc_value(xe: f64, dcf: f64, mv: f64, lmid: f64) -> f64 {
     0.0f64.max((xe - mv).max(1.0f64.min((xe + mv).min(xe * (-dcf / lmid).sqrt()))))
 }
 
-/// The study's volume sum for multiplier `lmid` (sequential, as the study sums).
-fn study_sum(x: &[f64], dcf: &[f64], obstacle: &[bool], mv: f64, lmid: f64) -> f64 {
+/// The study's volume sum for multiplier `lmid` (sequential, as the study
+/// sums); `None` when `cancelled`, asked every [`CHECKED_BLOCK`] elements,
+/// said stop.
+fn study_sum(
+    x: &[f64],
+    dcf: &[f64],
+    obstacle: &[bool],
+    mv: f64,
+    lmid: f64,
+    cancelled: &mut dyn FnMut() -> bool,
+) -> Option<f64> {
     let mut sum = 0.0;
     for e in 0..x.len() {
+        if e % CHECKED_BLOCK == 0 && cancelled() {
+            return None;
+        }
         if !obstacle[e] {
             sum += oc_value(x[e], dcf[e], mv, lmid);
         }
     }
-    sum
+    Some(sum)
 }
 
 /// What bounds one update.
@@ -105,8 +124,8 @@ pub struct Updated {
 
 /// The OC update of the densities `x`, in place (no second field: 8 bytes a
 /// cell), within `limits`. `Err` if the bisection does not terminate (a
-/// non-finite sensitivity) or `cancelled` said so (asked between passes:
-/// each takes 20-60 ms on 16 million elements; `x` is then part updated).
+/// non-finite sensitivity) or `cancelled` said so (asked every
+/// [`CHECKED_BLOCK`] elements of each pass; `x` is then part updated).
 pub fn update(
     x: &mut [f64],
     dcf: &[f64],
@@ -133,11 +152,8 @@ pub fn update(
         let near = lambda_star.is_nan()
             || (lambda_star.is_finite() && (lmid - lambda_star).abs() <= window * lambda_star);
         let above = if near {
-            if cancelled() {
-                return Err(OcError::Cancelled);
-            }
             work.passes += 1;
-            study_sum(x, dcf, obstacle, mv, lmid) > bound
+            study_sum(x, dcf, obstacle, mv, lmid, cancelled).ok_or(OcError::Cancelled)? > bound
         } else {
             lmid < lambda_star
         };
@@ -211,28 +227,45 @@ fn exact_multiplier(
             fixed += lo.max(hi.min(0.0f64.max(b)));
         }
     }
-    // Volume and slope at s.
-    let eval = |s: f64| -> (f64, f64) {
+    // Volume and slope at s (`None`: cancelled).
+    let eval = |s: f64, cancelled: &mut dyn FnMut() -> bool| -> Option<(f64, f64)> {
         let (mut f, mut g) = (0.0, 0.0);
-        each_variable(x, dcf, obstacle, mv, &mut |lo, hi, b| {
-            let t = b * s;
-            if t <= lo {
-                f += lo;
-            } else if t >= hi {
-                f += hi;
-            } else {
-                f += t;
-                g += b;
-            }
-        });
-        (f + fixed, g)
+        let done = each_variable(
+            x,
+            dcf,
+            obstacle,
+            mv,
+            &mut |lo, hi, b| {
+                let t = b * s;
+                if t <= lo {
+                    f += lo;
+                } else if t >= hi {
+                    f += hi;
+                } else {
+                    f += t;
+                    g += b;
+                }
+            },
+            cancelled,
+        );
+        done.then_some((f + fixed, g))
     };
     let (mut lo_sum, mut hi_sum, mut bsum) = (0.0, 0.0, 0.0);
-    each_variable(x, dcf, obstacle, mv, &mut |lo, hi, b| {
-        lo_sum += lo;
-        hi_sum += hi;
-        bsum += b;
-    });
+    let done = each_variable(
+        x,
+        dcf,
+        obstacle,
+        mv,
+        &mut |lo, hi, b| {
+            lo_sum += lo;
+            hi_sum += hi;
+            bsum += b;
+        },
+        cancelled,
+    );
+    if !done {
+        return None;
+    }
     let f_min = fixed + lo_sum;
     let f_max = fixed + hi_sum;
     // What rounding in a sum of this size can move: far more than it does.
@@ -250,11 +283,8 @@ fn exact_multiplier(
     let (mut sa, mut sb) = (0.0f64, f64::INFINITY);
     let mut s = (bound - fixed) / bsum.max(f64::MIN_POSITIVE);
     for _ in 0..200 {
-        if cancelled() {
-            return None;
-        }
         work.passes += 1;
-        let (f, g) = eval(s);
+        let (f, g) = eval(s, cancelled)?;
         if f > bound {
             sb = s;
         } else {
@@ -282,7 +312,7 @@ fn exact_multiplier(
     // Near s*, the volume moves by at least `slope * ds`: a sum off by `f_tol`
     // can only flip a decision within `f_tol / slope` of s* (x2 in lambda).
     work.passes += 1;
-    let (_, slope) = eval(s * (1.0 - 1e-9));
+    let (_, slope) = eval(s * (1.0 - 1e-9), cancelled)?;
     let window = if slope > 0.0 && s > 0.0 {
         (2.0 * f_tol / (slope * s)).max(1e-9)
     } else {
