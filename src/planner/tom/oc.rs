@@ -125,7 +125,7 @@ pub struct Updated {
 /// The OC update of the densities `x`, in place (no second field: 8 bytes a
 /// cell), within `limits`. `Err` if the bisection does not terminate (a
 /// non-finite sensitivity) or `cancelled` said so (asked every
-/// [`CHECKED_BLOCK`] elements of each pass; `x` is then part updated).
+/// million elements of each pass; `x` is then part updated).
 pub fn update(
     x: &mut [f64],
     dcf: &[f64],
