@@ -79,14 +79,10 @@ impl Pieces {
                 let first = runs.len();
                 let mut c = c0;
                 while c < c1 {
-                    let Some(a) = row[c..c1].iter().position(|&x| x == want) else {
+                    let Some(start) = first_equal(row, c, c1, want) else {
                         break;
                     };
-                    let start = c + a;
-                    let end = row[start..c1]
-                        .iter()
-                        .position(|&x| x != want)
-                        .map_or(c1, |b| start + b);
+                    let end = first_equal(row, start, c1, !want).unwrap_or(c1);
                     forest.push(runs.len() as u32);
                     runs.push(Run { row: r, start, end });
                     c = end;
@@ -125,6 +121,11 @@ impl Pieces {
     pub fn links(&mut self, diagonals: bool) -> Vec<(usize, usize)> {
         let reach = usize::from(diagonals);
         let mut links = Vec::new();
+        // The pair of pieces last linked across the block side at each
+        // column: two pieces that share a side meet once a row there, and
+        // are listed once while the pair stays the same.
+        let width = self.runs.iter().map(|r| r.end + 1).max().unwrap_or(0);
+        let mut last_side = vec![(u32::MAX, u32::MAX); width];
         let mut row_start = 0;
         let mut above = 0..0;
         while row_start < self.runs.len() {
@@ -136,7 +137,12 @@ impl Pieces {
                     .count();
             // Along the row: a run cut at a block's side.
             for i in row_start..row_end.saturating_sub(1) {
-                if self.runs[i].end == self.runs[i + 1].start && self.root(i) != self.root(i + 1) {
+                if self.runs[i].end != self.runs[i + 1].start {
+                    continue;
+                }
+                let pair = (self.root(i) as u32, self.root(i + 1) as u32);
+                if pair.0 != pair.1 && last_side[self.runs[i].end] != pair {
+                    last_side[self.runs[i].end] = pair;
                     links.push((i, i + 1));
                 }
             }
@@ -146,6 +152,7 @@ impl Pieces {
                 // them, so each run of this row is tried against every run
                 // above that it reaches, not by one merge step.
                 let mut first = above.start;
+                let mut last_down = (usize::MAX, usize::MAX);
                 for j in row_start..row_end {
                     let b = self.runs[j];
                     while first < above.end && self.runs[first].end + reach <= b.start {
@@ -153,7 +160,10 @@ impl Pieces {
                     }
                     let mut i = first;
                     while i < above.end && self.runs[i].start < b.end + reach {
-                        if self.root(i) != self.root(j) {
+                        let pair = (self.root(i), self.root(j));
+                        // The same two pieces again, one run pair on.
+                        if pair.0 != pair.1 && last_down != pair {
+                            last_down = pair;
                             links.push((i, j));
                         }
                         i += 1;
@@ -184,6 +194,31 @@ impl Pieces {
         }
         size
     }
+}
+
+/// The first index in `from..to` whose cell equals `want`: eight cells a
+/// step while none does (walls and rooms are long runs, so most words are
+/// all one value), then cell by cell.
+#[inline]
+fn first_equal(row: &[bool], from: usize, to: usize, want: bool) -> Option<usize> {
+    let bytes: &[u8] = bytemuck::cast_slice(&row[from..to]);
+    // A bool is 0 or 1: XOR with the unwanted value's pattern leaves a
+    // non-zero byte exactly where a cell equals `want`.
+    let unwanted = if want { 0 } else { u64::from_ne_bytes([1; 8]) };
+    let mut words = bytes.chunks_exact(8);
+    let mut at = from;
+    for w in words.by_ref() {
+        let word = u64::from_le_bytes([w[0], w[1], w[2], w[3], w[4], w[5], w[6], w[7]]) ^ unwanted;
+        if word != 0 {
+            return Some(at + (word.trailing_zeros() / 8) as usize);
+        }
+        at += 8;
+    }
+    words
+        .remainder()
+        .iter()
+        .position(|&b| (b != 0) == want)
+        .map(|i| at + i)
 }
 
 /// The root of `i`, halving the path on the way (the trees stay flat).
@@ -265,7 +300,7 @@ mod tests {
     }
 
     #[test]
-    fn links_are_exactly_the_steps_between_pieces() {
+    fn links_are_steps_between_pieces_and_join_every_pair_a_step_joins() {
         let (rows, cols) = (17, 23);
         for seed in 0..20u64 {
             let state = seed
@@ -308,10 +343,19 @@ mod tests {
                             }
                         }
                     }
-                    assert_eq!(
-                        linked, stepped,
-                        "seed {seed}, block {block}, diagonals {diagonals}"
-                    );
+                    // Every link is such a step, and every pair of pieces
+                    // that a step joins is linked (once or more).
+                    let what = format!("seed {seed}, block {block}, diagonals {diagonals}");
+                    assert!(linked.is_subset(&stepped), "{what}");
+                    let mut pieces = |set: &std::collections::HashSet<(usize, usize)>| {
+                        set.iter()
+                            .map(|&(a, b)| {
+                                let (ra, rb) = (p.root(a), p.root(b));
+                                (ra.min(rb), ra.max(rb))
+                            })
+                            .collect::<std::collections::HashSet<_>>()
+                    };
+                    assert_eq!(pieces(&linked), pieces(&stepped), "{what}");
                 }
             }
         }

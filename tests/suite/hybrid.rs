@@ -226,9 +226,10 @@ fn the_study_cases_through_the_hybrid() {
 fn the_depot_far_apart_gets_a_corridor_at_the_first_try() {
     // The shipped depot with its ends far apart: both lie in strips outside
     // the building's walls, thinner than a block, which the coarse copy
-    // gives to the blocks beside them. TOM's ends are found farther on, and
-    // the chain over the pieces joins the real ends: no widening, no
-    // fallback, a path no shorter than A*'s.
+    // gives to the blocks beside them, so the copy loses the leg. The blocks
+    // of the shortest chain over the pieces are opened in it and TOM runs
+    // there, and the chains join the real ends: no widening, no fallback, a
+    // path no shorter than A*'s, fewer expansions than A* on the whole map.
     let m = tomstar::io::read_map(
         std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/maps/nav2_depot.map")),
         Default::default(),
@@ -248,7 +249,10 @@ fn the_depot_far_apart_gets_a_corridor_at_the_first_try() {
     .unwrap();
     let (h, a) = (r.length.unwrap(), astar.length.unwrap());
     assert!(h >= a - 1e-9, "{h} below A*'s {a}");
-    assert!(report.corridor_cells < p.map.cells().iter().filter(|c| c.passable()).count() / 2);
+    assert!(report.tom_iterations > 0, "TOM ran on the opened copy");
+    let free = p.map.cells().iter().filter(|c| c.passable()).count();
+    assert!(report.corridor_cells < free * 3 / 5, "{} of {free}", report.corridor_cells);
+    assert!(r.expanded.unwrap() < astar.expanded.unwrap());
 }
 
 /// An office of 1440x1440 with rooms of 120 and its ends far apart: 15

@@ -59,11 +59,41 @@ pub fn dilate(mask: &[bool], rows: usize, cols: usize, radius: usize) -> Vec<boo
     out
 }
 
-/// A leg's corridor: a set of TOM's blocks (`k x k` fine cells each, TOM's
-/// cells), and the map's passable cells inside them.
+/// TOM's density field over its own blocks of `k x k` fine cells, read at
+/// any fine position: the corridor's blocks and the piece graph's may be
+/// finer than TOM's.
+#[derive(Debug, Clone, Copy)]
+pub struct Field<'a> {
+    /// Per TOM cell, row-major.
+    pub density: &'a [f64],
+    /// TOM's coarsening factor.
+    pub k: usize,
+    /// TOM's map's columns.
+    pub cols: usize,
+}
+
+impl Field<'_> {
+    /// The density of the TOM cell holding the fine position `(row, col)`
+    /// (not a number outside TOM's map).
+    pub fn at(&self, row: f64, col: f64) -> f64 {
+        let k = self.k.max(1) as f64;
+        let (r, c) = ((row / k) as usize, (col / k) as usize);
+        if c >= self.cols {
+            return f64::NAN;
+        }
+        self.density
+            .get(r * self.cols + c)
+            .copied()
+            .unwrap_or(f64::NAN)
+    }
+}
+
+/// A leg's corridor: a set of blocks (`k x k` fine cells each: TOM's cells,
+/// or on big maps smaller ones, [`super::graph_blocks`]), and the map's
+/// passable cells inside them.
 ///
-/// Kept by block so that building and widening it cost passes over TOM's few
-/// thousand cells, not over the map's millions: only [`Corridor::mask`] is
+/// Kept by block so that building and widening it cost passes over a few
+/// thousand blocks, not over the map's millions of cells: only [`Corridor::mask`] is
 /// per fine cell, and the way out of it ([`Corridor::rim`]) lies along the
 /// edges of the blocks that border the outside.
 pub struct Corridor {
@@ -72,6 +102,9 @@ pub struct Corridor {
     /// Blocks down and across.
     brows: usize,
     bcols: usize,
+    /// The map's rows and columns.
+    rows: usize,
+    cols: usize,
     /// Per block: in the corridor.
     blocks: Vec<bool>,
     /// Per fine cell, row-major: passable and in a corridor block.
@@ -81,12 +114,13 @@ pub struct Corridor {
 }
 
 impl Corridor {
-    /// The corridor of a leg on `grid`: the blocks whose TOM density exceeds
-    /// `threshold` (none without a density), the blocks of `chain` and of the
+    /// The corridor of a leg on `grid`, in blocks of `k x k` cells: the
+    /// blocks whose TOM density (at their centre) exceeds `threshold` (none
+    /// without a field), the blocks of `chain` and of the
     /// leg's two ends, dilated by `margin` blocks (a Chebyshev radius).
     pub fn new(
         grid: &Grid,
-        density: Option<&[f64]>,
+        field: Option<Field>,
         chain: &[usize],
         k: usize,
         threshold: f64,
@@ -96,9 +130,16 @@ impl Corridor {
         let k = k.max(1);
         let (rows, cols) = (grid.rows(), grid.cols());
         let (brows, bcols) = (rows.div_ceil(k), cols.div_ceil(k));
-        let mut seed = match density {
-            Some(d) if d.len() == brows * bcols => d.iter().map(|&x| x > threshold).collect(),
-            _ => vec![false; brows * bcols],
+        // A block is dense when TOM's cell at its centre is.
+        let mut seed: Vec<bool> = match field {
+            Some(f) => (0..brows * bcols)
+                .map(|b| {
+                    let centre =
+                        |i: usize, len: usize| (i * k + ((i + 1) * k).min(len)) as f64 / 2.0;
+                    f.at(centre(b / bcols, rows), centre(b % bcols, cols)) > threshold
+                })
+                .collect(),
+            None => vec![false; brows * bcols],
         };
         for end in [leg.from, leg.to] {
             seed[(end.0 / k) * bcols + end.1 / k] = true;
@@ -124,9 +165,28 @@ impl Corridor {
             k,
             brows,
             bcols,
+            rows,
+            cols,
             blocks,
             mask,
             cells,
+        }
+    }
+
+    /// Sets in `all` (row-major, the map's size) the cells of `passable`
+    /// (the corridor's grid) inside the corridor's blocks: a pass over
+    /// those blocks only, not the whole map (20 ms at 4080x4080).
+    pub fn mark(&self, all: &mut [bool], passable: &[bool]) {
+        let (k, bc, cols) = (self.k, self.bcols, self.cols);
+        for (b, _) in self.blocks.iter().enumerate().filter(|(_, b)| **b) {
+            let (by, bx) = (b / bc, b % bc);
+            let (c0, c1) = (bx * k, ((bx + 1) * k).min(cols));
+            for r in by * k..((by + 1) * k).min(self.rows) {
+                let span = r * cols + c0..r * cols + c1;
+                for (a, &m) in all[span.clone()].iter_mut().zip(&passable[span]) {
+                    *a |= m;
+                }
+            }
         }
     }
 
@@ -171,13 +231,13 @@ impl Corridor {
     }
 }
 
-/// The pieces of a map under TOM's blocks, as a graph: a piece is a
-/// connected set of `grid`'s passable cells inside one of TOM's blocks
-/// (`k x k` cells; finer blocks gave no shorter paths on the offices), and
+/// The pieces of a map under the corridor's blocks, as a graph: a piece is a
+/// connected set of `grid`'s passable cells inside one block (`k x k`
+/// cells: [`super::graph_blocks`]), and
 /// two pieces are linked when one fine step joins them. Built once a leg,
 /// searched once per chain ([`PieceGraph::chain`]).
 pub struct PieceGraph {
-    /// Per piece: its block (a row-major index of TOM's cells).
+    /// Per piece: its block (a row-major index of the graph's blocks).
     block: Vec<usize>,
     /// Per piece: the mean row and column of its cells.
     centre: Vec<(f64, f64)>,
@@ -191,8 +251,6 @@ pub struct PieceGraph {
     length: Vec<f64>,
     /// The pieces of the leg's start and goal (`None` on a blocked end).
     ends: Option<(usize, usize)>,
-    /// How many blocks TOM's map has (the length a density must have).
-    blocks: usize,
 }
 
 /// The straight-line distance between two pieces' centres: a link's length,
@@ -284,35 +342,28 @@ impl PieceGraph {
             to,
             length,
             ends,
-            blocks: rows.div_ceil(k) * bcols,
         }
-    }
-
-    /// Whether `density` is a field over this graph's blocks (TOM's map),
-    /// which [`PieceGraph::chain`] reads; any other is left out.
-    pub fn takes(&self, density: Option<&[f64]>) -> bool {
-        density.is_some_and(|d| d.len() == self.blocks)
     }
 
     /// The cheapest chain of pieces from the leg's start to its goal, where
     /// a link costs the distance between the pieces' centres times
-    /// `1 + bias * (1 - density)` of the block it enters (no density, or a
-    /// bias of 0: the shortest chain; a density that is not a number counts
-    /// as empty). With TOM's field it keeps to TOM's dense blocks and crosses
+    /// `1 + bias * (1 - density)`, the density TOM's field has at the centre
+    /// of the piece it enters (no field, or a bias of 0: the shortest chain;
+    /// a density that is not a number, or outside the field, counts as
+    /// empty). With TOM's field it keeps to TOM's dense blocks and crosses
     /// the grey ones where the field, a few iterations in, has not joined up
     /// yet. Each piece is connected and each link is a step, so a corridor
     /// holding the chain's blocks joins the leg's ends by construction. The
-    /// chain's blocks (row-major indices of TOM's cells), or `None` when the
-    /// ends do not join.
-    pub fn chain(&self, density: Option<&[f64]>, bias: f64) -> Option<Vec<usize>> {
-        let (pieces, _) = self.cheapest(density, bias)?;
+    /// chain's blocks (row-major indices of this graph's blocks), or `None`
+    /// when the ends do not join.
+    pub fn chain(&self, field: Option<Field>, bias: f64) -> Option<Vec<usize>> {
+        let (pieces, _) = self.cheapest(field, bias)?;
         Some(pieces.into_iter().map(|i| self.block[i]).collect())
     }
 
     /// [`PieceGraph::chain`]'s pieces, goal first, and its cost.
-    fn cheapest(&self, density: Option<&[f64]>, bias: f64) -> Option<(Vec<usize>, f64)> {
+    fn cheapest(&self, field: Option<Field>, bias: f64) -> Option<(Vec<usize>, f64)> {
         let (from, goal) = self.ends?;
-        let density = density.filter(|_| self.takes(density));
         // Every link then costs at least its length (a bias of infinity
         // would make an empty block's link cost infinite times 0 = NaN).
         let bias = if bias.is_finite() { bias.max(0.0) } else { 0.0 };
@@ -346,8 +397,8 @@ impl PieceGraph {
             let links = self.first[i] as usize..self.first[i + 1] as usize;
             for (&j, &length) in self.to[links.clone()].iter().zip(&self.length[links]) {
                 let j = j as usize;
-                let grey = density.map_or(0.0, |d| {
-                    let x = d[block[j]];
+                let grey = field.map_or(0.0, |f| {
+                    let x = f.at(self.centre[j].0, self.centre[j].1);
                     if x.is_nan() {
                         1.0
                     } else {
@@ -473,10 +524,17 @@ mod tests {
                 assert!(list(j as usize).contains(&(i as u32)), "{i} -> {j} one way");
             }
         }
-        let density: Vec<f64> = (0..g.blocks)
+        // TOM's field on blocks twice the graph's.
+        let tom_cols = cols.div_ceil(2 * k);
+        let density: Vec<f64> = (0..rows.div_ceil(2 * k) * tom_cols)
             .map(|b| ((b * 37) % 11) as f64 / 10.0)
             .collect();
-        for (field, bias) in [(None, 0.0), (Some(density.as_slice()), 1.0)] {
+        let tom = Field {
+            density: &density,
+            k: 2 * k,
+            cols: tom_cols,
+        };
+        for (field, bias) in [(None, 0.0), (Some(tom), 1.0)] {
             let (chain, cost) = g.cheapest(field, bias).unwrap();
             // Dijkstra over the same links and costs.
             let (from, goal) = g.ends.unwrap();
@@ -491,7 +549,7 @@ mod tests {
                 let links = g.first[i] as usize..g.first[i + 1] as usize;
                 for (&j, &l) in g.to[links.clone()].iter().zip(&g.length[links]) {
                     let j = j as usize;
-                    let grey = field.map_or(0.0, |d| 1.0 - d[g.block[j]]);
+                    let grey = field.map_or(0.0, |f| 1.0 - f.at(g.centre[j].0, g.centre[j].1));
                     best[j] = best[j].min(best[i] + l * (1.0 + bias * grey));
                 }
             }

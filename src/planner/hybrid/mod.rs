@@ -3,18 +3,22 @@
 //!
 //! Per leg: TOM runs a few iterations with a generous mass on the map (on
 //! maps above [`HybridParams::tom_cells`] cells, on a copy coarsened by the
-//! smallest factor `k` that brings it under, or at half that factor when the
-//! coarse copy does not hold the leg). The copy keeps doors narrower than a
-//! block open and never joins two rooms through a wall ([`crate::planner::coarse`]). The
-//! corridor ([`corridor::Corridor`]) is, in TOM's cells (each standing for
-//! its `k x k` block): those whose density exceeds
-//! [`HybridParams::threshold`], TOM's channel made whole (the cheapest chain
-//! of pieces, connected free cells inside one block, through its field from
-//! one end to the other, by steps the fine grid takes too:
-//! [`corridor::PieceGraph::chain`]), the shortest such chain whatever the
-//! field says, and the leg's ends, dilated by [`HybridParams::margin`] TOM
-//! cells (on a coarsened map, the fewest blocks that cover
-//! [`COARSE_MARGIN_CELLS`] fine cells).
+//! smallest factor `k` that brings it under). The copy keeps doors narrower
+//! than a block open and never joins two rooms through a wall
+//! ([`crate::planner::coarse`]). Where it loses the leg's way all the same
+//! (rooms under two blocks wide), the blocks of the shortest chain over the
+//! map's pieces are opened in it; only if TOM then has nothing to say does it
+//! run at half the factor. Meanwhile another core builds the piece graph
+//! ([`corridor::PieceGraph`]: connected free cells inside blocks of TOM's
+//! size, at most [`COARSE_MARGIN_CELLS`] a side: [`graph_blocks`]). The corridor ([`corridor::Corridor`]) is, in those
+//! blocks: the ones where TOM's density exceeds [`HybridParams::threshold`]
+//! (on blocks under [`FIELD_BLOCKS_BELOW`] cells a side; on bigger ones only
+//! once the corridor is widened), TOM's channel made whole (the cheapest
+//! chain of pieces through its field from one end to the other, by steps the
+//! fine grid takes too: [`corridor::PieceGraph::chain`]), the shortest such
+//! chain whatever the field says, and the leg's ends, dilated by
+//! [`HybridParams::margin`] blocks (on a coarsened map, the fewest blocks
+//! that cover [`COARSE_MARGIN_CELLS`] fine cells).
 //! So it joins the leg's ends by construction, and A* searches only its
 //! free cells. Should it still find no path there (TOM had nothing to say,
 //! or clutter the copy opened blocks the chain), the threshold is halved and
@@ -91,6 +95,37 @@ fn margin_blocks(margin: usize, k: usize) -> usize {
 /// most 0.023 % shorter; of the bench's rows, the 2040x2040 office with
 /// rooms of 60 (blocks of 32) lost 0.12 % by it.
 pub const COARSE_MARGIN_CELLS: usize = 32;
+
+/// Below this coarsening factor (blocks of fewer than 16 x 16 cells) the
+/// blocks where TOM's field is dense join the first corridor beside its
+/// chains; from it up only the chains do, and the dense blocks wait for a
+/// widening. A field 15 iterations in, with 4 times TOM's mass, is a
+/// channel many blocks wide, and on a copy of big blocks each costs A*
+/// thousands of cells: without them A* expanded up to 56 % fewer cells on
+/// the bench rows with blocks of 16 cells or more (case 2 refined to
+/// 4080x4080: 1.50 -> 0.74 M; the 4080x4080 office with rooms of 120: 1.89
+/// -> 0.83 M), with the same lengths on every row. On smaller blocks they
+/// cost little and find doors the chains miss (an office of 480x480 with
+/// rooms of 40, blocks of 8: 0.24 % longer without them) and carry the
+/// certificate (the maze, case 2 at 80x80 and one scanned map are proven
+/// optimal with them and not without). A field made on a copy opened along
+/// the shortest chain (see the module) may run through the walls it opened:
+/// only its chain, made on the real pieces, is used.
+pub const FIELD_BLOCKS_BELOW: usize = 16;
+
+/// The blocks of the piece graph and the corridor for TOM's factor `k`:
+/// TOM's, at most [`COARSE_MARGIN_CELLS`] cells a side, so that the
+/// corridor's margin is one block. A piece of a bigger block is most of a
+/// room, and the chains over such pieces, with links as long as their
+/// centres are apart, choose doors poorly: on the 4080x4080 office with
+/// rooms of 60, TOM on blocks of 64 and its chains on the same blocks led
+/// A* 0.52 % past the optimum, on blocks of 32 0.12 %, and A* expanded 42 %
+/// fewer cells; on the 3000x3000 offices (TOM's blocks of 47) blocks of 32
+/// took A* 18-26 % fewer expansions than blocks of 24 (a margin of two). Blocks
+/// of 16 cost the graph more than A* saved.
+pub fn graph_blocks(k: usize) -> usize {
+    k.clamp(1, COARSE_MARGIN_CELLS)
+}
 
 /// The hybrid's settings. The defaults were chosen on the study's maps: a
 /// field that has only started to condense already marks the channels worth
@@ -250,15 +285,40 @@ pub enum CoarseCopy {
 
 /// TOM's map for a leg on the piece copy of `grid` by `k` (see [`crate::planner::coarse`]),
 /// with closed doorways reopened until the leg's ends join and its ends
-/// marked ([`Coarse::end_far`]), or `None` when that copy does not hold them.
-fn pieces_map(grid: &Grid, leg: Leg, k: usize) -> Option<Map> {
+/// marked ([`Coarse::end_far`]); whether they could be marked (the copy
+/// holds them).
+fn pieces_map(grid: &Grid, leg: Leg, k: usize) -> (Map, bool) {
     let mut coarse = Coarse::new(grid, k);
-    let s = coarse.end_far(grid, leg.from)?;
-    let g = coarse.end_far(grid, leg.to)?;
-    coarse.reconnect(grid, s, g);
-    coarse.map.set(s, Cell::Start);
-    coarse.map.set(g, Cell::Goal);
-    Some(coarse.map)
+    let ends = coarse
+        .end_far(grid, leg.from)
+        .zip(coarse.end_far(grid, leg.to));
+    if let Some((s, g)) = ends {
+        coarse.reconnect(grid, s, g);
+        coarse.map.set(s, Cell::Start);
+        coarse.map.set(g, Cell::Goal);
+    }
+    (coarse.map, ends.is_some())
+}
+
+/// `map` (TOM's, by `k`) with the blocks of `chain` (a chain of pieces
+/// joining the leg's ends, goal first: [`corridor::PieceGraph::chain`])
+/// conducting and the leg's ends marked in their own blocks: a copy that
+/// lost the leg's way (rooms under two blocks wide give their cells to the
+/// walls' larger sides) then holds it. Such a block may conduct into a
+/// neighbour through a wall in TOM's mesh; TOM's chain is still made on the
+/// fine pieces, so the corridor only follows real steps.
+fn open_chain(map: &mut Map, chain: &[usize], kg: usize, fine: (usize, usize), leg: Leg, k: usize) {
+    let gcols = fine.1.div_ceil(kg);
+    map.clear_special();
+    for &b in chain {
+        let (r0, c0) = ((b / gcols) * kg, (b % gcols) * kg);
+        let (r1, c1) = ((r0 + kg).min(fine.0) - 1, (c0 + kg).min(fine.1) - 1);
+        for (r, c) in [(r0, c0), (r0, c1), (r1, c0), (r1, c1)] {
+            map.set((r / k, c / k), Cell::Free);
+        }
+    }
+    map.set((leg.from.0 / k, leg.from.1 / k), Cell::Start);
+    map.set((leg.to.0 / k, leg.to.1 / k), Cell::Goal);
 }
 
 /// TOM's density on `tom_map` and its iterations, or `None` when TOM had
@@ -370,39 +430,78 @@ impl LegPlanner for HybridLegs {
         let t = Instant::now();
         let mut copy = CoarseCopy::Blocks;
         let mut tom = None;
-        if k == 1 {
-            // The map as the grid sees it (clearance blocked, costs the grid's).
-            let mut map = super::tom::as_seen(&problem.map, grid);
-            map.clear_special();
-            map.set(leg.from, Cell::Start);
-            map.set(leg.to, Cell::Goal);
-            tom = tom_density(Some(map), &p, observer)?;
-        } else {
+        // Whether TOM's field was made on a copy opened along the shortest chain.
+        let mut opened = false;
+        // The piece graph does not depend on TOM: it is built on another
+        // core while the copy and TOM run on this one (at each factor tried;
+        // a graph of a factor given up is left to finish unread).
+        let graph = std::thread::scope(|scope| -> Result<corridor::PieceGraph, PlanError> {
+            let spawn = |k: usize| {
+                scope.spawn(move || corridor::PieceGraph::new(grid, graph_blocks(k), leg))
+            };
+            // A graph whose thread failed is made again here.
+            let join = |h: std::thread::ScopedJoinHandle<'_, corridor::PieceGraph>, k: usize| {
+                h.join()
+                    .unwrap_or_else(|_| corridor::PieceGraph::new(grid, graph_blocks(k), leg))
+            };
+            let mut pending = spawn(k);
+            if k == 1 {
+                // The map as the grid sees it (clearance blocked, costs the grid's).
+                let mut map = super::tom::as_seen(&problem.map, grid);
+                map.clear_special();
+                map.set(leg.from, Cell::Start);
+                map.set(leg.to, Cell::Goal);
+                tom = tom_density(Some(map), &p, observer)?;
+                return Ok(join(pending, k));
+            }
             // The piece copy, which keeps doors narrower than a block (the
             // block copy, "a block with any obstacle is an obstacle", closes
             // them, and erodes open space by up to a block, so that on case 2
-            // refined its channel took the longer way round: +1.2 %); at
-            // half the factor when it does not hold the leg.
+            // refined its channel took the longer way round: +1.2 %).
             copy = CoarseCopy::Pieces;
-            for factor in [k, k.div_ceil(2)] {
-                k = factor;
-                tom = tom_density(pieces_map(grid, leg, k), &p, observer)?;
+            let (mut map, held) = pieces_map(grid, leg, k);
+            if held {
+                tom = tom_density(Some(map.clone()), &p, observer)?;
+            }
+            if tom.is_some() {
+                return Ok(join(pending, k));
+            }
+            // The copy lost the leg: it holds the shortest chain over the
+            // pieces (from the graph, which is needed now) ...
+            let graph = join(pending, k);
+            if let Some(chain) = graph.chain(None, 0.0) {
+                open_chain(&mut map, &chain, graph_blocks(k), (rows, cols), leg, k);
+                tom = tom_density(Some(map), &p, observer)?;
                 if tom.is_some() {
-                    break;
+                    opened = true;
+                    return Ok(graph);
                 }
             }
-        }
+            // ... or, when TOM still has nothing to say, the copy at half
+            // the factor.
+            k = k.div_ceil(2);
+            pending = spawn(k);
+            let (map, held) = pieces_map(grid, leg, k);
+            if held {
+                tom = tom_density(Some(map), &p, observer)?;
+            }
+            Ok(join(pending, k))
+        })?;
         // The chains join the leg's ends whatever TOM said: TOM's, through
         // its field, and the shortest over the pieces. Both, because a field
         // 15 iterations in can favour the wrong doors: on an office of
         // 3000x3000 with rooms of 120 and its ends far apart TOM's chain
         // alone led A* 7.4 % past the optimum, the shortest chain to it.
-        let graph = corridor::PieceGraph::new(grid, k, leg);
-        let density = tom.as_ref().map(|t| t.0.as_slice());
-        let mut chain = graph.chain(density, CHAIN_BIAS).unwrap_or_default();
-        if graph.takes(density) {
+        let field = tom.as_ref().map(|t| corridor::Field {
+            density: &t.0,
+            k,
+            cols: cols.div_ceil(k),
+        });
+        let mut chain = graph.chain(field, CHAIN_BIAS).unwrap_or_default();
+        if field.is_some() {
             chain.extend(graph.chain(None, 0.0).unwrap_or_default());
         }
+        let kg = graph_blocks(k);
         if copy == CoarseCopy::Pieces {
             self.report.coarse_copy = copy;
         }
@@ -418,13 +517,20 @@ impl LegPlanner for HybridLegs {
             let t = Instant::now();
             // Widening: half the threshold (a grey, broken channel joins up)
             // and twice the margin.
+            // TOM's dense blocks join a first corridor only where they are
+            // small; on coarser copies its chain says where its field runs.
+            let seeds = if (k < FIELD_BLOCKS_BELOW && !opened) || attempt > 0 {
+                field
+            } else {
+                None
+            };
             let corridor = Corridor::new(
                 grid,
-                density,
+                seeds,
                 &chain,
-                k,
+                kg,
                 p.threshold / f64::from(1u32 << attempt.min(31)),
-                margin_blocks(p.margin, k) << attempt.min(16),
+                margin_blocks(p.margin, kg) << attempt.min(16),
                 leg,
             );
             let cells = corridor.cells;
@@ -448,10 +554,11 @@ impl LegPlanner for HybridLegs {
             previous_cells = cells;
             let rim = corridor.rim(rows, cols);
             // The corridor keeps the map's cell costs: A* in it plans cost, not length.
+            let mut blocks = corridor;
             let corridor = Grid::from_mask_costs(
                 rows,
                 cols,
-                corridor.mask,
+                std::mem::take(&mut blocks.mask),
                 grid.costs().map(<[f32]>::to_vec),
                 grid.connectivity(),
                 grid.corners(),
@@ -477,9 +584,7 @@ impl LegPlanner for HybridLegs {
                 self.report.proven_optimal &= bound >= cost * (1.0 - 1e-12);
                 self.report.lower_bound += bound;
                 self.report.corridor_cells += cells;
-                for (all, &m) in self.report.corridor.iter_mut().zip(corridor.passable()) {
-                    *all |= m;
-                }
+                blocks.mark(&mut self.report.corridor, corridor.passable());
                 return Ok(LegOutcome {
                     path: Some(path),
                     length,
