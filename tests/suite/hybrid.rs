@@ -251,7 +251,11 @@ fn the_depot_far_apart_gets_a_corridor_at_the_first_try() {
     assert!(h >= a - 1e-9, "{h} below A*'s {a}");
     assert!(report.tom_iterations > 0, "TOM ran on the opened copy");
     let free = p.map.cells().iter().filter(|c| c.passable()).count();
-    assert!(report.corridor_cells < free * 3 / 5, "{} of {free}", report.corridor_cells);
+    assert!(
+        report.corridor_cells < free * 3 / 5,
+        "{} of {free}",
+        report.corridor_cells
+    );
     assert!(r.expanded.unwrap() < astar.expanded.unwrap());
 }
 
