@@ -393,7 +393,16 @@ fn search<O: Observer + ?Sized>(
         let bound = if whole {
             cost
         } else {
-            corridor::exit_bound(full, grid, s.state(), leg, rim).min(cost)
+            // Every path costs at least the estimate from the start, which
+            // the exits' bound can fall below (a way out near the start).
+            let (from, to) = (leg.from, leg.to);
+            let estimate = full
+                .heuristic()
+                .estimate(from.0.abs_diff(to.0), from.1.abs_diff(to.1))
+                * full.least_cost();
+            corridor::exit_bound(full, grid, s.state(), leg, rim)
+                .max(estimate)
+                .min(cost)
         };
         Ok(Some(Found {
             path: cells,
