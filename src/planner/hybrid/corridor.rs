@@ -194,8 +194,8 @@ impl Corridor {
     /// cells of corridor blocks facing a block outside it (any cell farther
     /// in has every neighbour in a corridor block, where the corridor holds
     /// every passable cell). In no particular order, corners possibly twice.
-    pub fn rim(&self, rows: usize, cols: usize) -> Vec<usize> {
-        let (k, br, bc) = (self.k, self.brows, self.bcols);
+    pub fn rim(&self) -> Vec<usize> {
+        let (k, br, bc, rows, cols) = (self.k, self.brows, self.bcols, self.rows, self.cols);
         let outside = |y: isize, x: isize| {
             y >= 0
                 && x >= 0
@@ -432,7 +432,9 @@ impl PieceGraph {
 /// `found`, and by the heuristic's consistency so is the bound through `x`.
 /// The minimum over the closed cells' exits (infinite when none leads out)
 /// bounds every path through the outside: at or above `found`, the path found
-/// is optimal on the whole map.
+/// is optimal on the whole map. Every path also costs at least the
+/// heuristic from the start, which the exits' minimum can fall below (a way
+/// out near the start): the bound is never lower than that.
 pub fn exit_bound(
     full: &Grid,
     corridor: &Grid,
@@ -445,13 +447,14 @@ pub fn exit_bound(
     let cols = full.cols();
     let goal = leg.to;
     let inside = corridor.passable();
+    let from = leg.from;
+    let from_start = heuristic.estimate(from.0.abs_diff(goal.0), from.1.abs_diff(goal.1)) * least;
     if corridor.least_cost() > least {
         // A* in the corridor scaled its heuristic by the corridor's least
         // cost, which the cheaper cells outside undercut: the argument for
         // the cells it did not close fails. The heuristic from the start on
         // the whole map is still a bound.
-        let from = leg.from;
-        return heuristic.estimate(from.0.abs_diff(goal.0), from.1.abs_diff(goal.1)) * least;
+        return from_start;
     }
     let mut bound = f64::INFINITY;
     // Without corner cutting a diagonal step between two corridor cells is
@@ -483,7 +486,7 @@ pub fn exit_bound(
             bound = bound.min(g + step + h);
         });
     }
-    bound
+    bound.max(from_start)
 }
 
 #[cfg(test)]

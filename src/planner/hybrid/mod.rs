@@ -10,8 +10,8 @@
 //! map's pieces are opened in it; only if TOM then has nothing to say does it
 //! run at half the factor. Meanwhile another core builds the piece graph
 //! ([`corridor::PieceGraph`]: connected free cells inside blocks of TOM's
-//! size, at most [`COARSE_MARGIN_CELLS`] a side: [`graph_blocks`]). The corridor ([`corridor::Corridor`]) is, in those
-//! blocks: the ones where TOM's density exceeds [`HybridParams::threshold`]
+//! size, at most [`COARSE_MARGIN_CELLS`] a side: [`graph_blocks`]). The
+//! corridor ([`corridor::Corridor`]) is, in those blocks: the ones where TOM's density exceeds [`HybridParams::threshold`]
 //! (on blocks under [`FIELD_BLOCKS_BELOW`] cells a side; on bigger ones only
 //! once the corridor is widened), TOM's channel made whole (the cheapest
 //! chain of pieces through its field from one end to the other, by steps the
@@ -393,16 +393,7 @@ fn search<O: Observer + ?Sized>(
         let bound = if whole {
             cost
         } else {
-            // Every path costs at least the estimate from the start, which
-            // the exits' bound can fall below (a way out near the start).
-            let (from, to) = (leg.from, leg.to);
-            let estimate = full
-                .heuristic()
-                .estimate(from.0.abs_diff(to.0), from.1.abs_diff(to.1))
-                * full.least_cost();
-            corridor::exit_bound(full, grid, s.state(), leg, rim)
-                .max(estimate)
-                .min(cost)
+            corridor::exit_bound(full, grid, s.state(), leg, rim).min(cost)
         };
         Ok(Some(Found {
             path: cells,
@@ -444,6 +435,8 @@ impl LegPlanner for HybridLegs {
         // The piece graph does not depend on TOM: it is built on another
         // core while the copy and TOM run on this one (at each factor tried;
         // a graph of a factor given up is left to finish unread).
+        // The shortest chain, when the copy needed it before TOM ran.
+        let mut shortest = None;
         let graph = std::thread::scope(|scope| -> Result<corridor::PieceGraph, PlanError> {
             let spawn = |k: usize| {
                 scope.spawn(move || corridor::PieceGraph::new(grid, graph_blocks(k), leg))
@@ -478,8 +471,8 @@ impl LegPlanner for HybridLegs {
             // The copy lost the leg: it holds the shortest chain over the
             // pieces (from the graph, which is needed now) ...
             let graph = join(pending, k);
-            if let Some(chain) = graph.chain(None, 0.0) {
-                open_chain(&mut map, &chain, graph_blocks(k), (rows, cols), leg, k);
+            if let Some(chain) = shortest.insert(graph.chain(None, 0.0)) {
+                open_chain(&mut map, chain, graph_blocks(k), (rows, cols), leg, k);
                 tom = tom_density(Some(map), &p, observer)?;
                 if tom.is_some() {
                     opened = true;
@@ -489,6 +482,7 @@ impl LegPlanner for HybridLegs {
             // ... or, when TOM still has nothing to say, the copy at half
             // the factor.
             k = k.div_ceil(2);
+            shortest = None;
             pending = spawn(k);
             let (map, held) = pieces_map(grid, leg, k);
             if held {
@@ -508,7 +502,8 @@ impl LegPlanner for HybridLegs {
         });
         let mut chain = graph.chain(field, CHAIN_BIAS).unwrap_or_default();
         if field.is_some() {
-            chain.extend(graph.chain(None, 0.0).unwrap_or_default());
+            let shortest = shortest.unwrap_or_else(|| graph.chain(None, 0.0));
+            chain.extend(shortest.unwrap_or_default());
         }
         let kg = graph_blocks(k);
         if copy == CoarseCopy::Pieces {
@@ -561,7 +556,7 @@ impl LegPlanner for HybridLegs {
                 continue;
             }
             previous_cells = cells;
-            let rim = corridor.rim(rows, cols);
+            let rim = corridor.rim();
             // The corridor keeps the map's cell costs: A* in it plans cost, not length.
             let mut blocks = corridor;
             let corridor = Grid::from_mask_costs(
