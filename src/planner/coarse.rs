@@ -199,22 +199,39 @@ impl Coarse {
         // closing: a block that joins more (a doorway joins both rooms) is
         // worth more to TOM's map than a block that leaks.
         let mut degree = vec![0u8; br * bc];
+        // Per block, whether a fine move joins its main piece to its right
+        // (bit 0) and lower (bit 1) neighbour's, for the pairs of blocks
+        // that both have one: asked once here, read again by the passes
+        // below (sizes only fall to 0 there, so every pair they ask about
+        // is here); on a 3000x3000 office the pairs were asked two to four
+        // times each.
+        let mut side_joined = vec![0u8; br * bc];
         for by in 0..br {
             for bx in 0..bc {
                 let a = by * bc + bx;
-                for (ny, nx) in [(by, bx + 1), (by + 1, bx)] {
+                for (bit, (ny, nx)) in [(by, bx + 1), (by + 1, bx)].into_iter().enumerate() {
                     if ny < br
                         && nx < bc
                         && size[a] > 0
                         && size[ny * bc + nx] > 0
                         && self.joined(fine, (by, bx), (ny, nx))
                     {
+                        side_joined[a] |= 1 << bit;
                         degree[a] += 1;
                         degree[ny * bc + nx] += 1;
                     }
                 }
             }
         }
+        // Two side neighbours, in either order.
+        let sides = |(ay, ax): Pos, (by, bx): Pos| {
+            let ((y, x), bit) = if ay == by {
+                ((ay, ax.min(bx)), 0)
+            } else {
+                ((ay.min(by), ax), 1)
+            };
+            side_joined[y * bc + x] & (1 << bit) != 0
+        };
         // A block's width and a step: the path goes straight from one block
         // to the other (round a corner, through a diagonal gap), not round
         // the end of a wall between them.
@@ -242,7 +259,7 @@ impl Coarse {
                     if size[a] == 0 || size[b] == 0 {
                         continue;
                     }
-                    if !self.joined(fine, (by, bx), (ny, nx)) {
+                    if !sides((by, bx), (ny, nx)) {
                         close(size, a, b);
                     }
                 }
@@ -262,8 +279,8 @@ impl Coarse {
                     // the corner would.
                     let via = [(by, nx), (by + 1, bx)].into_iter().any(|(vy, vx)| {
                         size[vy * bc + vx] > 0
-                            && self.joined(fine, (by, bx), (vy, vx))
-                            && self.joined(fine, (vy, vx), (by + 1, nx))
+                            && sides((by, bx), (vy, vx))
+                            && sides((vy, vx), (by + 1, nx))
                     });
                     if !via && !self.joined(fine, (by, bx), (by + 1, nx)) {
                         close(size, a, d);
