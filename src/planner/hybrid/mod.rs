@@ -113,6 +113,16 @@ pub const COARSE_MARGIN_CELLS: usize = 32;
 /// only its chain, made on the real pieces, is used.
 pub const FIELD_BLOCKS_BELOW: usize = 16;
 
+/// TOM's iteration cap on a copy of blocks of [`FIELD_BLOCKS_BELOW`] cells
+/// or more, where the first corridor takes only TOM's chain from its field
+/// and the chain follows where the field runs, not how far it has
+/// condensed. On the twelve legs tried (the 3000x3000 and 4080x4080 offices
+/// with rooms of 60 and 120, case 2 refined to 2040 and 4080; ends as given
+/// and far apart) 8 iterations gave the very lengths 15 did, with A*'s
+/// expansions from 1.2 % fewer to 3.4 % more (case 2 at 4080 far apart),
+/// and TOM's part of the time nearly halved.
+pub const CHAIN_ITERATIONS: usize = 8;
+
 /// The blocks of the piece graph and the corridor for TOM's factor `k`:
 /// TOM's, at most [`COARSE_MARGIN_CELLS`] cells a side, so that the
 /// corridor's margin is one block. A piece of a bigger block is most of a
@@ -133,7 +143,8 @@ pub fn graph_blocks(k: usize) -> usize {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct HybridParams {
     /// TOM's iteration cap (default 15: the penalty is still 1 to 1.5, the
-    /// field grey but placed).
+    /// field grey but placed), at most [`CHAIN_ITERATIONS`] on a copy of
+    /// blocks of [`FIELD_BLOCKS_BELOW`] cells or more.
     pub tom_iterations: usize,
     /// TOM's mass: this times the geodesic start-goal distance over the cell
     /// count (default 4, against TOM's own 1.5: a wider channel).
@@ -192,10 +203,16 @@ impl HybridParams {
             .unwrap_or(1)
     }
 
-    /// The TOM settings of the hybrid's first phase.
-    pub fn tom_params(&self) -> TomParams {
+    /// The TOM settings of the hybrid's first phase on a copy coarsened by
+    /// `k` (1: the map itself).
+    pub fn tom_params(&self, k: usize) -> TomParams {
+        let iterations = if k >= FIELD_BLOCKS_BELOW {
+            self.tom_iterations.min(CHAIN_ITERATIONS)
+        } else {
+            self.tom_iterations
+        };
         TomParams {
-            max_iterations: self.tom_iterations,
+            max_iterations: iterations,
             auto_mass_factor: self.mass_factor,
             mass: MassMode::Auto,
             max_rounds: 0,
@@ -326,7 +343,7 @@ fn open_chain(map: &mut Map, chain: &[usize], kg: usize, fine: (usize, usize), l
 /// failed).
 fn tom_density<O: Observer + ?Sized>(
     tom_map: Option<Map>,
-    params: &HybridParams,
+    params: &TomParams,
     observer: &O,
 ) -> Result<Option<(Vec<f64>, u64)>, PlanError> {
     let Some(tom_map) = tom_map else {
@@ -337,7 +354,7 @@ fn tom_density<O: Observer + ?Sized>(
         return Ok(None);
     };
     let check = || observer.cancelled();
-    let spec = PlannerSpec::Tom(params.tom_params());
+    let spec = PlannerSpec::Tom(params.clone());
     // TOM reads its path off its small map with A*: on fresh memory, while
     // this thread's is held, so that the thread's keeps the whole map's size
     // for the A* that follows (a smaller grid gives the memory back, and
@@ -453,7 +470,7 @@ impl LegPlanner for HybridLegs {
                 map.clear_special();
                 map.set(leg.from, Cell::Start);
                 map.set(leg.to, Cell::Goal);
-                tom = tom_density(Some(map), &p, observer)?;
+                tom = tom_density(Some(map), &p.tom_params(k), observer)?;
                 return Ok(join(pending, k));
             }
             // The piece copy, which keeps doors narrower than a block (the
@@ -463,7 +480,7 @@ impl LegPlanner for HybridLegs {
             copy = CoarseCopy::Pieces;
             let (mut map, held) = pieces_map(grid, leg, k);
             if held {
-                tom = tom_density(Some(map.clone()), &p, observer)?;
+                tom = tom_density(Some(map.clone()), &p.tom_params(k), observer)?;
             }
             if tom.is_some() {
                 return Ok(join(pending, k));
@@ -473,7 +490,7 @@ impl LegPlanner for HybridLegs {
             let graph = join(pending, k);
             if let Some(chain) = shortest.insert(graph.chain(None, 0.0)) {
                 open_chain(&mut map, chain, graph_blocks(k), (rows, cols), leg, k);
-                tom = tom_density(Some(map), &p, observer)?;
+                tom = tom_density(Some(map), &p.tom_params(k), observer)?;
                 if tom.is_some() {
                     opened = true;
                     return Ok(graph);
@@ -486,7 +503,7 @@ impl LegPlanner for HybridLegs {
             pending = spawn(k);
             let (map, held) = pieces_map(grid, leg, k);
             if held {
-                tom = tom_density(Some(map), &p, observer)?;
+                tom = tom_density(Some(map), &p.tom_params(k), observer)?;
             }
             Ok(join(pending, k))
         })?;
