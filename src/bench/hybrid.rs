@@ -227,11 +227,14 @@ pub(super) fn section(
         .filter(|r| r.report().is_some_and(|h| h.fallback))
         .count();
     b.report += &format!(
-        "## Hybrid TOM -> A*\n\n![A* and the hybrid against the map's cells](hybrid.png)\n\nTOM ({} iterations, mass factor {}, on a copy coarsened to at most {} cells) marks a corridor \
+        "## Hybrid TOM -> A*\n\n![A* and the hybrid against the map's cells](hybrid.png)\n\nTOM ({} iterations, {} on a copy of blocks of {} cells or more; mass factor {}; on a copy coarsened to at most {} cells) marks a corridor \
          (density > {}, dilated by {} TOM cells on a map TOM sees whole and by the fewest blocks that cover {} cells on a coarsened copy, doubled up to {} times), A* (Diagonal, corner cutting) searches it, then the whole map. \
          Against A* on the whole map: fewer expansions on {fewer} of {n} maps, faster on {faster} of {n}, optimal length on {optimal} of {n}, \
          fell back to the whole map on {fallbacks}. Times in ms (means; the parts are the last run's); `corridor_pct` is the corridor's share of the free cells.\n\n{}\n",
         d.tom_iterations,
+        d.tom_iterations
+            .min(crate::planner::hybrid::CHAIN_ITERATIONS),
+        crate::planner::hybrid::FIELD_BLOCKS_BELOW,
         d.mass_factor,
         d.tom_cells,
         d.threshold,
