@@ -661,6 +661,24 @@ mod tests {
     use super::*;
 
     #[test]
+    fn tom_runs_fewer_iterations_only_where_only_its_chain_is_used() {
+        let p = HybridParams::default();
+        // The map itself and copies of small blocks: the user's cap.
+        for k in [1, 2, FIELD_BLOCKS_BELOW - 1] {
+            assert_eq!(p.tom_params(k).max_iterations, p.tom_iterations, "k {k}");
+        }
+        // Copies of big blocks: at most CHAIN_ITERATIONS, never more than asked.
+        for k in [FIELD_BLOCKS_BELOW, 47, 64] {
+            assert_eq!(p.tom_params(k).max_iterations, CHAIN_ITERATIONS, "k {k}");
+        }
+        let few = HybridParams {
+            tom_iterations: 3,
+            ..p
+        };
+        assert_eq!(few.tom_params(64).max_iterations, 3);
+    }
+
+    #[test]
     fn coarsening_brings_the_map_under_the_limit() {
         let p = HybridParams::default();
         for (r, c) in [(1, 1), (64, 64), (65, 64), (240, 240), (1000, 17)] {
