@@ -232,8 +232,9 @@ pub(super) fn section(
          Against A* on the whole map: fewer expansions on {fewer} of {n} maps, faster on {faster} of {n}, optimal length on {optimal} of {n}, \
          fell back to the whole map on {fallbacks}. Times in ms (means; the parts are the last run's); `corridor_pct` is the corridor's share of the free cells.\n\n{}\n",
         d.tom_iterations,
-        d.tom_iterations
-            .min(crate::planner::hybrid::CHAIN_ITERATIONS),
+        // The cap the hybrid applies there (one rule: `tom_params`).
+        d.tom_params(crate::planner::hybrid::FIELD_BLOCKS_BELOW)
+            .max_iterations,
         crate::planner::hybrid::FIELD_BLOCKS_BELOW,
         d.mass_factor,
         d.tom_cells,

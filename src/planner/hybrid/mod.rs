@@ -11,9 +11,10 @@
 //! run at half the factor. Meanwhile another core builds the piece graph
 //! ([`corridor::PieceGraph`]: connected free cells inside blocks of TOM's
 //! size, at most [`COARSE_MARGIN_CELLS`] a side: [`graph_blocks`]). The
-//! corridor ([`corridor::Corridor`]) is, in those blocks: the ones where TOM's density exceeds [`HybridParams::threshold`]
-//! (on blocks under [`FIELD_BLOCKS_BELOW`] cells a side; on bigger ones only
-//! once the corridor is widened), TOM's channel made whole (the cheapest
+//! corridor ([`corridor::Corridor`]) is, in those blocks: the ones where
+//! TOM's density exceeds [`HybridParams::threshold`] (on blocks under
+//! [`FIELD_BLOCKS_BELOW`] cells a side; on bigger ones only once the
+//! corridor is widened), TOM's channel made whole (the cheapest
 //! chain of pieces through its field from one end to the other, by steps the
 //! fine grid takes too: [`corridor::PieceGraph::chain`]), the shortest such
 //! chain whatever the field says, and the leg's ends, dilated by
@@ -343,7 +344,7 @@ fn open_chain(map: &mut Map, chain: &[usize], kg: usize, fine: (usize, usize), l
 /// failed).
 fn tom_density<O: Observer + ?Sized>(
     tom_map: Option<Map>,
-    params: &TomParams,
+    params: TomParams,
     observer: &O,
 ) -> Result<Option<(Vec<f64>, u64)>, PlanError> {
     let Some(tom_map) = tom_map else {
@@ -354,7 +355,7 @@ fn tom_density<O: Observer + ?Sized>(
         return Ok(None);
     };
     let check = || observer.cancelled();
-    let spec = PlannerSpec::Tom(params.clone());
+    let spec = PlannerSpec::Tom(params);
     // TOM reads its path off its small map with A*: on fresh memory, while
     // this thread's is held, so that the thread's keeps the whole map's size
     // for the A* that follows (a smaller grid gives the memory back, and
@@ -470,7 +471,7 @@ impl LegPlanner for HybridLegs {
                 map.clear_special();
                 map.set(leg.from, Cell::Start);
                 map.set(leg.to, Cell::Goal);
-                tom = tom_density(Some(map), &p.tom_params(k), observer)?;
+                tom = tom_density(Some(map), p.tom_params(k), observer)?;
                 return Ok(join(pending, k));
             }
             // The piece copy, which keeps doors narrower than a block (the
@@ -480,7 +481,7 @@ impl LegPlanner for HybridLegs {
             copy = CoarseCopy::Pieces;
             let (mut map, held) = pieces_map(grid, leg, k);
             if held {
-                tom = tom_density(Some(map.clone()), &p.tom_params(k), observer)?;
+                tom = tom_density(Some(map.clone()), p.tom_params(k), observer)?;
             }
             if tom.is_some() {
                 return Ok(join(pending, k));
@@ -490,7 +491,7 @@ impl LegPlanner for HybridLegs {
             let graph = join(pending, k);
             if let Some(chain) = shortest.insert(graph.chain(None, 0.0)) {
                 open_chain(&mut map, chain, graph_blocks(k), (rows, cols), leg, k);
-                tom = tom_density(Some(map), &p.tom_params(k), observer)?;
+                tom = tom_density(Some(map), p.tom_params(k), observer)?;
                 if tom.is_some() {
                     opened = true;
                     return Ok(graph);
@@ -503,7 +504,7 @@ impl LegPlanner for HybridLegs {
             pending = spawn(k);
             let (map, held) = pieces_map(grid, leg, k);
             if held {
-                tom = tom_density(Some(map), &p.tom_params(k), observer)?;
+                tom = tom_density(Some(map), p.tom_params(k), observer)?;
             }
             Ok(join(pending, k))
         })?;
