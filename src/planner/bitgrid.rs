@@ -13,6 +13,7 @@
 //! assert!(!grid.line_of_sight((0, 0), (1, 2)), "touches the top edge of (1, 1)");
 //! ```
 
+use super::corners::{Cells, CornerGraph};
 use crate::map::Pos;
 
 /// One line of cells (a row, or a column seen as a row) packed 64 to a word,
@@ -111,6 +112,38 @@ pub struct BitGrid {
     /// (a summed-area table), when built by [`BitGrid::with_sight`]: a box of
     /// cells is free when its count is 0, four reads whatever its size.
     blocked_sums: Vec<u32>,
+    /// The obstacles' corner graph, when built by [`BitGrid::with_sight`] and
+    /// the obstacles have at most [`MAX_CORNERS`] corners.
+    corners: Option<CornerGraph>,
+}
+
+/// The most corners for which [`BitGrid::with_sight`] builds the corner graph
+/// (Theta*'s estimate, [`super::goal_estimate`]), and never more than one per
+/// 64 cells: the graph's build grows with their square, and on maps of many
+/// small obstacles the estimate gains little over the straight line.
+pub const MAX_CORNERS: usize = 64;
+
+impl Cells for BitGrid {
+    fn size(&self) -> (usize, usize) {
+        (self.rows, self.cols)
+    }
+
+    #[inline(always)]
+    fn blocked(&self, r: isize, c: isize) -> bool {
+        !self.open(r, c)
+    }
+
+    /// Needs [`BitGrid::with_sight`].
+    #[inline(always)]
+    fn box_free(&self, r0: usize, r1: usize, c0: usize, c1: usize) -> bool {
+        BitGrid::box_free(self, r0, r1, c0, c1)
+    }
+
+    /// A window of the row plane (the border reads as blocked).
+    #[inline(always)]
+    fn blocked_run(&self, r: isize, c: isize) -> u64 {
+        !self.planes[EAST].window((r + 1) as usize, (c + 1) as usize)
+    }
 }
 
 /// The four straight directions, indexing [`BitGrid::planes`].
@@ -149,12 +182,17 @@ impl BitGrid {
                 Plane::new(cols, rows, |l, p| at(rows - 1 - p, l)),
             ],
             blocked_sums: Vec::new(),
+            corners: None,
         }
     }
 
-    /// Adds the summed-area table of blocked cells that speeds up
-    /// [`BitGrid::line_of_sight`] (O(cells) once; 4 bytes a cell). Long
-    /// segments in open space are then accepted a box of lines at a time.
+    /// Adds what Theta* needs beyond the bit planes: the summed-area table of
+    /// blocked cells that speeds up [`BitGrid::line_of_sight`] (O(cells) once;
+    /// 4 bytes a cell; long segments in open space are then accepted a box of
+    /// lines at a time), and the obstacles' corner graph for its estimate of
+    /// the distance to go ([`super::corners`]; O(cells) to find the corners,
+    /// then a clear-segment test per pair of them; none beyond
+    /// [`MAX_CORNERS`]).
     pub fn with_sight(mut self) -> BitGrid {
         let (rows, cols) = (self.rows, self.cols);
         let w = cols + 1;
@@ -167,7 +205,25 @@ impl BitGrid {
             }
         }
         self.blocked_sums = sums;
+        // Small maps keep the straight line: there a leg's set-up (the corners'
+        // distances to its goal) costs more than the expansions it saves.
+        self.corners = CornerGraph::new(&self, MAX_CORNERS.min(rows * cols / 64));
         self
+    }
+
+    /// The corner graph again, kept when the obstacles have at most
+    /// `max_corners` corners whatever the map's size (needs
+    /// [`BitGrid::with_sight`]): small maps with Theta*'s full estimate, for
+    /// tests and experiments.
+    pub fn with_corner_limit(mut self, max_corners: usize) -> BitGrid {
+        self.corners = CornerGraph::new(&self, max_corners);
+        self
+    }
+
+    /// The obstacles' corner graph (built by [`BitGrid::with_sight`] when
+    /// they have at most [`MAX_CORNERS`] corners).
+    pub fn corners(&self) -> Option<&CornerGraph> {
+        self.corners.as_ref()
     }
 
     /// Whether the box of rows `r0..=r1`, columns `c0..=c1` has no blocked
@@ -181,6 +237,49 @@ impl BitGrid {
             .wrapping_sub(s[(r1 + 1) * w + c0])
             .wrapping_add(s[r0 * w + c0]);
         total == 0
+    }
+
+    /// The box of blocked cells grown from blocked cell `q` (needs
+    /// [`BitGrid::with_sight`]): a side at a time, each moved out by one line
+    /// while the line it adds is all blocked, until none can be or the box is
+    /// 33 cells across; as rows `r0..=r1` and columns `c0..=c1`.
+    pub(crate) fn blocked_box(&self, q: Pos) -> (usize, usize, usize, usize) {
+        let (mut r0, mut r1, mut c0, mut c1) = (q.0, q.0, q.1, q.1);
+        let all = |r0: usize, r1: usize, c0: usize, c1: usize| {
+            let w = self.cols + 1;
+            let s = &self.blocked_sums;
+            let total = s[(r1 + 1) * w + c1 + 1]
+                .wrapping_sub(s[r0 * w + c1 + 1])
+                .wrapping_sub(s[(r1 + 1) * w + c0])
+                .wrapping_add(s[r0 * w + c0]);
+            total as usize == (r1 - r0 + 1) * (c1 - c0 + 1)
+        };
+        if self.blocked_sums.is_empty() {
+            return (r0, r1, c0, c1);
+        }
+        for _ in 0..16 {
+            let mut grew = false;
+            if r0 > 0 && all(r0 - 1, r0 - 1, c0, c1) {
+                r0 -= 1;
+                grew = true;
+            }
+            if r1 + 1 < self.rows && all(r1 + 1, r1 + 1, c0, c1) {
+                r1 += 1;
+                grew = true;
+            }
+            if c0 > 0 && all(r0, r1, c0 - 1, c0 - 1) {
+                c0 -= 1;
+                grew = true;
+            }
+            if c1 + 1 < self.cols && all(r0, r1, c1 + 1, c1 + 1) {
+                c1 += 1;
+                grew = true;
+            }
+            if !grew {
+                break;
+            }
+        }
+        (r0, r1, c0, c1)
     }
 
     /// Rows of the grid.

@@ -27,13 +27,22 @@ use crate::map::Pos;
 /// comparing the crossing times of column and row boundaries as integers.
 #[inline]
 pub fn line_of_sight(free: impl Fn(usize, usize) -> bool, a: Pos, b: Pos) -> bool {
+    first_blocked(free, a, b).is_none()
+}
+
+/// The first blocked cell the segment from the centre of `a` to the centre of
+/// `b` touches, walking from `a` (`None`: in line of sight; by the rule of
+/// [`line_of_sight`]). Of two cells beside a lattice point the segment passes
+/// through, the one across the row boundary is named first.
+#[inline]
+pub fn first_blocked(free: impl Fn(usize, usize) -> bool, a: Pos, b: Pos) -> Option<Pos> {
     let (mut r, mut c) = (a.0 as isize, a.1 as isize);
     let (dr, dc) = (b.0 as isize - r, b.1 as isize - c);
     let (sr, sc) = (dr.signum(), dc.signum());
     let (ar, ac) = (dr.abs(), dc.abs());
     let at = |r: isize, c: isize| free(r as usize, c as usize);
     if !at(r, c) {
-        return false;
+        return Some(a);
     }
     // The i-th column boundary is crossed at t = (2i + 1) / (2 ac), the j-th
     // row boundary at t = (2j + 1) / (2 ar): compare (2i + 1) ar with (2j + 1) ac.
@@ -49,8 +58,11 @@ pub fn line_of_sight(free: impl Fn(usize, usize) -> bool, a: Pos, b: Pos) -> boo
             j += 1;
         } else {
             // Through a corner: the segment touches all four cells around it.
-            if !at(r + sr, c) || !at(r, c + sc) {
-                return false;
+            if !at(r + sr, c) {
+                return Some(((r + sr) as usize, c as usize));
+            }
+            if !at(r, c + sc) {
+                return Some((r as usize, (c + sc) as usize));
             }
             r += sr;
             c += sc;
@@ -58,10 +70,10 @@ pub fn line_of_sight(free: impl Fn(usize, usize) -> bool, a: Pos, b: Pos) -> boo
             j += 1;
         }
         if !at(r, c) {
-            return false;
+            return Some((r as usize, c as usize));
         }
     }
-    true
+    None
 }
 
 /// The Euclidean distance between two cell centres.

@@ -29,6 +29,7 @@
 
 use super::astar::{CLOSED, OPEN, UNSEEN};
 use super::bitgrid::BitGrid;
+use super::goal_estimate::GoalEstimate;
 use super::grid::Grid;
 use super::grid::SQRT2;
 use super::leg::Leg;
@@ -40,12 +41,14 @@ use crate::map::Pos;
 
 use super::memory::{self, Memory, Node};
 
-/// Reusable search memory: the family's [`Memory`] (it derefs to it) and
-/// Theta*'s open set; only the cells a run touched are reset by the next.
+/// Reusable search memory: the family's [`Memory`] (it derefs to it),
+/// Theta*'s open set and its estimate of the distance to go; only the cells a
+/// run touched are reset by the next.
 #[derive(Default)]
 pub struct ThetaState {
     memory: Memory,
     heap: OpenSet,
+    estimate: GoalEstimate,
     /// Line-of-sight checks made.
     pub los_checks: u64,
 }
@@ -104,8 +107,10 @@ impl<'a> ThetaSearch<'a> {
             search.done = Some(Step::Exhausted);
             return search;
         }
-        let (s, h) = (search.start, distance(start, goal));
         let state = &mut *search.state;
+        state.estimate.prepare(grid, start, goal);
+        let s = search.start;
+        let h = state.estimate.get(grid, s, start);
         state.memory.nodes[s] = Node::new(0.0, s as u32, OPEN);
         state.memory.touched.push(s as u32);
         state
@@ -121,10 +126,9 @@ impl<'a> ThetaSearch<'a> {
         if let Some(done) = self.done {
             return done;
         }
-        let (grid, goal) = (self.grid, self.goal_pos);
+        let grid = self.grid;
         let cols = grid.cols();
         let pos = |i: usize| (i / cols, i % cols);
-        let h = |p: Pos| distance(p, goal);
         let state = &mut *self.state;
         while let Some(e) = state.heap.pop() {
             let cell = e.cell();
@@ -132,7 +136,9 @@ impl<'a> ThetaSearch<'a> {
             let p = pos(cell);
             // Skip closed nodes and entries whose key is no longer the node's own
             // (its cost went down, or up after a failed check).
-            if node.mark == CLOSED || e.f_bits() != (node.g() + h(p)).to_bits() {
+            if node.mark == CLOSED
+                || e.f_bits() != (node.g() + state.estimate.get(grid, cell, p)).to_bits()
+            {
                 continue;
             }
             let parent = node.parent() as usize;
@@ -155,7 +161,8 @@ impl<'a> ThetaSearch<'a> {
                 }
                 state.memory.nodes[cell].set_g(best.0);
                 state.memory.nodes[cell].set_parent(best.1);
-                state.heap.push(Entry::new(best.0 + h(p), best.0, cell));
+                let h = state.estimate.get(grid, cell, p);
+                state.heap.push(Entry::new(best.0 + h, best.0, cell));
                 state.memory.generated += 1;
                 continue;
             }
@@ -195,7 +202,8 @@ impl<'a> ThetaSearch<'a> {
                     }
                     state.memory.nodes[n] = Node::new(ng, parent as u32, OPEN);
                     state.memory.generated += 1;
-                    state.heap.push(Entry::new(ng + h(np), ng, n));
+                    let h = state.estimate.get(grid, n, np);
+                    state.heap.push(Entry::new(ng + h, ng, n));
                 }
             }
             state.memory.note_expansion(cell);

@@ -133,11 +133,16 @@ proptest! {
         prop_assert_eq!(on_planes.state().scanned, on_table.state().scanned);
     }
 
+    /// With the straight line as its estimate (bit planes only) and with the
+    /// corners' (the sight table and a corner graph of up to 64 corners,
+    /// whatever the map's size).
     #[test]
     fn theta_paths_see_through_and_are_never_longer((m, a, b) in arb_case()) {
         let mut st = ThetaState::default();
-        let grid = BitGrid::new(m.rows(), m.cols(), &passable(&m));
-        let got = theta_star(&grid, &mut st, a, b);
+        let plain = BitGrid::new(m.rows(), m.cols(), &passable(&m));
+        let with_corners = plain.clone().with_sight().with_corner_limit(64);
+        for grid in [&plain, &with_corners] {
+        let got = theta_star(grid, &mut st, a, b);
         let free_ends = m.cells()[m.index(a)].passable() && m.cells()[m.index(b)].passable();
         let grid_optimum = if free_ends { crate::common::plain_dijkstra(&m, a, b, true, false) } else { None };
         prop_assert_eq!(got.is_some(), grid_optimum.is_some());
@@ -149,6 +154,7 @@ proptest! {
             }
             prop_assert!((length(&points) - len).abs() < 1e-9);
             prop_assert!(len <= opt + 1e-9, "Theta* {} longer than the grid optimum {}", len, opt);
+        }
         }
     }
 }
