@@ -112,8 +112,7 @@ pub struct BitGrid {
     /// (a summed-area table), when built by [`BitGrid::with_sight`]: a box of
     /// cells is free when its count is 0, four reads whatever its size.
     blocked_sums: Vec<u32>,
-    /// The obstacles' corner graph, when built by [`BitGrid::with_sight`] and
-    /// the obstacles have at most [`MAX_CORNERS`] corners.
+    /// The obstacles' corner graph (see [`BitGrid::corners`]).
     corners: Option<CornerGraph>,
 }
 
@@ -195,6 +194,16 @@ impl BitGrid {
     /// [`MAX_CORNERS`]).
     pub fn with_sight(mut self) -> BitGrid {
         let (rows, cols) = (self.rows, self.cols);
+        self.add_sums();
+        // Small maps keep the straight line: there a leg's set-up (the corners'
+        // distances to its goal) costs more than the expansions it saves.
+        self.corners = CornerGraph::new(&self, MAX_CORNERS.min(rows * cols / 64));
+        self
+    }
+
+    /// The summed-area table of blocked cells.
+    fn add_sums(&mut self) {
+        let (rows, cols) = (self.rows, self.cols);
         let w = cols + 1;
         let mut sums = vec![0u32; (rows + 1) * w];
         for r in 0..rows {
@@ -205,54 +214,54 @@ impl BitGrid {
             }
         }
         self.blocked_sums = sums;
-        // Small maps keep the straight line: there a leg's set-up (the corners'
-        // distances to its goal) costs more than the expansions it saves.
-        self.corners = CornerGraph::new(&self, MAX_CORNERS.min(rows * cols / 64));
-        self
     }
 
-    /// The corner graph again, kept when the obstacles have at most
-    /// `max_corners` corners whatever the map's size (needs
-    /// [`BitGrid::with_sight`]): small maps with Theta*'s full estimate, for
-    /// tests and experiments.
+    /// [`BitGrid::with_sight`] with the corner graph kept when the obstacles
+    /// have at most `max_corners` corners, whatever the map's size: small
+    /// maps with Theta*'s full estimate, for tests and experiments.
     pub fn with_corner_limit(mut self, max_corners: usize) -> BitGrid {
+        if self.blocked_sums.is_empty() {
+            self.add_sums();
+        }
         self.corners = CornerGraph::new(&self, max_corners);
         self
     }
 
-    /// The obstacles' corner graph (built by [`BitGrid::with_sight`] when
-    /// they have at most [`MAX_CORNERS`] corners).
+    /// The obstacles' corner graph: built by [`BitGrid::with_sight`] when
+    /// they have at most [`MAX_CORNERS`] corners and the map at least 64
+    /// cells a corner, or by [`BitGrid::with_corner_limit`].
     pub fn corners(&self) -> Option<&CornerGraph> {
         self.corners.as_ref()
+    }
+
+    /// How many cells of the box of rows `r0..=r1`, columns `c0..=c1` are
+    /// blocked (needs the summed-area table: four reads).
+    #[inline(always)]
+    fn blocked_in(&self, r0: usize, r1: usize, c0: usize, c1: usize) -> usize {
+        let w = self.cols + 1;
+        let s = &self.blocked_sums;
+        s[(r1 + 1) * w + c1 + 1]
+            .wrapping_sub(s[r0 * w + c1 + 1])
+            .wrapping_sub(s[(r1 + 1) * w + c0])
+            .wrapping_add(s[r0 * w + c0]) as usize
     }
 
     /// Whether the box of rows `r0..=r1`, columns `c0..=c1` has no blocked
     /// cell (needs [`BitGrid::with_sight`]).
     #[inline(always)]
     fn box_free(&self, r0: usize, r1: usize, c0: usize, c1: usize) -> bool {
-        let w = self.cols + 1;
-        let s = &self.blocked_sums;
-        let total = s[(r1 + 1) * w + c1 + 1]
-            .wrapping_sub(s[r0 * w + c1 + 1])
-            .wrapping_sub(s[(r1 + 1) * w + c0])
-            .wrapping_add(s[r0 * w + c0]);
-        total == 0
+        self.blocked_in(r0, r1, c0, c1) == 0
     }
 
     /// The box of blocked cells grown from blocked cell `q` (needs
     /// [`BitGrid::with_sight`]): a side at a time, each moved out by one line
-    /// while the line it adds is all blocked, until none can be or the box is
-    /// 33 cells across; as rows `r0..=r1` and columns `c0..=c1`.
+    /// while the line it adds is all blocked, until none can be or after 16
+    /// rounds (at most 33 cells across: enough to hide the goal from a
+    /// block's cells, and bounded); as rows `r0..=r1` and columns `c0..=c1`.
     pub(crate) fn blocked_box(&self, q: Pos) -> (usize, usize, usize, usize) {
         let (mut r0, mut r1, mut c0, mut c1) = (q.0, q.0, q.1, q.1);
         let all = |r0: usize, r1: usize, c0: usize, c1: usize| {
-            let w = self.cols + 1;
-            let s = &self.blocked_sums;
-            let total = s[(r1 + 1) * w + c1 + 1]
-                .wrapping_sub(s[r0 * w + c1 + 1])
-                .wrapping_sub(s[(r1 + 1) * w + c0])
-                .wrapping_add(s[r0 * w + c0]);
-            total as usize == (r1 - r0 + 1) * (c1 - c0 + 1)
+            self.blocked_in(r0, r1, c0, c1) == (r1 - r0 + 1) * (c1 - c0 + 1)
         };
         if self.blocked_sums.is_empty() {
             return (r0, r1, c0, c1);

@@ -457,15 +457,9 @@ fn clear_by_walk(blocked: impl Fn(isize, isize) -> bool, a: Point, b: Point) -> 
 }
 
 /// Whether the segment between two points (doubled coordinates) touches the
-/// closed square of cell `cell`: the rule of Theta*'s line of sight
-/// ([`super::los`]) for one cell, exact in integers.
-#[inline]
-pub fn touches(a: Point, b: Point, cell: Pos) -> bool {
-    touches_box(a, b, (cell.0, cell.0, cell.1, cell.1))
-}
-
-/// Whether the segment between two points (doubled coordinates) touches the
-/// closed box of cells of rows `r0..=r1`, columns `c0..=c1`.
+/// closed box of cells of rows `r0..=r1`, columns `c0..=c1`: for a single
+/// cell, the rule of Theta*'s line of sight ([`super::los`]), exact in
+/// integers.
 #[inline]
 pub fn touches_box(a: Point, b: Point, (r0, r1, c0, c1): (usize, usize, usize, usize)) -> bool {
     let (y0, x0) = (2 * r0 as i64, 2 * c0 as i64);
@@ -570,7 +564,7 @@ mod tests {
             .collect();
         let m: Vec<&str> = rows.iter().map(|r| r.as_str()).collect();
         let b = picture(&m);
-        let mut expected = Vec::new();
+        let (mut expected, mut sides) = (Vec::new(), Vec::new());
         for i in 0..=9isize {
             for j in 0..=70isize {
                 let q = [
@@ -579,8 +573,9 @@ mod tests {
                     b.blocked(i, j - 1),
                     b.blocked(i, j),
                 ];
-                if corner_side(q[0], q[1], q[2], q[3]).is_some() {
+                if let Some(side) = corner_side(q[0], q[1], q[2], q[3]) {
                     expected.push((2 * i as i64, 2 * j as i64));
+                    sides.push(side);
                 }
             }
         }
@@ -593,6 +588,7 @@ mod tests {
         let bits = BitGrid::new(9, 70, &free).with_sight();
         let by_words = CornerGraph::new(&bits, 10_000).unwrap_or_else(|| unreachable!());
         assert_eq!(by_words.points(), &expected[..]);
+        assert_eq!(by_words.side, sides);
         assert_eq!(by_words.to, by_cells.to);
     }
 
@@ -628,7 +624,8 @@ mod tests {
     fn touching_a_square_is_the_line_of_sight_rule() {
         use crate::planner::los::line_of_sight;
         // Every pair of cell centres of a 6x6 grid against every single
-        // blocked cell: touches() agrees with the walk of los.
+        // blocked cell: touches_box() agrees with the walk of los; then a
+        // box of six blocked cells against the six blocked.
         for cell in [(2usize, 3usize), (0, 0), (5, 1)] {
             let free = |r: usize, c: usize| (r, c) != cell;
             for a in 0..36 {
@@ -638,11 +635,25 @@ mod tests {
                         continue;
                     }
                     assert_eq!(
-                        touches(centre(pa), centre(pb), cell),
+                        touches_box(centre(pa), centre(pb), (cell.0, cell.0, cell.1, cell.1)),
                         !line_of_sight(free, pa, pb),
                         "{pa:?} {pb:?} past {cell:?}"
                     );
                 }
+            }
+        }
+        let in_box = |r: usize, c: usize| (1..=2).contains(&r) && (2..=4).contains(&c);
+        for a in 0..36 {
+            for b in 0..36 {
+                let (pa, pb) = ((a / 6, a % 6), (b / 6, b % 6));
+                if in_box(pa.0, pa.1) || in_box(pb.0, pb.1) {
+                    continue;
+                }
+                assert_eq!(
+                    touches_box(centre(pa), centre(pb), (1, 2, 2, 4)),
+                    !line_of_sight(|r, c| !in_box(r, c), pa, pb),
+                    "{pa:?} {pb:?}"
+                );
             }
         }
     }

@@ -8,11 +8,14 @@
 //! corner's distance to the goal (the corner graph's, per leg). The estimate
 //! is the straight line `e(p)` where `p` sees the goal and `max(e(p), phi(p))`
 //! where it does not; it is never higher than the true any-angle distance and
-//! changes by at most the step between neighbours (both `e` and `phi` are
-//! distances to a set of weighted points), so Theta* with it keeps its
-//! guarantees. Where the straight line to the goal only grazes a blocked
+//! changes by at most the step between neighbours, so Theta* with it keeps its
+//! guarantees. Between two cells both in sight or both hidden, both `e` and
+//! `phi` are distances to a set of weighted points and change by at most the
+//! step; from a hidden `q` to a neighbour `p` in sight, `phi(q) <= d(q) <=
+//! step + e(p)`. Where the straight line to the goal only grazes a blocked
 //! square, Theta*'s sight fails but the grazed corner lies on the line, so
-//! `phi(p) <= e(p)`: the estimate is the straight line there too.
+//! `phi(p) <= e(p)` (up to rounding): the estimate is the straight line there
+//! too.
 //!
 //! Kept cheap, because it is asked once per generated cell:
 //! - each cell's estimate is computed once per leg;
@@ -36,7 +39,7 @@ use crate::map::Pos;
 /// The side of the blocks whose nearest corners are listed together.
 const BLOCK: usize = 8;
 
-/// No cell (a block with no remembered blocker).
+/// A block whose candidate corners are not listed yet (its `count`).
 const NONE: u32 = u32::MAX;
 
 /// A box of blocked cells: rows `r0..=r1`, columns `c0..=c1`.
@@ -127,6 +130,10 @@ impl GoalEstimate {
 
     /// The estimate of cell `cell` at `p` (row-major index and position),
     /// computed once per leg.
+    ///
+    /// # Panics
+    /// If `p` is off the grid of the last [`GoalEstimate::prepare`] or `cell`
+    /// is not its index: Theta* asks only for cells of its own grid.
     #[inline(always)]
     pub fn get(&mut self, grid: &BitGrid, cell: usize, p: Pos) -> f64 {
         if self.dist.is_empty() {
@@ -145,9 +152,6 @@ impl GoalEstimate {
 
     fn compute(&mut self, grid: &BitGrid, p: Pos) -> f64 {
         let e = distance(p, self.goal);
-        if self.dist.is_empty() {
-            return e;
-        }
         let Some(graph) = grid.corners() else {
             return e;
         };

@@ -142,19 +142,19 @@ proptest! {
         let plain = BitGrid::new(m.rows(), m.cols(), &passable(&m));
         let with_corners = plain.clone().with_sight().with_corner_limit(64);
         for grid in [&plain, &with_corners] {
-        let got = theta_star(grid, &mut st, a, b);
-        let free_ends = m.cells()[m.index(a)].passable() && m.cells()[m.index(b)].passable();
-        let grid_optimum = if free_ends { crate::common::plain_dijkstra(&m, a, b, true, false) } else { None };
-        prop_assert_eq!(got.is_some(), grid_optimum.is_some());
-        if let (Some((points, len)), Some(opt)) = (got, grid_optimum) {
-            prop_assert_eq!(points.first(), Some(&a));
-            prop_assert_eq!(points.last(), Some(&b));
-            for w in points.windows(2) {
-                prop_assert!(exact_los(&m, w[0], w[1]), "segment {:?} -> {:?} touches a blocked cell", w[0], w[1]);
+            let got = theta_star(grid, &mut st, a, b);
+            let free_ends = m.cells()[m.index(a)].passable() && m.cells()[m.index(b)].passable();
+            let grid_optimum = if free_ends { crate::common::plain_dijkstra(&m, a, b, true, false) } else { None };
+            prop_assert_eq!(got.is_some(), grid_optimum.is_some());
+            if let (Some((points, len)), Some(opt)) = (got, grid_optimum) {
+                prop_assert_eq!(points.first(), Some(&a));
+                prop_assert_eq!(points.last(), Some(&b));
+                for w in points.windows(2) {
+                    prop_assert!(exact_los(&m, w[0], w[1]), "segment {:?} -> {:?} touches a blocked cell", w[0], w[1]);
+                }
+                prop_assert!((length(&points) - len).abs() < 1e-9);
+                prop_assert!(len <= opt + 1e-9, "Theta* {} longer than the grid optimum {}", len, opt);
             }
-            prop_assert!((length(&points) - len).abs() < 1e-9);
-            prop_assert!(len <= opt + 1e-9, "Theta* {} longer than the grid optimum {}", len, opt);
-        }
         }
     }
 }
