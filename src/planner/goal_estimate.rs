@@ -39,6 +39,12 @@ use crate::map::Pos;
 /// The side of the blocks whose nearest corners are listed together.
 const BLOCK: usize = 8;
 
+/// A cell whose estimate is not computed yet (see [`GoalEstimate`]'s `h`).
+const UNKNOWN: u64 = 0;
+
+/// The bits the estimates are stored XOR.
+const NAN_BITS: u64 = 0x7ff8_0000_0000_0000;
+
 /// A block whose candidate corners are not listed yet (its `count`).
 const NONE: u32 = u32::MAX;
 
@@ -73,8 +79,11 @@ pub struct GoalEstimate {
     goal: Pos,
     goal_point: Point,
     cols: usize,
-    /// Each cell's estimate (NaN: not yet computed this leg).
-    h: Vec<f64>,
+    /// Each cell's estimate, its bits XOR NaN's ([`UNKNOWN`] 0: not yet
+    /// computed this leg), so that a fresh array is zeroed memory, mapped by
+    /// the kernel page by page as a leg first touches it (4080x4080: 133 MB
+    /// not written up front), as the search's nodes are.
+    h: Vec<u64>,
     /// The cells whose estimate this leg computed.
     computed: Vec<u32>,
     /// Each corner's distance to the goal (empty: straight lines only).
@@ -99,7 +108,7 @@ impl GoalEstimate {
     /// distance to the goal.
     pub fn prepare(&mut self, grid: &BitGrid, start: Pos, goal: Pos) {
         for &c in &self.computed {
-            self.h[c as usize] = f64::NAN;
+            self.h[c as usize] = UNKNOWN;
         }
         self.computed.clear();
         for &b in &self.listed {
@@ -120,7 +129,7 @@ impl GoalEstimate {
         }
         let cells = rows * cols;
         if self.h.len() != cells || self.cols != cols {
-            self.h = vec![f64::NAN; cells];
+            self.h = vec![UNKNOWN; cells];
             self.cols = cols;
             self.block_cols = cols.div_ceil(BLOCK);
             self.blocks = vec![FRESH; rows.div_ceil(BLOCK) * self.block_cols];
@@ -140,12 +149,12 @@ impl GoalEstimate {
             // The straight line: cheaper to compute again than to remember.
             return distance(p, self.goal);
         }
-        let h = self.h[cell];
+        let h = f64::from_bits(self.h[cell] ^ NAN_BITS);
         if !h.is_nan() {
             return h;
         }
         let h = self.compute(grid, p);
-        self.h[cell] = h;
+        self.h[cell] = h.to_bits() ^ NAN_BITS;
         self.computed.push(cell as u32);
         h
     }
