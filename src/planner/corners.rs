@@ -159,11 +159,7 @@ impl CornerGraph {
             for b in a + 1..k {
                 let (pa, pb) = (points[a], points[b]);
                 // Only segments tangent at both ends can be on a shortest path.
-                let turn = (pb.0 - pa.0) * (pb.1 - pa.1);
-                if turn * i64::from(side[a]) > 0 || turn * i64::from(side[b]) > 0 {
-                    continue;
-                }
-                if clear(cells, pa, pb) {
+                if tangent(side[a], pa, pb) && tangent(side[b], pa, pb) && clear(cells, pa, pb) {
                     let l = length(pa, pb);
                     pairs[a].push((b as u32, l));
                     pairs[b].push((a as u32, l));
@@ -215,8 +211,7 @@ impl CornerGraph {
         for (k, &p) in self.points.iter().enumerate() {
             // The corner is where the way from a cell bends, so the way on
             // from it is tangent there; the goal needs no tangent.
-            let turn = (g.0 - p.0) * (g.1 - p.1);
-            let d = if turn * i64::from(self.side[k]) <= 0 && clear(cells, p, g) {
+            let d = if tangent(self.side[k], p, g) && clear(cells, p, g) {
                 length(p, g)
             } else {
                 f64::INFINITY
@@ -241,6 +236,14 @@ impl CornerGraph {
             }
         }
     }
+}
+
+/// Whether the segment between `a` and `b` is tangent at a corner with side
+/// `side` (at either end): its line does not cut into the corner's blocked
+/// square, `dy * dx * side <= 0`.
+#[inline(always)]
+fn tangent(side: i8, a: Point, b: Point) -> bool {
+    (b.0 - a.0) * (b.1 - a.1) * i64::from(side) <= 0
 }
 
 /// Whether the grid point with these four cells around it (blocked: `true`)
@@ -391,48 +394,20 @@ fn clear_along_axis(cells: &impl Cells, a: Point, b: Point) -> bool {
 /// [`clear`] the slow way, for tests: walks the cells whose interior the
 /// segment crosses, comparing the crossing times of row and column lines as
 /// integers; through a grid point it goes straight on to the diagonal cell (it
-/// only touches the two beside it).
+/// only touches the two beside it). Along a row or a column both are
+/// [`clear_along_axis`], which the tests check by hand.
 #[cfg(test)]
-fn clear_by_walk(blocked: impl Fn(isize, isize) -> bool, a: Point, b: Point) -> bool {
+fn clear_by_walk(cells: &impl Cells, a: Point, b: Point) -> bool {
     let (vy, vx) = (b.0 - a.0, b.1 - a.1);
+    if vy == 0 || vx == 0 {
+        return clear_along_axis(cells, a, b);
+    }
     let (sy, sx) = (vy.signum(), vx.signum());
     let cell = |y: i64, s: i64| (2 * y + s).div_euclid(4) as isize;
-    if vy == 0 || vx == 0 {
-        if vy == 0 && vx == 0 {
-            return true;
-        }
-        // Along one axis: the cells of each unit it passes, or, on a grid
-        // line, the two beside it (blocked when both are).
-        let (fixed, from, to, across) = if vy == 0 {
-            (a.0, a.1.min(b.1), a.1.max(b.1), false)
-        } else {
-            (a.1, a.0.min(b.0), a.0.max(b.0), true)
-        };
-        let at = |line: isize, along: isize| {
-            if across {
-                blocked(along, line)
-            } else {
-                blocked(line, along)
-            }
-        };
-        let (lo, hi) = (from.div_euclid(2) as isize, (to + 1).div_euclid(2) as isize);
-        for along in lo..hi {
-            let hit = if fixed % 2 == 0 {
-                let line = (fixed / 2) as isize;
-                at(line - 1, along) && at(line, along)
-            } else {
-                at(((fixed - 1) / 2) as isize, along)
-            };
-            if hit {
-                return false;
-            }
-        }
-        return true;
-    }
     let (ay, ax) = (vy.abs(), vx.abs());
     let (mut r, mut c) = (cell(a.0, sy), cell(a.1, sx));
     loop {
-        if blocked(r, c) {
+        if cells.blocked(r, c) {
             return false;
         }
         // The next row and column lines, and the times to reach them scaled
@@ -611,11 +586,7 @@ mod tests {
             .collect();
         for &p in &points {
             for &q in &points {
-                assert_eq!(
-                    clear(&b, p, q),
-                    clear_by_walk(|r, c| b.blocked(r, c), p, q),
-                    "{p:?} {q:?}"
-                );
+                assert_eq!(clear(&b, p, q), clear_by_walk(&b, p, q), "{p:?} {q:?}");
             }
         }
     }
