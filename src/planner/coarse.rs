@@ -27,6 +27,15 @@
 use crate::map::{Cell, Map, Pos};
 use crate::planner::grid::{Connectivity, Corners, Grid};
 use crate::planner::runs::{Pieces, Run};
+use std::cmp::Ordering;
+
+/// The sides of a block, as [`Coarse`] keeps its main cells along them:
+/// the first and last of its rows (in `across`), the first and last of its
+/// columns (in `down`).
+const TOP: usize = 0;
+const BOTTOM: usize = 1;
+const LEFT: usize = 0;
+const RIGHT: usize = 1;
 
 /// A piece (or block) the path of [`Coarse::along`] does not take.
 const NOT_TAKEN: u32 = u32::MAX;
@@ -38,34 +47,54 @@ pub struct Coarse {
     pub k: usize,
     /// The coarse map: a free cell per conducting block, no start or goal.
     pub map: Map,
-    /// Per fine cell: whether it belongs to its block's main piece (whether
-    /// or not the block conducts: see `map`).
-    main: Vec<bool>,
+    /// The fine grid's pieces (of the map with its clutter opened), and per
+    /// run whether it belongs to its block's main piece (whether or not the
+    /// block conducts: see `map`).
+    pieces: Pieces,
+    main_run: Vec<bool>,
+    /// Which cells of the blocks' sides are their main pieces', a bit per
+    /// cell: per row of blocks its first and last row ([`TOP`], [`BOTTOM`]),
+    /// a bit per column; per column of blocks its first and last column
+    /// ([`LEFT`], [`RIGHT`]), a bit per row. Whether two blocks' main pieces
+    /// are joined is read from these alone, so the main pieces are never
+    /// written cell by cell (a 3000x3000 map's mask cost 7 ms), and they
+    /// take 4 bits per block side's cell: a quarter of a byte per cell on
+    /// TOM's pre-solve copy by 2.
+    across: Vec<u64>,
+    down: Vec<u64>,
     /// Per block: whether it has a main piece at all (some free cell).
     piece: Vec<bool>,
-    /// The fine grid's columns.
+    /// The fine grid's rows and columns.
+    rows: usize,
     cols: usize,
-    /// Per fine cell: free, or part of clutter (see [`open_clutter`]).
-    open: Vec<bool>,
+    /// Per fine cell: free, or part of clutter (see [`walls_kept`]); kept
+    /// only where a diagonal step needs its side cells free (no corner
+    /// cutting): elsewhere a step joins two main pieces' cells whatever lies
+    /// beside it.
+    open: Option<Vec<bool>>,
 }
 
-/// The fine grid's passable cells with clutter opened: obstacles whose
-/// 8-connected piece has fewer than `limit` cells (desks, furniture, the
-/// specks of a laser scan). Walls are long; a desk in a block does not stop
-/// TOM's flow, it only splits the block's free cells, which would close
-/// blocks that conduct well. A* still searches the fine grid as it is.
-fn open_clutter(fine: &Grid, limit: usize) -> Vec<bool> {
+/// The fine grid's obstacle runs (row-major, each a whole run of its row)
+/// that stay once clutter is opened: clutter is obstacles whose 8-connected
+/// piece has fewer than `limit` cells (desks, furniture, the specks of a
+/// laser scan). Walls are long; a desk in a block does not stop TOM's flow,
+/// it only splits the block's free cells, which would close blocks that
+/// conduct well. A* still searches the fine grid as it is. The opened map
+/// is told by these runs, not written cell by cell (a 3000x3000 map's copy
+/// and fill cost 4-6 ms).
+fn walls_kept(fine: &Grid, limit: usize) -> Vec<Run> {
     let (rows, cols) = (fine.rows(), fine.cols());
-    let mut open = fine.passable().to_vec();
-    let mut walls = Pieces::new(&open, false, rows, cols, rows.max(cols), true);
+    let mut walls = Pieces::new(fine.passable(), false, rows, cols, rows.max(cols), true);
     let sizes = walls.sizes();
-    for i in 0..walls.runs.len() {
-        if sizes[walls.root(i)] < limit {
-            let run = walls.runs[i];
-            open[run.row * cols + run.start..run.row * cols + run.end].fill(true);
-        }
-    }
-    open
+    let kept: Vec<bool> = (0..walls.runs.len())
+        .map(|i| sizes[walls.root(i)] >= limit)
+        .collect();
+    walls
+        .runs
+        .iter()
+        .zip(kept)
+        .filter_map(|(run, kept)| kept.then_some(*run))
+        .collect()
 }
 
 impl Coarse {
@@ -85,19 +114,43 @@ impl Coarse {
         let k = k.max(1);
         let (rows, cols) = (fine.rows(), fine.cols());
         let (br, bc) = (rows.div_ceil(k), cols.div_ceil(k));
-        // Clutter smaller than half a block, and never smaller than a
-        // cell's own block on the finest copy.
-        let open = if k > 1 {
-            open_clutter(fine, (k * k / 2).max(2))
-        } else {
-            fine.passable().to_vec()
-        };
         // The fine moves' pieces: with corner cutting a diagonal step joins
         // any two free cells; without it (or 4-connected) only a step through
         // a free side cell does, which joins them 4-connected anyway.
         let diagonals =
             fine.connectivity() == Connectivity::Eight && fine.corners() == Corners::Cut;
-        let mut pieces = Pieces::new(&open, true, rows, cols, k, diagonals);
+        let no_cut = fine.connectivity() == Connectivity::Eight && !diagonals;
+        let (mut pieces, open) = if k > 1 {
+            // Clutter smaller than half a block, and never smaller than a
+            // cell's own block on the finest copy.
+            let walls = walls_kept(fine, (k * k / 2).max(2));
+            // Each row's cells between its walls.
+            let mut w = 0;
+            let pieces = Pieces::from_rows(rows, cols, k, diagonals, |r, free| {
+                let mut at = 0;
+                while let Some(run) = walls.get(w).filter(|run| run.row == r) {
+                    if run.start > at {
+                        free.push((at, run.start));
+                    }
+                    at = run.end;
+                    w += 1;
+                }
+                if at < cols {
+                    free.push((at, cols));
+                }
+            });
+            let open = no_cut.then(|| {
+                let mut open = vec![true; rows * cols];
+                for run in &walls {
+                    open[run.row * cols + run.start..run.row * cols + run.end].fill(false);
+                }
+                open
+            });
+            (pieces, open)
+        } else {
+            let pieces = Pieces::new(fine.passable(), true, rows, cols, k, diagonals);
+            (pieces, no_cut.then(|| fine.passable().to_vec()))
+        };
         let sizes = pieces.sizes();
         let block = |run: &Run| (run.row / k) * bc + run.start / k;
         // The pieces the path takes, each with the first step of the path
@@ -131,30 +184,47 @@ impl Coarse {
             .iter()
             .map(|&r| if r == usize::MAX { 0 } else { sizes[r] })
             .collect();
-        let mut main = vec![false; rows * cols];
-        for i in 0..pieces.runs.len() {
-            let run = pieces.runs[i];
-            if pieces.root(i) == best[block(&run)] {
-                main[run.row * cols + run.start..run.row * cols + run.end].fill(true);
+        let main_run: Vec<bool> = (0..pieces.runs.len())
+            .map(|i| pieces.root(i) == best[block(&pieces.runs[i])])
+            .collect();
+        // The main pieces' cells along each block's sides.
+        let (wc, wr) = (cols.div_ceil(64), rows.div_ceil(64));
+        let mut across = vec![0u64; br * 2 * wc];
+        let mut down = vec![0u64; bc * 2 * wr];
+        let set = |line: &mut [u64], from: usize, to: usize| {
+            for bit in from..to {
+                line[bit / 64] |= 1 << (bit % 64);
+            }
+        };
+        for (run, _) in pieces.runs.iter().zip(&main_run).filter(|(_, m)| **m) {
+            let (by, bx) = (run.row / k, run.start / k);
+            let (r0, c0) = (by * k, bx * k);
+            let (r1, c1) = ((r0 + k).min(rows), (c0 + k).min(cols));
+            let line = |side: usize, n: usize, words: usize| {
+                (n * 2 + side) * words..(n * 2 + side + 1) * words
+            };
+            if run.start == c0 {
+                set(&mut down[line(LEFT, bx, wr)], run.row, run.row + 1);
+            }
+            if run.end == c1 {
+                set(&mut down[line(RIGHT, bx, wr)], run.row, run.row + 1);
+            }
+            if run.row == r0 {
+                set(&mut across[line(TOP, by, wc)], run.start, run.end);
+            }
+            if run.row + 1 == r1 {
+                set(&mut across[line(BOTTOM, by, wc)], run.start, run.end);
             }
         }
         let mut cost = vec![1.0f32; br * bc];
         if let Some(costs) = fine.costs() {
             let mut sum = vec![0.0f64; br * bc];
-            for r in 0..rows {
-                let sums = &mut sum[(r / k) * bc..(r / k + 1) * bc];
-                let (m, c) = (
-                    &main[r * cols..(r + 1) * cols],
-                    &costs[r * cols..(r + 1) * cols],
-                );
-                for (s, (m, c)) in sums.iter_mut().zip(m.chunks(k).zip(c.chunks(k))) {
-                    *s += m
-                        .iter()
-                        .zip(c)
-                        .filter(|(m, _)| **m)
-                        .map(|(_, &c)| f64::from(c))
-                        .sum::<f64>();
-                }
+            for (run, _) in pieces.runs.iter().zip(&main_run).filter(|(_, m)| **m) {
+                let at = run.row * cols;
+                sum[block(run)] += costs[at + run.start..at + run.end]
+                    .iter()
+                    .map(|&c| f64::from(c))
+                    .sum::<f64>();
             }
             for ((c, &s), &n) in cost.iter_mut().zip(&sum).zip(&size) {
                 *c = ((s / n.max(1) as f64) as f32).max(1.0);
@@ -163,8 +233,12 @@ impl Coarse {
         let mut coarse = Coarse {
             k,
             map: Map::new(br, bc),
-            main,
+            pieces,
+            main_run,
+            across,
+            down,
             piece: size.iter().map(|&s| s > 0).collect(),
+            rows,
             cols,
             open,
         };
@@ -290,29 +364,102 @@ impl Coarse {
         }
     }
 
+    /// The line of bits holding block `b`'s main cells along `side` (its
+    /// top or bottom row: `vertical` false, a bit per column; its left or
+    /// right column: `vertical`, a bit per row), and the bits of `b` in it.
+    fn side(&self, b: Pos, side: usize, vertical: bool) -> (&[u64], std::ops::Range<usize>) {
+        let k = self.k;
+        let (lines, n, len) = if vertical {
+            (&self.down, b.1, self.rows)
+        } else {
+            (&self.across, b.0, self.cols)
+        };
+        let words = len.div_ceil(64);
+        let at = if vertical { b.0 } else { b.1 };
+        let line = &lines[(n * 2 + side) * words..(n * 2 + side + 1) * words];
+        (line, at * k..((at + 1) * k).min(len))
+    }
+
     /// Whether a fine move joins the main pieces of blocks `a` and `b`
     /// (neighbours by a side or a corner).
     fn joined(&self, fine: &Grid, a: Pos, b: Pos) -> bool {
-        let (rows, cols) = boundary(fine, self.k, a, b);
-        let k = self.k;
-        let cols_n = fine.cols();
-        let passable = self.open.as_slice();
-        for r in rows {
-            for c in cols.clone() {
-                let i = r * cols_n + c;
-                if !self.main[i] {
-                    continue;
-                }
-                let mut hit = false;
-                fine.moves().for_each(passable, i, |n, _| {
-                    hit |= self.main[n] && ((n / cols_n) / k, (n % cols_n) / k) == b;
-                });
-                if hit {
-                    return true;
-                }
+        let eight = fine.connectivity() == Connectivity::Eight;
+        let cut = eight && fine.corners() == Corners::Cut;
+        if a.0 != b.0 && a.1 != b.1 {
+            // Corners: a's corner cell and b's, a diagonal step apart.
+            if !eight {
+                return false;
             }
+            let k = self.k;
+            let last = |i: usize, len: usize| ((i + 1) * k).min(len) - i * k - 1;
+            let (rows, cols) = (fine.rows(), fine.cols());
+            // Each block's cell at the corner, on its top or bottom side.
+            let corner = |p: Pos, q: Pos| {
+                let (line, span) = self.side(p, if q.0 > p.0 { BOTTOM } else { TOP }, false);
+                let bit = if q.1 > p.1 { span.end - 1 } else { span.start };
+                (line[bit / 64] >> (bit % 64)) & 1 == 1
+            };
+            if !(corner(a, b) && corner(b, a)) {
+                return false;
+            }
+            if cut {
+                return true;
+            }
+            // Without corner cutting the two cells beside the step must be
+            // free (on the map with clutter opened).
+            let row = |p: Pos, q: Pos| {
+                if q.0 > p.0 {
+                    p.0 * k + last(p.0, rows)
+                } else {
+                    p.0 * k
+                }
+            };
+            let col = |p: Pos, q: Pos| {
+                if q.1 > p.1 {
+                    p.1 * k + last(p.1, cols)
+                } else {
+                    p.1 * k
+                }
+            };
+            let (ra, ca, rb, cb) = (row(a, b), col(a, b), row(b, a), col(b, a));
+            return self
+                .open
+                .as_ref()
+                .is_some_and(|open| open[ra * cols + cb] && open[rb * cols + ca]);
         }
-        false
+        // Side by side (a bit per row) or one above the other (per column).
+        let (sa, sb, vertical) = match (b.0.cmp(&a.0), b.1.cmp(&a.1)) {
+            (Ordering::Equal, Ordering::Greater) => (RIGHT, LEFT, true),
+            (Ordering::Equal, _) => (LEFT, RIGHT, true),
+            (Ordering::Greater, _) => (BOTTOM, TOP, false),
+            _ => (TOP, BOTTOM, false),
+        };
+        let ((x, span), (y, _)) = (self.side(a, sa, vertical), self.side(b, sb, vertical));
+        // Only the shared side's bits: a diagonal step past its end lands
+        // in a corner neighbour, not in b.
+        let mask = |w: usize| {
+            let (lo, hi) = (span.start.max(w * 64), span.end.min(w * 64 + 64));
+            if lo >= hi {
+                0
+            } else {
+                (u64::MAX >> (64 - (hi - lo))) << (lo - w * 64)
+            }
+        };
+        let y_at =
+            |w: Option<usize>| w.and_then(|w| y.get(w)).map_or(0, |&y| y) & w.map_or(0, mask);
+        // A side step joins equal bits; with corner cutting a diagonal step
+        // also joins neighbouring ones (without it, a legal diagonal has a
+        // side step beside it: its side cells are main cells too).
+        (span.start / 64..span.end.div_ceil(64)).any(|w| {
+            let here = y_at(Some(w));
+            let mut reach = here;
+            if cut {
+                let up = (here << 1) | (y_at(w.checked_sub(1)) >> 63);
+                let down = (here >> 1) | (y_at(Some(w + 1)) << 63);
+                reach |= up | down;
+            }
+            x[w] & mask(w) & reach != 0
+        })
     }
 
     /// Reopens closed blocks until the coarse map joins blocks `s` and `g`,
@@ -399,7 +546,11 @@ impl Coarse {
     /// Whether fine cell `i` belongs to a conducting block's main piece.
     pub fn in_main(&self, i: usize) -> bool {
         let cols = self.cols;
-        self.main[i] && self.conducts(((i / cols) / self.k, (i % cols) / self.k))
+        let (r, c) = (i / cols, i % cols);
+        self.pieces
+            .run_at(r, c)
+            .is_some_and(|run| self.main_run[run])
+            && self.conducts((r / self.k, c / self.k))
     }
 
     /// Whether block `b` conducts.
@@ -454,25 +605,6 @@ impl Coarse {
     }
 }
 
-/// The fine cells of block `a` (by `k`) along the side, or at the corner, it
-/// shares with its neighbour block `b`: rows and columns.
-fn boundary(
-    fine: &Grid,
-    k: usize,
-    a: Pos,
-    b: Pos,
-) -> (std::ops::Range<usize>, std::ops::Range<usize>) {
-    let span = |a: usize, b: usize, len: usize| {
-        let (lo, hi) = (a * k, ((a + 1) * k).min(len));
-        match b.cmp(&a) {
-            std::cmp::Ordering::Equal => lo..hi,
-            std::cmp::Ordering::Greater => hi - 1..hi,
-            std::cmp::Ordering::Less => lo..lo + 1,
-        }
-    };
-    (span(a.0, b.0, fine.rows()), span(a.1, b.1, fine.cols()))
-}
-
 /// Breadth-first from `p` over the fine cells of the 3x3 blocks around block
 /// `own`: the first answer `hit` gives for a cell reached.
 fn reach(fine: &Grid, own: Pos, p: Pos, k: usize, hit: impl Fn(Pos) -> Option<Pos>) -> Option<Pos> {
@@ -508,6 +640,131 @@ fn reach(fine: &Grid, own: Pos, p: Pos, k: usize, hit: impl Fn(Pos) -> Option<Po
 mod tests {
     use super::*;
     use crate::planner::grid::{Connectivity, Corners};
+
+    /// The fine cells of block `a` (by `k`) along the side, or at the corner, it
+    /// shares with its neighbour block `b`: rows and columns.
+    fn boundary(
+        fine: &Grid,
+        k: usize,
+        a: Pos,
+        b: Pos,
+    ) -> (std::ops::Range<usize>, std::ops::Range<usize>) {
+        let span = |a: usize, b: usize, len: usize| {
+            let (lo, hi) = (a * k, ((a + 1) * k).min(len));
+            match b.cmp(&a) {
+                std::cmp::Ordering::Equal => lo..hi,
+                std::cmp::Ordering::Greater => hi - 1..hi,
+                std::cmp::Ordering::Less => lo..lo + 1,
+            }
+        };
+        (span(a.0, b.0, fine.rows()), span(a.1, b.1, fine.cols()))
+    }
+
+    /// The rule [`Coarse::joined`] reads from its side bits, cell by cell
+    /// over masks of the map: a fine move (on the map with clutter opened)
+    /// from a main cell of `a` along its shared side or corner onto a main cell
+    /// of `b`.
+    fn joined_by_cells(
+        c: &Coarse,
+        fine: &Grid,
+        main: &[bool],
+        open: &[bool],
+        a: Pos,
+        b: Pos,
+    ) -> bool {
+        let (rows, cols) = boundary(fine, c.k, a, b);
+        let cols_n = fine.cols();
+        let k = c.k;
+        rows.into_iter().any(|r| {
+            cols.clone().any(|col| {
+                let i = r * cols_n + col;
+                let mut hit = false;
+                if main[i] {
+                    fine.moves().for_each(open, i, |n, _| {
+                        hit |= main[n] && ((n / cols_n) / k, (n % cols_n) / k) == b;
+                    });
+                }
+                hit
+            })
+        })
+    }
+
+    #[test]
+    fn side_bits_join_blocks_as_the_cells_do() {
+        // Lines of several words of bits, sides longer than a word (blocks of 65), partial last blocks.
+        let (rows, cols) = (150, 140);
+        for seed in 0..6u64 {
+            let mut state = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let mut map = Map::new(rows, cols);
+            for r in 0..rows {
+                for col in 0..cols {
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    if (state >> 33) % 100 < 38 {
+                        map.set((r, col), Cell::Obstacle);
+                    }
+                }
+            }
+            for (connectivity, corners) in [
+                (Connectivity::Eight, Corners::Cut),
+                (Connectivity::Eight, Corners::NoCut),
+                (Connectivity::Four, Corners::Cut),
+            ] {
+                let fine = Grid::new(&map, connectivity, corners);
+                for k in [2, 3, 5, 8, 65] {
+                    let c = Coarse::new(&fine, k);
+                    let mut main = vec![false; rows * cols];
+                    for (run, _) in c.pieces.runs.iter().zip(&c.main_run).filter(|(_, m)| **m) {
+                        main[run.row * cols + run.start..run.row * cols + run.end].fill(true);
+                    }
+                    let mut open = vec![true; rows * cols];
+                    for run in walls_kept(&fine, (k * k / 2).max(2)) {
+                        open[run.row * cols + run.start..run.row * cols + run.end].fill(false);
+                    }
+                    let (br, bc) = (rows.div_ceil(k), cols.div_ceil(k));
+                    let mut joined = 0;
+                    for a in (0..br).flat_map(|y| (0..bc).map(move |x| (y, x))) {
+                        for (dy, dx) in [
+                            (0isize, 1isize),
+                            (1, 0),
+                            (1, 1),
+                            (1, -1),
+                            (0, -1),
+                            (-1, 0),
+                            (-1, -1),
+                            (-1, 1),
+                        ] {
+                            let (Some(y), Some(x)) =
+                                (a.0.checked_add_signed(dy), a.1.checked_add_signed(dx))
+                            else {
+                                continue;
+                            };
+                            if y >= br || x >= bc {
+                                continue;
+                            }
+                            let want = joined_by_cells(&c, &fine, &main, &open, a, (y, x));
+                            assert_eq!(
+                                c.joined(&fine, a, (y, x)),
+                                want,
+                                "seed {seed}, {connectivity:?} {corners:?}, k {k}, {a:?} -> {:?}",
+                                (y, x)
+                            );
+                            joined += usize::from(want);
+                        }
+                    }
+                    // The maps are open enough that many pairs join, and walled
+                    // enough that some do not.
+                    assert!(
+                        joined > 0 && joined < br * bc * 8,
+                        "seed {seed}, k {k}: {joined}"
+                    );
+                }
+            }
+        }
+    }
 
     fn grid(rows: &[&str]) -> Grid {
         let cells: Vec<Cell> = rows

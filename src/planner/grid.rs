@@ -289,6 +289,11 @@ impl Grid {
         self.costs.is_none()
     }
 
+    /// The passable cells, row-major, the grid given up for them.
+    pub fn into_passable(self) -> Vec<bool> {
+        self.passable
+    }
+
     /// The cost of every cell, row-major (`None` on uniform ground).
     pub fn costs(&self) -> Option<&[f32]> {
         self.costs.as_deref()

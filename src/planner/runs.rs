@@ -49,6 +49,8 @@ pub struct Pieces {
     pub runs: Vec<Run>,
     /// Union-find parents, one per run; a piece's root is its first run.
     forest: Vec<u32>,
+    /// The blocks' side.
+    block: usize,
 }
 
 impl Pieces {
@@ -64,28 +66,60 @@ impl Pieces {
         block: usize,
         diagonals: bool,
     ) -> Pieces {
+        Pieces::from_rows(rows, cols, block, diagonals, |r, intervals| {
+            equal_runs(&cells[r * cols..(r + 1) * cols], want, intervals);
+        })
+    }
+
+    /// [`Pieces::new`] of the cells that `row_cells(r, out)` lists for each
+    /// row `r` as `(start, end)` column intervals, in order and apart (a
+    /// map's cells told by their runs, with no pass over the cells: the
+    /// coarse copy's map with its clutter opened, from the obstacles' runs).
+    pub fn from_rows(
+        rows: usize,
+        cols: usize,
+        block: usize,
+        diagonals: bool,
+        mut row_cells: impl FnMut(usize, &mut Vec<(usize, usize)>),
+    ) -> Pieces {
         let block = block.max(1);
         let segments = cols.div_ceil(block);
-        let mut runs = Vec::new();
-        let mut forest: Vec<u32> = Vec::new();
+        // Room for a run per block and row, the count on open ground (more
+        // on cluttered maps, which then grow once or twice): a big map's
+        // runs are megabytes, and growing them from nothing copies them
+        // over and over.
+        let mut runs = Vec::with_capacity(rows * segments);
+        let mut forest: Vec<u32> = Vec::with_capacity(rows * segments);
         // Per segment of the row above and of this row: its runs' range.
         let mut above = vec![(0usize, 0usize); segments];
         let mut here = vec![(0usize, 0usize); segments];
         let reach = usize::from(diagonals);
+        let mut intervals = Vec::new();
         for r in 0..rows {
-            let row = &cells[r * cols..(r + 1) * cols];
+            intervals.clear();
+            row_cells(r, &mut intervals);
+            // The row's intervals cut at the blocks' sides, segment by segment.
+            let mut next = intervals.iter().copied().peekable();
             for (s, range) in here.iter_mut().enumerate() {
                 let (c0, c1) = (s * block, ((s + 1) * block).min(cols));
                 let first = runs.len();
-                let mut c = c0;
-                while c < c1 {
-                    let Some(start) = first_equal(row, c, c1, want) else {
+                while let Some(&(start, end)) = next.peek() {
+                    if start >= c1 {
                         break;
-                    };
-                    let end = first_equal(row, start, c1, !want).unwrap_or(c1);
-                    forest.push(runs.len() as u32);
-                    runs.push(Run { row: r, start, end });
-                    c = end;
+                    }
+                    let (a, b) = (start.max(c0), end.min(c1));
+                    if a < b {
+                        forest.push(runs.len() as u32);
+                        runs.push(Run {
+                            row: r,
+                            start: a,
+                            end: b,
+                        });
+                    }
+                    if end > c1 {
+                        break;
+                    }
+                    next.next();
                 }
                 *range = (first, runs.len());
             }
@@ -106,7 +140,11 @@ impl Pieces {
             }
             std::mem::swap(&mut above, &mut here);
         }
-        Pieces { runs, forest }
+        Pieces {
+            runs,
+            forest,
+            block,
+        }
     }
 
     /// The piece (its root run) of run `i`.
@@ -117,8 +155,11 @@ impl Pieces {
     /// The pairs of runs in different pieces that one step joins: a side
     /// step, or a corner step when `diagonals`; inside a block such runs
     /// are one piece, so these are the steps across the blocks' boundaries.
-    /// A pair may come more than once.
-    pub fn links(&mut self, diagonals: bool) -> Vec<(usize, usize)> {
+    /// A pair may come more than once. `piece`: per run, a label that two
+    /// runs share exactly when they are in one piece (the root, or a dense
+    /// number per piece), read instead of the forest (a root per pair asked
+    /// cost more than the rest of the pass).
+    pub fn links(&self, piece: &[u32], diagonals: bool) -> Vec<(usize, usize)> {
         let reach = usize::from(diagonals);
         let mut links = Vec::new();
         // The pair of pieces last linked across the block side at each
@@ -126,6 +167,15 @@ impl Pieces {
         // are listed once while the pair stays the same.
         let width = self.runs.iter().map(|r| r.end + 1).max().unwrap_or(0);
         let mut last_side = vec![(u32::MAX, u32::MAX); width];
+        // The same for corner steps across a block's side, one column per
+        // side and direction (the run above on the left, on the right):
+        // two pieces side by side meet at a corner once a row or twice, and
+        // on a cluttered map those were four in five of all the pairs.
+        let mut last_corner = [
+            vec![(u32::MAX, u32::MAX); width],
+            vec![(u32::MAX, u32::MAX); width],
+        ];
+        let block = self.block;
         let mut row_start = 0;
         let mut above = 0..0;
         while row_start < self.runs.len() {
@@ -140,7 +190,7 @@ impl Pieces {
                 if self.runs[i].end != self.runs[i + 1].start {
                     continue;
                 }
-                let pair = (self.root(i) as u32, self.root(i + 1) as u32);
+                let pair = (piece[i], piece[i + 1]);
                 if pair.0 != pair.1 && last_side[self.runs[i].end] != pair {
                     last_side[self.runs[i].end] = pair;
                     links.push((i, i + 1));
@@ -152,19 +202,39 @@ impl Pieces {
                 // them, so each run of this row is tried against every run
                 // above that it reaches, not by one merge step.
                 let mut first = above.start;
-                let mut last_down = (usize::MAX, usize::MAX);
+                let mut last_down = (u32::MAX, u32::MAX);
+                let inside = !row.is_multiple_of(block);
                 for j in row_start..row_end {
                     let b = self.runs[j];
+                    // The columns of b's block (no division per pair).
+                    let lo = (b.start / block) * block;
+                    let hi = lo + block;
                     while first < above.end && self.runs[first].end + reach <= b.start {
                         first += 1;
                     }
                     let mut i = first;
                     while i < above.end && self.runs[i].start < b.end + reach {
-                        let pair = (self.root(i), self.root(j));
-                        // The same two pieces again, one run pair on.
-                        if pair.0 != pair.1 && last_down != pair {
-                            last_down = pair;
-                            links.push((i, j));
+                        let at = self.runs[i].start;
+                        let beside = at < lo || at >= hi;
+                        if !beside && inside {
+                            // Two runs of one block that touch: one piece.
+                            i += 1;
+                            continue;
+                        }
+                        let pair = (piece[i], piece[j]);
+                        if pair.0 != pair.1 {
+                            if beside {
+                                let (right, side) = if at >= hi { (1, hi) } else { (0, lo) };
+                                let last = &mut last_corner[right][side];
+                                if *last != pair {
+                                    *last = pair;
+                                    links.push((i, j));
+                                }
+                            } else if last_down != pair {
+                                // The same two pieces again, one run pair on.
+                                last_down = pair;
+                                links.push((i, j));
+                            }
                         }
                         i += 1;
                     }
@@ -196,29 +266,58 @@ impl Pieces {
     }
 }
 
-/// The first index in `from..to` whose cell equals `want`: eight cells a
-/// step while none does (walls and rooms are long runs, so most words are
-/// all one value), then cell by cell.
-#[inline]
-fn first_equal(row: &[bool], from: usize, to: usize, want: bool) -> Option<usize> {
-    let bytes: &[u8] = bytemuck::cast_slice(&row[from..to]);
-    // A bool is 0 or 1: XOR with the unwanted value's pattern leaves a
-    // non-zero byte exactly where a cell equals `want`.
-    let unwanted = if want { 0 } else { u64::from_ne_bytes([1; 8]) };
-    let mut words = bytes.chunks_exact(8);
-    let mut at = from;
-    for w in words.by_ref() {
-        let word = u64::from_le_bytes([w[0], w[1], w[2], w[3], w[4], w[5], w[6], w[7]]) ^ unwanted;
-        if word != 0 {
-            return Some(at + (word.trailing_zeros() / 8) as usize);
+/// The runs of `row`'s cells equal to `want`, as `(start, end)` intervals
+/// in order: 64 cells a step, each word of 8 cells folded into 8 bits by
+/// one multiplication, the runs then read off the bits with
+/// `trailing_zeros` (a row of a big map is a few long runs of walls and
+/// rooms, and desks' short ones: a bit per cell keeps both cheap).
+fn equal_runs(row: &[bool], want: bool, out: &mut Vec<(usize, usize)>) {
+    // Each byte of a word is 0 or 1 (a bool); this multiplier moves byte
+    // i's low bit to bit 56 + i with no carries between them.
+    const GATHER: u64 = 0x0102_0408_1020_4080;
+    let bytes: &[u8] = bytemuck::cast_slice(row);
+    let mut start = None;
+    let mut base = 0;
+    for chunk in bytes.chunks(64) {
+        let len = chunk.len();
+        let mut bits = 0u64;
+        if len == 64 {
+            for (k, w) in chunk.chunks_exact(8).enumerate() {
+                let word = u64::from_le_bytes([w[0], w[1], w[2], w[3], w[4], w[5], w[6], w[7]]);
+                bits |= (word.wrapping_mul(GATHER) >> 56) << (8 * k);
+            }
+        } else {
+            for (k, &b) in chunk.iter().enumerate() {
+                bits |= u64::from(b) << k;
+            }
         }
-        at += 8;
+        if !want {
+            bits = !bits;
+        }
+        if len < 64 {
+            bits &= (1u64 << len) - 1;
+        }
+        let mut at = 0;
+        while at < len {
+            // Looking for a run's start (a set bit) or its end (a clear one).
+            let rest = (if start.is_none() { bits } else { !bits }) >> at;
+            if rest == 0 {
+                break;
+            }
+            at += rest.trailing_zeros() as usize;
+            if at >= len {
+                break;
+            }
+            match start.take() {
+                None => start = Some(base + at),
+                Some(s) => out.push((s, base + at)),
+            }
+        }
+        base += len;
     }
-    words
-        .remainder()
-        .iter()
-        .position(|&b| (b != 0) == want)
-        .map(|i| at + i)
+    if let Some(s) = start {
+        out.push((s, base));
+    }
 }
 
 /// The root of `i`, halving the path on the way (the trees stay flat).
@@ -311,8 +410,9 @@ mod tests {
                 for diagonals in [false, true] {
                     let mut p = Pieces::new(&cells, true, rows, cols, block, diagonals);
                     let run_of = run_of(&p, cells.len(), cols);
+                    let roots: Vec<u32> = (0..p.runs.len()).map(|i| p.root(i) as u32).collect();
                     let linked: std::collections::HashSet<(usize, usize)> = p
-                        .links(diagonals)
+                        .links(&roots, diagonals)
                         .into_iter()
                         .map(|(a, b)| (a.min(b), a.max(b)))
                         .collect();
@@ -356,6 +456,41 @@ mod tests {
                             .collect::<std::collections::HashSet<_>>()
                     };
                     assert_eq!(pieces(&linked), pieces(&stepped), "{what}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn equal_runs_are_the_rows_runs_cell_by_cell() {
+        let mut state = 88172645463325252u64;
+        for len in [0, 1, 7, 8, 63, 64, 65, 127, 128, 129, 200, 3001] {
+            for density in [0, 5, 50, 95, 100] {
+                let row: Vec<bool> = (0..len)
+                    .map(|_| {
+                        state ^= state << 13;
+                        state ^= state >> 7;
+                        state ^= state << 17;
+                        state % 100 < density
+                    })
+                    .collect();
+                for want in [false, true] {
+                    let mut got = Vec::new();
+                    equal_runs(&row, want, &mut got);
+                    let mut expected = Vec::new();
+                    let mut c = 0;
+                    while c < len {
+                        if row[c] == want {
+                            let s = c;
+                            while c < len && row[c] == want {
+                                c += 1;
+                            }
+                            expected.push((s, c));
+                        } else {
+                            c += 1;
+                        }
+                    }
+                    assert_eq!(got, expected, "len {len}, density {density}, want {want}");
                 }
             }
         }

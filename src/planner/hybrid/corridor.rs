@@ -251,6 +251,12 @@ pub struct PieceGraph {
     length: Vec<f64>,
     /// The pieces of the leg's start and goal (`None` on a blocked end).
     ends: Option<(usize, usize)>,
+    /// The map's free cells, counted here on the other core (a pass over
+    /// every cell of a 3000x3000 map costs this thread 1.5 ms).
+    pub free: usize,
+    /// The shortest chain ([`PieceGraph::chain`] without a field), made
+    /// with the graph on the other core, while TOM runs on this one.
+    pub shortest: Option<Vec<usize>>,
 }
 
 /// The straight-line distance between two pieces' centres: a link's length,
@@ -275,6 +281,7 @@ impl PieceGraph {
         let mut node = vec![u32::MAX; n_runs];
         let mut block = Vec::new();
         let mut mass: Vec<(f64, f64, f64)> = Vec::new();
+        let mut free = 0;
         for i in 0..n_runs {
             let r = pieces.root(i);
             if node[r] == u32::MAX {
@@ -286,13 +293,14 @@ impl PieceGraph {
             node[i] = node[r];
             let run = pieces.runs[i];
             let m = &mut mass[node[i] as usize];
+            free += run.len();
             let len = run.len() as f64;
             m.0 += len;
             m.1 += len * run.row as f64;
             m.2 += len * (run.start + run.end - 1) as f64 / 2.0;
         }
         let centre: Vec<(f64, f64)> = mass.iter().map(|&(n, r, c)| (r / n, c / n)).collect();
-        let links = pieces.links(diagonals);
+        let links = pieces.links(&node, diagonals);
         let n = block.len();
         // The links as adjacency lists, both ways; a pair of pieces meets
         // once a row or column of their shared side, so each list is made
@@ -335,14 +343,18 @@ impl PieceGraph {
         to.truncate(kept);
         let end = |(r, c): (usize, usize)| pieces.run_at(r, c).map(|i| node[i] as usize);
         let ends = end(leg.from).zip(end(leg.to));
-        PieceGraph {
+        let mut graph = PieceGraph {
             block,
             centre,
             first,
             to,
             length,
             ends,
-        }
+            free,
+            shortest: None,
+        };
+        graph.shortest = graph.chain(None, 0.0);
+        graph
     }
 
     /// The cheapest chain of pieces from the leg's start to its goal, where
@@ -468,23 +480,23 @@ pub fn exit_bound(
         }
         let g = state.g(u);
         let (ur, uc) = (u / cols, u % cols);
-        full.moves().for_each(full.passable(), u, |x, length| {
-            let (xr, xc) = (x / cols, x % cols);
-            if inside[x]
-                && !(no_cut
-                    && xr != ur
-                    && xc != uc
-                    && !(inside[ur * cols + xc] && inside[xr * cols + uc]))
-            {
-                return;
-            }
-            let step = match full.costs() {
-                None => length,
-                Some(c) => length * 0.5 * (f64::from(c[u]) + f64::from(c[x])),
-            };
-            let h = heuristic.estimate(xr.abs_diff(goal.0), xc.abs_diff(goal.1)) * least;
-            bound = bound.min(g + step + h);
-        });
+        full.moves()
+            .for_each_rc(full.passable(), u, |x, xr, xc, length| {
+                if inside[x]
+                    && !(no_cut
+                        && xr != ur
+                        && xc != uc
+                        && !(inside[ur * cols + xc] && inside[xr * cols + uc]))
+                {
+                    return;
+                }
+                let step = match full.costs() {
+                    None => length,
+                    Some(c) => length * 0.5 * (f64::from(c[u]) + f64::from(c[x])),
+                };
+                let h = heuristic.estimate(xr.abs_diff(goal.0), xc.abs_diff(goal.1)) * least;
+                bound = bound.min(g + step + h);
+            });
     }
     bound.max(from_start)
 }

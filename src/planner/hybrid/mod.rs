@@ -124,6 +124,10 @@ pub const FIELD_BLOCKS_BELOW: usize = 16;
 /// and TOM's part of the time nearly halved.
 pub const CHAIN_ITERATIONS: usize = 8;
 
+/// Multigrid CG's relative stop in the hybrid's TOM where only its chain is
+/// read ([`FIELD_BLOCKS_BELOW`]; [`TomParams::cg_tolerance`], TOM's own: 1e-8).
+pub const HYBRID_CG_TOLERANCE: f64 = 1e-2;
+
 /// The blocks of the piece graph and the corridor for TOM's factor `k`:
 /// TOM's, at most [`COARSE_MARGIN_CELLS`] cells a side, so that the
 /// corridor's margin is one block. A piece of a bigger block is most of a
@@ -207,17 +211,34 @@ impl HybridParams {
     /// The TOM settings of the hybrid's first phase on a copy coarsened by
     /// `k` (1: the map itself).
     pub fn tom_params(&self, k: usize) -> TomParams {
-        let iterations = if k >= FIELD_BLOCKS_BELOW {
+        // Where the first corridor takes only TOM's chain, which follows
+        // where the field runs, not its digits (a widening, rare, seeds the
+        // corridor with the field's dense blocks too, as solved).
+        let chain_only = k >= FIELD_BLOCKS_BELOW;
+        let iterations = if chain_only {
             self.tom_iterations.min(CHAIN_ITERATIONS)
         } else {
             self.tom_iterations
         };
+        let defaults = TomParams::default();
         TomParams {
             max_iterations: iterations,
             auto_mass_factor: self.mass_factor,
             mass: MassMode::Auto,
             max_rounds: 0,
-            ..TomParams::default()
+            // On the 3000x3000 and 4080x4080 offices, case 2 refined to 2040
+            // and 4080 and a 1600x1600 office, ends as given and far apart,
+            // CG stopped at 1e-2 with the operator's interpolation from the
+            // first solve gave the very corridors, paths and expansions that
+            // 1e-8 did, and TOM's part of a 3000x3000 office's plan fell by
+            // a fifth (CG iterations 198 -> 129 from the interpolation alone).
+            cg_tolerance: if chain_only {
+                HYBRID_CG_TOLERANCE
+            } else {
+                defaults.cg_tolerance
+            },
+            operator_on_thin_walls: chain_only,
+            ..defaults
         }
     }
 }
@@ -441,9 +462,6 @@ impl LegPlanner for HybridLegs {
         let p = self.params;
         let (rows, cols) = (grid.rows(), grid.cols());
         let mut k = p.coarsening(rows, cols);
-        if self.report.corridor.len() != rows * cols {
-            self.report.corridor = vec![false; rows * cols];
-        }
 
         let t = Instant::now();
         let mut copy = CoarseCopy::Blocks;
@@ -489,7 +507,7 @@ impl LegPlanner for HybridLegs {
             // The copy lost the leg: it holds the shortest chain over the
             // pieces (from the graph, which is needed now) ...
             let graph = join(pending, k);
-            if let Some(chain) = shortest.insert(graph.chain(None, 0.0)) {
+            if let Some(chain) = shortest.insert(graph.shortest.clone()) {
                 open_chain(&mut map, chain, graph_blocks(k), (rows, cols), leg, k);
                 tom = tom_density(Some(map), p.tom_params(k), observer)?;
                 if tom.is_some() {
@@ -518,9 +536,14 @@ impl LegPlanner for HybridLegs {
             k,
             cols: cols.div_ceil(k),
         });
-        let mut chain = graph.chain(field, CHAIN_BIAS).unwrap_or_default();
+        // Without a field TOM's chain is the shortest one.
+        let mut chain = match field {
+            Some(_) => graph.chain(field, CHAIN_BIAS),
+            None => graph.shortest.clone(),
+        }
+        .unwrap_or_default();
         if field.is_some() {
-            let shortest = shortest.unwrap_or_else(|| graph.chain(None, 0.0));
+            let shortest = shortest.unwrap_or_else(|| graph.shortest.clone());
             chain.extend(shortest.unwrap_or_default());
         }
         let kg = graph_blocks(k);
@@ -531,7 +554,7 @@ impl LegPlanner for HybridLegs {
         self.report.tom_ms += t.elapsed().as_secs_f64() * 1e3;
         self.report.tom_iterations += tom.as_ref().map_or(0, |t| t.1);
 
-        let free = grid.passable().iter().filter(|&&x| x).count();
+        let free = graph.free;
         let before = self.expanded;
         let mut previous_cells = 0;
         let mut whole_at_once = false;
@@ -606,7 +629,14 @@ impl LegPlanner for HybridLegs {
                 self.report.proven_optimal &= bound >= cost * (1.0 - 1e-12);
                 self.report.lower_bound += bound;
                 self.report.corridor_cells += cells;
-                blocks.mark(&mut self.report.corridor, corridor.passable());
+                if self.report.corridor.len() == rows * cols {
+                    blocks.mark(&mut self.report.corridor, corridor.passable());
+                } else {
+                    // The first leg's corridor is the drawn one as it is:
+                    // marking it cell by cell into a fresh mask of the map's
+                    // size cost 8 ms a leg on a 3000x3000 map.
+                    self.report.corridor = corridor.into_passable();
+                }
                 return Ok(LegOutcome {
                     path: Some(path),
                     length,
@@ -618,8 +648,12 @@ impl LegPlanner for HybridLegs {
         // The whole map: what decides, exactly, whether a path exists.
         self.report.fallback |= !whole_at_once;
         self.report.corridor_cells += free;
-        for (all, &m) in self.report.corridor.iter_mut().zip(grid.passable()) {
-            *all |= m;
+        if self.report.corridor.len() == rows * cols {
+            for (all, &m) in self.report.corridor.iter_mut().zip(grid.passable()) {
+                *all |= m;
+            }
+        } else {
+            self.report.corridor = grid.passable().to_vec();
         }
         let t = Instant::now();
         let found = search(
@@ -662,15 +696,29 @@ mod tests {
     use super::*;
 
     #[test]
-    fn tom_runs_fewer_iterations_only_where_only_its_chain_is_used() {
+    fn tom_is_cut_short_only_where_only_its_chain_is_used() {
         let p = HybridParams::default();
         // The map itself and copies of small blocks: the user's cap.
+        // TOM's own solver settings there, as the field itself seeds the
+        // corridor.
+        let own = TomParams::default();
         for k in [1, 2, FIELD_BLOCKS_BELOW - 1] {
-            assert_eq!(p.tom_params(k).max_iterations, p.tom_iterations, "k {k}");
+            let t = p.tom_params(k);
+            assert_eq!(t.max_iterations, p.tom_iterations, "k {k}");
+            assert_eq!(
+                (t.cg_tolerance, t.operator_on_thin_walls),
+                (own.cg_tolerance, false)
+            );
         }
-        // Copies of big blocks: at most CHAIN_ITERATIONS, never more than asked.
+        // Copies of big blocks: at most CHAIN_ITERATIONS, never more than
+        // asked, and a solve only as exact as the chain needs.
         for k in [FIELD_BLOCKS_BELOW, 47, 64] {
-            assert_eq!(p.tom_params(k).max_iterations, CHAIN_ITERATIONS, "k {k}");
+            let t = p.tom_params(k);
+            assert_eq!(t.max_iterations, CHAIN_ITERATIONS, "k {k}");
+            assert_eq!(
+                (t.cg_tolerance, t.operator_on_thin_walls),
+                (HYBRID_CG_TOLERANCE, true)
+            );
         }
         let few = HybridParams {
             tom_iterations: 3,

@@ -206,6 +206,26 @@ pub struct TomParams {
     /// gives the same connected path length twice in a row (otherwise only the
     /// coarse mass is carried and the fine grid starts over).
     pub carry_coarse: bool,
+    /// Multigrid CG stops a solve once its residual is this fraction of the
+    /// load's (the direct solver is exact). 1e-8 keeps the study's fields to
+    /// 1e-6; the hybrid, which reads only where its field runs, asks 1e-2
+    /// (see [`crate::planner::hybrid::HybridParams::tom_params`]).
+    #[serde(default = "default_cg_tolerance")]
+    pub cg_tolerance: f64,
+    /// Multigrid interpolates by the operator from the first solve on a map
+    /// of any size where it would on a big one (walls one element thick, or
+    /// most of the map walled off; by default only on maps above
+    /// [`fe::MULTIRES_CELLS`], below which bilinear weights' products made
+    /// once a leg pay): the hybrid's coarse copies, whose walls are one
+    /// block thick, and whose first bilinear solve otherwise needs over 40
+    /// CG iterations and a second hierarchy.
+    #[serde(default)]
+    pub operator_on_thin_walls: bool,
+}
+
+/// [`TomParams::cg_tolerance`]'s default.
+fn default_cg_tolerance() -> f64 {
+    solver::MG_REL_TOL
 }
 
 impl Default for TomParams {
@@ -225,6 +245,8 @@ impl Default for TomParams {
             mass_raise: 1.5,
             solver: LinearSolver::Auto,
             carry_coarse: true,
+            cg_tolerance: solver::MG_REL_TOL,
+            operator_on_thin_walls: false,
         }
     }
 }

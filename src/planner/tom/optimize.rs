@@ -275,6 +275,8 @@ struct Leg {
     /// Whether multigrid gives way to the direct solver when its CG is slow
     /// (`auto` chose it), not only when it fails.
     switch_when_slow: bool,
+    /// Multigrid CG's relative stop ([`TomParams::cg_tolerance`]).
+    tolerance: f64,
     obstacle: Vec<bool>,
     /// Elements that conduct (all in seed mode; in auto those joined to the start).
     active: Vec<bool>,
@@ -439,7 +441,12 @@ impl Leg {
                         cols,
                         &held,
                         &active,
-                        Interpolation::for_leg(map, &active, insulating),
+                        Interpolation::for_leg(
+                            map,
+                            &active,
+                            insulating,
+                            params.operator_on_thin_walls,
+                        ),
                         cancelled,
                     )
                     .map_err(solver_error)?,
@@ -457,6 +464,7 @@ impl Leg {
             inv_cost,
             chosen,
             switch_when_slow: params.solver == LinearSolver::Auto,
+            tolerance: params.cg_tolerance,
             filter: Filter::new(params.rmin),
             obstacle,
             active,
@@ -526,26 +534,33 @@ impl Leg {
         };
         let k = &|e| k.at(e);
         let load = self.load.over(rows, cols, &self.held, &self.obstacle);
-        let cg_iterations = match self.solver.solve(k, &self.active, &load, observer, timing) {
-            Err(PlanError::Numerical(_)) if matches!(self.solver, FeSolver::Multigrid { .. }) => {
-                // Geometric coarsening can fail on intricate insulated layouts:
-                // the rest of this leg goes to the direct solver (counted in
-                // `mg_fallbacks`).
-                timing.mg_fallbacks += 1;
-                self.solver = FeSolver::direct(
-                    rows,
-                    cols,
-                    &self.held,
-                    &self.active,
-                    &load,
-                    false,
-                    &mut || observer.cancelled(),
-                )?;
-                self.solver
-                    .solve(k, &self.active, &load, observer, timing)?
-            }
-            other => other?,
-        };
+        let tolerance = self.tolerance;
+        let cg_iterations =
+            match self
+                .solver
+                .solve(k, &self.active, &load, tolerance, observer, timing)
+            {
+                Err(PlanError::Numerical(_))
+                    if matches!(self.solver, FeSolver::Multigrid { .. }) =>
+                {
+                    // Geometric coarsening can fail on intricate insulated layouts:
+                    // the rest of this leg goes to the direct solver (counted in
+                    // `mg_fallbacks`).
+                    timing.mg_fallbacks += 1;
+                    self.solver = FeSolver::direct(
+                        rows,
+                        cols,
+                        &self.held,
+                        &self.active,
+                        &load,
+                        false,
+                        &mut || observer.cancelled(),
+                    )?;
+                    self.solver
+                        .solve(k, &self.active, &load, tolerance, observer, timing)?
+                }
+                other => other?,
+            };
         if self.switch_when_slow
             && cg_iterations > AUTO_MG_SLOW_CG
             && matches!(&self.solver, FeSolver::Multigrid { mg, .. }

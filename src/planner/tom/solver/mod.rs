@@ -45,8 +45,9 @@ pub enum SolverError {
     Cancelled,
 }
 
-/// Multigrid CG stops at `|r| <= MG_REL_TOL |f|`, in every mode and at every
-/// size. Seed mode's fields must match the study's to 1e-6; measured against
+/// Multigrid CG stops at `|r| <= MG_REL_TOL |f|` by default, in every mode and
+/// at every size ([`crate::planner::tom::TomParams::cg_tolerance`]: the
+/// hybrid asks 1e-2 where it reads only TOM's chain). Seed mode's fields must match the study's to 1e-6; measured against
 /// the direct solver (ryu2_refined 120 and 240, every iteration), the largest
 /// density difference follows the tolerance: 1e-10 -> 1.2e-9, 1e-8 -> 1.0e-8,
 /// 1e-7 -> 1.5e-7, 1e-6 -> 1.4e-6. 1e-8 keeps a hundredfold margin and takes
@@ -144,6 +145,7 @@ impl FeSolver {
         k: &(impl Fn(usize) -> f64 + Sync),
         active: &[bool],
         load: &Load<'_>,
+        tolerance: f64,
         observer: &mut O,
         timing: &mut Timing,
     ) -> Result<usize, PlanError> {
@@ -196,7 +198,7 @@ impl FeSolver {
                 timing.hierarchy_ms += t.elapsed().as_secs_f64() * 1e3;
                 timing.mg_levels = timing.mg_levels.max(mg.level_count());
                 let t = Instant::now();
-                let out = mg.solve(|r, c| load.at(r, c), MG_REL_TOL, MG_MAX_CG, &mut || {
+                let out = mg.solve(|r, c| load.at(r, c), tolerance, MG_MAX_CG, &mut || {
                     observer.cancelled()
                 });
                 timing.solve_ms += t.elapsed().as_secs_f64() * 1e3;

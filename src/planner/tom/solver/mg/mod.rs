@@ -70,10 +70,17 @@ impl Interpolation {
     /// of the map is walled off; bilinear elsewhere (the study's cases and
     /// their refinements, whose walls are as thick as the refinement factor,
     /// keep the cheaper products made once per leg). Without insulation
-    /// (seed, euclidean) every element conducts: bilinear.
-    pub fn for_leg(map: &crate::map::Map, active: &[bool], insulating: bool) -> Interpolation {
+    /// (seed, euclidean) every element conducts: bilinear. `any_size`: the
+    /// rule for big maps on maps of every size
+    /// ([`crate::planner::tom::TomParams::operator_on_thin_walls`]).
+    pub fn for_leg(
+        map: &crate::map::Map,
+        active: &[bool],
+        insulating: bool,
+        any_size: bool,
+    ) -> Interpolation {
         let (rows, cols) = (map.rows(), map.cols());
-        if !insulating || rows * cols <= crate::planner::tom::fe::MULTIRES_CELLS {
+        if !insulating || (rows * cols <= crate::planner::tom::fe::MULTIRES_CELLS && !any_size) {
             return Interpolation::Bilinear;
         }
         let conducting = active.iter().filter(|&&a| a).count();
