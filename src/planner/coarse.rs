@@ -37,6 +37,13 @@ const BOTTOM: usize = 1;
 const LEFT: usize = 0;
 const RIGHT: usize = 1;
 
+/// The words of line `n`'s `side` in `across` or `down` (see [`Coarse`]),
+/// lines of `words` words each: two lines, a side each, per row or column
+/// of blocks.
+fn bit_line(n: usize, side: usize, words: usize) -> std::ops::Range<usize> {
+    (n * 2 + side) * words..(n * 2 + side + 1) * words
+}
+
 /// A piece (or block) the path of [`Coarse::along`] does not take.
 const NOT_TAKEN: u32 = u32::MAX;
 
@@ -200,20 +207,17 @@ impl Coarse {
             let (by, bx) = (run.row / k, run.start / k);
             let (r0, c0) = (by * k, bx * k);
             let (r1, c1) = ((r0 + k).min(rows), (c0 + k).min(cols));
-            let line = |side: usize, n: usize, words: usize| {
-                (n * 2 + side) * words..(n * 2 + side + 1) * words
-            };
             if run.start == c0 {
-                set(&mut down[line(LEFT, bx, wr)], run.row, run.row + 1);
+                set(&mut down[bit_line(bx, LEFT, wr)], run.row, run.row + 1);
             }
             if run.end == c1 {
-                set(&mut down[line(RIGHT, bx, wr)], run.row, run.row + 1);
+                set(&mut down[bit_line(bx, RIGHT, wr)], run.row, run.row + 1);
             }
             if run.row == r0 {
-                set(&mut across[line(TOP, by, wc)], run.start, run.end);
+                set(&mut across[bit_line(by, TOP, wc)], run.start, run.end);
             }
             if run.row + 1 == r1 {
-                set(&mut across[line(BOTTOM, by, wc)], run.start, run.end);
+                set(&mut across[bit_line(by, BOTTOM, wc)], run.start, run.end);
             }
         }
         let mut cost = vec![1.0f32; br * bc];
@@ -376,7 +380,7 @@ impl Coarse {
         };
         let words = len.div_ceil(64);
         let at = if vertical { b.0 } else { b.1 };
-        let line = &lines[(n * 2 + side) * words..(n * 2 + side + 1) * words];
+        let line = &lines[bit_line(n, side, words)];
         (line, at * k..((at + 1) * k).min(len))
     }
 

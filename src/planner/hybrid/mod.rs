@@ -471,8 +471,6 @@ impl LegPlanner for HybridLegs {
         // The piece graph does not depend on TOM: it is built on another
         // core while the copy and TOM run on this one (at each factor tried;
         // a graph of a factor given up is left to finish unread).
-        // The shortest chain, when the copy needed it before TOM ran.
-        let mut shortest = None;
         let graph = std::thread::scope(|scope| -> Result<corridor::PieceGraph, PlanError> {
             let spawn = |k: usize| {
                 scope.spawn(move || corridor::PieceGraph::new(grid, graph_blocks(k), leg))
@@ -507,7 +505,7 @@ impl LegPlanner for HybridLegs {
             // The copy lost the leg: it holds the shortest chain over the
             // pieces (from the graph, which is needed now) ...
             let graph = join(pending, k);
-            if let Some(chain) = shortest.insert(graph.shortest.clone()) {
+            if let Some(chain) = &graph.shortest {
                 open_chain(&mut map, chain, graph_blocks(k), (rows, cols), leg, k);
                 tom = tom_density(Some(map), p.tom_params(k), observer)?;
                 if tom.is_some() {
@@ -518,7 +516,6 @@ impl LegPlanner for HybridLegs {
             // ... or, when TOM still has nothing to say, the copy at half
             // the factor.
             k = k.div_ceil(2);
-            shortest = None;
             pending = spawn(k);
             let (map, held) = pieces_map(grid, leg, k);
             if held {
@@ -543,8 +540,7 @@ impl LegPlanner for HybridLegs {
         }
         .unwrap_or_default();
         if field.is_some() {
-            let shortest = shortest.unwrap_or_else(|| graph.shortest.clone());
-            chain.extend(shortest.unwrap_or_default());
+            chain.extend(graph.shortest.iter().flatten());
         }
         let kg = graph_blocks(k);
         if copy == CoarseCopy::Pieces {
