@@ -85,13 +85,21 @@ const OPTIONS: TextureOptions = TextureOptions {
 };
 
 /// The colour of a `pool` x `pool` block of cells (top-left `(r0, c0)`) as one
-/// texel: what matters most wins (an obstacle, then A*'s closed and open
-/// sets, then JPS's scanned cells or the hybrid's corridor, then the densest
-/// cell), so that a one-cell wall on a 4096x4096 map still shows when the
-/// whole map fits the window. Averaging would fade it. Of cells that rank
-/// alike the first wins (the densest: the first of the densest). The loops
-/// run over row slices, one per layer kind, since a whole replay picture of
-/// a 4080x4080 map passes every cell once a frame.
+/// texel, so that a zoomed-out map still reads as the plan it is:
+/// - a block that a wall crosses (a whole row or column of it blocked) is an
+///   obstacle texel, so a one-cell wall on a 4096x4096 map still shows when
+///   the whole map fits the window (averaging would fade it);
+/// - otherwise the block's most telling free cell (A*'s closed set, then its
+///   open set, then JPS's scanned cells or the hybrid's corridor, then the
+///   rest; under a density field the densest; the first of equals) is
+///   darkened by the share of the block its obstacles take, a speck already
+///   by a quarter: "any obstacle wins" drew a 3000x3000 office, a desk in
+///   nearly every block of 16x16, as one dark field, and hid A*'s closed set
+///   among the desks.
+///
+/// The passes run over row slices, each as simple as it can be (a count, a
+/// first match), since a whole replay picture of a 4080x4080 map passes
+/// every cell.
 fn block_colour(
     map: &Map,
     layer: &Layer,
@@ -106,59 +114,123 @@ fn block_colour(
     let (r1, c1) = ((r0 + pool).min(map.rows()), (c0 + pool).min(cols));
     let cells = map.cells();
     let rows = || (r0..r1).map(|r| r * cols + c0..r * cols + c1);
-    let obstacle = || {
-        rows().find_map(|span| {
-            let at = cells[span.clone()]
-                .iter()
-                .position(|&c| c == Cell::Obstacle)?;
-            Some(span.start + at)
-        })
-    };
-    let best = match layer {
-        Layer::None => obstacle().unwrap_or(r0 * cols + c0),
-        Layer::Density(d) if d.len() == cells.len() => obstacle().unwrap_or_else(|| {
-            // The first densest cell.
-            let (mut top, mut at) = (0u8, r0 * cols + c0);
-            let mut first = true;
-            for span in rows() {
-                for (k, &x) in d[span.clone()].iter().enumerate() {
-                    if first || x > top {
-                        (top, at, first) = (x, span.start + k, false);
-                    }
-                }
-            }
-            at
-        }),
-        Layer::Marks(m) if m.len() == cells.len() => {
-            let (mut rank, mut at) = (0u8, r0 * cols + c0);
-            'rows: for span in rows() {
-                for (k, (&cell, &mark)) in
-                    cells[span.clone()].iter().zip(&m[span.clone()]).enumerate()
-                {
-                    let this = if cell == Cell::Obstacle {
-                        5
-                    } else {
-                        match mark {
-                            CLOSED => 4,
-                            OPEN => 3,
-                            SCANNED | CORRIDOR => 2,
-                            _ => 1,
-                        }
-                    };
-                    if this > rank {
-                        (rank, at) = (this, span.start + k);
-                        if rank == 5 {
-                            break 'rows;
-                        }
-                    }
-                }
-            }
-            at
+    let width = c1 - c0;
+    // The obstacles: how many, the first, and whether a wall crosses.
+    let (mut blocked, mut obstacle) = (0usize, None);
+    // Per column of the block, a bit while every row so far has it blocked;
+    // dropped at the first row with no obstacle at all (most rows of clutter).
+    let mut one = [u64::MAX];
+    let mut many;
+    let mut columns: Option<&mut [u64]> = Some(if width <= 64 {
+        &mut one
+    } else {
+        many = vec![u64::MAX; width.div_ceil(64)];
+        &mut many
+    });
+    for span in rows() {
+        let row = &cells[span.clone()];
+        let n = row.iter().filter(|&&c| c == Cell::Obstacle).count();
+        if n == width {
+            return colour(map, layer, cleared, span.start);
         }
-        // A layer of another map's size (never drawn so): the bare map.
-        _ => obstacle().unwrap_or(r0 * cols + c0),
-    };
-    colour(map, layer, cleared, best)
+        if n == 0 {
+            columns = None;
+            continue;
+        }
+        blocked += n;
+        obstacle = obstacle.or_else(|| {
+            let at = row.iter().position(|&c| c == Cell::Obstacle)?;
+            Some(span.start + at)
+        });
+        if let Some(bits) = columns.as_deref_mut() {
+            for (k, &c) in row.iter().enumerate() {
+                if c != Cell::Obstacle {
+                    bits[k / 64] &= !(1 << (k % 64));
+                }
+            }
+        }
+    }
+    let crossed = columns.is_some_and(|bits| {
+        bits.iter().enumerate().any(|(w, &b)| {
+            let n = (width - w * 64).min(64);
+            b & (u64::MAX >> (64 - n)) != 0
+        })
+    });
+    if let (Some(o), true) = (obstacle, crossed) {
+        return colour(map, layer, cleared, o);
+    }
+    let best = match layer {
+        Layer::Density(d) if d.len() == cells.len() => {
+            // The first densest free cell: the top over the rows (a free
+            // cell counts its density + 1, an obstacle 0), then its row.
+            let mut top = (0u16, None);
+            for span in rows() {
+                let row = d[span.clone()].iter().zip(&cells[span.clone()]);
+                let most = row
+                    .map(|(&x, &c)| {
+                        if c == Cell::Obstacle {
+                            0
+                        } else {
+                            u16::from(x) + 1
+                        }
+                    })
+                    .max()
+                    .unwrap_or(0);
+                if most > top.0 {
+                    top = (most, Some(span));
+                }
+            }
+            let (most, row) = top;
+            row.and_then(|span| {
+                first_free(cells, std::iter::once(span), |i| {
+                    u16::from(d[i]) + 1 == most
+                })
+            })
+        }
+        Layer::Marks(m) if m.len() == cells.len() => first_free(cells, rows(), |i| m[i] == CLOSED)
+            .or_else(|| first_free(cells, rows(), |i| m[i] == OPEN))
+            .or_else(|| first_free(cells, rows(), |i| matches!(m[i], SCANNED | CORRIDOR))),
+        _ => None,
+    }
+    .or_else(|| first_free(cells, rows(), |_| true));
+    match (best, obstacle) {
+        (Some(free), Some(o)) => {
+            let share = blocked as f32 / ((r1 - r0) * width) as f32;
+            let dark = 0.25 + 0.75 * (1.0 - (1.0 - share).powi(3));
+            mix(
+                colour(map, layer, cleared, free),
+                colour(map, layer, cleared, o),
+                dark,
+            )
+        }
+        (Some(free), None) => colour(map, layer, cleared, free),
+        (None, _) => colour(map, layer, cleared, obstacle.unwrap_or(r0 * cols + c0)),
+    }
+}
+
+/// The first free cell over `spans` (row slices of `cells`) that `wanted` picks.
+fn first_free(
+    cells: &[Cell],
+    spans: impl Iterator<Item = std::ops::Range<usize>>,
+    wanted: impl Fn(usize) -> bool,
+) -> Option<usize> {
+    for span in spans {
+        let start = span.start;
+        let found = cells[span]
+            .iter()
+            .enumerate()
+            .position(|(k, &c)| c != Cell::Obstacle && wanted(start + k));
+        if let Some(k) = found {
+            return Some(start + k);
+        }
+    }
+    None
+}
+
+/// `a` moved toward `b` by `t` (0: `a`, 1: `b`), channel by channel (both opaque).
+fn mix(a: Color32, b: Color32, t: f32) -> Color32 {
+    let ch = |x: u8, y: u8| (f32::from(x) + (f32::from(y) - f32::from(x)) * t).round() as u8;
+    Color32::from_rgb(ch(a.r(), b.r()), ch(a.g(), b.g()), ch(a.b(), b.b()))
 }
 
 /// A texture mirroring a map plus a layer, one texel per `pool` x `pool`
@@ -321,22 +393,65 @@ mod tests {
     #[test]
     fn a_one_cell_wall_survives_pooling() {
         let mut map = Map::new(8, 8);
-        map.set((3, 5), Cell::Obstacle);
-        // Blocks of 4x4: the block holding (3, 5) is an obstacle texel.
-        assert_eq!(
-            block_colour(&map, &Layer::None, None, (0, 4), 4),
-            cell_colour(Cell::Obstacle)
-        );
-        assert_eq!(
-            block_colour(&map, &Layer::None, None, (4, 4), 4),
-            cell_colour(Cell::Free)
-        );
-        // A closed cell outranks open and free ones in its block.
+        // A one-cell wall along row 1 and down column 6 (of the lower half).
+        for c in 0..8 {
+            map.set((1, c), Cell::Obstacle);
+        }
+        for r in 4..8 {
+            map.set((r, 6), Cell::Obstacle);
+        }
+        let block = |map: &Map, layer: &Layer, at| block_colour(map, layer, None, at, 4);
+        // Blocks of 4x4: every block a wall crosses is an obstacle texel.
+        for at in [(0, 0), (0, 4), (4, 4)] {
+            assert_eq!(
+                block(&map, &Layer::None, at),
+                cell_colour(Cell::Obstacle),
+                "{at:?}"
+            );
+        }
+        assert_eq!(block(&map, &Layer::None, (4, 0)), cell_colour(Cell::Free));
+    }
+
+    #[test]
+    fn clutter_darkens_a_pooled_texel_without_hiding_it() {
+        // Brightness, to order colours from the obstacle's to the free cells'.
+        let light = |c: Color32| u32::from(c.r()) + u32::from(c.g()) + u32::from(c.b());
+        let (free, obstacle) = (cell_colour(Cell::Free), cell_colour(Cell::Obstacle));
+        let mut map = Map::new(8, 8);
+        // A speck in the top-left block; a desk of six cells (two rows of
+        // three, no whole row or column) in the top-right one.
+        map.set((2, 1), Cell::Obstacle);
+        for (r, c) in [(1, 4), (1, 5), (1, 6), (2, 4), (2, 5), (2, 6)] {
+            map.set((r, c), Cell::Obstacle);
+        }
+        let speck = block_colour(&map, &Layer::None, None, (0, 0), 4);
+        let desk = block_colour(&map, &Layer::None, None, (0, 4), 4);
+        // Both show, neither as a wall, and more obstacle is darker.
+        assert!(light(obstacle) < light(desk), "{desk:?}");
+        assert!(light(desk) < light(speck), "{desk:?} {speck:?}");
+        assert!(light(speck) < light(free), "{speck:?}");
+        // A*'s closed cell beside the desk still shows as closed, darkened;
+        // closed outranks open and free cells in its block.
         let mut marks = vec![0; 64];
-        marks[0] = OPEN;
-        marks[9] = CLOSED;
+        marks[4] = OPEN;
+        marks[3 * 8 + 7] = CLOSED;
         let layer = Layer::Marks(marks);
-        assert_eq!(block_colour(&map, &layer, None, (0, 0), 4), CLOSED_COLOUR);
+        let closed = block_colour(&map, &layer, None, (0, 4), 4);
+        assert_eq!(
+            closed,
+            mix(
+                CLOSED_COLOUR,
+                obstacle,
+                0.25 + 0.75 * (1.0 - (10.0f32 / 16.0).powi(3))
+            )
+        );
+        assert_ne!(closed, desk);
+        // With no obstacle in its block a closed cell is drawn as it is.
+        let mut marks = vec![0; 64];
+        marks[4 * 8 + 1] = CLOSED;
+        marks[4 * 8] = OPEN;
+        let layer = Layer::Marks(marks);
+        assert_eq!(block_colour(&map, &layer, None, (4, 0), 4), CLOSED_COLOUR);
     }
 
     #[test]
@@ -436,15 +551,27 @@ mod tests {
         let mut tex = MapTexture::default();
         let density = Layer::Density((0..side * side).map(|i| (i % 251) as u8).collect());
         let marks = Layer::Marks((0..side * side).map(|i| [0, OPEN, CLOSED][i % 3]).collect());
-        for (name, layer) in [("TOM picture", &density), ("A* picture", &marks)] {
-            let t = std::time::Instant::now();
-            for _ in 0..5 {
-                tex.rebuild(&ctx, "bench", &map, layer, None, 8);
+        // The same walls, then with desks: a speck in about one cell of 17
+        // (an obstacle in nearly every pooled block, the hardest case).
+        let mut cluttered = map.clone();
+        for i in (0..side * side).filter(|i| (i * 7 + i / side * 5) % 17 == 0) {
+            cluttered.set((i / side, i % side), Cell::Obstacle);
+        }
+        for (plan, map) in [("walls", &map), ("walls and desks", &cluttered)] {
+            for (name, layer) in [
+                ("bare map", &Layer::None),
+                ("TOM picture", &density),
+                ("A* picture", &marks),
+            ] {
+                let t = std::time::Instant::now();
+                for _ in 0..5 {
+                    tex.rebuild(&ctx, "bench", map, layer, None, 8);
+                }
+                println!(
+                    "{plan}, {name}, whole: {:.1} ms",
+                    t.elapsed().as_secs_f64() * 1e3 / 5.0
+                );
             }
-            println!(
-                "{name}, whole: {:.1} ms",
-                t.elapsed().as_secs_f64() * 1e3 / 5.0
-            );
         }
         // 300 expansions and their 8 neighbours along a diagonal frontier.
         let cells: Vec<usize> = (0..300)
