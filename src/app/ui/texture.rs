@@ -76,6 +76,12 @@ pub fn cell_rgb(map: &Map, layer: &Layer, cleared: Option<&[bool]>, i: usize) ->
     [c.r(), c.g(), c.b()]
 }
 
+/// The most cells a texel stands for along a side, a block's row fitting a
+/// word: 64 makes a texel a pixel for a 50,000-cell side in 800 pixels, a
+/// map beyond any memory here (past it the texture has more texels than
+/// the panel pixels, and the GPU's filter pools the rest).
+pub const MAX_POOL: usize = 64;
+
 /// Magnified cells stay sharp; between pooling levels mipmaps smooth.
 const OPTIONS: TextureOptions = TextureOptions {
     magnification: egui::TextureFilter::Nearest,
@@ -86,9 +92,10 @@ const OPTIONS: TextureOptions = TextureOptions {
 
 /// The colour of a `pool` x `pool` block of cells (top-left `(r0, c0)`) as one
 /// texel, so that a zoomed-out map still reads as the plan it is:
-/// - a block that a wall crosses (a whole row or column of it blocked) is an
-///   obstacle texel, so a one-cell wall on a 4096x4096 map still shows when
-///   the whole map fits the window (averaging would fade it);
+/// - a block that a wall crosses (obstacles, 8-connected, joining its top to
+///   its bottom or its left to its right: straight, diagonal or stepped) is
+///   an obstacle texel, so a one-cell wall on a 4096x4096 map still shows
+///   when the whole map fits the window (averaging would fade it);
 /// - otherwise the block's most telling free cell (A*'s closed set, then its
 ///   open set, then JPS's scanned cells or the hybrid's corridor, then the
 ///   rest; under a density field the densest; the first of equals) is
@@ -97,9 +104,9 @@ const OPTIONS: TextureOptions = TextureOptions {
 ///   nearly every block of 16x16, as one dark field, and hid A*'s closed set
 ///   among the desks.
 ///
-/// The passes run over row slices, each as simple as it can be (a count, a
-/// first match), since a whole replay picture of a 4080x4080 map passes
-/// every cell.
+/// A whole replay picture of a 4080x4080 map passes every cell, so the
+/// block is read once into a word of obstacle bits per row, and the rest
+/// works on those words and one ranked pass over the free cells.
 fn block_colour(
     map: &Map,
     layer: &Layer,
@@ -107,6 +114,7 @@ fn block_colour(
     (r0, c0): (usize, usize),
     pool: usize,
 ) -> Color32 {
+    debug_assert!((1..=MAX_POOL).contains(&pool) && r0 < map.rows() && c0 < map.cols());
     let cols = map.cols();
     if pool == 1 {
         return colour(map, layer, cleared, r0 * cols + c0);
@@ -114,117 +122,181 @@ fn block_colour(
     let (r1, c1) = ((r0 + pool).min(map.rows()), (c0 + pool).min(cols));
     let cells = map.cells();
     let rows = || (r0..r1).map(|r| r * cols + c0..r * cols + c1);
-    let width = c1 - c0;
-    // The obstacles: how many, the first, and whether a wall crosses.
-    let (mut blocked, mut obstacle) = (0usize, None);
-    // Per column of the block, a bit while every row so far has it blocked;
-    // dropped at the first row with no obstacle at all (most rows of clutter).
-    let mut one = [u64::MAX];
-    let mut many;
-    let mut columns: Option<&mut [u64]> = Some(if width <= 64 {
-        &mut one
-    } else {
-        many = vec![u64::MAX; width.div_ceil(64)];
-        &mut many
-    });
+    let (height, width) = (r1 - r0, c1 - c0);
+    // The obstacles: how many, the first, whether every row holds one and
+    // which columns do (a wall can cross only then), a vectorised count
+    // skipping the bits of a row with none.
+    let (mut blocked, mut obstacle, mut every_row, mut columns) = (0, None, true, 0u64);
     for span in rows() {
         let row = &cells[span.clone()];
         let n = row.iter().filter(|&&c| c == Cell::Obstacle).count();
-        if n == width {
-            return colour(map, layer, cleared, span.start);
-        }
         if n == 0 {
-            columns = None;
+            every_row = false;
             continue;
         }
         blocked += n;
-        obstacle = obstacle.or_else(|| {
-            let at = row.iter().position(|&c| c == Cell::Obstacle)?;
-            Some(span.start + at)
-        });
-        if let Some(bits) = columns.as_deref_mut() {
-            for (k, &c) in row.iter().enumerate() {
-                if c != Cell::Obstacle {
-                    bits[k / 64] &= !(1 << (k % 64));
-                }
-            }
+        let bits = obstacle_bits(row);
+        columns |= bits;
+        obstacle = obstacle.or(Some(span.start + bits.trailing_zeros() as usize));
+    }
+    let Some(obstacle) = obstacle else {
+        return colour(
+            map,
+            layer,
+            cleared,
+            best_free(cells, layer, rows()).unwrap_or(r0 * cols + c0),
+        );
+    };
+    let full = u64::MAX >> (64 - width);
+    if ((height > 1 && every_row) || (width > 1 && columns == full)) && {
+        let mut walls = [0u64; MAX_POOL];
+        for (bits, span) in walls.iter_mut().zip(rows()) {
+            *bits = obstacle_bits(&cells[span]);
+        }
+        crossed(&walls[..height], width)
+    } {
+        return colour(map, layer, cleared, obstacle);
+    }
+    match best_free(cells, layer, rows()) {
+        Some(free) => {
+            let share = blocked as f32 / ((r1 - r0) * (c1 - c0)) as f32;
+            let dark = 0.25 + 0.75 * (1.0 - (1.0 - share).powi(3));
+            mix(
+                colour(map, layer, cleared, free),
+                colour(map, layer, cleared, obstacle),
+                dark,
+            )
+        }
+        None => colour(map, layer, cleared, obstacle),
+    }
+}
+
+/// A row of a block (at most 64 cells) as a word, bit `k` set where cell
+/// `k` is an obstacle.
+fn obstacle_bits(row: &[Cell]) -> u64 {
+    row.iter()
+        .enumerate()
+        .fold(0, |b, (k, &c)| b | u64::from(c == Cell::Obstacle) << k)
+}
+
+/// Whether obstacles (`walls`, a word of bits per row of a block `width`
+/// cells wide), 8-connected, join the block's top row to its bottom one or
+/// its left column to its right one. A one-cell strip at the map's edge
+/// crosses only along its length, or any speck in it would be a wall.
+fn crossed(walls: &[u64], width: usize) -> bool {
+    let full = u64::MAX >> (64 - width);
+    let height = walls.len();
+    let mut reach = [0u64; MAX_POOL];
+    let reach = &mut reach[..height];
+    // Each way only where the cheap test passes: an obstacle in every row
+    // (top to bottom) or in every column (left to right).
+    if height > 1 && walls.iter().all(|&w| w != 0) {
+        reach[0] = walls[0];
+        flood(walls, reach, full);
+        if reach[height - 1] != 0 {
+            return true;
         }
     }
-    let crossed = columns.is_some_and(|bits| {
-        bits.iter().enumerate().any(|(w, &b)| {
-            let n = (width - w * 64).min(64);
-            b & (u64::MAX >> (64 - n)) != 0
-        })
-    });
-    if let (Some(o), true) = (obstacle, crossed) {
-        return colour(map, layer, cleared, o);
+    if width > 1 && walls.iter().fold(0, |a, &w| a | w) == full {
+        for (r, &w) in reach.iter_mut().zip(walls) {
+            *r = w & 1;
+        }
+        flood(walls, reach, full);
+        return reach.iter().any(|&r| r >> (width - 1) & 1 == 1);
     }
-    let best = match layer {
+    false
+}
+
+/// Grows `reach` (bits of `walls`, row by row) over every wall cell
+/// 8-connected to it, sweeping down then up until nothing grows.
+fn flood(walls: &[u64], reach: &mut [u64], full: u64) {
+    let spread = |x: u64| (x | x << 1 | x >> 1) & full;
+    let n = walls.len();
+    loop {
+        let mut grew = false;
+        for k in (0..n).chain((0..n).rev()) {
+            let near = reach[k] | reach[k.saturating_sub(1)] | reach[(k + 1).min(n - 1)];
+            // Along the row's runs from what touches them.
+            let mut x = walls[k] & spread(near);
+            loop {
+                let y = walls[k] & spread(x);
+                if y == x {
+                    break;
+                }
+                x = y;
+            }
+            if x != reach[k] {
+                reach[k] = x;
+                grew = true;
+            }
+        }
+        if !grew {
+            return;
+        }
+    }
+}
+
+/// The block's most telling free cell over `spans` (its row slices of
+/// `cells`), the first of equals; `None` if every cell is an obstacle.
+fn best_free(
+    cells: &[Cell],
+    layer: &Layer,
+    spans: impl Iterator<Item = std::ops::Range<usize>> + Clone,
+) -> Option<usize> {
+    match layer {
+        // The densest: the top over the rows (a vectorised max per row, a
+        // free cell counting its density + 1, an obstacle 0), then its row.
         Layer::Density(d) if d.len() == cells.len() => {
-            // The first densest free cell: the top over the rows (a free
-            // cell counts its density + 1, an obstacle 0), then its row.
             let mut top = (0u16, None);
-            for span in rows() {
-                let row = d[span.clone()].iter().zip(&cells[span.clone()]);
-                let most = row
-                    .map(|(&x, &c)| {
-                        if c == Cell::Obstacle {
-                            0
-                        } else {
-                            u16::from(x) + 1
-                        }
-                    })
+            for span in spans {
+                let most = d[span.clone()]
+                    .iter()
+                    .zip(&cells[span.clone()])
+                    .map(|(&x, &c)| u16::from(c != Cell::Obstacle) * (u16::from(x) + 1))
                     .max()
                     .unwrap_or(0);
                 if most > top.0 {
                     top = (most, Some(span));
                 }
             }
-            let (most, row) = top;
-            row.and_then(|span| {
-                first_free(cells, std::iter::once(span), |i| {
-                    u16::from(d[i]) + 1 == most
-                })
-            })
+            let (most, span) = top;
+            ranked(cells, span.into_iter(), most, |i| u16::from(d[i]) + 1)
         }
-        Layer::Marks(m) if m.len() == cells.len() => first_free(cells, rows(), |i| m[i] == CLOSED)
-            .or_else(|| first_free(cells, rows(), |i| m[i] == OPEN))
-            .or_else(|| first_free(cells, rows(), |i| matches!(m[i], SCANNED | CORRIDOR))),
-        _ => None,
-    }
-    .or_else(|| first_free(cells, rows(), |_| true));
-    match (best, obstacle) {
-        (Some(free), Some(o)) => {
-            let share = blocked as f32 / ((r1 - r0) * width) as f32;
-            let dark = 0.25 + 0.75 * (1.0 - (1.0 - share).powi(3));
-            mix(
-                colour(map, layer, cleared, free),
-                colour(map, layer, cleared, o),
-                dark,
-            )
-        }
-        (Some(free), None) => colour(map, layer, cleared, free),
-        (None, _) => colour(map, layer, cleared, obstacle.unwrap_or(r0 * cols + c0)),
+        Layer::Marks(m) if m.len() == cells.len() => ranked(cells, spans, 3, |i| match m[i] {
+            CLOSED => 3,
+            OPEN => 2,
+            SCANNED | CORRIDOR => 1,
+            _ => 0,
+        }),
+        _ => ranked(cells, spans, 0, |_| 0),
     }
 }
 
-/// The first free cell over `spans` (row slices of `cells`) that `wanted` picks.
-fn first_free(
+/// The first free cell over `spans` of the highest `rank`, stopping at the
+/// first that reaches `top`.
+fn ranked(
     cells: &[Cell],
     spans: impl Iterator<Item = std::ops::Range<usize>>,
-    wanted: impl Fn(usize) -> bool,
+    top: u16,
+    rank: impl Fn(usize) -> u16,
 ) -> Option<usize> {
+    let mut best: Option<(u16, usize)> = None;
     for span in spans {
         let start = span.start;
-        let found = cells[span]
-            .iter()
-            .enumerate()
-            .position(|(k, &c)| c != Cell::Obstacle && wanted(start + k));
-        if let Some(k) = found {
-            return Some(start + k);
+        for (k, &c) in cells[span].iter().enumerate() {
+            if c == Cell::Obstacle {
+                continue;
+            }
+            let r = rank(start + k);
+            if r >= top {
+                return Some(start + k);
+            }
+            if best.is_none_or(|(b, _)| r > b) {
+                best = Some((r, start + k));
+            }
         }
     }
-    None
+    best.map(|(_, i)| i)
 }
 
 /// `a` moved toward `b` by `t` (0: `a`, 1: `b`), channel by channel (both opaque).
@@ -266,7 +338,7 @@ impl MapTexture {
         cleared: Option<&[bool]>,
         pool: usize,
     ) {
-        let pool = pool.max(1);
+        let pool = pool.clamp(1, MAX_POOL);
         let size = [map.cols().div_ceil(pool), map.rows().div_ceil(pool)];
         let mut texels = vec![Color32::TRANSPARENT; size[0] * size[1]];
         let fill = |first_row: usize, rows: &mut [Color32]| {
@@ -320,7 +392,7 @@ impl MapTexture {
         let Some(h) = &mut self.handle else {
             return false;
         };
-        let pool = pool.max(1);
+        let pool = pool.clamp(1, MAX_POOL);
         let size = [map.cols().div_ceil(pool), map.rows().div_ceil(pool)];
         if self.pool != pool || self.size != size || self.texels.size != size {
             return false;
@@ -376,10 +448,11 @@ impl MapTexture {
 }
 
 /// The pooling level for a zoom in screen pixels per cell: the least power
-/// of two cells per texel that makes a texel at least a pixel wide.
+/// of two cells per texel that makes a texel at least a pixel wide, at most
+/// [`MAX_POOL`].
 pub fn pool_for(pixels_per_cell: f32) -> usize {
     let mut pool = 1;
-    while (pool as f32) * pixels_per_cell < 1.0 && pool < 1 << 16 {
+    while (pool as f32) * pixels_per_cell < 1.0 && pool < MAX_POOL {
         pool *= 2;
     }
     pool
@@ -392,6 +465,7 @@ mod tests {
 
     #[test]
     fn a_one_cell_wall_survives_pooling() {
+        let wall = cell_colour(Cell::Obstacle);
         let mut map = Map::new(8, 8);
         // A one-cell wall along row 1 and down column 6 (of the lower half).
         for c in 0..8 {
@@ -400,16 +474,112 @@ mod tests {
         for r in 4..8 {
             map.set((r, 6), Cell::Obstacle);
         }
-        let block = |map: &Map, layer: &Layer, at| block_colour(map, layer, None, at, 4);
+        let block = |map: &Map, at| block_colour(map, &Layer::None, None, at, 4);
         // Blocks of 4x4: every block a wall crosses is an obstacle texel.
         for at in [(0, 0), (0, 4), (4, 4)] {
-            assert_eq!(
-                block(&map, &Layer::None, at),
-                cell_colour(Cell::Obstacle),
+            assert_eq!(block(&map, at), wall, "{at:?}");
+        }
+        assert_eq!(block(&map, (4, 0)), cell_colour(Cell::Free));
+
+        // A drawn stroke at an angle: diagonal, then stepped (a run, a
+        // step down, a run), each crossing its block of 8 one cell thick.
+        let mut map = Map::new(8, 16);
+        for k in 0..8 {
+            map.set((k, 7 - k), Cell::Obstacle);
+        }
+        for (r, c) in [
+            (3, 8),
+            (3, 9),
+            (3, 10),
+            (4, 11),
+            (4, 12),
+            (5, 13),
+            (5, 14),
+            (5, 15),
+        ] {
+            map.set((r, c), Cell::Obstacle);
+        }
+        let block = |map: &Map, at| block_colour(map, &Layer::None, None, at, 8);
+        assert_eq!(block(&map, (0, 0)), wall);
+        assert_eq!(block(&map, (0, 8)), wall);
+
+        // An obstacle in every row, or in every column, that joins no two
+        // sides is clutter: a texel darkened, not a wall.
+        let mut map = Map::new(8, 16);
+        for k in 0..8 {
+            map.set((k, 2 * (k % 2)), Cell::Obstacle);
+        }
+        for (r, c) in [
+            (1, 8),
+            (1, 9),
+            (1, 10),
+            (1, 11),
+            (5, 12),
+            (5, 13),
+            (5, 14),
+            (5, 15),
+        ] {
+            map.set((r, c), Cell::Obstacle);
+        }
+        for at in [(0, 0), (0, 8)] {
+            let texel = block(&map, at);
+            assert_ne!(texel, wall, "{at:?}");
+            assert_ne!(texel, cell_colour(Cell::Free), "{at:?}");
+        }
+
+        // The one-cell strip a map's edge leaves: a speck in it is clutter,
+        // a wall along it a wall.
+        let mut map = Map::new(9, 9);
+        map.set((2, 8), Cell::Obstacle);
+        map.set((8, 3), Cell::Obstacle);
+        for at in [(0, 8), (8, 0)] {
+            assert_ne!(
+                block_colour(&map, &Layer::None, None, at, 8),
+                wall,
                 "{at:?}"
             );
         }
-        assert_eq!(block(&map, &Layer::None, (4, 0)), cell_colour(Cell::Free));
+        for r in 0..8 {
+            map.set((r, 8), Cell::Obstacle);
+        }
+        assert_eq!(block_colour(&map, &Layer::None, None, (0, 8), 8), wall);
+
+        // The widest blocks: a diagonal wall over a block of MAX_POOL.
+        let n = MAX_POOL + 10;
+        let mut map = Map::new(n, n);
+        for k in 0..n {
+            map.set((k, k), Cell::Obstacle);
+        }
+        assert_eq!(
+            block_colour(&map, &Layer::None, None, (0, 0), MAX_POOL),
+            wall
+        );
+        assert_eq!(
+            block_colour(&map, &Layer::None, None, (0, MAX_POOL), MAX_POOL),
+            cell_colour(Cell::Free)
+        );
+    }
+
+    /// Under TOM's field a pooled texel shows its block's densest free cell,
+    /// an obstacle's darkness aside.
+    #[test]
+    fn the_densest_free_cell_stands_for_its_block() {
+        let mut map = Map::new(4, 4);
+        map.set((0, 0), Cell::Obstacle);
+        let mut d = vec![10u8; 16];
+        d[0] = 250; // under the obstacle: not a free cell's
+        d[5] = 200;
+        d[9] = 200; // as dense, later: the first of equals stands
+        let layer = Layer::Density(d);
+        let texel = block_colour(&map, &layer, None, (0, 0), 4);
+        assert_eq!(
+            texel,
+            mix(
+                colour(&map, &layer, None, 5),
+                colour(&map, &layer, None, 0),
+                0.25 + 0.75 * (1.0 - (15.0f32 / 16.0).powi(3))
+            )
+        );
     }
 
     #[test]
@@ -551,6 +721,17 @@ mod tests {
         let mut tex = MapTexture::default();
         let density = Layer::Density((0..side * side).map(|i| (i % 251) as u8).collect());
         let marks = Layer::Marks((0..side * side).map(|i| [0, OPEN, CLOSED][i % 3]).collect());
+        // Early in a search: a closed cell in 97, an open one in 89, the
+        // rest unseen (a block read to its end for its best cell).
+        let early = Layer::Marks(
+            (0..side * side)
+                .map(|i| match (i % 97, i % 89) {
+                    (0, _) => CLOSED,
+                    (_, 0) => OPEN,
+                    _ => 0,
+                })
+                .collect(),
+        );
         // The same walls, then with desks: a speck in about one cell of 17
         // (an obstacle in nearly every pooled block, the hardest case).
         let mut cluttered = map.clone();
@@ -562,6 +743,7 @@ mod tests {
                 ("bare map", &Layer::None),
                 ("TOM picture", &density),
                 ("A* picture", &marks),
+                ("early A* picture", &early),
             ] {
                 let t = std::time::Instant::now();
                 for _ in 0..5 {
@@ -597,5 +779,6 @@ mod tests {
         assert_eq!(pool_for(0.5), 2);
         // A 4096-cell side in 584 pixels: 8 cells a texel, 1.14 pixels each.
         assert_eq!(pool_for(584.0 / 4096.0), 8);
+        assert_eq!(pool_for(1e-6), MAX_POOL);
     }
 }
