@@ -73,9 +73,11 @@ impl FrameStats {
         if frames.is_empty() {
             return "frames while busy: none".into();
         }
+        // Nearest rank: the least value with a share q of them at or below
+        // it (of two frames the p95 is the slower, not the faster).
         let pct = |mut v: Vec<f32>, q: f64| {
             v.sort_by(f32::total_cmp);
-            v.get(((v.len().max(1) - 1) as f64 * q) as usize)
+            v.get(((v.len() as f64 * q).ceil() as usize).saturating_sub(1))
                 .copied()
                 .unwrap_or(0.0)
                 * 1e3
@@ -184,4 +186,22 @@ pub fn png_bytes(image: &egui::ColorImage) -> Option<Vec<u8>> {
         wr.write_image_data(&rgba).ok()?;
     }
     Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::FrameStats;
+
+    /// The summary's percentiles are of the frames drawn: of two frames, the
+    /// p95 is the slower one and the mean lies between them.
+    #[test]
+    fn a_percentile_of_two_frames_is_the_slower() {
+        let stats = FrameStats {
+            frames: vec![(0.004, 0.0), (0.001, 0.020)],
+            ..Default::default()
+        };
+        let s = stats.summary();
+        assert!(s.contains("mean 2.50 ms, p95 4.00 ms, max 4.00 ms"), "{s}");
+        assert!(s.contains("median 20.0 ms, p95 20.0 ms"), "{s}");
+    }
 }

@@ -103,7 +103,62 @@ impl BenchArgs {
     }
 }
 
+impl BenchArgs {
+    /// Refuses an option that no section of this run reads, which would
+    /// otherwise be ignored without a word (`--only planners --sizes 80`).
+    fn refuse_unread(&self, config: &tomstar::bench::BenchConfig) -> Result<(), Failure> {
+        use BenchSectionArg as S;
+        let real = [S::Study, S::Planners, S::Replan, S::Terrain, S::Hybrid];
+        let options: [(&str, bool, &[S]); 4] = [
+            (
+                "--sizes",
+                self.sizes.is_some(),
+                &[S::Study, S::Hybrid, S::Tom],
+            ),
+            ("--tom-maps", !self.tom_maps.is_empty(), &[S::Tom]),
+            ("--realmaps", self.realmaps.is_some(), &real),
+            (
+                "--no-realmaps",
+                self.no_realmaps,
+                &[
+                    S::Study,
+                    S::Planners,
+                    S::Replan,
+                    S::Terrain,
+                    S::Hybrid,
+                    S::Tom,
+                ],
+            ),
+        ];
+        for (flag, given, readers) in options {
+            if given && !readers.iter().any(|&s| config.runs(s.into())) {
+                let names: Vec<String> = readers
+                    .iter()
+                    .filter_map(|s| s.to_possible_value())
+                    .map(|v| v.get_name().to_string())
+                    .collect();
+                return Err(anyhow!(
+                    "{flag} is read only by the section{} {}, which this --only leaves out",
+                    if names.len() == 1 { "" } else { "s" },
+                    names.join(", ")
+                )
+                .into());
+            }
+        }
+        Ok(())
+    }
+}
+
 pub(super) fn exec(args: &BenchArgs) -> Result<u8, Failure> {
+    let config = args.config();
+    args.refuse_unread(&config)?;
+    if args.out.exists() && !args.out.is_dir() {
+        return Err(anyhow!(
+            "--out {}: a file, not a folder (give a folder; a missing one is created)",
+            args.out.display()
+        )
+        .into());
+    }
     let bar = indicatif::ProgressBar::new(0);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
@@ -112,7 +167,7 @@ pub(super) fn exec(args: &BenchArgs) -> Result<u8, Failure> {
         .map_err(|e| anyhow!("{e}"))?
         .progress_chars("=> "),
     );
-    let outcome = tomstar::bench::run_bench(&args.config(), &mut |p| {
+    let outcome = tomstar::bench::run_bench(&config, &mut |p| {
         bar.set_length(p.total);
         bar.set_position(p.done);
         bar.set_message(p.label.clone());

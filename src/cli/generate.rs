@@ -33,7 +33,7 @@ pub(super) struct GenerateArgs {
     /// Seed of the generator (the same seed gives the same map).
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Office: the smallest room side in cells (rooms are up to about twice it) [default: 60].
+    /// Office: the smallest room side in cells, at least 12 (rooms are up to about twice it) [default: 60].
     #[arg(long)]
     room: Option<usize>,
     /// Random: the share of obstacle cells, in [0, 1) [default: 0.2].
@@ -60,7 +60,22 @@ pub(super) fn exec(a: &GenerateArgs) -> Result<u8, Failure> {
         return Err(anyhow!("{flag} does not apply to {name}").into());
     }
     let map = match a.kind {
-        Kind::Office => Map::office(rows, cols, a.room.unwrap_or(60), a.seed),
+        Kind::Office => {
+            let room = a.room.unwrap_or(60);
+            if room < Map::OFFICE_MIN_ROOM {
+                return Err(anyhow!(
+                    "--room {room}: a room needs at least {} cells a side (its desks keep an aisle from the walls)",
+                    Map::OFFICE_MIN_ROOM
+                )
+                .into());
+            }
+            if Map::office_is_one_room(rows, cols, room) {
+                statusln!(
+                    "tomstar: note: --room {room} on {rows}x{cols} leaves one room (a split needs both halves at least {room} cells): give a smaller --room for more"
+                );
+            }
+            Map::office(rows, cols, room, a.seed)
+        }
         Kind::Random => {
             let density = a.density.unwrap_or(0.2);
             if !(0.0..1.0).contains(&density) {

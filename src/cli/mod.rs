@@ -7,11 +7,14 @@ use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::process::ExitCode;
 use tomstar::io;
 
-/// Prints to stdout, ignoring a closed pipe (`tomstar ... | head`) instead of panicking.
+/// Prints to stdout: a closed pipe (`tomstar ... | head`) is not a panic and
+/// not an error; any other failed write (a full disk, a file size limit) is
+/// kept for [`main`], which reports it and exits 2 rather than leave a cut-off
+/// result behind a status of success.
 macro_rules! outln {
     ($($t:tt)*) => {{
         use std::io::Write as _;
-        let _ = writeln!(std::io::stdout(), $($t)*);
+        $crate::cli::stdout_wrote(writeln!(std::io::stdout(), $($t)*));
     }};
 }
 /// Status lines (what was written where), notes and errors go to stderr, so
@@ -24,30 +27,51 @@ macro_rules! statusln {
         let _ = writeln!(std::io::stderr(), $($t)*);
     }};
 }
+/// As [`outln`], without the line's end.
 macro_rules! out {
     ($($t:tt)*) => {{
         use std::io::Write as _;
-        let _ = write!(std::io::stdout(), $($t)*);
+        $crate::cli::stdout_wrote(write!(std::io::stdout(), $($t)*));
     }};
+}
+
+/// The first failed write to stdout other than a closed pipe.
+static STDOUT_FAILURE: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
+
+/// Keeps the first failure of a write to stdout that is not a closed pipe.
+fn stdout_wrote(result: std::io::Result<()>) {
+    if let Err(e) = result
+        && e.kind() != std::io::ErrorKind::BrokenPipe
+        && let Ok(mut first) = STDOUT_FAILURE.lock()
+    {
+        first.get_or_insert_with(|| e.to_string());
+    }
+}
+
+/// The first failed write to stdout, once what is buffered has been flushed.
+fn stdout_failure() -> Option<String> {
+    use std::io::Write as _;
+    stdout_wrote(std::io::stdout().flush());
+    STDOUT_FAILURE.lock().ok().and_then(|f| f.clone())
 }
 
 /// The exit statuses of the commands that plan (`plan`, `compare`).
 const EXIT_PLAN: &str = "Exit status:
   0  a path was found (compare: by at least one planner)
   1  no path exists (valid input: no free path connects start, stops and goal)
-  2  bad input or usage, with a one-line reason on stderr
+  2  bad input or usage, or stdout could not be written, with a one-line reason on stderr
   3  the planner failed although a path exists (TOM's field did not connect, or its numerics failed; compare: every row that ran failed)";
 /// The exit statuses of the commands that write or run without a verdict.
 const EXIT_DONE: &str = "Exit status:
   0  done
-  2  bad input or usage, with a one-line reason on stderr";
+  2  bad input or usage, or stdout could not be written, with a one-line reason on stderr";
 /// `scen`'s exit statuses.
 const EXIT_SCEN: &str = "Exit status:
   0  every problem's length matched the scenario's optimum
   1  at least one did not (listed)
-  2  bad input or usage (a bad scenario line names its file and line)";
+  2  bad input or usage (a bad scenario line names its file and line), or stdout could not be written";
 /// The top-level summary.
-const EXIT_ALL: &str = "Exit status: 0 found (or done), 1 no path exists, 2 bad input or usage, 3 the planner failed although a path exists; each command's --help says which it uses.";
+const EXIT_ALL: &str = "Exit status: 0 found (or done), 1 no path exists, 2 bad input or usage (or stdout could not be written), 3 the planner failed although a path exists; each command's --help says which it uses.";
 
 mod bench;
 mod compare;
@@ -156,7 +180,11 @@ pub fn main() -> ExitCode {
         Err(e) => {
             if !e.use_stderr() {
                 // --help, --version.
-                let _ = e.print();
+                stdout_wrote(e.print());
+                if let Some(failure) = stdout_failure() {
+                    statusln!("tomstar: stdout: {failure}");
+                    return ExitCode::from(2);
+                }
                 return ExitCode::from(0);
             }
             // The subcommand given, for where to read more.
@@ -172,12 +200,19 @@ pub fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match run(cli) {
-        Ok(code) => ExitCode::from(code),
+    let code = match run(cli) {
+        Ok(code) => code,
         Err(f) => {
             statusln!("tomstar: {}", one_line(&f.error));
-            ExitCode::from(f.status)
+            f.status
         }
+    };
+    match stdout_failure() {
+        Some(failure) => {
+            statusln!("tomstar: stdout: {failure}");
+            ExitCode::from(2)
+        }
+        None => ExitCode::from(code),
     }
 }
 
@@ -205,6 +240,26 @@ fn usage_line(rendered: &str, sub: Option<&str>) -> String {
     let mut text = parts.join(" ");
     if text.ends_with(':') {
         text.pop();
+    }
+    // The standard library's words for a number that did not parse (clap
+    // passes them on), as the options' own parsers say it.
+    for (raw, plain) in [
+        (
+            "invalid digit found in string",
+            "not a whole number of at least 0",
+        ),
+        (
+            "cannot parse integer from empty string",
+            "empty: give a whole number",
+        ),
+        ("number too large to fit in target type", "too large"),
+        ("invalid float literal", "not a number"),
+        (
+            "cannot parse float from empty string",
+            "empty: give a number",
+        ),
+    ] {
+        text = text.replace(raw, plain);
     }
     format!("{text} (see {more} --help)")
 }

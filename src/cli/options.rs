@@ -113,8 +113,10 @@ pub(super) struct MapInput {
     /// double sweep over the largest free region).
     #[arg(long, conflicts_with_all = ["start", "goal", "start_m", "goal_m", "stops", "stops_m"])]
     pub(super) far_apart: bool,
-    /// Treat unknown cells of ROS maps as free (default: obstacles).
-    #[arg(long)]
+    /// Treat unknown cells of ROS maps as free (default: obstacles). Not
+    /// with --grey-costs, which makes every unknown level a free cell with
+    /// a cost.
+    #[arg(long, conflicts_with = "grey_costs")]
     pub(super) unknown_free: bool,
     /// ROS maps: grey levels between the free and occupied thresholds become
     /// free cells costing 1 (light) up to MAX (dark), instead of unknown.

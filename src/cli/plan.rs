@@ -80,6 +80,12 @@ fn cmd_plan(
         let bytes = io::image::write_png(&problem.map, &overlay)
             .map_err(|e| anyhow!("{}: {e}", png_path.display()))?;
         io::write_atomic(png_path, &bytes)?;
+        statusln!(
+            "wrote {} ({}x{})",
+            png_path.display(),
+            problem.map.rows(),
+            problem.map.cols()
+        );
     }
     if let Some(p) = path_out {
         let paths = [tomstar::schema::PathOut::new(

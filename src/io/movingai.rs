@@ -97,11 +97,23 @@ pub fn parse_map(bytes: &[u8]) -> Result<Map, ParseError> {
     let mut lines = text.lines().enumerate();
     let mut height = None;
     let mut width = None;
+    // The line after the last one read, where a missing row would start.
+    let mut end = 1;
     for (i, line) in lines.by_ref() {
+        end = i + 2;
         let line = line.trim();
         let mut parts = line.split_whitespace();
         match (parts.next(), parts.next()) {
-            (Some("type"), Some(_)) => {}
+            // Only the grid type whose moves are modelled: `type octile`
+            // (8-connected); another would be read with the wrong moves.
+            (Some("type"), Some("octile")) => {}
+            (Some("type"), Some(other)) => {
+                return Err(ParseError::at(
+                    i + 1,
+                    6,
+                    format!("map type '{other}' is not read here (only 'octile')"),
+                ));
+            }
             (Some("height"), Some(v)) => {
                 height = Some(
                     v.parse::<usize>()
@@ -132,6 +144,7 @@ pub fn parse_map(bytes: &[u8]) -> Result<Map, ParseError> {
     let mut swamp = Vec::new();
     let mut rows = 0;
     for (i, line) in lines {
+        end = i + 2;
         let line = line.trim_end_matches('\r');
         if rows == h {
             if line.trim().is_empty() {
@@ -173,9 +186,11 @@ pub fn parse_map(bytes: &[u8]) -> Result<Map, ParseError> {
         rows += 1;
     }
     if rows != h {
-        return Err(ParseError::whole(format!(
-            "{rows} rows, the header says {h}"
-        )));
+        return Err(ParseError::at(
+            end,
+            1,
+            format!("the file ends after {rows} rows, the header says {h}"),
+        ));
     }
     let mut map =
         Map::from_cells(h, w, cells).ok_or_else(|| ParseError::whole("inconsistent size"))?;
@@ -286,6 +301,22 @@ mod tests {
         assert_eq!(m.get((0, 1)), Some(Cell::Free));
         assert_eq!(m.cost((0, 1)), f64::from(SWAMP_COST));
         assert_eq!(m.cost((0, 0)), 1.0);
+        // Another grid type, and too few rows, each where it applies.
+        let e = parse_map(b"type hex\nheight 1\nwidth 2\nmap\n..\n").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "1:6: map type 'hex' is not read here (only 'octile')"
+        );
+        let e = parse_map(b"type octile\nheight 3\nwidth 2\nmap\n..\n..\n").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "7:1: the file ends after 2 rows, the header says 3"
+        );
+        let e = parse_map(b"type octile\nheight 3\nwidth 2\nmap\n").unwrap_err();
+        assert!(
+            e.to_string().starts_with("5:1: the file ends after 0 rows"),
+            "{e}"
+        );
         let s = parse_scen(b"version 1\n0\tm.map\t3\t2\t0\t1\t2\t0\t2.41421356\n").unwrap();
         assert_eq!(s[0].start, (1, 0));
         assert_eq!(s[0].goal, (0, 2));

@@ -307,20 +307,41 @@ pub fn parse_pgm(bytes: &[u8]) -> Result<Gray, ParseError> {
     } else {
         let text = std::str::from_utf8(&bytes[pos..])
             .map_err(|_| ParseError::whole("P2 data is not text"))?;
-        for tok in text.split_whitespace().take(n) {
-            let v: usize = tok
-                .parse()
-                .map_err(|_| ParseError::whole(format!("P2 value '{tok}' is not a number")))?;
-            if v > maxval {
-                return Err(over(v, pixels.len()));
+        // Lines and columns from the file's start, where the data starts.
+        let first_line = 1 + bytes[..pos].iter().filter(|&&b| b == b'\n').count();
+        let first_col = 1 + pos
+            - bytes[..pos]
+                .iter()
+                .rposition(|&b| b == b'\n')
+                .map_or(0, |i| i + 1);
+        let mut end = (first_line, first_col);
+        'lines: for (k, line) in text.lines().enumerate() {
+            let (at_line, shift) = (first_line + k, if k == 0 { first_col } else { 1 });
+            for tok in line.split_ascii_whitespace() {
+                if pixels.len() == n {
+                    break 'lines;
+                }
+                // The token's byte offset in its line (both slices of `text`).
+                let col = tok.as_ptr() as usize - line.as_ptr() as usize + shift;
+                end = (at_line, col + tok.len());
+                let v: usize = tok.parse().map_err(|_| {
+                    ParseError::at(at_line, col, format!("P2 value '{tok}' is not a number"))
+                })?;
+                if v > maxval {
+                    return Err(over(v, pixels.len()));
+                }
+                pixels.push(scale(v));
             }
-            pixels.push(scale(v));
         }
         if pixels.len() != n {
-            return Err(ParseError::whole(format!(
-                "P2 data has {} values, {size} needs {n}",
-                pixels.len()
-            )));
+            return Err(ParseError::at(
+                end.0,
+                end.1,
+                format!(
+                    "P2 data ends after {} values, {size} needs {n}",
+                    pixels.len()
+                ),
+            ));
         }
     }
     Ok(Gray {
@@ -455,5 +476,9 @@ mod tests {
         assert!(e.contains("255") && e.contains("maxval 100"), "{e}");
         let e = parse_pgm(b"P2\n3 2\n255\n1 2\n").unwrap_err().to_string();
         assert!(e.contains("3 wide by 2 high"), "{e}");
+        // P2 data's faults where they are: the value, the end of the data.
+        assert!(e.starts_with("4:4: P2 data ends after 2 values"), "{e}");
+        let e = parse_pgm(b"P2\n2 1\n255 0\n zz\n").unwrap_err().to_string();
+        assert_eq!(e, "4:2: P2 value 'zz' is not a number");
     }
 }

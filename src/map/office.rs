@@ -22,6 +22,16 @@ struct Wall {
 }
 
 impl Map {
+    /// The least room side [`Map::office`] builds (a smaller `room` is
+    /// raised to it): a room's desks keep their aisle from its walls.
+    pub const OFFICE_MIN_ROOM: usize = 2 * AISLE + 4;
+
+    /// Whether [`Map::office`] of this size makes a single room for `room`:
+    /// a split needs both halves of the longer side to be rooms.
+    pub fn office_is_one_room(rows: usize, cols: usize, room: usize) -> bool {
+        rows.max(cols) < 3 * WALL + 2 * room.max(Self::OFFICE_MIN_ROOM)
+    }
+
     /// An office floor plan of `rows x cols`: rooms of side `room` to about
     /// twice that (see the module), start in the top-left room and goal in
     /// the bottom-right one. Every free cell connects to every other.
@@ -45,7 +55,7 @@ impl Map {
         if rows < 2 * WALL + 2 * AISLE + 2 || cols < 2 * WALL + 2 * AISLE + 2 {
             return m;
         }
-        let room = room.max(2 * AISLE + 4);
+        let room = room.max(Self::OFFICE_MIN_ROOM);
         let mut rng = SplitMix(seed);
         for r in 0..rows {
             for c in 0..cols {

@@ -118,9 +118,7 @@ fn the_readme_replanning_figures_hold() {
     // `tomstar bench --quick --sizes 40`'s replan section, and the sentence.
     let out = tempfile::tempdir().unwrap();
     let status = std::process::Command::new(env!("CARGO_BIN_EXE_tomstar"))
-        .args([
-            "bench", "--quick", "--sizes", "40", "--only", "replan", "--out",
-        ])
+        .args(["bench", "--quick", "--only", "replan", "--out"])
         .arg(out.path())
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()

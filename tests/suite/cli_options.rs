@@ -212,7 +212,7 @@ fn bench_repeat_is_honoured_or_refused() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().to_str().unwrap();
     let (code, _, err) = tomstar(&[
-        "bench", "--quick", "--repeat", "3", "--only", "replan", "--sizes", "40", "--out", out,
+        "bench", "--quick", "--repeat", "3", "--only", "replan", "--out", out,
     ]);
     assert_eq!(code, 0, "{err}");
     let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
@@ -646,6 +646,34 @@ fn usage_errors_are_one_line() {
             "tomstar: --factor 0: the factor must be at least 1",
         ),
         (vec!["plan", &yaml], "map_server requires image"),
+        // A number the standard library could not parse, in plain words.
+        (
+            vec!["refine", MAP, &out, "--factor", "-1"],
+            "invalid value '-1' for '--factor <FACTOR>': not a whole number of at least 0",
+        ),
+        (
+            vec!["bench", "--sizes", ""],
+            "for '--sizes <SIZES>': empty: give a whole number",
+        ),
+        // Options no chosen part reads.
+        (
+            vec!["bench", "--only", "planners", "--sizes", "80"],
+            "--sizes is read only by the sections study, hybrid, tom, which this --only leaves out",
+        ),
+        (
+            vec!["bench", "--only", "terrain", "--tom-maps", "maps"],
+            "--tom-maps is read only by the section tom",
+        ),
+        (
+            vec![
+                "plan",
+                "maps/nav2_depot.map",
+                "--unknown-free",
+                "--grey-costs",
+                "10",
+            ],
+            "cannot be used with",
+        ),
     ] {
         let (code, stdout, stderr) = tomstar(&args);
         assert_eq!(code, 2, "{args:?}: {stderr}");
@@ -675,6 +703,12 @@ fn generate_refuses_what_it_cannot_keep_and_tmap_names_give_tmap() {
         (
             vec!["office", "--size", "99x99", "--density", "0.3"],
             "--density does not apply",
+        ),
+        // A room below the least the generator builds, refused rather
+        // than raised to it without a word.
+        (
+            vec!["office", "--size", "200x200", "--room", "5"],
+            "--room 5: a room needs at least 12 cells a side",
         ),
     ] {
         let out = at("x.map");

@@ -113,3 +113,35 @@ fn every_command_survives_a_closed_pipe() {
     assert_eq!(code, 0, "bench: {err}");
     assert!(bench_out.join("report.md").exists());
 }
+
+/// A stdout that cannot take the output (a full disk: `/dev/full`) is an
+/// error, exit 2 with one line saying so, not a success with the result cut
+/// off; a closed pipe stays silent (above).
+#[test]
+fn a_full_stdout_is_an_error_not_a_success() {
+    let full = std::path::Path::new("/dev/full");
+    if !full.exists() {
+        eprintln!("skipped: no /dev/full here");
+        return;
+    }
+    for args in [
+        vec!["plan", "maps/ryu1_stopover.map", "--json"],
+        vec!["compare", "maps/ryu1_stopover.map"],
+        vec!["plan", "--help"],
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_tomstar"))
+            .args(&args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdout(std::fs::OpenOptions::new().write(true).open(full).unwrap())
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.trim_end()
+                .ends_with("stdout: No space left on device (os error 28)"),
+            "{args:?}: {err}"
+        );
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+    }
+}

@@ -298,10 +298,7 @@ fn the_real_map_rows_hold_when_the_ros_maps_are_here() {
 fn the_terrain_figures_hold() {
     let text = readme().split_whitespace().collect::<Vec<_>>().join(" ");
     let out = tempfile::tempdir().unwrap();
-    let report = bench(
-        &["--quick", "--sizes", "40", "--only", "terrain"],
-        out.path(),
-    );
+    let report = bench(&["--quick", "--only", "terrain"], out.path());
     // The report says when and where its times were measured.
     let when = report.lines().nth(2).unwrap();
     assert!(
