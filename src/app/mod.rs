@@ -519,6 +519,15 @@ pub fn run(args: GuiArgs) -> anyhow::Result<u8> {
         planner_choice = Some(list.clone());
     }
     if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
+        // A map that cannot be opened is the first thing to fix: say that
+        // rather than the display (opened as the window would, no window).
+        if let Some(p) = &args.map {
+            let mut probe = TomstarApp::new(Settings::default());
+            probe.load(p.clone(), 1);
+            if let Some(m) = probe.message.filter(|m| m.level == Level::Error) {
+                anyhow::bail!("{}", m.text);
+            }
+        }
         anyhow::bail!(
             "the editor needs an X11 display (DISPLAY is not set); under no display, run it with xvfb-run -a tomstar gui"
         );

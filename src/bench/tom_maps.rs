@@ -1,13 +1,15 @@
 //! TOM on every map at full resolution: the refinement series (`--sizes`),
 //! the study's cases, the shipped scans (unless `--no-realmaps`) and the maps
-//! of any `--tom-maps` folders (real maps, MovingAI maps), start and goal far apart (`plan --far-apart`'s rule). A row per map:
+//! of any `--tom-maps` folders (real maps, MovingAI maps; one with a shipped
+//! scan's obstacles is that scan, its row once), start and goal far apart
+//! (`plan --far-apart`'s rule). A row per map:
 //! TOM's time, iterations, mass restarts (rounds), linear solver and its work,
 //! and the time a map of its size should take by the refinement series, so
 //! that a map whose walls (not its size) make it slow stands out.
 
 use super::{Bench, BenchConfig, BenchError, astar, cases, realmap, study};
 use crate::io::{self, ReadOptions};
-use crate::map::{Map, Problem};
+use crate::map::{Cell, Map, Problem};
 use crate::planner::PlannerSpec;
 use crate::planner::grid::Corners;
 use crate::planner::heuristic::Heuristic;
@@ -49,6 +51,7 @@ pub(super) fn maps(config: &BenchConfig) -> Result<Vec<(String, Problem)>, Bench
     for case in &study::CASES {
         push(case.file.to_string(), &cases::load(config, case)?, &mut out)?;
     }
+    let mut shipped = Vec::new();
     for (name, _, text) in super::realmaps::SHIPPED {
         if config.skip_realmaps {
             break;
@@ -56,7 +59,15 @@ pub(super) fn maps(config: &BenchConfig) -> Result<Vec<(String, Problem)>, Bench
         let map = io::study::parse(text.as_bytes())
             .map_err(|e| BenchError::Run(format!("{name} (compiled in): {e}")))?;
         push(format!("{name} (shipped)"), &map, &mut out)?;
+        shipped.push(map);
     }
+    // The same obstacles as a shipped map (its source scan in a folder
+    // given) would be the same row twice: the shipped row stands.
+    let obstacles = |m: &Map| {
+        let walls: Vec<bool> = m.cells().iter().map(|&c| c == Cell::Obstacle).collect();
+        (m.rows(), m.cols(), walls)
+    };
+    let shipped: Vec<_> = shipped.iter().map(obstacles).collect();
     for dir in &config.tom_maps {
         let mut files: Vec<_> = std::fs::read_dir(dir)
             .map_err(|source| io::FileError::Io {
@@ -94,6 +105,9 @@ pub(super) fn maps(config: &BenchConfig) -> Result<Vec<(String, Problem)>, Bench
                 continue;
             }
             let map = io::read_map(f, ReadOptions::default())?;
+            if shipped.contains(&obstacles(&map)) {
+                continue;
+            }
             push(display_name(dir, f), &map, &mut out)?;
         }
     }

@@ -1,6 +1,8 @@
 //! Edit files for `tomstar replan`: a header `step,row,col,value`, then one
 //! cell edit per line (value 0: the cell becomes free, 1: an obstacle).
 //! Blank lines are skipped. Step 0 is the first plan, so edits start at step 1.
+//! A step's edits apply together, so a cell made free and an obstacle in one
+//! step is refused.
 //!
 //! ```
 //! use tomstar::io::edits::parse;
@@ -10,6 +12,9 @@
 //! assert_eq!((edits[0].step, edits[0].pos, edits[0].obstacle), (1, (2, 3), true));
 //! assert_eq!(edits[2].line, 4);
 //! assert!(parse(b"step,row,col,value\n1,2,3,7\n").is_err());
+//! // One cell made an obstacle and free in one step: which is meant?
+//! let e = parse(b"step,row,col,value\n1,2,3,1\n1,2,3,0\n").unwrap_err();
+//! assert!(e.to_string().starts_with("3:1: cell (2, 3) is made free in step 1"));
 //! # Ok::<(), tomstar::io::ParseError>(())
 //! ```
 
@@ -54,6 +59,10 @@ pub fn parse(bytes: &[u8]) -> Result<Vec<Edit>, ParseError> {
         }
     }
     let mut edits = Vec::new();
+    // Per step and cell, the value and line of its first edit: the edits of
+    // a step apply together, so one cell made both free and an obstacle
+    // in a step has no meaning (the same value twice is the same edit).
+    let mut seen = std::collections::HashMap::new();
     for (i, raw) in lines {
         let line = i + 1;
         if raw.trim().is_empty() {
@@ -110,6 +119,20 @@ pub fn parse(bytes: &[u8]) -> Result<Vec<Edit>, ParseError> {
                 "step 0 is the first plan, before any edit: edits start at step 1",
             ));
         }
+        if let Some(&(first, at)) = seen.get(&(step, (row, col)))
+            && first != obstacle
+        {
+            return Err(ParseError::at(
+                line,
+                1,
+                format!(
+                    "cell ({row}, {col}) is made {} in step {step}, and {} on line {at} of the same step",
+                    if obstacle { "an obstacle" } else { "free" },
+                    if first { "an obstacle" } else { "free" },
+                ),
+            ));
+        }
+        seen.entry((step, (row, col))).or_insert((obstacle, line));
         edits.push(Edit {
             step,
             pos: (row, col),

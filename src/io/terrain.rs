@@ -144,10 +144,11 @@ pub fn parse_costs(bytes: &[u8], map: &Map, line0: usize) -> Result<Vec<f32>, Pa
         }
     }
     if n != rows {
+        // Where the missing row would start.
         return Err(ParseError::at(
-            line0 + n.saturating_sub(1),
+            line0 + n,
             1,
-            format!("{n} rows of costs, the map has {rows} rows"),
+            format!("the costs end after {n} rows, the map has {rows} rows"),
         ));
     }
     Ok(costs)
@@ -351,7 +352,7 @@ mod tests {
             (b"1,1,1\n1,1e39,1\n", "2:3: the cost 1e39"),
             (b"1,1,1\n1,ab,1\n", "2:3: 'ab' is not a number"),
             (b"1,1\n1,1,1\n", "1:4: row has 2 costs"),
-            (b"1,1,1\n", "1:1: 1 rows of costs, the map has 2"),
+            (b"1,1,1\n", "2:1: the costs end after 1 rows, the map has 2"),
             (b"1,1,1\n1,1,1\n1,1,1\n", "3:1: more than 2 rows"),
         ];
         for (input, want) in cases {

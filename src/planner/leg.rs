@@ -115,11 +115,19 @@ impl Failure {
                     format!("no free path connects {} and {}", name(*from), name(*to))
                 }
             }
-            Failure::Cleared { at } => format!(
-                "the {} lies within the clearance {} of an obstacle: the robot cannot stand there",
-                name(*at),
-                problem.map.terrain().clearance
-            ),
+            Failure::Cleared { at } => {
+                // As given, but a huge one in a few digits, not 300.
+                let r = problem.map.terrain().clearance;
+                let r = if r < 1e6 {
+                    format!("{r}")
+                } else {
+                    format!("{r:.3e}")
+                };
+                format!(
+                    "the {} lies within the clearance {r} of an obstacle: the robot cannot stand there",
+                    name(*at),
+                )
+            }
             Failure::PlannerFailed { from, to, detail } => format!(
                 "the planner found no path from {} to {} although a free path exists ({detail})",
                 name(*from),

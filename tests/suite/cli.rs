@@ -744,7 +744,10 @@ fn bad_costs_files_exit_2_with_file_line_and_column() {
             "1,1\n1,1,1\n",
             "c.csv:1:4: row has 2 costs, the map has 3 columns",
         ),
-        ("1,1,1\n", "c.csv:1:1: 1 rows of costs, the map has 2 rows"),
+        (
+            "1,1,1\n",
+            "c.csv:2:1: the costs end after 1 rows, the map has 2 rows",
+        ),
         (
             "1,0.5,1\n1,1,1\n",
             "c.csv:1:3: the cost 0.5 is not a number from 1 to 1000000",

@@ -120,11 +120,12 @@ use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// A mass fraction (an `Mmin`, a volume) for a message: five decimals, or
-/// three significant digits when that would print 0.00000; one above 1 (the
-/// seed's formula on a map of a few cells) says that it asks for more
-/// material than the map has.
+/// three significant digits when that would print 0.00000 or over eleven
+/// digits; one above 1 (the seed's formula on a map of a few cells) says
+/// that it asks for more material than the map has.
 pub fn mass_text(x: f64) -> String {
-    let mut t = if x != 0.0 && x.abs() < 1e-3 {
+    // A huge one (`--mass-factor 1e300`) in three digits too, not 280.
+    let mut t = if x != 0.0 && !(1e-3..1e6).contains(&x.abs()) {
         format!("{x:.3e}")
     } else {
         format!("{x:.5}")
