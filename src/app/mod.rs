@@ -29,6 +29,7 @@ pub mod ui;
 
 use action::Action;
 use files::{Document, FileDialogs};
+use live::LiveMode;
 use replay::Playback;
 use screenshot::{FrameStats, Shot};
 use session::{Level, Message, Session};
@@ -349,7 +350,9 @@ impl TomstarApp {
             .default_size(240.0)
             .min_size(80.0)
             .show(ui, |ui| {
-                ui::results::ui(ui, &self.session, &self.live, &mut self.tab)
+                if let Some(text) = ui::results::ui(ui, &self.session, &self.live, &mut self.tab) {
+                    self.message = Some(Message::info(text));
+                }
             });
         egui::CentralPanel::default().show(ui, |ui| {
             self.canvas.ui(
@@ -387,12 +390,26 @@ impl TomstarApp {
     /// canvas has not taken yet, or a replaced map), lets it repair or drive,
     /// and hands its overlay to the canvas.
     fn live_frame(&mut self, now: Instant) {
+        // Live and Drive switch off on a map too big for them (chosen there,
+        // or a big map opened while on), saying why: left on, they showed
+        // "no path" for a map with one and waited for a plan never to come.
+        let map = &self.doc.editor.map;
+        let mode = if self.live.config.mode != LiveMode::Off
+            && map.rows() * map.cols() > live::MAX_CELLS
+        {
+            self.message = Some(Message::warning(format!(
+                "Live and Drive are off: {}x{} is over the {} cells they plan on",
+                map.rows(),
+                map.cols(),
+                live::MAX_CELLS
+            )));
+            LiveMode::Off
+        } else {
+            self.live.config.mode
+        };
         // The rules follow the editor's settings (a change plans afresh).
-        self.live.set_mode(
-            self.live.config.mode,
-            self.settings.corners,
-            self.settings.stopover,
-        );
+        self.live
+            .set_mode(mode, self.settings.corners, self.settings.stopover);
         self.live.config.tom_params = self.settings.tom.clone();
         if let Some(ctx) = &self.repaint
             && !self.live_woken

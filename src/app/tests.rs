@@ -711,6 +711,33 @@ fn live_mode_is_switched_by_label_and_plans_at_once() {
     assert!(h.state().canvas.live.is_none());
 }
 
+/// Live on a map over the cells it plans on switches itself off and says
+/// why in the status bar: left on, its legend said "no path" on a map
+/// with one, and TOM's row waited for a plan that never came.
+#[test]
+fn live_switches_off_on_a_map_too_big_for_it() {
+    let mut app = quick_app();
+    let side = 501; // 251,001 cells, one row and column past the limit
+    let mut map = tomstar::map::Map::new(side, side);
+    map.set((0, 0), tomstar::map::Cell::Start);
+    map.set((side - 1, side - 1), tomstar::map::Cell::Goal);
+    app.doc.editor.replace(map, true);
+    let mut h = harness(app);
+    h.run();
+    h.get_by_label("Live").click();
+    for _ in 0..3 {
+        h.step();
+    }
+    assert_eq!(h.state().live.config.mode, super::live::LiveMode::Off);
+    assert!(h.state().canvas.live.is_none());
+    let said = h.state().message.as_ref().map(|m| m.text.clone());
+    assert!(
+        said.as_deref()
+            .is_some_and(|t| t.contains("501x501 is over the 250000 cells")),
+        "{said:?}"
+    );
+}
+
 #[test]
 fn the_terrain_brush_and_the_robot_controls_edit_the_map_and_save_keeps_them() {
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("{e}"));

@@ -192,15 +192,23 @@ impl Canvas {
                 .collect();
             (vec![Panel::Map; planned.len()], titles)
         } else {
-            ui.horizontal(|ui| {
-                ui.label("show:");
-                if session.jobs.is_empty() {
-                    ui.label("the map (Go runs the planners ticked)");
-                }
-                for (i, j) in session.jobs.iter().enumerate() {
-                    ui.selectable_value(&mut self.selected, i, j.spec.label());
-                }
-            });
+            // In a scroll area of its own: a row of eight planners is wider
+            // than an 800-pixel window, and a plain row widened the panel
+            // past the window (the last planners out of reach, the map off
+            // centre); wrapped, it would move the map down when Go fills it.
+            egui::ScrollArea::horizontal()
+                .id_salt("planner selector")
+                .show(ui, |ui| {
+                    ui.horizontal(|ui| {
+                        ui.label("show:");
+                        if session.jobs.is_empty() {
+                            ui.label("the map (Go runs the planners ticked)");
+                        }
+                        for (i, j) in session.jobs.iter().enumerate() {
+                            ui.selectable_value(&mut self.selected, i, j.spec.label());
+                        }
+                    });
+                });
             if session.jobs.is_empty() {
                 (vec![Panel::Map], Vec::new())
             } else {

@@ -25,8 +25,11 @@ pub enum Tab {
 /// Draws the bottom panel. Every tab fills the same area, whatever it
 /// holds: switching tabs never changes the panel's height (the map above
 /// would move under the pointer).
-pub fn ui(ui: &mut egui::Ui, session: &Session, live: &Live, tab: &mut Tab) {
+///
+/// Returns what a copy put on the clipboard, for the status bar.
+pub fn ui(ui: &mut egui::Ui, session: &Session, live: &Live, tab: &mut Tab) -> Option<String> {
     let rows = session.row_refs();
+    let mut copied = None;
     // Wrapped, not one row: a row wider than the window would widen the
     // panel past the window's edge, and the table's scroll area with it, so
     // its right columns were cut off with nothing to scroll (800x600).
@@ -46,6 +49,7 @@ pub fn ui(ui: &mut egui::Ui, session: &Session, live: &Live, tab: &mut Tab) {
         {
             ui.ctx()
                 .copy_text(format_table(&session.rows(), TableFormat::Csv));
+            copied = Some(format!("copied the table ({} rows) as CSV", rows.len()));
         }
         if ui
             .add_enabled(!rows.is_empty(), egui::Button::new("Copy Markdown"))
@@ -53,6 +57,10 @@ pub fn ui(ui: &mut egui::Ui, session: &Session, live: &Live, tab: &mut Tab) {
         {
             ui.ctx()
                 .copy_text(format_table(&session.rows(), TableFormat::Markdown));
+            copied = Some(format!(
+                "copied the table ({} rows) as Markdown",
+                rows.len()
+            ));
         }
     });
     let area = ui.available_rect_before_wrap().intersect(ui.clip_rect());
@@ -93,6 +101,7 @@ pub fn ui(ui: &mut egui::Ui, session: &Session, live: &Live, tab: &mut Tab) {
             }
         }
     }
+    copied
 }
 
 /// The table, columns from the core's one definition (`compare::COLUMNS`),
@@ -119,7 +128,7 @@ fn table(ui: &mut egui::Ui, session: &Session) {
                         .enumerate()
                     {
                         let gap = headers.get(k) == Some(&"gap_pct");
-                        if gap && row.any_angle() {
+                        if gap && row.any_angle() && cell != "-" {
                             ui.label(format!("{cell} vs 8-conn."))
                                 .on_hover_text(tomstar::compare::ANY_ANGLE_GAP);
                             continue;
@@ -136,7 +145,11 @@ fn table(ui: &mut egui::Ui, session: &Session) {
                 }
                 (Phase::Failed(e), _) => {
                     ui.label(j.spec.label());
-                    ui.colored_label(Color32::from_rgb(200, 60, 40), e.to_string());
+                    // One word in the column, the reason on hover (and in
+                    // the status bar): a sentence there widened the column
+                    // and pushed every number of the table off screen.
+                    ui.colored_label(Color32::from_rgb(200, 60, 40), "failed")
+                        .on_hover_text(e.to_string());
                 }
                 (Phase::Waiting, _) => {
                     ui.label(j.spec.label());

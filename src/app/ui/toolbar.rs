@@ -60,7 +60,17 @@ pub fn ui(
             } else {
                 "Play"
             };
-            if ui.button(label).clicked() {
+            // As wide as the wider label: Play turning into Pause must not
+            // move the buttons after it under the pointer.
+            let wide = egui::WidgetText::from("Pause")
+                .into_galley(ui, None, f32::INFINITY, egui::TextStyle::Button)
+                .size()
+                .x
+                + 2.0 * ui.spacing().button_padding.x;
+            if ui
+                .add(egui::Button::new(label).min_size(egui::vec2(wide, 0.0)))
+                .clicked()
+            {
                 actions.push(Action::PlayPause);
             }
             for n in [1, 10, 100, 1000] {
