@@ -232,12 +232,12 @@ impl TomstarApp {
             Action::Cancel => self.session.cancel(),
             Action::Undo => {
                 if self.doc.editor.undo() {
-                    self.session.mark_stale();
+                    self.session.restale(&self.doc.editor.map);
                 }
             }
             Action::Redo => {
                 if self.doc.editor.redo() {
-                    self.session.mark_stale();
+                    self.session.restale(&self.doc.editor.map);
                 }
             }
             Action::StrokeBegin { at, cell, size } => {
@@ -266,7 +266,19 @@ impl TomstarApp {
                     self.session.mark_stale();
                 }
             }
-            Action::StrokeEnd => self.doc.editor.end_stroke(),
+            Action::StrokeEnd => {
+                let lost = self.doc.editor.end_stroke();
+                if !lost.is_empty() {
+                    let names: Vec<&str> = lost
+                        .iter()
+                        .map(|c| if *c == Cell::Start { "start" } else { "goal" })
+                        .collect();
+                    self.message = Some(Message::warning(format!(
+                        "painted over the {}: place it again with its brush (Ctrl+Z takes the stroke back)",
+                        names.join(" and the ")
+                    )));
+                }
+            }
             Action::OpenDialog { factor } => self.files.pick_open(&self.settings, factor),
             Action::Open { path, factor } => {
                 if factor > 1 {

@@ -114,6 +114,9 @@ struct Stroke {
     cost: Option<f32>,
     size: usize,
     changed_any: bool,
+    /// Start or goal painted over by an obstacle or free brush (bits 1 and
+    /// 2), for the status bar: without a word, a user found out at Go.
+    erased: u8,
 }
 
 /// Undo steps kept (each a copy of the map: 1 MB at 1000x1000).
@@ -181,6 +184,7 @@ impl Editor {
                 1
             },
             changed_any: false,
+            erased: 0,
         });
         self.paint_footprint(at);
     }
@@ -214,12 +218,20 @@ impl Editor {
     }
 
     /// Ends the stroke (drops its undo step if it changed nothing).
-    pub fn end_stroke(&mut self) {
-        if let Some(s) = self.stroke.take()
-            && !s.changed_any
-        {
+    ///
+    /// Returns the ends (start, goal) the stroke painted over.
+    pub fn end_stroke(&mut self) -> Vec<Cell> {
+        let Some(s) = self.stroke.take() else {
+            return Vec::new();
+        };
+        if !s.changed_any {
             self.undo.pop();
         }
+        [(1, Cell::Start), (2, Cell::Goal)]
+            .into_iter()
+            .filter(|&(bit, _)| s.erased & bit != 0)
+            .map(|(_, cell)| cell)
+            .collect()
     }
 
     fn paint_footprint(&mut self, at: Pos) {
@@ -242,7 +254,18 @@ impl Editor {
                     }
                     continue;
                 }
+                let before = self.map.get((r, c));
                 let ch = self.map.paint((r, c), s.cell);
+                if !ch.is_empty() && matches!(s.cell, Cell::Obstacle | Cell::Free) {
+                    let lost = match before {
+                        Some(Cell::Start) => 1,
+                        Some(Cell::Goal) => 2,
+                        _ => 0,
+                    };
+                    if let Some(st) = &mut self.stroke {
+                        st.erased |= lost;
+                    }
+                }
                 any |= !ch.is_empty();
                 self.changed.extend(ch);
             }
@@ -358,6 +381,22 @@ impl Editor {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A stroke says which ends it painted over; one that only passed by
+    /// them, or placed them, says nothing.
+    #[test]
+    fn a_stroke_over_the_start_or_goal_says_so() {
+        let mut e = Editor::new(Map::reset(6, 6), true);
+        e.begin_stroke((2, 2), Cell::Obstacle, 1);
+        e.stroke_to((2, 4));
+        assert!(e.end_stroke().is_empty());
+        e.begin_stroke((0, 0), Cell::Obstacle, 1);
+        assert_eq!(e.end_stroke(), vec![Cell::Start]);
+        e.begin_stroke((5, 5), Cell::Free, 3);
+        assert_eq!(e.end_stroke(), vec![Cell::Goal]);
+        e.begin_stroke((3, 3), Cell::Start, 1);
+        assert!(e.end_stroke().is_empty());
+    }
 
     #[test]
     fn the_terrain_brush_paints_costs_and_robot_settings_undo() {

@@ -267,6 +267,7 @@ impl TomstarApp {
             self.settings.quick,
             wake,
         );
+        self.session.source = Some(self.doc.editor.map.clone());
         self.message = Some(Message::info("running..."));
     }
 

@@ -7,7 +7,7 @@ use super::replay::{Playback, Record};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use tomstar::compare::{Optima, Row};
-use tomstar::map::{Pos, Problem};
+use tomstar::map::{Map, Pos, Problem};
 use tomstar::planner::PlannerSpec;
 use tomstar::run::{self, Event, JobError, JobResult, Run, RunOptions, TomFrame};
 
@@ -176,6 +176,9 @@ pub struct Session {
     /// hybrid's corridor (the table shows neither; at 4080x4080 the field
     /// alone is 133 MB, and copying it each frame made frames of 185 ms).
     rows: Vec<Option<Row>>,
+    /// The editor's map when the run started (with its stops, whatever
+    /// Stop Over says): an undo back to it makes the results current again.
+    pub source: Option<Map>,
 }
 
 impl Session {
@@ -191,6 +194,7 @@ impl Session {
             run: None,
             started: None,
             rows: Vec::new(),
+            source: None,
         }
     }
 
@@ -205,6 +209,7 @@ impl Session {
     ) {
         self.cancel();
         self.run_id += 1;
+        self.source = None;
         let options = RunOptions {
             repeat: repeat.max(1),
             record: !quick,
@@ -407,6 +412,15 @@ impl Session {
         }
     }
 
+    /// After an undo or a redo: the results are stale unless `map` is again
+    /// the one the run started from (an edit taken back makes them current).
+    pub fn restale(&mut self, map: &Map) {
+        let stale = self.source.as_ref() != Some(map);
+        for j in &mut self.jobs {
+            j.stale = stale;
+        }
+    }
+
     /// Forgets the run (a new map was loaded).
     pub fn clear(&mut self) {
         self.cancel();
@@ -416,6 +430,7 @@ impl Session {
         self.rows.clear();
         self.problem = None;
         self.optimum = None;
+        self.source = None;
     }
 
     /// The results table: one row per finished job, with the snapshot's optimum.

@@ -537,6 +537,14 @@ fn editing_during_a_run_keeps_the_gap_against_the_snapshot() {
         rows.iter().all(|r| r.gap() == Some(0.0)),
         "the optimum is the snapshot's"
     );
+    // The edit taken back: the results are of this map again; redone, not.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert!(h.state().session.jobs.iter().all(|j| !j.stale));
+    assert!(h.query_all_by_label_contains("(stale").next().is_none());
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Y);
+    h.run();
+    assert!(h.state().session.jobs.iter().all(|j| j.stale));
 }
 
 #[test]

@@ -130,7 +130,7 @@ pub fn no_curves(session: &Session) -> String {
         .filter(|j| matches!(j.spec, PlannerSpec::Tom(_)))
         .collect();
     if session.jobs.is_empty() {
-        return "No run yet: tick TopOpt and press Go.".into();
+        return "No run yet: press Go with TopOpt ticked.".into();
     }
     if toms.is_empty() {
         return "This run had no TOM: tick TopOpt and press Go.".into();

@@ -51,13 +51,22 @@ pub fn density_colour(d: u8) -> Color32 {
 fn colour(map: &Map, layer: &Layer, cleared: Option<&[bool]>, i: usize) -> Color32 {
     let cell = map.cells()[i];
     match (cell, layer) {
-        (Cell::Free, Layer::Marks(m)) => match m.get(i) {
-            Some(&OPEN) => OPEN_COLOUR,
-            Some(&CLOSED) => CLOSED_COLOUR,
-            Some(&SCANNED) => SCANNED_COLOUR,
-            Some(&CORRIDOR) => CORRIDOR_COLOUR,
-            _ => rgb(palette::ground_rgb(map, cleared, i)),
-        },
+        (Cell::Free, Layer::Marks(m)) => {
+            let mark = match m.get(i) {
+                Some(&OPEN) => OPEN_COLOUR,
+                Some(&CLOSED) => CLOSED_COLOUR,
+                Some(&SCANNED) => SCANNED_COLOUR,
+                Some(&CORRIDOR) => CORRIDOR_COLOUR,
+                _ => return rgb(palette::ground_rgb(map, cleared, i)),
+            };
+            // Terrain and the cleared zone show through a search's marks
+            // (an opaque closed set hid terrain painted after a run, and
+            // why a path's cost exceeds its length).
+            match palette::ground_rgb(map, cleared, i) {
+                palette::FREE => mark,
+                ground => mix(mark, rgb(ground), 0.45),
+            }
+        }
         (Cell::Free, Layer::None) => rgb(palette::ground_rgb(map, cleared, i)),
         // The map TOM ran on shows under its field: terrain and the cleared zone.
         (Cell::Free, Layer::Density(d)) => rgb(palette::density_over(
@@ -644,6 +653,24 @@ mod tests {
         // Full material is dark on any ground.
         let full = Layer::Density(vec![255, 255, 255]);
         assert_eq!(colour(&map, &full, Some(&cleared), 0), density_colour(255));
+    }
+
+    /// Terrain and the cleared zone show through A*'s marks; on plain
+    /// ground a mark keeps its own colour.
+    #[test]
+    fn terrain_shows_through_a_search() {
+        let mut map = Map::new(1, 3);
+        map.set_cost((0, 1), 20.0);
+        let cleared = [false, false, true];
+        let layer = Layer::Marks(vec![CLOSED, CLOSED, OPEN]);
+        let drawn = |i| colour(&map, &layer, Some(&cleared), i);
+        assert_eq!(drawn(0), CLOSED_COLOUR);
+        let bare = |i| colour(&map, &Layer::None, Some(&cleared), i);
+        for (i, mark) in [(1, CLOSED_COLOUR), (2, OPEN_COLOUR)] {
+            assert_ne!(drawn(i), mark, "{i}");
+            assert_ne!(drawn(i), bare(i), "{i}");
+            assert_eq!(drawn(i), mix(mark, bare(i), 0.45), "{i}");
+        }
     }
 
     /// A texture updated cell by cell holds what a rebuild draws, pooled or
