@@ -156,19 +156,23 @@ fn block_colour(
             best_free(cells, layer, rows()).unwrap_or(r0 * cols + c0),
         );
     };
-    let full = u64::MAX >> (64 - width);
-    if ((height > 1 && every_row) || (width > 1 && columns == full)) && {
+    // A wall can cross top to bottom only with an obstacle in every row,
+    // left to right only with one in every column; a one-cell strip at the
+    // map's edge only along its length, or any speck in it would be a wall.
+    let down = height > 1 && every_row;
+    let across = width > 1 && columns == u64::MAX >> (64 - width);
+    if (down || across) && {
         let mut walls = [0u64; MAX_POOL];
         for (bits, span) in walls.iter_mut().zip(rows()) {
             *bits = obstacle_bits(&cells[span]);
         }
-        crossed(&walls[..height], width)
+        crossed(&walls[..height], width, down, across)
     } {
         return colour(map, layer, cleared, obstacle);
     }
     match best_free(cells, layer, rows()) {
         Some(free) => {
-            let share = blocked as f32 / ((r1 - r0) * (c1 - c0)) as f32;
+            let share = blocked as f32 / (height * width) as f32;
             let dark = 0.25 + 0.75 * (1.0 - (1.0 - share).powi(3));
             mix(
                 colour(map, layer, cleared, free),
@@ -189,24 +193,21 @@ fn obstacle_bits(row: &[Cell]) -> u64 {
 }
 
 /// Whether obstacles (`walls`, a word of bits per row of a block `width`
-/// cells wide), 8-connected, join the block's top row to its bottom one or
-/// its left column to its right one. A one-cell strip at the map's edge
-/// crosses only along its length, or any speck in it would be a wall.
-fn crossed(walls: &[u64], width: usize) -> bool {
+/// cells wide), 8-connected, join the block's top row to its bottom one
+/// (tried when `down`) or its left column to its right one (when `across`).
+fn crossed(walls: &[u64], width: usize, down: bool, across: bool) -> bool {
     let full = u64::MAX >> (64 - width);
     let height = walls.len();
     let mut reach = [0u64; MAX_POOL];
     let reach = &mut reach[..height];
-    // Each way only where the cheap test passes: an obstacle in every row
-    // (top to bottom) or in every column (left to right).
-    if height > 1 && walls.iter().all(|&w| w != 0) {
+    if down {
         reach[0] = walls[0];
         flood(walls, reach, full);
         if reach[height - 1] != 0 {
             return true;
         }
     }
-    if width > 1 && walls.iter().fold(0, |a, &w| a | w) == full {
+    if across {
         for (r, &w) in reach.iter_mut().zip(walls) {
             *r = w & 1;
         }
